@@ -1,0 +1,119 @@
+# msc build. Sources are found by directory, so adding a file needs no edit here:
+#   core/*.c core/*.cpp  -> build/libmsc.a        (the computation)
+#   proto/*.c + msc.proto -> build/libmscproto.a  (schema and framing)
+#   client/*.c but cli.c -> build/libmscclient.a; client/cli.c -> build/msc-client
+#   server/*.c but main.c -> build/libmscd.a;     server/main.c -> build/mscd
+#   tests/support/*.c    -> build/libmsctest.a    (synthetic data, test helpers)
+#   tests/tools/NAME.c   -> build/NAME            (msc-synth, msc-eval, ...)
+#   tests/test_*.c       -> build/tests/test_*    (run by make test, with tests/test_*.sh)
+#   tests/bench_*.c      -> build/bench/bench_*   (run by make bench)
+
+DEPS_PKGS := openmesh libprotobuf-c sqlite3 jansson nettle cmocka
+DEPS_OK := $(shell pkg-config --exists $(DEPS_PKGS) 2>/dev/null && command -v protoc-c >/dev/null && command -v g++ >/dev/null && echo yes)
+ifneq ($(DEPS_OK),yes)
+  $(info msc: installing build dependencies (deploy/install-deps.sh))
+  DEPS_RC := $(shell bash deploy/install-deps.sh >&2; echo $$?)
+  ifneq ($(DEPS_RC),0)
+    $(error deploy/install-deps.sh failed; run it by hand to see why)
+  endif
+endif
+
+CC := gcc
+CXX := g++
+OPT ?= -O2
+B := build
+CPPFLAGS := -Icore -Iproto -I$(B)/gen -Iclient -Iserver -Itests/support -D_GNU_SOURCE
+CFLAGS := -std=c11 $(OPT) -g -Wall -Wextra -pthread -MMD -MP
+CXXFLAGS := -std=c++17 $(OPT) -g -Wall -Wextra -pthread -MMD -MP $(shell pkg-config --cflags openmesh)
+LDLIBS := $(shell pkg-config --libs libprotobuf-c sqlite3 jansson nettle) -lOpenMeshCore -lstdc++ -lm -pthread
+TEST_LDLIBS := $(shell pkg-config --libs cmocka)
+
+obj = $(patsubst %.c,$(B)/obj/%.o,$(patsubst %.cpp,$(B)/obj/%.o,$(1)))
+
+CORE_SRC := $(wildcard core/*.c core/*.cpp)
+PROTO_GEN := $(B)/gen/msc.pb-c.c
+PROTO_SRC := $(wildcard proto/*.c) $(if $(wildcard proto/msc.proto),$(PROTO_GEN))
+CLIENT_SRC := $(filter-out client/cli.c,$(wildcard client/*.c))
+SERVER_SRC := $(filter-out server/main.c,$(wildcard server/*.c))
+SUPPORT_SRC := $(wildcard tests/support/*.c)
+TOOL_SRC := $(wildcard tests/tools/*.c)
+TEST_SRC := $(wildcard tests/test_*.c)
+BENCH_SRC := $(wildcard tests/bench_*.c)
+
+LIB_CORE := $(B)/libmsc.a
+LIB_PROTO := $(if $(PROTO_SRC),$(B)/libmscproto.a)
+LIB_CLIENT := $(if $(CLIENT_SRC),$(B)/libmscclient.a)
+LIB_SERVER := $(if $(SERVER_SRC),$(B)/libmscd.a)
+LIB_SUPPORT := $(if $(SUPPORT_SRC),$(B)/libmsctest.a)
+# Link order: users before what they use.
+ALL_LIBS := $(LIB_SUPPORT) $(LIB_SERVER) $(LIB_CLIENT) $(LIB_PROTO) $(LIB_CORE)
+
+MSCD := $(if $(wildcard server/main.c),$(B)/mscd)
+CLIENT := $(if $(wildcard client/cli.c),$(B)/msc-client)
+TOOLS := $(patsubst tests/tools/%.c,$(B)/%,$(TOOL_SRC))
+TESTS := $(patsubst tests/%.c,$(B)/tests/%,$(TEST_SRC))
+BENCHES := $(patsubst tests/%.c,$(B)/bench/%,$(BENCH_SRC))
+
+.PHONY: all test bench demo clean
+.SECONDARY:
+
+all: $(ALL_LIBS) $(MSCD) $(CLIENT) $(TOOLS)
+
+$(B)/gen/msc.pb-c.c $(B)/gen/msc.pb-c.h: proto/msc.proto
+	@mkdir -p $(B)/gen
+	protoc-c --proto_path=proto --c_out=$(B)/gen proto/msc.proto
+
+# Everything may include the generated header, so generate it first.
+GEN_HDR := $(if $(wildcard proto/msc.proto),$(B)/gen/msc.pb-c.h)
+
+$(B)/obj/%.o: %.c | $(GEN_HDR)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) -c $< -o $@
+
+$(B)/obj/%.o: %.cpp
+	@mkdir -p $(dir $@)
+	$(CXX) $(CPPFLAGS) $(CXXFLAGS) -c $< -o $@
+
+$(B)/obj/$(B)/gen/%.o: $(B)/gen/%.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) -Wno-unused-parameter -c $< -o $@
+
+$(LIB_CORE): $(call obj,$(CORE_SRC))
+$(B)/libmscproto.a: $(call obj,$(PROTO_SRC))
+$(B)/libmscclient.a: $(call obj,$(CLIENT_SRC))
+$(B)/libmscd.a: $(call obj,$(SERVER_SRC))
+$(B)/libmsctest.a: $(call obj,$(SUPPORT_SRC))
+$(B)/%.a:
+	@mkdir -p $(dir $@)
+	rm -f $@ && ar rcs $@ $^
+
+$(B)/mscd: $(call obj,server/main.c) $(ALL_LIBS)
+	$(CC) $(CFLAGS) -o $@ $< $(ALL_LIBS) $(LDLIBS)
+
+$(B)/msc-client: $(call obj,client/cli.c) $(ALL_LIBS)
+	$(CC) $(CFLAGS) -o $@ $< $(ALL_LIBS) $(LDLIBS)
+
+$(B)/%: $(B)/obj/tests/tools/%.o $(ALL_LIBS)
+	$(CC) $(CFLAGS) -o $@ $< $(ALL_LIBS) $(LDLIBS)
+
+$(B)/tests/%: $(B)/obj/tests/%.o $(ALL_LIBS)
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) -o $@ $< $(ALL_LIBS) $(TEST_LDLIBS) $(LDLIBS)
+
+$(B)/bench/%: $(B)/obj/tests/%.o $(ALL_LIBS)
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) -o $@ $< $(ALL_LIBS) $(TEST_LDLIBS) $(LDLIBS)
+
+test: all $(TESTS)
+	@bash tests/run-tests.sh $(TESTS) $(wildcard tests/test_*.sh)
+
+bench: all $(BENCHES)
+	@set -e; for b in $(BENCHES); do echo "== $$b"; $$b; done
+
+demo: all
+	@bash tests/demo.sh
+
+clean:
+	rm -rf $(B)
+
+-include $(shell find $(B)/obj -name '*.d' 2>/dev/null)

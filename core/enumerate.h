@@ -1,0 +1,26 @@
+/* Map enumeration (Sec. 5.2): the N! bijections between the extremities of two
+ * shapes ranked by D_iso (Eq. 2), top R kept. */
+#ifndef MSC_ENUMERATE_H
+#define MSC_ENUMERATE_H
+
+#include "error.h"
+#include "profile.h"
+
+typedef struct msc_ext_map {
+    int perm[MSC_MAX_EXT]; /* extremity i of shape a -> extremity perm[i] of b */
+    double d_iso;          /* Eq. 2 over the n extremity pairs */
+} msc_ext_map;
+
+/* ga, gb: normalized geodesic matrices whose first n rows/columns are the
+ * extremities (strides lda, ldb). Writes the min(R, n!) best maps to out,
+ * ascending by d_iso, ties broken by lexicographically smaller perm; *nout
+ * gets their count. Uses branch and bound, exact. */
+int msc_enumerate_top(const double *ga, int lda, const double *gb, int ldb,
+                      int n, int R, msc_ext_map *out, int *nout, msc_err *err);
+
+/* Same result by scoring all n! maps; the reference for tests and benchmarks. */
+int msc_enumerate_brute(const double *ga, int lda, const double *gb, int ldb,
+                        int n, int R, msc_ext_map *out, int *nout,
+                        msc_err *err);
+
+#endif

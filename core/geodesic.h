@@ -1,0 +1,35 @@
+/* Single-source geodesic distance fields on a triangle mesh.
+ *
+ * Default: fast marching on triangulated domains [Kimmel & Sethian 1998],
+ * with the unfolding step for obtuse triangles. Option: Dijkstra on edges. */
+#ifndef MSC_GEODESIC_H
+#define MSC_GEODESIC_H
+
+#include "error.h"
+#include "mesh.h"
+
+typedef enum msc_geodesic_method {
+    MSC_GEODESIC_FMM = 0,
+    MSC_GEODESIC_DIJKSTRA = 1
+} msc_geodesic_method;
+
+const char *msc_geodesic_name(msc_geodesic_method m);
+/* "fmm" / "dijkstra" -> method; returns 0 on success, -1 if unknown. */
+int msc_geodesic_parse(const char *name, msc_geodesic_method *out);
+
+/* A solver bound to one mesh (which must outlive it): topology and scratch
+ * space are built once, so one object serves many sources. Not thread-safe:
+ * use one per thread. */
+typedef struct msc_geodesic msc_geodesic;
+
+msc_geodesic *msc_geodesic_new(const msc_mesh *m, msc_geodesic_method method,
+                               msc_err *err);
+void msc_geodesic_free(msc_geodesic *g);
+
+/* dist: m->nv doubles, in mesh units: distance from the nearest of the nsrc
+ * source vertices; +INFINITY for vertices not connected to any source
+ * (including vertices referenced by no triangle). */
+int msc_geodesic_distances(msc_geodesic *g, const int *src, int nsrc,
+                           double *dist, msc_err *err);
+
+#endif

@@ -1,0 +1,26 @@
+/* Stage 2, one consecutive pair: the vertices of the graph G of Sec. 5.1
+ * between shapes a and b, pruned to R (Sec. 5.2), each with its dense map. */
+#ifndef MSC_GRAPH_H
+#define MSC_GRAPH_H
+
+#include "enumerate.h"
+#include "error.h"
+#include "profile.h"
+
+typedef struct msc_candidate {
+    msc_ext_map map; /* extremity map a -> b and its D_iso (Eq. 2) */
+    double D;        /* Eq. 3: D_iso of the dense map */
+    int *dense;      /* n_samples: sample i of a -> sample dense[i] of b */
+} msc_candidate;
+
+typedef struct msc_pair_graph {
+    int n;                 /* candidates kept: min(R, N!) */
+    int n_ext, n_samples;
+    msc_candidate *c;      /* n, in the order of map enumeration (by D_iso) */
+} msc_pair_graph;
+
+int msc_graph_pair(const msc_profile *a, const msc_profile *b, int R,
+                   msc_pair_graph *out, msc_err *err);
+void msc_pair_graph_free(msc_pair_graph *g);
+
+#endif

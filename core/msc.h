@@ -1,0 +1,23 @@
+/* libmsc: multiple shape correspondence by dynamic programming
+ * [Sahillioglu & Yemez, "Multiple Shape Correspondence by Dynamic
+ * Programming"]. Buffers in, structs out; no sockets, no files, no SQL. */
+#ifndef MSC_H
+#define MSC_H
+
+#include "assignment.h"
+#include "dense.h"
+#include "distortion.h"
+#include "enumerate.h"
+#include "error.h"
+#include "geodesic.h"
+#include "graph.h"
+#include "mesh.h"
+#include "metrics.h"
+#include "parallel.h"
+#include "path.h"
+#include "pipeline.h"
+#include "profile.h"
+#include "progress.h"
+#include "result.h"
+
+#endif

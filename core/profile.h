@@ -1,0 +1,59 @@
+/* Per-shape profile: what stages 2 and 3 need of one shape (Sec. 3, 4.1).
+ *
+ * Computed once per (mesh, n_ext, n_samples, geodesic method, algorithm
+ * version) and cached by the daemon through the versioned, checksummed
+ * serialization below. */
+#ifndef MSC_PROFILE_H
+#define MSC_PROFILE_H
+
+#include <stddef.h>
+
+#include "error.h"
+#include "geodesic.h"
+#include "mesh.h"
+
+/* Bump whenever profile contents for the same inputs would change. */
+#define MSC_ALGO_VERSION 1
+#define MSC_MAX_EXT 10
+#define MSC_MAX_SAMPLES 2000
+
+typedef struct msc_profile_params {
+    int n_ext;                    /* N, extremities (2..MSC_MAX_EXT) */
+    int n_samples;                /* N-hat, dense samples (n_ext..MSC_MAX_SAMPLES) */
+    msc_geodesic_method geodesic;
+    int keep_fields;              /* also keep each sample's distance field
+                                     (needed by msc_metric_dgrd) */
+} msc_profile_params;
+
+typedef struct msc_profile {
+    int nv, nf;              /* of the mesh it was computed from */
+    int n_ext, n_samples;
+    msc_geodesic_method geodesic;
+    int *samples;            /* n_samples vertex ids in file order; the dense
+                                samples continue the extremities' farthest-point
+                                sampling, so samples[0..n_ext) are the extremities */
+    double *geo;             /* n_samples*n_samples, row-major: geodesic distance
+                                between samples i and j / max_geodesic */
+    double max_geodesic;     /* mesh units; the normalizer of Sec. 4.1 */
+    double area;             /* surface area, mesh units squared */
+    float *fields;           /* NULL, or n_samples*nv: distance from sample i to
+                                every vertex / max_geodesic (INFINITY if apart) */
+} msc_profile;
+
+/* Sec. 3: start at the vertex of maximum average geodesic distance, farthest-
+ * point sampling to n_ext extremities, continued to n_samples dense samples;
+ * geodesic matrix among them, normalized by the maximum geodesic distance. */
+int msc_profile_compute(const msc_mesh *m, const msc_profile_params *p,
+                        msc_profile *out, msc_err *err);
+
+void msc_profile_free(msc_profile *p);
+
+/* Versioned (MSC_ALGO_VERSION), checksummed byte image; *buf is malloc'ed. */
+int msc_profile_serialize(const msc_profile *p, unsigned char **buf,
+                          size_t *len, msc_err *err);
+/* Refuses a wrong magic, version or checksum, and any count inconsistent
+ * with len. */
+int msc_profile_deserialize(const unsigned char *buf, size_t len,
+                            msc_profile *out, msc_err *err);
+
+#endif

@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Installs the Debian packages msc needs to build, test and run. Idempotent:
+# when everything is present it only checks and exits.
+set -eu
+pkgs="build-essential g++ make pkg-config libopenmesh-dev libprotobuf-c-dev
+protobuf-c-compiler libsqlite3-dev libjansson-dev nettle-dev libcmocka-dev
+python3"
+missing=""
+for p in $pkgs; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"
+done
+[ -z "$missing" ] && exit 0
+echo "install-deps: installing:$missing" >&2
+sudo=""
+[ "$(id -u)" -eq 0 ] || sudo="sudo"
+export DEBIAN_FRONTEND=noninteractive
+# shellcheck disable=SC2086
+if ! $sudo apt-get install -y -q --no-install-recommends $missing >&2; then
+    $sudo apt-get update -q >&2
+    # shellcheck disable=SC2086
+    $sudo apt-get install -y -q --no-install-recommends $missing >&2
+fi
