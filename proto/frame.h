@@ -1,0 +1,32 @@
+/* Framing shared by mscd and msc-client: a 4-byte big-endian length, then
+ * that many bytes holding one protobuf message (proto/msc.proto). */
+#ifndef MSC_FRAME_H
+#define MSC_FRAME_H
+
+#include <stdint.h>
+
+#define MSC_PROTOCOL_VERSION 1
+#define MSC_DEFAULT_PORT 7341
+#define MSC_DEFAULT_MAX_FRAME (256u * 1024u * 1024u)
+
+enum msc_frame_status {
+    MSC_FRAME_OK = 0,
+    MSC_FRAME_EOF = 1,       /* peer closed cleanly before a new frame */
+    MSC_FRAME_IO = 2,        /* read/write error or close inside a frame */
+    MSC_FRAME_TOO_LARGE = 3, /* announced length over the maximum */
+    MSC_FRAME_TIMEOUT = 4,   /* nothing arrived within the timeout */
+    MSC_FRAME_NOMEM = 5
+};
+
+/* Reads one frame. *buf is malloc'ed (caller frees), *len its size. A length
+ * over max_len is refused before anything is allocated (*len gets the
+ * announced length). timeout_ms bounds each wait for bytes; < 0 waits forever. */
+int msc_frame_read(int fd, uint32_t max_len, int timeout_ms, uint8_t **buf,
+                   uint32_t *len);
+
+/* Writes one frame; retries short writes and EINTR. Never raises SIGPIPE. */
+int msc_frame_write(int fd, const uint8_t *buf, uint32_t len);
+
+const char *msc_frame_strerror(int status);
+
+#endif
