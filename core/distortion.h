@@ -10,7 +10,7 @@ double msc_diso(const double *ga, int lda, const double *gb, int ldb,
                 const int *pa, const int *pb, int n);
 
 /* The inner summation of Eq. 2 for each pair i: out[i] = mean over j != i of
- * |g(a_i, a_j) - g(b_i, b_j)|. out: n doubles. */
+ * |g(a_i, a_j) - g(b_i, b_j)|. out: n doubles (all 0 for n < 2). */
 void msc_diso_individual(const double *ga, int lda, const double *gb, int ldb,
                          const int *pa, const int *pb, int n, double *out);
 

@@ -11,10 +11,17 @@ typedef struct msc_ext_map {
     double d_iso;          /* Eq. 2 over the n extremity pairs */
 } msc_ext_map;
 
+/* min(cap, n!) for n >= 0, cap >= 1: how many maps msc_enumerate_top
+ * writes for R = cap, i.e. the size its out array needs. */
+int msc_enumerate_count(int n, int cap);
+
 /* ga, gb: normalized geodesic matrices whose first n rows/columns are the
  * extremities (strides lda, ldb). Writes the min(R, n!) best maps to out,
  * ascending by d_iso, ties broken by lexicographically smaller perm; *nout
- * gets their count. Uses branch and bound, exact. */
+ * gets their count; out must hold msc_enumerate_count(n, R) maps. Uses
+ * branch and bound, exact: the result equals msc_enumerate_brute's bit for
+ * bit. 1 <= n <= MSC_MAX_EXT, R >= 1, strides >= n; only the n x n blocks are
+ * read, and they must be finite (need not be symmetric). */
 int msc_enumerate_top(const double *ga, int lda, const double *gb, int ldb,
                       int n, int R, msc_ext_map *out, int *nout, msc_err *err);
 

@@ -19,6 +19,10 @@ typedef struct msc_pair_graph {
     msc_candidate *c;      /* n, in the order of map enumeration (by D_iso) */
 } msc_pair_graph;
 
+/* The top min(R, n_ext!) extremity maps a -> b by D_iso (msc_enumerate_top),
+ * each with its dense map and D (msc_dense_map). a and b must share n_ext and
+ * n_samples; R >= 1. out is zeroed first and left zeroed on failure; release
+ * it with msc_pair_graph_free (harmless on a zeroed graph). */
 int msc_graph_pair(const msc_profile *a, const msc_profile *b, int R,
                    msc_pair_graph *out, msc_err *err);
 void msc_pair_graph_free(msc_pair_graph *g);
