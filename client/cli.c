@@ -1,0 +1,887 @@
+/* msc-client: the command line over the client library, for lab pipelines.
+ * Job ids and results go to stdout, everything else (progress, errors) to
+ * stderr; exit codes say what kind of failure happened (see usage()). */
+#include "msc_client.h"
+
+#include "frame.h"
+#include "sha256.h"
+
+#include <errno.h>
+#include <getopt.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#define CLIENT_NAME "msc-client 0.1"
+
+enum exit_code {
+    EXIT_OK = 0,
+    EXIT_FAILED = 1,  /* job failed or cancelled, or the server refused */
+    EXIT_USAGE = 2,   /* bad command line */
+    EXIT_CONNECT = 3, /* cannot connect, refused at hello, protocol error */
+    EXIT_INPUT = 4    /* a mesh file is unreadable or refused by the server */
+};
+
+typedef struct globals {
+    const char *server;     /* HOST:PORT */
+    const char *token_file; /* NULL: no token */
+} globals;
+
+typedef struct command {
+    const char *name;
+    int (*run)(const globals *g, int argc, char **argv);
+    const char *synopsis;
+    const char *help;
+} command;
+
+static const command *find_command(const char *name);
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+        "usage: msc-client [--server HOST:PORT] [--token-file F] COMMAND ...\n"
+        "\n"
+        "Submits mesh collections to mscd and fetches their correspondences.\n"
+        "\n"
+        "commands:\n"
+        "  submit [options] MESH...   upload what the server lacks, start a job,\n"
+        "                             print its id\n"
+        "  status JOB                 state, progress, parameters of a job\n"
+        "  wait JOB                   show progress until the job ends\n"
+        "  fetch JOB [--format json|csv] [-o FILE]\n"
+        "                             write the result of a finished job\n"
+        "  list                       the newest jobs\n"
+        "  cancel JOB                 stop a queued or running job\n"
+        "  ping                       check that the server answers\n"
+        "  stats                      server counters\n"
+        "'msc-client COMMAND --help' describes a command and its options.\n"
+        "\n"
+        "options:\n"
+        "  --server HOST:PORT  the daemon (default: $MSC_SERVER, else %s)\n"
+        "  --token-file F      file holding the server's token (default:\n"
+        "                      $MSC_TOKEN_FILE, else no token)\n"
+        "  --help              this text\n"
+        "\n"
+        "exit codes:\n"
+        "  0  success\n"
+        "  1  the job failed or was cancelled, the server refused the request,\n"
+        "     or the output could not be written\n"
+        "  2  usage error (bad command line, unreadable token file)\n"
+        "  3  cannot connect, refused at hello (token, protocol version), or a\n"
+        "     protocol error\n"
+        "  4  a mesh file is unreadable, or the server refused it (invalid, or\n"
+        "     over a limit such as --max-vertices)\n",
+        MSC_CLIENT_DEFAULT_SERVER);
+}
+
+static int usage_error(const char *cmd, const char *fmt, const char *arg)
+{
+    fprintf(stderr, "msc-client%s%s: ", cmd ? " " : "", cmd ? cmd : "");
+    fprintf(stderr, fmt, arg);
+    fprintf(stderr, "\nTry 'msc-client %s%s--help'.\n", cmd ? cmd : "", cmd ? " " : "");
+    return EXIT_USAGE;
+}
+
+static int exit_code(const msc_client_err *e)
+{
+    switch (e->status) {
+    case MSC_CLIENT_OK:
+        return EXIT_OK;
+    case MSC_CLIENT_ECONNECT:
+    case MSC_CLIENT_EPROTO:
+        return EXIT_CONNECT;
+    case MSC_CLIENT_EINPUT:
+        return EXIT_INPUT;
+    case MSC_CLIENT_ESERVER:
+        if (e->server_code == MSC__ERROR_CODE__UNAUTHENTICATED ||
+            e->server_code == MSC__ERROR_CODE__UNSUPPORTED_VERSION)
+            return EXIT_CONNECT;
+        return EXIT_FAILED;
+    default:
+        return EXIT_FAILED;
+    }
+}
+
+static int report(const msc_client_err *e)
+{
+    fprintf(stderr, "msc-client: %s\n", e->msg);
+    return exit_code(e);
+}
+
+/* ---- options ---- */
+
+/* After getopt_long returned '?' (unknown option) or ':' (missing value). */
+static int option_error(const char *cmd, int opt, char **argv)
+{
+    char shortopt[3] = {'-', (char)optopt, '\0'};
+    const char *last = argv[optind - 1];
+    /* optopt holds a long option's val too, so look at the word first. */
+    const char *bad = strncmp(last, "--", 2) == 0 || !optopt ? last : shortopt;
+    return usage_error(cmd, opt == ':' ? "option '%s' needs a value" : "unknown option '%s'",
+                       bad);
+}
+
+/* Parses the options of command cmd from argv (argv[0] is the command).
+ * longopts must end with {"help", ...,'h'} and a zero entry; handle is
+ * called for every other option. Returns -1 to go on, else an exit code. */
+typedef int (*option_fn)(void *ctx, int opt, const char *arg);
+
+static int parse_options(const command *cmd, int argc, char **argv,
+                         const char *shortopts, const struct option *longopts,
+                         option_fn handle, void *ctx)
+{
+    opterr = 0;
+    optind = 0; /* glibc: start over on a new argv */
+    int opt;
+    while ((opt = getopt_long(argc, argv, shortopts, longopts, NULL)) != -1) {
+        if (opt == 'h') {
+            printf("usage: msc-client [--server HOST:PORT] [--token-file F] %s\n\n%s",
+                   cmd->synopsis, cmd->help);
+            return EXIT_OK;
+        }
+        if (opt == '?' || opt == ':')
+            return option_error(cmd->name, opt, argv);
+        int rc = handle(ctx, opt, optarg);
+        if (rc >= 0)
+            return rc;
+    }
+    return -1;
+}
+
+static int no_options(void *ctx, int opt, const char *arg)
+{
+    (void)ctx, (void)opt, (void)arg;
+    return EXIT_USAGE;
+}
+
+/* Commands taking exactly one JOB and no options. */
+static int parse_job_arg(const command *cmd, int argc, char **argv, const char **job)
+{
+    static const struct option longopts[] = {{"help", no_argument, NULL, 'h'}, {0}};
+    int rc = parse_options(cmd, argc, argv, ":h", longopts, no_options, NULL);
+    if (rc >= 0)
+        return rc;
+    if (argc - optind != 1)
+        return usage_error(cmd->name, "%s", "expects exactly one JOB");
+    *job = argv[optind];
+    if (!msc_client_job_id_ok(*job))
+        return usage_error(cmd->name, "'%s' is not a job id", *job);
+    return -1;
+}
+
+static int parse_no_args(const command *cmd, int argc, char **argv)
+{
+    static const struct option longopts[] = {{"help", no_argument, NULL, 'h'}, {0}};
+    int rc = parse_options(cmd, argc, argv, ":h", longopts, no_options, NULL);
+    if (rc >= 0)
+        return rc;
+    if (optind != argc)
+        return usage_error(cmd->name, "unexpected argument '%s'", argv[optind]);
+    return -1;
+}
+
+static int parse_u32(const char *s, uint32_t *out)
+{
+    if (!*s || strspn(s, "0123456789") != strlen(s) || strlen(s) > 10)
+        return -1;
+    unsigned long long v = strtoull(s, NULL, 10);
+    if (v > UINT32_MAX)
+        return -1;
+    *out = (uint32_t)v;
+    return 0;
+}
+
+/* "dp" -> DP through the schema's own names, so the CLI accepts exactly
+ * the values the protocol has. */
+static int parse_enum(const ProtobufCEnumDescriptor *desc, const char *s, int *out)
+{
+    char upper[32];
+    size_t n = strlen(s);
+    if (n == 0 || n >= sizeof upper)
+        return -1;
+    for (size_t i = 0; i <= n; i++)
+        upper[i] = (char)((s[i] >= 'a' && s[i] <= 'z') ? s[i] - 'a' + 'A' : s[i]);
+    const ProtobufCEnumValue *v = protobuf_c_enum_descriptor_get_value_by_name(desc, upper);
+    if (!v)
+        return -1;
+    *out = v->value;
+    return 0;
+}
+
+/* ---- connecting ---- */
+
+/* The token file's contents without trailing whitespace. */
+static int read_token(const char *path, char *token, size_t len)
+{
+    FILE *f = fopen(path, "r");
+    if (!f) {
+        fprintf(stderr, "msc-client: token file %s: %s\n", path, strerror(errno));
+        return EXIT_USAGE;
+    }
+    size_t n = fread(token, 1, len - 1, f);
+    int bad = ferror(f) || !feof(f);
+    fclose(f);
+    if (bad) {
+        fprintf(stderr, "msc-client: token file %s: unreadable or over %zu bytes\n",
+                path, len - 2);
+        return EXIT_USAGE;
+    }
+    while (n > 0 && strchr(" \t\r\n", token[n - 1]))
+        n--;
+    token[n] = '\0';
+    return EXIT_OK;
+}
+
+/* Connects and says hello; hello (may be NULL) gets the server's answer. */
+static int open_client(const globals *g, msc_client **c, Msc__HelloResponse **hello)
+{
+    char token[4096];
+    if (g->token_file) {
+        int rc = read_token(g->token_file, token, sizeof token);
+        if (rc)
+            return rc;
+    }
+    msc_client_err err;
+    if (msc_client_connect(g->server, MSC_CLIENT_CONNECT_TIMEOUT_MS, c, &err)) {
+        if (err.status == MSC_CLIENT_EINPUT)
+            return usage_error(NULL, "%s", err.msg);
+        return report(&err);
+    }
+    if (msc_client_hello(*c, g->token_file ? token : NULL, CLIENT_NAME, hello, &err)) {
+        msc_client_close(*c);
+        *c = NULL;
+        if (err.status == MSC_CLIENT_ESERVER &&
+            err.server_code == MSC__ERROR_CODE__UNAUTHENTICATED)
+            fprintf(stderr, "msc-client: %s (check --token-file or MSC_TOKEN_FILE)\n",
+                    err.msg);
+        else
+            fprintf(stderr, "msc-client: %s\n", err.msg);
+        return exit_code(&err);
+    }
+    return EXIT_OK;
+}
+
+/* ---- progress ---- */
+
+typedef struct progress {
+    int tty;
+    int shown; /* something was printed; on a tty, the line is open */
+    int state, stage;
+    uint32_t done, total;
+} progress;
+
+/* "running graph 3/5", "queued", "done" */
+static void describe(const Msc__JobStatus *st, char *out, size_t len)
+{
+    char state[32], stage[32];
+    msc_client_enum_name(&msc__job_state__descriptor, st->state, NULL, state, sizeof state);
+    if (st->state == MSC__JOB_STATE__RUNNING && st->has_stage &&
+        st->stage != MSC__STAGE__STAGE_NONE) {
+        msc_client_enum_name(&msc__stage__descriptor, st->stage, "STAGE_", stage, sizeof stage);
+        if (st->has_total && st->total > 0)
+            snprintf(out, len, "%s %s %u/%u", state, stage, st->done, st->total);
+        else
+            snprintf(out, len, "%s %s", state, stage);
+    } else {
+        snprintf(out, len, "%s", state);
+    }
+}
+
+static void show_progress(void *ctx, const Msc__JobStatus *st)
+{
+    progress *p = ctx;
+    int stage = st->has_stage ? (int)st->stage : 0;
+    uint32_t done = st->has_done ? st->done : 0, total = st->has_total ? st->total : 0;
+    if (p->shown && p->state == (int)st->state && p->stage == stage &&
+        p->done == done && p->total == total)
+        return;
+    p->state = (int)st->state;
+    p->stage = stage;
+    p->done = done;
+    p->total = total;
+    p->shown = 1;
+    char text[96];
+    describe(st, text, sizeof text);
+    if (!p->tty) {
+        fprintf(stderr, "job %s: %s\n", st->job_id, text);
+        return;
+    }
+    enum { WIDTH = 30 };
+    char bar[WIDTH + 1];
+    uint32_t shown = done < total ? done : total;
+    size_t filled = st->state == MSC__JOB_STATE__DONE ? WIDTH
+                    : total ? (size_t)((uint64_t)shown * WIDTH / total) : 0;
+    for (size_t i = 0; i < WIDTH; i++)
+        bar[i] = i < filled ? '#' : '.';
+    bar[WIDTH] = '\0';
+    fprintf(stderr, "\r\033[Kjob %s [%s] %s", st->job_id, bar, text);
+    fflush(stderr);
+}
+
+static int wait_job(msc_client *c, const char *job)
+{
+    progress p = {.tty = isatty(STDERR_FILENO)};
+    msc_client_err err;
+    int rc = msc_client_wait(c, job, 0, show_progress, &p, NULL, &err);
+    if (p.tty && p.shown)
+        fputc('\n', stderr);
+    return rc ? report(&err) : EXIT_OK;
+}
+
+/* ---- commands ---- */
+
+typedef struct submit_opts {
+    const char *name;
+    Msc__Params params;
+    int wait;
+} submit_opts;
+
+static int submit_option(void *ctx, int opt, const char *arg)
+{
+    submit_opts *o = ctx;
+    Msc__Params *p = &o->params;
+    int v;
+    switch (opt) {
+    case 'n':
+        o->name = arg;
+        return -1;
+    case 'w':
+        o->wait = 1;
+        return -1;
+    case 'e':
+        p->has_extremities = 1;
+        return parse_u32(arg, &p->extremities)
+                   ? usage_error("submit", "--extremities: '%s' is not a whole number", arg)
+                   : -1;
+    case 's':
+        p->has_samples = 1;
+        return parse_u32(arg, &p->samples)
+                   ? usage_error("submit", "--samples: '%s' is not a whole number", arg)
+                   : -1;
+    case 'k':
+        p->has_keep = 1;
+        return parse_u32(arg, &p->keep)
+                   ? usage_error("submit", "--keep: '%s' is not a whole number", arg)
+                   : -1;
+    case 'm':
+        if (parse_enum(&msc__method__descriptor, arg, &v))
+            return usage_error("submit", "--method: '%s' is not dp, sequential or exhaustive", arg);
+        p->has_method = 1;
+        p->method = (Msc__Method)v;
+        return -1;
+    case 'g':
+        if (parse_enum(&msc__geodesic__descriptor, arg, &v))
+            return usage_error("submit", "--geodesic: '%s' is not fmm or dijkstra", arg);
+        p->has_geodesic = 1;
+        p->geodesic = (Msc__Geodesic)v;
+        return -1;
+    default:
+        return EXIT_USAGE;
+    }
+}
+
+/* Hashes every file before any network use, so an unreadable file fails
+ * fast. digests: n * 32 bytes out. */
+static int hash_files(char **paths, size_t n, uint8_t *digests)
+{
+    for (size_t i = 0; i < n; i++) {
+        struct stat st;
+        if (stat(paths[i], &st) == 0 && !S_ISREG(st.st_mode)) {
+            fprintf(stderr, "msc-client: %s: not a regular file\n", paths[i]);
+            return EXIT_INPUT;
+        }
+        if (msc_sha256_file(paths[i], digests + i * MSC_SHA256_LEN)) {
+            fprintf(stderr, "msc-client: %s: %s\n", paths[i], strerror(errno));
+            return EXIT_INPUT;
+        }
+    }
+    return EXIT_OK;
+}
+
+/* Uploads file i unless an earlier file with the same digest was uploaded. */
+static int upload_lacking(msc_client *c, char **paths, size_t n,
+                          const uint8_t *digests, const unsigned char *lacking)
+{
+    for (size_t i = 0; i < n; i++) {
+        const uint8_t *d = digests + i * MSC_SHA256_LEN;
+        int seen = 0;
+        for (size_t j = 0; j < i && !seen; j++)
+            seen = lacking[j] && memcmp(d, digests + j * MSC_SHA256_LEN, MSC_SHA256_LEN) == 0;
+        if (!lacking[i] || seen)
+            continue;
+        uint8_t sent[MSC_SHA256_LEN];
+        Msc__PutMeshResponse *pr;
+        msc_client_err err;
+        if (msc_client_put_file(c, paths[i], sent, &pr, &err)) {
+            /* The server judged the file itself: an input error. */
+            int refused = err.status == MSC_CLIENT_ESERVER &&
+                          (err.server_code == MSC__ERROR_CODE__INVALID_MESH ||
+                           err.server_code == MSC__ERROR_CODE__LIMIT_EXCEEDED);
+            int rc = report(&err);
+            return refused ? EXIT_INPUT : rc;
+        }
+        fprintf(stderr, "msc-client: uploaded %s: %u vertices, %u faces\n", paths[i],
+                pr->vertices, pr->faces);
+        msc__put_mesh_response__free_unpacked(pr, NULL);
+        if (memcmp(sent, d, MSC_SHA256_LEN) != 0) {
+            fprintf(stderr, "msc-client: %s: changed while being uploaded; run the "
+                            "command again\n", paths[i]);
+            return EXIT_INPUT;
+        }
+    }
+    return EXIT_OK;
+}
+
+static int cmd_submit(const globals *g, int argc, char **argv)
+{
+    static const struct option longopts[] = {
+        {"name", required_argument, NULL, 'n'},
+        {"extremities", required_argument, NULL, 'e'},
+        {"samples", required_argument, NULL, 's'},
+        {"keep", required_argument, NULL, 'k'},
+        {"method", required_argument, NULL, 'm'},
+        {"geodesic", required_argument, NULL, 'g'},
+        {"wait", no_argument, NULL, 'w'},
+        {"help", no_argument, NULL, 'h'},
+        {0}};
+    submit_opts o = {.params = MSC__PARAMS__INIT};
+    int rc = parse_options(find_command("submit"), argc, argv, ":h", longopts,
+                           submit_option, &o);
+    if (rc >= 0)
+        return rc;
+    size_t n = (size_t)(argc - optind);
+    char **paths = argv + optind;
+    if (n == 0)
+        return usage_error("submit", "%s", "expects at least one MESH file");
+    uint8_t *digests = malloc(n * MSC_SHA256_LEN);
+    unsigned char *lacking = calloc(n, 1);
+    const char **names = malloc(n * sizeof *names);
+    msc_client *c = NULL;
+    char *job = NULL;
+    msc_client_err err;
+    if (!digests || !lacking || !names) {
+        fprintf(stderr, "msc-client: out of memory\n");
+        rc = EXIT_FAILED;
+        goto out;
+    }
+    if ((rc = hash_files(paths, n, digests)) || (rc = open_client(g, &c, NULL)))
+        goto out;
+    if (msc_client_missing(c, digests, n, lacking, &err)) {
+        rc = report(&err);
+        goto out;
+    }
+    if ((rc = upload_lacking(c, paths, n, digests, lacking)))
+        goto out;
+    for (size_t i = 0; i < n; i++) {
+        const char *slash = strrchr(paths[i], '/');
+        names[i] = slash ? slash + 1 : paths[i];
+    }
+    if (msc_client_submit(c, digests, n, names, &o.params, o.name, &job, &err)) {
+        rc = report(&err);
+        goto out;
+    }
+    printf("%s\n", job);
+    fflush(stdout);
+    rc = o.wait ? wait_job(c, job) : EXIT_OK;
+out:
+    free(job);
+    msc_client_close(c);
+    free(digests);
+    free(lacking);
+    free(names);
+    return rc;
+}
+
+/* "2024-05-01 12:00:00" in UTC, or "-" for a missing or absurd time. */
+static const char *format_time(int has, double t, char *buf, size_t len)
+{
+    if (!has || !isfinite(t) || t < 0 || t > 1e11)
+        return "-";
+    time_t s = (time_t)t;
+    struct tm tm;
+    gmtime_r(&s, &tm);
+    strftime(buf, len, "%Y-%m-%d %H:%M:%S", &tm);
+    return buf;
+}
+
+static void print_status(const Msc__JobStatus *st)
+{
+    char text[96], name[256], buf[32], method[32], geodesic[32];
+    printf("job        %s\n", st->job_id);
+    if (st->name) {
+        msc_client_sanitize(st->name, name, sizeof name);
+        printf("name       %s\n", name);
+    }
+    describe(st, text, sizeof text);
+    printf("state      %s\n", text);
+    if (st->has_shapes)
+        printf("shapes     %u\n", st->shapes);
+    if (st->params)
+        printf("params     extremities=%u samples=%u keep=%u method=%s geodesic=%s\n",
+               st->params->extremities, st->params->samples, st->params->keep,
+               msc_client_enum_name(&msc__method__descriptor, st->params->method, NULL,
+                                    method, sizeof method),
+               msc_client_enum_name(&msc__geodesic__descriptor, st->params->geodesic,
+                                    NULL, geodesic, sizeof geodesic));
+    printf("submitted  %s UTC\n", format_time(st->has_submitted_at, st->submitted_at, buf, sizeof buf));
+    printf("started    %s UTC\n", format_time(st->has_started_at, st->started_at, buf, sizeof buf));
+    printf("finished   %s UTC\n", format_time(st->has_finished_at, st->finished_at, buf, sizeof buf));
+    if (st->has_profiles_hit || st->has_profiles_computed)
+        printf("profiles   %u from cache, %u computed\n", st->profiles_hit,
+               st->profiles_computed);
+    if (st->error) {
+        char why[512];
+        msc_client_sanitize(st->error, why, sizeof why);
+        printf("error      %s\n", why);
+    }
+}
+
+/* status, wait and cancel: one JOB, a connection, then act. */
+static int job_command(const globals *g, int argc, char **argv, const char *name)
+{
+    const char *job;
+    int rc = parse_job_arg(find_command(name), argc, argv, &job);
+    if (rc >= 0)
+        return rc;
+    msc_client *c;
+    if ((rc = open_client(g, &c, NULL)))
+        return rc;
+    msc_client_err err;
+    Msc__JobStatus *st = NULL;
+    if (strcmp(name, "wait") == 0) {
+        rc = wait_job(c, job);
+    } else if (strcmp(name, "status") == 0) {
+        rc = msc_client_status(c, job, &st, &err) ? report(&err) : EXIT_OK;
+        if (st)
+            print_status(st);
+    } else {
+        rc = msc_client_cancel(c, job, &st, &err) ? report(&err) : EXIT_OK;
+        if (st) {
+            char text[96];
+            describe(st, text, sizeof text);
+            printf("%s %s\n", st->job_id, text);
+        }
+    }
+    msc__job_status__free_unpacked(st, NULL);
+    msc_client_close(c);
+    return rc;
+}
+
+static int cmd_status(const globals *g, int argc, char **argv)
+{
+    return job_command(g, argc, argv, "status");
+}
+
+static int cmd_wait(const globals *g, int argc, char **argv)
+{
+    return job_command(g, argc, argv, "wait");
+}
+
+static int cmd_cancel(const globals *g, int argc, char **argv)
+{
+    return job_command(g, argc, argv, "cancel");
+}
+
+typedef struct fetch_opts {
+    int csv;
+    const char *out;
+} fetch_opts;
+
+static int fetch_option(void *ctx, int opt, const char *arg)
+{
+    fetch_opts *o = ctx;
+    if (opt == 'o') {
+        o->out = arg;
+        return -1;
+    }
+    if (strcmp(arg, "json") != 0 && strcmp(arg, "csv") != 0)
+        return usage_error("fetch", "--format: '%s' is not json or csv", arg);
+    o->csv = strcmp(arg, "csv") == 0;
+    return -1;
+}
+
+static int write_result(FILE *f, const Msc__Result *r, int csv, msc_client_err *err)
+{
+    return csv ? msc_result_write_csv(f, r, err) : msc_result_write_json(f, r, err);
+}
+
+/* Writes to a temporary file next to path, then renames it over path, so a
+ * reader never sees a half-written result. */
+static int write_atomic(const char *path, const Msc__Result *r, int csv)
+{
+    size_t len = strlen(path) + 16;
+    char *tmp = malloc(len);
+    if (!tmp) {
+        fprintf(stderr, "msc-client: out of memory\n");
+        return EXIT_FAILED;
+    }
+    snprintf(tmp, len, "%s.tmp.XXXXXX", path);
+    int fd = mkstemp(tmp);
+    if (fd < 0) {
+        fprintf(stderr, "msc-client: cannot create %s: %s\n", tmp, strerror(errno));
+        free(tmp);
+        return EXIT_FAILED;
+    }
+    mode_t mask = umask(0);
+    umask(mask);
+    fchmod(fd, 0666 & ~mask);
+    FILE *f = fdopen(fd, "w");
+    msc_client_err err;
+    int rc = f ? write_result(f, r, csv, &err) : msc_client_fail(&err, MSC_CLIENT_EINPUT, "%s", strerror(errno));
+    if (!rc && (fflush(f) != 0 || fsync(fd) != 0))
+        rc = msc_client_fail(&err, MSC_CLIENT_EINPUT, "%s", strerror(errno));
+    if (f ? fclose(f) != 0 : close(fd) != 0)
+        rc = rc ? rc : msc_client_fail(&err, MSC_CLIENT_EINPUT, "%s", strerror(errno));
+    if (!rc && rename(tmp, path) != 0)
+        rc = msc_client_fail(&err, MSC_CLIENT_EINPUT, "%s", strerror(errno));
+    if (rc) {
+        unlink(tmp);
+        fprintf(stderr, "msc-client: cannot write %s: %s\n", path, err.msg);
+        rc = EXIT_FAILED;
+    }
+    free(tmp);
+    return rc;
+}
+
+static int cmd_fetch(const globals *g, int argc, char **argv)
+{
+    static const struct option longopts[] = {
+        {"format", required_argument, NULL, 'f'},
+        {"output", required_argument, NULL, 'o'},
+        {"help", no_argument, NULL, 'h'},
+        {0}};
+    fetch_opts o = {0};
+    const command *cmd = find_command("fetch");
+    int rc = parse_options(cmd, argc, argv, ":ho:", longopts, fetch_option, &o);
+    if (rc >= 0)
+        return rc;
+    if (argc - optind != 1)
+        return usage_error("fetch", "%s", "expects exactly one JOB");
+    const char *job = argv[optind];
+    if (!msc_client_job_id_ok(job))
+        return usage_error("fetch", "'%s' is not a job id", job);
+    msc_client *c;
+    if ((rc = open_client(g, &c, NULL)))
+        return rc;
+    Msc__Result *r;
+    msc_client_err err;
+    if (msc_client_fetch(c, job, &r, &err)) {
+        msc_client_close(c);
+        return report(&err);
+    }
+    msc_client_close(c);
+    if (o.out) {
+        rc = write_atomic(o.out, r, o.csv);
+    } else if (write_result(stdout, r, o.csv, &err)) {
+        fprintf(stderr, "msc-client: %s\n", err.msg);
+        rc = EXIT_FAILED;
+    } else if (fflush(stdout) != 0) {
+        fprintf(stderr, "msc-client: cannot write to standard output: %s\n", strerror(errno));
+        rc = EXIT_FAILED;
+    }
+    msc__result__free_unpacked(r, NULL);
+    return rc;
+}
+
+/* Commands without arguments: parse, then connect. -1 means go on. */
+static int start_plain(const globals *g, const char *name, int argc, char **argv,
+                       msc_client **c, Msc__HelloResponse **hello)
+{
+    int rc = parse_no_args(find_command(name), argc, argv);
+    if (rc >= 0)
+        return rc;
+    return (rc = open_client(g, c, hello)) ? rc : -1;
+}
+
+static int cmd_list(const globals *g, int argc, char **argv)
+{
+    msc_client *c;
+    int rc = start_plain(g, "list", argc, argv, &c, NULL);
+    if (rc >= 0)
+        return rc;
+    Msc__ListResponse *l;
+    msc_client_err err;
+    rc = msc_client_list(c, 0, &l, &err);
+    msc_client_close(c);
+    if (rc)
+        return report(&err);
+    printf("%-20s %-24s %6s  %-19s  %s\n", "JOB", "STATE", "SHAPES", "SUBMITTED (UTC)",
+           "NAME");
+    for (size_t i = 0; i < l->n_jobs; i++) {
+        const Msc__JobStatus *st = l->jobs[i];
+        char text[96], shapes[16] = "-", when[32], name[256];
+        describe(st, text, sizeof text);
+        if (st->has_shapes)
+            snprintf(shapes, sizeof shapes, "%u", st->shapes);
+        msc_client_sanitize(st->name ? st->name : "", name, sizeof name);
+        printf("%-20s %-24s %6s  %-19s  %s\n", st->job_id, text, shapes,
+               format_time(st->has_submitted_at, st->submitted_at, when, sizeof when),
+               name);
+    }
+    msc__list_response__free_unpacked(l, NULL);
+    return EXIT_OK;
+}
+
+static int cmd_ping(const globals *g, int argc, char **argv)
+{
+    msc_client *c;
+    Msc__HelloResponse *h;
+    int rc = start_plain(g, "ping", argc, argv, &c, &h);
+    if (rc >= 0)
+        return rc;
+    double ms;
+    msc_client_err err;
+    rc = msc_client_ping(c, &ms, &err);
+    msc_client_close(c);
+    if (!rc) {
+        char server[128];
+        msc_client_sanitize(h->server, server, sizeof server);
+        printf("ok %s (protocol %u) %.1f ms\n", server, h->protocol_version, ms);
+    }
+    msc__hello_response__free_unpacked(h, NULL);
+    return rc ? report(&err) : EXIT_OK;
+}
+
+static int cmd_stats(const globals *g, int argc, char **argv)
+{
+    msc_client *c;
+    int rc = start_plain(g, "stats", argc, argv, &c, NULL);
+    if (rc >= 0)
+        return rc;
+    Msc__StatsResponse *s;
+    msc_client_err err;
+    rc = msc_client_stats(c, &s, &err);
+    msc_client_close(c);
+    if (rc)
+        return report(&err);
+    char server[128];
+    msc_client_sanitize(s->server, server, sizeof server);
+    printf("server             %s\n", server);
+    if (s->has_uptime_s && isfinite(s->uptime_s))
+        printf("uptime_s           %.1f\n", s->uptime_s);
+    const struct {
+        const char *name;
+        int has;
+        uint64_t value;
+    } counts[] = {
+        {"workers", s->has_workers, s->workers},
+        {"jobs_queued", s->has_jobs_queued, s->jobs_queued},
+        {"jobs_running", s->has_jobs_running, s->jobs_running},
+        {"jobs_done", s->has_jobs_done, s->jobs_done},
+        {"jobs_failed", s->has_jobs_failed, s->jobs_failed},
+        {"meshes", s->has_meshes, s->meshes},
+        {"profiles_cached", s->has_profiles_cached, s->profiles_cached},
+        {"cache_hits", s->has_cache_hits, s->cache_hits},
+        {"cache_misses", s->has_cache_misses, s->cache_misses},
+        {"connections", s->has_connections, s->connections},
+    };
+    for (size_t i = 0; i < sizeof counts / sizeof counts[0]; i++)
+        if (counts[i].has)
+            printf("%-18s %llu\n", counts[i].name, (unsigned long long)counts[i].value);
+    msc__stats_response__free_unpacked(s, NULL);
+    return EXIT_OK;
+}
+
+static const command commands[] = {
+    {"submit", cmd_submit, "submit [options] MESH...",
+     "Hashes each MESH file (SHA-256), asks the server which it lacks, uploads\n"
+     "only those (format from the extension: .ply, .off, .obj), submits the\n"
+     "collection in the order given, named by the files' base names, and\n"
+     "prints the job id alone on stdout.\n"
+     "\n"
+     "options (unset ones take the server's defaults):\n"
+     "  --name NAME          a name for the job\n"
+     "  --extremities N      extremities per shape, N (default 6)\n"
+     "  --samples N          dense samples per shape, N-hat (default 50)\n"
+     "  --keep R             extremity maps kept per pair, R (default 16)\n"
+     "  --method M           dp, sequential or exhaustive (default dp)\n"
+     "  --geodesic G         fmm or dijkstra (default fmm)\n"
+     "  --wait               then wait for the job, showing progress on stderr;\n"
+     "                       exit 1 if it fails or is cancelled\n"
+     "\n"
+     "Each upload is reported on stderr ('msc-client: uploaded FILE: V vertices,\n"
+     "F faces'). A mesh the server refuses is reported as\n"
+     "'msc-client: FILE: reason' (exit 4).\n"},
+    {"status", cmd_status, "status JOB",
+     "Prints the job's state, progress, parameters, times (UTC), cache use\n"
+     "and error. Exits 0 whenever the server reported the job.\n"},
+    {"wait", cmd_wait, "wait JOB",
+     "Polls the job until it ends, showing its progress on stderr (a bar on a\n"
+     "terminal, a line per change otherwise). Exits 0 when it is done, 1 when\n"
+     "it failed (the reason on stderr) or was cancelled.\n"},
+    {"fetch", cmd_fetch, "fetch JOB [--format json|csv] [-o FILE]",
+     "Writes the result of a finished job: its shapes, their extremities and\n"
+     "samples, and the maps between every pair of shapes. Vertex ids are\n"
+     "0-based in each uploaded file's own vertex order.\n"
+     "\n"
+     "options:\n"
+     "  --format json|csv    the output format (default json; schema in\n"
+     "                       proto/README.md)\n"
+     "  -o, --output FILE    write FILE (atomically: a temporary file renamed\n"
+     "                       over it) instead of stdout\n"},
+    {"list", cmd_list, "list",
+     "Lists the newest jobs (up to 100): id, state, shapes, submission time,\n"
+     "name.\n"},
+    {"cancel", cmd_cancel, "cancel JOB",
+     "Cancels a queued or running job and prints its resulting state. A job\n"
+     "that already ended is left as it is.\n"},
+    {"ping", cmd_ping, "ping",
+     "Says hello and pings the server; prints e.g.\n"
+     "'ok mscd 0.1 (protocol 1) 0.4 ms'.\n"},
+    {"stats", cmd_stats, "stats",
+     "Prints the server's counters: uptime, workers, jobs per state, meshes,\n"
+     "cached profiles, cache hits and misses, connections.\n"},
+};
+
+static const command *find_command(const char *name)
+{
+    for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
+        if (strcmp(commands[i].name, name) == 0)
+            return &commands[i];
+    return NULL;
+}
+
+static const char *env(const char *name)
+{
+    const char *v = getenv(name);
+    return v && *v ? v : NULL;
+}
+
+int main(int argc, char **argv)
+{
+    static const struct option longopts[] = {
+        {"server", required_argument, NULL, 's'},
+        {"token-file", required_argument, NULL, 't'},
+        {"help", no_argument, NULL, 'h'},
+        {0}};
+    globals g = {env("MSC_SERVER"), env("MSC_TOKEN_FILE")};
+    if (!g.server)
+        g.server = MSC_CLIENT_DEFAULT_SERVER;
+    opterr = 0;
+    int opt;
+    /* '+': stop at the command; its options are its own. */
+    while ((opt = getopt_long(argc, argv, "+:h", longopts, NULL)) != -1) {
+        switch (opt) {
+        case 's':
+            g.server = optarg;
+            break;
+        case 't':
+            g.token_file = optarg;
+            break;
+        case 'h':
+            usage(stdout);
+            return EXIT_OK;
+        default:
+            return option_error(NULL, opt, argv);
+        }
+    }
+    if (optind >= argc)
+        return usage_error(NULL, "%s", "no COMMAND given");
+    const command *cmd = find_command(argv[optind]);
+    if (!cmd)
+        return usage_error(NULL, "unknown command '%s'", argv[optind]);
+    return cmd->run(&g, argc - optind, argv + optind);
+}

@@ -1,0 +1,784 @@
+/* The client end of the msc protocol (proto/README.md): connecting with a
+ * timeout, hello, and one function per request. Each sends one Request
+ * frame, reads one Response frame and checks it before anything in it is
+ * used; after a protocol failure the stream position is unknown, so the
+ * connection refuses further calls instead of misreading later frames. */
+#include "msc_client.h"
+
+#include "frame.h"
+#include "sha256.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <netdb.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <poll.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+struct msc_client {
+    int fd;
+    int broken;         /* set after a protocol failure */
+    int timeout_ms;
+    uint32_t max_frame; /* the server's limit on requests, from hello */
+    char label[280];    /* the peer, for messages */
+};
+
+/* Grace period for reading the server's explanation after a failed send
+ * (it refuses an oversized frame with LIMIT_EXCEEDED and closes). */
+#define EXPLAIN_TIMEOUT_MS 1000
+
+/* ---- connecting ---- */
+
+/* "HOST:PORT", "HOST", "[V6]:PORT", or a bare IPv6 address. */
+static int split_addr(const char *addr, char *host, size_t hostlen, char *port,
+                      size_t portlen)
+{
+    const char *h = addr, *p = NULL;
+    size_t hl;
+    if (addr[0] == '[') {
+        const char *close = strchr(addr, ']');
+        if (!close || (close[1] && close[1] != ':'))
+            return -1;
+        h = addr + 1;
+        hl = (size_t)(close - h);
+        p = close[1] ? close + 2 : NULL;
+    } else {
+        const char *colon = strchr(addr, ':');
+        if (colon && !strchr(colon + 1, ':')) {
+            hl = (size_t)(colon - addr);
+            p = colon + 1;
+        } else {
+            hl = strlen(addr);
+        }
+    }
+    if (hl == 0 || hl >= hostlen)
+        return -1;
+    memcpy(host, h, hl);
+    host[hl] = '\0';
+    if (!p) {
+        snprintf(port, portlen, "%d", MSC_DEFAULT_PORT);
+        return 0;
+    }
+    size_t pl = strlen(p);
+    if (pl == 0 || pl > 5 || pl >= portlen || strspn(p, "0123456789") != pl)
+        return -1;
+    long v = strtol(p, NULL, 10);
+    if (v < 1 || v > 65535)
+        return -1;
+    memcpy(port, p, pl + 1);
+    return 0;
+}
+
+/* strerror with a lowercase first letter, to read well after a colon. */
+static const char *reason(int e, char *buf, size_t len)
+{
+    snprintf(buf, len, "%s", strerror(e));
+    buf[0] = (char)tolower((unsigned char)buf[0]);
+    return buf;
+}
+
+/* Returns a connected blocking socket, or -1 with errno set. */
+static int connect_one(const struct addrinfo *ai, int timeout_ms)
+{
+    int fd = socket(ai->ai_family, SOCK_STREAM | SOCK_CLOEXEC | SOCK_NONBLOCK,
+                    ai->ai_protocol);
+    if (fd < 0)
+        return -1;
+    int e = 0;
+    if (connect(fd, ai->ai_addr, ai->ai_addrlen) < 0) {
+        e = errno;
+        if (e == EINPROGRESS) {
+            struct pollfd pfd = {.fd = fd, .events = POLLOUT};
+            int pr;
+            do
+                pr = poll(&pfd, 1, timeout_ms);
+            while (pr < 0 && errno == EINTR);
+            socklen_t sl = sizeof e;
+            if (pr == 0)
+                e = ETIMEDOUT;
+            else if (pr < 0 || getsockopt(fd, SOL_SOCKET, SO_ERROR, &e, &sl) < 0)
+                e = errno;
+        }
+    }
+    if (e == 0 && fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) & ~O_NONBLOCK) < 0)
+        e = errno;
+    if (e) {
+        close(fd);
+        errno = e;
+        return -1;
+    }
+    return fd;
+}
+
+int msc_client_connect(const char *addr, int timeout_ms, msc_client **out,
+                       msc_client_err *err)
+{
+    *out = NULL;
+    if (!addr)
+        addr = MSC_CLIENT_DEFAULT_SERVER;
+    char host[256], port[8], why[128];
+    if (split_addr(addr, host, sizeof host, port, sizeof port))
+        return msc_client_fail(err, MSC_CLIENT_EINPUT,
+                               "bad server address '%.200s': expected HOST:PORT "
+                               "with a port from 1 to 65535", addr);
+    struct addrinfo hints = {.ai_family = AF_UNSPEC, .ai_socktype = SOCK_STREAM,
+                             .ai_flags = AI_NUMERICSERV};
+    struct addrinfo *res = NULL;
+    int gr = getaddrinfo(host, port, &hints, &res);
+    if (gr)
+        return msc_client_fail(err, MSC_CLIENT_ECONNECT,
+                               "cannot resolve '%s': %s (set --server or MSC_SERVER)",
+                               host, gr == EAI_SYSTEM ? reason(errno, why, sizeof why)
+                                                      : gai_strerror(gr));
+    int fd = -1, e = 0;
+    for (const struct addrinfo *ai = res; ai && fd < 0; ai = ai->ai_next) {
+        fd = connect_one(ai, timeout_ms);
+        if (fd < 0)
+            e = errno;
+    }
+    freeaddrinfo(res);
+    if (fd < 0)
+        return msc_client_fail(err, MSC_CLIENT_ECONNECT,
+                               "cannot connect to %s: %s (is mscd running? set "
+                               "--server or MSC_SERVER)", addr,
+                               reason(e, why, sizeof why));
+    int one = 1;
+    setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+    *out = msc_client_from_fd(fd, addr);
+    if (!*out)
+        return msc_client_fail(err, MSC_CLIENT_ENOMEM, "out of memory");
+    return MSC_CLIENT_OK;
+}
+
+msc_client *msc_client_from_fd(int fd, const char *label)
+{
+    msc_client *c = calloc(1, sizeof *c);
+    if (!c) {
+        close(fd);
+        return NULL;
+    }
+    c->fd = fd;
+    c->max_frame = MSC_DEFAULT_MAX_FRAME;
+    snprintf(c->label, sizeof c->label, "%s", label ? label : "mscd");
+    msc_client_set_timeout(c, MSC_CLIENT_IO_TIMEOUT_MS);
+    return c;
+}
+
+void msc_client_set_timeout(msc_client *c, int io_timeout_ms)
+{
+    c->timeout_ms = io_timeout_ms;
+    /* Sends block when the server stops reading: bound them too (ignored
+     * when fd is not a socket). */
+    struct timeval tv = {0};
+    if (io_timeout_ms > 0) {
+        tv.tv_sec = io_timeout_ms / 1000;
+        tv.tv_usec = (io_timeout_ms % 1000) * 1000;
+    }
+    setsockopt(c->fd, SOL_SOCKET, SO_SNDTIMEO, &tv, sizeof tv);
+}
+
+void msc_client_close(msc_client *c)
+{
+    if (!c)
+        return;
+    close(c->fd);
+    free(c);
+}
+
+/* ---- one request, one response ---- */
+
+static int frame_fail(msc_client *c, int rc, uint32_t len, const char *what,
+                      msc_client_err *err)
+{
+    c->broken = 1;
+    switch (rc) {
+    case MSC_FRAME_EOF:
+        return msc_client_fail(err, MSC_CLIENT_EPROTO,
+                               "%s closed the connection without answering the "
+                               "%s request", c->label, what);
+    case MSC_FRAME_TIMEOUT:
+        return msc_client_fail(err, MSC_CLIENT_EPROTO,
+                               "%s did not answer the %s request within %d s",
+                               c->label, what, c->timeout_ms / 1000);
+    case MSC_FRAME_TOO_LARGE:
+        return msc_client_fail(err, MSC_CLIENT_EPROTO,
+                               "%s announced a %u-byte answer to the %s request, "
+                               "over the client's limit of %u bytes", c->label,
+                               len, what, MSC_DEFAULT_MAX_FRAME);
+    case MSC_FRAME_NOMEM:
+        return msc_client_fail(err, MSC_CLIENT_ENOMEM,
+                               "out of memory for a %u-byte answer from %s", len,
+                               c->label);
+    default:
+        return msc_client_fail(err, MSC_CLIENT_EPROTO,
+                               "the connection to %s broke while reading the "
+                               "answer to the %s request", c->label, what);
+    }
+}
+
+static int server_fail(msc_client *c, const Msc__Error *e, msc_client_err *err)
+{
+    char code[40], text[sizeof err->msg];
+    if (!msc_client_enum_name(&msc__error_code__descriptor, e->code, NULL, code,
+                              sizeof code))
+        snprintf(code, sizeof code, "error %d", (int)e->code);
+    msc_client_sanitize(e->message, text, sizeof text);
+    /* The server closes after these (proto/README.md, "Hello first"). */
+    if (e->code == MSC__ERROR_CODE__UNAUTHENTICATED ||
+        e->code == MSC__ERROR_CODE__UNSUPPORTED_VERSION)
+        c->broken = 1;
+    msc_client_fail(err, MSC_CLIENT_ESERVER, "%s", text[0] ? text : code);
+    if (err)
+        err->server_code = e->code;
+    return MSC_CLIENT_ESERVER;
+}
+
+static int read_response(msc_client *c, int timeout_ms, const char *what,
+                         Msc__Response **out, msc_client_err *err)
+{
+    uint8_t *buf;
+    uint32_t len;
+    int rc = msc_frame_read(c->fd, MSC_DEFAULT_MAX_FRAME, timeout_ms, &buf, &len);
+    if (rc)
+        return frame_fail(c, rc, len, what, err);
+    *out = msc__response__unpack(NULL, len, buf);
+    free(buf);
+    if (!*out) {
+        c->broken = 1;
+        return msc_client_fail(err, MSC_CLIENT_EPROTO,
+                               "%s answered the %s request with %u bytes that are "
+                               "not an msc Response (is it mscd, protocol %d?)",
+                               c->label, what, len, MSC_PROTOCOL_VERSION);
+    }
+    return MSC_CLIENT_OK;
+}
+
+/* Sends req and reads its answer, which must carry the body `want`. what
+ * names the request in messages. *out is the caller's to free. */
+static int exchange(msc_client *c, const Msc__Request *req,
+                    Msc__Response__BodyCase want, const char *what,
+                    Msc__Response **out, msc_client_err *err)
+{
+    *out = NULL;
+    if (c->broken)
+        return msc_client_fail(err, MSC_CLIENT_EPROTO,
+                               "the connection to %s is unusable after an "
+                               "earlier error; connect again", c->label);
+    size_t n = msc__request__get_packed_size(req);
+    if (n > c->max_frame)
+        return msc_client_fail(err, MSC_CLIENT_EINPUT,
+                               "the %s request would be %zu bytes, over the "
+                               "frame limit of %s (%u bytes)", what, n, c->label,
+                               c->max_frame);
+    uint8_t *buf = malloc(n ? n : 1);
+    if (!buf)
+        return msc_client_fail(err, MSC_CLIENT_ENOMEM,
+                               "out of memory for a %zu-byte %s request", n, what);
+    msc__request__pack(req, buf);
+    int rc = msc_frame_write(c->fd, buf, (uint32_t)n);
+    free(buf);
+    Msc__Response *resp = NULL;
+    if (rc) {
+        /* The server may have refused the frame and said why before closing. */
+        msc_client_err ignored;
+        if (read_response(c, EXPLAIN_TIMEOUT_MS, what, &resp, &ignored) == 0 &&
+            resp->error) {
+            rc = server_fail(c, resp->error, err);
+            msc__response__free_unpacked(resp, NULL);
+            c->broken = 1;
+            return rc;
+        }
+        msc__response__free_unpacked(resp, NULL);
+        c->broken = 1;
+        return msc_client_fail(err, MSC_CLIENT_EPROTO,
+                               "lost the connection to %s while sending the %s "
+                               "request", c->label, what);
+    }
+    rc = read_response(c, c->timeout_ms, what, &resp, err);
+    if (rc)
+        return rc;
+    if (resp->error) {
+        rc = server_fail(c, resp->error, err);
+        msc__response__free_unpacked(resp, NULL);
+        return rc;
+    }
+    if (resp->body_case != want) {
+        msc__response__free_unpacked(resp, NULL);
+        c->broken = 1;
+        return msc_client_fail(err, MSC_CLIENT_EPROTO,
+                               "%s answered the %s request with a different kind "
+                               "of response (a newer or different protocol?)",
+                               c->label, what);
+    }
+    *out = resp;
+    return MSC_CLIENT_OK;
+}
+
+static int bad_answer(msc_client *c, msc_client_err *err, const char *what,
+                      const char *why)
+{
+    c->broken = 1;
+    return msc_client_fail(err, MSC_CLIENT_EPROTO,
+                           "%s sent an invalid answer to the %s request: %s",
+                           c->label, what, why);
+}
+
+/* Checks what a JobStatus says before anyone shows or acts on it. want_id:
+ * the job asked about, or NULL (list). */
+static const char *job_status_problem(const Msc__JobStatus *js, const char *want_id)
+{
+    char b[32];
+    if (!msc_client_job_id_ok(js->job_id))
+        return "malformed job id";
+    if (want_id && strcmp(js->job_id, want_id) != 0)
+        return "status of a different job";
+    if (!msc_client_enum_name(&msc__job_state__descriptor, js->state, NULL, b, sizeof b))
+        return "unknown job state";
+    if (js->has_stage &&
+        !msc_client_enum_name(&msc__stage__descriptor, js->stage, NULL, b, sizeof b))
+        return "unknown stage";
+    if (js->params &&
+        (!msc_client_enum_name(&msc__method__descriptor, js->params->method, NULL, b, sizeof b) ||
+         !msc_client_enum_name(&msc__geodesic__descriptor, js->params->geodesic, NULL, b, sizeof b)))
+        return "unknown method or geodesic";
+    return NULL;
+}
+
+static int check_job_id_arg(const char *job_id, msc_client_err *err)
+{
+    if (msc_client_job_id_ok(job_id))
+        return MSC_CLIENT_OK;
+    char shown[64];
+    msc_client_sanitize(job_id, shown, sizeof shown);
+    return msc_client_fail(err, MSC_CLIENT_EINPUT,
+                           "'%s' is not a job id (1 to %d printable characters, "
+                           "no spaces)", shown, MSC_CLIENT_JOB_ID_MAX);
+}
+
+/* ---- the requests ---- */
+
+int msc_client_hello(msc_client *c, const char *token, const char *client_name,
+                     Msc__HelloResponse **out, msc_client_err *err)
+{
+    Msc__HelloRequest h = MSC__HELLO_REQUEST__INIT;
+    h.protocol_version = MSC_PROTOCOL_VERSION;
+    h.token = (char *)token;
+    h.client = (char *)client_name;
+    Msc__Request req = MSC__REQUEST__INIT;
+    req.body_case = MSC__REQUEST__BODY_HELLO;
+    req.hello = &h;
+    Msc__Response *resp;
+    int rc = exchange(c, &req, MSC__RESPONSE__BODY_HELLO, "hello", &resp, err);
+    if (rc)
+        return rc;
+    Msc__HelloResponse *hr = resp->hello;
+    if (hr->protocol_version != MSC_PROTOCOL_VERSION) {
+        char why[96];
+        snprintf(why, sizeof why, "it speaks protocol %u, this client %d",
+                 hr->protocol_version, MSC_PROTOCOL_VERSION);
+        msc__response__free_unpacked(resp, NULL);
+        return bad_answer(c, err, "hello", why);
+    }
+    if (hr->has_max_frame && hr->max_frame > 0)
+        c->max_frame = hr->max_frame;
+    if (out) {
+        *out = hr;
+        resp->hello = NULL;
+    }
+    msc__response__free_unpacked(resp, NULL);
+    return MSC_CLIENT_OK;
+}
+
+static double now_ms(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
+}
+
+int msc_client_ping(msc_client *c, double *rtt_ms, msc_client_err *err)
+{
+    Msc__PingRequest p = MSC__PING_REQUEST__INIT;
+    Msc__Request req = MSC__REQUEST__INIT;
+    req.body_case = MSC__REQUEST__BODY_PING;
+    req.ping = &p;
+    Msc__Response *resp;
+    double t0 = now_ms();
+    int rc = exchange(c, &req, MSC__RESPONSE__BODY_PING, "ping", &resp, err);
+    if (rc)
+        return rc;
+    if (rtt_ms)
+        *rtt_ms = now_ms() - t0;
+    msc__response__free_unpacked(resp, NULL);
+    return MSC_CLIENT_OK;
+}
+
+/* The digests as protobuf bytes fields pointing into digests (no copy). */
+static ProtobufCBinaryData *digest_fields(const uint8_t *digests, size_t n)
+{
+    ProtobufCBinaryData *b = malloc((n ? n : 1) * sizeof *b);
+    for (size_t i = 0; b && i < n; i++) {
+        b[i].len = MSC_SHA256_LEN;
+        b[i].data = (uint8_t *)digests + i * MSC_SHA256_LEN;
+    }
+    return b;
+}
+
+int msc_client_missing(msc_client *c, const uint8_t *digests, size_t n,
+                       unsigned char *lacking, msc_client_err *err)
+{
+    Msc__MissingRequest m = MSC__MISSING_REQUEST__INIT;
+    m.n_sha256 = n;
+    m.sha256 = digest_fields(digests, n);
+    if (!m.sha256)
+        return msc_client_fail(err, MSC_CLIENT_ENOMEM, "out of memory");
+    Msc__Request req = MSC__REQUEST__INIT;
+    req.body_case = MSC__REQUEST__BODY_MISSING;
+    req.missing = &m;
+    Msc__Response *resp;
+    int rc = exchange(c, &req, MSC__RESPONSE__BODY_MISSING, "missing", &resp, err);
+    free(m.sha256);
+    if (rc)
+        return rc;
+    const Msc__MissingResponse *mr = resp->missing;
+    memset(lacking, 0, n);
+    if (mr->n_sha256 > n)
+        rc = bad_answer(c, err, "missing", "more digests than were asked about");
+    /* O(n * answers) compares; collections are small next to their meshes. */
+    for (size_t j = 0; !rc && j < mr->n_sha256; j++) {
+        int found = 0;
+        for (size_t i = 0; i < n && mr->sha256[j].len == MSC_SHA256_LEN; i++)
+            if (memcmp(mr->sha256[j].data, digests + i * MSC_SHA256_LEN,
+                       MSC_SHA256_LEN) == 0) {
+                lacking[i] = 1;
+                found = 1;
+            }
+        if (!found)
+            rc = bad_answer(c, err, "missing", "a digest that was not asked about");
+    }
+    msc__response__free_unpacked(resp, NULL);
+    return rc;
+}
+
+/* put_mesh; digest gets the SHA-256 of data, which the server must echo. */
+static int put_mesh_digest(msc_client *c, const char *name, Msc__MeshFormat format,
+                           const uint8_t *data, size_t len, uint8_t *digest,
+                           Msc__PutMeshResponse **out, msc_client_err *err)
+{
+    if (len > UINT32_MAX)
+        return msc_client_fail(err, MSC_CLIENT_EINPUT,
+                               "%zu bytes is too large for one frame", len);
+    msc_sha256_buf(data, len, digest);
+    Msc__PutMeshRequest p = MSC__PUT_MESH_REQUEST__INIT;
+    p.name = (char *)name;
+    p.has_format = 1;
+    p.format = format;
+    p.data.len = len;
+    p.data.data = (uint8_t *)data;
+    Msc__Request req = MSC__REQUEST__INIT;
+    req.body_case = MSC__REQUEST__BODY_PUT_MESH;
+    req.put_mesh = &p;
+    Msc__Response *resp;
+    int rc = exchange(c, &req, MSC__RESPONSE__BODY_PUT_MESH, "put_mesh", &resp, err);
+    if (rc)
+        return rc;
+    const Msc__PutMeshResponse *pr = resp->put_mesh;
+    if (pr->sha256.len != MSC_SHA256_LEN ||
+        memcmp(pr->sha256.data, digest, MSC_SHA256_LEN) != 0)
+        rc = bad_answer(c, err, "put_mesh",
+                        "it stored the mesh under a different SHA-256 than its bytes have");
+    if (!rc && out) {
+        *out = resp->put_mesh;
+        resp->put_mesh = NULL;
+    }
+    msc__response__free_unpacked(resp, NULL);
+    return rc;
+}
+
+int msc_client_put_mesh(msc_client *c, const char *name, Msc__MeshFormat format,
+                        const uint8_t *data, size_t len,
+                        Msc__PutMeshResponse **out, msc_client_err *err)
+{
+    uint8_t digest[MSC_SHA256_LEN];
+    return put_mesh_digest(c, name, format, data, len, digest, out, err);
+}
+
+Msc__MeshFormat msc_client_format_from_name(const char *path)
+{
+    const char *dot = strrchr(path, '.');
+    if (!dot || strchr(dot, '/'))
+        return MSC__MESH_FORMAT__FORMAT_AUTO;
+    if (strcasecmp(dot, ".ply") == 0)
+        return MSC__MESH_FORMAT__PLY;
+    if (strcasecmp(dot, ".off") == 0)
+        return MSC__MESH_FORMAT__OFF;
+    if (strcasecmp(dot, ".obj") == 0)
+        return MSC__MESH_FORMAT__OBJ;
+    return MSC__MESH_FORMAT__FORMAT_AUTO;
+}
+
+/* Reads a whole regular file; *data is malloc'ed. */
+static int read_file(const char *path, uint8_t **data, size_t *len,
+                     msc_client_err *err)
+{
+    char why[128];
+    *data = NULL;
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return msc_client_fail(err, MSC_CLIENT_EINPUT, "%s",
+                               reason(errno, why, sizeof why));
+    struct stat st;
+    int rc = MSC_CLIENT_OK;
+    if (fstat(fileno(f), &st) < 0)
+        rc = msc_client_fail(err, MSC_CLIENT_EINPUT, "%s", reason(errno, why, sizeof why));
+    else if (!S_ISREG(st.st_mode))
+        rc = msc_client_fail(err, MSC_CLIENT_EINPUT, "not a regular file");
+    else if ((uint64_t)st.st_size > UINT32_MAX)
+        rc = msc_client_fail(err, MSC_CLIENT_EINPUT,
+                             "%lld bytes is too large for one frame",
+                             (long long)st.st_size);
+    size_t n = rc ? 0 : (size_t)st.st_size;
+    uint8_t *b = rc ? NULL : malloc(n ? n : 1);
+    if (!rc && !b)
+        rc = msc_client_fail(err, MSC_CLIENT_ENOMEM, "out of memory for %zu bytes", n);
+    if (!rc && fread(b, 1, n, f) != n)
+        rc = msc_client_fail(err, MSC_CLIENT_EINPUT,
+                             ferror(f) ? "read error" : "file shrank while being read");
+    fclose(f);
+    if (rc) {
+        free(b);
+        return rc;
+    }
+    *data = b;
+    *len = n;
+    return MSC_CLIENT_OK;
+}
+
+int msc_client_put_file(msc_client *c, const char *path, uint8_t *digest,
+                        Msc__PutMeshResponse **out, msc_client_err *err)
+{
+    uint8_t *data, local[MSC_SHA256_LEN];
+    size_t len = 0;
+    int rc = read_file(path, &data, &len, err);
+    if (!rc) {
+        const char *slash = strrchr(path, '/');
+        rc = put_mesh_digest(c, slash ? slash + 1 : path,
+                             msc_client_format_from_name(path), data, len,
+                             digest ? digest : local, out, err);
+        free(data);
+    }
+    if (rc == MSC_CLIENT_EINPUT ||
+        (rc == MSC_CLIENT_ESERVER && err &&
+         (err->server_code == MSC__ERROR_CODE__INVALID_MESH ||
+          err->server_code == MSC__ERROR_CODE__LIMIT_EXCEEDED)))
+        msc_client_err_prefix(err, "%s", path);
+    return rc;
+}
+
+int msc_client_submit(msc_client *c, const uint8_t *digests, size_t n,
+                      const char *const *names, const Msc__Params *params,
+                      const char *job_name, char **job_id, msc_client_err *err)
+{
+    *job_id = NULL;
+    Msc__SubmitRequest s = MSC__SUBMIT_REQUEST__INIT;
+    s.n_sha256 = n;
+    s.sha256 = digest_fields(digests, n);
+    if (!s.sha256)
+        return msc_client_fail(err, MSC_CLIENT_ENOMEM, "out of memory");
+    s.n_names = names ? n : 0;
+    s.names = (char **)names;
+    s.params = (Msc__Params *)params;
+    s.name = (char *)job_name;
+    Msc__Request req = MSC__REQUEST__INIT;
+    req.body_case = MSC__REQUEST__BODY_SUBMIT;
+    req.submit = &s;
+    Msc__Response *resp;
+    int rc = exchange(c, &req, MSC__RESPONSE__BODY_SUBMIT, "submit", &resp, err);
+    free(s.sha256);
+    if (rc)
+        return rc;
+    if (!msc_client_job_id_ok(resp->submit->job_id))
+        rc = bad_answer(c, err, "submit", "malformed job id");
+    else if (!(*job_id = strdup(resp->submit->job_id)))
+        rc = msc_client_fail(err, MSC_CLIENT_ENOMEM, "out of memory");
+    msc__response__free_unpacked(resp, NULL);
+    return rc;
+}
+
+/* status and cancel: a job id in, a checked JobStatus out. */
+static int job_call(msc_client *c, const char *job_id, int cancel,
+                    Msc__JobStatus **out, msc_client_err *err)
+{
+    *out = NULL;
+    int rc = check_job_id_arg(job_id, err);
+    if (rc)
+        return rc;
+    Msc__StatusRequest sr = MSC__STATUS_REQUEST__INIT;
+    Msc__CancelRequest cr = MSC__CANCEL_REQUEST__INIT;
+    Msc__Request req = MSC__REQUEST__INIT;
+    const char *what = cancel ? "cancel" : "status";
+    if (cancel) {
+        cr.job_id = (char *)job_id;
+        req.body_case = MSC__REQUEST__BODY_CANCEL;
+        req.cancel = &cr;
+    } else {
+        sr.job_id = (char *)job_id;
+        req.body_case = MSC__REQUEST__BODY_STATUS;
+        req.status = &sr;
+    }
+    Msc__Response *resp;
+    rc = exchange(c, &req,
+                  cancel ? MSC__RESPONSE__BODY_CANCEL : MSC__RESPONSE__BODY_STATUS,
+                  what, &resp, err);
+    if (rc)
+        return rc;
+    Msc__JobStatus **slot = cancel ? &resp->cancel->job : &resp->status->job;
+    const char *why = job_status_problem(*slot, job_id);
+    if (why) {
+        rc = bad_answer(c, err, what, why);
+    } else {
+        *out = *slot;
+        *slot = NULL;
+    }
+    msc__response__free_unpacked(resp, NULL);
+    return rc;
+}
+
+int msc_client_status(msc_client *c, const char *job_id, Msc__JobStatus **out,
+                      msc_client_err *err)
+{
+    return job_call(c, job_id, 0, out, err);
+}
+
+int msc_client_cancel(msc_client *c, const char *job_id, Msc__JobStatus **out,
+                      msc_client_err *err)
+{
+    return job_call(c, job_id, 1, out, err);
+}
+
+static int job_final(Msc__JobState s)
+{
+    return s == MSC__JOB_STATE__DONE || s == MSC__JOB_STATE__FAILED ||
+           s == MSC__JOB_STATE__CANCELLED;
+}
+
+int msc_client_wait(msc_client *c, const char *job_id, int poll_ms,
+                    msc_client_progress_fn fn, void *ctx,
+                    Msc__JobStatus **out, msc_client_err *err)
+{
+    if (out)
+        *out = NULL;
+    if (poll_ms <= 0)
+        poll_ms = 250;
+    Msc__JobStatus *st;
+    for (;;) {
+        int rc = msc_client_status(c, job_id, &st, err);
+        if (rc)
+            return rc;
+        if (fn)
+            fn(ctx, st);
+        if (job_final(st->state))
+            break;
+        msc__job_status__free_unpacked(st, NULL);
+        struct timespec ts = {poll_ms / 1000, (poll_ms % 1000) * 1000000L};
+        while (nanosleep(&ts, &ts) < 0 && errno == EINTR)
+            ;
+    }
+    int rc = MSC_CLIENT_OK;
+    if (st->state == MSC__JOB_STATE__FAILED) {
+        char why[400];
+        msc_client_sanitize(st->error ? st->error : "no reason given", why, sizeof why);
+        rc = msc_client_fail(err, MSC_CLIENT_EJOB, "job %s failed: %s", job_id, why);
+    } else if (st->state == MSC__JOB_STATE__CANCELLED) {
+        rc = msc_client_fail(err, MSC_CLIENT_EJOB, "job %s was cancelled", job_id);
+    }
+    if (out)
+        *out = st;
+    else
+        msc__job_status__free_unpacked(st, NULL);
+    return rc;
+}
+
+int msc_client_fetch(msc_client *c, const char *job_id, Msc__Result **out,
+                     msc_client_err *err)
+{
+    *out = NULL;
+    int rc = check_job_id_arg(job_id, err);
+    if (rc)
+        return rc;
+    Msc__FetchRequest f = MSC__FETCH_REQUEST__INIT;
+    f.job_id = (char *)job_id;
+    Msc__Request req = MSC__REQUEST__INIT;
+    req.body_case = MSC__REQUEST__BODY_FETCH;
+    req.fetch = &f;
+    Msc__Response *resp;
+    rc = exchange(c, &req, MSC__RESPONSE__BODY_FETCH, "fetch", &resp, err);
+    if (rc)
+        return rc;
+    Msc__Result *r = resp->fetch->result;
+    msc_client_err why;
+    if (strcmp(r->job_id, job_id) != 0)
+        rc = bad_answer(c, err, "fetch", "the result of a different job");
+    else if (msc_result_check(r, &why))
+        rc = bad_answer(c, err, "fetch", why.msg);
+    if (!rc) {
+        *out = r;
+        resp->fetch->result = NULL;
+    }
+    msc__response__free_unpacked(resp, NULL);
+    return rc;
+}
+
+int msc_client_list(msc_client *c, unsigned limit, Msc__ListResponse **out,
+                    msc_client_err *err)
+{
+    *out = NULL;
+    Msc__ListRequest l = MSC__LIST_REQUEST__INIT;
+    if (limit > 0) {
+        l.has_limit = 1;
+        l.limit = limit;
+    }
+    Msc__Request req = MSC__REQUEST__INIT;
+    req.body_case = MSC__REQUEST__BODY_LIST;
+    req.list = &l;
+    Msc__Response *resp;
+    int rc = exchange(c, &req, MSC__RESPONSE__BODY_LIST, "list", &resp, err);
+    if (rc)
+        return rc;
+    for (size_t i = 0; !rc && i < resp->list->n_jobs; i++) {
+        const char *why = job_status_problem(resp->list->jobs[i], NULL);
+        if (why)
+            rc = bad_answer(c, err, "list", why);
+    }
+    if (!rc) {
+        *out = resp->list;
+        resp->list = NULL;
+    }
+    msc__response__free_unpacked(resp, NULL);
+    return rc;
+}
+
+int msc_client_stats(msc_client *c, Msc__StatsResponse **out, msc_client_err *err)
+{
+    *out = NULL;
+    Msc__StatsRequest s = MSC__STATS_REQUEST__INIT;
+    Msc__Request req = MSC__REQUEST__INIT;
+    req.body_case = MSC__REQUEST__BODY_STATS;
+    req.stats = &s;
+    Msc__Response *resp;
+    int rc = exchange(c, &req, MSC__RESPONSE__BODY_STATS, "stats", &resp, err);
+    if (rc)
+        return rc;
+    *out = resp->stats;
+    resp->stats = NULL;
+    msc__response__free_unpacked(resp, NULL);
+    return MSC_CLIENT_OK;
+}

@@ -1,0 +1,165 @@
+/* msc client library: one connection to mscd speaking the protocol of
+ * proto/README.md, plus the checks and writers for fetched results. Used by
+ * msc-client; a pipeline can link build/libmscclient.a build/libmscproto.a
+ * (and -lprotobuf-c -lnettle -ljansson) and call it directly.
+ *
+ * Every fallible call returns an msc_client_status and fills err with a
+ * message a user can act on. Messages from the server are copied with
+ * control characters replaced, so they are safe to print. Everything that
+ * arrives from the network is checked before it is returned: counts, lengths,
+ * indices, enum values, job ids.
+ *
+ * Structures returned as Msc__* pointers are owned by the caller and freed
+ * with the matching protobuf-c function, e.g. msc__job_status__free_unpacked
+ * (p, NULL). */
+#ifndef MSC_CLIENT_H
+#define MSC_CLIENT_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#include "msc.pb-c.h"
+
+#define MSC_CLIENT_DEFAULT_SERVER "127.0.0.1:7341"
+#define MSC_CLIENT_CONNECT_TIMEOUT_MS 5000
+#define MSC_CLIENT_IO_TIMEOUT_MS 120000 /* per wait for bytes, not per call */
+#define MSC_CLIENT_JOB_ID_MAX 128
+
+enum msc_client_status {
+    MSC_CLIENT_OK = 0,
+    MSC_CLIENT_ECONNECT = 1, /* cannot resolve or connect to the server */
+    MSC_CLIENT_EPROTO = 2,   /* connection lost or timed out, or a response
+                                that breaks the protocol; the connection is
+                                unusable afterwards */
+    MSC_CLIENT_ESERVER = 3,  /* the server answered with an error: see
+                                server_code (an Msc__ErrorCode) */
+    MSC_CLIENT_EJOB = 4,     /* msc_client_wait: the job FAILED or was CANCELLED */
+    MSC_CLIENT_EINPUT = 5,   /* a local argument or file is unusable */
+    MSC_CLIENT_ENOMEM = 6
+};
+
+typedef struct msc_client_err {
+    int status;
+    int server_code; /* Msc__ErrorCode when status is MSC_CLIENT_ESERVER, else 0 */
+    char msg[512];
+} msc_client_err;
+
+typedef struct msc_client msc_client;
+
+/* Connects to addr ("HOST:PORT", "HOST", "[IPV6]:PORT"; NULL means
+ * MSC_CLIENT_DEFAULT_SERVER) within timeout_ms. Does not say hello. */
+int msc_client_connect(const char *addr, int timeout_ms, msc_client **out,
+                       msc_client_err *err);
+
+/* Wraps an already connected stream socket (takes ownership of fd); label
+ * names the peer in messages. NULL when out of memory (fd is then closed). */
+msc_client *msc_client_from_fd(int fd, const char *label);
+
+/* Bounds each wait for bytes from the server (default MSC_CLIENT_IO_TIMEOUT_MS). */
+void msc_client_set_timeout(msc_client *c, int io_timeout_ms);
+
+void msc_client_close(msc_client *c);
+
+/* Must be the first call on a connection. token may be NULL. out may be NULL;
+ * else *out gets the server's HelloResponse (its limits). */
+int msc_client_hello(msc_client *c, const char *token, const char *client_name,
+                     Msc__HelloResponse **out, msc_client_err *err);
+
+/* rtt_ms: the round trip of one ping, in milliseconds. */
+int msc_client_ping(msc_client *c, double *rtt_ms, msc_client_err *err);
+
+/* digests: n * 32 bytes. lacking: n flags out, 1 where the server lacks
+ * digest i. */
+int msc_client_missing(msc_client *c, const uint8_t *digests, size_t n,
+                       unsigned char *lacking, msc_client_err *err);
+
+/* Uploads one mesh file's bytes. Checks that the server stored them under
+ * their own SHA-256. out may be NULL. */
+int msc_client_put_mesh(msc_client *c, const char *name, Msc__MeshFormat format,
+                        const uint8_t *data, size_t len,
+                        Msc__PutMeshResponse **out, msc_client_err *err);
+
+/* Reads the file at path and uploads it, named by its base name, format from
+ * its extension. digest (may be NULL): the SHA-256 of the bytes sent, 32
+ * bytes out. Errors about the file itself (unreadable, or refused by the
+ * server as INVALID_MESH or LIMIT_EXCEEDED) are prefixed with path. */
+int msc_client_put_file(msc_client *c, const char *path, uint8_t *digest,
+                        Msc__PutMeshResponse **out, msc_client_err *err);
+
+/* PLY, OFF or OBJ from the extension (any case), else FORMAT_AUTO. */
+Msc__MeshFormat msc_client_format_from_name(const char *path);
+
+/* A job over n stored meshes in collection order. digests: n * 32 bytes.
+ * names: n display names or NULL. params, job_name: may be NULL (defaults,
+ * no name). *job_id: malloc'ed, caller frees. */
+int msc_client_submit(msc_client *c, const uint8_t *digests, size_t n,
+                      const char *const *names, const Msc__Params *params,
+                      const char *job_name, char **job_id, msc_client_err *err);
+
+int msc_client_status(msc_client *c, const char *job_id, Msc__JobStatus **out,
+                      msc_client_err *err);
+
+/* Called after every poll with the latest status. */
+typedef void (*msc_client_progress_fn)(void *ctx, const Msc__JobStatus *st);
+
+/* Polls status every poll_ms (<= 0: 250 ms) until the job is final. Returns
+ * MSC_CLIENT_OK when DONE, MSC_CLIENT_EJOB (message: the job's error) when
+ * FAILED or CANCELLED. out (may be NULL) gets the final status either way. */
+int msc_client_wait(msc_client *c, const char *job_id, int poll_ms,
+                    msc_client_progress_fn fn, void *ctx,
+                    Msc__JobStatus **out, msc_client_err *err);
+
+/* The result of a DONE job, already checked by msc_result_check. */
+int msc_client_fetch(msc_client *c, const char *job_id, Msc__Result **out,
+                     msc_client_err *err);
+
+int msc_client_cancel(msc_client *c, const char *job_id, Msc__JobStatus **out,
+                      msc_client_err *err);
+
+/* limit: newest jobs first; 0 lets the server pick (100). */
+int msc_client_list(msc_client *c, unsigned limit, Msc__ListResponse **out,
+                    msc_client_err *err);
+
+int msc_client_stats(msc_client *c, Msc__StatsResponse **out,
+                     msc_client_err *err);
+
+/* Checks a Result against proto/README.md "Results": M >= 2 shapes with
+ * index m; every shape N extremities and N-hat samples (params), vertex ids
+ * below its vertex count; M-1 path permutations of 0..N-1; M(M-1)/2 pair
+ * maps in order (0,1),(0,2),...,(M-2,M-1), permutations of 0..N-1 and
+ * 0..N-hat-1; finite distortions and timings. */
+int msc_result_check(const Msc__Result *r, msc_client_err *err);
+
+/* The JSON document of proto/README.md (schema in result_json.c), one line
+ * plus a newline. r must pass msc_result_check (checked again). */
+int msc_result_write_json(FILE *f, const Msc__Result *r, msc_client_err *err);
+
+/* The CSV of proto/README.md (format in result_csv.c). */
+int msc_result_write_csv(FILE *f, const Msc__Result *r, msc_client_err *err);
+
+/* Fills err (if non-NULL) and returns status, so callers can
+ * `return msc_client_fail(...)`. server_code is set to 0. */
+int msc_client_fail(msc_client_err *err, int status, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
+/* Prefixes the message already in err with "prefix: " (e.g. the file name). */
+void msc_client_err_prefix(msc_client_err *err, const char *fmt, ...)
+    __attribute__((format(printf, 2, 3)));
+
+/* 1 if s is a well-formed job id: 1..MSC_CLIENT_JOB_ID_MAX printable ASCII
+ * characters, no spaces. */
+int msc_client_job_id_ok(const char *s);
+
+/* Copies s into out (size outlen, always NUL-terminated, truncated if
+ * needed) with control characters replaced by '?', so text from the network
+ * cannot drive a terminal. */
+void msc_client_sanitize(const char *s, char *out, size_t outlen);
+
+/* Lowercase name of an enum value with strip (may be NULL) removed from its
+ * front: ("dp", "fmm", "profile" for STAGE_PROFILE with strip "STAGE_").
+ * Returns buf, or NULL when value is not one of desc's. */
+const char *msc_client_enum_name(const ProtobufCEnumDescriptor *desc, int value,
+                                 const char *strip, char *buf, size_t buflen);
+
+#endif

@@ -1,0 +1,124 @@
+/* Checks a fetched Result before any index in it is followed: a result is
+ * data from the network, so every count and index is bounded here once and
+ * the writers can then trust it. */
+#include "msc_client.h"
+
+#include "sha256.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* 1 if a (n entries) is a permutation of 0..n-1. seen: n bytes of scratch. */
+static int is_permutation(const uint32_t *a, size_t n, unsigned char *seen)
+{
+    memset(seen, 0, n);
+    for (size_t i = 0; i < n; i++) {
+        if (a[i] >= n || seen[a[i]])
+            return 0;
+        seen[a[i]] = 1;
+    }
+    return 1;
+}
+
+static int below(const uint32_t *a, size_t n, uint32_t limit)
+{
+    for (size_t i = 0; i < n; i++)
+        if (a[i] >= limit)
+            return 0;
+    return 1;
+}
+
+static int check_shapes(const Msc__Result *r, size_t N, size_t NH,
+                        msc_client_err *err)
+{
+    for (size_t m = 0; m < r->n_shapes; m++) {
+        const Msc__Shape *s = r->shapes[m];
+        if (s->index != m)
+            return msc_client_fail(err, MSC_CLIENT_EPROTO,
+                                   "shape %zu has index %u", m, s->index);
+        if (s->sha256.len != MSC_SHA256_LEN)
+            return msc_client_fail(err, MSC_CLIENT_EPROTO,
+                                   "shape %zu: SHA-256 of %zu bytes", m, s->sha256.len);
+        if (s->n_extremities != N || s->n_samples != NH)
+            return msc_client_fail(err, MSC_CLIENT_EPROTO,
+                                   "shape %zu has %zu extremities and %zu samples, "
+                                   "the job asked for %zu and %zu", m,
+                                   s->n_extremities, s->n_samples, N, NH);
+        if (!below(s->extremities, N, s->vertices) ||
+            !below(s->samples, NH, s->vertices))
+            return msc_client_fail(err, MSC_CLIENT_EPROTO,
+                                   "shape %zu: a vertex id beyond its %u vertices",
+                                   m, s->vertices);
+    }
+    return MSC_CLIENT_OK;
+}
+
+static int check_maps(const Msc__Result *r, size_t N, size_t NH,
+                      unsigned char *seen, msc_client_err *err)
+{
+    size_t M = r->n_shapes;
+    for (size_t m = 0; m < r->n_path; m++) {
+        const Msc__Permutation *p = r->path[m];
+        if (p->n_perm != N || !is_permutation(p->perm, N, seen))
+            return msc_client_fail(err, MSC_CLIENT_EPROTO,
+                                   "path map %zu is not a permutation of the %zu "
+                                   "extremities", m, N);
+    }
+    size_t p = 0;
+    for (size_t k = 0; k < M; k++)
+        for (size_t l = k + 1; l < M; l++, p++) {
+            const Msc__PairMap *pm = r->pairs[p];
+            if (pm->from != k || pm->to != l)
+                return msc_client_fail(err, MSC_CLIENT_EPROTO,
+                                       "pair %zu is (%u, %u), expected (%zu, %zu)",
+                                       p, pm->from, pm->to, k, l);
+            if (pm->n_extremities != N || !is_permutation(pm->extremities, N, seen) ||
+                pm->n_samples != NH || !is_permutation(pm->samples, NH, seen))
+                return msc_client_fail(err, MSC_CLIENT_EPROTO,
+                                       "the map from shape %zu to %zu is not a "
+                                       "bijection of %zu extremities and %zu samples",
+                                       k, l, N, NH);
+            if (!isfinite(pm->distortion))
+                return msc_client_fail(err, MSC_CLIENT_EPROTO,
+                                       "the map from shape %zu to %zu has a "
+                                       "non-finite distortion", k, l);
+        }
+    return MSC_CLIENT_OK;
+}
+
+int msc_result_check(const Msc__Result *r, msc_client_err *err)
+{
+    char b[32];
+    const Msc__Params *pa = r->params;
+    if (!msc_client_job_id_ok(r->job_id))
+        return msc_client_fail(err, MSC_CLIENT_EPROTO, "malformed job id");
+    if (!msc_client_enum_name(&msc__method__descriptor, pa->method, NULL, b, sizeof b) ||
+        !msc_client_enum_name(&msc__geodesic__descriptor, pa->geodesic, NULL, b, sizeof b))
+        return msc_client_fail(err, MSC_CLIENT_EPROTO, "unknown method or geodesic");
+    size_t M = r->n_shapes, N = pa->extremities, NH = pa->samples;
+    if (M < 2)
+        return msc_client_fail(err, MSC_CLIENT_EPROTO, "%zu shapes; a result has at least 2", M);
+    if (N < 1 || N > NH)
+        return msc_client_fail(err, MSC_CLIENT_EPROTO,
+                               "%zu extremities and %zu samples (need 1 <= N <= N-hat)",
+                               N, NH);
+    if (r->n_path != M - 1 || r->n_pairs != M * (M - 1) / 2)
+        return msc_client_fail(err, MSC_CLIENT_EPROTO,
+                               "%zu path maps and %zu pair maps for %zu shapes "
+                               "(expected %zu and %zu)", r->n_path, r->n_pairs, M,
+                               M - 1, M * (M - 1) / 2);
+    const Msc__Timing *t = r->timing;
+    if (!isfinite(r->distortion) || !isfinite(r->distortion_path) ||
+        !isfinite(t->profile_s) || !isfinite(t->graph_s) || !isfinite(t->path_s))
+        return msc_client_fail(err, MSC_CLIENT_EPROTO, "a non-finite distortion or timing");
+    int rc = check_shapes(r, N, NH, err);
+    if (rc)
+        return rc;
+    unsigned char *seen = malloc(NH);
+    if (!seen)
+        return msc_client_fail(err, MSC_CLIENT_ENOMEM, "out of memory");
+    rc = check_maps(r, N, NH, seen, err);
+    free(seen);
+    return rc;
+}
