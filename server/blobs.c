@@ -1,0 +1,271 @@
+/* Content-addressed files and atomic writes under the data directory. */
+#include "blobs.h"
+
+#include <dirent.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <limits.h>
+#include <nettle/sha2.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+static const char *const AREAS[] = {"blobs", "profiles", "results", "tmp"};
+
+void mscd_sha256(const void *data, size_t len,
+                 unsigned char digest[MSCD_SHA256_LEN])
+{
+    struct sha256_ctx c;
+    sha256_init(&c);
+    sha256_update(&c, len, data);
+    sha256_digest(&c, MSCD_SHA256_LEN, digest);
+}
+
+void mscd_hex(const unsigned char digest[MSCD_SHA256_LEN], char *hex)
+{
+    static const char d[] = "0123456789abcdef";
+    for (int i = 0; i < MSCD_SHA256_LEN; i++) {
+        hex[2 * i] = d[digest[i] >> 4];
+        hex[2 * i + 1] = d[digest[i] & 15];
+    }
+    hex[MSCD_HEX_LEN] = 0;
+}
+
+static int nibble(char c)
+{
+    if (c >= '0' && c <= '9')
+        return c - '0';
+    if (c >= 'a' && c <= 'f')
+        return c - 'a' + 10;
+    return -1;
+}
+
+int mscd_unhex(const char *hex, unsigned char digest[MSCD_SHA256_LEN])
+{
+    if (strlen(hex) != MSCD_HEX_LEN)
+        return -1;
+    for (int i = 0; i < MSCD_SHA256_LEN; i++) {
+        int hi = nibble(hex[2 * i]), lo = nibble(hex[2 * i + 1]);
+        if (hi < 0 || lo < 0)
+            return -1;
+        digest[i] = (unsigned char)(hi << 4 | lo);
+    }
+    return 0;
+}
+
+static int mkdir_p(const char *path, msc_err *err)
+{
+    char tmp[PATH_MAX];
+    if (snprintf(tmp, sizeof tmp, "%s", path) >= (int)sizeof tmp)
+        return msc_fail(err, MSC_EINPUT, "path too long: %s", path);
+    for (char *p = tmp + 1; ; p++) {
+        if (*p == '/' || *p == 0) {
+            char c = *p;
+            *p = 0;
+            if (mkdir(tmp, 0700) && errno != EEXIST)
+                return msc_fail(err, MSC_EINPUT, "cannot create directory "
+                                "%s: %s", tmp, strerror(errno));
+            *p = c;
+            if (!c)
+                break;
+        }
+    }
+    return MSC_OK;
+}
+
+int blobs_init(const char *data_dir, msc_err *err)
+{
+    char path[PATH_MAX];
+    int rc = mkdir_p(data_dir, err);
+    for (size_t i = 0; !rc && i < sizeof AREAS / sizeof *AREAS; i++) {
+        snprintf(path, sizeof path, "%s/%s", data_dir, AREAS[i]);
+        rc = mkdir_p(path, err);
+    }
+    if (rc)
+        return rc;
+    snprintf(path, sizeof path, "%s/tmp", data_dir);
+    DIR *d = opendir(path);
+    if (!d)
+        return msc_fail(err, MSC_EINPUT, "cannot read %s: %s", path,
+                        strerror(errno));
+    struct dirent *e;
+    while ((e = readdir(d)))
+        if (e->d_name[0] != '.')
+            unlinkat(dirfd(d), e->d_name, 0);
+    closedir(d);
+    return MSC_OK;
+}
+
+int blobs_lock(const char *data_dir, int *fd, msc_err *err)
+{
+    char path[PATH_MAX];
+    snprintf(path, sizeof path, "%s/lock", data_dir);
+    *fd = open(path, O_RDWR | O_CREAT | O_CLOEXEC, 0600);
+    if (*fd < 0)
+        return msc_fail(err, MSC_EINPUT, "cannot open %s: %s", path,
+                        strerror(errno));
+    if (flock(*fd, LOCK_EX | LOCK_NB)) {
+        close(*fd);
+        *fd = -1;
+        return msc_fail(err, MSC_EINPUT, "%s is in use by another mscd; "
+                        "stop it or give another --data-dir", data_dir);
+    }
+    return MSC_OK;
+}
+
+static int name_ok(const char *name)
+{
+    size_t n = strlen(name);
+    if (n < 1 || n > 200 || name[0] == '.')
+        return 0;
+    for (size_t i = 0; i < n; i++) {
+        char c = name[i];
+        if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
+              (c >= '0' && c <= '9') || c == '.' || c == '_' || c == '-'))
+            return 0;
+    }
+    return 1;
+}
+
+int blobs_path(const char *data_dir, const char *area, const char *name,
+               int shard, char *out, size_t outlen, msc_err *err)
+{
+    if (!name_ok(name) || (shard && strlen(name) < 3))
+        return msc_fail(err, MSC_EINTERNAL, "refusing file name '%s' in %s",
+                        name, area);
+    int n = shard ? snprintf(out, outlen, "%s/%s/%.2s/%s", data_dir, area,
+                             name, name)
+                  : snprintf(out, outlen, "%s/%s/%s", data_dir, area, name);
+    if (n < 0 || (size_t)n >= outlen)
+        return msc_fail(err, MSC_EINPUT, "path too long under %s", data_dir);
+    return MSC_OK;
+}
+
+static int fsync_dir(const char *dir)
+{
+    int fd = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (fd < 0)
+        return -1;
+    int rc = fsync(fd);
+    close(fd);
+    return rc;
+}
+
+static int write_all(int fd, const unsigned char *p, size_t n)
+{
+    while (n > 0) {
+        ssize_t w = write(fd, p, n);
+        if (w < 0 && errno == EINTR)
+            continue;
+        if (w <= 0)
+            return -1;
+        p += w;
+        n -= (size_t)w;
+    }
+    return 0;
+}
+
+int blobs_write(const char *data_dir, const char *path, const void *data,
+                size_t len, msc_err *err)
+{
+    size_t dl = strlen(data_dir);
+    if (strncmp(path, data_dir, dl) || path[dl] != '/')
+        return msc_fail(err, MSC_EINTERNAL, "refusing to write %s outside "
+                        "the data directory %s", path, data_dir);
+    char dir[PATH_MAX], tmp[PATH_MAX];
+    snprintf(dir, sizeof dir, "%s", path);
+    char *slash = strrchr(dir, '/');
+    *slash = 0;
+    if (mkdir(dir, 0700) == 0) {
+        /* A new shard directory must itself survive a power cut. */
+        char parent[PATH_MAX];
+        snprintf(parent, sizeof parent, "%s", dir);
+        *strrchr(parent, '/') = 0;
+        fsync_dir(parent);
+    } else if (errno != EEXIST) {
+        return msc_fail(err, MSC_EINTERNAL, "cannot create %s: %s", dir,
+                        strerror(errno));
+    }
+    if (snprintf(tmp, sizeof tmp, "%s/tmp/w.XXXXXX", data_dir) >=
+        (int)sizeof tmp)
+        return msc_fail(err, MSC_EINPUT, "path too long under %s", data_dir);
+    int fd = mkostemp(tmp, O_CLOEXEC);
+    if (fd < 0)
+        return msc_fail(err, MSC_EINTERNAL, "cannot create a temporary file "
+                        "in %s/tmp: %s", data_dir, strerror(errno));
+    int bad = write_all(fd, data, len) || fsync(fd);
+    int saved = errno;
+    if (close(fd) && !bad) {
+        bad = 1;
+        saved = errno;
+    }
+    if (!bad && rename(tmp, path)) {
+        bad = 1;
+        saved = errno;
+    }
+    if (bad) {
+        unlink(tmp);
+        return msc_fail(err, MSC_EINTERNAL, "cannot write %s: %s", path,
+                        strerror(saved));
+    }
+    if (fsync_dir(dir))
+        return msc_fail(err, MSC_EINTERNAL, "cannot sync directory %s: %s",
+                        dir, strerror(errno));
+    return MSC_OK;
+}
+
+int blobs_read(const char *path, size_t max_len, unsigned char **buf,
+               size_t *len, int *missing, msc_err *err)
+{
+    *buf = NULL;
+    *len = 0;
+    if (missing)
+        *missing = 0;
+    int fd = open(path, O_RDONLY | O_CLOEXEC);
+    if (fd < 0) {
+        if (missing)
+            *missing = errno == ENOENT;
+        return msc_fail(err, MSC_EINPUT, "cannot open %s: %s", path,
+                        strerror(errno));
+    }
+    struct stat st;
+    if (fstat(fd, &st) || !S_ISREG(st.st_mode) ||
+        (unsigned long long)st.st_size > max_len) {
+        close(fd);
+        return msc_fail(err, MSC_EINPUT, "%s is not a regular file of at "
+                        "most %zu bytes", path, max_len);
+    }
+    size_t n = (size_t)st.st_size;
+    unsigned char *b = malloc(n ? n : 1);
+    if (!b) {
+        close(fd);
+        return msc_fail(err, MSC_ENOMEM, "no memory to read %s (%zu bytes)",
+                        path, n);
+    }
+    size_t got = 0;
+    while (got < n) {
+        ssize_t r = read(fd, b + got, n - got);
+        if (r < 0 && errno == EINTR)
+            continue;
+        if (r <= 0)
+            break;
+        got += (size_t)r;
+    }
+    close(fd);
+    if (got != n) {
+        free(b);
+        return msc_fail(err, MSC_EINPUT, "short read of %s", path);
+    }
+    *buf = b;
+    *len = n;
+    return MSC_OK;
+}
+
+int blobs_exists(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0 && S_ISREG(st.st_mode);
+}

@@ -1,0 +1,56 @@
+/* Files under the data directory: content-addressed mesh blobs, cached
+ * profiles and job results, all written atomically (temporary file in
+ * DATA/tmp, fsync, rename, fsync of the directory), so a reader sees either
+ * the old file, no file, or the whole new one, even after kill -9 or a
+ * power cut.
+ *
+ * Layout:  DATA/blobs/ab/ab12...   mesh files by SHA-256 (hex)
+ *          DATA/profiles/ab/KEY    cached stage-1 profiles (cache.c)
+ *          DATA/results/JOB.pb     packed Msc__Result of a DONE job
+ *          DATA/tmp/               temporaries, emptied at start */
+#ifndef MSCD_BLOBS_H
+#define MSCD_BLOBS_H
+
+#include <stddef.h>
+
+#include "error.h"
+
+#define MSCD_SHA256_LEN 32
+#define MSCD_HEX_LEN 64
+
+void mscd_sha256(const void *data, size_t len,
+                 unsigned char digest[MSCD_SHA256_LEN]);
+/* hex: MSCD_HEX_LEN + 1 chars out, lowercase. */
+void mscd_hex(const unsigned char digest[MSCD_SHA256_LEN], char *hex);
+/* 0 if hex is 64 lowercase hex digits (digest filled), else -1. */
+int mscd_unhex(const char *hex, unsigned char digest[MSCD_SHA256_LEN]);
+
+/* Creates the data directory (and its parents) and its areas, and removes
+ * temporaries a killed daemon left in DATA/tmp. */
+int blobs_init(const char *data_dir, msc_err *err);
+
+/* Takes DATA/lock (flock), so two daemons never share a data directory; the
+ * kernel drops it when the process dies, even by kill -9. *fd stays open
+ * for the daemon's lifetime. */
+int blobs_lock(const char *data_dir, int *fd, msc_err *err);
+
+/* DATA/area/name, or DATA/area/<first two chars of name>/name when shard is
+ * set. name must be 1..200 characters of [A-Za-z0-9._-] not starting with
+ * '.', so no path built here can leave the data directory. */
+int blobs_path(const char *data_dir, const char *area, const char *name,
+               int shard, char *out, size_t outlen, msc_err *err);
+
+/* Atomically replaces path (which blobs_path built) with len bytes; creates
+ * its shard directory. On failure path is untouched and no temporary
+ * remains. */
+int blobs_write(const char *data_dir, const char *path, const void *data,
+                size_t len, msc_err *err);
+
+/* Reads a whole file of at most max_len bytes; *buf is malloc'ed. A missing
+ * file is MSC_EINPUT with errno ENOENT kept in *missing (may be NULL). */
+int blobs_read(const char *path, size_t max_len, unsigned char **buf,
+               size_t *len, int *missing, msc_err *err);
+
+int blobs_exists(const char *path);
+
+#endif

@@ -1,0 +1,39 @@
+/* The stage-1 profile cache: one file per (mesh SHA-256, N, N-hat, geodesic
+ * method, MSC_ALGO_VERSION) under DATA/profiles, in the versioned,
+ * checksummed image of msc_profile_serialize. A file that fails to
+ * deserialize, or describes other parameters, is deleted and recomputed,
+ * never used. Reused across jobs and restarts; thread-safe. */
+#ifndef MSCD_CACHE_H
+#define MSCD_CACHE_H
+
+#include <stdint.h>
+
+#include "error.h"
+#include "mesh.h"
+#include "profile.h"
+
+typedef struct cache cache;
+
+int cache_open(const char *data_dir, cache **out, msc_err *err);
+void cache_close(cache *c);
+
+/* 1 and *out filled on a hit, 0 on a miss (absent or unusable file). */
+int cache_get(cache *c, const char *sha256, const msc_profile_params *p,
+              msc_profile *out);
+int cache_put(cache *c, const char *sha256, const msc_profile_params *p,
+              const msc_profile *prof, msc_err *err);
+
+/* Stage 1 for one shape through the cache: a hit, or read the mesh blob
+ * (format fmt), msc_mesh_read with max_vertices, msc_profile_compute, and
+ * cache_put at once, so a killed daemon loses at most the profiles being
+ * computed. *hit says which. */
+int cache_obtain(cache *c, const char *sha256, msc_format fmt,
+                 int max_vertices, const msc_profile_params *p,
+                 msc_profile *out, int *hit, msc_err *err);
+
+/* Lookups since start, and profile files on disk (a directory scan: O(files),
+ * fine for a stats request). */
+void cache_stats(cache *c, uint64_t *hits, uint64_t *misses,
+                 unsigned *files);
+
+#endif

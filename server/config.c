@@ -1,0 +1,139 @@
+/* mscd's settings. The config file and the command line go through the same
+ * mscd_config_set, so they cannot drift apart. */
+#include "config.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "frame.h"
+#include "mesh.h"
+
+void mscd_config_default(mscd_config *c)
+{
+    memset(c, 0, sizeof *c);
+    snprintf(c->listen, sizeof c->listen, "%s", MSCD_DEFAULT_LISTEN);
+    c->max_frame = MSC_DEFAULT_MAX_FRAME;
+    c->max_vertices = MSC_DEFAULT_MAX_VERTICES;
+    c->max_shapes = MSCD_DEFAULT_MAX_SHAPES;
+    c->max_connections = MSCD_DEFAULT_MAX_CONNECTIONS;
+    c->idle_timeout_s = MSCD_DEFAULT_IDLE_TIMEOUT_S;
+}
+
+static int set_int(long long *out, const char *key, const char *value,
+                   long long lo, long long hi, msc_err *err)
+{
+    char *end;
+    errno = 0;
+    long long v = strtoll(value, &end, 10);
+    if (errno || end == value || *end || v < lo || v > hi)
+        return msc_fail(err, MSC_EINPUT, "%s = '%s': must be an integer in "
+                        "%lld..%lld", key, value, lo, hi);
+    *out = v;
+    return MSC_OK;
+}
+
+static int set_path(char *dst, size_t n, const char *key, const char *value,
+                    msc_err *err)
+{
+    if (!*value || strlen(value) >= n)
+        return msc_fail(err, MSC_EINPUT, "%s: the path must be 1..%zu "
+                        "characters", key, n - 1);
+    memcpy(dst, value, strlen(value) + 1);
+    return MSC_OK;
+}
+
+int mscd_config_set(mscd_config *c, const char *key, const char *value,
+                    msc_err *err)
+{
+    long long v = 0;
+    int rc;
+    if (!strcmp(key, "listen"))
+        return set_path(c->listen, sizeof c->listen, key, value, err);
+    if (!strcmp(key, "data-dir"))
+        return set_path(c->data_dir, sizeof c->data_dir, key, value, err);
+    if (!strcmp(key, "token-file"))
+        return set_path(c->token_file, sizeof c->token_file, key, value, err);
+    if (!strcmp(key, "ready-file"))
+        return set_path(c->ready_file, sizeof c->ready_file, key, value, err);
+    if (!strcmp(key, "workers")) {
+        if (!(rc = set_int(&v, key, value, 1, 256, err)))
+            c->workers = (int)v;
+        return rc;
+    }
+    if (!strcmp(key, "max-frame")) {
+        if (!(rc = set_int(&v, key, value, 1024, UINT32_MAX, err)))
+            c->max_frame = (uint32_t)v;
+        return rc;
+    }
+    if (!strcmp(key, "max-vertices")) {
+        if (!(rc = set_int(&v, key, value, 3, INT_MAX, err)))
+            c->max_vertices = (int)v;
+        return rc;
+    }
+    if (!strcmp(key, "max-shapes")) {
+        if (!(rc = set_int(&v, key, value, 2, MSCD_DEFAULT_MAX_SHAPES, err)))
+            c->max_shapes = (int)v;
+        return rc;
+    }
+    if (!strcmp(key, "max-connections")) {
+        if (!(rc = set_int(&v, key, value, 1, 100000, err)))
+            c->max_connections = (int)v;
+        return rc;
+    }
+    if (!strcmp(key, "idle-timeout")) {
+        if (!(rc = set_int(&v, key, value, 1, 86400, err)))
+            c->idle_timeout_s = (int)v;
+        return rc;
+    }
+    return msc_fail(err, MSC_EINPUT, "unknown option '%s' (mscd --help lists "
+                    "them)", key);
+}
+
+static char *trim(char *s)
+{
+    while (isspace((unsigned char)*s))
+        s++;
+    char *e = s + strlen(s);
+    while (e > s && isspace((unsigned char)e[-1]))
+        *--e = 0;
+    return s;
+}
+
+int mscd_config_load(mscd_config *c, const char *path, msc_err *err)
+{
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return msc_fail(err, MSC_EINPUT, "config file %s: %s", path,
+                        strerror(errno));
+    char line[4096];
+    int lineno = 0, rc = MSC_OK;
+    while (!rc && fgets(line, sizeof line, f)) {
+        lineno++;
+        char *hash = strchr(line, '#');
+        if (hash)
+            *hash = 0;
+        char *s = trim(line);
+        if (!*s)
+            continue;
+        char *eq = strchr(s, '=');
+        if (!eq) {
+            rc = msc_fail(err, MSC_EINPUT, "expected 'key = value', got '%s'",
+                          s);
+        } else {
+            *eq = 0;
+            char *key = trim(s), *value = trim(eq + 1);
+            if (!strcmp(key, "config"))
+                rc = msc_fail(err, MSC_EINPUT, "a config file cannot name "
+                              "another config file");
+            else
+                rc = mscd_config_set(c, key, value, err);
+        }
+        if (rc)
+            msc_err_prefix(err, "%s:%d", path, lineno);
+    }
+    fclose(f);
+    return rc;
+}

@@ -1,0 +1,40 @@
+/* mscd's settings: defaults, the `key = value` config file (--config) and
+ * the command-line options, which share one set of names. */
+#ifndef MSCD_CONFIG_H
+#define MSCD_CONFIG_H
+
+#include <limits.h>
+#include <stdint.h>
+
+#include "error.h"
+
+#define MSCD_DEFAULT_LISTEN "127.0.0.1:7341" /* MSC_DEFAULT_PORT */
+#define MSCD_DEFAULT_MAX_SHAPES 1000
+#define MSCD_DEFAULT_MAX_CONNECTIONS 64
+#define MSCD_DEFAULT_IDLE_TIMEOUT_S 300
+
+typedef struct mscd_config {
+    char listen[256];          /* HOST:PORT */
+    char data_dir[PATH_MAX];   /* required */
+    char token_file[PATH_MAX]; /* "" : no token */
+    char ready_file[PATH_MAX]; /* "" : none */
+    int workers;               /* 0: one per core */
+    uint32_t max_frame;        /* bytes per frame */
+    int max_vertices;          /* per mesh */
+    int max_shapes;            /* per job */
+    int max_connections;
+    int idle_timeout_s;
+} mscd_config;
+
+void mscd_config_default(mscd_config *c);
+
+/* Sets one option by its name without the dashes ("max-frame"). The message
+ * names the option and its allowed values. */
+int mscd_config_set(mscd_config *c, const char *key, const char *value,
+                    msc_err *err);
+
+/* Reads `key = value` lines; '#' starts a comment, blank lines are skipped.
+ * The message names the file and line. */
+int mscd_config_load(mscd_config *c, const char *path, msc_err *err);
+
+#endif

@@ -1,0 +1,688 @@
+/* Request handlers. Everything from the network is checked here before use:
+ * digest lengths, names (UTF-8 text without control characters), counts
+ * against the limits, parameters with msc_params_check, enum values; mesh
+ * bytes by the contained checker (meshcheck.h), never the client's word,
+ * and their digest recomputed here. */
+#include "handlers.h"
+
+#include <limits.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "auth.h"
+#include "blobs.h"
+#include "frame.h"
+#include "log.h"
+#include "pbconv.h"
+
+#define LIST_DEFAULT 100
+#define LIST_MAX 1000
+
+void handlers_error(Msc__Response *resp, Msc__ErrorCode code,
+                    const char *fmt, ...)
+{
+    char msg[2048];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    Msc__Error *e = malloc(sizeof *e);
+    if (!e)
+        return;
+    msc__error__init(e);
+    e->code = code;
+    e->message = strdup(msg);
+    resp->error = e;
+}
+
+/* Length of the well-formed UTF-8 sequence starting at s (RFC 3629: no
+ * overlong forms, surrogates or code points past U+10FFFF), or 0. JSON
+ * writers refuse anything else, so such a name would make results
+ * unreadable. */
+static int utf8_len(const unsigned char *s)
+{
+    int n = s[0] < 0x80 ? 1 : (s[0] & 0xe0) == 0xc0 ? 2
+          : (s[0] & 0xf0) == 0xe0 ? 3 : (s[0] & 0xf8) == 0xf0 ? 4 : 0;
+    for (int i = 1; i < n; i++)
+        if ((s[i] & 0xc0) != 0x80)
+            return 0;
+    if ((n == 2 && s[0] < 0xc2) || (s[0] == 0xe0 && s[1] < 0xa0) ||
+        (s[0] == 0xed && s[1] >= 0xa0) || (s[0] == 0xf0 && s[1] < 0x90) ||
+        (s[0] == 0xf4 && s[1] >= 0x90) || s[0] > 0xf4)
+        return 0;
+    return n;
+}
+
+/* A name from the network that goes into messages, logs and JSON. */
+static int name_ok(const char *s)
+{
+    size_t n = strlen(s);
+    if (n == 0 || n >= MSCD_NAME_MAX)
+        return 0;
+    for (const unsigned char *p = (const unsigned char *)s; *p;) {
+        int k = utf8_len(p);
+        if (!k || (k == 1 && (*p < 0x20 || *p == 0x7f)))
+            return 0;
+        p += k;
+    }
+    return 1;
+}
+
+/* proto/README.md: job ids are 1..128 printable ASCII characters without
+ * spaces (this server makes shorter ones, but looks up any well-formed id). */
+#define JOB_ID_WIRE_MAX 128
+
+static int job_id_ok(const char *s)
+{
+    size_t n = s ? strlen(s) : 0;
+    if (n == 0 || n > JOB_ID_WIRE_MAX)
+        return 0;
+    for (size_t i = 0; i < n; i++)
+        if (s[i] <= ' ' || s[i] > '~')
+            return 0;
+    return 1;
+}
+
+static Msc__ErrorCode code_for(int status, Msc__ErrorCode input_code)
+{
+    switch (status) {
+    case MSC_EINPUT: return input_code;
+    case MSC_ELIMIT: return MSC__ERROR_CODE__LIMIT_EXCEEDED;
+    default: return MSC__ERROR_CODE__INTERNAL;
+    }
+}
+
+int handle_hello(mscd_server *srv, const Msc__HelloRequest *req,
+                 Msc__Response *resp, const char *peer)
+{
+    if (req->protocol_version != MSC_PROTOCOL_VERSION) {
+        handlers_error(resp, MSC__ERROR_CODE__UNSUPPORTED_VERSION,
+                       "protocol version %u is not spoken here; mscd %s "
+                       "speaks version %d", req->protocol_version,
+                       MSCD_VERSION, MSC_PROTOCOL_VERSION);
+        return 1;
+    }
+    if (srv->token && !auth_token_equal(srv->token, req->token)) {
+        mscd_log(NULL, "%s: refused: %s token", peer,
+                 req->token ? "wrong" : "no");
+        handlers_error(resp, MSC__ERROR_CODE__UNAUTHENTICATED,
+                       "%s: this server requires the token of its "
+                       "--token-file; pass the same file with msc-client "
+                       "--token-file (or MSC_TOKEN_FILE)",
+                       req->token ? "wrong token" : "no token given");
+        return 1;
+    }
+    Msc__HelloResponse *h = malloc(sizeof *h);
+    if (!h) {
+        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "out of memory");
+        return 1;
+    }
+    msc__hello_response__init(h);
+    h->protocol_version = MSC_PROTOCOL_VERSION;
+    h->server = strdup("mscd " MSCD_VERSION);
+    h->has_max_frame = h->has_max_vertices = h->has_max_shapes = 1;
+    h->max_frame = srv->cfg.max_frame;
+    h->max_vertices = (uint32_t)srv->cfg.max_vertices;
+    h->max_shapes = (uint32_t)srv->cfg.max_shapes;
+    resp->body_case = MSC__RESPONSE__BODY_HELLO;
+    resp->hello = h;
+    return 0;
+}
+
+static void handle_ping(Msc__Response *resp)
+{
+    Msc__PingResponse *p = malloc(sizeof *p);
+    if (!p) {
+        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "out of memory");
+        return;
+    }
+    msc__ping_response__init(p);
+    resp->body_case = MSC__RESPONSE__BODY_PING;
+    resp->ping = p;
+}
+
+/* A mesh counts as stored when its row and its blob file both exist. */
+static int mesh_stored(mscd_server *srv, const char *hex, store_mesh *m,
+                       int *found, msc_err *err)
+{
+    char path[PATH_MAX];
+    int rc = store_get_mesh(srv->st, hex, m, found, err);
+    if (!rc && *found &&
+        (blobs_path(srv->cfg.data_dir, "blobs", hex, 1, path, sizeof path,
+                    err) || !blobs_exists(path)))
+        *found = 0;
+    return rc;
+}
+
+/* Checks n digests from the network and looks each up: found[i], and
+ * meshes[i] for the stored ones. On failure resp carries the error. */
+static int lookup_digests(mscd_server *srv, const ProtobufCBinaryData *d,
+                          size_t n, unsigned char *found, store_mesh *meshes,
+                          Msc__Response *resp)
+{
+    for (size_t i = 0; i < n; i++) {
+        char hex[MSCD_HEX_LEN + 1];
+        int f;
+        msc_err err;
+        if (d[i].len != MSCD_SHA256_LEN) {
+            handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST,
+                           "sha256[%zu] is %zu bytes; a SHA-256 digest is "
+                           "32 raw bytes (not hex)", i, d[i].len);
+            return -1;
+        }
+        mscd_hex(d[i].data, hex);
+        memset(&meshes[i], 0, sizeof meshes[i]);
+        if (mesh_stored(srv, hex, &meshes[i], &f, &err)) {
+            handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "%s", err.msg);
+            return -1;
+        }
+        found[i] = (unsigned char)f;
+        if (!f)
+            snprintf(meshes[i].sha256, sizeof meshes[i].sha256, "%s", hex);
+    }
+    return 0;
+}
+
+static void handle_missing(mscd_server *srv, const Msc__MissingRequest *req,
+                           Msc__Response *resp)
+{
+    size_t n = req->n_sha256, k = 0;
+    unsigned char *found = malloc(n ? n : 1);
+    store_mesh *meshes = malloc((n ? n : 1) * sizeof *meshes);
+    Msc__MissingResponse *m = malloc(sizeof *m);
+    ProtobufCBinaryData *lack = calloc(n ? n : 1, sizeof *lack);
+    int rc = !found || !meshes || !m || !lack ? -1 : 0;
+    if (rc)
+        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "out of memory");
+    else
+        rc = lookup_digests(srv, req->sha256, n, found, meshes, resp);
+    for (size_t i = 0; !rc && i < n; i++) {
+        if (found[i])
+            continue;
+        if (!(lack[k].data = malloc(MSCD_SHA256_LEN))) {
+            handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "out of memory");
+            rc = -1;
+            break;
+        }
+        memcpy(lack[k].data, req->sha256[i].data, MSCD_SHA256_LEN);
+        lack[k++].len = MSCD_SHA256_LEN;
+    }
+    free(found);
+    free(meshes);
+    if (rc) {
+        for (size_t j = 0; j < k; j++)
+            free(lack[j].data);
+        free(lack);
+        free(m);
+        return;
+    }
+    msc__missing_response__init(m);
+    m->n_sha256 = k;
+    m->sha256 = lack;
+    resp->body_case = MSC__RESPONSE__BODY_MISSING;
+    resp->missing = m;
+}
+
+static void put_mesh_reply(Msc__Response *resp, const unsigned char *digest,
+                           int nv, int nf)
+{
+    Msc__PutMeshResponse *p = malloc(sizeof *p);
+    uint8_t *d = malloc(MSCD_SHA256_LEN);
+    if (!p || !d) {
+        free(p);
+        free(d);
+        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "out of memory");
+        return;
+    }
+    msc__put_mesh_response__init(p);
+    memcpy(d, digest, MSCD_SHA256_LEN);
+    p->sha256.data = d;
+    p->sha256.len = MSCD_SHA256_LEN;
+    p->vertices = (uint32_t)nv;
+    p->faces = (uint32_t)nf;
+    resp->body_case = MSC__RESPONSE__BODY_PUT_MESH;
+    resp->put_mesh = p;
+}
+
+static void handle_put_mesh(mscd_server *srv, const Msc__PutMeshRequest *req,
+                            Msc__Response *resp, const char *peer)
+{
+    if (atomic_load(&srv->stopping)) {
+        handlers_error(resp, MSC__ERROR_CODE__SHUTTING_DOWN, "the server is "
+                       "stopping; upload again once it is back");
+        return;
+    }
+    if (!name_ok(req->name)) {
+        handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "mesh name: must "
+                       "be 1..%d bytes of UTF-8 text without control "
+                       "characters", MSCD_NAME_MAX - 1);
+        return;
+    }
+    const char *name = req->name;
+    if (req->format > MSC__MESH_FORMAT__OBJ) {
+        handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "%s: unknown "
+                       "format %d (PLY, OFF, OBJ or FORMAT_AUTO)", name,
+                       (int)req->format);
+        return;
+    }
+    if (req->data.len == 0) {
+        handlers_error(resp, MSC__ERROR_CODE__INVALID_MESH, "%s: the file is "
+                       "empty", name);
+        return;
+    }
+    unsigned char digest[MSCD_SHA256_LEN];
+    char hex[MSCD_HEX_LEN + 1];
+    mscd_sha256(req->data.data, req->data.len, digest);
+    mscd_hex(digest, hex);
+    store_mesh sm = {0};
+    int found;
+    msc_err err = {0};
+    if (mesh_stored(srv, hex, &sm, &found, &err)) {
+        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "%s", err.msg);
+        return;
+    }
+    if (found) {
+        put_mesh_reply(resp, digest, sm.vertices, sm.faces);
+        return;
+    }
+    /* The wire enum and msc_format share their values (AUTO 0, PLY 1, ...). */
+    msc_format fmt = req->format ? (msc_format)req->format
+                                 : msc_format_from_name(name);
+    int nv = 0, nf = 0;
+    int rc = meshcheck_run(srv->mc, req->data.data, req->data.len, fmt,
+                           srv->cfg.max_vertices, &nv, &nf, &err);
+    if (rc) {
+        mscd_log(NULL, "%s: mesh %s refused: %s", peer, name, err.msg);
+        const char *advice =
+            rc == MSC_ELIMIT ? "; simplify the mesh, or raise mscd's limit"
+            : rc == MSC_EINPUT ? "; fix or re-export the file and upload it "
+                                 "again"
+            : "";
+        handlers_error(resp, code_for(rc, MSC__ERROR_CODE__INVALID_MESH),
+                       "%s: %s%s", name, err.msg, advice);
+        return;
+    }
+    char path[PATH_MAX];
+    snprintf(sm.sha256, sizeof sm.sha256, "%s", hex);
+    snprintf(sm.name, sizeof sm.name, "%s", name);
+    sm.format = (int)fmt;
+    sm.vertices = nv;
+    sm.faces = nf;
+    sm.bytes = (long long)req->data.len;
+    rc = blobs_path(srv->cfg.data_dir, "blobs", hex, 1, path, sizeof path,
+                    &err);
+    if (!rc)
+        rc = blobs_write(srv->cfg.data_dir, path, req->data.data,
+                         req->data.len, &err);
+    if (!rc)
+        rc = store_put_mesh(srv->st, &sm, &err);
+    if (rc) {
+        mscd_log(NULL, "%s: cannot store mesh %s: %s", peer, name, err.msg);
+        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "%s: cannot store "
+                       "the mesh: %s", name, err.msg);
+        return;
+    }
+    mscd_log(NULL, "%s: stored mesh %s (%.12s, %d vertices, %d faces, %zu "
+             "bytes)", peer, name, hex, nv, nf, req->data.len);
+    put_mesh_reply(resp, digest, nv, nf);
+}
+
+/* The shapes of a submit, checked against the store: all digests stored,
+ * names well formed. */
+static int submit_shapes(mscd_server *srv, const Msc__SubmitRequest *req,
+                         store_shape *shapes, Msc__Response *resp)
+{
+    size_t M = req->n_sha256, missing = 0, first = 0;
+    unsigned char *found = malloc(M);
+    store_mesh *meshes = malloc(M * sizeof *meshes);
+    int rc = !found || !meshes ? -1 : 0;
+    if (rc)
+        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "out of memory");
+    else
+        rc = lookup_digests(srv, req->sha256, M, found, meshes, resp);
+    for (size_t i = 0; !rc && i < M; i++) {
+        if (!found[i] && !missing++)
+            first = i;
+        if (req->n_names && !name_ok(req->names[i])) {
+            handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "names[%zu]: "
+                           "must be 1..%d bytes of UTF-8 text without "
+                           "control characters", i, MSCD_NAME_MAX - 1);
+            rc = -1;
+        }
+        snprintf(shapes[i].sha256, sizeof shapes[i].sha256, "%s",
+                 meshes[i].sha256);
+        snprintf(shapes[i].name, sizeof shapes[i].name, "%s",
+                 req->n_names ? req->names[i] : meshes[i].name);
+    }
+    if (!rc && missing) {
+        handlers_error(resp, MSC__ERROR_CODE__NOT_FOUND, "%zu of the %zu "
+                       "meshes are not stored on this server (the first is "
+                       "shape %zu, sha256 %s); upload them with put_mesh "
+                       "before submitting", missing, M, first,
+                       meshes[first].sha256);
+        rc = -1;
+    }
+    free(found);
+    free(meshes);
+    return rc;
+}
+
+static void handle_submit(mscd_server *srv, const Msc__SubmitRequest *req,
+                          Msc__Response *resp, const char *peer)
+{
+    size_t M = req->n_sha256;
+    if (atomic_load(&srv->stopping)) {
+        handlers_error(resp, MSC__ERROR_CODE__SHUTTING_DOWN, "the server is "
+                       "stopping; submit again once it is back");
+        return;
+    }
+    if (M < 2) {
+        handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "a job needs at "
+                       "least 2 meshes; got %zu", M);
+        return;
+    }
+    if (M > (size_t)srv->cfg.max_shapes) {
+        handlers_error(resp, MSC__ERROR_CODE__LIMIT_EXCEEDED, "%zu shapes: "
+                       "this server takes at most %d per job (mscd "
+                       "--max-shapes); split the collection", M,
+                       srv->cfg.max_shapes);
+        return;
+    }
+    if (req->n_names && req->n_names != M) {
+        handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "%zu names for "
+                       "%zu meshes: give none or one per mesh", req->n_names,
+                       M);
+        return;
+    }
+    if (req->name && !name_ok(req->name)) {
+        handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "job name: must "
+                       "be 1..%d bytes of UTF-8 text without control "
+                       "characters", MSCD_NAME_MAX - 1);
+        return;
+    }
+    msc_params p;
+    msc_err err = {0};
+    pbconv_params_to_core(req->params, &p);
+    int rc = msc_params_check(&p, (int)M, &err);
+    if (rc) {
+        handlers_error(resp, code_for(rc, MSC__ERROR_CODE__BAD_REQUEST),
+                       "parameters: %s", err.msg);
+        return;
+    }
+    store_shape *shapes = calloc(M, sizeof *shapes);
+    if (!shapes) {
+        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "out of memory");
+        return;
+    }
+    char id[MSCD_JOB_ID_MAX];
+    Msc__SubmitResponse *s = NULL;
+    if (submit_shapes(srv, req, shapes, resp))
+        goto out;
+    if (store_create_job(srv->st, req->name, &p, shapes, (int)M, mscd_now(),
+                         id, &err)) {
+        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "%s", err.msg);
+        goto out;
+    }
+    mscd_log(id, "%s: queued %s%s%s: %zu shapes, N=%d N-hat=%d R=%d, %s, %s",
+             peer, req->name ? "'" : "", req->name ? req->name : "unnamed job",
+             req->name ? "'" : "", M, p.n_ext, p.n_samples, p.keep,
+             msc_method_name(p.method), msc_geodesic_name(p.geodesic));
+    scheduler_notify(srv->sch);
+    s = malloc(sizeof *s);
+    if (!s) {
+        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "out of memory");
+        goto out;
+    }
+    msc__submit_response__init(s);
+    s->job_id = strdup(id);
+    resp->body_case = MSC__RESPONSE__BODY_SUBMIT;
+    resp->submit = s;
+out:
+    free(shapes);
+}
+
+static Msc__JobStatus *job_status(const store_job *j)
+{
+    Msc__JobStatus *s = malloc(sizeof *s);
+    if (!s)
+        return NULL;
+    msc__job_status__init(s);
+    s->job_id = strdup(j->id);
+    s->name = j->name[0] ? strdup(j->name) : NULL;
+    s->state = (Msc__JobState)j->state;
+    s->has_stage = s->has_done = s->has_total = s->has_shapes = 1;
+    s->stage = (Msc__Stage)j->stage;
+    s->done = (uint32_t)j->done;
+    s->total = (uint32_t)j->total;
+    s->error = j->error[0] ? strdup(j->error) : NULL;
+    s->shapes = (uint32_t)j->shapes;
+    s->params = pbconv_params_from_core(&j->params);
+    s->has_submitted_at = 1;
+    s->submitted_at = j->submitted;
+    s->has_started_at = j->started > 0;
+    s->started_at = j->started;
+    s->has_finished_at = j->finished > 0;
+    s->finished_at = j->finished;
+    s->has_profiles_hit = s->has_profiles_computed = j->state == JOB_DONE;
+    s->profiles_hit = (uint32_t)j->profiles_hit;
+    s->profiles_computed = (uint32_t)j->profiles_computed;
+    return s;
+}
+
+/* Looks the job up; on failure resp carries the error. */
+static int find_job(mscd_server *srv, const char *id, store_job *j,
+                    Msc__Response *resp)
+{
+    int found = 0;
+    msc_err err;
+    if (!job_id_ok(id)) {
+        handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "job id: must be "
+                       "1..%d printable characters without spaces",
+                       JOB_ID_WIRE_MAX);
+        return -1;
+    }
+    if (store_get_job(srv->st, id, j, &found, &err)) {
+        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "%s", err.msg);
+        return -1;
+    }
+    if (!found) {
+        handlers_error(resp, MSC__ERROR_CODE__NOT_FOUND, "no job '%s' on this "
+                       "server; `msc-client list` shows the jobs it knows",
+                       id);
+        return -1;
+    }
+    return 0;
+}
+
+static void handle_status(mscd_server *srv, const char *id,
+                          Msc__Response *resp, int cancel)
+{
+    store_job j;
+    msc_err err;
+    if (find_job(srv, id, &j, resp))
+        return;
+    if (cancel && (j.state == JOB_QUEUED || j.state == JOB_RUNNING)) {
+        if (scheduler_cancel(srv->sch, id, &err) ||
+            find_job(srv, id, &j, resp)) {
+            if (!resp->error)
+                handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "%s", err.msg);
+            return;
+        }
+    }
+    Msc__JobStatus *st = job_status(&j);
+    void *wrap = cancel ? malloc(sizeof(Msc__CancelResponse))
+                        : malloc(sizeof(Msc__StatusResponse));
+    if (!st || !wrap) {
+        if (st)
+            msc__job_status__free_unpacked(st, NULL);
+        free(wrap);
+        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "out of memory");
+        return;
+    }
+    if (cancel) {
+        msc__cancel_response__init(wrap);
+        resp->cancel = wrap;
+        resp->cancel->job = st;
+        resp->body_case = MSC__RESPONSE__BODY_CANCEL;
+    } else {
+        msc__status_response__init(wrap);
+        resp->status = wrap;
+        resp->status->job = st;
+        resp->body_case = MSC__RESPONSE__BODY_STATUS;
+    }
+}
+
+static void handle_list(mscd_server *srv, const Msc__ListRequest *req,
+                        Msc__Response *resp)
+{
+    /* 0 asks for the server's choice, the .proto default */
+    int limit = req->limit == 0 ? LIST_DEFAULT
+              : req->limit > LIST_MAX ? LIST_MAX : (int)req->limit;
+    store_job *jobs = NULL;
+    int n = 0;
+    msc_err err;
+    if (store_list_jobs(srv->st, limit, &jobs, &n, &err)) {
+        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "%s", err.msg);
+        return;
+    }
+    Msc__ListResponse *l = malloc(sizeof *l);
+    Msc__JobStatus **a = calloc(n ? (size_t)n : 1, sizeof *a);
+    if (!l || !a) {
+        free(l);
+        free(a);
+        free(jobs);
+        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "out of memory");
+        return;
+    }
+    msc__list_response__init(l);
+    size_t k = 0;
+    for (int i = 0; i < n; i++)
+        if ((a[k] = job_status(&jobs[i])))
+            k++;
+    free(jobs);
+    l->jobs = a;
+    l->n_jobs = k;
+    resp->body_case = MSC__RESPONSE__BODY_LIST;
+    resp->list = l;
+}
+
+static int count_connections(mscd_server *srv)
+{
+    pthread_mutex_lock(&srv->conn_mu);
+    int n = srv->nconn;
+    pthread_mutex_unlock(&srv->conn_mu);
+    return n;
+}
+
+static void handle_stats(mscd_server *srv, Msc__Response *resp)
+{
+    store_counts c;
+    msc_err err;
+    if (store_count(srv->st, &c, &err)) {
+        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "%s", err.msg);
+        return;
+    }
+    Msc__StatsResponse *s = malloc(sizeof *s);
+    if (!s) {
+        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "out of memory");
+        return;
+    }
+    msc__stats_response__init(s);
+    uint64_t hits, misses;
+    unsigned files;
+    cache_stats(srv->ca, &hits, &misses, &files);
+    s->server = strdup("mscd " MSCD_VERSION);
+    s->has_uptime_s = s->has_workers = s->has_jobs_queued = 1;
+    s->has_jobs_running = s->has_jobs_done = s->has_jobs_failed = 1;
+    s->has_meshes = s->has_profiles_cached = s->has_cache_hits = 1;
+    s->has_cache_misses = s->has_connections = 1;
+    s->uptime_s = mscd_now() - srv->started_at;
+    s->workers = (uint32_t)srv->cfg.workers;
+    s->jobs_queued = (uint32_t)c.jobs[JOB_QUEUED];
+    s->jobs_running = (uint32_t)c.jobs[JOB_RUNNING];
+    s->jobs_done = (uint32_t)c.jobs[JOB_DONE];
+    s->jobs_failed = (uint32_t)(c.jobs[JOB_FAILED] + c.jobs[JOB_CANCELLED]);
+    s->meshes = (uint32_t)c.meshes;
+    s->profiles_cached = files;
+    s->cache_hits = hits;
+    s->cache_misses = misses;
+    s->connections = (uint32_t)count_connections(srv);
+    resp->body_case = MSC__RESPONSE__BODY_STATS;
+    resp->stats = s;
+}
+
+static void handle_fetch(mscd_server *srv, const char *id,
+                         Msc__Response *resp)
+{
+    store_job j;
+    if (find_job(srv, id, &j, resp))
+        return;
+    if (j.state == JOB_QUEUED || j.state == JOB_RUNNING) {
+        handlers_error(resp, MSC__ERROR_CODE__NOT_READY, "job %s is %s; wait "
+                       "for it (msc-client wait %s)", j.id,
+                       j.state == JOB_QUEUED ? "queued" : "running", j.id);
+        return;
+    }
+    if (j.state != JOB_DONE) {
+        handlers_error(resp, MSC__ERROR_CODE__JOB_FAILED, "job %s %s: %s",
+                       j.id, j.state == JOB_FAILED ? "failed" : "was cancelled",
+                       j.error[0] ? j.error : "no reason recorded");
+        return;
+    }
+    char file[MSCD_JOB_ID_MAX + 8], path[PATH_MAX];
+    unsigned char *buf = NULL;
+    size_t len = 0;
+    msc_err err;
+    snprintf(file, sizeof file, "%s.pb", j.id);
+    Msc__Result *r = NULL;
+    if (!blobs_path(srv->cfg.data_dir, "results", file, 0, path, sizeof path,
+                    &err) &&
+        !blobs_read(path, UINT32_MAX, &buf, &len, NULL, &err))
+        r = msc__result__unpack(NULL, len, buf);
+    free(buf);
+    Msc__FetchResponse *f = r ? malloc(sizeof *f) : NULL;
+    if (!f) {
+        if (r)
+            msc__result__free_unpacked(r, NULL);
+        mscd_log(j.id, "stored result unreadable: %s", path);
+        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "the stored result of "
+                       "job %s is unreadable; submit the collection again "
+                       "(its profiles are cached)", j.id);
+        return;
+    }
+    msc__fetch_response__init(f);
+    f->result = r;
+    resp->body_case = MSC__RESPONSE__BODY_FETCH;
+    resp->fetch = f;
+}
+
+void handlers_dispatch(mscd_server *srv, const Msc__Request *req,
+                       Msc__Response *resp, const char *peer)
+{
+    switch (req->body_case) {
+    case MSC__REQUEST__BODY_PING: handle_ping(resp); break;
+    case MSC__REQUEST__BODY_MISSING: handle_missing(srv, req->missing, resp);
+        break;
+    case MSC__REQUEST__BODY_PUT_MESH:
+        handle_put_mesh(srv, req->put_mesh, resp, peer);
+        break;
+    case MSC__REQUEST__BODY_SUBMIT: handle_submit(srv, req->submit, resp, peer);
+        break;
+    case MSC__REQUEST__BODY_STATUS:
+        handle_status(srv, req->status->job_id, resp, 0);
+        break;
+    case MSC__REQUEST__BODY_CANCEL:
+        handle_status(srv, req->cancel->job_id, resp, 1);
+        break;
+    case MSC__REQUEST__BODY_LIST: handle_list(srv, req->list, resp); break;
+    case MSC__REQUEST__BODY_STATS: handle_stats(srv, resp); break;
+    case MSC__REQUEST__BODY_FETCH: handle_fetch(srv, req->fetch->job_id, resp);
+        break;
+    default:
+        handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "request without "
+                       "a body this server knows (mscd %s, protocol %d)",
+                       MSCD_VERSION, MSC_PROTOCOL_VERSION);
+    }
+}

@@ -1,0 +1,268 @@
+/* mscd: the msc daemon. Parses options, opens the data directory, starts
+ * the scheduler and serves connections until SIGTERM or SIGINT, then stops
+ * in order: no new connections, the running job checkpointed (back to
+ * QUEUED), connections closed, database closed, exit 0. */
+#include <errno.h>
+#include <fcntl.h>
+#include <limits.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "auth.h"
+#include "blobs.h"
+#include "conn.h"
+#include "listener.h"
+#include "log.h"
+#include "mscd.h"
+#include "parallel.h"
+
+#define MESHCHECK_TIMEOUT_MS 10000
+#define SHUTDOWN_WAIT_S 20
+
+static const char USAGE[] =
+    "usage: mscd --data-dir DIR [options]\n"
+    "\n"
+    "The msc daemon: takes collections of meshes over TCP (proto/README.md),\n"
+    "computes their multiple shape correspondence, keeps results and a\n"
+    "profile cache in DIR. Clients: msc-client.\n"
+    "\n"
+    "  --listen HOST:PORT     address to listen on (default " MSCD_DEFAULT_LISTEN ");\n"
+    "                         port 0 picks a free port. A non-loopback\n"
+    "                         address needs --token-file.\n"
+    "  --data-dir DIR         database, meshes, profile cache, results (required;\n"
+    "                         created if missing; one daemon per DIR)\n"
+    "  --workers N            threads per job stage (default: number of cores)\n"
+    "  --token-file F         clients must send this file's contents (trailing\n"
+    "                         whitespace dropped) in their hello\n"
+    "  --ready-file F         once accepting connections, write \"HOST:PORT\\n\"\n"
+    "                         (the bound address) to F; removed at exit\n"
+    "  --max-frame BYTES      largest request frame (default 268435456)\n"
+    "  --max-vertices N       largest mesh accepted (default 2000000)\n"
+    "  --max-shapes N         most shapes per job, 2..1000 (default 1000)\n"
+    "  --max-connections N    concurrent connections (default 64)\n"
+    "  --idle-timeout S       close a connection silent this long (default 300)\n"
+    "  --config F             read `key = value` lines with the option names\n"
+    "                         above (without dashes); the command line wins\n"
+    "  --help                 this text\n"
+    "\n"
+    "Signals: SIGTERM or SIGINT stop accepting, put the running job back in\n"
+    "the queue (it resumes from its cached profiles at the next start) and\n"
+    "exit 0. After a crash or kill -9, queued and running jobs resume at the\n"
+    "next start. Logs: one line per event on stderr.\n"
+    "Exit status: 0 after a clean stop, 1 on a runtime failure, 2 on a usage\n"
+    "or configuration error.\n";
+
+static int wake_pipe[2] = {-1, -1};
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    int saved = errno;
+    if (write(wake_pipe[1], "x", 1) < 0) {
+        /* the pipe is full: a stop is already pending */
+    }
+    errno = saved;
+}
+
+/* Option name without dashes, and its value (from "--k v" or "--k=v").
+ * Returns the number of argv entries used, 0 on a bad option. */
+static int option_at(int argc, char **argv, int i, char *key, size_t kn,
+                     const char **value)
+{
+    const char *a = argv[i];
+    if (strncmp(a, "--", 2) || !a[2])
+        return 0;
+    const char *eq = strchr(a, '=');
+    size_t n = eq ? (size_t)(eq - a - 2) : strlen(a + 2);
+    if (n >= kn)
+        return 0;
+    memcpy(key, a + 2, n);
+    key[n] = 0;
+    if (eq) {
+        *value = eq + 1;
+        return 1;
+    }
+    if (i + 1 >= argc)
+        return 0;
+    *value = argv[i + 1];
+    return 2;
+}
+
+/* The config file first, then every other option over it. Returns 0, 1 for
+ * --help, -1 on an error (printed). */
+static int parse_args(int argc, char **argv, mscd_config *cfg)
+{
+    mscd_config_default(cfg);
+    msc_err err;
+    for (int pass = 0; pass < 2; pass++) {
+        for (int i = 1; i < argc;) {
+            char key[64];
+            const char *value = NULL;
+            if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h"))
+                return 1;
+            int used = option_at(argc, argv, i, key, sizeof key, &value);
+            if (!used) {
+                fprintf(stderr, "mscd: bad argument '%s' (options take a "
+                        "value: --name VALUE); mscd --help lists them\n",
+                        argv[i]);
+                return -1;
+            }
+            int is_config = !strcmp(key, "config");
+            int rc = MSC_OK;
+            if (pass == 0 && is_config)
+                rc = mscd_config_load(cfg, value, &err);
+            else if (pass == 1 && !is_config)
+                rc = mscd_config_set(cfg, key, value, &err);
+            if (rc) {
+                fprintf(stderr, "mscd: %s\n", err.msg);
+                return -1;
+            }
+            i += used;
+        }
+    }
+    if (!cfg->data_dir[0]) {
+        fprintf(stderr, "mscd: --data-dir DIR is required (where jobs, "
+                "meshes and the profile cache are kept)\n");
+        return -1;
+    }
+    if (!cfg->workers)
+        cfg->workers = msc_ncpus();
+    return 0;
+}
+
+static int write_ready_file(const char *path, const char *bound, msc_err *err)
+{
+    char tmp[PATH_MAX + 32];
+    snprintf(tmp, sizeof tmp, "%s.tmp.%d", path, (int)getpid());
+    FILE *f = fopen(tmp, "w");
+    if (!f)
+        return msc_fail(err, MSC_EINPUT, "ready file %s: %s", tmp,
+                        strerror(errno));
+    int bad = fprintf(f, "%s\n", bound) < 0;
+    bad |= fclose(f) != 0;
+    if (bad || rename(tmp, path)) {
+        unlink(tmp);
+        return msc_fail(err, MSC_EINPUT, "cannot write ready file %s", path);
+    }
+    return MSC_OK;
+}
+
+static int install_signals(msc_err *err)
+{
+    if (pipe2(wake_pipe, O_CLOEXEC | O_NONBLOCK))
+        return msc_fail(err, MSC_EINTERNAL, "pipe: %s", strerror(errno));
+    struct sigaction sa = {.sa_handler = on_signal};
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGTERM, &sa, NULL);
+    sigaction(SIGINT, &sa, NULL);
+    signal(SIGPIPE, SIG_IGN);
+    return MSC_OK;
+}
+
+/* Opens everything under the data directory and starts the scheduler. */
+static int open_server(mscd_server *srv, msc_err *err)
+{
+    const mscd_config *cfg = &srv->cfg;
+    char db[PATH_MAX + 16];
+    int lock_fd, requeued = 0;
+    int rc = blobs_init(cfg->data_dir, err);
+    if (!rc)
+        rc = blobs_lock(cfg->data_dir, &lock_fd, err); /* held until exit */
+    snprintf(db, sizeof db, "%s/mscd.db", cfg->data_dir);
+    if (!rc && (rc = store_open(db, &srv->st, err)))
+        msc_err_prefix(err, "database %s", db);
+    if (!rc)
+        rc = store_requeue_interrupted(srv->st, &requeued, err);
+    if (!rc && requeued)
+        mscd_log(NULL, "%d interrupted job(s) queued again", requeued);
+    if (!rc)
+        rc = cache_open(cfg->data_dir, &srv->ca, err);
+    if (!rc)
+        rc = meshcheck_new("/proc/self/exe", msc_ncpus(), MESHCHECK_TIMEOUT_MS,
+                           &srv->mc, err);
+    if (!rc)
+        rc = conn_init(srv, err);
+    scheduler_config sc = {.st = srv->st, .ca = srv->ca,
+                           .data_dir = cfg->data_dir, .workers = cfg->workers,
+                           .max_vertices = cfg->max_vertices};
+    if (!rc)
+        rc = scheduler_start(&sc, &srv->sch, err);
+    return rc;
+}
+
+static void stop_server(mscd_server *srv)
+{
+    atomic_store(&srv->stopping, 1);
+    scheduler_stop(srv->sch);
+    int left = conn_close_all(srv, SHUTDOWN_WAIT_S);
+    if (left) {
+        /* Their threads still use the store: leave it open. SQLite's WAL
+         * makes an exit without close as safe as a crash. */
+        mscd_log(NULL, "%d connection(s) still busy after %d s; exiting "
+                 "anyway", left, SHUTDOWN_WAIT_S);
+        return;
+    }
+    conn_fini(srv);
+    store_close(srv->st);
+    cache_close(srv->ca);
+    meshcheck_free(srv->mc);
+}
+
+int main(int argc, char **argv)
+{
+    if (argc >= 2 && !strcmp(argv[1], "--check-mesh"))
+        return meshcheck_child_main(argc, argv);
+
+    static mscd_server srv; /* large (paths); static keeps it off the stack */
+    int pr = parse_args(argc, argv, &srv.cfg);
+    if (pr) {
+        if (pr > 0)
+            fputs(USAGE, stdout);
+        return pr > 0 ? 0 : 2;
+    }
+    mscd_config *cfg = &srv.cfg;
+    msc_err err = {0};
+    if (cfg->token_file[0] &&
+        auth_load_token(cfg->token_file, &srv.token, &err)) {
+        fprintf(stderr, "mscd: %s\n", err.msg);
+        return 2;
+    }
+    int lfd;
+    char bound[300];
+    int rc = listener_open(cfg->listen, srv.token != NULL, &lfd, bound,
+                           sizeof bound, &err);
+    if (rc) {
+        fprintf(stderr, "mscd: %s\n", err.msg);
+        return rc == MSC_EINPUT ? 2 : 1;
+    }
+    if ((rc = install_signals(&err)) || (rc = open_server(&srv, &err))) {
+        fprintf(stderr, "mscd: %s\n", err.msg);
+        return 1;
+    }
+    srv.started_at = mscd_now();
+    if (cfg->ready_file[0] && write_ready_file(cfg->ready_file, bound, &err)) {
+        fprintf(stderr, "mscd: %s\n", err.msg);
+        stop_server(&srv);
+        return 1;
+    }
+    mscd_log(NULL, "mscd %s listening on %s; data %s; %d workers; token %s; "
+             "max %u-byte frames, %d vertices, %d shapes, %d connections, "
+             "%d s idle", MSCD_VERSION, bound, cfg->data_dir, cfg->workers,
+             srv.token ? "required" : "not required", cfg->max_frame,
+             cfg->max_vertices, cfg->max_shapes, cfg->max_connections,
+             cfg->idle_timeout_s);
+
+    listener_run(&srv, lfd, wake_pipe[0]);
+
+    mscd_log(NULL, "stopping: no new connections");
+    close(lfd);
+    if (cfg->ready_file[0])
+        unlink(cfg->ready_file);
+    stop_server(&srv);
+    free(srv.token);
+    mscd_log(NULL, "stopped");
+    return 0;
+}

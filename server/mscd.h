@@ -1,0 +1,35 @@
+/* The daemon's shared state, handed to every connection and handler. Each
+ * part owns its own locking; this struct only ties them together. */
+#ifndef MSCD_H
+#define MSCD_H
+
+#include <pthread.h>
+#include <stdatomic.h>
+
+#include "cache.h"
+#include "config.h"
+#include "meshcheck.h"
+#include "scheduler.h"
+#include "store.h"
+
+#define MSCD_VERSION "0.1.0"
+
+typedef struct mscd_server {
+    mscd_config cfg;    /* workers resolved (never 0) */
+    char *token;        /* NULL: no token required */
+    store *st;
+    cache *ca;
+    meshcheck *mc;
+    scheduler *sch;
+    double started_at;  /* Unix seconds */
+    atomic_int stopping; /* set at SIGTERM: no new uploads or jobs */
+
+    /* Open connections (conn.c): their sockets, so shutdown can wake them. */
+    pthread_mutex_t conn_mu;
+    pthread_cond_t conn_cv;
+    int nconn;
+    int conn_cap;
+    int *conn_fds; /* conn_cap slots, -1 when free */
+} mscd_server;
+
+#endif

@@ -1,0 +1,40 @@
+/* The job scheduler: a FIFO of QUEUED jobs (the database, in submission
+ * order, so the queue survives restarts), run one at a time by one thread
+ * that drives a pool of `workers` threads through the three stages:
+ * stage 1 across shapes (through the profile cache), stage 2 across
+ * consecutive pairs, stage 3 the path. Progress goes to the database,
+ * throttled; cancellation is checked between units of work. */
+#ifndef MSCD_SCHEDULER_H
+#define MSCD_SCHEDULER_H
+
+#include "cache.h"
+#include "error.h"
+#include "store.h"
+
+typedef struct scheduler scheduler;
+
+typedef struct scheduler_config {
+    store *st;
+    cache *ca;
+    const char *data_dir;
+    int workers;      /* >= 1 */
+    int max_vertices; /* for reading stored meshes */
+} scheduler_config;
+
+int scheduler_start(const scheduler_config *cfg, scheduler **out,
+                    msc_err *err);
+
+/* A job was queued: look at the queue. */
+void scheduler_notify(scheduler *s);
+
+/* Cancels a QUEUED or RUNNING job (a RUNNING one is marked CANCELLED at
+ * once; its workers stop at their next check). A final job is left as it
+ * is. */
+int scheduler_cancel(scheduler *s, const char *id, msc_err *err);
+
+/* Stops the scheduler: a running job is interrupted at its next check and
+ * put back to QUEUED (its cached profiles are the checkpoint); returns when
+ * the scheduler thread has ended, then frees s. */
+void scheduler_stop(scheduler *s);
+
+#endif

@@ -1,0 +1,312 @@
+#!/usr/bin/env python3
+"""Raw-frame checks of a running mscd, for tests/test_mscd_*.sh.
+
+Speaks proto/msc.proto by hand (python3 here has no protobuf package): a
+few Request messages are encoded field by field and Responses decoded into
+{field number: [values]}. Used where msc-client would refuse to send what
+the test needs: garbage, oversized or truncated frames, hostile meshes sent
+without any client-side check, hellos with wrong tokens.
+
+usage: mscd_wire.py SCENARIO HOST:PORT [ARGS...]   (exit status 0 = passed)
+  garbage                  malformed requests each get the right error
+  hostile FILE...          each file refused by put_mesh, naming the file
+  token TOKEN              hello with no, wrong and right token
+  busy N                   N connections are served, the next is refused
+"""
+import hashlib
+import os
+import socket
+import struct
+import sys
+import time
+
+# Error codes of msc.ErrorCode
+OK, BAD_REQUEST, UNAUTHENTICATED, NOT_FOUND, INVALID_MESH, LIMIT_EXCEEDED, \
+    UNSUPPORTED_VERSION, NOT_READY, JOB_FAILED, INTERNAL, SHUTTING_DOWN = range(11)
+
+
+def varint(n):
+    out = b""
+    while True:
+        b = n & 0x7F
+        n >>= 7
+        if n:
+            out += bytes([b | 0x80])
+        else:
+            return out + bytes([b])
+
+
+def field_varint(num, v):
+    return varint(num << 3) + varint(v)
+
+
+def field_bytes(num, data):
+    if isinstance(data, str):
+        data = data.encode()
+    return varint(num << 3 | 2) + varint(len(data)) + data
+
+
+def request(body_field, body=b""):
+    return field_bytes(body_field, body)
+
+
+def hello(version=1, token=None):
+    body = field_varint(1, version) + field_bytes(3, "mscd_wire.py")
+    if token is not None:
+        body += field_bytes(2, token)
+    return request(1, body)
+
+
+PING = request(2)
+
+
+def put_mesh(name, data):
+    return request(4, field_bytes(1, name) + field_bytes(3, data))
+
+
+def decode(buf):
+    """{field number: [values]}; varints as int, others as bytes."""
+    fields, i = {}, 0
+    while i < len(buf):
+        key, i = read_varint(buf, i)
+        num, wt = key >> 3, key & 7
+        if wt == 0:
+            v, i = read_varint(buf, i)
+        elif wt == 2:
+            n, i = read_varint(buf, i)
+            v, i = buf[i:i + n], i + n
+        elif wt == 1:
+            v, i = buf[i:i + 8], i + 8
+        elif wt == 5:
+            v, i = buf[i:i + 4], i + 4
+        else:
+            raise ValueError("wire type %d" % wt)
+        fields.setdefault(num, []).append(v)
+    return fields
+
+
+def read_varint(buf, i):
+    shift = n = 0
+    while True:
+        b = buf[i]
+        i += 1
+        n |= (b & 0x7F) << shift
+        shift += 7
+        if not b & 0x80:
+            return n, i
+
+
+class Conn:
+    def __init__(self, addr, timeout=30):
+        host, port = addr.rsplit(":", 1)
+        self.s = socket.create_connection((host.strip("[]"), int(port)),
+                                          timeout=timeout)
+
+    def send_raw(self, data):
+        self.s.sendall(data)
+
+    def send(self, msg):
+        self.send_raw(struct.pack(">I", len(msg)) + msg)
+
+    def _read(self, n):
+        buf = b""
+        while len(buf) < n:
+            chunk = self.s.recv(n - len(buf))
+            if not chunk:
+                return None
+            buf += chunk
+        return buf
+
+    def recv(self):
+        """(error code or OK, message, body field number) or None at EOF."""
+        hdr = self._read(4)
+        if hdr is None:
+            return None
+        (n,) = struct.unpack(">I", hdr)
+        fields = decode(self._read(n) or b"")
+        if 1 in fields:
+            err = decode(fields[1][0])
+            return err.get(1, [0])[0], err.get(2, [b""])[0].decode(), None
+        body = [k for k in fields if k != 1]
+        return OK, "", body[0] if body else None
+
+    def call(self, msg):
+        self.send(msg)
+        return self.recv()
+
+    def closed(self):
+        """True if the server closed the connection (EOF within 10 s)."""
+        self.s.settimeout(10)
+        try:
+            return self.s.recv(1) == b""
+        except (ConnectionResetError, socket.timeout):
+            return False
+
+    def close(self):
+        self.s.close()
+
+
+failures = []
+
+
+def check(cond, what):
+    print(("ok: " if cond else "FAIL: ") + what)
+    if not cond:
+        failures.append(what)
+
+
+def expect(resp, code, what, contains=None):
+    got = resp[0] if resp else "connection closed"
+    msg = resp[1] if resp else ""
+    ok = resp is not None and resp[0] == code and (contains is None or contains in msg)
+    check(ok, "%s -> %s %r (expected %s%s)" % (what, got, msg, code,
+                                             " naming %r" % contains if contains else ""))
+
+
+def greeted(addr):
+    c = Conn(addr)
+    expect(c.call(hello()), OK, "hello")
+    return c
+
+
+def ping_ok(addr, what):
+    t0 = time.monotonic()
+    c = greeted(addr)
+    r = c.call(PING)
+    c.close()
+    check(r is not None and r[0] == OK and r[2] == 3,
+          "%s: ping answered in %.3f s" % (what, time.monotonic() - t0))
+
+
+def scenario_garbage(addr):
+    c = greeted(addr)
+    expect(c.call(b"\xff\xfe\xfd\xfc garbage \x00\x01"), BAD_REQUEST, "garbage frame")
+    expect(c.call(PING), OK, "ping on the same connection after garbage")
+    expect(c.call(field_varint(99, 1)), BAD_REQUEST, "request with an unknown body")
+    expect(c.call(b""), BAD_REQUEST, "empty frame")
+    expect(c.call(hello()), BAD_REQUEST, "second hello")
+    expect(c.call(request(3, field_bytes(1, b"x" * 31))), BAD_REQUEST,
+           "missing with a 31-byte digest", "32")
+    expect(c.call(request(5, field_bytes(1, os.urandom(32)) + field_bytes(1, os.urandom(32)))),
+           NOT_FOUND, "submit of digests never uploaded", "upload")
+    expect(c.call(request(5, field_bytes(1, os.urandom(32)))), BAD_REQUEST,
+           "submit of one mesh", "at least 2")
+    expect(c.call(request(6, field_bytes(1, "j999999"))), NOT_FOUND, "status of an unknown job")
+    expect(c.call(request(6, field_bytes(1, "a b"))), BAD_REQUEST, "status of a malformed job id")
+    expect(c.call(request(7, field_bytes(1, "j999999"))), NOT_FOUND, "fetch of an unknown job")
+    expect(c.call(put_mesh("empty.ply", b"")), INVALID_MESH, "empty mesh", "empty.ply")
+    expect(c.call(put_mesh("bad\nname.ply", b"ply\n")), BAD_REQUEST, "mesh name with a newline")
+    expect(c.call(put_mesh(b"\xed\xa0\x80.ply", b"ply\n")), BAD_REQUEST,
+           "mesh name that is not UTF-8 (a surrogate)")
+    expect(c.call(PING), OK, "ping after all of the above")
+    # an announced length over the limit: refused unread, then closed
+    c.send_raw(struct.pack(">I", 0x7FFFFFF0))
+    expect(c.recv(), LIMIT_EXCEEDED, "oversized frame", "limit")
+    check(c.closed(), "connection closed after the oversized frame")
+    c.close()
+
+    c = Conn(addr)
+    expect(c.call(b"\x08\x01 not a hello"), BAD_REQUEST, "garbage as the first frame")
+    check(c.closed(), "connection closed after a bad first frame")
+    c.close()
+
+    c = Conn(addr)
+    expect(c.call(PING), BAD_REQUEST, "ping before hello", "hello")
+    check(c.closed(), "connection closed after a request before hello")
+    c.close()
+
+    c = Conn(addr)
+    expect(c.call(hello(version=2)), UNSUPPORTED_VERSION, "hello with protocol version 2")
+    check(c.closed(), "connection closed after an unsupported version")
+    c.close()
+
+    # a frame cut short by the peer: no answer, nothing else affected
+    c = greeted(addr)
+    c.send_raw(struct.pack(">I", 1000) + b"0123456789")
+    c.close()
+    c = greeted(addr)
+    c.send_raw(struct.pack(">I", 1000)[:2])
+    c.close()
+    ping_ok(addr, "after truncated frames")
+
+
+def scenario_hostile(addr, files):
+    for path in files:
+        name = os.path.basename(path)
+        data = open(path, "rb").read()
+        c = greeted(addr)
+        r = c.call(put_mesh(name, data))
+        check(r is not None and r[0] in (INVALID_MESH, LIMIT_EXCEEDED) and name in r[1],
+              "put_mesh %s -> %s %r" % (name, r and r[0], r and r[1]))
+        expect(c.call(PING), OK, "same connection still usable after %s" % name)
+        c.close()
+        ping_ok(addr, "after " + name)
+        # nothing was stored under its digest
+        c = greeted(addr)
+        digest = hashlib.sha256(data).digest()
+        c.send(request(3, field_bytes(1, digest)))
+        hdr = c._read(4)
+        fields = decode(c._read(struct.unpack(">I", hdr)[0]))
+        lacking = decode(fields[4][0]).get(1, []) if 4 in fields else []
+        check(lacking == [digest], "%s was not stored" % name)
+        c.close()
+
+
+def scenario_token(addr, token):
+    c = Conn(addr)
+    expect(c.call(PING), UNAUTHENTICATED, "ping before hello")
+    check(c.closed(), "closed after a request before hello")
+    c = Conn(addr)
+    expect(c.call(hello()), UNAUTHENTICATED, "hello without a token", "token")
+    check(c.closed(), "closed after hello without a token")
+    for wrong in (token + "x", token[:-1], "", token.upper() + "!"):
+        c = Conn(addr)
+        expect(c.call(hello(token=wrong)), UNAUTHENTICATED, "hello with a wrong token")
+        check(c.closed(), "closed after a wrong token")
+    c = Conn(addr)
+    expect(c.call(hello(token=token)), OK, "hello with the right token")
+    expect(c.call(PING), OK, "ping after the right token")
+    c.close()
+
+
+def scenario_busy(addr, n):
+    held = [greeted(addr) for _ in range(n)]
+    c = Conn(addr)
+    expect(c.call(hello()), LIMIT_EXCEEDED, "hello over the connection limit", "connections")
+    check(c.closed(), "closed when over the limit")
+    held.pop().close()
+    time.sleep(0.2)  # the server notices the close
+    for attempt in range(50):
+        c = Conn(addr)
+        r = c.call(hello())
+        if r and r[0] == OK:
+            break
+        time.sleep(0.1)
+    expect(r, OK, "hello once a connection was freed")
+    expect(c.call(PING), OK, "ping on it")
+    for h in held + [c]:
+        h.close()
+
+
+def main(argv):
+    if len(argv) < 3:
+        sys.exit(__doc__)
+    scenario, addr, rest = argv[1], argv[2], argv[3:]
+    if scenario == "garbage":
+        scenario_garbage(addr)
+    elif scenario == "hostile":
+        scenario_hostile(addr, rest)
+    elif scenario == "token":
+        scenario_token(addr, rest[0])
+    elif scenario == "busy":
+        scenario_busy(addr, int(rest[0]))
+    else:
+        sys.exit(__doc__)
+    if failures:
+        print("%d check(s) failed" % len(failures))
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))

@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# Security settings: a token-protected daemon refuses a missing or wrong
+# token; a non-loopback address without a token is refused at start; bad
+# options exit 2; --help exits 0; the connection limit holds.
+. "$(dirname "$0")/mscd_lib.sh"
+
+# refusals at start
+if "$B/mscd" --listen 0.0.0.0:0 --data-dir "$T/x" 2>"$T/nl.err"; then
+    fail "non-loopback listen without a token started"
+else
+    [ $? -eq 2 ] || fail "non-loopback listen: exit status not 2"
+fi
+grep -q "token-file" "$T/nl.err" || fail "no hint at --token-file: $(cat "$T/nl.err")"
+[ ! -e "$T/x" ] || fail "refused start created the data dir"
+"$B/mscd" --data-dir "$T/x" --workers 0 2>/dev/null
+[ $? -eq 2 ] || fail "--workers 0 not refused with status 2"
+"$B/mscd" --data-dir "$T/x" --frobnicate 1 2>/dev/null
+[ $? -eq 2 ] || fail "unknown option not refused with status 2"
+"$B/mscd" --listen 127.0.0.1:0 2>/dev/null
+[ $? -eq 2 ] || fail "missing --data-dir not refused with status 2"
+"$B/mscd" --help >"$T/help" || fail "--help failed"
+for opt in --listen --data-dir --workers --token-file --ready-file --max-frame \
+    --max-vertices --max-shapes --max-connections --idle-timeout --config; do
+    grep -q -- "$opt" "$T/help" || fail "--help does not mention $opt"
+done
+pass "start-up refusals and --help"
+
+# the token file's trailing newline is not part of the token
+printf 's3cret-token\n' >"$T/token"
+chmod 600 "$T/token"
+printf 'wrong-token\n' >"$T/wrong"
+start_mscd tok --token-file "$T/token"
+python3 "$(dirname "$0")/mscd_wire.py" token "$SERVER" s3cret-token >"$T/wire.out" ||
+    fail "raw token checks: $(grep FAIL "$T/wire.out")"
+if client ping >/dev/null 2>"$T/none.err"; then fail "ping without a token worked"; fi
+grep -qi "token" "$T/none.err" || fail "no token message: $(cat "$T/none.err")"
+if client --token-file "$T/wrong" ping >/dev/null 2>&1; then
+    fail "ping with a wrong token worked"
+fi
+client --token-file "$T/token" ping >/dev/null || fail "ping with the token failed"
+MSC_TOKEN_FILE="$T/token" client ping >/dev/null || fail "MSC_TOKEN_FILE not used"
+grep -q "refused: wrong token" "$MSCD_LOG" || fail "wrong token not logged"
+stop_mscd
+pass "token: none and wrong refused, right accepted"
+
+# a config file sets the same options; the command line wins
+cat >"$T/mscd.conf" <<CONF
+# test config
+max-connections = 2   # two at once
+idle-timeout = 1
+max-shapes = 7
+CONF
+start_mscd cfg --config "$T/mscd.conf" --max-shapes 5 --idle-timeout 30
+grep -q "5 shapes, 2 connections, 30 s idle" "$MSCD_LOG" || fail "config not applied"
+python3 "$(dirname "$0")/mscd_wire.py" busy "$SERVER" 2 >"$T/busy.out" ||
+    fail "connection limit: $(grep FAIL "$T/busy.out")"
+stop_mscd
+start_mscd cfg --config "$T/mscd.conf"
+# an idle connection is closed after the idle timeout
+python3 - "$SERVER" <<'PY' || fail "idle connection not closed"
+import socket, sys, time
+host, port = sys.argv[1].rsplit(":", 1)
+s = socket.create_connection((host, int(port)), timeout=30)
+t0 = time.monotonic()
+sys.exit(0 if s.recv(1) == b"" and time.monotonic() - t0 < 25 else 1)
+PY
+grep -q "idle for 1 s; closing" "$MSCD_LOG" || fail "idle close not logged"
+stop_mscd
+pass "config file, connection limit, idle timeout"

@@ -1,0 +1,106 @@
+#!/usr/bin/env bash
+# End to end on loopback with a real mscd: submit -> wait -> fetch gives
+# exactly the maps core computes in process (msc-run) on the same files; a
+# second submit of the same files uploads nothing and takes every profile
+# from the cache; bad parameters and cancel behave as documented.
+. "$(dirname "$0")/mscd_lib.sh"
+
+M=4
+synth "$T/meshes" $M 1500 11
+files=("$T"/meshes/*.ply)
+[ ${#files[@]} -eq $M ] || fail "msc-synth made ${#files[@]} meshes, not $M"
+start_mscd data --workers 2
+
+# 1. first submission: every mesh uploaded, every profile computed
+job=$(client submit --name e2e --wait "${files[@]}" 2>"$T/submit1.err") ||
+    fail "submit --wait failed: $(cat "$T/submit1.err")"
+[ "$(grep -c 'uploaded' "$T/submit1.err")" -eq $M ] ||
+    fail "expected $M uploads: $(cat "$T/submit1.err")"
+client fetch "$job" -o "$T/first.json" || fail "fetch $job failed"
+"$B/msc-run" -o "$T/ref.json" "${files[@]}" || fail "msc-run failed"
+same_maps "$T/first.json" "$T/ref.json" || fail "mscd and msc-run disagree"
+[ "$(job_field "$T/first.json" "r['cache']['profiles_computed']")" -eq $M ] ||
+    fail "first job should compute all $M profiles"
+[ "$(job_field "$T/first.json" "r['name']")" = e2e ] || fail "job name lost"
+pass "first job $job equals the in-process result"
+
+# 2. the same files again: nothing uploaded, every profile a cache hit,
+# the same maps
+job2=$(client submit --wait "${files[@]}" 2>"$T/submit2.err") ||
+    fail "second submit failed: $(cat "$T/submit2.err")"
+[ "$job2" != "$job" ] || fail "a second submission must be a new job"
+! grep -q uploaded "$T/submit2.err" || fail "second submit uploaded: $(cat "$T/submit2.err")"
+[ "$(grep -c 'stored mesh' "$MSCD_LOG")" -eq $M ] || fail "the daemon stored meshes twice"
+client fetch "$job2" -o "$T/second.json" || fail "fetch $job2 failed"
+[ "$(job_field "$T/second.json" "r['cache']['profiles_hit']")" -eq $M ] ||
+    fail "second job: profiles_hit should be $M"
+same_maps "$T/second.json" "$T/first.json" || fail "second result differs"
+client stats >"$T/stats" || fail "stats failed"
+grep -Eq "^meshes +$M\$" "$T/stats" || fail "stats: $(cat "$T/stats")"
+pass "second job $job2: no uploads, $M cache hits, same maps"
+
+# 3. other parameters and the CSV output, against msc-run again
+job3=$(client submit --extremities 5 --samples 30 --keep 8 --method sequential \
+    --geodesic dijkstra --wait "${files[@]:0:3}" 2>/dev/null) || fail "submit 3 failed"
+client fetch "$job3" -o "$T/third.json" || fail "fetch $job3 failed"
+"$B/msc-run" --extremities 5 --samples 30 --keep 8 --method sequential \
+    --geodesic dijkstra -o "$T/ref3.json" "${files[@]:0:3}" || fail "msc-run 3 failed"
+same_maps "$T/third.json" "$T/ref3.json" || fail "job 3 and msc-run disagree"
+client fetch "$job3" --format csv -o "$T/third.csv" || fail "fetch csv failed"
+# 3 pairs x (5 extremities + 30 samples) rows and a header
+[ "$(wc -l <"$T/third.csv")" -eq $((3 * 35 + 1)) ] || fail "csv has $(wc -l <"$T/third.csv") lines"
+pass "job $job3 (N=5, N-hat=30, R=8, sequential, dijkstra) equals msc-run"
+
+# 3b. the same mesh twice in one collection: its profile computed once
+rep=("${files[0]}" "${files[1]}" "${files[0]}")
+jobr=$(client submit --samples 25 --wait "${rep[@]}" 2>/dev/null) || fail "submit repeat"
+client fetch "$jobr" -o "$T/rep.json" || fail "fetch $jobr"
+"$B/msc-run" --samples 25 -o "$T/refr.json" "${rep[@]}" || fail "msc-run repeat"
+same_maps "$T/rep.json" "$T/refr.json" || fail "repeated-mesh job and msc-run disagree"
+[ "$(job_field "$T/rep.json" "r['cache']['profiles_computed']")" -eq 2 ] ||
+    fail "a repeated mesh was computed twice"
+pass "job $jobr with a repeated mesh equals msc-run, 2 profiles computed"
+
+# 4. a job that fails says which shape and stage, and why
+printf 'ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face 4\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n' \
+    >"$T/tet.ply"
+if bad=$(client submit --wait "${files[0]}" "$T/tet.ply" 2>"$T/fail.err"); then
+    fail "a job over a 4-vertex mesh with 50 samples succeeded"
+fi
+client status "$bad" | grep -q "shape 1 (tet.ply)" || fail "failure does not name the shape: $(client status "$bad")"
+if client fetch "$bad" >/dev/null 2>"$T/fetch.err"; then fail "fetch of a failed job worked"; fi
+grep -q "vertices" "$T/fetch.err" || fail "fetch of a failed job: $(cat "$T/fetch.err")"
+pass "failed job: $(grep -o 'stage 1.*' "$T/fetch.err" | head -n 1)"
+
+# 5. cancel: a queued job at once, a running one at its next check
+big=$(client submit --samples 200 --keep 48 "${files[@]}" 2>/dev/null) || fail "submit big"
+queued=$(client submit --samples 190 --keep 48 "${files[@]}" 2>/dev/null) || fail "submit queued"
+client cancel "$queued" | grep -q cancelled || fail "queued job not cancelled"
+client cancel "$big" >"$T/cancel" || fail "cancel of $big failed"
+grep -Eq "cancelled|done" "$T/cancel" || fail "cancel: $(cat "$T/cancel")"
+if grep -q cancelled "$T/cancel"; then
+    if client wait "$big" 2>/dev/null; then fail "wait on a cancelled job succeeded"; fi
+fi
+if client fetch "$queued" >/dev/null 2>"$T/fetch.err"; then fail "fetch of a cancelled job"; fi
+grep -q cancelled "$T/fetch.err" || fail "fetch of a cancelled job: $(cat "$T/fetch.err")"
+pass "cancel of a queued and a running job"
+
+# 6. a bad parameter is refused with its name; nothing is queued
+if client submit --extremities 1 "${files[@]}" >/dev/null 2>"$T/bad.err"; then
+    fail "N=1 was accepted"
+fi
+grep -q "n_ext" "$T/bad.err" || fail "no parameter named in: $(cat "$T/bad.err")"
+pass "bad parameter refused: $(cat "$T/bad.err")"
+
+# 7. list, status, cancel of a final job (unchanged, no error)
+client list >"$T/list" || fail "list failed"
+for j in "$job" "$job2" "$job3"; do
+    grep -q "^$j " "$T/list" || fail "list lacks $j"
+done
+client cancel "$job" >/dev/null || fail "cancel of a done job failed"
+client status "$job" | grep -q done || fail "cancel changed a done job"
+if client fetch j424242 >/dev/null 2>"$T/nf.err"; then fail "fetch of an unknown job"; fi
+pass "list, status, cancel of a done job, unknown job"
+
+stop_mscd
+pass "SIGTERM: clean exit"

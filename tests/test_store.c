@@ -1,0 +1,719 @@
+/* Unit tests of mscd's storage: atomic files and paths (server/blobs.c),
+ * the database (server/store.c), the profile cache (server/cache.c) and
+ * result packing (server/pbconv.c). */
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include <dirent.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include "blobs.h"
+#include "cache.h"
+#include "fake_profile.h"
+#include "pbconv.h"
+#include "shapes.h"
+#include "store.h"
+
+static char dir_template[] = "/tmp/test_store.XXXXXX";
+static const char *data_dir;
+
+static int count_entries(const char *dir)
+{
+    DIR *d = opendir(dir);
+    if (!d)
+        return -1;
+    int n = 0;
+    struct dirent *e;
+    while ((e = readdir(d)))
+        n += e->d_name[0] != '.';
+    closedir(d);
+    return n;
+}
+
+static int tmp_entries(void)
+{
+    char p[512];
+    snprintf(p, sizeof p, "%s/tmp", data_dir);
+    return count_entries(p);
+}
+
+static unsigned char *pattern(size_t n, unsigned seed)
+{
+    unsigned char *b = malloc(n);
+    for (size_t i = 0; i < n; i++)
+        b[i] = (unsigned char)((i * 2654435761u + seed) >> 13);
+    return b;
+}
+
+static void read_back(const char *path, const unsigned char *want, size_t n)
+{
+    unsigned char *got;
+    size_t len;
+    msc_err err;
+    assert_int_equal(blobs_read(path, (size_t)1 << 30, &got, &len, NULL, &err),
+                     MSC_OK);
+    assert_int_equal(len, n);
+    assert_memory_equal(got, want, n);
+    free(got);
+}
+
+static void test_sha256_and_hex(void **state)
+{
+    (void)state;
+    unsigned char d[32], back[32];
+    char hex[65];
+    mscd_sha256("abc", 3, d);
+    mscd_hex(d, hex);
+    assert_string_equal(hex, "ba7816bf8f01cfea414140de5dae2223"
+                             "b00361a396177a9cb410ff61f20015ad");
+    assert_int_equal(mscd_unhex(hex, back), 0);
+    assert_memory_equal(d, back, 32);
+    hex[5] = 'A';
+    assert_int_equal(mscd_unhex(hex, back), -1);
+    assert_int_equal(mscd_unhex("abcd", back), -1);
+}
+
+static void test_paths_stay_in_data_dir(void **state)
+{
+    (void)state;
+    char p[512];
+    msc_err err;
+    assert_int_equal(blobs_path(data_dir, "blobs", "abcdef", 1, p, sizeof p,
+                                &err), MSC_OK);
+    char want[512];
+    snprintf(want, sizeof want, "%s/blobs/ab/abcdef", data_dir);
+    assert_string_equal(p, want);
+    const char *bad[] = {"../etc", "a/b", ".hidden", "", "x y", "ab\n"};
+    for (size_t i = 0; i < sizeof bad / sizeof *bad; i++)
+        assert_int_not_equal(blobs_path(data_dir, "results", bad[i], 0, p,
+                                        sizeof p, &err), MSC_OK);
+    assert_int_not_equal(blobs_write(data_dir, "/tmp/outside-data-dir", "x",
+                                     1, &err), MSC_OK);
+    assert_int_equal(access("/tmp/outside-data-dir", F_OK), -1);
+}
+
+static void test_atomic_write_replaces_whole_file(void **state)
+{
+    (void)state;
+    char p[512];
+    msc_err err;
+    assert_int_equal(blobs_path(data_dir, "results", "j000077.pb", 0, p,
+                                sizeof p, &err), MSC_OK);
+    size_t n1 = 1000, n2 = 3 << 20;
+    unsigned char *a = pattern(n1, 1), *b = pattern(n2, 2);
+    assert_int_equal(blobs_write(data_dir, p, a, n1, &err), MSC_OK);
+    read_back(p, a, n1);
+    assert_int_equal(blobs_write(data_dir, p, b, n2, &err), MSC_OK);
+    read_back(p, b, n2);
+    assert_int_equal(tmp_entries(), 0);
+    free(a);
+    free(b);
+}
+
+/* A write that fails half-way (the file size limit stands in for a full
+ * disk) leaves the old file as it was and no temporary behind. */
+static void test_failed_write_leaves_old_file(void **state)
+{
+    (void)state;
+    char p[512];
+    msc_err err;
+    assert_int_equal(blobs_path(data_dir, "blobs", "feedface00", 1, p,
+                                sizeof p, &err), MSC_OK);
+    size_t n_old = 4096, n_new = 1 << 20;
+    unsigned char *old = pattern(n_old, 3), *big = pattern(n_new, 4);
+    assert_int_equal(blobs_write(data_dir, p, old, n_old, &err), MSC_OK);
+
+    struct rlimit saved, small;
+    getrlimit(RLIMIT_FSIZE, &saved);
+    small = saved;
+    small.rlim_cur = 64 << 10;
+    signal(SIGXFSZ, SIG_IGN);
+    setrlimit(RLIMIT_FSIZE, &small);
+    int rc = blobs_write(data_dir, p, big, n_new, &err);
+    setrlimit(RLIMIT_FSIZE, &saved);
+    signal(SIGXFSZ, SIG_DFL);
+
+    assert_int_not_equal(rc, MSC_OK);
+    assert_non_null(strstr(err.msg, "cannot write"));
+    read_back(p, old, n_old);
+    assert_int_equal(tmp_entries(), 0);
+    free(old);
+    free(big);
+}
+
+static void test_init_removes_leftover_temporaries(void **state)
+{
+    (void)state;
+    char p[512];
+    snprintf(p, sizeof p, "%s/tmp/w.half", data_dir);
+    FILE *f = fopen(p, "w");
+    assert_non_null(f);
+    fputs("half a file", f);
+    fclose(f);
+    assert_int_equal(tmp_entries(), 1);
+    msc_err err;
+    assert_int_equal(blobs_init(data_dir, &err), MSC_OK);
+    assert_int_equal(tmp_entries(), 0);
+}
+
+static void test_lock_excludes_second_daemon(void **state)
+{
+    (void)state;
+    int fd1, fd2;
+    msc_err err;
+    assert_int_equal(blobs_lock(data_dir, &fd1, &err), MSC_OK);
+    /* flock is per open file: a second open conflicts like a second process */
+    assert_int_not_equal(blobs_lock(data_dir, &fd2, &err), MSC_OK);
+    assert_non_null(strstr(err.msg, "in use by another mscd"));
+    close(fd1);
+    assert_int_equal(blobs_lock(data_dir, &fd2, &err), MSC_OK);
+    close(fd2);
+}
+
+/* ---- store ---- */
+
+static store *open_db(const char *name)
+{
+    char p[512];
+    snprintf(p, sizeof p, "%s/%s", data_dir, name);
+    store *s;
+    msc_err err;
+    assert_int_equal(store_open(p, &s, &err), MSC_OK);
+    return s;
+}
+
+static void fake_hex(int i, char *hex)
+{
+    unsigned char d[32];
+    char txt[16];
+    snprintf(txt, sizeof txt, "mesh%d", i);
+    mscd_sha256(txt, strlen(txt), d);
+    mscd_hex(d, hex);
+}
+
+static void put_meshes(store *s, int n)
+{
+    msc_err err;
+    for (int i = 0; i < n; i++) {
+        store_mesh m = {.format = MSC_FORMAT_PLY, .vertices = 100 + i,
+                        .faces = 196 + 2 * i, .bytes = 5000 + i};
+        fake_hex(i, m.sha256);
+        snprintf(m.name, sizeof m.name, "shape%d.ply", i);
+        assert_int_equal(store_put_mesh(s, &m, &err), MSC_OK);
+    }
+}
+
+static void new_job(store *s, const char *name, int M, char *id)
+{
+    store_shape sh[8];
+    msc_params p;
+    msc_params_default(&p);
+    p.n_samples = 40 + M;
+    p.method = MSC_METHOD_SEQUENTIAL;
+    for (int i = 0; i < M; i++) {
+        memset(&sh[i], 0, sizeof sh[i]);
+        fake_hex(M - 1 - i, sh[i].sha256);
+        snprintf(sh[i].name, sizeof sh[i].name, "display%d", i);
+    }
+    msc_err err;
+    assert_int_equal(store_create_job(s, name, &p, sh, M, 1000.0 + M, id,
+                                      &err), MSC_OK);
+}
+
+static store_job get_job(store *s, const char *id)
+{
+    store_job j;
+    int found;
+    msc_err err;
+    assert_int_equal(store_get_job(s, id, &j, &found, &err), MSC_OK);
+    assert_true(found);
+    return j;
+}
+
+static void test_store_meshes(void **state)
+{
+    (void)state;
+    store *s = open_db("meshes.db");
+    put_meshes(s, 2);
+    store_mesh m;
+    int found;
+    msc_err err;
+    char hex[65];
+    fake_hex(1, hex);
+    assert_int_equal(store_get_mesh(s, hex, &m, &found, &err), MSC_OK);
+    assert_true(found);
+    assert_string_equal(m.name, "shape1.ply");
+    assert_int_equal(m.vertices, 101);
+    assert_int_equal(m.faces, 198);
+    assert_int_equal(m.bytes, 5001);
+    /* a second upload of the same bytes under another name keeps the first */
+    store_mesh again = m;
+    snprintf(again.name, sizeof again.name, "renamed.ply");
+    assert_int_equal(store_put_mesh(s, &again, &err), MSC_OK);
+    assert_int_equal(store_get_mesh(s, hex, &m, &found, &err), MSC_OK);
+    assert_string_equal(m.name, "shape1.ply");
+    fake_hex(9, hex);
+    assert_int_equal(store_get_mesh(s, hex, &m, &found, &err), MSC_OK);
+    assert_false(found);
+    store_close(s);
+}
+
+static void test_store_reopen_keeps_jobs(void **state)
+{
+    (void)state;
+    store *s = open_db("jobs.db");
+    put_meshes(s, 3);
+    char id1[MSCD_JOB_ID_MAX], id2[MSCD_JOB_ID_MAX], id3[MSCD_JOB_ID_MAX];
+    char claimed[MSCD_JOB_ID_MAX];
+    int found;
+    msc_err err;
+    new_job(s, "first", 3, id1);
+    new_job(s, NULL, 2, id2);
+    assert_string_equal(id1, "j000001");
+    assert_string_equal(id2, "j000002");
+    assert_int_equal(store_claim_next(s, 2000.0, claimed, &found, &err),
+                     MSC_OK);
+    assert_true(found);
+    assert_string_equal(claimed, id1);
+    assert_int_equal(store_set_progress(s, id1, MSC_STAGE_GRAPH, 1, 2, &err),
+                     MSC_OK);
+    store_close(s); /* as if killed while id1 was running */
+
+    s = open_db("jobs.db");
+    store_job j = get_job(s, id1);
+    assert_int_equal(j.state, JOB_RUNNING);
+    assert_int_equal(j.stage, MSC_STAGE_GRAPH);
+    assert_int_equal(j.done, 1);
+    int n;
+    assert_int_equal(store_requeue_interrupted(s, &n, &err), MSC_OK);
+    assert_int_equal(n, 1);
+    j = get_job(s, id1);
+    assert_int_equal(j.state, JOB_QUEUED);
+    assert_string_equal(j.name, "first");
+    assert_int_equal(j.shapes, 3);
+    assert_int_equal(j.params.n_samples, 43);
+    assert_int_equal(j.params.method, MSC_METHOD_SEQUENTIAL);
+    assert_int_equal(j.params.n_ext, 6);
+    assert_true(j.submitted == 1003.0);
+    assert_string_equal(get_job(s, id2).name, "");
+
+    store_shape *sh;
+    int M;
+    assert_int_equal(store_job_shapes(s, id1, &sh, &M, &err), MSC_OK);
+    assert_int_equal(M, 3);
+    for (int i = 0; i < 3; i++) {
+        char hex[65];
+        fake_hex(2 - i, hex);
+        assert_string_equal(sh[i].sha256, hex);
+        char name[32];
+        snprintf(name, sizeof name, "display%d", i);
+        assert_string_equal(sh[i].name, name);
+        assert_int_equal(sh[i].vertices, 100 + 2 - i);
+        assert_int_equal(sh[i].format, MSC_FORMAT_PLY);
+    }
+    free(sh);
+
+    /* ids keep counting after a reopen; the queue keeps submission order */
+    new_job(s, "third", 2, id3);
+    assert_string_equal(id3, "j000003");
+    assert_int_equal(store_claim_next(s, 3000.0, claimed, &found, &err),
+                     MSC_OK);
+    assert_string_equal(claimed, id1);
+    msc_timing t = {1.5, 2.5, 0.25};
+    int changed;
+    assert_int_equal(store_finish_job(s, id1, 2, 1, &t, 3100.0, &changed,
+                                      &err), MSC_OK);
+    assert_true(changed);
+    store_close(s);
+
+    s = open_db("jobs.db");
+    j = get_job(s, id1);
+    assert_int_equal(j.state, JOB_DONE);
+    assert_int_equal(j.profiles_hit, 2);
+    assert_int_equal(j.profiles_computed, 1);
+    assert_true(j.timing.graph_s == 2.5);
+    assert_true(j.started == 3000.0 && j.finished == 3100.0);
+    store_job *list;
+    assert_int_equal(store_list_jobs(s, 10, &list, &n, &err), MSC_OK);
+    assert_int_equal(n, 3);
+    assert_string_equal(list[0].id, id3); /* newest first */
+    assert_string_equal(list[2].id, id1);
+    free(list);
+    store_counts c;
+    assert_int_equal(store_count(s, &c, &err), MSC_OK);
+    assert_int_equal(c.jobs[JOB_QUEUED], 2);
+    assert_int_equal(c.jobs[JOB_DONE], 1);
+    assert_int_equal(c.meshes, 3);
+    store_close(s);
+}
+
+/* Transitions only apply from the state they expect, so a cancel racing
+ * the end of a job cannot be overwritten. */
+static void test_store_state_guards(void **state)
+{
+    (void)state;
+    store *s = open_db("guards.db");
+    put_meshes(s, 2);
+    char id[MSCD_JOB_ID_MAX], claimed[MSCD_JOB_ID_MAX];
+    int found, changed;
+    msc_err err;
+    msc_timing t = {0};
+    new_job(s, "g", 2, id);
+    assert_int_equal(store_finish_job(s, id, 0, 2, &t, 1.0, &changed, &err),
+                     MSC_OK);
+    assert_false(changed); /* QUEUED, not RUNNING */
+    assert_int_equal(store_claim_next(s, 2.0, claimed, &found, &err), MSC_OK);
+    assert_int_equal(store_cancel_queued(s, id, 3.0, &changed, &err), MSC_OK);
+    assert_false(changed); /* RUNNING, not QUEUED */
+    assert_int_equal(store_fail_job(s, id, JOB_CANCELLED, "stop", 4.0,
+                                    &changed, &err), MSC_OK);
+    assert_true(changed);
+    assert_int_equal(store_finish_job(s, id, 0, 2, &t, 5.0, &changed, &err),
+                     MSC_OK);
+    assert_false(changed);
+    store_job j = get_job(s, id);
+    assert_int_equal(j.state, JOB_CANCELLED);
+    assert_string_equal(j.error, "stop");
+    assert_int_equal(store_claim_next(s, 6.0, claimed, &found, &err), MSC_OK);
+    assert_false(found);
+    store_close(s);
+}
+
+/* ---- profile cache ---- */
+
+/* An icosphere as ASCII OFF bytes, stored as a blob; hex gets its digest. */
+static void store_sphere_blob(int freq, char *hex)
+{
+    msc_mesh m;
+    assert_int_equal(shapes_icosphere(freq, 1.0, &m), 0);
+    size_t cap = (size_t)(m.nv + m.nf) * 80 + 64, n = 0;
+    char *buf = malloc(cap);
+    n += (size_t)snprintf(buf + n, cap - n, "OFF\n%d %d 0\n", m.nv, m.nf);
+    for (int i = 0; i < m.nv; i++)
+        n += (size_t)snprintf(buf + n, cap - n, "%.17g %.17g %.17g\n",
+                              m.xyz[3 * i], m.xyz[3 * i + 1], m.xyz[3 * i + 2]);
+    for (int i = 0; i < m.nf; i++)
+        n += (size_t)snprintf(buf + n, cap - n, "3 %d %d %d\n", m.tri[3 * i],
+                              m.tri[3 * i + 1], m.tri[3 * i + 2]);
+    msc_mesh_free(&m);
+    unsigned char d[32];
+    mscd_sha256(buf, n, d);
+    mscd_hex(d, hex);
+    char p[512];
+    msc_err err;
+    assert_int_equal(blobs_path(data_dir, "blobs", hex, 1, p, sizeof p, &err),
+                     MSC_OK);
+    assert_int_equal(blobs_write(data_dir, p, buf, n, &err), MSC_OK);
+    free(buf);
+}
+
+static void assert_same_profile(const msc_profile *a, const msc_profile *b)
+{
+    assert_int_equal(a->nv, b->nv);
+    assert_int_equal(a->nf, b->nf);
+    assert_int_equal(a->n_samples, b->n_samples);
+    assert_memory_equal(a->samples, b->samples,
+                        (size_t)a->n_samples * sizeof *a->samples);
+    assert_memory_equal(a->geo, b->geo, (size_t)a->n_samples * a->n_samples *
+                                            sizeof *a->geo);
+    assert_true(a->max_geodesic == b->max_geodesic);
+}
+
+static void profile_file(const char *hex, const msc_profile_params *p,
+                         char *path, size_t n)
+{
+    char sub[512];
+    snprintf(sub, sizeof sub, "%s/profiles/%.2s", data_dir, hex);
+    DIR *d = opendir(sub);
+    assert_non_null(d);
+    struct dirent *e;
+    char prefix[128];
+    snprintf(prefix, sizeof prefix, "%s-n%d-s%d-", hex, p->n_ext, p->n_samples);
+    path[0] = 0;
+    while ((e = readdir(d)))
+        if (!strncmp(e->d_name, prefix, strlen(prefix)))
+            snprintf(path, n, "%s/%s", sub, e->d_name);
+    closedir(d);
+    assert_true(path[0]);
+}
+
+static void rewrite(const char *path, long keep, long flip)
+{
+    FILE *f = fopen(path, "r+b");
+    assert_non_null(f);
+    if (flip >= 0) {
+        fseek(f, flip, SEEK_SET);
+        int c = fgetc(f);
+        fseek(f, flip, SEEK_SET);
+        fputc(c ^ 0x20, f);
+    }
+    fclose(f);
+    if (keep >= 0)
+        assert_int_equal(truncate(path, keep), 0);
+}
+
+static void test_cache_hit_and_corruption(void **state)
+{
+    (void)state;
+    char hex[65], path[1024];
+    store_sphere_blob(4, hex); /* 162 vertices */
+    cache *c;
+    msc_err err;
+    assert_int_equal(cache_open(data_dir, &c, &err), MSC_OK);
+    msc_profile_params pp = {.n_ext = 4, .n_samples = 20,
+                             .geodesic = MSC_GEODESIC_DIJKSTRA};
+    msc_profile first, again;
+    int hit;
+    assert_int_equal(cache_obtain(c, hex, MSC_FORMAT_OFF, 0, &pp, &first,
+                                  &hit, &err), MSC_OK);
+    assert_false(hit);
+    assert_int_equal(first.nv, 162);
+    assert_int_equal(first.nf, 320);
+    assert_int_equal(cache_obtain(c, hex, MSC_FORMAT_OFF, 0, &pp, &again,
+                                  &hit, &err), MSC_OK);
+    assert_true(hit);
+    assert_same_profile(&first, &again);
+    msc_profile_free(&again);
+
+    /* other parameters are another entry */
+    msc_profile_params pp2 = pp;
+    pp2.n_samples = 21;
+    assert_int_equal(cache_get(c, hex, &pp2, &again), 0);
+
+    /* one flipped byte in the middle, or a truncated file: refused,
+     * deleted, recomputed identically, then a hit again */
+    profile_file(hex, &pp, path, sizeof path);
+    long sizes[2][2] = {{-1, 300}, {100, -1}};
+    for (int k = 0; k < 2; k++) {
+        rewrite(path, sizes[k][0], sizes[k][1]);
+        assert_int_equal(cache_get(c, hex, &pp, &again), 0);
+        assert_int_equal(access(path, F_OK), -1);
+        assert_int_equal(cache_obtain(c, hex, MSC_FORMAT_OFF, 0, &pp, &again,
+                                      &hit, &err), MSC_OK);
+        assert_false(hit);
+        assert_same_profile(&first, &again);
+        msc_profile_free(&again);
+        assert_int_equal(cache_get(c, hex, &pp, &again), 1);
+        msc_profile_free(&again);
+    }
+
+    /* a file of other parameters under this key is not used */
+    char other[1024];
+    assert_int_equal(cache_obtain(c, hex, MSC_FORMAT_OFF, 0, &pp2, &again,
+                                  &hit, &err), MSC_OK);
+    msc_profile_free(&again);
+    profile_file(hex, &pp2, other, sizeof other);
+    assert_int_equal(rename(other, path), 0);
+    assert_int_equal(cache_get(c, hex, &pp, &again), 0);
+
+    uint64_t hits, misses;
+    unsigned files;
+    cache_stats(c, &hits, &misses, &files);
+    assert_int_equal(hits, 3);
+    assert_true(misses >= 6);
+    msc_profile_free(&first);
+    cache_close(c);
+}
+
+static void test_cache_missing_mesh_fails(void **state)
+{
+    (void)state;
+    cache *c;
+    msc_err err;
+    assert_int_equal(cache_open(data_dir, &c, &err), MSC_OK);
+    msc_profile_params pp = {.n_ext = 4, .n_samples = 20};
+    msc_profile p;
+    int hit;
+    char hex[65];
+    fake_hex(42, hex);
+    assert_int_not_equal(cache_obtain(c, hex, MSC_FORMAT_OFF, 0, &pp, &p,
+                                      &hit, &err), MSC_OK);
+    assert_non_null(strstr(err.msg, hex));
+    cache_close(c);
+}
+
+/* A blob whose bytes no longer match its digest is removed, not used. */
+static void test_cache_damaged_blob(void **state)
+{
+    (void)state;
+    char hex[65], p[512];
+    store_sphere_blob(3, hex);
+    msc_err err;
+    assert_int_equal(blobs_path(data_dir, "blobs", hex, 1, p, sizeof p, &err),
+                     MSC_OK);
+    rewrite(p, -1, 40); /* one flipped bit in a coordinate */
+    cache *c;
+    assert_int_equal(cache_open(data_dir, &c, &err), MSC_OK);
+    msc_profile_params pp = {.n_ext = 4, .n_samples = 20};
+    msc_profile prof;
+    int hit;
+    assert_int_not_equal(cache_obtain(c, hex, MSC_FORMAT_OFF, 0, &pp, &prof,
+                                      &hit, &err), MSC_OK);
+    assert_non_null(strstr(err.msg, "damaged"));
+    assert_int_equal(access(p, F_OK), -1);
+    cache_close(c);
+}
+
+/* ---- result packing ---- */
+
+static void test_result_pack(void **state)
+{
+    (void)state;
+    enum { M = 3, N = 3, NH = 5 };
+    unsigned long long rng = 7;
+    msc_profile prof[M];
+    const msc_profile *P[M];
+    for (int m = 0; m < M; m++) {
+        double pts[3 * NH];
+        msc_fake_points(&rng, NH, pts);
+        assert_int_equal(msc_fake_profile(pts, N, NH, &prof[m]), 0);
+        for (int i = 0; i < NH; i++)
+            prof[m].samples[i] = 10 * m + (NH - 1 - i); /* distinct ids */
+        prof[m].nv = 100 + m;
+        prof[m].nf = 200 + m;
+        P[m] = &prof[m];
+    }
+    int ext[3 * N] = {0, 1, 2, 1, 2, 0, 2, 0, 1};
+    int dense[3 * NH] = {0, 1, 2, 3, 4, 4, 3, 2, 1, 0, 1, 0, 3, 2, 4};
+    double pair_D[3] = {0.1, 0.2, 0.3};
+    int choice[2] = {0, 0};
+    msc_result r = {.M = M, .n_ext = N, .n_samples = NH, .choice = choice,
+                    .ext = ext, .dense = dense, .pair_D = pair_D, .D = 0.2,
+                    .D_tilde = 0.15};
+    const char *names[M] = {"a.ply", "b.ply", "c.off"};
+    unsigned char digests[M][32];
+    const unsigned char *sha[M];
+    for (int m = 0; m < M; m++) {
+        mscd_sha256(names[m], strlen(names[m]), digests[m]);
+        sha[m] = digests[m];
+    }
+    pbconv_job pj = {.id = "j000009", .name = "packed", .M = M,
+                     .names = names, .sha256 = sha, .P = P, .result = &r,
+                     .timing = {1, 2, 3}, .profiles_hit = 1,
+                     .profiles_computed = 2};
+    msc_params_default(&pj.params);
+    pj.params.n_ext = N;
+    pj.params.n_samples = NH;
+    unsigned char *buf;
+    size_t len;
+    msc_err err;
+    assert_int_equal(pbconv_result_pack(&pj, &buf, &len, &err), MSC_OK);
+    Msc__Result *u = msc__result__unpack(NULL, len, buf);
+    free(buf);
+    assert_non_null(u);
+    assert_string_equal(u->job_id, "j000009");
+    assert_string_equal(u->name, "packed");
+    assert_int_equal(u->params->extremities, N);
+    assert_int_equal(u->params->samples, NH);
+    assert_int_equal(u->n_shapes, M);
+    for (int m = 0; m < M; m++) {
+        Msc__Shape *s = u->shapes[m];
+        assert_int_equal(s->index, m);
+        assert_string_equal(s->name, names[m]);
+        assert_memory_equal(s->sha256.data, digests[m], 32);
+        assert_int_equal(s->vertices, 100 + m);
+        assert_int_equal(s->faces, 200 + m);
+        assert_int_equal(s->n_extremities, N);
+        assert_int_equal(s->n_samples, NH);
+        for (int i = 0; i < NH; i++)
+            assert_int_equal(s->samples[i], 10 * m + NH - 1 - i);
+        for (int i = 0; i < N; i++)
+            assert_int_equal(s->extremities[i], s->samples[i]);
+    }
+    /* pairs (0,1) (0,2) (1,2); the path is pairs (0,1) and (1,2) */
+    assert_int_equal(u->n_pairs, 3);
+    int from[3] = {0, 0, 1}, to[3] = {1, 2, 2};
+    for (int p = 0; p < 3; p++) {
+        assert_int_equal(u->pairs[p]->from, from[p]);
+        assert_int_equal(u->pairs[p]->to, to[p]);
+        for (int i = 0; i < N; i++)
+            assert_int_equal(u->pairs[p]->extremities[i], ext[p * N + i]);
+        for (int i = 0; i < NH; i++)
+            assert_int_equal(u->pairs[p]->samples[i], dense[p * NH + i]);
+        assert_true(u->pairs[p]->distortion == pair_D[p]);
+    }
+    assert_int_equal(u->n_path, 2);
+    for (int i = 0; i < N; i++) {
+        assert_int_equal(u->path[0]->perm[i], ext[0 * N + i]);
+        assert_int_equal(u->path[1]->perm[i], ext[2 * N + i]);
+    }
+    assert_true(u->distortion == 0.2 && u->distortion_path == 0.15);
+    assert_true(u->timing->graph_s == 2);
+    assert_int_equal(u->profiles_hit, 1);
+    assert_int_equal(u->profiles_computed, 2);
+    msc__result__free_unpacked(u, NULL);
+    for (int m = 0; m < M; m++)
+        msc_fake_profile_free(&prof[m]);
+}
+
+static void test_params_conversion(void **state)
+{
+    (void)state;
+    msc_params p;
+    pbconv_params_to_core(NULL, &p);
+    assert_int_equal(p.n_ext, 6);
+    assert_int_equal(p.n_samples, 50);
+    assert_int_equal(p.keep, 16);
+    Msc__Params unset = MSC__PARAMS__INIT;
+    pbconv_params_to_core(&unset, &p);
+    assert_int_equal(p.n_samples, 50); /* the .proto defaults */
+    Msc__Params huge = MSC__PARAMS__INIT;
+    huge.has_samples = 1;
+    huge.samples = 4000000000u;
+    pbconv_params_to_core(&huge, &p);
+    msc_err err;
+    assert_int_not_equal(msc_params_check(&p, 3, &err), MSC_OK);
+    assert_non_null(strstr(err.msg, "n_samples"));
+    p.n_samples = 33;
+    p.geodesic = MSC_GEODESIC_DIJKSTRA;
+    Msc__Params *back = pbconv_params_from_core(&p);
+    assert_int_equal(back->samples, 33);
+    assert_int_equal(back->geodesic, MSC__GEODESIC__DIJKSTRA);
+    assert_true(back->has_samples && back->has_keep && back->has_method);
+    msc__params__free_unpacked(back, NULL);
+}
+
+static int setup(void **state)
+{
+    (void)state;
+    data_dir = mkdtemp(dir_template);
+    msc_err err;
+    return !data_dir || blobs_init(data_dir, &err);
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    char cmd[600];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", data_dir);
+    return system(cmd) != 0;
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_sha256_and_hex),
+        cmocka_unit_test(test_paths_stay_in_data_dir),
+        cmocka_unit_test(test_atomic_write_replaces_whole_file),
+        cmocka_unit_test(test_failed_write_leaves_old_file),
+        cmocka_unit_test(test_init_removes_leftover_temporaries),
+        cmocka_unit_test(test_lock_excludes_second_daemon),
+        cmocka_unit_test(test_store_meshes),
+        cmocka_unit_test(test_store_reopen_keeps_jobs),
+        cmocka_unit_test(test_store_state_guards),
+        cmocka_unit_test(test_cache_hit_and_corruption),
+        cmocka_unit_test(test_cache_missing_mesh_fails),
+        cmocka_unit_test(test_cache_damaged_blob),
+        cmocka_unit_test(test_result_pack),
+        cmocka_unit_test(test_params_conversion),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
