@@ -6,6 +6,7 @@
 #include <poll.h>
 #include <stdlib.h>
 #include <sys/socket.h>
+#include <sys/uio.h>
 #include <unistd.h>
 
 /* Reads exactly n bytes. Returns MSC_FRAME_EOF only when the peer closed
@@ -60,28 +61,37 @@ int msc_frame_read(int fd, uint32_t max_len, int timeout_ms, uint8_t **buf,
     return MSC_FRAME_OK;
 }
 
-static int write_full(int fd, const uint8_t *p, size_t n)
-{
-    while (n > 0) {
-        ssize_t w = send(fd, p, n, MSG_NOSIGNAL);
-        if (w < 0 && errno == EINTR)
-            continue;
-        if (w < 0 && errno == ENOTSOCK)
-            w = write(fd, p, n); /* pipes and files, in tests */
-        if (w <= 0)
-            return MSC_FRAME_IO;
-        p += w;
-        n -= (size_t)w;
-    }
-    return MSC_FRAME_OK;
-}
-
+/* Header and body leave in one writev, so a peer without TCP_NODELAY does
+ * not wait on Nagle's algorithm between them. */
 int msc_frame_write(int fd, const uint8_t *buf, uint32_t len)
 {
     uint8_t hdr[4] = {(uint8_t)(len >> 24), (uint8_t)(len >> 16),
                       (uint8_t)(len >> 8), (uint8_t)len};
-    int rc = write_full(fd, hdr, 4);
-    return rc ? rc : write_full(fd, buf, len);
+    struct iovec iov[2] = {{.iov_base = hdr, .iov_len = 4},
+                           {.iov_base = (void *)buf, .iov_len = len}};
+    struct iovec *v = iov;
+    int nv = 2;
+    while (nv > 0) {
+        struct msghdr mh = {.msg_iov = v, .msg_iovlen = (size_t)nv};
+        ssize_t w = sendmsg(fd, &mh, MSG_NOSIGNAL);
+        if (w < 0 && errno == EINTR)
+            continue;
+        if (w < 0 && errno == ENOTSOCK)
+            w = writev(fd, v, nv); /* pipes and files, in tests */
+        if (w <= 0)
+            return MSC_FRAME_IO;
+        size_t done = (size_t)w;
+        while (nv > 0 && done >= v->iov_len) {
+            done -= v->iov_len;
+            v++;
+            nv--;
+        }
+        if (nv > 0) {
+            v->iov_base = (uint8_t *)v->iov_base + done;
+            v->iov_len -= done;
+        }
+    }
+    return MSC_FRAME_OK;
 }
 
 const char *msc_frame_strerror(int status)
