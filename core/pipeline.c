@@ -125,6 +125,20 @@ static void free_profiles(msc_profile *P, int M)
         msc_profile_free(&P[i]);
 }
 
+int msc_profile_all(const msc_mesh *meshes, int M,
+                    const msc_profile_params *params, int nthreads,
+                    const msc_progress *prog, msc_profile *profiles,
+                    msc_err *err)
+{
+    memset(profiles, 0, (size_t)M * sizeof *profiles);
+    profile_ctx pc = {.meshes = meshes, .out = profiles, .params = *params};
+    int rc = msc_parallel_for(M, nthreads, profile_one, &pc, MSC_STAGE_PROFILE,
+                              prog, err);
+    if (rc)
+        free_profiles(profiles, M);
+    return rc;
+}
+
 /* On failure nothing is left allocated in profiles or out: profiles already
  * computed are freed too. */
 int msc_correspond(const msc_mesh *meshes, int M, const msc_params *params,
@@ -138,22 +152,17 @@ int msc_correspond(const msc_mesh *meshes, int M, const msc_params *params,
     int rc = msc_params_check(params, M, err);
     if (rc)
         return rc;
-    memset(profiles, 0, (size_t)M * sizeof *profiles);
     if (nthreads < 1)
         nthreads = 1;
 
     double t0 = now_s();
-    profile_ctx pc = {.meshes = meshes, .out = profiles,
-                      .params = {.n_ext = params->n_ext,
-                                 .n_samples = params->n_samples,
-                                 .geodesic = params->geodesic,
-                                 .keep_fields = keep_fields}};
-    rc = msc_parallel_for(M, nthreads, profile_one, &pc, MSC_STAGE_PROFILE,
-                          prog, err);
-    if (rc) {
-        free_profiles(profiles, M);
+    msc_profile_params pp = {.n_ext = params->n_ext,
+                             .n_samples = params->n_samples,
+                             .geodesic = params->geodesic,
+                             .keep_fields = keep_fields};
+    rc = msc_profile_all(meshes, M, &pp, nthreads, prog, profiles, err);
+    if (rc)
         return rc;
-    }
     const msc_profile **P = malloc((size_t)M * sizeof *P);
     msc_pair_graph *G = malloc((size_t)(M - 1) * sizeof *G);
     if (!P || !G) {

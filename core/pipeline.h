@@ -29,6 +29,13 @@ typedef struct msc_timing {
     double profile_s, graph_s, path_s;
 } msc_timing;
 
+/* Stage 1 for all shapes, in parallel: profiles must hold M. On failure the
+ * message names the shape and nothing is left allocated. */
+int msc_profile_all(const msc_mesh *meshes, int M,
+                    const msc_profile_params *params, int nthreads,
+                    const msc_progress *prog, msc_profile *profiles,
+                    msc_err *err);
+
 /* Stage 2 for all consecutive pairs: G must hold M-1 graphs. */
 int msc_graph_all(const msc_profile *const *P, int M, int keep, int nthreads,
                   const msc_progress *prog, msc_pair_graph *G, msc_err *err);

@@ -1,0 +1,99 @@
+/* End-to-end benchmark of the core pipeline on a synthetic collection the
+ * size of the paper's SCAPE run (71 shapes of about 12.5K vertices): stage
+ * times, peak memory and the resulting D and D_grd, for the defaults and for
+ * N-hat = 200 and N = 9. Prints figures; asserts nothing about time.
+ *
+ * Environment: BENCH_SHAPES (71), BENCH_VERTICES (12500), BENCH_THREADS
+ * (number of cores). */
+#include <stdio.h>
+#include <stdlib.h>
+#include <sys/resource.h>
+
+#include "bench_env.h"
+#include "msc.h"
+#include "synth.h"
+
+static long peak_rss_mib(void)
+{
+    struct rusage ru;
+    getrusage(RUSAGE_SELF, &ru);
+    return ru.ru_maxrss / 1024;
+}
+
+static int run(const msc_synth_collection *c, const char *label, int n_ext,
+               int n_samples, int nthreads)
+{
+    int M = c->n_shapes;
+    msc_mesh *meshes = calloc((size_t)M, sizeof *meshes);
+    msc_profile *P = calloc((size_t)M, sizeof *P);
+    const msc_profile **PP = calloc((size_t)M, sizeof *PP);
+    if (!meshes || !P || !PP)
+        return 1;
+    for (int k = 0; k < M; k++) {
+        meshes[k] = c->shape[k].mesh;
+        PP[k] = &P[k];
+    }
+    msc_params params;
+    msc_params_default(&params);
+    params.n_ext = n_ext;
+    params.n_samples = n_samples;
+    msc_result r = {0};
+    msc_timing t = {0};
+    msc_err err = {0};
+    double t0 = bench_now_s();
+    int rc = msc_correspond(meshes, M, &params, 1, nthreads, NULL, P, &r, &t, &err);
+    double wall = bench_now_s() - t0;
+    if (rc) {
+        fprintf(stderr, "bench_pipeline: %s: %s\n", label, err.msg);
+        return 1;
+    }
+    double dgrd = 0, dgrd_area = 0;
+    rc = msc_metric_dgrd(&r, PP, c->same_connectivity ? NULL : c->gt, &dgrd,
+                         &dgrd_area, NULL, &err);
+    printf("%-22s M=%d N=%d N-hat=%-3d threads=%d  profile %.2f s  graph %.3f s  "
+           "path %.2f s  total %.2f s  peak RSS %ld MiB  D %.4f  D~ %.4f  D_grd %.3f\n",
+           label, M, n_ext, n_samples, nthreads, t.profile_s, t.graph_s, t.path_s,
+           wall, peak_rss_mib(), r.D, r.D_tilde, rc ? -1.0 : dgrd);
+    msc_result_free(&r);
+    for (int k = 0; k < M; k++)
+        msc_profile_free(&P[k]);
+    free(P);
+    free(PP);
+    free(meshes);
+    return 0;
+}
+
+int main(void)
+{
+    int M = bench_env_int("BENCH_SHAPES", 71);
+    int V = bench_env_int("BENCH_VERTICES", 12500);
+    int nthreads = bench_env_int("BENCH_THREADS", msc_ncpus());
+    msc_synth_params sp;
+    msc_synth_params_default(&sp);
+    sp.creature = MSC_SYNTH_HUMANOID;
+    sp.n_shapes = M;
+    sp.target_vertices = V;
+    sp.seed = 71;
+    msc_synth_collection c = {0};
+    msc_err err = {0};
+    double t0 = bench_now_s();
+    if (msc_synth_generate(&sp, &c, &err)) {
+        fprintf(stderr, "bench_pipeline: generator: %s\n", err.msg);
+        return 1;
+    }
+    printf("generated %d humanoids of %d vertices in %.2f s\n", M,
+           c.shape[0].mesh.nv, bench_now_s() - t0);
+    int rc = run(&c, "defaults", 6, 50, nthreads);
+    rc |= run(&c, "N-hat = 200", 6, 200, nthreads);
+    msc_synth_free(&c);
+
+    sp.creature = MSC_SYNTH_CENTAUR;
+    sp.n_shapes = M < 16 ? M : 16;
+    if (msc_synth_generate(&sp, &c, &err)) {
+        fprintf(stderr, "bench_pipeline: generator: %s\n", err.msg);
+        return 1;
+    }
+    rc |= run(&c, "N = 9 (centaur)", 9, 50, nthreads);
+    msc_synth_free(&c);
+    return rc;
+}
