@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # msc-synth, the command line: --help, usage errors (exit 2), failures
-# (exit 1), byte-identical output for the same options, ascii output, and
+# (exit 1), byte-identical output for the same options, --asymmetry (its
+# default as documented, 0 a different body), ascii output, and
 # ground-truth files exactly when the shapes do not share the template's
 # connectivity (stale ones removed).
 set -u
@@ -19,8 +20,8 @@ pass() {
 }
 
 "$S" --help >"$T/help" || fail "--help exited $?"
-for word in --creature --shapes --vertices --seed --noise --shot-noise --shot-amplitude \
-    --retriangulate --shuffle --ascii --output "msc-gt 1 NV NREF" "Exit status"; do
+for word in --creature --shapes --vertices --seed --asymmetry --noise --shot-noise \
+    --shot-amplitude --retriangulate --shuffle --ascii --output "msc-gt 1 NV NREF" "Exit status"; do
     grep -q -- "$word" "$T/help" || fail "--help does not mention $word"
 done
 pass "--help"
@@ -42,6 +43,9 @@ usage --noise -1 -o "$T/x"
 usage --noise nan -o "$T/x"
 usage --shot-noise 1.5 -o "$T/x"
 usage --creature dragon -o "$T/x"
+usage --asymmetry -0.01 -o "$T/x"
+usage --asymmetry 0.21 -o "$T/x"
+usage --asymmetry nan -o "$T/x"
 usage --seed -3 -o "$T/x"
 usage --shapes 2
 [ ! -e "$T/x" ] || fail "a usage error created the output directory"
@@ -68,6 +72,18 @@ for k in 000 001 002; do
         fail "shape_$k.ply does not have 1500 vertices"
 done
 pass "same options, same bytes; binary little endian by default"
+
+default=$(sed -n 's/.* 0 to 0\.2; default \([0-9.]*\):.*/\1/p' "$T/help")
+[ -n "$default" ] || fail "--help does not state the default asymmetry"
+"$S" --shapes 3 --vertices 1500 --seed 5 --asymmetry "$default" -o "$T/d" >/dev/null ||
+    fail "--asymmetry $default"
+"$S" --shapes 3 --vertices 1500 --seed 5 --asymmetry 0 -o "$T/z" >/dev/null || fail "--asymmetry 0"
+for k in 000 001; do
+    cmp -s "$T/b/shape_$k.ply" "$T/d/shape_$k.ply" ||
+        fail "--asymmetry $default (the documented default) differs from the default"
+    cmp -s "$T/b/shape_$k.ply" "$T/z/shape_$k.ply" && fail "--asymmetry 0 gave the default body"
+done
+pass "--asymmetry: default $default as documented, 0 differs"
 
 "$S" --shapes 2 --vertices 1200 --ascii --creature quadruped -o "$T/asc" >/dev/null || fail "ascii"
 head -n 12 "$T/asc/shape_001.ply" | grep -q "^format ascii 1.0$" || fail "not ascii"

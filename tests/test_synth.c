@@ -2,7 +2,9 @@
  * writer: every surface is one closed genus-0 manifold of the requested
  * size, poses keep the connectivity and are nearly isometric (edge lengths
  * and geodesic distances), the extremities are where the skeleton puts
- * them and move between poses, output is deterministic, noise has the
+ * them and move between poses, the body is mirror-symmetric at asymmetry 0
+ * and asymmetric by the stated amount by default, output is deterministic,
+ * noise has the
  * stated size, retriangulation and shuffling carry a ground truth that
  * checks out against the clean collection, and PLY and ground-truth files
  * read back to what was written. */
@@ -54,8 +56,8 @@ static msc_synth_collection generate(const msc_synth_params *p)
     int rc = msc_synth_generate(p, &c, &err);
     if (rc)
         fail_msg("generate: %s", err.msg);
-    printf("# %s, %d shapes, %d vertices%s%s%s: %.2f s\n",
-           msc_synth_creature_name(p->creature), p->n_shapes, p->target_vertices,
+    printf("# %s, %d shapes, %d vertices, asymmetry %g%s%s%s: %.2f s\n",
+           msc_synth_creature_name(p->creature), p->n_shapes, p->target_vertices, p->asymmetry,
            p->retriangulate ? ", retriangulated" : "", p->shuffle ? ", shuffled" : "",
            p->normal_noise > 0 || p->shot_noise_fraction > 0 ? ", noisy" : "", now_s() - t0);
     return c;
@@ -156,8 +158,9 @@ static void test_bad_params(void **state)
     static const char *const field[] = {
         "creature", "number of shapes", "target vertex", "target vertex",
         "normal noise", "normal noise", "shot noise fraction", "shot noise amplitude",
+        "asymmetry", "asymmetry", "asymmetry",
     };
-    for (int i = 0; i < 8; i++) {
+    for (int i = 0; i < 11; i++) {
         p = ok;
         switch (i) {
         case 0: p.creature = MSC_SYNTH_NCREATURES; break;
@@ -167,7 +170,10 @@ static void test_bad_params(void **state)
         case 4: p.normal_noise = -0.1; break;
         case 5: p.normal_noise = NAN; break;
         case 6: p.shot_noise_fraction = 1.5; break;
-        default: p.shot_noise_amplitude = INFINITY; break;
+        case 7: p.shot_noise_amplitude = INFINITY; break;
+        case 8: p.asymmetry = -0.01; break;
+        case 9: p.asymmetry = MSC_SYNTH_MAX_ASYMMETRY * 1.01; break;
+        default: p.asymmetry = NAN; break;
         }
         memset(&err, 0, sizeof err);
         assert_int_equal(msc_synth_generate(&p, &c, &err), MSC_EINPUT);
@@ -183,7 +189,8 @@ static void test_bad_params(void **state)
     assert_null(msc_synth_creature_name(MSC_SYNTH_NCREATURES));
 }
 
-/* Every creature at a few sizes: closed genus-0 surfaces of exactly the
+/* Every creature at a few sizes and asymmetries (up to the largest allowed):
+ * closed genus-0 surfaces of exactly the
  * requested size, the same triangles in every pose, the named extremities,
  * and a non-uniform triangulation (the 90th percentile edge 1.7 times the
  * 10th or more; about 2-3.5 times). */
@@ -192,16 +199,22 @@ static void test_surfaces(void **state)
     (void)state;
     static const struct {
         msc_synth_creature c;
-        int nv, ntips;
+        int nv;
+        double asymmetry;
+        int ntips;
         const char *first_tip, *last_tip;
     } cases[] = {
-        {MSC_SYNTH_HUMANOID, 1000, 5, "head", "foot_l"},
-        {MSC_SYNTH_QUADRUPED, 2500, 6, "tail", "head"},
-        {MSC_SYNTH_CENTAUR, 3000, 8, "tail", "hand_r"},
-        {MSC_SYNTH_HUMANOID, 15000, 5, "head", "foot_l"},
+        {MSC_SYNTH_HUMANOID, 1000, MSC_SYNTH_DEFAULT_ASYMMETRY, 5, "head", "foot_l"},
+        {MSC_SYNTH_HUMANOID, 2000, MSC_SYNTH_MAX_ASYMMETRY, 5, "head", "foot_l"},
+        {MSC_SYNTH_QUADRUPED, 2500, MSC_SYNTH_DEFAULT_ASYMMETRY, 6, "tail", "head"},
+        {MSC_SYNTH_QUADRUPED, 2000, MSC_SYNTH_MAX_ASYMMETRY, 6, "tail", "head"},
+        {MSC_SYNTH_CENTAUR, 3000, 0, 8, "tail", "hand_r"},
+        {MSC_SYNTH_CENTAUR, 2000, MSC_SYNTH_MAX_ASYMMETRY, 8, "tail", "hand_r"},
+        {MSC_SYNTH_HUMANOID, 15000, MSC_SYNTH_DEFAULT_ASYMMETRY, 5, "head", "foot_l"},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         msc_synth_params p = params(cases[i].c, 2, cases[i].nv);
+        p.asymmetry = cases[i].asymmetry;
         msc_synth_collection c = generate(&p);
         assert_int_equal(c.n_shapes, 2);
         assert_int_equal(c.nref, cases[i].nv);
@@ -307,27 +320,38 @@ static int tip(const msc_synth_collection *c, const char *name)
     return -1;
 }
 
-/* The rest pose is left-right symmetric (x -> -x) with the hands out to the
- * sides, the head on top and the feet on the ground; in the other poses the
- * joints moved the extremities. */
-static void test_extremities(void **state)
+/* Geodesic distance on m from vertex a to vertex b (fast marching). */
+static double geodesic(const msc_mesh *m, int a, int b)
 {
-    (void)state;
-    const msc_mesh *rest = &clean.shape[0].mesh;
-    const double *hl = X(rest, tip(&clean, "hand_l")), *hr = X(rest, tip(&clean, "hand_r"));
-    const double *fl = X(rest, tip(&clean, "foot_l")), *fr = X(rest, tip(&clean, "foot_r"));
-    const double *head = X(rest, tip(&clean, "head"));
-    double mirror_h[3] = {-hr[0], hr[1], hr[2]}, mirror_f[3] = {-fr[0], fr[1], fr[2]};
-    assert_true(dist(hl, mirror_h) < 0.02);
-    assert_true(dist(fl, mirror_f) < 0.02);
-    assert_true(hr[0] > 0.4 && hl[0] < -0.4); /* facing +y: right is +x */
-    assert_true(head[2] > 1.7 && fabs(head[0]) < 0.02);
-    assert_true(fl[2] < 0.1 && fl[1] > 0.1); /* toes forward, on the ground */
-    /* symmetric surface: as much area on each side */
+    msc_err err = {0};
+    msc_geodesic *g = msc_geodesic_new(m, MSC_GEODESIC_FMM, &err);
+    assert_non_null(g);
+    double *d = malloc((size_t)m->nv * sizeof *d);
+    assert_int_equal(msc_geodesic_distances(g, &a, 1, d, &err), 0);
+    double x = d[b];
+    free(d);
+    msc_geodesic_free(g);
+    return x;
+}
+
+/* How much longer the path from the head to the right extremity is than to
+ * the left one (relative): hand_r/hand_l for limb = "hand", foot_* for "foot". */
+static double side_excess(const msc_synth_collection *c, int k, const char *limb)
+{
+    char r[16], l[16];
+    snprintf(r, sizeof r, "%s_r", limb);
+    snprintf(l, sizeof l, "%s_l", limb);
+    const msc_mesh *m = &c->shape[k].mesh;
+    int head = tip(c, "head");
+    return geodesic(m, head, tip(c, r)) / geodesic(m, head, tip(c, l)) - 1;
+}
+
+static double area_right_minus_left(const msc_mesh *m, double *total)
+{
     double left = 0, right = 0;
-    for (int t = 0; t < rest->nf; t++) {
-        const double *a = X(rest, rest->tri[3 * t]), *b = X(rest, rest->tri[3 * t + 1]),
-                     *c = X(rest, rest->tri[3 * t + 2]);
+    for (int t = 0; t < m->nf; t++) {
+        const double *a = X(m, m->tri[3 * t]), *b = X(m, m->tri[3 * t + 1]),
+                     *c = X(m, m->tri[3 * t + 2]);
         double u[3], v[3];
         for (int i = 0; i < 3; i++) {
             u[i] = b[i] - a[i];
@@ -336,11 +360,60 @@ static void test_extremities(void **state)
         double cx = u[1] * v[2] - u[2] * v[1], cy = u[2] * v[0] - u[0] * v[2],
                cz = u[0] * v[1] - u[1] * v[0], area = 0.5 * sqrt(cx * cx + cy * cy + cz * cz);
         if (a[0] + b[0] + c[0] > 0)
-            left += area;
-        else
             right += area;
+        else
+            left += area;
     }
-    assert_true(fabs(left - right) < 0.02 * (left + right));
+    *total = left + right;
+    return right - left;
+}
+
+/* At asymmetry 0 the rest pose is exactly left-right symmetric (x -> -x),
+ * up to the triangulation: mirrored extremities within 2 cm, as much area
+ * on each side, the head on the axis, and the geodesic paths from the head
+ * to either hand (or foot) as long to within 2.5%: the extremities are the
+ * vertices nearest to the skeleton's tips, so each path may be off by about
+ * half an edge at either end (2 cm here, of 1.1 m). */
+static void test_symmetric_at_zero(void **state)
+{
+    (void)state;
+    msc_synth_params p = params(MSC_SYNTH_HUMANOID, 1, NV);
+    p.asymmetry = 0;
+    msc_synth_collection c = generate(&p);
+    const msc_mesh *rest = &c.shape[0].mesh;
+    const double *hl = X(rest, tip(&c, "hand_l")), *hr = X(rest, tip(&c, "hand_r"));
+    const double *fl = X(rest, tip(&c, "foot_l")), *fr = X(rest, tip(&c, "foot_r"));
+    const double *head = X(rest, tip(&c, "head"));
+    double mirror_h[3] = {-hr[0], hr[1], hr[2]}, mirror_f[3] = {-fr[0], fr[1], fr[2]};
+    assert_true(dist(hl, mirror_h) < 0.02);
+    assert_true(dist(fl, mirror_f) < 0.02);
+    assert_true(fabs(head[0]) < 0.02);
+    assert_true(fl[2] < 0.1 && fr[2] < 0.1);
+    double total, diff = area_right_minus_left(rest, &total);
+    assert_true(fabs(diff) < 0.02 * total);
+    double hands = side_excess(&c, 0, "hand"), feet = side_excess(&c, 0, "foot");
+    printf("#   asymmetry 0: head to right hand %+.2f%%, to right foot %+.2f%% longer than "
+           "to the left; area right - left %+.2f%%\n", 100 * hands, 100 * feet,
+           100 * diff / total);
+    assert_true(fabs(hands) < 0.025 && fabs(feet) < 0.025);
+    msc_synth_free(&c);
+}
+
+/* The default rest pose: hands out to the sides, the head on top, feet on
+ * or near the ground, toes forward; in the other poses the joints moved the
+ * extremities. */
+static void test_extremities(void **state)
+{
+    (void)state;
+    const msc_mesh *rest = &clean.shape[0].mesh;
+    const double *hl = X(rest, tip(&clean, "hand_l")), *hr = X(rest, tip(&clean, "hand_r"));
+    const double *fl = X(rest, tip(&clean, "foot_l")), *fr = X(rest, tip(&clean, "foot_r"));
+    const double *head = X(rest, tip(&clean, "head"));
+    assert_true(hr[0] > 0.4 && hl[0] < -0.4); /* facing +y: right is +x */
+    assert_true(head[2] > 1.7 && fabs(head[0]) < 0.05);
+    /* toes forward, the right foot on the ground, the shorter left leg's
+     * foot up to 0.1 m above it */
+    assert_true(fr[2] < 0.1 && fl[2] < 0.2 && fl[1] > 0.1 && fr[1] > 0.1);
     double apart0 = dist(hl, hr), spread = 0;
     for (int k = 1; k < clean.n_shapes; k++) {
         const msc_mesh *m = &clean.shape[k].mesh;
@@ -354,6 +427,34 @@ static void test_extremities(void **state)
                moved, apart, apart0);
     }
     assert_true(spread > 0.1);
+}
+
+/* By default the body is asymmetric by MSC_SYNTH_DEFAULT_ASYMMETRY = a, and
+ * intrinsically so, in every pose: the geodesic from the head to the right
+ * hand is longer than to the left one by about a (the right arm, (1 + a)
+ * times as long, is 60% of that path; the head leaning left and the higher
+ * left shoulder make up the rest), and the head to right foot path longer
+ * than the left one by about a/2 (the left leg, (1 - a) times as long, is
+ * half of it). Extrinsically the right hand is away from the mirror image
+ * of the left one. */
+static void test_asymmetric_by_default(void **state)
+{
+    (void)state;
+    msc_synth_params p;
+    msc_synth_params_default(&p);
+    double a = p.asymmetry;
+    assert_true(a == MSC_SYNTH_DEFAULT_ASYMMETRY && a > 0);
+    for (int k = 0; k < clean.n_shapes; k++) {
+        double hands = side_excess(&clean, k, "hand"), feet = side_excess(&clean, k, "foot");
+        printf("#   pose %d: head to right hand %+.2f%%, to right foot %+.2f%% longer than to "
+               "the left (asymmetry %g)\n", k, 100 * hands, 100 * feet, a);
+        assert_true(hands > 0.6 * a && hands < 1.4 * a);
+        assert_true(feet > 0.3 * a && feet < 0.8 * a);
+    }
+    const msc_mesh *rest = &clean.shape[0].mesh;
+    const double *hl = X(rest, tip(&clean, "hand_l")), *hr = X(rest, tip(&clean, "hand_r"));
+    double mirror_l[3] = {-hl[0], hl[1], hl[2]};
+    assert_true(dist(hr, mirror_l) > 0.5 * a);
 }
 
 static void ply_bytes(const msc_synth_collection *c, int k, char **buf, size_t *len)
@@ -524,7 +625,8 @@ static void test_retriangulated_ground_truth(void **state)
         printf("#   shape %d: %d vertices, %d kept, %d new; %d template vertices merged; "
                "ground truth off by %.2f eps at most\n", k, m->nv, exact, m->nv - exact,
                collapsed, far / eps);
-        assert_true(far < 2.0 * eps);
+        /* coarsened balls have edges up to about twice the mean */
+        assert_true(far < 2.5 * eps);
         assert_true(sum / c.nref < 0.1 * eps);
         assert_true(exact > 0.7 * m->nv);
         total_new += m->nv - exact;
@@ -767,7 +869,9 @@ int main(void)
         cmocka_unit_test(test_surfaces),
         cmocka_unit_test(test_edges_nearly_rigid),
         cmocka_unit_test(test_geodesics_nearly_isometric),
+        cmocka_unit_test(test_symmetric_at_zero),
         cmocka_unit_test(test_extremities),
+        cmocka_unit_test(test_asymmetric_by_default),
         cmocka_unit_test(test_deterministic),
         cmocka_unit_test(test_noise),
         cmocka_unit_test(test_identity_ground_truth),

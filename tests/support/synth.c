@@ -44,6 +44,7 @@ void msc_synth_params_default(msc_synth_params *p)
     p->target_vertices = 5000;
     p->seed = 1;
     p->shot_noise_amplitude = 10;
+    p->asymmetry = MSC_SYNTH_DEFAULT_ASYMMETRY;
 }
 
 /* The rest surface: its implicit function and the remeshing sizing field
@@ -306,7 +307,7 @@ static void find_tips(template *T)
 
 static int build_template(const msc_synth_params *p, template *T, msc_err *err)
 {
-    synth_creature_init(p->creature, &T->s.cr);
+    synth_creature_init(p->creature, p->asymmetry, &T->s.cr);
     T->s.kappa = 2 * PI / 8;
     int rc = remesh_template(T, p->target_vertices, p->seed, err);
     if (rc)
@@ -567,6 +568,9 @@ static int check_params(const msc_synth_params *p, msc_err *err)
     if (p->target_vertices < MSC_SYNTH_MIN_VERTICES || p->target_vertices > MSC_SYNTH_MAX_VERTICES)
         return msc_fail(err, MSC_EINPUT, "target vertex count %d not in [%d, %d]",
                         p->target_vertices, MSC_SYNTH_MIN_VERTICES, MSC_SYNTH_MAX_VERTICES);
+    if (!(p->asymmetry >= 0 && p->asymmetry <= MSC_SYNTH_MAX_ASYMMETRY))
+        return msc_fail(err, MSC_EINPUT, "asymmetry %g not in [0, %g]", p->asymmetry,
+                        MSC_SYNTH_MAX_ASYMMETRY);
     if (!(p->normal_noise >= 0 && p->normal_noise <= 100))
         return msc_fail(err, MSC_EINPUT, "normal noise %g not in [0, 100] mean edge lengths",
                         p->normal_noise);

@@ -7,6 +7,10 @@
  *     target vertex count with a random sizing field, so the triangulation
  *     mixes small and large triangles (edge lengths vary by about 3x, as in
  *     real scans). It is one closed, connected, genus-0 manifold surface.
+ *     The skeleton is mirror-symmetric up to a fixed pattern of small
+ *     left-right differences scaled by `asymmetry` (below), as real bodies
+ *     are: with an exactly symmetric one a left-right flipped map is as
+ *     isometric as the true one, and which one a method finds is chance.
  *  2. Poses: random joint rotations (swings of up to 15-60 degrees depending
  *     on the joint) applied by linear blend skinning with smooth weights
  *     (rigid along a bone, blending over about a limb radius either side of
@@ -45,11 +49,27 @@
 #include "mesh.h"
 #include "metrics.h"
 
-/* Coordinates in metres, z up, feet on z = 0. */
+/* Coordinates in metres, z up, feet on z = 0 (a shortened leg's a little
+ * above). The asymmetry pattern, for asymmetry a (every bone of a limb,
+ * hand or foot included, scaled alike, so limb lengths differ by a relative
+ * amount a; offsets are in metres):
+ *   humanoid:  right arm (1+a) times as long, left leg (1-a); left arm
+ *              (1-a/2) times as thick, left leg (1+a/2); left shoulder 0.25a
+ *              higher; the neck leaning left, the head 0.25a off the axis.
+ *   quadruped: front right leg (1+a) times as long, hind left leg (1-a);
+ *              front left leg (1-a/2) times as thick; tail root 0.25a off the
+ *              axis to the right, the tail curling further right (tip 1.25a
+ *              off); the neck leaning left, the head 0.25a off the axis.
+ *   centaur:   the quadruped's body, legs and tail and the humanoid's arms,
+ *              shoulders and head.
+ * Measured on 6-shape humanoid collections of 2500-3000 vertices through
+ * msc_correspond (sequential), a = 0 leaves about half the consecutive maps
+ * left-right flipped (chance), a = 0.06 about a quarter, a = 0.1 about 1 in
+ * 20-40; hence the default. */
 typedef enum msc_synth_creature {
     MSC_SYNTH_HUMANOID = 0, /* 5 extremities: head, 2 hands, 2 feet; 1.77 m
-                               tall, facing +y, rest pose (A-pose) symmetric
-                               under x -> -x, thin arms */
+                               tall, facing +y, rest pose (A-pose) nearly
+                               symmetric under x -> -x, thin arms */
     MSC_SYNTH_QUADRUPED,    /* 6: head, 4 feet, tail; facing +x, 1.7 m long;
                                thin legs and tail */
     MSC_SYNTH_CENTAUR,      /* 8: head, 2 hands, 4 feet, tail; facing +x */
@@ -60,6 +80,8 @@ typedef enum msc_synth_creature {
 #define MSC_SYNTH_MIN_VERTICES 1000
 #define MSC_SYNTH_MAX_VERTICES 100000
 #define MSC_SYNTH_MAX_SHAPES 10000
+#define MSC_SYNTH_MAX_ASYMMETRY 0.2
+#define MSC_SYNTH_DEFAULT_ASYMMETRY 0.1
 
 /* "humanoid", "quadruped", "centaur"; NULL if out of range. */
 const char *msc_synth_creature_name(msc_synth_creature c);
@@ -82,10 +104,14 @@ typedef struct msc_synth_params {
     int retriangulate;   /* non-uniform retriangulation per shape */
     int shuffle;         /* list each shape's vertices in a random order
                             (the ground truth follows) */
+    double asymmetry;    /* a in [0, MSC_SYNTH_MAX_ASYMMETRY]: scale of the
+                            creature's left-right differences (pattern
+                            above); 0: exactly mirror-symmetric skeleton */
 } msc_synth_params;
 
-/* Humanoid, 6 shapes, 5000 vertices, seed 1, no noise, shot noise amplitude
- * 10 (but fraction 0), no retriangulation, no shuffle. */
+/* Humanoid, 6 shapes, 5000 vertices, seed 1, asymmetry
+ * MSC_SYNTH_DEFAULT_ASYMMETRY, no noise, shot noise amplitude 10 (but
+ * fraction 0), no retriangulation, no shuffle. */
 void msc_synth_params_default(msc_synth_params *p);
 
 typedef struct msc_synth_shape {

@@ -43,10 +43,82 @@ static int add(synth_creature *c, int parent, const vec3 *pivot, vec3 a, vec3 b,
     return c->nbones++;
 }
 
+/* Bone j is bone i or hangs from it (parents come before their children). */
+static int descends(const synth_creature *c, int j, int i)
+{
+    while (j > i)
+        j = c->bone[j].parent;
+    return j == i;
+}
+
+static void shift(double x[3], vec3 d)
+{
+    x[0] += d.x;
+    x[1] += d.y;
+    x[2] += d.z;
+}
+
+/* Moves bone i's far end by d and every bone hanging from i with it: for
+ * limb and neck bones, whose children start at their b. */
+static void move_end(synth_creature *c, int i, vec3 d)
+{
+    shift(c->bone[i].b, d);
+    for (int j = i + 1; j < c->nbones; j++)
+        if (descends(c, j, i)) {
+            shift(c->bone[j].a, d);
+            shift(c->bone[j].b, d);
+            shift(c->bone[j].pivot, d);
+        }
+}
+
+/* Bone i f times as long, the limb below it following. */
+static void stretch(synth_creature *c, int i, double f)
+{
+    const synth_bone *bn = &c->bone[i];
+    move_end(c, i, V((f - 1) * (bn->b[0] - bn->a[0]), (f - 1) * (bn->b[1] - bn->a[1]),
+                     (f - 1) * (bn->b[2] - bn->a[2])));
+}
+
+/* Bone i and the limb below it f times as thick. */
+static void thicken(synth_creature *c, int i, double f)
+{
+    for (int j = i; j < c->nbones; j++)
+        if (descends(c, j, i)) {
+            c->bone[j].ra *= f;
+            c->bone[j].rb *= f;
+        }
+}
+
+/* Bones from `first` to the extremity (each the next one's parent) f times
+ * as long. */
+static void stretch_limb(synth_creature *c, int first, double f)
+{
+    for (int j = first; j < c->nbones; j++)
+        if (j == first || c->bone[j].parent == j - 1)
+            stretch(c, j, f);
+        else
+            return;
+}
+
+/* Asymmetry of a human upper body (humanoid and centaur), a fixed pattern
+ * scaled by a (msc_synth_params.asymmetry): the right arm (1 + a) times as
+ * long, the left one (1 - a/2) times as thick, the left shoulder 0.25 a m
+ * higher, the head 0.25 a m off the axis towards the left. Bones are
+ * indexed [right, left]; left is the unit lateral vector pointing to the
+ * body's left. */
+static void asymmetric_arms(synth_creature *c, double a, vec3 left, int neck, const int sh[2],
+                            const int up[2])
+{
+    stretch_limb(c, up[0], 1 + a);
+    thicken(c, up[1], 1 - a / 2);
+    move_end(c, sh[1], V(0, 0, 0.25 * a));
+    move_end(c, neck, V(0.25 * a * left.x, 0.25 * a * left.y, 0));
+}
+
 /* z up, y forward, x lateral (+x is the right side: facing +y). Twin capsules with a
  * zero swing widen the pelvis and chest; the A-pose keeps the arms clear of
  * the torso so the union has no handle. */
-static void humanoid(synth_creature *c)
+static void humanoid(synth_creature *c, double asym)
 {
     vec3 spine_pivot = V(0, 0, 1.05), neck_pivot = V(0, 0, 1.42), head_pivot = V(0, 0, 1.55);
     int pelvis = add(c, -1, NULL, V(0.05, 0, 0.92), V(0.05, 0, 1.08), 0.11, 0.11, 0, NULL);
@@ -55,69 +127,90 @@ static void humanoid(synth_creature *c)
     add(c, spine, NULL, V(-0.06, 0, 1.10), V(-0.07, 0, 1.36), 0.11, 0.12, 0, NULL);
     int neck = add(c, spine, &neck_pivot, V(0, 0, 1.40), V(0, 0, 1.55), 0.05, 0.048, 30, NULL);
     add(c, neck, &head_pivot, V(0, 0.01, 1.62), V(0, 0.01, 1.68), 0.095, 0.09, 25, "head");
+    int sh[2], up[2], th[2];
     for (int side = 0; side < 2; side++) {
         double s = side == 0 ? 1 : -1;
-        int sh = add(c, spine, NULL, V(s * 0.06, 0, 1.36), V(s * 0.20, 0, 1.38), 0.06, 0.055, 0, NULL);
-        int up = add(c, sh, NULL, V(s * 0.20, 0, 1.38), V(s * 0.32, 0, 1.12), 0.048, 0.04, 60, NULL);
-        int fo = add(c, up, NULL, V(s * 0.32, 0, 1.12), V(s * 0.42, 0, 0.88), 0.038, 0.03, 60, NULL);
+        sh[side] = add(c, spine, NULL, V(s * 0.06, 0, 1.36), V(s * 0.20, 0, 1.38), 0.06, 0.055, 0, NULL);
+        up[side] = add(c, sh[side], NULL, V(s * 0.20, 0, 1.38), V(s * 0.32, 0, 1.12), 0.048, 0.04, 60, NULL);
+        int fo = add(c, up[side], NULL, V(s * 0.32, 0, 1.12), V(s * 0.42, 0, 0.88), 0.038, 0.03, 60, NULL);
         vec3 wrist = V(s * 0.42, 0, 0.88);
         add(c, fo, &wrist, V(s * 0.425, 0, 0.86), V(s * 0.45, 0, 0.76), 0.03, 0.022, 30,
             side == 0 ? "hand_r" : "hand_l");
-        int th = add(c, pelvis, NULL, V(s * 0.09, 0, 0.92), V(s * 0.11, 0, 0.50), 0.085, 0.055, 45, NULL);
-        int sn = add(c, th, NULL, V(s * 0.11, 0, 0.50), V(s * 0.12, 0, 0.09), 0.052, 0.035, 60, NULL);
+        th[side] = add(c, pelvis, NULL, V(s * 0.09, 0, 0.92), V(s * 0.11, 0, 0.50), 0.085, 0.055, 45, NULL);
+        int sn = add(c, th[side], NULL, V(s * 0.11, 0, 0.50), V(s * 0.12, 0, 0.09), 0.052, 0.035, 60, NULL);
         vec3 ankle = V(s * 0.12, 0, 0.09);
         add(c, sn, &ankle, V(s * 0.12, -0.03, 0.05), V(s * 0.13, 0.15, 0.035), 0.04, 0.03, 25,
             side == 0 ? "foot_r" : "foot_l");
     }
+    /* The left leg (1 - a) times as long (its foot lifts), (1 + a/2) as thick. */
+    asymmetric_arms(c, asym, V(-1, 0, 0), neck, sh, up);
+    stretch_limb(c, th[1], 1 - asym);
+    thicken(c, th[1], 1 + asym / 2);
 }
 
 /* The horse-like body, four legs and tail shared by quadruped and centaur:
- * z up, x forward, y lateral. Returns the chest (root) bone. */
-static int horse_body(synth_creature *c, double chest_end)
+ * z up, x forward, y lateral (+y is the left side). Asymmetry a: the front
+ * right leg (1 + a) times as long, the hind left leg (1 - a), the front left
+ * leg (1 - a/2) times as thick, the tail's root 0.25 a m off the axis
+ * towards the right and the tail curling 0.5 a m further at each of its two
+ * joints. Returns the chest (root) bone. */
+static int horse_body(synth_creature *c, double chest_end, double asym)
 {
     vec3 waist = V(0.05, 0, 0.75);
     int chest = add(c, -1, NULL, V(0.05, 0, 0.75), V(chest_end, 0, 0.78), 0.15, 0.15, 0, NULL);
     int rear = add(c, chest, &waist, V(0.05, 0, 0.75), V(-0.40, 0, 0.76), 0.15, 0.14, 15, NULL);
-    int t1 = add(c, rear, NULL, V(-0.48, 0, 0.82), V(-0.68, 0, 0.74), 0.035, 0.028, 45, NULL);
-    add(c, t1, NULL, V(-0.68, 0, 0.74), V(-0.90, 0, 0.62), 0.028, 0.018, 45, "tail");
+    vec3 root = V(-0.48, -0.25 * asym, 0.82), knot = V(-0.68, -0.75 * asym, 0.74);
+    int t1 = add(c, rear, NULL, root, knot, 0.035, 0.028, 45, NULL);
+    add(c, t1, NULL, knot, V(-0.90, -1.25 * asym, 0.62), 0.028, 0.018, 45, "tail");
     static const char *const names[4] = {"foot_fl", "foot_fr", "foot_hl", "foot_hr"};
+    int up[4];
     for (int leg = 0; leg < 4; leg++) {
         double x = leg < 2 ? 0.25 : -0.30, s = leg % 2 == 0 ? 1 : -1;
-        int up = add(c, leg < 2 ? chest : rear, NULL, V(x, s * 0.09, 0.70), V(x, s * 0.10, 0.38),
-                     0.065, 0.045, 40, NULL);
-        int lo = add(c, up, NULL, V(x, s * 0.10, 0.38), V(x, s * 0.10, 0.07), 0.042, 0.03, 50, NULL);
+        up[leg] = add(c, leg < 2 ? chest : rear, NULL, V(x, s * 0.09, 0.70), V(x, s * 0.10, 0.38),
+                      0.065, 0.045, 40, NULL);
+        int lo = add(c, up[leg], NULL, V(x, s * 0.10, 0.38), V(x, s * 0.10, 0.07), 0.042, 0.03, 50, NULL);
         vec3 ankle = V(x, s * 0.10, 0.07);
         add(c, lo, &ankle, V(x, s * 0.10, 0.045), V(x + 0.07, s * 0.10, 0.035), 0.035, 0.028, 20,
             names[leg]);
     }
+    stretch_limb(c, up[1], 1 + asym);
+    stretch_limb(c, up[2], 1 - asym);
+    thicken(c, up[0], 1 - asym / 2);
     return chest;
 }
 
-static void quadruped(synth_creature *c)
+/* Asymmetry a: besides the body's, the head 0.25 a m off the axis towards
+ * the left. */
+static void quadruped(synth_creature *c, double asym)
 {
-    int chest = horse_body(c, 0.35);
+    int chest = horse_body(c, 0.35, asym);
     vec3 neck_pivot = V(0.38, 0, 0.80), head_pivot = V(0.55, 0, 1.02);
     int neck = add(c, chest, &neck_pivot, V(0.38, 0, 0.82), V(0.55, 0, 1.02), 0.075, 0.06, 40, NULL);
     add(c, neck, &head_pivot, V(0.56, 0, 1.04), V(0.76, 0, 0.98), 0.075, 0.045, 30, "head");
+    move_end(c, neck, V(0, 0.25 * asym, 0));
 }
 
-static void centaur(synth_creature *c)
+static void centaur(synth_creature *c, double asym)
 {
-    int chest = horse_body(c, 0.30);
+    int chest = horse_body(c, 0.30, asym);
     vec3 waist = V(0.34, 0, 0.88), neck_pivot = V(0.37, 0, 1.25), head_pivot = V(0.37, 0, 1.38);
     int torso = add(c, chest, &waist, V(0.36, 0.05, 0.92), V(0.37, 0.06, 1.18), 0.10, 0.115, 20, NULL);
     add(c, torso, NULL, V(0.36, -0.05, 0.92), V(0.37, -0.06, 1.18), 0.10, 0.115, 0, NULL);
     int neck = add(c, torso, &neck_pivot, V(0.37, 0, 1.24), V(0.37, 0, 1.38), 0.045, 0.045, 30, NULL);
     add(c, neck, &head_pivot, V(0.38, 0, 1.45), V(0.38, 0, 1.51), 0.085, 0.08, 25, "head");
+    /* Built left (+y) first; indexed [right, left]. */
+    int sh[2], up[2];
     for (int side = 0; side < 2; side++) {
         double s = side == 0 ? 1 : -1;
-        int sh = add(c, torso, NULL, V(0.37, s * 0.06, 1.18), V(0.37, s * 0.19, 1.20), 0.055, 0.05, 0, NULL);
-        int up = add(c, sh, NULL, V(0.37, s * 0.19, 1.20), V(0.40, s * 0.30, 0.96), 0.045, 0.038, 60, NULL);
-        int fo = add(c, up, NULL, V(0.40, s * 0.30, 0.96), V(0.46, s * 0.38, 0.74), 0.036, 0.028, 60, NULL);
+        int i = 1 - side;
+        sh[i] = add(c, torso, NULL, V(0.37, s * 0.06, 1.18), V(0.37, s * 0.19, 1.20), 0.055, 0.05, 0, NULL);
+        up[i] = add(c, sh[i], NULL, V(0.37, s * 0.19, 1.20), V(0.40, s * 0.30, 0.96), 0.045, 0.038, 60, NULL);
+        int fo = add(c, up[i], NULL, V(0.40, s * 0.30, 0.96), V(0.46, s * 0.38, 0.74), 0.036, 0.028, 60, NULL);
         vec3 wrist = V(0.46, s * 0.38, 0.74);
         add(c, fo, &wrist, V(0.465, s * 0.385, 0.72), V(0.48, s * 0.40, 0.62), 0.028, 0.02, 30,
             side == 0 ? "hand_l" : "hand_r");
     }
+    asymmetric_arms(c, asym, V(0, 1, 0), neck, sh, up);
 }
 
 static double capsule(const synth_bone *bn, const double p[3], double q[3], double *r,
@@ -138,15 +231,15 @@ static int touching(const synth_creature *c, int i, int j)
     return 0;
 }
 
-int synth_creature_init(int type, synth_creature *c)
+int synth_creature_init(int type, double asymmetry, synth_creature *c)
 {
     memset(c, 0, sizeof *c);
     c->blend = 0.012;
     c->skin = 1.0;
     switch (type) {
-    case MSC_SYNTH_HUMANOID: humanoid(c); break;
-    case MSC_SYNTH_QUADRUPED: quadruped(c); break;
-    case MSC_SYNTH_CENTAUR: centaur(c); break;
+    case MSC_SYNTH_HUMANOID: humanoid(c, asymmetry); break;
+    case MSC_SYNTH_QUADRUPED: quadruped(c, asymmetry); break;
+    case MSC_SYNTH_CENTAUR: centaur(c, asymmetry); break;
     default: return -1;
     }
     for (int i = 0; i < c->nbones; i++)

@@ -43,8 +43,10 @@ typedef struct synth_weights {
     double w[SYNTH_MAX_INFLUENCES];
 } synth_weights;
 
-/* Fills c for creature type (an msc_synth_creature); returns -1 if unknown. */
-int synth_creature_init(int type, synth_creature *c);
+/* Fills c for creature type (an msc_synth_creature) with the fixed pattern
+ * of left-right differences scaled by asymmetry (msc_synth_params; 0 gives
+ * an exactly mirror-symmetric skeleton); returns -1 if the type is unknown. */
+int synth_creature_init(int type, double asymmetry, synth_creature *c);
 
 /* The implicit function of the rest surface at p: negative inside, about
  * the Euclidean distance near the surface. grad (may be NULL) gets its

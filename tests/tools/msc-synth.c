@@ -32,6 +32,14 @@ static const char usage_text[] =
     "                      within about 12%)\n"
     "  --seed S            random seed, 0 to 2^64-1; default 1. The same options\n"
     "                      give byte-identical files\n"
+    "  --asymmetry A       scale of the creature's fixed pattern of small left-right\n"
+    "                      differences, 0 to 0.2; default 0.1: one arm (or front\n"
+    "                      leg) 10% longer, one leg 10% shorter, the limbs of one\n"
+    "                      side thinner or thicker, a shoulder higher, the head\n"
+    "                      and tail a little off the axis; a left-right flipped\n"
+    "                      map is then measurably less isometric than the true\n"
+    "                      one. 0 gives an exactly mirror-symmetric body, on which\n"
+    "                      a flipped map is as good as the true one\n"
     "  --noise A           move every vertex along its normal by U[-A, A] times\n"
     "                      the shape's mean edge length; default 0\n"
     "  --shot-noise F      move a fraction F (0 to 1) of the vertices in random\n"
@@ -203,8 +211,8 @@ int main(int argc, char **argv)
         int known = strcmp(a, "--creature") == 0 || strcmp(a, "--shapes") == 0 ||
                     strcmp(a, "--vertices") == 0 || strcmp(a, "--seed") == 0 ||
                     strcmp(a, "--noise") == 0 || strcmp(a, "--shot-noise") == 0 ||
-                    strcmp(a, "--shot-amplitude") == 0 || strcmp(a, "-o") == 0 ||
-                    strcmp(a, "--output") == 0;
+                    strcmp(a, "--shot-amplitude") == 0 || strcmp(a, "--asymmetry") == 0 ||
+                    strcmp(a, "-o") == 0 || strcmp(a, "--output") == 0;
         if (!known)
             return usage_error("unknown option '%s'", a);
         if (i + 1 >= argc)
@@ -225,6 +233,8 @@ int main(int argc, char **argv)
             bad = parse_double(v, 0, 1, &p.shot_noise_fraction);
         else if (strcmp(a, "--shot-amplitude") == 0)
             bad = parse_double(v, 0, 1000, &p.shot_noise_amplitude);
+        else if (strcmp(a, "--asymmetry") == 0)
+            bad = parse_double(v, 0, MSC_SYNTH_MAX_ASYMMETRY, &p.asymmetry);
         else
             dir = v;
         if (bad) {
