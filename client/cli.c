@@ -7,7 +7,9 @@
 #include "sha256.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <getopt.h>
+#include <libgen.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -70,8 +72,8 @@ static void usage(FILE *f)
         "  1  the job failed or was cancelled, the server refused the request,\n"
         "     or the output could not be written\n"
         "  2  usage error (bad command line, unreadable token file)\n"
-        "  3  cannot connect, refused at hello (token, protocol version), or a\n"
-        "     protocol error\n"
+        "  3  cannot connect, refused at hello (token, protocol version, the\n"
+        "     server's connection limit), or a protocol error\n"
         "  4  a mesh file is unreadable, or the server refused it (invalid, or\n"
         "     over a limit such as --max-vertices)\n",
         MSC_CLIENT_DEFAULT_SERVER);
@@ -157,11 +159,14 @@ static int no_options(void *ctx, int opt, const char *arg)
     return EXIT_USAGE;
 }
 
-/* Commands taking exactly one JOB and no options. */
-static int parse_job_arg(const command *cmd, int argc, char **argv, const char **job)
+static const struct option help_only[] = {{"help", no_argument, NULL, 'h'}, {0}};
+
+/* parse_options, then exactly one operand, a job id (*job). */
+static int parse_job_arg(const command *cmd, int argc, char **argv, const char *shortopts,
+                         const struct option *longopts, option_fn handle, void *ctx,
+                         const char **job)
 {
-    static const struct option longopts[] = {{"help", no_argument, NULL, 'h'}, {0}};
-    int rc = parse_options(cmd, argc, argv, ":h", longopts, no_options, NULL);
+    int rc = parse_options(cmd, argc, argv, shortopts, longopts, handle, ctx);
     if (rc >= 0)
         return rc;
     if (argc - optind != 1)
@@ -174,8 +179,7 @@ static int parse_job_arg(const command *cmd, int argc, char **argv, const char *
 
 static int parse_no_args(const command *cmd, int argc, char **argv)
 {
-    static const struct option longopts[] = {{"help", no_argument, NULL, 'h'}, {0}};
-    int rc = parse_options(cmd, argc, argv, ":h", longopts, no_options, NULL);
+    int rc = parse_options(cmd, argc, argv, ":h", help_only, no_options, NULL);
     if (rc >= 0)
         return rc;
     if (optind != argc)
@@ -213,34 +217,41 @@ static int parse_enum(const ProtobufCEnumDescriptor *desc, const char *s, int *o
 
 /* ---- connecting ---- */
 
-/* The token file's contents without trailing whitespace. */
-static int read_token(const char *path, char *token, size_t len)
+/* The longest token mscd takes (its MSCD_TOKEN_MAX), and how much trailing
+ * whitespace a token file may have past it, as mscd reads it. */
+#define TOKEN_MAX 4096
+#define TOKEN_TRAILING_MAX 64
+#define TOKEN_BUF (TOKEN_MAX + TOKEN_TRAILING_MAX + 2)
+
+/* The token file's contents without trailing whitespace; token holds
+ * TOKEN_BUF bytes. */
+static int read_token(const char *path, char *token)
 {
     FILE *f = fopen(path, "r");
     if (!f) {
         fprintf(stderr, "msc-client: token file %s: %s\n", path, strerror(errno));
         return EXIT_USAGE;
     }
-    size_t n = fread(token, 1, len - 1, f);
-    int bad = ferror(f) || !feof(f);
+    size_t cap = TOKEN_BUF - 1, n = fread(token, 1, cap, f);
+    int bad = ferror(f) || n == cap;
     fclose(f);
-    if (bad) {
-        fprintf(stderr, "msc-client: token file %s: unreadable or over %zu bytes\n",
-                path, len - 2);
-        return EXIT_USAGE;
-    }
     while (n > 0 && strchr(" \t\r\n", token[n - 1]))
         n--;
     token[n] = '\0';
+    if (bad || n > TOKEN_MAX) {
+        fprintf(stderr, "msc-client: token file %s: unreadable, or the token is over %d "
+                "bytes\n", path, TOKEN_MAX);
+        return EXIT_USAGE;
+    }
     return EXIT_OK;
 }
 
 /* Connects and says hello; hello (may be NULL) gets the server's answer. */
 static int open_client(const globals *g, msc_client **c, Msc__HelloResponse **hello)
 {
-    char token[4096];
+    char token[TOKEN_BUF];
     if (g->token_file) {
-        int rc = read_token(g->token_file, token, sizeof token);
+        int rc = read_token(g->token_file, token);
         if (rc)
             return rc;
     }
@@ -259,7 +270,9 @@ static int open_client(const globals *g, msc_client **c, Msc__HelloResponse **he
                     err.msg);
         else
             fprintf(stderr, "msc-client: %s\n", err.msg);
-        return exit_code(&err);
+        /* Any refusal at hello (token, version, a full server) is one of
+         * connecting: a pipeline retries those, not the job. */
+        return err.status == MSC_CLIENT_ESERVER ? EXIT_CONNECT : exit_code(&err);
     }
     return EXIT_OK;
 }
@@ -339,6 +352,20 @@ typedef struct submit_opts {
     int wait;
 } submit_opts;
 
+/* A whole-number parameter of submit: sets *has and *value, or -1 goes on
+ * and anything else is the exit code of a usage error. */
+static int count_option(const char *name, const char *arg, protobuf_c_boolean *has,
+                        uint32_t *value)
+{
+    if (parse_u32(arg, value)) {
+        char why[512];
+        snprintf(why, sizeof why, "--%s: '%s' is not a whole number", name, arg);
+        return usage_error("submit", "%s", why);
+    }
+    *has = 1;
+    return -1;
+}
+
 static int submit_option(void *ctx, int opt, const char *arg)
 {
     submit_opts *o = ctx;
@@ -352,20 +379,11 @@ static int submit_option(void *ctx, int opt, const char *arg)
         o->wait = 1;
         return -1;
     case 'e':
-        p->has_extremities = 1;
-        return parse_u32(arg, &p->extremities)
-                   ? usage_error("submit", "--extremities: '%s' is not a whole number", arg)
-                   : -1;
+        return count_option("extremities", arg, &p->has_extremities, &p->extremities);
     case 's':
-        p->has_samples = 1;
-        return parse_u32(arg, &p->samples)
-                   ? usage_error("submit", "--samples: '%s' is not a whole number", arg)
-                   : -1;
+        return count_option("samples", arg, &p->has_samples, &p->samples);
     case 'k':
-        p->has_keep = 1;
-        return parse_u32(arg, &p->keep)
-                   ? usage_error("submit", "--keep: '%s' is not a whole number", arg)
-                   : -1;
+        return count_option("keep", arg, &p->has_keep, &p->keep);
     case 'm':
         if (parse_enum(&msc__method__descriptor, arg, &v))
             return usage_error("submit", "--method: '%s' is not dp, sequential or exhaustive", arg);
@@ -416,12 +434,8 @@ static int upload_lacking(msc_client *c, char **paths, size_t n,
         Msc__PutMeshResponse *pr;
         msc_client_err err;
         if (msc_client_put_file(c, paths[i], sent, &pr, &err)) {
-            /* The server judged the file itself: an input error. */
-            int refused = err.status == MSC_CLIENT_ESERVER &&
-                          (err.server_code == MSC__ERROR_CODE__INVALID_MESH ||
-                           err.server_code == MSC__ERROR_CODE__LIMIT_EXCEEDED);
             int rc = report(&err);
-            return refused ? EXIT_INPUT : rc;
+            return msc_client_err_is_file(&err) ? EXIT_INPUT : rc;
         }
         fprintf(stderr, "msc-client: uploaded %s: %u vertices, %u faces\n", paths[i],
                 pr->vertices, pr->faces);
@@ -543,7 +557,8 @@ static void print_status(const Msc__JobStatus *st)
 static int job_command(const globals *g, int argc, char **argv, const char *name)
 {
     const char *job;
-    int rc = parse_job_arg(find_command(name), argc, argv, &job);
+    int rc = parse_job_arg(find_command(name), argc, argv, ":h", help_only, no_options,
+                           NULL, &job);
     if (rc >= 0)
         return rc;
     msc_client *c;
@@ -608,8 +623,26 @@ static int write_result(FILE *f, const Msc__Result *r, int csv, msc_client_err *
     return csv ? msc_result_write_csv(f, r, err) : msc_result_write_json(f, r, err);
 }
 
-/* Writes to a temporary file next to path, then renames it over path, so a
- * reader never sees a half-written result. */
+/* fsync of the directory holding path, so a rename into it survives a
+ * power cut. 0, or -1 with errno set. */
+static int sync_parent(const char *path)
+{
+    char *copy = strdup(path);
+    if (!copy)
+        return -1;
+    int fd = open(dirname(copy), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    int rc = fd < 0 ? -1 : fsync(fd);
+    int saved = errno;
+    if (fd >= 0)
+        close(fd);
+    free(copy);
+    errno = saved;
+    return rc;
+}
+
+/* Writes to a temporary file next to path, fsyncs it, renames it over path
+ * and fsyncs the directory, so a reader never sees a half-written result,
+ * even after a crash. */
 static int write_atomic(const char *path, const Msc__Result *r, int csv)
 {
     size_t len = strlen(path) + 16;
@@ -635,7 +668,7 @@ static int write_atomic(const char *path, const Msc__Result *r, int csv)
         rc = msc_client_fail(&err, MSC_CLIENT_EINPUT, "%s", strerror(errno));
     if (f ? fclose(f) != 0 : close(fd) != 0)
         rc = rc ? rc : msc_client_fail(&err, MSC_CLIENT_EINPUT, "%s", strerror(errno));
-    if (!rc && rename(tmp, path) != 0)
+    if (!rc && (rename(tmp, path) != 0 || sync_parent(path) != 0))
         rc = msc_client_fail(&err, MSC_CLIENT_EINPUT, "%s", strerror(errno));
     if (rc) {
         unlink(tmp);
@@ -654,15 +687,11 @@ static int cmd_fetch(const globals *g, int argc, char **argv)
         {"help", no_argument, NULL, 'h'},
         {0}};
     fetch_opts o = {0};
-    const command *cmd = find_command("fetch");
-    int rc = parse_options(cmd, argc, argv, ":ho:", longopts, fetch_option, &o);
+    const char *job;
+    int rc = parse_job_arg(find_command("fetch"), argc, argv, ":ho:", longopts, fetch_option,
+                           &o, &job);
     if (rc >= 0)
         return rc;
-    if (argc - optind != 1)
-        return usage_error("fetch", "%s", "expects exactly one JOB");
-    const char *job = argv[optind];
-    if (!msc_client_job_id_ok(job))
-        return usage_error("fetch", "'%s' is not a job id", job);
     msc_client *c;
     if ((rc = open_client(g, &c, NULL)))
         return rc;
@@ -830,7 +859,7 @@ static const command commands[] = {
      "that already ended is left as it is.\n"},
     {"ping", cmd_ping, "ping",
      "Says hello and pings the server; prints e.g.\n"
-     "'ok mscd 0.1 (protocol 1) 0.4 ms'.\n"},
+     "'ok mscd 0.1.0 (protocol 1) 0.4 ms'.\n"},
     {"stats", cmd_stats, "stats",
      "Prints the server's counters: uptime, workers, jobs per state, meshes,\n"
      "cached profiles, cache hits and misses, connections.\n"},

@@ -261,18 +261,40 @@ static int read_response(msc_client *c, int timeout_ms, const char *what,
     return MSC_CLIENT_OK;
 }
 
-/* Sends req and reads its answer, which must carry the body `want`. what
- * names the request in messages. *out is the caller's to free. */
-static int exchange(msc_client *c, const Msc__Request *req,
-                    Msc__Response__BodyCase want, const char *what,
-                    Msc__Response **out, msc_client_err *err)
+/* The member `what` of the body oneof of msc.Request or msc.Response. The
+ * two oneofs name their members alike (hello, ping, missing, ...), so one
+ * name says both what to send and what must come back. */
+static const ProtobufCFieldDescriptor *body_field(const ProtobufCMessageDescriptor *d,
+                                                  const char *what)
+{
+    const ProtobufCFieldDescriptor *f =
+        protobuf_c_message_descriptor_get_field_by_name(d, what);
+    return f && (f->flags & PROTOBUF_C_FIELD_FLAG_ONEOF) ? f : NULL;
+}
+
+/* Sends the Request whose body is `body`, the message of member `what`
+ * (e.g. "put_mesh" and an Msc__PutMeshRequest), and reads the answer,
+ * which must carry the Response member of the same name; what also names
+ * the request in messages. *out is the caller's to free. */
+static int call(msc_client *c, const char *what, const ProtobufCMessage *body,
+                Msc__Response **out, msc_client_err *err)
 {
     *out = NULL;
     if (c->broken)
         return msc_client_fail(err, MSC_CLIENT_EPROTO,
                                "the connection to %s is unusable after an "
                                "earlier error; connect again", c->label);
-    size_t n = msc__request__get_packed_size(req);
+    const ProtobufCFieldDescriptor *q = body_field(&msc__request__descriptor, what),
+                                   *a = body_field(&msc__response__descriptor, what);
+    if (!q || !a)
+        return msc_client_fail(err, MSC_CLIENT_EINPUT, "no request '%s' in "
+                               "protocol %d", what, MSC_PROTOCOL_VERSION);
+    Msc__Request req = MSC__REQUEST__INIT;
+    req.body_case = (Msc__Request__BodyCase)q->id;
+    /* The union's members are all pointers to messages, and a message
+     * begins with its ProtobufCMessage (C11 6.7.2.1p15, 6.2.5p28). */
+    memcpy((char *)&req + q->offset, &body, sizeof body);
+    size_t n = msc__request__get_packed_size(&req);
     if (n > c->max_frame)
         return msc_client_fail(err, MSC_CLIENT_EINPUT,
                                "the %s request would be %zu bytes, over the "
@@ -282,7 +304,7 @@ static int exchange(msc_client *c, const Msc__Request *req,
     if (!buf)
         return msc_client_fail(err, MSC_CLIENT_ENOMEM,
                                "out of memory for a %zu-byte %s request", n, what);
-    msc__request__pack(req, buf);
+    msc__request__pack(&req, buf);
     int rc = msc_frame_write(c->fd, buf, (uint32_t)n);
     free(buf);
     Msc__Response *resp = NULL;
@@ -310,7 +332,7 @@ static int exchange(msc_client *c, const Msc__Request *req,
         msc__response__free_unpacked(resp, NULL);
         return rc;
     }
-    if (resp->body_case != want) {
+    if (resp->body_case != (Msc__Response__BodyCase)a->id) {
         msc__response__free_unpacked(resp, NULL);
         c->broken = 1;
         return msc_client_fail(err, MSC_CLIENT_EPROTO,
@@ -372,11 +394,8 @@ int msc_client_hello(msc_client *c, const char *token, const char *client_name,
     h.protocol_version = MSC_PROTOCOL_VERSION;
     h.token = (char *)token;
     h.client = (char *)client_name;
-    Msc__Request req = MSC__REQUEST__INIT;
-    req.body_case = MSC__REQUEST__BODY_HELLO;
-    req.hello = &h;
     Msc__Response *resp;
-    int rc = exchange(c, &req, MSC__RESPONSE__BODY_HELLO, "hello", &resp, err);
+    int rc = call(c, "hello", &h.base, &resp, err);
     if (rc)
         return rc;
     Msc__HelloResponse *hr = resp->hello;
@@ -407,12 +426,9 @@ static double now_ms(void)
 int msc_client_ping(msc_client *c, double *rtt_ms, msc_client_err *err)
 {
     Msc__PingRequest p = MSC__PING_REQUEST__INIT;
-    Msc__Request req = MSC__REQUEST__INIT;
-    req.body_case = MSC__REQUEST__BODY_PING;
-    req.ping = &p;
     Msc__Response *resp;
     double t0 = now_ms();
-    int rc = exchange(c, &req, MSC__RESPONSE__BODY_PING, "ping", &resp, err);
+    int rc = call(c, "ping", &p.base, &resp, err);
     if (rc)
         return rc;
     if (rtt_ms)
@@ -440,11 +456,8 @@ int msc_client_missing(msc_client *c, const uint8_t *digests, size_t n,
     m.sha256 = digest_fields(digests, n);
     if (!m.sha256)
         return msc_client_fail(err, MSC_CLIENT_ENOMEM, "out of memory");
-    Msc__Request req = MSC__REQUEST__INIT;
-    req.body_case = MSC__REQUEST__BODY_MISSING;
-    req.missing = &m;
     Msc__Response *resp;
-    int rc = exchange(c, &req, MSC__RESPONSE__BODY_MISSING, "missing", &resp, err);
+    int rc = call(c, "missing", &m.base, &resp, err);
     free(m.sha256);
     if (rc)
         return rc;
@@ -483,11 +496,8 @@ static int put_mesh_digest(msc_client *c, const char *name, Msc__MeshFormat form
     p.format = format;
     p.data.len = len;
     p.data.data = (uint8_t *)data;
-    Msc__Request req = MSC__REQUEST__INIT;
-    req.body_case = MSC__REQUEST__BODY_PUT_MESH;
-    req.put_mesh = &p;
     Msc__Response *resp;
-    int rc = exchange(c, &req, MSC__RESPONSE__BODY_PUT_MESH, "put_mesh", &resp, err);
+    int rc = call(c, "put_mesh", &p.base, &resp, err);
     if (rc)
         return rc;
     const Msc__PutMeshResponse *pr = resp->put_mesh;
@@ -568,19 +578,30 @@ int msc_client_put_file(msc_client *c, const char *path, uint8_t *digest,
     uint8_t *data, local[MSC_SHA256_LEN];
     size_t len = 0;
     int rc = read_file(path, &data, &len, err);
+    const char *slash = strrchr(path, '/'), *base = slash ? slash + 1 : path;
     if (!rc) {
-        const char *slash = strrchr(path, '/');
-        rc = put_mesh_digest(c, slash ? slash + 1 : path,
-                             msc_client_format_from_name(path), data, len,
-                             digest ? digest : local, out, err);
+        rc = put_mesh_digest(c, base, msc_client_format_from_name(path), data,
+                             len, digest ? digest : local, out, err);
         free(data);
     }
-    if (rc == MSC_CLIENT_EINPUT ||
-        (rc == MSC_CLIENT_ESERVER && err &&
-         (err->server_code == MSC__ERROR_CODE__INVALID_MESH ||
-          err->server_code == MSC__ERROR_CODE__LIMIT_EXCEEDED)))
+    if (rc && err && msc_client_err_is_file(err)) {
+        /* The server names the file by the base name it was sent; the path
+         * says more, so it takes that name's place. */
+        size_t bl = strlen(base);
+        if (rc == MSC_CLIENT_ESERVER && strncmp(err->msg, base, bl) == 0 &&
+            strncmp(err->msg + bl, ": ", 2) == 0)
+            memmove(err->msg, err->msg + bl + 2, strlen(err->msg + bl + 2) + 1);
         msc_client_err_prefix(err, "%s", path);
+    }
     return rc;
+}
+
+int msc_client_err_is_file(const msc_client_err *err)
+{
+    return err->status == MSC_CLIENT_EINPUT ||
+           (err->status == MSC_CLIENT_ESERVER &&
+            (err->server_code == MSC__ERROR_CODE__INVALID_MESH ||
+             err->server_code == MSC__ERROR_CODE__LIMIT_EXCEEDED));
 }
 
 int msc_client_submit(msc_client *c, const uint8_t *digests, size_t n,
@@ -597,11 +618,8 @@ int msc_client_submit(msc_client *c, const uint8_t *digests, size_t n,
     s.names = (char **)names;
     s.params = (Msc__Params *)params;
     s.name = (char *)job_name;
-    Msc__Request req = MSC__REQUEST__INIT;
-    req.body_case = MSC__REQUEST__BODY_SUBMIT;
-    req.submit = &s;
     Msc__Response *resp;
-    int rc = exchange(c, &req, MSC__RESPONSE__BODY_SUBMIT, "submit", &resp, err);
+    int rc = call(c, "submit", &s.base, &resp, err);
     free(s.sha256);
     if (rc)
         return rc;
@@ -623,21 +641,10 @@ static int job_call(msc_client *c, const char *job_id, int cancel,
         return rc;
     Msc__StatusRequest sr = MSC__STATUS_REQUEST__INIT;
     Msc__CancelRequest cr = MSC__CANCEL_REQUEST__INIT;
-    Msc__Request req = MSC__REQUEST__INIT;
+    sr.job_id = cr.job_id = (char *)job_id;
     const char *what = cancel ? "cancel" : "status";
-    if (cancel) {
-        cr.job_id = (char *)job_id;
-        req.body_case = MSC__REQUEST__BODY_CANCEL;
-        req.cancel = &cr;
-    } else {
-        sr.job_id = (char *)job_id;
-        req.body_case = MSC__REQUEST__BODY_STATUS;
-        req.status = &sr;
-    }
     Msc__Response *resp;
-    rc = exchange(c, &req,
-                  cancel ? MSC__RESPONSE__BODY_CANCEL : MSC__RESPONSE__BODY_STATUS,
-                  what, &resp, err);
+    rc = call(c, what, cancel ? &cr.base : &sr.base, &resp, err);
     if (rc)
         return rc;
     Msc__JobStatus **slot = cancel ? &resp->cancel->job : &resp->status->job;
@@ -716,11 +723,8 @@ int msc_client_fetch(msc_client *c, const char *job_id, Msc__Result **out,
         return rc;
     Msc__FetchRequest f = MSC__FETCH_REQUEST__INIT;
     f.job_id = (char *)job_id;
-    Msc__Request req = MSC__REQUEST__INIT;
-    req.body_case = MSC__REQUEST__BODY_FETCH;
-    req.fetch = &f;
     Msc__Response *resp;
-    rc = exchange(c, &req, MSC__RESPONSE__BODY_FETCH, "fetch", &resp, err);
+    rc = call(c, "fetch", &f.base, &resp, err);
     if (rc)
         return rc;
     Msc__Result *r = resp->fetch->result;
@@ -746,11 +750,8 @@ int msc_client_list(msc_client *c, unsigned limit, Msc__ListResponse **out,
         l.has_limit = 1;
         l.limit = limit;
     }
-    Msc__Request req = MSC__REQUEST__INIT;
-    req.body_case = MSC__REQUEST__BODY_LIST;
-    req.list = &l;
     Msc__Response *resp;
-    int rc = exchange(c, &req, MSC__RESPONSE__BODY_LIST, "list", &resp, err);
+    int rc = call(c, "list", &l.base, &resp, err);
     if (rc)
         return rc;
     for (size_t i = 0; !rc && i < resp->list->n_jobs; i++) {
@@ -770,11 +771,8 @@ int msc_client_stats(msc_client *c, Msc__StatsResponse **out, msc_client_err *er
 {
     *out = NULL;
     Msc__StatsRequest s = MSC__STATS_REQUEST__INIT;
-    Msc__Request req = MSC__REQUEST__INIT;
-    req.body_case = MSC__REQUEST__BODY_STATS;
-    req.stats = &s;
     Msc__Response *resp;
-    int rc = exchange(c, &req, MSC__RESPONSE__BODY_STATS, "stats", &resp, err);
+    int rc = call(c, "stats", &s.base, &resp, err);
     if (rc)
         return rc;
     *out = resp->stats;

@@ -82,10 +82,16 @@ int msc_client_put_mesh(msc_client *c, const char *name, Msc__MeshFormat format,
 
 /* Reads the file at path and uploads it, named by its base name, format from
  * its extension. digest (may be NULL): the SHA-256 of the bytes sent, 32
- * bytes out. Errors about the file itself (unreadable, or refused by the
- * server as INVALID_MESH or LIMIT_EXCEEDED) are prefixed with path. */
+ * bytes out. Errors about the file itself (msc_client_err_is_file) are
+ * prefixed with path, which replaces the base name the server's message
+ * may start with. */
 int msc_client_put_file(msc_client *c, const char *path, uint8_t *digest,
                         Msc__PutMeshResponse **out, msc_client_err *err);
+
+/* 1 when err (from msc_client_put_file) is about the mesh file itself: it
+ * is unreadable or over the frame limit (MSC_CLIENT_EINPUT), or the server
+ * refused it (INVALID_MESH, LIMIT_EXCEEDED). */
+int msc_client_err_is_file(const msc_client_err *err);
 
 /* PLY, OFF or OBJ from the extension (any case), else FORMAT_AUTO. */
 Msc__MeshFormat msc_client_format_from_name(const char *path);

@@ -24,7 +24,8 @@ enum msc_frame_status {
 int msc_frame_read(int fd, uint32_t max_len, int timeout_ms, uint8_t **buf,
                    uint32_t *len);
 
-/* Writes one frame; retries short writes and EINTR. Never raises SIGPIPE. */
+/* Writes one frame; retries short writes and EINTR. On a socket it never
+ * raises SIGPIPE (a pipe, as tests use, may). */
 int msc_frame_write(int fd, const uint8_t *buf, uint32_t len);
 
 const char *msc_frame_strerror(int status);

@@ -10,6 +10,10 @@
 
 #include "log.h"
 
+/* Trailing whitespace a token file may have past the token (an editor's
+ * newline, a CRLF). */
+#define TRAILING_MAX 64
+
 int auth_load_token(const char *path, char **token, msc_err *err)
 {
     *token = NULL;
@@ -21,8 +25,12 @@ int auth_load_token(const char *path, char **token, msc_err *err)
     if (fstat(fileno(f), &st) == 0 && (st.st_mode & 077))
         mscd_log(NULL, "warning: token file %s is readable by other users; "
                  "chmod 600 it", path);
-    char *buf = malloc(MSCD_TOKEN_MAX + 2);
-    size_t n = buf ? fread(buf, 1, MSCD_TOKEN_MAX + 1, f) : 0;
+    /* Room for the longest token, trailing whitespace and one byte more,
+     * so a longer file is seen as such rather than cut short. */
+    size_t cap = MSCD_TOKEN_MAX + TRAILING_MAX + 1;
+    char *buf = malloc(cap + 1);
+    size_t n = buf ? fread(buf, 1, cap, f) : 0;
+    int whole = n < cap && !ferror(f);
     fclose(f);
     if (!buf)
         return msc_fail(err, MSC_ENOMEM, "no memory for the token");
@@ -30,10 +38,11 @@ int auth_load_token(const char *path, char **token, msc_err *err)
                      buf[n - 1] == ' ' || buf[n - 1] == '\t'))
         n--;
     buf[n] = 0;
-    if (n == 0 || n > MSCD_TOKEN_MAX || strlen(buf) != n) {
+    if (!whole || n == 0 || n > MSCD_TOKEN_MAX || strlen(buf) != n) {
         free(buf);
         return msc_fail(err, MSC_EINPUT, "token file %s: the token must be "
-                        "1..%d bytes of text", path, MSCD_TOKEN_MAX);
+                        "1..%d bytes of text (trailing whitespace is not "
+                        "part of it)", path, MSCD_TOKEN_MAX);
     }
     *token = buf;
     return MSC_OK;

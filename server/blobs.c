@@ -76,30 +76,7 @@ static int mkdir_p(const char *path, msc_err *err)
     return MSC_OK;
 }
 
-int blobs_init(const char *data_dir, msc_err *err)
-{
-    char path[PATH_MAX];
-    int rc = mkdir_p(data_dir, err);
-    for (size_t i = 0; !rc && i < sizeof AREAS / sizeof *AREAS; i++) {
-        snprintf(path, sizeof path, "%s/%s", data_dir, AREAS[i]);
-        rc = mkdir_p(path, err);
-    }
-    if (rc)
-        return rc;
-    snprintf(path, sizeof path, "%s/tmp", data_dir);
-    DIR *d = opendir(path);
-    if (!d)
-        return msc_fail(err, MSC_EINPUT, "cannot read %s: %s", path,
-                        strerror(errno));
-    struct dirent *e;
-    while ((e = readdir(d)))
-        if (e->d_name[0] != '.')
-            unlinkat(dirfd(d), e->d_name, 0);
-    closedir(d);
-    return MSC_OK;
-}
-
-int blobs_lock(const char *data_dir, int *fd, msc_err *err)
+static int lock_dir(const char *data_dir, int *fd, msc_err *err)
 {
     char path[PATH_MAX];
     snprintf(path, sizeof path, "%s/lock", data_dir);
@@ -113,6 +90,38 @@ int blobs_lock(const char *data_dir, int *fd, msc_err *err)
         return msc_fail(err, MSC_EINPUT, "%s is in use by another mscd; "
                         "stop it or give another --data-dir", data_dir);
     }
+    return MSC_OK;
+}
+
+int blobs_init(const char *data_dir, int *lock_fd, msc_err *err)
+{
+    char path[PATH_MAX];
+    *lock_fd = -1;
+    int rc = mkdir_p(data_dir, err);
+    if (!rc)
+        rc = lock_dir(data_dir, lock_fd, err);
+    for (size_t i = 0; !rc && i < sizeof AREAS / sizeof *AREAS; i++) {
+        snprintf(path, sizeof path, "%s/%s", data_dir, AREAS[i]);
+        rc = mkdir_p(path, err);
+    }
+    DIR *d = NULL;
+    if (!rc) {
+        snprintf(path, sizeof path, "%s/tmp", data_dir);
+        if (!(d = opendir(path)))
+            rc = msc_fail(err, MSC_EINPUT, "cannot read %s: %s", path,
+                          strerror(errno));
+    }
+    if (rc) {
+        if (*lock_fd >= 0)
+            close(*lock_fd);
+        *lock_fd = -1;
+        return rc;
+    }
+    struct dirent *e;
+    while ((e = readdir(d)))
+        if (e->d_name[0] != '.')
+            unlinkat(dirfd(d), e->d_name, 0);
+    closedir(d);
     return MSC_OK;
 }
 
@@ -168,34 +177,26 @@ static int write_all(int fd, const unsigned char *p, size_t n)
     return 0;
 }
 
-int blobs_write(const char *data_dir, const char *path, const void *data,
-                size_t len, msc_err *err)
+int blobs_replace(const char *path, const char *tmp_dir, const void *data,
+                  size_t len, msc_err *err)
 {
-    size_t dl = strlen(data_dir);
-    if (strncmp(path, data_dir, dl) || path[dl] != '/')
-        return msc_fail(err, MSC_EINTERNAL, "refusing to write %s outside "
-                        "the data directory %s", path, data_dir);
     char dir[PATH_MAX], tmp[PATH_MAX];
-    snprintf(dir, sizeof dir, "%s", path);
+    if (snprintf(dir, sizeof dir, "%s", path) >= (int)sizeof dir)
+        return msc_fail(err, MSC_EINPUT, "path too long: %s", path);
     char *slash = strrchr(dir, '/');
-    *slash = 0;
-    if (mkdir(dir, 0700) == 0) {
-        /* A new shard directory must itself survive a power cut. */
-        char parent[PATH_MAX];
-        snprintf(parent, sizeof parent, "%s", dir);
-        *strrchr(parent, '/') = 0;
-        fsync_dir(parent);
-    } else if (errno != EEXIST) {
-        return msc_fail(err, MSC_EINTERNAL, "cannot create %s: %s", dir,
-                        strerror(errno));
-    }
-    if (snprintf(tmp, sizeof tmp, "%s/tmp/w.XXXXXX", data_dir) >=
+    if (!slash)
+        snprintf(dir, sizeof dir, ".");
+    else if (slash == dir)
+        dir[1] = 0; /* "/f" is in "/" */
+    else
+        *slash = 0;
+    if (snprintf(tmp, sizeof tmp, "%s/w.XXXXXX", tmp_dir ? tmp_dir : dir) >=
         (int)sizeof tmp)
-        return msc_fail(err, MSC_EINPUT, "path too long under %s", data_dir);
+        return msc_fail(err, MSC_EINPUT, "path too long: %s", path);
     int fd = mkostemp(tmp, O_CLOEXEC);
     if (fd < 0)
         return msc_fail(err, MSC_EINTERNAL, "cannot create a temporary file "
-                        "in %s/tmp: %s", data_dir, strerror(errno));
+                        "%s: %s", tmp, strerror(errno));
     int bad = write_all(fd, data, len) || fsync(fd);
     int saved = errno;
     if (close(fd) && !bad) {
@@ -215,6 +216,33 @@ int blobs_write(const char *data_dir, const char *path, const void *data,
         return msc_fail(err, MSC_EINTERNAL, "cannot sync directory %s: %s",
                         dir, strerror(errno));
     return MSC_OK;
+}
+
+int blobs_write(const char *data_dir, const char *path, const void *data,
+                size_t len, msc_err *err)
+{
+    size_t dl = strlen(data_dir);
+    if (strncmp(path, data_dir, dl) || path[dl] != '/' ||
+        strstr(path + dl, "/."))
+        return msc_fail(err, MSC_EINTERNAL, "refusing to write %s outside "
+                        "the data directory %s", path, data_dir);
+    char dir[PATH_MAX], tmp_dir[PATH_MAX];
+    snprintf(dir, sizeof dir, "%s", path);
+    *strrchr(dir, '/') = 0;
+    if (mkdir(dir, 0700) == 0) {
+        /* A new shard directory must itself survive a power cut. */
+        char parent[PATH_MAX];
+        snprintf(parent, sizeof parent, "%s", dir);
+        *strrchr(parent, '/') = 0;
+        fsync_dir(parent);
+    } else if (errno != EEXIST) {
+        return msc_fail(err, MSC_EINTERNAL, "cannot create %s: %s", dir,
+                        strerror(errno));
+    }
+    if (snprintf(tmp_dir, sizeof tmp_dir, "%s/tmp", data_dir) >=
+        (int)sizeof tmp_dir)
+        return msc_fail(err, MSC_EINPUT, "path too long under %s", data_dir);
+    return blobs_replace(path, tmp_dir, data, len, err);
 }
 
 int blobs_read(const char *path, size_t max_len, unsigned char **buf,

@@ -25,14 +25,13 @@ void mscd_hex(const unsigned char digest[MSCD_SHA256_LEN], char *hex);
 /* 0 if hex is 64 lowercase hex digits (digest filled), else -1. */
 int mscd_unhex(const char *hex, unsigned char digest[MSCD_SHA256_LEN]);
 
-/* Creates the data directory (and its parents) and its areas, and removes
- * temporaries a killed daemon left in DATA/tmp. */
-int blobs_init(const char *data_dir, msc_err *err);
-
-/* Takes DATA/lock (flock), so two daemons never share a data directory; the
- * kernel drops it when the process dies, even by kill -9. *fd stays open
- * for the daemon's lifetime. */
-int blobs_lock(const char *data_dir, int *fd, msc_err *err);
+/* Creates the data directory (and its parents), takes DATA/lock (flock, so
+ * two daemons never share a data directory; the kernel drops it when the
+ * process dies, even by kill -9), creates the areas and removes the
+ * temporaries a killed daemon left in DATA/tmp. The lock comes first, so a
+ * second daemon started by mistake fails without touching the first one's
+ * files. *lock_fd stays open for the daemon's lifetime. */
+int blobs_init(const char *data_dir, int *lock_fd, msc_err *err);
 
 /* DATA/area/name, or DATA/area/<first two chars of name>/name when shard is
  * set. name must be 1..200 characters of [A-Za-z0-9._-] not starting with
@@ -41,10 +40,17 @@ int blobs_path(const char *data_dir, const char *area, const char *name,
                int shard, char *out, size_t outlen, msc_err *err);
 
 /* Atomically replaces path (which blobs_path built) with len bytes; creates
- * its shard directory. On failure path is untouched and no temporary
+ * its shard directory. Refuses a path outside data_dir or with a component
+ * starting with '.'. On failure path is untouched and no temporary
  * remains. */
 int blobs_write(const char *data_dir, const char *path, const void *data,
                 size_t len, msc_err *err);
+
+/* The atomic replace under blobs_write, for any file (mscd's ready file
+ * too): a temporary in tmp_dir (on path's file system; NULL: path's own
+ * directory), write, fsync, rename over path, fsync of path's directory. */
+int blobs_replace(const char *path, const char *tmp_dir, const void *data,
+                  size_t len, msc_err *err);
 
 /* Reads a whole file of at most max_len bytes; *buf is malloc'ed. A missing
  * file is MSC_EINPUT with errno ENOENT kept in *missing (may be NULL). */

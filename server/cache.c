@@ -47,8 +47,8 @@ static int profile_path(const cache *c, const char *sha256,
     return blobs_path(c->data_dir, "profiles", key, 1, out, n, err);
 }
 
-int cache_get(cache *c, const char *sha256, const msc_profile_params *p,
-              msc_profile *out)
+int cache_get(cache *c, const char *job, const char *sha256,
+              const msc_profile_params *p, msc_profile *out)
 {
     char path[PATH_MAX];
     unsigned char *buf;
@@ -69,7 +69,7 @@ int cache_get(cache *c, const char *sha256, const msc_profile_params *p,
     if (rc) {
         msc_profile_free(out);
         memset(out, 0, sizeof *out);
-        mscd_log(NULL, "cache: dropping unusable profile %s: %s", path,
+        mscd_log(job, "cache: dropping unusable profile %s: %s", path,
                  err.msg);
         unlink(path);
         c->misses++;
@@ -100,9 +100,16 @@ static int compute(cache *c, const char *sha256, msc_format fmt,
     char path[PATH_MAX];
     unsigned char *buf;
     size_t len;
+    int missing = 0;
     int rc = blobs_path(c->data_dir, "blobs", sha256, 1, path, sizeof path,
                         err);
-    if (rc || (rc = blobs_read(path, MAX_MESH_BYTES, &buf, &len, NULL, err)))
+    if (!rc)
+        rc = blobs_read(path, MAX_MESH_BYTES, &buf, &len, &missing, err);
+    if (rc && missing)
+        return msc_fail(err, MSC_EINTERNAL, "the stored copy of mesh %s is "
+                        "missing (%s); submit the collection again to upload "
+                        "it anew", sha256, path);
+    if (rc)
         return rc;
     /* Blobs are written atomically, but disks rot: a blob that no longer
      * matches its name is removed, so that the next submit uploads it
@@ -128,11 +135,12 @@ static int compute(cache *c, const char *sha256, msc_format fmt,
     return rc;
 }
 
-int cache_obtain(cache *c, const char *sha256, msc_format fmt,
-                 int max_vertices, const msc_profile_params *p,
-                 msc_profile *out, int *hit, msc_err *err)
+int cache_obtain(cache *c, const char *job, const char *sha256,
+                 msc_format fmt, int max_vertices,
+                 const msc_profile_params *p, msc_profile *out, int *hit,
+                 msc_err *err)
 {
-    *hit = cache_get(c, sha256, p, out);
+    *hit = cache_get(c, job, sha256, p, out);
     if (*hit)
         return MSC_OK;
     int rc = compute(c, sha256, fmt, max_vertices, p, out, err);
@@ -140,7 +148,7 @@ int cache_obtain(cache *c, const char *sha256, msc_format fmt,
         return rc;
     msc_err perr;
     if (cache_put(c, sha256, p, out, &perr))
-        mscd_log(NULL, "cache: cannot store profile of %.12s: %s (the job "
+        mscd_log(job, "cache: cannot store profile of %.12s: %s (the job "
                  "goes on; it will be recomputed next time)", sha256,
                  perr.msg);
     return MSC_OK;

@@ -17,9 +17,11 @@ typedef struct cache cache;
 int cache_open(const char *data_dir, cache **out, msc_err *err);
 void cache_close(cache *c);
 
-/* 1 and *out filled on a hit, 0 on a miss (absent or unusable file). */
-int cache_get(cache *c, const char *sha256, const msc_profile_params *p,
-              msc_profile *out);
+/* 1 and *out filled on a hit, 0 on a miss (absent or unusable file). job:
+ * the job the lookup is for, named in the log line of a dropped file (may
+ * be NULL). */
+int cache_get(cache *c, const char *job, const char *sha256,
+              const msc_profile_params *p, msc_profile *out);
 int cache_put(cache *c, const char *sha256, const msc_profile_params *p,
               const msc_profile *prof, msc_err *err);
 
@@ -27,9 +29,10 @@ int cache_put(cache *c, const char *sha256, const msc_profile_params *p,
  * (format fmt), msc_mesh_read with max_vertices, msc_profile_compute, and
  * cache_put at once, so a killed daemon loses at most the profiles being
  * computed. *hit says which. */
-int cache_obtain(cache *c, const char *sha256, msc_format fmt,
-                 int max_vertices, const msc_profile_params *p,
-                 msc_profile *out, int *hit, msc_err *err);
+int cache_obtain(cache *c, const char *job, const char *sha256,
+                 msc_format fmt, int max_vertices,
+                 const msc_profile_params *p, msc_profile *out, int *hit,
+                 msc_err *err);
 
 /* Lookups since start, and profile files on disk (a directory scan: O(files),
  * fine for a stats request). */

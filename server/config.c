@@ -112,6 +112,12 @@ int mscd_config_load(mscd_config *c, const char *path, msc_err *err)
     int lineno = 0, rc = MSC_OK;
     while (!rc && fgets(line, sizeof line, f)) {
         lineno++;
+        if (!strchr(line, '\n') && !feof(f)) {
+            rc = msc_fail(err, MSC_EINPUT, "line longer than %zu characters",
+                          sizeof line - 2);
+            msc_err_prefix(err, "%s:%d", path, lineno);
+            break;
+        }
         char *hash = strchr(line, '#');
         if (hash)
             *hash = 0;

@@ -19,9 +19,12 @@
 #include "handlers.h"
 #include "log.h"
 
-/* Connections over the limit still get an answer, up to this many more. */
+/* Connections over the limit still get an answer, up to this many more;
+ * their first frame (a hello) is read only up to a small size, so they
+ * cannot make the server hold large frames. */
 #define OVERFLOW_SLOTS 16
 #define OVERFLOW_TIMEOUT_MS 2000
+#define OVERFLOW_MAX_FRAME 4096
 
 typedef struct conn {
     mscd_server *srv;
@@ -168,9 +171,10 @@ static void refuse_busy(conn *c)
 {
     uint8_t *buf;
     uint32_t len;
-    if (msc_frame_read(c->fd, c->srv->cfg.max_frame, OVERFLOW_TIMEOUT_MS,
-                       &buf, &len) == MSC_FRAME_OK) {
-        free(buf);
+    int rc = msc_frame_read(c->fd, OVERFLOW_MAX_FRAME, OVERFLOW_TIMEOUT_MS,
+                            &buf, &len);
+    free(buf);
+    if (rc == MSC_FRAME_OK || rc == MSC_FRAME_TOO_LARGE) {
         char msg[160];
         snprintf(msg, sizeof msg, "the server has its maximum of %d "
                  "connections open; retry in a moment",

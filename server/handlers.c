@@ -189,6 +189,15 @@ static void handle_missing(mscd_server *srv, const Msc__MissingRequest *req,
                            Msc__Response *resp)
 {
     size_t n = req->n_sha256, k = 0;
+    /* A question is about one collection; more digests would only make the
+     * server do database lookups for a client. */
+    if (n > (size_t)srv->cfg.max_shapes) {
+        handlers_error(resp, MSC__ERROR_CODE__LIMIT_EXCEEDED, "missing: %zu "
+                       "digests; this server takes at most %d per request, "
+                       "as many as shapes per job (mscd --max-shapes); split "
+                       "the collection", n, srv->cfg.max_shapes);
+        return;
+    }
     unsigned char *found = malloc(n ? n : 1);
     store_mesh *meshes = malloc((n ? n : 1) * sizeof *meshes);
     Msc__MissingResponse *m = malloc(sizeof *m);
@@ -637,16 +646,18 @@ static void handle_fetch(mscd_server *srv, const char *id,
     msc_err err;
     snprintf(file, sizeof file, "%s.pb", j.id);
     Msc__Result *r = NULL;
-    if (!blobs_path(srv->cfg.data_dir, "results", file, 0, path, sizeof path,
-                    &err) &&
-        !blobs_read(path, UINT32_MAX, &buf, &len, NULL, &err))
+    int buf_ok = !blobs_path(srv->cfg.data_dir, "results", file, 0, path,
+                             sizeof path, &err) &&
+                 !blobs_read(path, UINT32_MAX, &buf, &len, NULL, &err);
+    if (buf_ok)
         r = msc__result__unpack(NULL, len, buf);
     free(buf);
     Msc__FetchResponse *f = r ? malloc(sizeof *f) : NULL;
     if (!f) {
         if (r)
             msc__result__free_unpacked(r, NULL);
-        mscd_log(j.id, "stored result unreadable: %s", path);
+        mscd_log(j.id, "stored result unreadable: %s", r ? "out of memory"
+                 : buf_ok ? "not an msc.Result (damaged)" : err.msg);
         handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "the stored result of "
                        "job %s is unreadable; submit the collection again "
                        "(its profiles are cached)", j.id);

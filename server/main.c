@@ -34,14 +34,15 @@ static const char USAGE[] =
     "                         address needs --token-file.\n"
     "  --data-dir DIR         database, meshes, profile cache, results (required;\n"
     "                         created if missing; one daemon per DIR)\n"
-    "  --workers N            threads per job stage (default: number of cores)\n"
+    "  --workers N            threads per job stage, 1..256 (default: cores)\n"
     "  --token-file F         clients must send this file's contents (trailing\n"
     "                         whitespace dropped) in their hello\n"
     "  --ready-file F         once accepting connections, write \"HOST:PORT\\n\"\n"
     "                         (the bound address) to F; removed at exit\n"
     "  --max-frame BYTES      largest request frame (default 268435456)\n"
     "  --max-vertices N       largest mesh accepted (default 2000000)\n"
-    "  --max-shapes N         most shapes per job, 2..1000 (default 1000)\n"
+    "  --max-shapes N         most shapes per job, and digests per missing\n"
+    "                         request, 2..1000 (default 1000)\n"
     "  --max-connections N    concurrent connections (default 64)\n"
     "  --idle-timeout S       close a connection silent this long (default 300)\n"
     "  --config F             read `key = value` lines with the option names\n"
@@ -51,7 +52,8 @@ static const char USAGE[] =
     "Signals: SIGTERM or SIGINT stop accepting, put the running job back in\n"
     "the queue (it resumes from its cached profiles at the next start) and\n"
     "exit 0. After a crash or kill -9, queued and running jobs resume at the\n"
-    "next start. Logs: one line per event on stderr.\n"
+    "next start. Logs: one line per event on stderr: UTC time, the job id (or\n"
+    "'-'), what happened.\n"
     "Exit status: 0 after a clean stop, 1 on a runtime failure, 2 on a usage\n"
     "or configuration error.\n";
 
@@ -133,21 +135,16 @@ static int parse_args(int argc, char **argv, mscd_config *cfg)
     return 0;
 }
 
+/* Atomically, so a test or supervisor polling for it never reads half an
+ * address. */
 static int write_ready_file(const char *path, const char *bound, msc_err *err)
 {
-    char tmp[PATH_MAX + 32];
-    snprintf(tmp, sizeof tmp, "%s.tmp.%d", path, (int)getpid());
-    FILE *f = fopen(tmp, "w");
-    if (!f)
-        return msc_fail(err, MSC_EINPUT, "ready file %s: %s", tmp,
-                        strerror(errno));
-    int bad = fprintf(f, "%s\n", bound) < 0;
-    bad |= fclose(f) != 0;
-    if (bad || rename(tmp, path)) {
-        unlink(tmp);
-        return msc_fail(err, MSC_EINPUT, "cannot write ready file %s", path);
-    }
-    return MSC_OK;
+    char line[320];
+    int n = snprintf(line, sizeof line, "%s\n", bound);
+    int rc = blobs_replace(path, NULL, line, (size_t)n, err);
+    if (rc)
+        msc_err_prefix(err, "ready file");
+    return rc;
 }
 
 static int install_signals(msc_err *err)
@@ -167,17 +164,21 @@ static int open_server(mscd_server *srv, msc_err *err)
 {
     const mscd_config *cfg = &srv->cfg;
     char db[PATH_MAX + 16];
-    int lock_fd, requeued = 0;
-    int rc = blobs_init(cfg->data_dir, err);
-    if (!rc)
-        rc = blobs_lock(cfg->data_dir, &lock_fd, err); /* held until exit */
+    int lock_fd; /* held until exit */
+    int rc = blobs_init(cfg->data_dir, &lock_fd, err);
     snprintf(db, sizeof db, "%s/mscd.db", cfg->data_dir);
     if (!rc && (rc = store_open(db, &srv->st, err)))
         msc_err_prefix(err, "database %s", db);
+    store_job *requeued = NULL;
+    int n = 0;
     if (!rc)
-        rc = store_requeue_interrupted(srv->st, &requeued, err);
-    if (!rc && requeued)
-        mscd_log(NULL, "%d interrupted job(s) queued again", requeued);
+        rc = store_requeue_interrupted(srv->st, &requeued, &n, err);
+    for (int i = 0; i < n; i++)
+        mscd_log(requeued[i].id, "interrupted in stage %d (%d/%d) by an "
+                 "unclean stop; queued again, it resumes from its cached "
+                 "profiles", requeued[i].stage, requeued[i].done,
+                 requeued[i].total);
+    free(requeued);
     if (!rc)
         rc = cache_open(cfg->data_dir, &srv->ca, err);
     if (!rc)
@@ -199,12 +200,13 @@ static void stop_server(mscd_server *srv)
     scheduler_stop(srv->sch);
     int left = conn_close_all(srv, SHUTDOWN_WAIT_S);
     if (left) {
-        /* Their threads still use the store: leave it open. SQLite's WAL
-         * makes an exit without close as safe as a crash. */
+        /* Their threads still use the store and the scheduler: leave them.
+         * SQLite's WAL makes an exit without close as safe as a crash. */
         mscd_log(NULL, "%d connection(s) still busy after %d s; exiting "
                  "anyway", left, SHUTDOWN_WAIT_S);
         return;
     }
+    scheduler_free(srv->sch);
     conn_fini(srv);
     store_close(srv->st);
     cache_close(srv->ca);

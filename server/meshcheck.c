@@ -144,11 +144,20 @@ static int exchange(int wfd, int rfd, const unsigned char *data, size_t len,
     return -1;
 }
 
-static int parse_verdict(const char *v, int *nv, int *nf, msc_err *err)
+/* The child's one line. Its counts are checked too: the child parsed
+ * hostile bytes, and what it says is stored in the database. */
+static int parse_verdict(const char *v, int max_vertices, int *nv, int *nf,
+                         msc_err *err)
 {
     int code, off = 0;
-    if (sscanf(v, "OK %d %d", nv, nf) == 2)
-        return MSC_OK;
+    if (sscanf(v, "OK %d %d", nv, nf) == 2) {
+        int limit = max_vertices > 0 ? max_vertices : MSC_DEFAULT_MAX_VERTICES;
+        if (*nv >= 3 && *nv <= limit && *nf >= 1)
+            return MSC_OK;
+        return msc_fail(err, MSC_EINTERNAL, "the mesh checker reported %d "
+                        "vertices and %d faces (a mesh has 3..%d vertices "
+                        "and at least one face)", *nv, *nf, limit);
+    }
     if (sscanf(v, "ERR %d %n", &code, &off) == 1 && off > 0) {
         char msg[VERDICT_MAX];
         snprintf(msg, sizeof msg, "%s", v + off);
@@ -205,7 +214,7 @@ static int run_child(meshcheck *mc, const void *data, size_t len,
         return msc_fail(err, MSC_EINPUT, "the mesh parser crashed on this "
                         "file (signal %d: %s); check its header and counts",
                         WTERMSIG(status), strsignal(WTERMSIG(status)));
-    rc = parse_verdict(verdict, nv, nf, err);
+    rc = parse_verdict(verdict, max_vertices, nv, nf, err);
     if (rc == MSC_EINTERNAL && WIFEXITED(status))
         msc_err_prefix(err, "exit status %d", WEXITSTATUS(status));
     return rc;

@@ -78,9 +78,9 @@ static int profile_one(void *ctx, int i, msc_err *err)
     if (r->rep[i] != i)
         return MSC_OK; /* a repeated mesh shares its first profile */
     const store_shape *sh = &r->shapes[i];
-    int rc = cache_obtain(r->s->cfg.ca, sh->sha256, (msc_format)sh->format,
-                          r->s->cfg.max_vertices, &r->pp, &r->prof[i],
-                          &r->hit[i], err);
+    int rc = cache_obtain(r->s->cfg.ca, r->job->id, sh->sha256,
+                          (msc_format)sh->format, r->s->cfg.max_vertices,
+                          &r->pp, &r->prof[i], &r->hit[i], err);
     if (rc)
         msc_err_prefix(err, "shape %d (%s)", i, sh->name);
     return rc;
@@ -158,7 +158,9 @@ static int save_result(job_run *r, const msc_result *res, const msc_timing *t,
     for (int i = 0; i < M; i++) {
         names[i] = r->shapes[i].name;
         sha[i] = digests + (size_t)i * MSCD_SHA256_LEN;
-        mscd_unhex(r->shapes[i].sha256, digests + (size_t)i * MSCD_SHA256_LEN);
+        /* checked by shapes_check when the job started */
+        (void)mscd_unhex(r->shapes[i].sha256,
+                         digests + (size_t)i * MSCD_SHA256_LEN);
     }
     int hits = count_hits(r);
     pbconv_job pj = {.id = r->job->id, .name = r->job->name,
@@ -218,6 +220,23 @@ static void record_end(scheduler *s, const char *id, int rc,
     }
 }
 
+/* The shapes as the database gave them: M of the job's count, each a
+ * SHA-256 in hex (the name of its blob, and 32 bytes of the result). */
+static int shapes_check(const store_job *job, const store_shape *shapes,
+                        int M, msc_err *err)
+{
+    if (M != job->shapes || M < 2)
+        return msc_fail(err, MSC_EINTERNAL, "job has %d of its %d shapes "
+                        "recorded in the database", M, job->shapes);
+    unsigned char digest[MSCD_SHA256_LEN];
+    for (int i = 0; i < M; i++)
+        if (mscd_unhex(shapes[i].sha256, digest))
+            return msc_fail(err, MSC_EINTERNAL, "shape %d (%s): the database "
+                            "holds '%s' as its SHA-256; the database is "
+                            "damaged", i, shapes[i].name, shapes[i].sha256);
+    return MSC_OK;
+}
+
 /* rep[i]: the first shape with shape i's mesh. O(M^2) string compares,
  * nothing next to one profile. */
 static void find_repeats(const store_shape *shapes, int M, int *rep)
@@ -241,9 +260,8 @@ static void run_job(scheduler *s, const char *id)
         rc = msc_fail(&err, MSC_EINTERNAL, "job not in the database");
     if (!rc)
         rc = store_job_shapes(s->cfg.st, id, &shapes, &M, &err);
-    if (!rc && (M != job.shapes || M < 2))
-        rc = msc_fail(&err, MSC_EINTERNAL, "job has %d of its %d shapes "
-                      "recorded", M, job.shapes);
+    if (!rc)
+        rc = shapes_check(&job, shapes, M, &err);
     job_run r = {.s = s, .job = &job, .shapes = shapes, .M = M,
                  .prog = {.fn = on_progress}};
     r.prog.ctx = &r;
@@ -369,12 +387,21 @@ int scheduler_cancel(scheduler *s, const char *id, msc_err *err)
 void scheduler_stop(scheduler *s)
 {
     pthread_mutex_lock(&s->mu);
+    int joined = s->stopping;
     s->stopping = 1;
     if (s->running[0])
         atomic_store(&s->interrupt, INT_SHUTDOWN);
     pthread_cond_signal(&s->cv);
     pthread_mutex_unlock(&s->mu);
-    pthread_join(s->thread, NULL);
+    if (!joined)
+        pthread_join(s->thread, NULL);
+}
+
+void scheduler_free(scheduler *s)
+{
+    if (!s)
+        return;
+    scheduler_stop(s);
     pthread_mutex_destroy(&s->mu);
     pthread_cond_destroy(&s->cv);
     free(s);

@@ -34,7 +34,10 @@ int scheduler_cancel(scheduler *s, const char *id, msc_err *err);
 
 /* Stops the scheduler: a running job is interrupted at its next check and
  * put back to QUEUED (its cached profiles are the checkpoint); returns when
- * the scheduler thread has ended, then frees s. */
+ * the scheduler thread has ended. Connections still being served may go on
+ * calling scheduler_notify (no effect) and scheduler_cancel (of queued jobs)
+ * until scheduler_free. */
 void scheduler_stop(scheduler *s);
+void scheduler_free(scheduler *s);
 
 #endif

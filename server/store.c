@@ -61,20 +61,103 @@ static int exec(store *s, const char *sql, msc_err *err)
     return rc;
 }
 
-static int prep(store *s, const char *sql, sqlite3_stmt **st, msc_err *err)
+/* Ends the transaction a BEGIN IMMEDIATE opened: COMMIT when rc is MSC_OK,
+ * else ROLLBACK and rc. */
+static int end_transaction(store *s, int rc, msc_err *err)
 {
-    if (sqlite3_prepare_v2(s->db, sql, -1, st, NULL) == SQLITE_OK)
-        return MSC_OK;
-    *st = NULL;
-    return db_fail(s, err, "prepare");
+    msc_err ignored;
+    if (rc) {
+        exec(s, "ROLLBACK", &ignored);
+        return rc;
+    }
+    return exec(s, "COMMIT", err);
 }
 
-/* Steps a statement that returns no rows, then finalizes it. */
-static int run(store *s, sqlite3_stmt *st, msc_err *err)
+/* One value for a '?' of a statement, in order. */
+typedef struct sql_arg {
+    enum { ARG_INT, ARG_REAL, ARG_TEXT } type;
+    long long i;
+    double d;
+    const char *t; /* NULL binds SQL NULL */
+} sql_arg;
+
+static sql_arg arg_int(long long v)
 {
-    int rc = sqlite3_step(st) == SQLITE_DONE ? MSC_OK
-                                             : db_fail(s, err, "write");
+    return (sql_arg){.type = ARG_INT, .i = v};
+}
+
+static sql_arg arg_real(double v)
+{
+    return (sql_arg){.type = ARG_REAL, .d = v};
+}
+
+static sql_arg arg_text(const char *v)
+{
+    return (sql_arg){.type = ARG_TEXT, .t = v};
+}
+
+/* Prepares sql and binds the n values of a; *st is NULL on failure. The
+ * caller holds s->mu (as for every static function below). */
+static int prep(store *s, const char *sql, const sql_arg *a, size_t n,
+                sqlite3_stmt **st, msc_err *err)
+{
+    if (sqlite3_prepare_v2(s->db, sql, -1, st, NULL) != SQLITE_OK) {
+        *st = NULL;
+        return db_fail(s, err, "prepare");
+    }
+    for (size_t k = 0; k < n; k++) {
+        int col = (int)k + 1;
+        if (a[k].type == ARG_INT)
+            sqlite3_bind_int64(*st, col, a[k].i);
+        else if (a[k].type == ARG_REAL)
+            sqlite3_bind_double(*st, col, a[k].d);
+        else
+            sqlite3_bind_text(*st, col, a[k].t, -1, SQLITE_STATIC);
+    }
+    return MSC_OK;
+}
+
+/* Runs a statement that returns no rows. *changes (may be NULL) gets the
+ * number of rows it changed: 0 or 1 for the updates of one job by id. */
+static int write_args(store *s, const char *sql, const sql_arg *a, size_t n,
+                      int *changes, msc_err *err)
+{
+    sqlite3_stmt *st;
+    int rc = prep(s, sql, a, n, &st, err);
+    if (!rc && sqlite3_step(st) != SQLITE_DONE)
+        rc = db_fail(s, err, "write");
     sqlite3_finalize(st);
+    if (changes)
+        *changes = rc ? 0 : sqlite3_changes(s->db);
+    return rc;
+}
+
+/* write_args as one call of the public API: takes the lock. */
+static int write_locked(store *s, const char *sql, const sql_arg *a, size_t n,
+                        int *changes, msc_err *err)
+{
+    pthread_mutex_lock(&s->mu);
+    int rc = write_args(s, sql, a, n, changes, err);
+    pthread_mutex_unlock(&s->mu);
+    return rc;
+}
+
+/* Prepares sql with a and steps it once: *found = 1 with *st on the row, or
+ * 0 when there is none. The caller reads the row, then finalizes *st (NULL
+ * after a failed prepare, which sqlite3_finalize accepts). */
+static int query_row(store *s, const char *sql, const sql_arg *a, size_t n,
+                     sqlite3_stmt **st, int *found, const char *what,
+                     msc_err *err)
+{
+    *found = 0;
+    int rc = prep(s, sql, a, n, st, err);
+    if (rc)
+        return rc;
+    int r = sqlite3_step(*st);
+    if (r == SQLITE_ROW)
+        *found = 1;
+    else if (r != SQLITE_DONE)
+        rc = db_fail(s, err, what);
     return rc;
 }
 
@@ -105,21 +188,23 @@ int store_open(const char *path, store **out, msc_err *err)
     if (!rc)
         rc = exec(s, SCHEMA, err);
     sqlite3_stmt *st = NULL;
+    int found = 0;
     if (!rc)
-        rc = prep(s, "PRAGMA user_version", &st, err);
+        rc = query_row(s, "PRAGMA user_version", NULL, 0, &st, &found,
+                       "read schema version", err);
+    int v = found ? sqlite3_column_int(st, 0) : -1;
+    sqlite3_finalize(st);
     if (!rc) {
-        int v = sqlite3_step(st) == SQLITE_ROW ? sqlite3_column_int(st, 0) : -1;
-        sqlite3_finalize(st);
         if (v == 0) {
             char sql[64];
             snprintf(sql, sizeof sql, "PRAGMA user_version=%d",
                      SCHEMA_VERSION);
             rc = exec(s, sql, err);
-        }
-        else if (v != SCHEMA_VERSION)
+        } else if (v != SCHEMA_VERSION) {
             rc = msc_fail(err, MSC_EINPUT, "database %s has schema version "
                           "%d; this mscd knows version %d", path, v,
                           SCHEMA_VERSION);
+        }
     }
     if (rc) {
         store_close(s);
@@ -139,137 +224,44 @@ void store_close(store *s)
     free(s);
 }
 
-int store_requeue_interrupted(store *s, int *n, msc_err *err)
+/* Steps st (prepared with prep) through all its rows into a malloc'ed
+ * array, each element of size bytes filled by read(st, element); *rows
+ * and *n get the array and its length. Finalizes st. */
+static int collect(store *s, sqlite3_stmt *st, size_t size,
+                   void (*read)(sqlite3_stmt *st, void *row), void **rows,
+                   int *n, const char *what, msc_err *err)
 {
-    pthread_mutex_lock(&s->mu);
-    sqlite3_stmt *st;
-    int rc = prep(s, "UPDATE jobs SET state=0, stage=0, done=0, total=0,"
-                  " started=NULL WHERE state=1", &st, err);
-    if (!rc)
-        rc = run(s, st, err);
-    *n = rc ? 0 : sqlite3_changes(s->db);
-    pthread_mutex_unlock(&s->mu);
-    return rc;
-}
-
-int store_get_mesh(store *s, const char *sha256, store_mesh *out, int *found,
-                   msc_err *err)
-{
-    *found = 0;
-    pthread_mutex_lock(&s->mu);
-    sqlite3_stmt *st;
-    int rc = prep(s, "SELECT name, format, vertices, faces, bytes FROM meshes"
-                  " WHERE sha256=?", &st, err);
-    if (!rc) {
-        sqlite3_bind_text(st, 1, sha256, -1, SQLITE_STATIC);
-        int r = sqlite3_step(st);
-        if (r == SQLITE_ROW) {
-            *found = 1;
-            snprintf(out->sha256, sizeof out->sha256, "%s", sha256);
-            text_col(st, 0, out->name, sizeof out->name);
-            out->format = sqlite3_column_int(st, 1);
-            out->vertices = sqlite3_column_int(st, 2);
-            out->faces = sqlite3_column_int(st, 3);
-            out->bytes = sqlite3_column_int64(st, 4);
-        } else if (r != SQLITE_DONE) {
-            rc = db_fail(s, err, "read mesh");
+    unsigned char *a = NULL;
+    int k = 0, cap = 0, r, rc = MSC_OK;
+    while ((r = sqlite3_step(st)) == SQLITE_ROW) {
+        if (k == cap) {
+            int c = cap ? 2 * cap : 8;
+            unsigned char *b = realloc(a, (size_t)c * size);
+            if (!b) {
+                rc = msc_fail(err, MSC_ENOMEM, "no memory for %d rows (%s)",
+                              c, what);
+                break;
+            }
+            a = b;
+            cap = c;
         }
-        sqlite3_finalize(st);
+        read(st, a + (size_t)k++ * size);
     }
-    pthread_mutex_unlock(&s->mu);
-    return rc;
-}
-
-int store_put_mesh(store *s, const store_mesh *m, msc_err *err)
-{
-    pthread_mutex_lock(&s->mu);
-    sqlite3_stmt *st;
-    int rc = prep(s, "INSERT OR IGNORE INTO meshes(sha256, name, format,"
-                  " vertices, faces, bytes) VALUES(?,?,?,?,?,?)", &st, err);
-    if (!rc) {
-        sqlite3_bind_text(st, 1, m->sha256, -1, SQLITE_STATIC);
-        sqlite3_bind_text(st, 2, m->name, -1, SQLITE_STATIC);
-        sqlite3_bind_int(st, 3, m->format);
-        sqlite3_bind_int(st, 4, m->vertices);
-        sqlite3_bind_int(st, 5, m->faces);
-        sqlite3_bind_int64(st, 6, m->bytes);
-        rc = run(s, st, err);
-    }
-    pthread_mutex_unlock(&s->mu);
-    return rc;
-}
-
-static int insert_shapes(store *s, const char *id, const store_shape *shapes,
-                         int M, msc_err *err)
-{
-    sqlite3_stmt *st;
-    int rc = prep(s, "INSERT INTO job_shapes(job, idx, sha256, name)"
-                  " VALUES(?,?,?,?)", &st, err);
-    for (int i = 0; !rc && i < M; i++) {
-        sqlite3_bind_text(st, 1, id, -1, SQLITE_STATIC);
-        sqlite3_bind_int(st, 2, i);
-        sqlite3_bind_text(st, 3, shapes[i].sha256, -1, SQLITE_STATIC);
-        sqlite3_bind_text(st, 4, shapes[i].name, -1, SQLITE_STATIC);
-        if (sqlite3_step(st) != SQLITE_DONE)
-            rc = db_fail(s, err, "insert job shape");
-        sqlite3_reset(st);
-    }
+    if (!rc && r != SQLITE_DONE)
+        rc = db_fail(s, err, what);
     sqlite3_finalize(st);
-    return rc;
-}
-
-static int create_job_locked(store *s, const char *name, const msc_params *p,
-                             const store_shape *shapes, int M, double now,
-                             char id[MSCD_JOB_ID_MAX], msc_err *err)
-{
-    sqlite3_stmt *st;
-    int rc = prep(s, "INSERT INTO jobs(name, state, n_ext, n_samples, keep,"
-                  " method, geodesic, shapes, submitted)"
-                  " VALUES(?,0,?,?,?,?,?,?,?)", &st, err);
-    if (rc)
+    if (rc) {
+        free(a);
         return rc;
-    if (name && *name)
-        sqlite3_bind_text(st, 1, name, -1, SQLITE_STATIC);
-    sqlite3_bind_int(st, 2, p->n_ext);
-    sqlite3_bind_int(st, 3, p->n_samples);
-    sqlite3_bind_int(st, 4, p->keep);
-    sqlite3_bind_int(st, 5, (int)p->method);
-    sqlite3_bind_int(st, 6, (int)p->geodesic);
-    sqlite3_bind_int(st, 7, M);
-    sqlite3_bind_double(st, 8, now);
-    if ((rc = run(s, st, err)))
-        return rc;
-    long long seq = sqlite3_last_insert_rowid(s->db);
-    snprintf(id, MSCD_JOB_ID_MAX, "j%06lld", seq);
-    if ((rc = prep(s, "UPDATE jobs SET id=? WHERE seq=?", &st, err)))
-        return rc;
-    sqlite3_bind_text(st, 1, id, -1, SQLITE_STATIC);
-    sqlite3_bind_int64(st, 2, seq);
-    if ((rc = run(s, st, err)))
-        return rc;
-    return insert_shapes(s, id, shapes, M, err);
-}
-
-int store_create_job(store *s, const char *name, const msc_params *p,
-                     const store_shape *shapes, int M, double now,
-                     char id[MSCD_JOB_ID_MAX], msc_err *err)
-{
-    pthread_mutex_lock(&s->mu);
-    int rc = exec(s, "BEGIN IMMEDIATE", err);
-    if (!rc) {
-        rc = create_job_locked(s, name, p, shapes, M, now, id, err);
-        msc_err ignored;
-        if (rc)
-            exec(s, "ROLLBACK", &ignored);
-        else
-            rc = exec(s, "COMMIT", err);
     }
-    pthread_mutex_unlock(&s->mu);
-    return rc;
+    *rows = a;
+    *n = k;
+    return MSC_OK;
 }
 
-static void read_job(sqlite3_stmt *st, store_job *j)
+static void read_job(sqlite3_stmt *st, void *row)
 {
+    store_job *j = row;
     memset(j, 0, sizeof *j);
     text_col(st, 0, j->id, sizeof j->id);
     text_col(st, 1, j->name, sizeof j->name);
@@ -294,28 +286,155 @@ static void read_job(sqlite3_stmt *st, store_job *j)
     j->timing.path_s = sqlite3_column_double(st, 20);
 }
 
+/* The jobs of "SELECT JOB_COLS FROM jobs tail" (a bound to tail's '?');
+ * *jobs is malloc'ed, *n of them. */
+static int select_jobs(store *s, const char *tail, const sql_arg *a, size_t na,
+                       store_job **jobs, int *n, msc_err *err)
+{
+    char sql[512];
+    snprintf(sql, sizeof sql, "SELECT %s FROM jobs %s", JOB_COLS, tail);
+    sqlite3_stmt *st;
+    void *rows = NULL;
+    int rc = prep(s, sql, a, na, &st, err);
+    if (rc)
+        return rc;
+    rc = collect(s, st, sizeof **jobs, read_job, &rows, n, "read jobs", err);
+    *jobs = rows;
+    return rc;
+}
+
+/* RUNNING -> QUEUED with the progress reset: of job id, or of every
+ * running job when id is NULL. */
+static const char REQUEUE[] =
+    "UPDATE jobs SET state=0, stage=0, done=0, total=0, started=NULL"
+    " WHERE state=1 AND (?1 IS NULL OR id=?1)";
+
+int store_requeue_interrupted(store *s, store_job **jobs, int *n,
+                              msc_err *err)
+{
+    *jobs = NULL;
+    *n = 0;
+    const sql_arg all[] = {arg_text(NULL)};
+    pthread_mutex_lock(&s->mu);
+    int rc = exec(s, "BEGIN IMMEDIATE", err);
+    if (!rc) {
+        rc = select_jobs(s, "WHERE state=1 ORDER BY seq", NULL, 0, jobs, n,
+                         err);
+        if (!rc)
+            rc = write_args(s, REQUEUE, all, 1, NULL, err);
+        rc = end_transaction(s, rc, err);
+    }
+    pthread_mutex_unlock(&s->mu);
+    if (rc) {
+        free(*jobs);
+        *jobs = NULL;
+        *n = 0;
+    }
+    return rc;
+}
+
+int store_get_mesh(store *s, const char *sha256, store_mesh *out, int *found,
+                   msc_err *err)
+{
+    const sql_arg a[] = {arg_text(sha256)};
+    sqlite3_stmt *st;
+    pthread_mutex_lock(&s->mu);
+    int rc = query_row(s, "SELECT name, format, vertices, faces, bytes FROM"
+                       " meshes WHERE sha256=?", a, 1, &st, found,
+                       "read mesh", err);
+    if (*found) {
+        snprintf(out->sha256, sizeof out->sha256, "%s", sha256);
+        text_col(st, 0, out->name, sizeof out->name);
+        out->format = sqlite3_column_int(st, 1);
+        out->vertices = sqlite3_column_int(st, 2);
+        out->faces = sqlite3_column_int(st, 3);
+        out->bytes = sqlite3_column_int64(st, 4);
+    }
+    sqlite3_finalize(st);
+    pthread_mutex_unlock(&s->mu);
+    return rc;
+}
+
+int store_put_mesh(store *s, const store_mesh *m, msc_err *err)
+{
+    const sql_arg a[] = {arg_text(m->sha256), arg_text(m->name),
+                         arg_int(m->format), arg_int(m->vertices),
+                         arg_int(m->faces), arg_int(m->bytes)};
+    return write_locked(s, "INSERT OR IGNORE INTO meshes(sha256, name,"
+                        " format, vertices, faces, bytes)"
+                        " VALUES(?,?,?,?,?,?)", a, sizeof a / sizeof *a,
+                        NULL, err);
+}
+
+static int create_job_locked(store *s, const char *name, const msc_params *p,
+                             const store_shape *shapes, int M, double now,
+                             char id[MSCD_JOB_ID_MAX], msc_err *err)
+{
+    const sql_arg job[] = {arg_text(name && *name ? name : NULL),
+                           arg_int(p->n_ext), arg_int(p->n_samples),
+                           arg_int(p->keep), arg_int(p->method),
+                           arg_int(p->geodesic), arg_int(M), arg_real(now)};
+    int rc = write_args(s, "INSERT INTO jobs(name, state, n_ext, n_samples,"
+                        " keep, method, geodesic, shapes, submitted)"
+                        " VALUES(?,0,?,?,?,?,?,?,?)", job,
+                        sizeof job / sizeof *job, NULL, err);
+    if (rc)
+        return rc;
+    long long seq = sqlite3_last_insert_rowid(s->db);
+    snprintf(id, MSCD_JOB_ID_MAX, "j%06lld", seq);
+    const sql_arg named[] = {arg_text(id), arg_int(seq)};
+    rc = write_args(s, "UPDATE jobs SET id=? WHERE seq=?", named, 2, NULL,
+                    err);
+    /* One statement per shape: M is at most a thousand, and the whole
+     * insert is one transaction, so it is one fsync either way. */
+    for (int i = 0; !rc && i < M; i++) {
+        const sql_arg sh[] = {arg_text(id), arg_int(i),
+                              arg_text(shapes[i].sha256),
+                              arg_text(shapes[i].name)};
+        rc = write_args(s, "INSERT INTO job_shapes(job, idx, sha256, name)"
+                        " VALUES(?,?,?,?)", sh, sizeof sh / sizeof *sh, NULL,
+                        err);
+    }
+    return rc;
+}
+
+int store_create_job(store *s, const char *name, const msc_params *p,
+                     const store_shape *shapes, int M, double now,
+                     char id[MSCD_JOB_ID_MAX], msc_err *err)
+{
+    pthread_mutex_lock(&s->mu);
+    int rc = exec(s, "BEGIN IMMEDIATE", err);
+    if (!rc)
+        rc = end_transaction(s, create_job_locked(s, name, p, shapes, M, now,
+                                                  id, err), err);
+    pthread_mutex_unlock(&s->mu);
+    return rc;
+}
+
 int store_get_job(store *s, const char *id, store_job *out, int *found,
                   msc_err *err)
 {
     char sql[512];
     snprintf(sql, sizeof sql, "SELECT %s FROM jobs WHERE id=?", JOB_COLS);
-    *found = 0;
-    pthread_mutex_lock(&s->mu);
+    const sql_arg a[] = {arg_text(id)};
     sqlite3_stmt *st;
-    int rc = prep(s, sql, &st, err);
-    if (!rc) {
-        sqlite3_bind_text(st, 1, id, -1, SQLITE_STATIC);
-        int r = sqlite3_step(st);
-        if (r == SQLITE_ROW) {
-            read_job(st, out);
-            *found = 1;
-        } else if (r != SQLITE_DONE) {
-            rc = db_fail(s, err, "read job");
-        }
-        sqlite3_finalize(st);
-    }
+    pthread_mutex_lock(&s->mu);
+    int rc = query_row(s, sql, a, 1, &st, found, "read job", err);
+    if (*found)
+        read_job(st, out);
+    sqlite3_finalize(st);
     pthread_mutex_unlock(&s->mu);
     return rc;
+}
+
+static void read_shape(sqlite3_stmt *st, void *row)
+{
+    store_shape *x = row;
+    text_col(st, 0, x->sha256, sizeof x->sha256);
+    text_col(st, 1, x->name, sizeof x->name);
+    x->format = sqlite3_column_int(st, 2);
+    x->vertices = sqlite3_column_int(st, 3);
+    x->faces = sqlite3_column_int(st, 4);
 }
 
 int store_job_shapes(store *s, const char *id, store_shape **shapes, int *M,
@@ -323,97 +442,56 @@ int store_job_shapes(store *s, const char *id, store_shape **shapes, int *M,
 {
     *shapes = NULL;
     *M = 0;
-    pthread_mutex_lock(&s->mu);
+    const sql_arg a[] = {arg_text(id)};
     sqlite3_stmt *st;
+    void *rows = NULL;
+    pthread_mutex_lock(&s->mu);
     int rc = prep(s, "SELECT js.sha256, js.name, m.format, m.vertices,"
                   " m.faces FROM job_shapes js JOIN meshes m"
                   " ON m.sha256 = js.sha256 WHERE js.job=? ORDER BY js.idx",
-                  &st, err);
-    int n = 0, cap = 0, r = SQLITE_DONE;
-    store_shape *a = NULL;
-    if (!rc) {
-        sqlite3_bind_text(st, 1, id, -1, SQLITE_STATIC);
-        while ((r = sqlite3_step(st)) == SQLITE_ROW) {
-            if (n == cap) {
-                cap = cap ? 2 * cap : 8;
-                store_shape *b = realloc(a, (size_t)cap * sizeof *a);
-                if (!b) {
-                    rc = msc_fail(err, MSC_ENOMEM, "no memory for shapes");
-                    break;
-                }
-                a = b;
-            }
-            store_shape *sh = &a[n++];
-            text_col(st, 0, sh->sha256, sizeof sh->sha256);
-            text_col(st, 1, sh->name, sizeof sh->name);
-            sh->format = sqlite3_column_int(st, 2);
-            sh->vertices = sqlite3_column_int(st, 3);
-            sh->faces = sqlite3_column_int(st, 4);
-        }
-        if (!rc && r != SQLITE_DONE)
-            rc = db_fail(s, err, "read job shapes");
-        sqlite3_finalize(st);
-    }
+                  a, 1, &st, err);
+    if (!rc)
+        rc = collect(s, st, sizeof **shapes, read_shape, &rows, M,
+                     "read job shapes", err);
     pthread_mutex_unlock(&s->mu);
-    if (rc) {
-        free(a);
-        return rc;
-    }
-    *shapes = a;
-    *M = n;
-    return MSC_OK;
+    *shapes = rows;
+    return rc;
 }
 
 int store_list_jobs(store *s, int limit, store_job **jobs, int *n,
                     msc_err *err)
 {
-    char sql[512];
-    snprintf(sql, sizeof sql, "SELECT %s FROM jobs ORDER BY seq DESC"
-             " LIMIT ?", JOB_COLS);
     *jobs = NULL;
     *n = 0;
-    store_job *a = calloc(limit > 0 ? (size_t)limit : 1, sizeof *a);
-    if (!a)
-        return msc_fail(err, MSC_ENOMEM, "no memory for %d jobs", limit);
+    if (limit <= 0)
+        return MSC_OK; /* SQLite reads a negative LIMIT as none */
+    const sql_arg a[] = {arg_int(limit)};
     pthread_mutex_lock(&s->mu);
-    sqlite3_stmt *st;
-    int rc = prep(s, sql, &st, err), k = 0, r = SQLITE_DONE;
-    if (!rc) {
-        sqlite3_bind_int(st, 1, limit);
-        while (k < limit && (r = sqlite3_step(st)) == SQLITE_ROW)
-            read_job(st, &a[k++]);
-        if (r != SQLITE_DONE && r != SQLITE_ROW)
-            rc = db_fail(s, err, "list jobs");
-        sqlite3_finalize(st);
-    }
+    int rc = select_jobs(s, "ORDER BY seq DESC LIMIT ?", a, 1, jobs, n, err);
     pthread_mutex_unlock(&s->mu);
-    if (rc) {
-        free(a);
-        return rc;
-    }
-    *jobs = a;
-    *n = k;
-    return MSC_OK;
+    return rc;
 }
 
 int store_count(store *s, store_counts *out, msc_err *err)
 {
     memset(out, 0, sizeof *out);
-    pthread_mutex_lock(&s->mu);
     sqlite3_stmt *st;
-    int rc = prep(s, "SELECT state, COUNT(*) FROM jobs GROUP BY state", &st,
-                  err);
-    if (!rc) {
-        while (sqlite3_step(st) == SQLITE_ROW) {
-            int state = sqlite3_column_int(st, 0);
-            if (state >= 0 && state < 5)
-                out->jobs[state] = sqlite3_column_int(st, 1);
-        }
-        sqlite3_finalize(st);
-        rc = prep(s, "SELECT COUNT(*) FROM meshes", &st, err);
+    int found, r = SQLITE_DONE;
+    pthread_mutex_lock(&s->mu);
+    int rc = prep(s, "SELECT state, COUNT(*) FROM jobs GROUP BY state", NULL,
+                  0, &st, err);
+    while (!rc && (r = sqlite3_step(st)) == SQLITE_ROW) {
+        int state = sqlite3_column_int(st, 0);
+        if (state >= 0 && state < 5)
+            out->jobs[state] = sqlite3_column_int(st, 1);
     }
+    if (!rc && r != SQLITE_DONE)
+        rc = db_fail(s, err, "count jobs");
+    sqlite3_finalize(st);
     if (!rc) {
-        if (sqlite3_step(st) == SQLITE_ROW)
+        rc = query_row(s, "SELECT COUNT(*) FROM meshes", NULL, 0, &st, &found,
+                       "count meshes", err);
+        if (found)
             out->meshes = sqlite3_column_int(st, 0);
         sqlite3_finalize(st);
     }
@@ -424,135 +502,73 @@ int store_count(store *s, store_counts *out, msc_err *err)
 int store_claim_next(store *s, double now, char id[MSCD_JOB_ID_MAX],
                      int *found, msc_err *err)
 {
-    *found = 0;
-    pthread_mutex_lock(&s->mu);
     sqlite3_stmt *st;
-    int rc = prep(s, "SELECT id, shapes FROM jobs WHERE state=0"
-                  " ORDER BY seq LIMIT 1", &st, err);
     int M = 0;
-    if (!rc) {
-        int r = sqlite3_step(st);
-        if (r == SQLITE_ROW) {
-            text_col(st, 0, id, MSCD_JOB_ID_MAX);
-            M = sqlite3_column_int(st, 1);
-            *found = 1;
-        } else if (r != SQLITE_DONE) {
-            rc = db_fail(s, err, "find queued job");
-        }
-        sqlite3_finalize(st);
+    pthread_mutex_lock(&s->mu);
+    int rc = query_row(s, "SELECT id, shapes FROM jobs WHERE state=0"
+                       " ORDER BY seq LIMIT 1", NULL, 0, &st, found,
+                       "find queued job", err);
+    if (*found) {
+        text_col(st, 0, id, MSCD_JOB_ID_MAX);
+        M = sqlite3_column_int(st, 1);
     }
+    sqlite3_finalize(st);
     if (!rc && *found) {
-        rc = prep(s, "UPDATE jobs SET state=1, started=?, stage=1, done=0,"
-                  " total=? WHERE id=? AND state=0", &st, err);
-        if (!rc) {
-            sqlite3_bind_double(st, 1, now);
-            sqlite3_bind_int(st, 2, M);
-            sqlite3_bind_text(st, 3, id, -1, SQLITE_STATIC);
-            rc = run(s, st, err);
-        }
-        if (rc)
-            *found = 0;
+        const sql_arg a[] = {arg_real(now), arg_int(M), arg_text(id)};
+        rc = write_args(s, "UPDATE jobs SET state=1, started=?, stage=1,"
+                        " done=0, total=? WHERE id=? AND state=0", a, 3, NULL,
+                        err);
     }
+    if (rc)
+        *found = 0;
     pthread_mutex_unlock(&s->mu);
-    return rc;
-}
-
-/* Runs st (already bound) and reports whether it changed a row. */
-static int run_counted(store *s, sqlite3_stmt *st, int *changed,
-                          msc_err *err)
-{
-    int rc = run(s, st, err);
-    if (changed)
-        *changed = !rc && sqlite3_changes(s->db) > 0;
     return rc;
 }
 
 int store_set_progress(store *s, const char *id, int stage, int done,
                        int total, msc_err *err)
 {
-    pthread_mutex_lock(&s->mu);
-    sqlite3_stmt *st;
-    int rc = prep(s, "UPDATE jobs SET stage=?, done=?, total=?"
-                  " WHERE id=? AND state=1", &st, err);
-    if (!rc) {
-        sqlite3_bind_int(st, 1, stage);
-        sqlite3_bind_int(st, 2, done);
-        sqlite3_bind_int(st, 3, total);
-        sqlite3_bind_text(st, 4, id, -1, SQLITE_STATIC);
-        rc = run_counted(s, st, NULL, err);
-    }
-    pthread_mutex_unlock(&s->mu);
-    return rc;
+    const sql_arg a[] = {arg_int(stage), arg_int(done), arg_int(total),
+                         arg_text(id)};
+    return write_locked(s, "UPDATE jobs SET stage=?, done=?, total=?"
+                        " WHERE id=? AND state=1", a, 4, NULL, err);
 }
 
 int store_finish_job(store *s, const char *id, int profiles_hit,
                      int profiles_computed, const msc_timing *t, double now,
                      int *changed, msc_err *err)
 {
-    pthread_mutex_lock(&s->mu);
-    sqlite3_stmt *st;
-    int rc = prep(s, "UPDATE jobs SET state=2, finished=?, profiles_hit=?,"
-                  " profiles_computed=?, t_profile=?, t_graph=?, t_path=?,"
-                  " error=NULL WHERE id=? AND state=1", &st, err);
-    if (!rc) {
-        sqlite3_bind_double(st, 1, now);
-        sqlite3_bind_int(st, 2, profiles_hit);
-        sqlite3_bind_int(st, 3, profiles_computed);
-        sqlite3_bind_double(st, 4, t->profile_s);
-        sqlite3_bind_double(st, 5, t->graph_s);
-        sqlite3_bind_double(st, 6, t->path_s);
-        sqlite3_bind_text(st, 7, id, -1, SQLITE_STATIC);
-        rc = run_counted(s, st, changed, err);
-    }
-    pthread_mutex_unlock(&s->mu);
-    return rc;
+    const sql_arg a[] = {arg_real(now), arg_int(profiles_hit),
+                         arg_int(profiles_computed), arg_real(t->profile_s),
+                         arg_real(t->graph_s), arg_real(t->path_s),
+                         arg_text(id)};
+    return write_locked(s, "UPDATE jobs SET state=2, finished=?,"
+                        " profiles_hit=?, profiles_computed=?, t_profile=?,"
+                        " t_graph=?, t_path=?, error=NULL"
+                        " WHERE id=? AND state=1", a, sizeof a / sizeof *a,
+                        changed, err);
 }
 
 int store_fail_job(store *s, const char *id, int state, const char *error,
                    double now, int *changed, msc_err *err)
 {
-    pthread_mutex_lock(&s->mu);
-    sqlite3_stmt *st;
-    int rc = prep(s, "UPDATE jobs SET state=?, error=?, finished=?"
-                  " WHERE id=? AND state=1", &st, err);
-    if (!rc) {
-        sqlite3_bind_int(st, 1, state);
-        sqlite3_bind_text(st, 2, error, -1, SQLITE_STATIC);
-        sqlite3_bind_double(st, 3, now);
-        sqlite3_bind_text(st, 4, id, -1, SQLITE_STATIC);
-        rc = run_counted(s, st, changed, err);
-    }
-    pthread_mutex_unlock(&s->mu);
-    return rc;
+    const sql_arg a[] = {arg_int(state), arg_text(error), arg_real(now),
+                         arg_text(id)};
+    return write_locked(s, "UPDATE jobs SET state=?, error=?, finished=?"
+                        " WHERE id=? AND state=1", a, 4, changed, err);
 }
 
 int store_requeue_job(store *s, const char *id, msc_err *err)
 {
-    pthread_mutex_lock(&s->mu);
-    sqlite3_stmt *st;
-    int rc = prep(s, "UPDATE jobs SET state=0, stage=0, done=0, total=0,"
-                  " started=NULL WHERE id=? AND state=1", &st, err);
-    if (!rc) {
-        sqlite3_bind_text(st, 1, id, -1, SQLITE_STATIC);
-        rc = run_counted(s, st, NULL, err);
-    }
-    pthread_mutex_unlock(&s->mu);
-    return rc;
+    const sql_arg a[] = {arg_text(id)};
+    return write_locked(s, REQUEUE, a, 1, NULL, err);
 }
 
 int store_cancel_queued(store *s, const char *id, double now, int *changed,
                         msc_err *err)
 {
-    pthread_mutex_lock(&s->mu);
-    sqlite3_stmt *st;
-    int rc = prep(s, "UPDATE jobs SET state=4, finished=?,"
-                  " error='cancelled before it started' WHERE id=? AND state=0",
-                  &st, err);
-    if (!rc) {
-        sqlite3_bind_double(st, 1, now);
-        sqlite3_bind_text(st, 2, id, -1, SQLITE_STATIC);
-        rc = run_counted(s, st, changed, err);
-    }
-    pthread_mutex_unlock(&s->mu);
-    return rc;
+    const sql_arg a[] = {arg_real(now), arg_text(id)};
+    return write_locked(s, "UPDATE jobs SET state=4, finished=?,"
+                        " error='cancelled before it started'"
+                        " WHERE id=? AND state=0", a, 2, changed, err);
 }

@@ -61,8 +61,10 @@ int store_open(const char *path, store **out, msc_err *err);
 void store_close(store *s);
 
 /* At start: jobs a killed daemon left RUNNING go back to QUEUED (they keep
- * their submission order). *n: how many. */
-int store_requeue_interrupted(store *s, int *n, msc_err *err);
+ * their submission order). *jobs: those jobs as they were left (stage and
+ * progress), malloc'ed, *n of them, oldest first. */
+int store_requeue_interrupted(store *s, store_job **jobs, int *n,
+                              msc_err *err);
 
 /* *found = 0 if the mesh is not stored. */
 int store_get_mesh(store *s, const char *sha256, store_mesh *out, int *found,

@@ -8,7 +8,8 @@ the test needs: garbage, oversized or truncated frames, hostile meshes sent
 without any client-side check, hellos with wrong tokens.
 
 usage: mscd_wire.py SCENARIO HOST:PORT [ARGS...]   (exit status 0 = passed)
-  garbage                  malformed requests each get the right error
+  garbage MAX_SHAPES       malformed requests each get the right error
+                           (MAX_SHAPES: the daemon's --max-shapes)
   hostile FILE...          each file refused by put_mesh, naming the file
   token TOKEN              hello with no, wrong and right token
   busy N                   N connections are served, the next is refused
@@ -178,7 +179,7 @@ def ping_ok(addr, what):
           "%s: ping answered in %.3f s" % (what, time.monotonic() - t0))
 
 
-def scenario_garbage(addr):
+def scenario_garbage(addr, max_shapes):
     c = greeted(addr)
     expect(c.call(b"\xff\xfe\xfd\xfc garbage \x00\x01"), BAD_REQUEST, "garbage frame")
     expect(c.call(PING), OK, "ping on the same connection after garbage")
@@ -191,9 +192,27 @@ def scenario_garbage(addr):
            NOT_FOUND, "submit of digests never uploaded", "upload")
     expect(c.call(request(5, field_bytes(1, os.urandom(32)))), BAD_REQUEST,
            "submit of one mesh", "at least 2")
+    two = field_bytes(1, os.urandom(32)) + field_bytes(1, os.urandom(32))
+    expect(c.call(request(5, two + field_bytes(2, "a.ply"))), BAD_REQUEST,
+           "submit of 2 meshes with 1 name", "1 names for 2 meshes")
+    expect(c.call(request(5, two + field_bytes(2, "a.ply") + field_bytes(2, "b\x1b.ply"))),
+           BAD_REQUEST, "submit with a name holding a control character", "names[1]")
+    expect(c.call(request(5, two + field_bytes(3, field_varint(2, 10 ** 9)))), BAD_REQUEST,
+           "submit with N-hat = 10^9", "n_samples")
+    many = b"".join(field_bytes(1, os.urandom(32)) for _ in range(max_shapes + 1))
+    expect(c.call(request(3, many)), LIMIT_EXCEEDED,
+           "missing with more digests than shapes per job", "--max-shapes")
+    expect(c.call(request(5, many)), LIMIT_EXCEEDED,
+           "submit of more shapes than allowed", "--max-shapes")
+    r = c.call(request(9, field_varint(1, 2 ** 32 - 1)))
+    check(r is not None and r[0] == OK and r[2] == 10, "list with limit 2^32-1 -> %r" % (r,))
     expect(c.call(request(6, field_bytes(1, "j999999"))), NOT_FOUND, "status of an unknown job")
     expect(c.call(request(6, field_bytes(1, "a b"))), BAD_REQUEST, "status of a malformed job id")
     expect(c.call(request(7, field_bytes(1, "j999999"))), NOT_FOUND, "fetch of an unknown job")
+    expect(c.call(request(7, field_bytes(1, "../../../etc/passwd"))), NOT_FOUND,
+           "fetch of a job id that is a path")
+    expect(c.call(request(7, field_bytes(1, "j" * 129))), BAD_REQUEST,
+           "fetch of a 129-character job id")
     expect(c.call(put_mesh("empty.ply", b"")), INVALID_MESH, "empty mesh", "empty.ply")
     expect(c.call(put_mesh("bad\nname.ply", b"ply\n")), BAD_REQUEST, "mesh name with a newline")
     expect(c.call(put_mesh(b"\xed\xa0\x80.ply", b"ply\n")), BAD_REQUEST,
@@ -274,6 +293,12 @@ def scenario_busy(addr, n):
     c = Conn(addr)
     expect(c.call(hello()), LIMIT_EXCEEDED, "hello over the connection limit", "connections")
     check(c.closed(), "closed when over the limit")
+    # over the limit, a large first frame is not read: refused from its header
+    c = Conn(addr)
+    c.send_raw(struct.pack(">I", 100 << 20))
+    expect(c.recv(), LIMIT_EXCEEDED, "100 MiB first frame over the connection limit",
+           "connections")
+    check(c.closed(), "closed after it")
     held.pop().close()
     time.sleep(0.2)  # the server notices the close
     for attempt in range(50):
@@ -293,7 +318,7 @@ def main(argv):
         sys.exit(__doc__)
     scenario, addr, rest = argv[1], argv[2], argv[3:]
     if scenario == "garbage":
-        scenario_garbage(addr)
+        scenario_garbage(addr, int(rest[0]))
     elif scenario == "hostile":
         scenario_hostile(addr, rest)
     elif scenario == "token":

@@ -13,15 +13,12 @@
 #include "result_fixture.h"
 #include "sha256.h"
 
-#include <arpa/inet.h>
 #include <dirent.h>
 #include <fcntl.h>
 #include <libgen.h>
-#include <netinet/in.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -77,6 +74,23 @@ static void run_client(run *r, const char *const *args)
     slurp(errp, r->err, sizeof r->err);
 }
 
+/* run_client with --server f (started here on a loopback port) before args;
+ * f is stopped after, so its record of requests is final. */
+static void run_on(fake_mscd *f, run *r, const char *const *args)
+{
+    char addr[64];
+    fake_mscd_start_tcp(f, addr, sizeof addr);
+    const char *argv[32] = {"--server", addr};
+    size_t n = 2;
+    for (; args[n - 2]; n++) {
+        assert_true(n < 31);
+        argv[n] = args[n - 2];
+    }
+    argv[n] = NULL;
+    run_client(r, argv);
+    fake_mscd_stop(f);
+}
+
 static char *write_file(const char *name, const char *content)
 {
     static char paths[8][4200];
@@ -88,17 +102,6 @@ static char *write_file(const char *name, const char *content)
     fputs(content, f);
     fclose(f);
     return p;
-}
-
-static void refused_addr(char *addr, size_t len)
-{
-    struct sockaddr_in sa = {.sin_family = AF_INET, .sin_addr.s_addr = htonl(INADDR_LOOPBACK)};
-    socklen_t sl = sizeof sa;
-    int fd = socket(AF_INET, SOCK_STREAM, 0);
-    assert_int_equal(bind(fd, (struct sockaddr *)&sa, sizeof sa), 0);
-    assert_int_equal(getsockname(fd, (struct sockaddr *)&sa, &sl), 0);
-    close(fd);
-    snprintf(addr, len, "127.0.0.1:%u", ntohs(sa.sin_port));
 }
 
 static void reply_status(fake_mscd *f, const char *job, Msc__JobState state, int stage,
@@ -159,7 +162,7 @@ static void test_connect_refused(void **state)
 {
     (void)state;
     char addr[64], want[200];
-    refused_addr(addr, sizeof addr);
+    fake_mscd_refused_addr(addr, sizeof addr);
     run r;
     run_client(&r, (const char *[]){"--server", addr, "ping", NULL});
     assert_int_equal(r.rc, 3);
@@ -179,7 +182,7 @@ static void test_missing_file_before_network(void **state)
 {
     (void)state;
     char addr[64], missing[4200];
-    refused_addr(addr, sizeof addr);
+    fake_mscd_refused_addr(addr, sizeof addr);
     snprintf(missing, sizeof missing, "%s/nope.ply", workdir);
     run r;
     run_client(&r, (const char *[]){"--server", addr, "submit", write_file("a.ply", "ply\n"),
@@ -204,13 +207,10 @@ static void test_submit_uploads_only_missing(void **state)
     fake_mscd_missing(f, sb, 1);
     fake_mscd_put(f, sb, 32, 3, 1);
     fake_mscd_submit(f, "j-1");
-    char addr[64];
-    fake_mscd_start_tcp(f, addr, sizeof addr);
     run r;
-    run_client(&r, (const char *[]){"--server", addr, "--token-file", token, "submit",
-                                    "--name", "walk", "--extremities", "4", "--method",
-                                    "sequential", a, b, "--keep", "8", NULL});
-    fake_mscd_stop(f);
+    run_on(f, &r, (const char *[]){"--token-file", token, "submit", "--name", "walk",
+                                   "--extremities", "4", "--method", "sequential", a, b,
+                                   "--keep", "8", NULL});
     assert_int_equal(r.rc, 0);
     assert_string_equal(r.out, "j-1\n");
 
@@ -258,11 +258,8 @@ static void test_submit_wait_failed(void **state)
     reply_status(f, "j-2", MSC__JOB_STATE__RUNNING, MSC__STAGE__STAGE_PROFILE, 1, 2, NULL);
     reply_status(f, "j-2", MSC__JOB_STATE__RUNNING, MSC__STAGE__STAGE_PROFILE, 1, 2, NULL);
     reply_status(f, "j-2", MSC__JOB_STATE__FAILED, 0, 0, 0, "shape 1 (b.ply): 2 components");
-    char addr[64];
-    fake_mscd_start_tcp(f, addr, sizeof addr);
     run r;
-    run_client(&r, (const char *[]){"--server", addr, "submit", "--wait", a, b, NULL});
-    fake_mscd_stop(f);
+    run_on(f, &r, (const char *[]){"submit", "--wait", a, b, NULL});
     assert_int_equal(r.rc, 1);
     assert_string_equal(r.out, "j-2\n");
     assert_string_equal(r.err, "job j-2: queued\n"
@@ -280,11 +277,8 @@ static void test_wait_done(void **state)
     fake_mscd_hello(f, 1, 0);
     reply_status(f, "j-3", MSC__JOB_STATE__RUNNING, MSC__STAGE__STAGE_GRAPH, 0, 3, NULL);
     reply_status(f, "j-3", MSC__JOB_STATE__DONE, MSC__STAGE__STAGE_PATH, 1, 1, NULL);
-    char addr[64];
-    fake_mscd_start_tcp(f, addr, sizeof addr);
     run r;
-    run_client(&r, (const char *[]){"--server", addr, "wait", "j-3", NULL});
-    fake_mscd_stop(f);
+    run_on(f, &r, (const char *[]){"wait", "j-3", NULL});
     assert_int_equal(r.rc, 0);
     assert_string_equal(r.out, "");
     assert_string_equal(r.err, "job j-3: running graph 0/3\njob j-3: done\n");
@@ -302,11 +296,8 @@ static void test_upload_refused(void **state)
     fake_mscd_hello(f, 1, 0);
     fake_mscd_missing(f, sa, 1);
     fake_mscd_error(f, MSC__ERROR_CODE__INVALID_MESH, "PLY header: 'property' before any 'element'");
-    char addr[64];
-    fake_mscd_start_tcp(f, addr, sizeof addr);
     run r;
-    run_client(&r, (const char *[]){"--server", addr, "submit", a, b, NULL});
-    fake_mscd_stop(f);
+    run_on(f, &r, (const char *[]){"submit", a, b, NULL});
     assert_int_equal(r.rc, 4);
     assert_string_equal(r.out, "");
     char want[4400];
@@ -321,16 +312,57 @@ static void test_unauthenticated(void **state)
     (void)state;
     fake_mscd *f = fake_mscd_new();
     fake_mscd_error(f, MSC__ERROR_CODE__UNAUTHENTICATED, "this server needs a token");
-    char addr[64];
-    fake_mscd_start_tcp(f, addr, sizeof addr);
     run r;
-    run_client(&r, (const char *[]){"--server", addr, "stats", NULL});
-    fake_mscd_stop(f);
+    run_on(f, &r, (const char *[]){"stats", NULL});
     assert_int_equal(r.rc, 3);
     assert_string_equal(r.err, "msc-client: this server needs a token (check --token-file "
                                "or MSC_TOKEN_FILE)\n");
     assert_null(fake_mscd_request(f, 0)->hello->token);
     fake_mscd_free(f);
+}
+
+/* A server at its connection limit answers the hello with LIMIT_EXCEEDED:
+ * a refusal at hello, exit 3 like the others. */
+static void test_busy_at_hello(void **state)
+{
+    (void)state;
+    fake_mscd *f = fake_mscd_new();
+    fake_mscd_error(f, MSC__ERROR_CODE__LIMIT_EXCEEDED, "the server has its maximum of 64 "
+                    "connections open; retry in a moment");
+    run r;
+    run_on(f, &r, (const char *[]){"list", NULL});
+    fake_mscd_free(f);
+    assert_int_equal(r.rc, 3);
+    assert_string_equal(r.err, "msc-client: the server has its maximum of 64 connections "
+                               "open; retry in a moment\n");
+}
+
+/* The longest token mscd takes (4096 bytes, then trailing whitespace) is
+ * sent whole; one byte more is a usage error before any network use. */
+static void test_token_lengths(void **state)
+{
+    (void)state;
+    static char text[4096 + 8];
+    memset(text, 'k', 4096);
+    strcpy(text + 4096, "\r\n");
+    char *longest = write_file("token4096", text);
+    fake_mscd *f = fake_mscd_new();
+    fake_mscd_hello(f, 1, 0);
+    fake_mscd_ping(f);
+    run r;
+    run_on(f, &r, (const char *[]){"--token-file", longest, "ping", NULL});
+    assert_int_equal(r.rc, 0);
+    const char *sent = fake_mscd_request(f, 0)->hello->token;
+    assert_int_equal(strlen(sent), 4096);
+    assert_int_equal(strspn(sent, "k"), 4096);
+    fake_mscd_free(f);
+
+    strcpy(text + 4096, "k\n");
+    char *over = write_file("token4097", text), addr[64];
+    fake_mscd_refused_addr(addr, sizeof addr);
+    run_client(&r, (const char *[]){"--server", addr, "--token-file", over, "ping", NULL});
+    assert_int_equal(r.rc, 2);
+    assert_non_null(strstr(r.err, "over 4096 bytes"));
 }
 
 static void test_garbage_answer(void **state)
@@ -339,23 +371,19 @@ static void test_garbage_answer(void **state)
     static const uint8_t garbage[] = {0, 0, 0, 3, 0xff, 0xff, 0xff};
     fake_mscd *f = fake_mscd_new();
     fake_mscd_raw(f, garbage, sizeof garbage, 1);
-    char addr[64];
-    fake_mscd_start_tcp(f, addr, sizeof addr);
     run r;
-    run_client(&r, (const char *[]){"--server", addr, "ping", NULL});
-    fake_mscd_stop(f);
+    run_on(f, &r, (const char *[]){"ping", NULL});
     assert_int_equal(r.rc, 3);
     assert_non_null(strstr(r.err, "not an msc Response"));
     fake_mscd_free(f);
 }
 
-static void serve_fetch(fake_mscd *f, char *addr, size_t len)
+static void serve_fetch(fake_mscd *f)
 {
     result_fixture fx;
     result_fixture_init(&fx);
     fake_mscd_hello(f, 1, 0);
     fake_mscd_fetch(f, &fx.r);
-    fake_mscd_start_tcp(f, addr, len);
 }
 
 static int starts_with(const char *s, const char *prefix)
@@ -376,12 +404,10 @@ static int count_lines(const char *s)
 static void test_fetch(void **state)
 {
     (void)state;
-    char addr[64];
     fake_mscd *f = fake_mscd_new();
-    serve_fetch(f, addr, sizeof addr);
+    serve_fetch(f);
     run r;
-    run_client(&r, (const char *[]){"--server", addr, "fetch", "job-7", NULL});
-    fake_mscd_stop(f);
+    run_on(f, &r, (const char *[]){"fetch", "job-7", NULL});
     assert_int_equal(r.rc, 0);
     assert_true(starts_with(r.out, "{\"job\":\"job-7\",\"name\":\"walk\","));
     assert_int_equal(count_lines(r.out), 1);
@@ -391,10 +417,8 @@ static void test_fetch(void **state)
     char out[4200];
     snprintf(out, sizeof out, "%s/maps.csv", workdir);
     f = fake_mscd_new();
-    serve_fetch(f, addr, sizeof addr);
-    run_client(&r, (const char *[]){"--server", addr, "fetch", "job-7", "--format", "csv",
-                                    "-o", out, NULL});
-    fake_mscd_stop(f);
+    serve_fetch(f);
+    run_on(f, &r, (const char *[]){"fetch", "job-7", "--format", "csv", "-o", out, NULL});
     fake_mscd_free(f);
     assert_int_equal(r.rc, 0);
     assert_string_equal(r.out, "");
@@ -415,12 +439,10 @@ static void test_fetch_not_ready(void **state)
     fake_mscd *f = fake_mscd_new();
     fake_mscd_hello(f, 1, 0);
     fake_mscd_error(f, MSC__ERROR_CODE__NOT_READY, "job j-4 is still running (graph 1/3)");
-    char addr[64], out[4200];
-    fake_mscd_start_tcp(f, addr, sizeof addr);
+    char out[4200];
     snprintf(out, sizeof out, "%s/never.json", workdir);
     run r;
-    run_client(&r, (const char *[]){"--server", addr, "fetch", "j-4", "-o", out, NULL});
-    fake_mscd_stop(f);
+    run_on(f, &r, (const char *[]){"fetch", "j-4", "-o", out, NULL});
     fake_mscd_free(f);
     assert_int_equal(r.rc, 1);
     assert_string_equal(r.err, "msc-client: job j-4 is still running (graph 1/3)\n");
@@ -433,11 +455,8 @@ static void test_ping_status_cancel(void **state)
     fake_mscd *f = fake_mscd_new();
     fake_mscd_hello(f, 1, 0);
     fake_mscd_ping(f);
-    char addr[64];
-    fake_mscd_start_tcp(f, addr, sizeof addr);
     run r;
-    run_client(&r, (const char *[]){"--server", addr, "ping", NULL});
-    fake_mscd_stop(f);
+    run_on(f, &r, (const char *[]){"ping", NULL});
     fake_mscd_free(f);
     assert_int_equal(r.rc, 0);
     double ms = -1;
@@ -449,9 +468,7 @@ static void test_ping_status_cancel(void **state)
     f = fake_mscd_new();
     fake_mscd_hello(f, 1, 0);
     reply_status(f, "j-5", MSC__JOB_STATE__RUNNING, MSC__STAGE__STAGE_PATH, 2, 4, NULL);
-    fake_mscd_start_tcp(f, addr, sizeof addr);
-    run_client(&r, (const char *[]){"--server", addr, "status", "j-5", NULL});
-    fake_mscd_stop(f);
+    run_on(f, &r, (const char *[]){"status", "j-5", NULL});
     fake_mscd_free(f);
     assert_int_equal(r.rc, 0);
     assert_non_null(strstr(r.out, "job        j-5\n"));
@@ -460,9 +477,7 @@ static void test_ping_status_cancel(void **state)
     f = fake_mscd_new();
     fake_mscd_hello(f, 1, 0);
     fake_mscd_error(f, MSC__ERROR_CODE__NOT_FOUND, "no job j-6");
-    fake_mscd_start_tcp(f, addr, sizeof addr);
-    run_client(&r, (const char *[]){"--server", addr, "cancel", "j-6", NULL});
-    fake_mscd_stop(f);
+    run_on(f, &r, (const char *[]){"cancel", "j-6", NULL});
     assert_int_equal(fake_mscd_request(f, 1)->body_case, MSC__REQUEST__BODY_CANCEL);
     fake_mscd_free(f);
     assert_int_equal(r.rc, 1);
@@ -511,6 +526,8 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_wait_done),
         cmocka_unit_test(test_upload_refused),
         cmocka_unit_test(test_unauthenticated),
+        cmocka_unit_test(test_busy_at_hello),
+        cmocka_unit_test(test_token_lengths),
         cmocka_unit_test(test_garbage_answer),
         cmocka_unit_test(test_fetch),
         cmocka_unit_test(test_fetch_not_ready),

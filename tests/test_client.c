@@ -15,13 +15,10 @@
 #include "result_fixture.h"
 #include "sha256.h"
 
-#include <arpa/inet.h>
 #include <math.h>
-#include <netinet/in.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/socket.h>
 #include <unistd.h>
 
 /* ---- helpers ---- */
@@ -288,6 +285,12 @@ static void test_put_file(void **state)
     fake_mscd *f = fake_mscd_new();
     fake_mscd_put(f, sha, 32, 502, 1000);
     fake_mscd_error(f, MSC__ERROR_CODE__INVALID_MESH, "0 vertices; a mesh needs at least 3");
+    /* as mscd says it: the base name first, which the path replaces */
+    char named[128];
+    snprintf(named, sizeof named, "%s: 0 vertices; a mesh needs at least 3",
+             strrchr(path, '/') + 1);
+    fake_mscd_error(f, MSC__ERROR_CODE__INVALID_MESH, named);
+    fake_mscd_error(f, MSC__ERROR_CODE__INTERNAL, named);
     msc_client *c = client_on(f);
     uint8_t sent[32];
     msc_client_err err;
@@ -298,6 +301,13 @@ static void test_put_file(void **state)
     char want[256];
     snprintf(want, sizeof want, "%s: 0 vertices; a mesh needs at least 3", path);
     assert_string_equal(err.msg, want);
+    assert_true(msc_client_err_is_file(&err));
+    assert_int_equal(msc_client_put_file(c, path, NULL, NULL, &err), MSC_CLIENT_ESERVER);
+    assert_string_equal(err.msg, want);
+    /* not about the file: left as the server said it */
+    assert_int_equal(msc_client_put_file(c, path, NULL, NULL, &err), MSC_CLIENT_ESERVER);
+    assert_string_equal(err.msg, named);
+    assert_false(msc_client_err_is_file(&err));
     finish(f, c);
     const Msc__Request *q = fake_mscd_request(f, 0);
     assert_string_equal(q->put_mesh->name, strrchr(path, '/') + 1);
@@ -495,11 +505,8 @@ static void test_cancel(void **state)
     Msc__JobStatus js = job_status("j-9", MSC__JOB_STATE__CANCELLED);
     Msc__CancelResponse cr = MSC__CANCEL_RESPONSE__INIT;
     cr.job = &js;
-    Msc__Response r = MSC__RESPONSE__INIT;
-    r.body_case = MSC__RESPONSE__BODY_CANCEL;
-    r.cancel = &cr;
     fake_mscd *f = fake_mscd_new();
-    fake_mscd_reply(f, &r);
+    fake_mscd_body(f, "cancel", &cr.base);
     msc_client *c = client_on(f);
     Msc__JobStatus *out;
     msc_client_err err;
@@ -611,11 +618,8 @@ static void test_stats(void **state)
     s.workers = 2;
     s.has_cache_hits = 1;
     s.cache_hits = 1ull << 40;
-    Msc__Response r = MSC__RESPONSE__INIT;
-    r.body_case = MSC__RESPONSE__BODY_STATS;
-    r.stats = &s;
     fake_mscd *f = fake_mscd_new();
-    fake_mscd_reply(f, &r);
+    fake_mscd_body(f, "stats", &s.base);
     msc_client *c = client_on(f);
     Msc__StatsResponse *out;
     msc_client_err err;
@@ -872,18 +876,11 @@ static void test_tcp_connect(void **state)
 static void test_connect_refused(void **state)
 {
     (void)state;
-    /* a port that was free a moment ago */
-    struct sockaddr_in sa = {.sin_family = AF_INET, .sin_addr.s_addr = htonl(INADDR_LOOPBACK)};
-    socklen_t sl = sizeof sa;
-    int fd = socket(AF_INET, SOCK_STREAM, 0);
-    assert_int_equal(bind(fd, (struct sockaddr *)&sa, sizeof sa), 0);
-    assert_int_equal(getsockname(fd, (struct sockaddr *)&sa, &sl), 0);
-    close(fd);
     char addr[64], want[160];
-    snprintf(addr, sizeof addr, "127.0.0.1:%u", ntohs(sa.sin_port));
+    fake_mscd_refused_addr(addr, sizeof addr);
     snprintf(want, sizeof want, "cannot connect to %s: connection refused (is mscd "
              "running? set --server or MSC_SERVER)", addr);
-    msc_client *c = (msc_client *)&sa;
+    msc_client *c = (msc_client *)addr; /* must become NULL */
     msc_client_err err;
     assert_int_equal(msc_client_connect(addr, 2000, &c, &err), MSC_CLIENT_ECONNECT);
     assert_null(c);

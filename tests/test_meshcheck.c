@@ -2,7 +2,7 @@
  * verdicts on good and hostile files, and that a checker which hangs or
  * crashes costs only its own upload. This binary is its own checker: run
  * with --check-mesh it behaves as mscd does, or, when TEST_CHECKER is set,
- * hangs or crashes on purpose. */
+ * hangs, crashes or prints the verdict TEST_CHECKER holds, on purpose. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -148,6 +148,23 @@ static void test_crashing_checker_is_reported(void **state)
                            &err), MSC_OK);
 }
 
+/* A checker that claims impossible counts (as one subverted by the bytes
+ * it parsed might) is not believed. */
+static void test_lying_checker_is_refused(void **state)
+{
+    (void)state;
+    const char *lies[] = {"OK 0 0\n", "OK 500 10\n", "OK 4 -1\n"};
+    for (size_t i = 0; i < sizeof lies / sizeof *lies; i++) {
+        setenv("TEST_CHECKER", lies[i], 1);
+        int nv, nf;
+        msc_err err;
+        int rc = check(GOOD, strlen(GOOD), MSC_FORMAT_PLY, 100, &nv, &nf, &err);
+        unsetenv("TEST_CHECKER");
+        assert_int_equal(rc, MSC_EINTERNAL);
+        assert_non_null(strstr(err.msg, "mesh checker reported"));
+    }
+}
+
 static void test_large_input_is_streamed(void **state)
 {
     (void)state;
@@ -190,6 +207,10 @@ int main(int argc, char **argv)
                 pause();
         if (mode && !strcmp(mode, "crash"))
             raise(SIGSEGV);
+        if (mode && !strncmp(mode, "OK ", 3)) {
+            fputs(mode, stdout); /* a verdict of its own */
+            return 0;
+        }
         return meshcheck_child_main(argc, argv);
     }
     signal(SIGPIPE, SIG_IGN); /* as mscd does */
@@ -204,6 +225,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_hostile_meshes),
         cmocka_unit_test(test_hanging_checker_is_killed),
         cmocka_unit_test(test_crashing_checker_is_reported),
+        cmocka_unit_test(test_lying_checker_is_refused),
         cmocka_unit_test(test_large_input_is_streamed),
         cmocka_unit_test(test_missing_checker),
     };

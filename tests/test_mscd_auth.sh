@@ -23,6 +23,19 @@ for opt in --listen --data-dir --workers --token-file --ready-file --max-frame \
     --max-vertices --max-shapes --max-connections --idle-timeout --config; do
     grep -q -- "$opt" "$T/help" || fail "--help does not mention $opt"
 done
+# a token file is read whole: text after the longest token is refused, not cut off
+{ head -c 4096 /dev/zero | tr '\0' k; printf '\nmore'; } >"$T/long_token"
+timeout 10 "$B/mscd" --listen 127.0.0.1:0 --data-dir "$T/x" --token-file "$T/long_token" \
+    2>"$T/lt.err"
+[ $? -eq 2 ] || fail "a token file longer than 4096 bytes not refused with status 2"
+grep -q "long_token: the token must be 1..4096 bytes" "$T/lt.err" ||
+    fail "long token: $(cat "$T/lt.err")"
+[ ! -e "$T/x" ] || fail "refused start created the data dir"
+# a config line longer than the reader's buffer is refused, not split in two
+{ printf 'idle-timeout = 5 # '; head -c 5000 /dev/zero | tr '\0' c; printf '\n'; } >"$T/long.conf"
+"$B/mscd" --data-dir "$T/x" --config "$T/long.conf" 2>"$T/lc.err"
+[ $? -eq 2 ] || fail "a config line of 5000 characters not refused with status 2"
+grep -q "long.conf:1: line longer than" "$T/lc.err" || fail "long line: $(cat "$T/lc.err")"
 pass "start-up refusals and --help"
 
 # the token file's trailing newline is not part of the token
@@ -40,6 +53,12 @@ fi
 client --token-file "$T/token" ping >/dev/null || fail "ping with the token failed"
 MSC_TOKEN_FILE="$T/token" client ping >/dev/null || fail "MSC_TOKEN_FILE not used"
 grep -q "refused: wrong token" "$MSCD_LOG" || fail "wrong token not logged"
+stop_mscd
+# the longest token both ends take, with a CRLF after it
+{ head -c 4096 /dev/zero | tr '\0' k; printf '\r\n'; } >"$T/token4096"
+chmod 600 "$T/token4096"
+start_mscd tok4096 --token-file "$T/token4096"
+client --token-file "$T/token4096" ping >/dev/null || fail "ping with a 4096-byte token failed"
 stop_mscd
 pass "token: none and wrong refused, right accepted"
 

@@ -31,7 +31,7 @@ printf 'OFF\n6 2 0\n0 0 0\n1 0 0\n0 1 0\n5 5 5\n6 5 5\n5 6 5\n3 0 1 2\n3 3 4 5\n
     >"$H/disconnected.off"
 head -c 4096 /dev/urandom >"$H/random_bytes.ply"
 
-start_mscd data --max-vertices 1000
+start_mscd data --max-vertices 1000 --max-shapes 50
 
 # 1. through msc-client: refused, exit 4, the file named, nothing queued
 for f in "$H"/*; do
@@ -57,7 +57,7 @@ pass "mesh over --max-vertices refused: $(head -n 1 "$T/err")"
 # oversized and truncated frames
 python3 "$(dirname "$0")/mscd_wire.py" hostile "$SERVER" "$H"/* >"$T/wire1.out" ||
     fail "raw hostile uploads: $(grep FAIL "$T/wire1.out")"
-python3 "$(dirname "$0")/mscd_wire.py" garbage "$SERVER" >"$T/wire2.out" ||
+python3 "$(dirname "$0")/mscd_wire.py" garbage "$SERVER" 50 >"$T/wire2.out" ||
     fail "raw garbage frames: $(grep FAIL "$T/wire2.out")"
 pass "raw uploads and frames: $(grep -c '^ok' "$T/wire1.out" "$T/wire2.out" | tr '\n' ' ')checks"
 

@@ -53,8 +53,8 @@ done
 [ -n "$caught" ] || echo "note: never caught a job mid-run; checking results only"
 start_mscd data --workers 1
 if [ -n "$caught" ]; then
-    grep -q "1 interrupted job(s) queued again" "$MSCD_LOG" ||
-        fail "the killed job was not queued again"
+    grep -q "$caught interrupted in stage [23] .* by an unclean stop; queued again" \
+        "$MSCD_LOG" || fail "the killed job was not queued again"
 fi
 client wait "$job" 2>/dev/null || fail "job $job did not finish after the restart"
 client fetch "$job" -o "$T/killed.json" || fail "fetch $job"

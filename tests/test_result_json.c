@@ -79,14 +79,21 @@ static int write_json(const Msc__Result *r, char **text, msc_client_err *err)
     return write_to_text(msc_result_write_json, r, text, err);
 }
 
-static void test_exact_text(void **state)
+/* The JSON of the fixture as it is; malloc'ed. */
+static char *fixture_json(void)
 {
-    (void)state;
     result_fixture fx;
     result_fixture_init(&fx);
     char *text;
     msc_client_err err;
     assert_int_equal(write_json(&fx.r, &text, &err), MSC_CLIENT_OK);
+    return text;
+}
+
+static void test_exact_text(void **state)
+{
+    (void)state;
+    char *text = fixture_json();
     assert_string_equal(text, expected);
     free(text);
 }
@@ -129,11 +136,7 @@ static void assert_real(json_t *v, double want)
 static void test_schema(void **state)
 {
     (void)state;
-    result_fixture fx;
-    result_fixture_init(&fx);
-    char *text;
-    msc_client_err err;
-    assert_int_equal(write_json(&fx.r, &text, &err), MSC_CLIENT_OK);
+    char *text = fixture_json();
     json_error_t jerr;
     json_t *doc = json_loads(text, 0, &jerr);
     free(text);

@@ -1,6 +1,7 @@
 /* Unit tests of mscd's storage: atomic files and paths (server/blobs.c),
- * the database (server/store.c), the profile cache (server/cache.c) and
- * result packing (server/pbconv.c). */
+ * the database (server/store.c), the profile cache (server/cache.c),
+ * result packing (server/pbconv.c), and how the scheduler
+ * (server/scheduler.c) leaves the store when it stops. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -20,6 +21,7 @@
 #include "fake_profile.h"
 #include "pbconv.h"
 #include "shapes.h"
+#include "scheduler.h"
 #include "store.h"
 
 static char dir_template[] = "/tmp/test_store.XXXXXX";
@@ -38,11 +40,32 @@ static int count_entries(const char *dir)
     return n;
 }
 
+/* Files in dir named like blobs_replace's temporaries. */
+static int count_temporaries(const char *dir)
+{
+    DIR *d = opendir(dir);
+    assert_non_null(d);
+    int n = 0;
+    struct dirent *e;
+    while ((e = readdir(d)))
+        n += !strncmp(e->d_name, "w.", 2);
+    closedir(d);
+    return n;
+}
+
 static int tmp_entries(void)
 {
     char p[512];
     snprintf(p, sizeof p, "%s/tmp", data_dir);
     return count_entries(p);
+}
+
+/* p (512 bytes): the path of name in area, which must be accepted. */
+static void data_path(const char *area, const char *name, int shard, char *p)
+{
+    msc_err err;
+    assert_int_equal(blobs_path(data_dir, area, name, shard, p, 512, &err),
+                     MSC_OK);
 }
 
 static unsigned char *pattern(size_t n, unsigned seed)
@@ -98,6 +121,41 @@ static void test_paths_stay_in_data_dir(void **state)
     assert_int_not_equal(blobs_write(data_dir, "/tmp/outside-data-dir", "x",
                                      1, &err), MSC_OK);
     assert_int_equal(access("/tmp/outside-data-dir", F_OK), -1);
+    /* under the data directory by its prefix, but not in fact */
+    const char *sneaky[] = {"/results/../../escaped", "/./escaped",
+                            "/results/.hidden"};
+    for (size_t i = 0; i < sizeof sneaky / sizeof *sneaky; i++) {
+        snprintf(p, sizeof p, "%s%s", data_dir, sneaky[i]);
+        assert_int_not_equal(blobs_write(data_dir, p, "x", 1, &err), MSC_OK);
+        assert_non_null(strstr(err.msg, "refusing"));
+        assert_int_equal(access(p, F_OK), -1);
+    }
+    snprintf(p, sizeof p, "%s/../escaped", data_dir);
+    assert_int_equal(access(p, F_OK), -1);
+}
+
+/* The atomic replace of a file anywhere (mscd's ready file). */
+static void test_replace_any_file(void **state)
+{
+    (void)state;
+    char p[512], tmp[512];
+    msc_err err;
+    snprintf(p, sizeof p, "%s/ready", data_dir);
+    snprintf(tmp, sizeof tmp, "%s/tmp", data_dir);
+    assert_int_equal(blobs_replace(p, tmp, "127.0.0.1:1\n", 12, &err), MSC_OK);
+    assert_int_equal(blobs_replace(p, tmp, "[::1]:2\n", 8, &err), MSC_OK);
+    read_back(p, (const unsigned char *)"[::1]:2\n", 8);
+    assert_int_equal(tmp_entries(), 0);
+    /* the temporary next to the file */
+    assert_int_equal(blobs_replace(p, NULL, "x\n", 2, &err), MSC_OK);
+    read_back(p, (const unsigned char *)"x\n", 2);
+    assert_int_equal(count_temporaries(data_dir), 0);
+    /* a directory that does not exist: an error naming the file */
+    assert_int_not_equal(blobs_replace("/nonexistent-dir/ready", tmp, "x", 1,
+                                       &err), MSC_OK);
+    assert_non_null(strstr(err.msg, "/nonexistent-dir/ready"));
+    assert_int_equal(tmp_entries(), 0);
+    unlink(p);
 }
 
 static void test_atomic_write_replaces_whole_file(void **state)
@@ -105,8 +163,7 @@ static void test_atomic_write_replaces_whole_file(void **state)
     (void)state;
     char p[512];
     msc_err err;
-    assert_int_equal(blobs_path(data_dir, "results", "j000077.pb", 0, p,
-                                sizeof p, &err), MSC_OK);
+    data_path("results", "j000077.pb", 0, p);
     size_t n1 = 1000, n2 = 3 << 20;
     unsigned char *a = pattern(n1, 1), *b = pattern(n2, 2);
     assert_int_equal(blobs_write(data_dir, p, a, n1, &err), MSC_OK);
@@ -125,8 +182,7 @@ static void test_failed_write_leaves_old_file(void **state)
     (void)state;
     char p[512];
     msc_err err;
-    assert_int_equal(blobs_path(data_dir, "blobs", "feedface00", 1, p,
-                                sizeof p, &err), MSC_OK);
+    data_path("blobs", "feedface00", 1, p);
     size_t n_old = 4096, n_new = 1 << 20;
     unsigned char *old = pattern(n_old, 3), *big = pattern(n_new, 4);
     assert_int_equal(blobs_write(data_dir, p, old, n_old, &err), MSC_OK);
@@ -149,32 +205,45 @@ static void test_failed_write_leaves_old_file(void **state)
     free(big);
 }
 
-static void test_init_removes_leftover_temporaries(void **state)
+static void put_temporary(const char *name)
 {
-    (void)state;
     char p[512];
-    snprintf(p, sizeof p, "%s/tmp/w.half", data_dir);
+    snprintf(p, sizeof p, "%s/tmp/%s", data_dir, name);
     FILE *f = fopen(p, "w");
     assert_non_null(f);
     fputs("half a file", f);
     fclose(f);
-    assert_int_equal(tmp_entries(), 1);
-    msc_err err;
-    assert_int_equal(blobs_init(data_dir, &err), MSC_OK);
-    assert_int_equal(tmp_entries(), 0);
 }
 
+static void test_init_removes_leftover_temporaries(void **state)
+{
+    (void)state;
+    put_temporary("w.half");
+    assert_int_equal(tmp_entries(), 1);
+    int fd;
+    msc_err err;
+    assert_int_equal(blobs_init(data_dir, &fd, &err), MSC_OK);
+    assert_int_equal(tmp_entries(), 0);
+    close(fd);
+}
+
+/* A second daemon on the same directory is refused before it touches
+ * anything: the first one's temporaries (writes in flight) stay. */
 static void test_lock_excludes_second_daemon(void **state)
 {
     (void)state;
     int fd1, fd2;
     msc_err err;
-    assert_int_equal(blobs_lock(data_dir, &fd1, &err), MSC_OK);
+    assert_int_equal(blobs_init(data_dir, &fd1, &err), MSC_OK);
+    put_temporary("w.inflight");
     /* flock is per open file: a second open conflicts like a second process */
-    assert_int_not_equal(blobs_lock(data_dir, &fd2, &err), MSC_OK);
+    assert_int_not_equal(blobs_init(data_dir, &fd2, &err), MSC_OK);
+    assert_int_equal(fd2, -1);
     assert_non_null(strstr(err.msg, "in use by another mscd"));
+    assert_int_equal(tmp_entries(), 1);
     close(fd1);
-    assert_int_equal(blobs_lock(data_dir, &fd2, &err), MSC_OK);
+    assert_int_equal(blobs_init(data_dir, &fd2, &err), MSC_OK);
+    assert_int_equal(tmp_entries(), 0);
     close(fd2);
 }
 
@@ -293,8 +362,18 @@ static void test_store_reopen_keeps_jobs(void **state)
     assert_int_equal(j.stage, MSC_STAGE_GRAPH);
     assert_int_equal(j.done, 1);
     int n;
-    assert_int_equal(store_requeue_interrupted(s, &n, &err), MSC_OK);
+    store_job *requeued;
+    assert_int_equal(store_requeue_interrupted(s, &requeued, &n, &err),
+                     MSC_OK);
     assert_int_equal(n, 1);
+    assert_string_equal(requeued[0].id, id1); /* as it was left */
+    assert_int_equal(requeued[0].stage, MSC_STAGE_GRAPH);
+    assert_int_equal(requeued[0].done, 1);
+    free(requeued);
+    assert_int_equal(store_requeue_interrupted(s, &requeued, &n, &err),
+                     MSC_OK);
+    assert_int_equal(n, 0);
+    free(requeued);
     j = get_job(s, id1);
     assert_int_equal(j.state, JOB_QUEUED);
     assert_string_equal(j.name, "first");
@@ -347,6 +426,13 @@ static void test_store_reopen_keeps_jobs(void **state)
     assert_string_equal(list[0].id, id3); /* newest first */
     assert_string_equal(list[2].id, id1);
     free(list);
+    assert_int_equal(store_list_jobs(s, 2, &list, &n, &err), MSC_OK);
+    assert_int_equal(n, 2);
+    assert_string_equal(list[1].id, id2);
+    free(list);
+    assert_int_equal(store_list_jobs(s, 0, &list, &n, &err), MSC_OK);
+    assert_int_equal(n, 0);
+    free(list);
     store_counts c;
     assert_int_equal(store_count(s, &c, &err), MSC_OK);
     assert_int_equal(c.jobs[JOB_QUEUED], 2);
@@ -387,6 +473,35 @@ static void test_store_state_guards(void **state)
     store_close(s);
 }
 
+/* At shutdown the scheduler stops before the connections are closed: a
+ * connection still finishing a cancel or a submit must find it stopped but
+ * not freed, and its calls must still act on the store. */
+static void test_scheduler_stopped_then_freed(void **state)
+{
+    (void)state;
+    store *s = open_db("sched.db");
+    put_meshes(s, 2);
+    cache *c;
+    scheduler *sch;
+    msc_err err;
+    assert_int_equal(cache_open(data_dir, &c, &err), MSC_OK);
+    scheduler_config sc = {.st = s, .ca = c, .data_dir = data_dir,
+                           .workers = 1, .max_vertices = 1000};
+    assert_int_equal(scheduler_start(&sc, &sch, &err), MSC_OK);
+    scheduler_stop(sch);
+    char id[MSCD_JOB_ID_MAX];
+    new_job(s, "late", 2, id); /* a submit that passed the stopping check */
+    scheduler_notify(sch);
+    assert_int_equal(scheduler_cancel(sch, id, &err), MSC_OK);
+    scheduler_stop(sch); /* twice is harmless */
+    scheduler_free(sch);
+    store_job j = get_job(s, id);
+    assert_int_equal(j.state, JOB_CANCELLED);
+    assert_string_equal(j.error, "cancelled before it started");
+    cache_close(c);
+    store_close(s);
+}
+
 /* ---- profile cache ---- */
 
 /* An icosphere as ASCII OFF bytes, stored as a blob; hex gets its digest. */
@@ -409,8 +524,7 @@ static void store_sphere_blob(int freq, char *hex)
     mscd_hex(d, hex);
     char p[512];
     msc_err err;
-    assert_int_equal(blobs_path(data_dir, "blobs", hex, 1, p, sizeof p, &err),
-                     MSC_OK);
+    data_path("blobs", hex, 1, p);
     assert_int_equal(blobs_write(data_dir, p, buf, n, &err), MSC_OK);
     free(buf);
 }
@@ -460,6 +574,14 @@ static void rewrite(const char *path, long keep, long flip)
         assert_int_equal(truncate(path, keep), 0);
 }
 
+/* Stage 1 of an OFF blob, through the cache, for a job. */
+static int obtain(cache *c, const char *hex, const msc_profile_params *pp,
+                  msc_profile *out, int *hit, msc_err *err)
+{
+    return cache_obtain(c, "j000001", hex, MSC_FORMAT_OFF, 0, pp, out, hit,
+                        err);
+}
+
 static void test_cache_hit_and_corruption(void **state)
 {
     (void)state;
@@ -472,13 +594,11 @@ static void test_cache_hit_and_corruption(void **state)
                              .geodesic = MSC_GEODESIC_DIJKSTRA};
     msc_profile first, again;
     int hit;
-    assert_int_equal(cache_obtain(c, hex, MSC_FORMAT_OFF, 0, &pp, &first,
-                                  &hit, &err), MSC_OK);
+    assert_int_equal(obtain(c, hex, &pp, &first, &hit, &err), MSC_OK);
     assert_false(hit);
     assert_int_equal(first.nv, 162);
     assert_int_equal(first.nf, 320);
-    assert_int_equal(cache_obtain(c, hex, MSC_FORMAT_OFF, 0, &pp, &again,
-                                  &hit, &err), MSC_OK);
+    assert_int_equal(obtain(c, hex, &pp, &again, &hit, &err), MSC_OK);
     assert_true(hit);
     assert_same_profile(&first, &again);
     msc_profile_free(&again);
@@ -486,7 +606,7 @@ static void test_cache_hit_and_corruption(void **state)
     /* other parameters are another entry */
     msc_profile_params pp2 = pp;
     pp2.n_samples = 21;
-    assert_int_equal(cache_get(c, hex, &pp2, &again), 0);
+    assert_int_equal(cache_get(c, NULL, hex, &pp2, &again), 0);
 
     /* one flipped byte in the middle, or a truncated file: refused,
      * deleted, recomputed identically, then a hit again */
@@ -494,25 +614,23 @@ static void test_cache_hit_and_corruption(void **state)
     long sizes[2][2] = {{-1, 300}, {100, -1}};
     for (int k = 0; k < 2; k++) {
         rewrite(path, sizes[k][0], sizes[k][1]);
-        assert_int_equal(cache_get(c, hex, &pp, &again), 0);
+        assert_int_equal(cache_get(c, NULL, hex, &pp, &again), 0);
         assert_int_equal(access(path, F_OK), -1);
-        assert_int_equal(cache_obtain(c, hex, MSC_FORMAT_OFF, 0, &pp, &again,
-                                      &hit, &err), MSC_OK);
+        assert_int_equal(obtain(c, hex, &pp, &again, &hit, &err), MSC_OK);
         assert_false(hit);
         assert_same_profile(&first, &again);
         msc_profile_free(&again);
-        assert_int_equal(cache_get(c, hex, &pp, &again), 1);
+        assert_int_equal(cache_get(c, NULL, hex, &pp, &again), 1);
         msc_profile_free(&again);
     }
 
     /* a file of other parameters under this key is not used */
     char other[1024];
-    assert_int_equal(cache_obtain(c, hex, MSC_FORMAT_OFF, 0, &pp2, &again,
-                                  &hit, &err), MSC_OK);
+    assert_int_equal(obtain(c, hex, &pp2, &again, &hit, &err), MSC_OK);
     msc_profile_free(&again);
     profile_file(hex, &pp2, other, sizeof other);
     assert_int_equal(rename(other, path), 0);
-    assert_int_equal(cache_get(c, hex, &pp, &again), 0);
+    assert_int_equal(cache_get(c, NULL, hex, &pp, &again), 0);
 
     uint64_t hits, misses;
     unsigned files;
@@ -534,9 +652,9 @@ static void test_cache_missing_mesh_fails(void **state)
     int hit;
     char hex[65];
     fake_hex(42, hex);
-    assert_int_not_equal(cache_obtain(c, hex, MSC_FORMAT_OFF, 0, &pp, &p,
-                                      &hit, &err), MSC_OK);
+    assert_int_not_equal(obtain(c, hex, &pp, &p, &hit, &err), MSC_OK);
     assert_non_null(strstr(err.msg, hex));
+    assert_non_null(strstr(err.msg, "submit the collection again"));
     cache_close(c);
 }
 
@@ -547,16 +665,14 @@ static void test_cache_damaged_blob(void **state)
     char hex[65], p[512];
     store_sphere_blob(3, hex);
     msc_err err;
-    assert_int_equal(blobs_path(data_dir, "blobs", hex, 1, p, sizeof p, &err),
-                     MSC_OK);
+    data_path("blobs", hex, 1, p);
     rewrite(p, -1, 40); /* one flipped bit in a coordinate */
     cache *c;
     assert_int_equal(cache_open(data_dir, &c, &err), MSC_OK);
     msc_profile_params pp = {.n_ext = 4, .n_samples = 20};
     msc_profile prof;
     int hit;
-    assert_int_not_equal(cache_obtain(c, hex, MSC_FORMAT_OFF, 0, &pp, &prof,
-                                      &hit, &err), MSC_OK);
+    assert_int_not_equal(obtain(c, hex, &pp, &prof, &hit, &err), MSC_OK);
     assert_non_null(strstr(err.msg, "damaged"));
     assert_int_equal(access(p, F_OK), -1);
     cache_close(c);
@@ -686,7 +802,11 @@ static int setup(void **state)
     (void)state;
     data_dir = mkdtemp(dir_template);
     msc_err err;
-    return !data_dir || blobs_init(data_dir, &err);
+    int fd;
+    if (!data_dir || blobs_init(data_dir, &fd, &err))
+        return 1;
+    close(fd); /* the tests take the lock themselves */
+    return 0;
 }
 
 static int teardown(void **state)
@@ -702,6 +822,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_sha256_and_hex),
         cmocka_unit_test(test_paths_stay_in_data_dir),
+        cmocka_unit_test(test_replace_any_file),
         cmocka_unit_test(test_atomic_write_replaces_whole_file),
         cmocka_unit_test(test_failed_write_leaves_old_file),
         cmocka_unit_test(test_init_removes_leftover_temporaries),
@@ -709,6 +830,7 @@ int main(void)
         cmocka_unit_test(test_store_meshes),
         cmocka_unit_test(test_store_reopen_keeps_jobs),
         cmocka_unit_test(test_store_state_guards),
+        cmocka_unit_test(test_scheduler_stopped_then_freed),
         cmocka_unit_test(test_cache_hit_and_corruption),
         cmocka_unit_test(test_cache_missing_mesh_fails),
         cmocka_unit_test(test_cache_damaged_blob),

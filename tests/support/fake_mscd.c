@@ -84,6 +84,20 @@ void fake_mscd_raw(fake_mscd *f, const void *bytes, size_t len, int close_after)
     s->close_after = close_after;
 }
 
+void fake_mscd_body(fake_mscd *f, const char *what, const ProtobufCMessage *body)
+{
+    const ProtobufCFieldDescriptor *d =
+        protobuf_c_message_descriptor_get_field_by_name(&msc__response__descriptor, what);
+    if (!d)
+        abort();
+    Msc__Response r = MSC__RESPONSE__INIT;
+    r.body_case = (Msc__Response__BodyCase)d->id;
+    /* every member of the union is a pointer to a message (see call() in
+     * client/msc_client.c) */
+    memcpy((char *)&r + d->offset, &body, sizeof body);
+    fake_mscd_reply(f, &r);
+}
+
 void fake_mscd_refuse_frame(fake_mscd *f, const Msc__Response *r)
 {
     fake_mscd_reply(f, r);
@@ -108,19 +122,13 @@ void fake_mscd_hello(fake_mscd *f, uint32_t version, uint32_t max_frame)
     h.server = (char *)"mscd 0.1";
     h.has_max_frame = max_frame > 0;
     h.max_frame = max_frame;
-    Msc__Response r = MSC__RESPONSE__INIT;
-    r.body_case = MSC__RESPONSE__BODY_HELLO;
-    r.hello = &h;
-    fake_mscd_reply(f, &r);
+    fake_mscd_body(f, "hello", &h.base);
 }
 
 void fake_mscd_ping(fake_mscd *f)
 {
     Msc__PingResponse p = MSC__PING_RESPONSE__INIT;
-    Msc__Response r = MSC__RESPONSE__INIT;
-    r.body_case = MSC__RESPONSE__BODY_PING;
-    r.ping = &p;
-    fake_mscd_reply(f, &r);
+    fake_mscd_body(f, "ping", &p.base);
 }
 
 void fake_mscd_missing_raw(fake_mscd *f, ProtobufCBinaryData *d, size_t n)
@@ -128,10 +136,7 @@ void fake_mscd_missing_raw(fake_mscd *f, ProtobufCBinaryData *d, size_t n)
     Msc__MissingResponse m = MSC__MISSING_RESPONSE__INIT;
     m.n_sha256 = n;
     m.sha256 = d;
-    Msc__Response r = MSC__RESPONSE__INIT;
-    r.body_case = MSC__RESPONSE__BODY_MISSING;
-    r.missing = &m;
-    fake_mscd_reply(f, &r);
+    fake_mscd_body(f, "missing", &m.base);
 }
 
 void fake_mscd_missing(fake_mscd *f, const uint8_t *digests, size_t n)
@@ -154,40 +159,28 @@ void fake_mscd_put(fake_mscd *f, const uint8_t *sha, size_t shalen, uint32_t ver
     p.sha256.data = (uint8_t *)sha;
     p.vertices = vertices;
     p.faces = faces;
-    Msc__Response r = MSC__RESPONSE__INIT;
-    r.body_case = MSC__RESPONSE__BODY_PUT_MESH;
-    r.put_mesh = &p;
-    fake_mscd_reply(f, &r);
+    fake_mscd_body(f, "put_mesh", &p.base);
 }
 
 void fake_mscd_submit(fake_mscd *f, const char *job_id)
 {
     Msc__SubmitResponse s = MSC__SUBMIT_RESPONSE__INIT;
     s.job_id = (char *)job_id;
-    Msc__Response r = MSC__RESPONSE__INIT;
-    r.body_case = MSC__RESPONSE__BODY_SUBMIT;
-    r.submit = &s;
-    fake_mscd_reply(f, &r);
+    fake_mscd_body(f, "submit", &s.base);
 }
 
 void fake_mscd_status(fake_mscd *f, Msc__JobStatus *job)
 {
     Msc__StatusResponse s = MSC__STATUS_RESPONSE__INIT;
     s.job = job;
-    Msc__Response r = MSC__RESPONSE__INIT;
-    r.body_case = MSC__RESPONSE__BODY_STATUS;
-    r.status = &s;
-    fake_mscd_reply(f, &r);
+    fake_mscd_body(f, "status", &s.base);
 }
 
 void fake_mscd_fetch(fake_mscd *f, Msc__Result *result)
 {
     Msc__FetchResponse fr = MSC__FETCH_RESPONSE__INIT;
     fr.result = result;
-    Msc__Response r = MSC__RESPONSE__INIT;
-    r.body_case = MSC__RESPONSE__BODY_FETCH;
-    r.fetch = &fr;
-    fake_mscd_reply(f, &r);
+    fake_mscd_body(f, "fetch", &fr.base);
 }
 
 void fake_mscd_list(fake_mscd *f, Msc__JobStatus **jobs, size_t n)
@@ -195,10 +188,7 @@ void fake_mscd_list(fake_mscd *f, Msc__JobStatus **jobs, size_t n)
     Msc__ListResponse l = MSC__LIST_RESPONSE__INIT;
     l.n_jobs = n;
     l.jobs = jobs;
-    Msc__Response r = MSC__RESPONSE__INIT;
-    r.body_case = MSC__RESPONSE__BODY_LIST;
-    r.list = &l;
-    fake_mscd_reply(f, &r);
+    fake_mscd_body(f, "list", &l.base);
 }
 
 void fake_mscd_silence(fake_mscd *f)
@@ -274,6 +264,19 @@ void fake_mscd_start_tcp(fake_mscd *f, char *addr, size_t addrlen)
         abort();
     snprintf(addr, addrlen, "127.0.0.1:%u", ntohs(sa.sin_port));
     start(f);
+}
+
+void fake_mscd_refused_addr(char *addr, size_t addrlen)
+{
+    struct sockaddr_in sa = {.sin_family = AF_INET,
+                             .sin_addr.s_addr = htonl(INADDR_LOOPBACK)};
+    socklen_t sl = sizeof sa;
+    int fd = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    if (fd < 0 || bind(fd, (struct sockaddr *)&sa, sizeof sa) ||
+        getsockname(fd, (struct sockaddr *)&sa, &sl))
+        abort();
+    close(fd);
+    snprintf(addr, addrlen, "127.0.0.1:%u", ntohs(sa.sin_port));
 }
 
 void fake_mscd_stop(fake_mscd *f)

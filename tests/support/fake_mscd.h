@@ -30,7 +30,11 @@ void fake_mscd_refuse_frame(fake_mscd *f, const Msc__Response *r);
  * gives up and closes. */
 void fake_mscd_silence(fake_mscd *f);
 
-/* Shorthands for fake_mscd_reply with one Response body (or error). */
+/* Step: answer with a Response whose body is `body`, the message of the
+ * oneof member `what` (e.g. "cancel" and an Msc__CancelResponse). */
+void fake_mscd_body(fake_mscd *f, const char *what, const ProtobufCMessage *body);
+
+/* Shorthands for fake_mscd_body (or an error). */
 void fake_mscd_error(fake_mscd *f, Msc__ErrorCode code, const char *message);
 void fake_mscd_hello(fake_mscd *f, uint32_t version, uint32_t max_frame);
 void fake_mscd_ping(fake_mscd *f);
@@ -51,6 +55,10 @@ int fake_mscd_start_pair(fake_mscd *f);
 /* Runs the script on the first connection to a loopback listener; addr gets
  * "127.0.0.1:PORT". */
 void fake_mscd_start_tcp(fake_mscd *f, char *addr, size_t addrlen);
+
+/* "127.0.0.1:PORT" of a loopback port nobody listens on (free a moment
+ * ago), for connection-refused tests. */
+void fake_mscd_refused_addr(char *addr, size_t addrlen);
 
 /* Waits for the script to end: after its last step the fake server closes
  * the connection; a step still waiting for a request ends when the client
