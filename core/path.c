@@ -1,5 +1,6 @@
 /* Stage 3 entry point: method names, the checks every solver relies on, and
- * dispatch to dp, sequential or exhaustive. */
+ * dispatch to dp, sequential or exhaustive, which share one memo of prices
+ * with the pricing of the result. */
 #include "path.h"
 
 #include <math.h>
@@ -127,23 +128,30 @@ int msc_path_solve(msc_method method, const msc_profile *const *P,
     int rc = msc_path_check(P, G, M, err);
     if (rc)
         return rc;
+    msc_prices *pm;
+    if ((rc = msc_prices_new(P, M, &pm, err)))
+        return rc;
     int *choice = malloc((size_t)(M - 1) * 2 * sizeof *choice);
-    if (!choice)
+    if (!choice) {
+        msc_prices_free(pm);
         return msc_fail(err, MSC_ENOMEM, "path: out of memory");
+    }
     int *best = choice + (M - 1);
     if (method == MSC_METHOD_SEQUENTIAL) {
         msc_path_sequential(G, M, best);
     } else {
-        rc = msc_path_dp(P, G, M, nthreads, prog, choice, err);
+        rc = msc_path_dp(P, G, M, nthreads, prog, pm, choice, err);
         if (!rc && method == MSC_METHOD_EXHAUSTIVE)
             rc = msc_path_exhaustive(P, G, M, choice,
                                      MSC_EXHAUSTIVE_LB_BUDGET, nthreads, prog,
-                                     best, err);
+                                     pm, best, err);
         else if (!rc)
             memcpy(best, choice, (size_t)(M - 1) * sizeof *choice);
     }
+    /* Every price of dp's or exhaustive's path is in the memo already. */
     if (!rc)
-        rc = msc_result_from_path(P, G, M, best, out, err);
+        rc = msc_result_build(P, G, M, best, pm, nthreads, out, err);
     free(choice);
+    msc_prices_free(pm);
     return rc;
 }

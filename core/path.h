@@ -1,9 +1,14 @@
 /* Stage 3: choosing one candidate per consecutive pair (Sec. 5).
  *
- *  dp          Fig. 3, Eqs. 4-6: R paths kept, each with its composed dense
- *              maps, extended one shape at a time.
+ *  dp          Fig. 3, Eqs. 4-6: R paths kept, each with its composed
+ *              extremity maps, extended one shape at a time.
  *  sequential  the minimum-D candidate of each consecutive pair, composed.
  *  exhaustive  the exact minimum of Eq. 1 over all paths, branch and bound.
+ *
+ * All three price a pair (k, l) the way the paper does (Eqs. 1, 3): a
+ * consecutive pair by its candidate's D, any other pair by D_iso of the dense
+ * map that the Sec. 4.2 matching gives for the composed extremity map (see
+ * result.h). The output maps are compositions of the chosen path's maps.
  */
 #ifndef MSC_PATH_H
 #define MSC_PATH_H

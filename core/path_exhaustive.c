@@ -1,33 +1,30 @@
 /* The exhaustive baseline ("exponential" in Sec. 7): the exact minimum of
- * Eq. 1 over all prod(n_m) paths, by depth-first branch and bound.
+ * Eq. 1 over all prod(n_m) paths, by depth-first branch and bound, with the
+ * prices every method uses: a consecutive pair costs its candidate's D, any
+ * other pair (k, l) the price of its composed extremity map (Eq. 3,
+ * pair_price.h).
  *
- * In the indexing of any one shape, every pairwise distortion is an L1
- * distance between two packed geodesic matrices (D_kl = ||A_k - A_l||, A_k
- * shape k's matrix seen through the composed map). A node at level L fixes
- * the maps among shapes 0..L; their summed distortion S is a lower bound for
- * all completions (every term is >= 0). Added to it, for each shape l not yet
- * reached:
- *  - the pairs (k <= L, l) cost at least min over ANY matrix X of
- *    sum_k ||A_k - X||, which per entry is the spread of the L+1 values about
- *    their median ("median bound"; kept per entry along the search, so a
- *    child's costs one pass). It is never below the triangle inequality's
- *    S / L, which serves where the median bound is not yet known;
- *  - per pair (k, l), the minimum of D(psi_kl) over all sub-paths from k to
- *    l, computed exactly for short gaps l-k within a work budget, 0 beyond;
- *    this also bounds the pairs among unreached shapes.
- * The incumbent starts as the caller's path (dp's); children are priced in
- * ascending order of their own D, each new pair's price given up as soon as
- * the child is beaten, and visited by ascending price.
+ * A node at level L fixes the maps among shapes 0..L; the prices of their
+ * pairs sum to S. Prices are >= 0, so S plus a lower bound for every pair not
+ * yet reached bounds all completions. Per pair (k, l): for l = k+1 the least
+ * D among the candidates of G[k]; for longer gaps the least price of any map
+ * a sub-path from k to l can induce. Those maps are the products of the
+ * candidates' extremity maps, at most N! per pair; they are priced up front,
+ * gap by gap while the work fits a budget (bound 0 beyond), in parallel, so
+ * that the search then finds the prices it needs in the memo. The incumbent
+ * starts as the caller's path (dp's); children are priced in ascending order
+ * of their own D, each child's new pairs given up as soon as it is beaten,
+ * and visited by ascending price.
  *
- * Threads split the root's children and share the incumbent. Exactness, and
- * so the same answer for any thread count: the bounds use the pricing
- * kernel, which agrees with msc_diso up to rounding, so a subtree is cut only
- * when its bound exceeds the incumbent by a relative 1e-9, and a complete
- * path replaces the incumbent only after msc_result_from_path recomputes its
- * D exactly as every method's D is computed; ties go to the lexicographically
- * smallest choice vector. Still exponential in M: on collections where many
- * paths cost nearly the same (symmetric shapes, heavy noise) most nodes
- * survive until the last levels. M is capped, and progress can cancel. */
+ * Threads split the root's children and share the incumbent and the memo.
+ * Exactness, and so the same answer for any thread count: partial sums differ
+ * from Eq. 1's pair-order sum only by rounding, so a subtree is cut only when
+ * its bound exceeds the incumbent by a relative 1e-9, and a complete path
+ * replaces the incumbent only after msc_path_price computes its D exactly as
+ * every method's D is computed; ties go to the lexicographically smallest
+ * choice vector. Still exponential in M: where many paths cost nearly the
+ * same (symmetric shapes, heavy noise) many nodes survive until the last
+ * levels. M is capped, and progress can cancel. */
 #include "path_impl.h"
 
 #include <math.h>
@@ -36,7 +33,6 @@
 #include <string.h>
 
 #include "parallel.h"
-#include "result.h"
 
 #define EX_MAX_SHAPES 12
 #define EX_SLACK 1e-9
@@ -44,65 +40,50 @@
 
 typedef struct ex_child {
     double inc; /* price of the pairs the child adds */
-    double mc;  /* its median bound */
     int j;      /* candidate index */
 } ex_child;
 
 /* The problem, precomputed once and read by every thread, and the shared
  * incumbent. */
 typedef struct ex_problem {
-    const msc_profile *const *P;
     const msc_pair_graph *G;
-    int M, npairs, cap;
-    msc_pack pk;
-    size_t *first;  /* M-1: graph m's first slot in by_D, H and E */
+    int M, ne, npairs, cap;
+    msc_prices *pm;
+    size_t *first;  /* M-1: graph m's first slot in by_D */
     int *by_D;      /* per graph, its candidate indices by ascending D */
-    double *H;      /* per candidate of G[m]: shape m+1 seen from shape m */
-    int *E;         /* per candidate of G[m]: entry map seeing a matrix of
-                       shape m from shape m+1 */
-    double *own;    /* M: each shape's matrix in its own indexing */
-    double *lb;     /* M*M: lower bound of D(psi_kl) at [k*M + l] */
-    double *lbK;    /* M*M: at level L, sum_{k<=L} lb[k][l] at [L*M + l] */
-    double *ff;     /* M: at level L, sum of lb over pairs of unreached shapes */
+    double *lb;     /* M*M: lower bound of the price of pair (k, l) at
+                       [k*M + l] */
+    double *lbs;    /* M*M: sum of lb[k'][l] over k <= k' <= l-2 at [k*M + l] */
+    double *rest;   /* M: sum of lb over the pairs (k, l) with l > L at [L] */
     const msc_progress *prog;
     pthread_mutex_t mu; /* guards everything below */
     int *best;
-    double best_D;      /* the incumbent's D, as msc_result_from_path has it */
+    double best_D;      /* the incumbent's D, as msc_path_price has it */
     int done0, cancelled;
 } ex_problem;
 
-/* One thread's search state, per level L (a node whose last shape is L). */
+/* One thread's search state. */
 typedef struct ex_search {
     ex_problem *x;
-    double *F;      /* level L: shapes 0..L-1 seen from shape L */
-    double *V;      /* level L: per entry, the L+1 values of shapes 0..L sorted */
-    double *lo, *hi; /* level L: per entry, the median interval of those */
-    double *mc;     /* M: level L's median bound */
-    double *width;  /* M: level L's sum of hi - lo */
+    int *ext;       /* level L: composed maps k -> L, k < L, at
+                       [(L(L-1)/2 + k) * ne] */
     ex_child *kids; /* (M-1)*cap */
     int *cur;       /* M-1: choices on the way to the node */
+    int *leaf_ext;  /* npairs*ne: a complete path's composed maps */
+    double *leaf_D; /* npairs: and their prices */
     double best_D;  /* copy of the shared incumbent's D */
     long nodes;
 } ex_search;
 
-static const double *ex_H(const ex_problem *x, int m, int j)
+static int *ex_ext(const ex_search *s, int L, int k)
 {
-    return x->H + (x->first[m] + (size_t)j) * x->pk.len;
+    return s->ext + ((size_t)L * (L - 1) / 2 + k) * s->x->ne;
 }
 
-static const int *ex_E(const ex_problem *x, int m, int j)
+static void compose(const int *step, const int *from, int n, int *out)
 {
-    return x->E + (x->first[m] + (size_t)j) * x->pk.len;
-}
-
-static double *ex_F(const ex_search *s, int L, int k)
-{
-    return s->F + ((size_t)L * (L - 1) / 2 + k) * s->x->pk.len;
-}
-
-static double *ex_V(const ex_search *s, int L)
-{
-    return s->V + (size_t)L * (L + 1) / 2 * s->x->pk.len;
+    for (int i = 0; i < n; i++)
+        out[i] = step[from[i]];
 }
 
 static int cmp_child(const void *a, const void *b)
@@ -113,96 +94,146 @@ static int cmp_child(const void *a, const void *b)
     return (p->j > q->j) - (p->j < q->j);
 }
 
-/* ---- lower bounds precomputed for pairs --------------------------------- */
+/* ---- lower bounds of the pairs ------------------------------------------ */
 
-/* F + (t-1)*len: shape k seen from shape k+t through some sub-path. Prices
- * its extensions into lb[k][k+t+1], recursing up to gap gmax. */
-static void lb_walk(ex_problem *x, int k, int t, int gmax, double *F)
-{
-    int m = k + t;
-    size_t len = x->pk.len;
-    const double *Ft = F + (size_t)(t - 1) * len;
-    double *lb = &x->lb[(size_t)k * x->M + m + 1];
-    for (int j = 0; j < x->G[m].n; j++) {
-        double d = x->pk.scale * msc_pack_l1(&x->pk, Ft, ex_H(x, m, j));
-        if (d < *lb)
-            *lb = d;
-        if (t + 1 < gmax && m + 1 < x->M - 1) {
-            msc_pack_gather(&x->pk, Ft, ex_E(x, m, j), F + (size_t)t * len);
-            lb_walk(x, k, t + 1, gmax, F);
-        }
-    }
-}
+/* Distinct extremity maps from some shape k to shape k+g, ne ints each. */
+typedef struct ex_reach {
+    int *perm;
+    int n, cap;
+} ex_reach;
 
-/* Largest gap whose exact sub-path minima fit in the budget. */
-static int lb_gap(const ex_problem *x, double budget)
+/* next = the distinct maps step o pi, pi in cur, step the map of a candidate
+ * of G[m]. seen: a clear bitset over the N! ranks, left clear. */
+static int reach_step(const ex_problem *x, int m, const ex_reach *cur,
+                      ex_reach *next, unsigned char *seen)
 {
-    int gmax = 1;
-    for (int g = 2; g < x->M; g++) {
-        double work = 0;
-        for (int k = 0; k + g < x->M; k++) {
-            double paths = 1;
-            for (int m = k; m < k + g; m++)
-                paths *= x->G[m].n;
-            work += paths;
-        }
-        if (work * (double)x->pk.len > budget)
-            break;
-        gmax = g;
-    }
-    return gmax;
-}
-
-static int lb_compute(ex_problem *x, double budget)
-{
-    int M = x->M, gmax = lb_gap(x, budget);
-    double *F = malloc((size_t)gmax * x->pk.len * sizeof *F);
-    if (!F)
-        return MSC_ENOMEM;
-    for (size_t i = 0; i < (size_t)M * M; i++)
-        x->lb[i] = 0;
-    for (int k = 0; k < M - 1; k++) {
-        for (int l = k + 1; l <= k + gmax && l < M; l++)
-            x->lb[(size_t)k * M + l] = INFINITY;
-        for (int i = 0; i < x->G[k].n; i++) {
-            double *lb1 = &x->lb[(size_t)k * M + k + 1];
-            if (x->G[k].c[i].D < *lb1)
-                *lb1 = x->G[k].c[i].D;
-            if (gmax > 1 && k + 1 < M - 1) {
-                msc_pack_gather(&x->pk, x->own + (size_t)k * x->pk.len,
-                                ex_E(x, k, i), F);
-                lb_walk(x, k, 1, gmax, F);
+    int ne = x->ne, q[MSC_MAX_EXT];
+    next->n = 0;
+    for (int i = 0; i < cur->n; i++)
+        for (int j = 0; j < x->G[m].n; j++) {
+            compose(x->G[m].c[j].map.perm, cur->perm + (size_t)i * ne, ne, q);
+            int r = msc_perm_rank(q, ne);
+            if (seen[r >> 3] & (1u << (r & 7)))
+                continue;
+            seen[r >> 3] |= (unsigned char)(1u << (r & 7));
+            if (next->n == next->cap) {
+                int cap = next->cap ? 2 * next->cap : 64;
+                int *p = realloc(next->perm, (size_t)cap * ne * sizeof *p);
+                if (!p)
+                    return MSC_ENOMEM;
+                next->perm = p;
+                next->cap = cap;
             }
+            memcpy(next->perm + (size_t)next->n++ * ne, q,
+                   (size_t)ne * sizeof *q);
         }
+    for (int i = 0; i < next->n; i++) {
+        int r = msc_perm_rank(next->perm + (size_t)i * ne, ne);
+        seen[r >> 3] &= (unsigned char)~(1u << (r & 7));
     }
-    for (int L = 0; L < M; L++) {
-        x->ff[L] = 0;
-        for (int l = L + 1; l < M; l++) {
-            double s = 0;
-            for (int k = 0; k <= L; k++)
-                s += x->lb[(size_t)k * M + l];
-            x->lbK[(size_t)L * M + l] = s;
-            for (int l2 = l + 1; l2 < M; l2++)
-                x->ff[L] += x->lb[(size_t)l * M + l2];
-        }
-    }
-    free(F);
     return MSC_OK;
 }
 
-/* ---- search ------------------------------------------------------------- */
-
-/* Lower bound on the sum of all pair distortions below a node at level L
- * (L >= 1) whose reached pairs sum to S, mc its median bound (0: unknown). */
-static double ex_bound(const ex_problem *x, int L, double S, double mc)
+/* lb[k][k+g] for gap g >= 2 from the maps each k reaches (reach[k], gap
+ * g-1, replaced by those of gap g): the least price of every map of gap g,
+ * if pricing them fits the budget (cost per map), which it then spends;
+ * otherwise *over = 1 and nothing is priced. */
+static int lb_gap(ex_problem *x, int g, ex_reach *reach, ex_reach *next,
+                  unsigned char *seen, double *budget, double cost,
+                  int nthreads, int *over, msc_err *err)
 {
-    double b = S + x->ff[L], tri = S / L, reach = mc > tri ? mc : tri;
-    for (int l = L + 1; l < x->M; l++) {
-        double lk = x->lbK[(size_t)L * x->M + l];
-        b += lk > reach ? lk : reach;
+    int M = x->M;
+    double total = 0;
+    *over = 0;
+    for (int k = 0; k + g < M; k++) {
+        if (reach_step(x, k + g - 1, &reach[k], &next[k], seen))
+            return msc_fail(err, MSC_ENOMEM, "path: out of memory for the "
+                            "bounds of the exhaustive search");
+        total += next[k].n;
     }
-    return b;
+    if (total * cost > *budget) {
+        *over = 1;
+        return MSC_OK;
+    }
+    *budget -= total * cost;
+    int rc = MSC_OK;
+    for (int k = 0; k + g < M && !rc; k++)
+        for (int i = 0; i < next[k].n && !rc; i++)
+            rc = msc_prices_want(x->pm, k, k + g,
+                                 next[k].perm + (size_t)i * x->ne, err);
+    if (!rc)
+        rc = msc_prices_settle(x->pm, nthreads, err);
+    for (int k = 0; k + g < M && !rc; k++) {
+        double lo = INFINITY, d;
+        for (int i = 0; i < next[k].n && !rc; i++) {
+            rc = msc_prices_get(x->pm, k, k + g,
+                                next[k].perm + (size_t)i * x->ne, &d, err);
+            if (!rc && d < lo)
+                lo = d;
+        }
+        x->lb[(size_t)k * M + k + g] = lo;
+        ex_reach t = reach[k];
+        reach[k] = next[k];
+        next[k] = t;
+    }
+    return rc;
 }
+
+static int lb_compute(ex_problem *x, double budget, int ns, int nthreads,
+                      msc_err *err)
+{
+    int M = x->M, ne = x->ne;
+    size_t nfact = 1;
+    for (int i = 2; i <= ne; i++)
+        nfact *= (size_t)i;
+    for (size_t i = 0; i < (size_t)M * M; i++)
+        x->lb[i] = 0;
+    for (int k = 0; k < M - 1; k++) {
+        double *lb1 = &x->lb[(size_t)k * M + k + 1];
+        *lb1 = INFINITY;
+        for (int j = 0; j < x->G[k].n; j++)
+            if (x->G[k].c[j].D < *lb1)
+                *lb1 = x->G[k].c[j].D;
+    }
+    ex_reach *reach = calloc((size_t)M, sizeof *reach);
+    ex_reach *next = calloc((size_t)M, sizeof *next);
+    unsigned char *seen = calloc(nfact / 8 + 1, 1);
+    int ident[MSC_MAX_EXT], rc = reach && next && seen ? MSC_OK : MSC_ENOMEM;
+    for (int i = 0; i < ne; i++)
+        ident[i] = i;
+    ex_reach start = {.perm = ident, .n = 1, .cap = 1};
+    for (int k = 0; k < M - 1 && !rc; k++)
+        rc = reach_step(x, k, &start, &reach[k], seen);
+    if (rc)
+        rc = msc_fail(err, MSC_ENOMEM, "path: out of memory for the bounds "
+                      "of the exhaustive search");
+    int over = 0;
+    for (int g = 2; g < M && !rc && !over; g++)
+        rc = lb_gap(x, g, reach, next, seen, &budget, (double)ns * ns,
+                    nthreads, &over, err);
+    for (int k = 0; reach && next && k < M; k++) {
+        free(reach[k].perm);
+        free(next[k].perm);
+    }
+    free(reach);
+    free(next);
+    free(seen);
+    for (int l = 1; l < M; l++) {
+        x->lbs[(size_t)(l - 1) * M + l] = 0;
+        for (int k = l - 2; k >= 0; k--)
+            x->lbs[(size_t)k * M + l] =
+                x->lbs[(size_t)(k + 1) * M + l] + x->lb[(size_t)k * M + l];
+    }
+    for (int L = 0; L < M; L++) {
+        x->rest[L] = 0;
+        for (int l = L + 1; l < M; l++)
+            for (int k = 0; k < l; k++)
+                x->rest[L] += x->lb[(size_t)k * M + l];
+    }
+    return rc;
+}
+
+/* ---- search ------------------------------------------------------------- */
 
 static int ex_beaten(const ex_search *s, double sum)
 {
@@ -236,112 +267,66 @@ static int ex_sync(ex_search *s, int ask, msc_err *err)
 static int ex_leaf(ex_search *s, msc_err *err)
 {
     ex_problem *x = s->x;
-    msc_result r;
-    int rc = msc_result_from_path(x->P, x->G, x->M, s->cur, &r, err);
+    double D;
+    msc_path_compose_ext(x->G, x->M, s->cur, s->leaf_ext);
+    int rc = msc_path_price(x->G, x->M, s->cur, s->leaf_ext, x->pm, s->leaf_D,
+                            &D, err);
     if (rc)
         return rc;
     pthread_mutex_lock(&x->mu);
-    if (r.D < x->best_D ||
-        (r.D == x->best_D && lex_less(s->cur, x->best, x->M - 1))) {
-        x->best_D = r.D;
+    if (D < x->best_D ||
+        (D == x->best_D && lex_less(s->cur, x->best, x->M - 1))) {
+        x->best_D = D;
         memcpy(x->best, s->cur, (size_t)(x->M - 1) * sizeof *x->best);
     }
     s->best_D = x->best_D;
     pthread_mutex_unlock(&x->mu);
-    msc_result_free(&r);
     return MSC_OK;
 }
 
-/* Level L+1 from level L and candidate j of G[L]: every reached shape seen
- * from the new shape, and the sorted values with their median bound. */
-static void ex_enter(ex_search *s, int L, int j)
-{
-    const ex_problem *x = s->x;
-    size_t len = x->pk.len;
-    const int *E = ex_E(x, L, j);
-    for (int k = 0; k < L; k++)
-        msc_pack_gather(&x->pk, ex_F(s, L, k), E, ex_F(s, L + 1, k));
-    msc_pack_gather(&x->pk, x->own + (size_t)L * len, E, ex_F(s, L + 1, L));
-    int n = L + 2; /* values per entry at level L+1 */
-    const double *from = ex_V(s, L), *own = x->own + (size_t)(L + 1) * len;
-    double *to = ex_V(s, L + 1), mc = 0, width = 0;
-    for (size_t e = 0; e < len; e++) {
-        const double *a = from + (size_t)E[e] * (n - 1);
-        double *b = to + e * n, v = own[e];
-        int i = 0;
-        for (; i < n - 1 && a[i] <= v; i++)
-            b[i] = a[i];
-        b[i] = v;
-        for (; i < n - 1; i++)
-            b[i + 1] = a[i];
-        s->lo[(L + 1) * len + e] = b[(n - 1) / 2];
-        s->hi[(L + 1) * len + e] = b[n / 2];
-        width += b[n / 2] - b[(n - 1) / 2];
-        for (i = 0; i < n / 2; i++)
-            mc += b[n - 1 - i] - b[i];
-    }
-    s->mc[L + 1] = x->pk.scale * mc;
-    s->width[L + 1] = width;
-}
-
-/* The median bound of child j of a node at level L: the node's, plus how
- * far the child's new values fall outside the median intervals. The
- * distance from x to [lo, hi] is (|x - lo| + |x - hi| - (hi - lo)) / 2, so
- * two L1 passes. It bounds both the child's new pairs (their sum is
- * sum_k ||A_k - X|| with X the new shape) and, for each unreached shape, its
- * pairs with the child's reached shapes. */
-static double child_mc(const ex_search *s, int L, int j)
-{
-    const ex_problem *x = s->x;
-    size_t len = x->pk.len;
-    const double *Hj = ex_H(x, L, j);
-    double out = msc_pack_l1(&x->pk, s->lo + L * len, Hj) +
-                 msc_pack_l1(&x->pk, s->hi + L * len, Hj) - s->width[L];
-    return s->mc[L] + (out > 0 ? 0.5 * x->pk.scale * out : 0);
-}
-
-/* Prices child j of a node at level L: its D plus the L pairs (k, L+1),
- * k < L, the longest gaps (loosest bounds) first, given up as soon as the
- * child is beaten (returns 0). Until all are known, the new pairs cost at
- * least the known ones plus the others' lower bounds, and at least the
- * median bound. */
+/* Prices child j of a node at level L whose reached pairs sum to S: its D
+ * plus the L pairs (k, L+1), k < L, the longest gaps (loosest bounds) first,
+ * given up as soon as the child is beaten (*live = 0). */
 static int price_child(const ex_search *s, int L, int j, double S,
-                       ex_child *out)
+                       ex_child *out, int *live, msc_err *err)
 {
     const ex_problem *x = s->x;
-    const double *Hj = ex_H(x, L, j);
-    double known = x->G[L].c[j].D, rest = 0, mc = child_mc(s, L, j);
-    for (int k = 0; k < L; k++)
-        rest += x->lb[(size_t)k * x->M + L + 1];
+    const int *pj = x->G[L].c[j].map.perm;
+    double known = x->G[L].c[j].D, d;
+    int perm[MSC_MAX_EXT];
+    *live = 0;
     for (int k = 0;; k++) {
-        double lo = known + rest > mc ? known + rest : mc;
-        if (ex_beaten(s, ex_bound(x, L + 1, S + lo, mc)))
-            return 0;
+        double pending = x->lbs[(size_t)k * x->M + L + 1];
+        if (ex_beaten(s, S + known + pending + x->rest[L + 1]))
+            return MSC_OK;
         if (k == L)
             break;
-        rest -= x->lb[(size_t)k * x->M + L + 1];
-        known += x->pk.scale * msc_pack_l1(&x->pk, ex_F(s, L, k), Hj);
+        compose(pj, ex_ext(s, L, k), x->ne, perm);
+        int rc = msc_prices_get(x->pm, k, L + 1, perm, &d, err);
+        if (rc)
+            return rc;
+        known += d;
     }
     out->inc = known;
-    out->mc = mc;
     out->j = j;
-    return 1;
+    *live = 1;
+    return MSC_OK;
 }
 
 static int ex_expand(ex_search *s, int L, double S, msc_err *err);
 
-/* Child c of the node at level L, its reached pairs summing to S: prune it,
- * complete it or descend. */
-static int ex_visit(ex_search *s, int L, const ex_child *c, double S,
-                    msc_err *err)
+/* Takes candidate j of G[L] below the node at level L, the pairs among
+ * shapes 0..L+1 summing to S: completes the path or descends. */
+static int ex_visit(ex_search *s, int L, int j, double S, msc_err *err)
 {
     const ex_problem *x = s->x;
-    if (ex_beaten(s, ex_bound(x, L + 1, S, c->mc)))
-        return MSC_OK;
-    s->cur[L] = c->j;
+    const int *pj = x->G[L].c[j].map.perm;
+    s->cur[L] = j;
     if (L + 1 == x->M - 1)
         return ex_leaf(s, err);
-    ex_enter(s, L, c->j);
+    for (int k = 0; k < L; k++)
+        compose(pj, ex_ext(s, L, k), x->ne, ex_ext(s, L + 1, k));
+    memcpy(ex_ext(s, L + 1, L), pj, (size_t)x->ne * sizeof *pj);
     return ex_expand(s, L + 1, S, err);
 }
 
@@ -350,67 +335,52 @@ static int ex_visit(ex_search *s, int L, const ex_child *c, double S,
 static int ex_expand(ex_search *s, int L, double S, msc_err *err)
 {
     const ex_problem *x = s->x;
-    int n = x->G[L].n, live = 0;
+    int n = x->G[L].n, live = 0, ok;
     ex_child *kids = s->kids + (size_t)L * x->cap;
     int rc = ex_sync(s, ++s->nodes % EX_CANCEL_EVERY == 0, err);
-    if (rc)
-        return rc;
-    double rest = 0;
-    for (int k = 0; k < L; k++)
-        rest += x->lb[(size_t)k * x->M + L + 1];
-    for (int o = 0; o < n; o++) {
+    double pending = x->lbs[(size_t)0 * x->M + L + 1] + x->rest[L + 1];
+    for (int o = 0; o < n && !rc; o++) {
         int j = x->by_D[x->first[L] + o];
         /* Grows with the child's D: every later child is beaten too. */
-        if (ex_beaten(s, ex_bound(x, L + 1, S + x->G[L].c[j].D + rest, 0)))
+        if (ex_beaten(s, S + x->G[L].c[j].D + pending))
             break;
-        live += price_child(s, L, j, S, &kids[live]);
+        rc = price_child(s, L, j, S, &kids[live], &ok, err);
+        live += ok;
     }
     qsort(kids, (size_t)live, sizeof *kids, cmp_child);
     for (int o = 0; o < live && !rc; o++) {
         double Sj = S + kids[o].inc;
         /* Grows with the child's price: every later child is beaten too. */
-        if (ex_beaten(s, ex_bound(x, L + 1, Sj, 0)))
+        if (ex_beaten(s, Sj + x->rest[L + 1]))
             break;
-        rc = ex_visit(s, L, &kids[o], Sj, err);
+        rc = ex_visit(s, L, kids[o].j, Sj, err);
     }
     return rc;
 }
 
 static void search_free(ex_search *s)
 {
-    free(s->F);
-    free(s->V);
-    free(s->lo);
-    free(s->hi);
-    free(s->mc);
-    free(s->width);
+    free(s->ext);
     free(s->kids);
     free(s->cur);
+    free(s->leaf_ext);
+    free(s->leaf_D);
 }
 
-/* Level 0 (shape 0 alone): its one value per entry, median bound 0. */
 static int search_init(ex_search *s, ex_problem *x)
 {
     int M = x->M;
-    size_t len = x->pk.len, tri = (size_t)M * (M + 1) / 2;
     memset(s, 0, sizeof *s);
     s->x = x;
-    s->F = malloc(tri * len * sizeof *s->F);
-    s->V = malloc(tri * len * sizeof *s->V);
-    s->lo = malloc((size_t)M * len * sizeof *s->lo);
-    s->hi = malloc((size_t)M * len * sizeof *s->hi);
-    s->mc = calloc((size_t)M, sizeof *s->mc);
-    s->width = calloc((size_t)M, sizeof *s->width);
+    s->ext = malloc((size_t)M * (M - 1) / 2 * x->ne * sizeof *s->ext);
     s->kids = malloc((size_t)(M - 1) * x->cap * sizeof *s->kids);
     s->cur = malloc((size_t)(M - 1) * sizeof *s->cur);
-    if (!s->F || !s->V || !s->lo || !s->hi || !s->mc || !s->width ||
-        !s->kids || !s->cur) {
+    s->leaf_ext = malloc((size_t)x->npairs * x->ne * sizeof *s->leaf_ext);
+    s->leaf_D = malloc((size_t)x->npairs * sizeof *s->leaf_D);
+    if (!s->ext || !s->kids || !s->cur || !s->leaf_ext || !s->leaf_D) {
         search_free(s);
         return MSC_ENOMEM;
     }
-    memcpy(s->V, x->own, len * sizeof *s->V);
-    memcpy(s->lo, x->own, len * sizeof *s->lo);
-    memcpy(s->hi, x->own, len * sizeof *s->hi);
     return MSC_OK;
 }
 
@@ -424,10 +394,10 @@ static int root_task(void *ctx, int i, msc_err *err)
         return msc_fail(err, MSC_ENOMEM, "path: out of memory for exhaustive "
                         "search");
     int j = x->by_D[x->first[0] + i];
-    ex_child c = {.inc = x->G[0].c[j].D, .mc = child_mc(&s, 0, j), .j = j};
+    double S = x->G[0].c[j].D;
     int rc = ex_sync(&s, 0, err);
-    if (!rc)
-        rc = ex_visit(&s, 0, &c, c.inc, err);
+    if (!rc && !ex_beaten(&s, S + x->rest[1]))
+        rc = ex_visit(&s, 0, j, S, err);
     search_free(&s);
     pthread_mutex_lock(&x->mu);
     x->done0++;
@@ -446,24 +416,17 @@ static void problem_free(ex_problem *x)
 {
     free(x->first);
     free(x->by_D);
-    free(x->H);
-    free(x->E);
-    free(x->own);
     free(x->lb);
-    free(x->lbK);
-    free(x->ff);
+    free(x->lbs);
+    free(x->rest);
     free(x->best);
 }
 
-/* Graph m's candidates: targets and entry maps, and their order by D. */
-static void prepare_graph(ex_problem *x, int m, int *inv, ex_child *scratch)
+/* Graph m's candidates by ascending D (ties: index). */
+static void order_graph(ex_problem *x, int m, ex_child *scratch)
 {
     const msc_pair_graph *g = &x->G[m];
     for (int j = 0; j < g->n; j++) {
-        size_t slot = (x->first[m] + (size_t)j) * x->pk.len;
-        msc_pack_pullback(&x->pk, x->P[m + 1]->geo, g->c[j].dense, x->H + slot);
-        msc_perm_invert(g->c[j].dense, x->pk.n, inv);
-        msc_pack_entry_map(&x->pk, inv, x->E + slot);
         scratch[j].inc = g->c[j].D;
         scratch[j].j = j;
     }
@@ -472,10 +435,10 @@ static void prepare_graph(ex_problem *x, int m, int *inv, ex_child *scratch)
         x->by_D[x->first[m] + o] = scratch[o].j;
 }
 
-static int problem_init(ex_problem *x, double lb_budget)
+static int problem_init(ex_problem *x)
 {
-    int M = x->M, ns = x->pk.n;
-    size_t nc = 0, len = x->pk.len;
+    int M = x->M;
+    size_t nc = 0;
     x->first = malloc((size_t)(M - 1) * sizeof *x->first);
     if (!x->first)
         return MSC_ENOMEM;
@@ -486,57 +449,60 @@ static int problem_init(ex_problem *x, double lb_budget)
             x->cap = x->G[m].n;
     }
     x->by_D = malloc(nc * sizeof *x->by_D);
-    x->H = malloc(nc * len * sizeof *x->H);
-    x->E = malloc(nc * len * sizeof *x->E);
-    x->own = malloc((size_t)M * len * sizeof *x->own);
     x->lb = malloc((size_t)M * M * sizeof *x->lb);
-    x->lbK = malloc((size_t)M * M * sizeof *x->lbK);
-    x->ff = malloc((size_t)M * sizeof *x->ff);
+    x->lbs = malloc((size_t)M * M * sizeof *x->lbs);
+    x->rest = malloc((size_t)M * sizeof *x->rest);
     x->best = malloc((size_t)(M - 1) * sizeof *x->best);
-    int *inv = malloc((size_t)ns * sizeof *inv);
     ex_child *scratch = malloc((size_t)x->cap * sizeof *scratch);
-    int rc = x->by_D && x->H && x->E && x->own && x->lb && x->lbK && x->ff &&
-                     x->best && inv && scratch
+    int rc = x->by_D && x->lb && x->lbs && x->rest && x->best && scratch
                  ? MSC_OK
                  : MSC_ENOMEM;
-    if (!rc) {
-        for (int i = 0; i < ns; i++)
-            inv[i] = i;
-        for (int m = 0; m < M; m++)
-            msc_pack_pullback(&x->pk, x->P[m]->geo, inv, x->own + m * len);
-        for (int m = 0; m < M - 1; m++)
-            prepare_graph(x, m, inv, scratch);
-        rc = lb_compute(x, lb_budget);
-    }
-    free(inv);
+    for (int m = 0; !rc && m < M - 1; m++)
+        order_graph(x, m, scratch);
     free(scratch);
+    return rc;
+}
+
+/* The incumbent: the start path, priced. */
+static int start_incumbent(ex_problem *x, const int *start, msc_err *err)
+{
+    int *ext = malloc((size_t)x->npairs * x->ne * sizeof *ext);
+    double *pair_D = malloc((size_t)x->npairs * sizeof *pair_D);
+    int rc = ext && pair_D ? MSC_OK
+                           : msc_fail(err, MSC_ENOMEM, "path: out of memory "
+                                      "for exhaustive search");
+    if (!rc) {
+        msc_path_compose_ext(x->G, x->M, start, ext);
+        rc = msc_path_price(x->G, x->M, start, ext, x->pm, pair_D, &x->best_D,
+                            err);
+    }
+    memcpy(x->best, start, (size_t)(x->M - 1) * sizeof *start);
+    free(ext);
+    free(pair_D);
     return rc;
 }
 
 int msc_path_exhaustive(const msc_profile *const *P, const msc_pair_graph *G,
                         int M, const int *start, double lb_budget,
-                        int nthreads, const msc_progress *prog, int *choice,
-                        msc_err *err)
+                        int nthreads, const msc_progress *prog,
+                        msc_prices *pm, int *choice, msc_err *err)
 {
     if (M > EX_MAX_SHAPES)
         return msc_fail(err, MSC_ELIMIT, "path: exhaustive search over %d "
                         "shapes is exponential in the number of shapes; it "
                         "allows at most %d (use dp for more)", M,
                         EX_MAX_SHAPES);
-    ex_problem x = {.P = P, .G = G, .M = M, .npairs = msc_npairs(M),
-                    .prog = prog};
-    msc_pack_init(&x.pk, P, M);
-    if (problem_init(&x, lb_budget)) {
-        problem_free(&x);
-        return msc_fail(err, MSC_ENOMEM, "path: out of memory for exhaustive "
-                        "search over %d shapes", M);
-    }
-    msc_result r;
-    int rc = msc_result_from_path(P, G, M, start, &r, err);
+    ex_problem x = {.G = G, .M = M, .ne = P[0]->n_ext,
+                    .npairs = msc_npairs(M), .pm = pm, .prog = prog};
+    int rc = problem_init(&x)
+                 ? msc_fail(err, MSC_ENOMEM, "path: out of memory for "
+                            "exhaustive search over %d shapes", M)
+                 : MSC_OK;
+    if (!rc)
+        rc = lb_compute(&x, lb_budget, P[0]->n_samples, nthreads, err);
+    if (!rc)
+        rc = start_incumbent(&x, start, err);
     if (!rc) {
-        x.best_D = r.D;
-        memcpy(x.best, start, (size_t)(M - 1) * sizeof *start);
-        msc_result_free(&r);
         pthread_mutex_init(&x.mu, NULL);
         rc = msc_parallel_for(G[0].n, nthreads, root_task, &x, MSC_STAGE_PATH,
                               NULL, err);

@@ -57,7 +57,8 @@ static double enumerate_best(const pfx_collection *c, int *best, int *worst)
 }
 
 /* Fig. 3 by the letter: every induced map composed explicitly and priced by
- * msc_diso; ties to the smallest r. */
+ * Eq. 3 (pfx_path_pair_price: a fresh dense matching of the composed
+ * extremity map); ties to the smallest r. */
 static void reference_dp(const pfx_collection *c, int *choice)
 {
     int M = c->M, R = c->G[0].n;
@@ -78,7 +79,7 @@ static void reference_dp(const pfx_collection *c, int *choice)
                 path[m] = p;
                 double t = D[r];
                 for (int k = 0; k <= m; k++)
-                    t += pfx_path_pair_D(c, path, k, m + 1, NULL);
+                    t += pfx_path_pair_price(c, path, k, m + 1, NULL);
                 if (t < best) {
                     best = t;
                     q = r;
@@ -212,7 +213,7 @@ static void test_against_references(void **state)
 static void check_bounds_and_start(int M, int R, double noise, int swaps,
                                    unsigned long long seed)
 {
-    const double budgets[3] = {0, 3e4, 1e12};
+    const double budgets[3] = {0, 3e4, 1e12}; /* 16 samples: 256 a matching */
     pfx_collection c;
     assert_int_equal(pfx_make(&c, M, 5, 16, noise, 0, seed), 0);
     assert_int_equal(pfx_graphs_random(&c, R, swaps, 0, seed + 60), 0);
@@ -221,11 +222,14 @@ static void check_bounds_and_start(int M, int R, double noise, int swaps,
     for (int b = 0; b < 3; b++)
         for (int s = 0; s < 2; s++) {
             msc_err err = {0};
+            msc_prices *pm;
+            assert_int_equal(msc_prices_new(c.P, M, &pm, &err), MSC_OK);
             assert_int_equal(msc_path_exhaustive(c.P, c.G, M, starts[s],
-                                                 budgets[b], 1 + s, NULL, got,
-                                                 &err),
+                                                 budgets[b], 1 + s, NULL, pm,
+                                                 got, &err),
                              MSC_OK);
             assert_memory_equal(got, best, (size_t)(M - 1) * sizeof(int));
+            msc_prices_free(pm);
         }
     pfx_free(&c);
 }
@@ -241,7 +245,8 @@ static void test_exhaustive_bounds_and_start(void **state)
 }
 
 /* Candidate 1 duplicates candidate 0 in every graph, so exact ties abound:
- * exhaustive must return the lexicographically smallest optimal path. */
+ * exhaustive must return the lexicographically smallest optimal path, and dp
+ * the smallest r at every tie of Eq. 6 (as Fig. 3 transcribed does). */
 static void test_exhaustive_ties(void **state)
 {
     (void)state;
@@ -257,6 +262,12 @@ static void test_exhaustive_ties(void **state)
         assert_true(ex.D == best_D);
         for (int m = 0; m < 4; m++)
             assert_int_not_equal(ex.choice[m], 1);
+        msc_result dp;
+        int ref[16];
+        solve_ok(MSC_METHOD_DP, &c, 2, &dp);
+        reference_dp(&c, ref);
+        assert_memory_equal(dp.choice, ref, 4 * sizeof(int));
+        msc_result_free(&dp);
         msc_result_free(&ex);
         pfx_free(&c);
     }
@@ -295,10 +306,14 @@ static void assert_results_equal(const msc_result *a, const msc_result *b)
     assert_memory_equal(a->dense, b->dense,
                         (size_t)np * a->n_samples * sizeof(int));
     assert_memory_equal(a->pair_D, b->pair_D, (size_t)np * sizeof(double));
+    assert_memory_equal(a->pair_D_composed, b->pair_D_composed,
+                        (size_t)np * sizeof(double));
     assert_memory_equal(&a->D, &b->D, sizeof a->D);
     assert_memory_equal(&a->D_tilde, &b->D_tilde, sizeof a->D_tilde);
 }
 
+/* Identical output for 1, 2 and 3 threads, and identical to pricing the
+ * chosen path afresh (the solvers' shared memo changes nothing). */
 static void test_determinism_over_threads(void **state)
 {
     (void)state;
@@ -307,7 +322,12 @@ static void test_determinism_over_threads(void **state)
     assert_int_equal(pfx_graphs_random(&c, 8, 7, 0, 92), 0);
     for (int meth = 0; meth <= MSC_METHOD_EXHAUSTIVE; meth++) {
         msc_result r1, r;
+        msc_err err = {0};
         solve_ok((msc_method)meth, &c, 1, &r1);
+        assert_int_equal(msc_result_from_path(c.P, c.G, c.M, r1.choice, &r,
+                                              &err), MSC_OK);
+        assert_results_equal(&r1, &r);
+        msc_result_free(&r);
         for (int nt = 2; nt <= 3; nt++) {
             solve_ok((msc_method)meth, &c, nt, &r);
             assert_results_equal(&r1, &r);

@@ -1,35 +1,29 @@
 /* The properties issue 2 asks of stage 3, on real synthetic collections
  * (tests/support/synth.h): clean, noisy and non-uniformly retriangulated
  * humanoids and quadrupeds of 5..8 shapes at about 2500 vertices, through
- * the real stages (profiles with FMM geodesics, pair graphs, path).
+ * the real stages (profiles with FMM geodesics, pair graphs, path). Clean
+ * collections come with the generator's default asymmetry between left and
+ * right limbs (0.1) and with a harder 0.06, where swapping a pair of limbs
+ * is closer to an isometry.
  *
  * Checked on every collection:
  *  - dp's D <= sequential's D (the paper's Table 1 finding), except on the
- *    one collection marked below, where it fails for a reason found and
- *    stated there;
+ *    collection marked below, where it fails for a reason found and stated
+ *    there;
  *  - exhaustive's D <= dp's D, and <= the D of the ground-truth path when
  *    every true extremity map is among the candidates (it is the optimum);
  *  - on the first three shapes, dp equals exhaustive (choice and D);
  *  - dp gives byte-identical choices and D for 1 and 2 threads.
+ * Checked over each set of clean collections (asymmetry 0.1, and 0.06): the
+ * sum of dp's D_grd (Eqs. 7-8) is clearly (by 10%) below sequential's. Per
+ * collection D_grd need not follow D, so it is printed, with the number of
+ * wrong maps (pairs whose D_grd exceeds 0.1 of the maximum geodesic), for
+ * dp, sequential, exhaustive and the ground-truth path.
  *
- * D_grd (Eqs. 7-8) is printed for dp, sequential, exhaustive and the
- * ground-truth path, but not asserted, because on these collections it does
- * not follow D: dp's D_grd is clearly below sequential's on some clean
- * collections and above it on others (at the time of writing, humanoid
- * seed 2: 0.13 against 0.19; humanoid seed 1: 0.21 against 0.13). The
- * cause is Eq. 1 as priced here, not the search: exhaustive, the exact minimum of D, does no better, and
- * the ground-truth path costs MORE D than dp's path. The N-hat = 50
- * farthest-point samples of two shapes are not corresponding points, so
- * every dense map displaces samples by up to about half a sample spacing,
- * and composing the path's dense maps (which keeps the dense maps
- * consistent) drifts: the truth path's long-range pairs cost about 0.07
- * against 0.04 for its consecutive ones. Labellings that swap a pair of
- * symmetric limbs (nearly an isometry for these creatures) on some pairs can
- * drift less, and so win on D. The printed "rematched" column prices every
- * pair's extremity map with a fresh dense matching (Sec. 4.2) instead of the
- * composed dense map: by that measure the ground-truth path is the cheapest
- * (or within 0.0001 of it) on every collection here, so the mismatch is the
- * drift of composition. */
+ * Pairs are priced as the paper prices them (Eqs. 1, 3): a fresh dense
+ * matching of each composed extremity map. Priced by the composed dense maps
+ * instead, D preferred paths that swap symmetric limbs (the composition
+ * drifts less along them), and dp's D_grd was no better than sequential's. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -41,7 +35,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "dense.h"
 #include "metrics.h"
 #include "path.h"
 #include "synth_stages.h"
@@ -55,8 +48,58 @@ typedef struct collection_case {
     enum variant variant;
     int M;
     uint64_t seed;
+    double asymmetry;
     int dp_may_lose; /* dp's D above sequential's, explained at the case */
 } collection_case;
+
+/* What a collection's test measured, for the summary: dp, sequential,
+ * exhaustive and the ground-truth path (NAN when a true map is missing). */
+enum { DP, SEQ, EX, TRUTH, NMETH };
+
+typedef struct case_row {
+    int done;
+    double D[NMETH], grd[NMETH];
+    int wrong[NMETH];   /* pairs whose D_grd exceeds 0.1 */
+    int flipped[NMETH]; /* pairs whose extremity map is not the true one */
+} case_row;
+
+static const collection_case cases[] = {
+    {MSC_SYNTH_HUMANOID, CLEAN, 8, 1, 0.1, 0},
+    {MSC_SYNTH_HUMANOID, CLEAN, 8, 2, 0.1, 0},
+    {MSC_SYNTH_HUMANOID, CLEAN, 7, 3, 0.1, 0},
+    {MSC_SYNTH_QUADRUPED, CLEAN, 7, 1, 0.1, 0},
+    {MSC_SYNTH_QUADRUPED, CLEAN, 6, 2, 0.1, 0},
+    /* dp's D 0.03901 against sequential's 0.03879 (numbers at the time of
+     * writing). The paths differ in pairs 0-1 and 1-2 only: dp (3, 1, 0, 0,
+     * 2, 0), sequential (7, 0, 0, 0, 2, 0). Over shapes 0..2 sequential's
+     * prefix is cheaper (pair sums 0.1198 against 0.1202), but adding shape
+     * 3, Eq. 6 extends candidate 0 of pair 2-3 from dp's prefix (0.2319
+     * against 0.2442 over shapes 0..3), and that prefix is the only one kept
+     * ending in that candidate; the pairs (0, 4..6) and (1, 4..6) then
+     * favour sequential's prefix (0.8145 against 0.8192 in all). That is the
+     * approximation of Eq. 5: a sub-path is fixed before the shapes that
+     * would overturn it are seen. dp equals the by-the-letter Fig. 3 in
+     * test_path and exhaustive on shapes 0..2 here, as it must; its D_grd
+     * equals sequential's (0.0896 against 0.0895). In a sweep of 48
+     * collections (both creatures, clean, noisy and retriangulated, M = 7,
+     * seeds 1..8) dp lost to sequential on D in 1. */
+    {MSC_SYNTH_QUADRUPED, CLEAN, 7, 3, 0.1, 1},
+    {MSC_SYNTH_HUMANOID, CLEAN, 7, 1, 0.06, 0},
+    {MSC_SYNTH_HUMANOID, CLEAN, 7, 2, 0.06, 0},
+    {MSC_SYNTH_HUMANOID, CLEAN, 7, 3, 0.06, 0},
+    {MSC_SYNTH_HUMANOID, CLEAN, 8, 4, 0.06, 0},
+    {MSC_SYNTH_QUADRUPED, CLEAN, 7, 1, 0.06, 0},
+    {MSC_SYNTH_QUADRUPED, CLEAN, 7, 2, 0.06, 0},
+    {MSC_SYNTH_QUADRUPED, CLEAN, 7, 3, 0.06, 0},
+    {MSC_SYNTH_QUADRUPED, CLEAN, 8, 4, 0.06, 0},
+    {MSC_SYNTH_HUMANOID, NOISY, 6, 2, 0.1, 0},
+    {MSC_SYNTH_HUMANOID, NOISY, 6, 3, 0.1, 0},
+    {MSC_SYNTH_QUADRUPED, NOISY, 6, 2, 0.1, 0},
+    {MSC_SYNTH_HUMANOID, RETRIANGULATED, 7, 3, 0.1, 0},
+    {MSC_SYNTH_QUADRUPED, RETRIANGULATED, 5, 3, 0.1, 0},
+};
+enum { NCASES = sizeof cases / sizeof *cases };
+static case_row rows[NCASES];
 
 /* A collection through stages 1 and 2. N is the creature's number of tips
  * (5 for the humanoid, 6 for the quadruped), N-hat = 50, R = 16. */
@@ -68,6 +111,7 @@ static void run_stages(const collection_case *cc, synth_stages *s)
     sp.n_shapes = cc->M;
     sp.target_vertices = 2500;
     sp.seed = cc->seed;
+    sp.asymmetry = cc->asymmetry;
     if (cc->variant == NOISY) {
         /* paper Sec. 7: displacements up to 10 mean edge lengths */
         sp.normal_noise = 1.0;
@@ -88,24 +132,44 @@ static void solve(const synth_stages *s, msc_method meth, int M, int nthreads,
         fail_msg("%s: %s", msc_method_name(meth), err.msg);
 }
 
-static double dgrd(const synth_stages *s, const msc_result *r)
+static void true_ext_map(const synth_stages *s, int k, int l, int *perm);
+
+/* D, D_grd and the numbers of wrong and flipped maps of r into column j of
+ * row. */
+static void measure(const synth_stages *s, const msc_result *r, case_row *row,
+                    int j)
 {
-    double d = 0;
+    int np = msc_npairs(r->M);
+    double *pair = malloc((size_t)np * sizeof *pair);
     msc_err err = {0};
-    if (msc_metric_dgrd(r, s->P, s->gt, &d, NULL, NULL, &err))
+    if (!pair || msc_metric_dgrd(r, s->P, s->gt, &row->grd[j], NULL, pair,
+                                 &err))
         fail_msg("D_grd: %s", err.msg);
-    return d;
+    row->D[j] = r->D;
+    row->wrong[j] = row->flipped[j] = 0;
+    for (int p = 0; p < np; p++)
+        row->wrong[j] += pair[p] > 0.1;
+    for (int k = 0; k < r->M; k++)
+        for (int l = k + 1; l < r->M; l++) {
+            int perm[MSC_MAX_EXT];
+            true_ext_map(s, k, l, perm);
+            row->flipped[j] +=
+                memcmp(perm, r->ext + (size_t)msc_pair_index(r->M, k, l) *
+                                          r->n_ext,
+                       (size_t)r->n_ext * sizeof *perm) != 0;
+        }
+    free(pair);
 }
 
-/* The true map k -> k+1 of the extremities: the extremity of k+1 nearest
- * (geodesically, on k+1) to the true image of each extremity of k. */
-static void true_ext_map(const synth_stages *s, int k, int *perm)
+/* The true map k -> l of the extremities: the extremity of l nearest
+ * (geodesically, on l) to the true image of each extremity of k. */
+static void true_ext_map(const synth_stages *s, int k, int l, int *perm)
 {
-    const msc_profile *a = s->P[k], *b = s->P[k + 1];
+    const msc_profile *a = s->P[k], *b = s->P[l];
     for (int i = 0; i < a->n_ext; i++) {
         int v = a->samples[i];
         int ref = s->gt ? s->gt[k].to_ref[v] : v;
-        int t = s->gt ? s->gt[k + 1].from_ref[ref] : ref;
+        int t = s->gt ? s->gt[l].from_ref[ref] : ref;
         perm[i] = 0;
         for (int j = 1; j < b->n_ext; j++)
             if (b->fields[(size_t)j * b->nv + t] <
@@ -120,7 +184,7 @@ static int truth_path(const synth_stages *s, int *choice)
 {
     for (int m = 0; m < s->M - 1; m++) {
         int perm[MSC_MAX_EXT];
-        true_ext_map(s, m, perm);
+        true_ext_map(s, m, m + 1, perm);
         choice[m] = -1;
         for (int j = 0; j < s->G[m].n; j++)
             if (!memcmp(perm, s->G[m].c[j].map.perm,
@@ -132,30 +196,28 @@ static int truth_path(const synth_stages *s, int *choice)
     return 1;
 }
 
-/* Eq. 1 with every pair's extremity map evaluated by its own dense
- * matching (Sec. 4.2) rather than by the composed dense map. */
-static double rematched_D(const synth_stages *s, const msc_result *r)
+static void print_row(const collection_case *cc, const case_row *row)
 {
-    int M = r->M, ne = r->n_ext;
-    int *dense = malloc((size_t)r->n_samples * sizeof *dense);
-    double sum = 0;
-    for (int k = 0; k < M; k++)
-        for (int l = k + 1; l < M; l++) {
-            double D;
-            msc_err err = {0};
-            if (msc_dense_map(s->P[k], s->P[l],
-                              r->ext + (size_t)msc_pair_index(M, k, l) * ne,
-                              dense, &D, &err))
-                fail_msg("dense map %d-%d: %s", k, l, err.msg);
-            sum += D;
-        }
-    free(dense);
-    return sum / msc_npairs(M);
+    printf("%-9s %-5.5s %.2f %d %d |",
+           msc_synth_creature_name(cc->creature), variant_names[cc->variant],
+           cc->asymmetry, (int)cc->seed, cc->M);
+    if (!row->done) {
+        printf(" did not complete\n");
+        return;
+    }
+    for (int j = 0; j < NMETH; j++)
+        if (j == TRUTH && isnan(row->D[j]))
+            printf(" (a true map is not a candidate)");
+        else
+            printf(" %.4f %.4f %2d %2d |", row->D[j], row->grd[j],
+                   row->wrong[j], row->flipped[j]);
+    printf("%s\n", row->D[DP] <= row->D[SEQ] ? "" : " dp above seq on D");
 }
 
 static void test_collection(void **state)
 {
     const collection_case *cc = *state;
+    case_row *row = &rows[cc - cases];
     synth_stages s;
     run_stages(cc, &s);
     int M = cc->M;
@@ -166,81 +228,97 @@ static void test_collection(void **state)
     solve(&s, MSC_METHOD_EXHAUSTIVE, M, 2, &ex);
     solve(&s, MSC_METHOD_DP, 3, 2, &dp3);
     solve(&s, MSC_METHOD_EXHAUSTIVE, 3, 2, &ex3);
-
-    if (!cc->dp_may_lose)
-        assert_true(dp.D <= seq.D);
-    assert_true(ex.D <= dp.D);
-    assert_memory_equal(dp.choice, dp1.choice, (size_t)(M - 1) * sizeof(int));
-    assert_memory_equal(&dp.D, &dp1.D, sizeof dp.D);
-    assert_memory_equal(dp3.choice, ex3.choice, 2 * sizeof(int));
-    assert_true(dp3.D == ex3.D);
-
+    measure(&s, &dp, row, DP);
+    measure(&s, &seq, row, SEQ);
+    measure(&s, &ex, row, EX);
+    row->D[TRUTH] = NAN;
     int choice[16], have_truth = truth_path(&s, choice);
-    double truth_D = NAN, truth_grd = NAN, truth_re = NAN;
     if (have_truth) {
         msc_err err = {0};
         assert_int_equal(msc_result_from_path(s.P, s.G, M, choice, &truth,
                                               &err), MSC_OK);
-        assert_true(ex.D <= truth.D);
-        truth_D = truth.D;
-        truth_grd = dgrd(&s, &truth);
-        truth_re = rematched_D(&s, &truth);
+        measure(&s, &truth, row, TRUTH);
         msc_result_free(&truth);
     }
-    printf("%-9s %-14s seed %d M=%d nv=%5d\n"
-           "  D         dp %.4f  seq %.4f  ex %.4f  truth %.4f%s\n"
-           "  D_grd     dp %.4f  seq %.4f  ex %.4f  truth %.4f\n"
-           "  rematched dp %.4f  seq %.4f  ex %.4f  truth %.4f\n",
-           msc_synth_creature_name(cc->creature), variant_names[cc->variant],
-           (int)cc->seed, M, s.prof[0].nv, dp.D, seq.D, ex.D, truth_D,
-           dp.D <= seq.D ? "" : "  (dp above sequential)", dgrd(&s, &dp),
-           dgrd(&s, &seq), dgrd(&s, &ex), truth_grd, rematched_D(&s, &dp),
-           rematched_D(&s, &seq), rematched_D(&s, &ex), truth_re);
+    if (!cc->dp_may_lose)
+        assert_true(dp.D <= seq.D);
+    assert_true(ex.D <= dp.D);
+    if (have_truth)
+        assert_true(ex.D <= row->D[TRUTH]);
+    assert_memory_equal(dp.choice, dp1.choice, (size_t)(M - 1) * sizeof(int));
+    assert_memory_equal(&dp.D, &dp1.D, sizeof dp.D);
+    assert_memory_equal(dp3.choice, ex3.choice, 2 * sizeof(int));
+    assert_true(dp3.D == ex3.D);
+    row->done = 1;
     msc_result *all[] = {&dp, &dp1, &seq, &ex, &dp3, &ex3};
     for (size_t i = 0; i < sizeof all / sizeof *all; i++)
         msc_result_free(all[i]);
     synth_stages_free(&s);
 }
 
-static const collection_case cases[] = {
-    {MSC_SYNTH_HUMANOID, CLEAN, 8, 1, 0},
-    {MSC_SYNTH_HUMANOID, CLEAN, 8, 2, 0},
-    {MSC_SYNTH_QUADRUPED, CLEAN, 7, 1, 0},
-    {MSC_SYNTH_QUADRUPED, CLEAN, 6, 2, 0},
-    /* dp's D 0.0717 against sequential's 0.0707 (numbers at the time of
-     * writing): the two paths differ only in the map of pair 0-1. Adding
-     * shape 2, Eq. 6 picks the true map by a near tie (D_r(1) + D(psi_02)
-     * = 0.1429, against 0.1431 for the runner-up and 0.1458 for
-     * sequential's choice; dp equals exhaustive on shapes 0..2, as it
-     * must). The later pairs (0, 3..5) then cost 0.269 with the true map
-     * against 0.251 with sequential's and 0.246 with the runner-up (which
-     * exhaustive takes). That is the approximation of Eq. 5: it fixes the
-     * sub-path before the shapes that would overturn it are seen. With shot
-     * noise the extremities sit up to 0.17 of the max geodesic away from the
-     * tips, so near ties between limb swaps are common. dp's path here is
-     * the ground truth (the best D_grd of all); D prefers a wrong one. In a
-     * sweep of 48 collections (both creatures, clean, noisy and
-     * retriangulated, M = 7, seeds 1..8) this was the only one where dp
-     * lost. */
-    {MSC_SYNTH_HUMANOID, NOISY, 6, 2, 1},
-    {MSC_SYNTH_HUMANOID, NOISY, 6, 3, 0},
-    {MSC_SYNTH_QUADRUPED, NOISY, 6, 2, 0},
-    {MSC_SYNTH_HUMANOID, RETRIANGULATED, 7, 3, 0},
-    {MSC_SYNTH_QUADRUPED, RETRIANGULATED, 5, 3, 0},
-};
+/* Every collection: D, D_grd, wrong and flipped maps per method. */
+static void test_summary(void **state)
+{
+    (void)state;
+    printf("creature  kind  asym seed M | per method (dp, seq, ex, truth): "
+           "D, D_grd, wrong maps (D_grd > 0.1), flipped maps (extremity map "
+           "not the true one)\n");
+    for (int i = 0; i < NCASES; i++)
+        print_row(&cases[i], &rows[i]);
+}
+
+/* The sums of D_grd over the clean collections of one asymmetry: dp's must
+ * be clearly below sequential's. */
+static void check_clean_set(double asymmetry)
+{
+    double sum[NMETH] = {0};
+    int wrong[NMETH] = {0}, flipped[NMETH] = {0}, pairs = 0;
+    for (int i = 0; i < NCASES; i++) {
+        const collection_case *cc = &cases[i];
+        if (cc->variant != CLEAN || cc->asymmetry != asymmetry)
+            continue;
+        if (!rows[i].done)
+            fail_msg("collection %d (seed %d) did not complete", i,
+                     (int)cc->seed);
+        for (int j = DP; j <= EX; j++) {
+            sum[j] += rows[i].grd[j];
+            wrong[j] += rows[i].wrong[j];
+            flipped[j] += rows[i].flipped[j];
+        }
+        pairs += msc_npairs(cc->M);
+    }
+    printf("clean, asymmetry %.2f, %d pairs: sum of D_grd dp %.4f seq %.4f "
+           "ex %.4f; wrong maps dp %d seq %d ex %d; flipped maps dp %d seq %d "
+           "ex %d\n", asymmetry, pairs, sum[DP], sum[SEQ], sum[EX], wrong[DP],
+           wrong[SEQ], wrong[EX], flipped[DP], flipped[SEQ], flipped[EX]);
+    assert_true(sum[DP] < 0.9 * sum[SEQ]);
+}
+
+static void test_clean_dgrd_asymmetry_010(void **state)
+{
+    (void)state;
+    check_clean_set(0.1);
+}
+
+static void test_clean_dgrd_asymmetry_006(void **state)
+{
+    (void)state;
+    check_clean_set(0.06);
+}
 
 int main(void)
 {
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test_prestate(test_collection, (void *)&cases[0]),
-        cmocka_unit_test_prestate(test_collection, (void *)&cases[1]),
-        cmocka_unit_test_prestate(test_collection, (void *)&cases[2]),
-        cmocka_unit_test_prestate(test_collection, (void *)&cases[3]),
-        cmocka_unit_test_prestate(test_collection, (void *)&cases[4]),
-        cmocka_unit_test_prestate(test_collection, (void *)&cases[5]),
-        cmocka_unit_test_prestate(test_collection, (void *)&cases[6]),
-        cmocka_unit_test_prestate(test_collection, (void *)&cases[7]),
-        cmocka_unit_test_prestate(test_collection, (void *)&cases[8]),
-    };
+    struct CMUnitTest tests[NCASES + 3];
+    for (int i = 0; i < NCASES; i++) {
+        struct CMUnitTest t =
+            cmocka_unit_test_prestate(test_collection, (void *)&cases[i]);
+        tests[i] = t;
+    }
+    struct CMUnitTest summary = cmocka_unit_test(test_summary);
+    struct CMUnitTest a = cmocka_unit_test(test_clean_dgrd_asymmetry_010);
+    struct CMUnitTest b = cmocka_unit_test(test_clean_dgrd_asymmetry_006);
+    tests[NCASES] = summary;
+    tests[NCASES + 1] = a;
+    tests[NCASES + 2] = b;
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -1,6 +1,8 @@
 /* Tests of core/result.c: pair indexing, composition of a path into all
  * pairwise maps (against ground truth and hand composition), their prices
- * (Eqs. 1, 9), consistency over every triple, and the input guards. */
+ * (Eq. 3 by a fresh matching of the composed extremity map, against
+ * msc_dense_map by hand; Eqs. 1, 9), consistency over every triple, and the
+ * input guards. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -11,6 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "dense.h"
 #include "fake_profile.h"
 #include "path_fixture.h"
 #include "result.h"
@@ -83,8 +86,10 @@ static void test_truth_path_gives_true_maps(void **state)
     pfx_free(&c);
 }
 
-/* Any path: pair maps equal hand composition, pair_D equals msc_diso of it,
- * consecutive pair_D equals the candidate's D, D and D_tilde are the means. */
+/* Any path: pair maps equal hand composition; pair_D equals msc_dense_map of
+ * the composed extremity map, computed by hand (Eq. 3), and the candidate's
+ * D on consecutive pairs; pair_D_composed equals msc_diso of the composed
+ * dense map; D and D_tilde are the means. */
 static void test_prices_and_means(void **state)
 {
     (void)state;
@@ -92,8 +97,9 @@ static void test_prices_and_means(void **state)
     assert_int_equal(pfx_make(&c, 7, 6, 25, 0.01, 0, 21), 0);
     assert_int_equal(pfx_graphs_random(&c, 5, 6, 0, 22), 0);
     unsigned long long st = 23;
+    int rematched_differs = 0;
     for (int trial = 0; trial < 10; trial++) {
-        int choice[6], map[25];
+        int choice[6], map[25], perm[6];
         for (int m = 0; m < 6; m++)
             choice[m] = (int)(msc_fake_uniform(&st) * 5);
         msc_result r;
@@ -104,23 +110,92 @@ static void test_prices_and_means(void **state)
         for (int k = 0; k < 7; k++)
             for (int l = k + 1; l < 7; l++) {
                 int p = msc_pair_index(7, k, l);
-                double want = pfx_path_pair_D(&c, choice, k, l, map);
+                double composed = pfx_path_pair_D(&c, choice, k, l, map);
+                double price = pfx_path_pair_price(&c, choice, k, l, perm);
                 assert_memory_equal(r.dense + p * 25, map, sizeof map);
-                assert_true(r.pair_D[p] == want);
+                assert_memory_equal(r.ext + p * 6, perm, sizeof perm);
+                assert_true(r.pair_D_composed[p] == composed);
+                assert_true(r.pair_D[p] == price);
+                rematched_differs += price != composed;
                 sum += r.pair_D[p];
                 if (l == k + 1) {
-                    assert_float_equal(r.pair_D[p],
-                                       c.G[k].c[choice[k]].D, 1e-12);
+                    assert_true(r.pair_D[p] == c.G[k].c[choice[k]].D);
                     path += r.pair_D[p];
-                    assert_memory_equal(r.ext + p * 6,
-                                        c.G[k].c[choice[k]].map.perm,
-                                        6 * sizeof(int));
                 }
             }
         assert_float_equal(r.D, sum / 21, 1e-15);
         assert_float_equal(r.D_tilde, path / 6, 1e-15);
         msc_result_free(&r);
     }
+    /* The two prices are not the same thing. */
+    assert_true(rematched_differs > 0);
+    pfx_free(&c);
+}
+
+/* With graphs from msc_graph_pair, a candidate's D is msc_dense_map's D of
+ * its extremity map, so pricing a consecutive pair by re-matching would give
+ * the candidate's D exactly: the two rules agree. M = 2: pair_D is that D. */
+static void test_consecutive_price_is_candidate_D(void **state)
+{
+    (void)state;
+    pfx_collection c;
+    assert_int_equal(pfx_make(&c, 4, 6, 30, 0.02, 0, 51), 0);
+    msc_err err = {0};
+    assert_int_equal(pfx_graphs_real(&c, 8, &err), MSC_OK);
+    int dense[30];
+    for (int m = 0; m < 3; m++)
+        for (int j = 0; j < c.G[m].n; j++) {
+            const msc_candidate *cand = &c.G[m].c[j];
+            double D;
+            assert_int_equal(msc_dense_map(c.P[m], c.P[m + 1], cand->map.perm,
+                                           dense, &D, &err), MSC_OK);
+            assert_true(D == cand->D);
+            assert_memory_equal(dense, cand->dense, sizeof dense);
+        }
+    for (int j = 0; j < c.G[0].n; j++) {
+        msc_result r;
+        assert_int_equal(msc_result_from_path(c.P, c.G, 2, &j, &r, &err),
+                         MSC_OK);
+        assert_true(r.pair_D[0] == c.G[0].c[j].D);
+        assert_true(r.pair_D_composed[0] == c.G[0].c[j].D);
+        assert_true(r.D == r.pair_D[0] && r.D_tilde == r.pair_D[0]);
+        msc_result_free(&r);
+    }
+    pfx_free(&c);
+}
+
+/* M = 3 by hand: pair (0, 2) is priced by a fresh matching of the composed
+ * extremity map, whatever the dense maps are; the stored dense map (0, 2)
+ * is still the composition. */
+static void test_m3_by_hand(void **state)
+{
+    (void)state;
+    pfx_collection c;
+    assert_int_equal(pfx_make(&c, 3, 5, 20, 0.03, 0, 61), 0);
+    assert_int_equal(pfx_graphs_random(&c, 4, 8, 0, 62), 0);
+    for (int a = 0; a < 4; a++)
+        for (int b = 0; b < 4; b++) {
+            int choice[2] = {a, b}, perm[5], dense[20], comp[20];
+            const int *e0 = c.G[0].c[a].map.perm, *e1 = c.G[1].c[b].map.perm;
+            const int *d0 = c.G[0].c[a].dense, *d1 = c.G[1].c[b].dense;
+            for (int i = 0; i < 5; i++)
+                perm[i] = e1[e0[i]];
+            for (int i = 0; i < 20; i++)
+                comp[i] = d1[d0[i]];
+            double D02;
+            msc_err err = {0};
+            assert_int_equal(msc_dense_map(c.P[0], c.P[2], perm, dense, &D02,
+                                           &err), MSC_OK);
+            msc_result r;
+            assert_int_equal(msc_result_from_path(c.P, c.G, 3, choice, &r,
+                                                  &err), MSC_OK);
+            assert_true(r.pair_D[1] == D02);
+            assert_memory_equal(r.ext + 5, perm, sizeof perm);
+            assert_memory_equal(r.dense + 20, comp, sizeof comp);
+            double want = (c.G[0].c[a].D + D02) + c.G[1].c[b].D;
+            assert_true(r.D == want / 3);
+            msc_result_free(&r);
+        }
     pfx_free(&c);
 }
 
@@ -226,6 +301,8 @@ int main(void)
         cmocka_unit_test(test_pair_index),
         cmocka_unit_test(test_truth_path_gives_true_maps),
         cmocka_unit_test(test_prices_and_means),
+        cmocka_unit_test(test_consecutive_price_is_candidate_D),
+        cmocka_unit_test(test_m3_by_hand),
         cmocka_unit_test(test_consistency_every_triple),
         cmocka_unit_test(test_input_guards),
     };

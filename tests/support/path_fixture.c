@@ -2,9 +2,11 @@
  * pair graphs, hand-made or by msc_graph_pair. */
 #include "path_fixture.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "dense.h"
 #include "distortion.h"
 #include "fake_profile.h"
 
@@ -191,5 +193,29 @@ double pfx_path_pair_D(const pfx_collection *c, const int *choice, int k,
     if (map)
         memcpy(map, cur, (size_t)ns * sizeof *map);
     free(cur);
+    return D;
+}
+
+double pfx_path_pair_price(const pfx_collection *c, const int *choice, int k,
+                           int l, int *perm)
+{
+    int ne = c->n_ext, cur[MSC_MAX_EXT];
+    for (int i = 0; i < ne; i++)
+        cur[i] = i;
+    for (int m = k; m < l; m++) {
+        const int *e = c->G[m].c[choice[m]].map.perm;
+        for (int i = 0; i < ne; i++)
+            cur[i] = e[cur[i]];
+    }
+    if (perm)
+        memcpy(perm, cur, (size_t)ne * sizeof *perm);
+    if (l == k + 1)
+        return c->G[k].c[choice[k]].D;
+    int *dense = malloc((size_t)c->n_samples * sizeof *dense);
+    double D = NAN;
+    msc_err err = {0};
+    if (!dense || msc_dense_map(c->P[k], c->P[l], cur, dense, &D, &err))
+        D = NAN;
+    free(dense);
     return D;
 }

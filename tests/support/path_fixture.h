@@ -43,10 +43,17 @@ int pfx_graphs_real(pfx_collection *c, int R, msc_err *err);
 
 void pfx_free(pfx_collection *c);
 
-/* D_iso (Eq. 2) of the composition of candidates choice[k..l-1], k -> l,
- * composed by hand: the reference the tests price paths with. map (may be
- * NULL): n_samples ints, gets the composed dense map. */
+/* D_iso (Eq. 2) of the composition of the dense maps of candidates
+ * choice[k..l-1], k -> l, composed by hand (what msc_result.pair_D_composed
+ * holds). map (may be NULL): n_samples ints, gets the composed dense map. */
 double pfx_path_pair_D(const pfx_collection *c, const int *choice, int k,
                        int l, int *map);
+
+/* The price of pair (k, l) on the path choice (Eq. 3), by hand: the
+ * candidate's D when l = k+1, else D of msc_dense_map on the composition of
+ * the extremity maps of candidates choice[k..l-1]: the reference the tests
+ * price paths with. perm (may be NULL): n_ext ints, gets that composition. */
+double pfx_path_pair_price(const pfx_collection *c, const int *choice, int k,
+                           int l, int *perm);
 
 #endif
