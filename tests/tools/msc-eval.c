@@ -8,8 +8,12 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "blobs.h"
 #include "msc.h"
 #include "synth.h"
+
+/* Files are read whole, as the daemon reads an upload. */
+#define MAX_FILE_BYTES ((size_t)1 << 32)
 
 static const char usage[] =
     "usage: msc-eval --result RESULT.json MESH...\n"
@@ -24,40 +28,6 @@ static const char usage[] =
     "Prints: D (Eq. 1), D-tilde (Eq. 9), D_grd (Eq. 7) normalized by maximum\n"
     "geodesic distance and by sqrt(area), timings and cache use.\n"
     "Exit codes: 0 ok, 1 failure, 2 usage error.\n";
-
-static char *read_file(const char *path, size_t *len)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return NULL;
-    char *buf = NULL;
-    size_t cap = 0, n = 0;
-    for (;;) {
-        if (n == cap) {
-            cap = cap ? 2 * cap : 1 << 16;
-            char *nb = realloc(buf, cap + 1);
-            if (!nb) {
-                free(buf);
-                fclose(f);
-                return NULL;
-            }
-            buf = nb;
-        }
-        size_t r = fread(buf + n, 1, cap - n, f);
-        n += r;
-        if (r == 0)
-            break;
-    }
-    int bad = ferror(f);
-    fclose(f);
-    if (bad) {
-        free(buf);
-        return NULL;
-    }
-    buf[n] = 0;
-    *len = n;
-    return buf;
-}
 
 /* Ground truth of every mesh, or none: a partial set would mix conventions. */
 typedef struct eval_gt {
@@ -93,12 +63,13 @@ static int load_ground_truth(char **mesh_paths, int M, eval_gt *out,
     for (int k = 0; k < M; k++) {
         gt_path(mesh_paths[k], path, sizeof path);
         size_t len;
-        char *text = read_file(path, &len);
-        if (!text)
-            return msc_fail(err, MSC_EINPUT, "%s: cannot read", path);
+        unsigned char *text;
+        int rc = blobs_read(path, MAX_FILE_BYTES, &text, &len, NULL, err);
+        if (rc)
+            return rc;
         int nv, nref;
-        int rc = msc_synth_gt_parse(text, len, &out->arrays[2 * k], &nv,
-                                    &out->arrays[2 * k + 1], &nref, err);
+        rc = msc_synth_gt_parse((const char *)text, len, &out->arrays[2 * k], &nv,
+                                &out->arrays[2 * k + 1], &nref, err);
         free(text);
         if (rc) {
             msc_err_prefix(err, "%s", path);
@@ -226,11 +197,9 @@ static int evaluate(json_t *root, char **mesh_paths, int M, msc_err *err)
     int vmin = 0, vmax = 0;
     for (int k = 0; k < M && !rc; k++) {
         size_t len;
-        char *buf = read_file(mesh_paths[k], &len);
-        if (!buf) {
-            rc = msc_fail(err, MSC_EINPUT, "%s: cannot read", mesh_paths[k]);
+        unsigned char *buf;
+        if ((rc = blobs_read(mesh_paths[k], MAX_FILE_BYTES, &buf, &len, NULL, err)))
             break;
-        }
         msc_mesh m = {0};
         msc_read_options ro = {0};
         rc = msc_mesh_read(buf, len, msc_format_from_name(mesh_paths[k]), &ro, &m, err);
