@@ -8,7 +8,7 @@
 #   tests/test_*.c       -> build/tests/test_*    (run by make test, with tests/test_*.sh)
 #   tests/bench_*.c      -> build/bench/bench_*   (run by make bench)
 
-DEPS_PKGS := openmesh libprotobuf-c sqlite3 jansson nettle cmocka
+DEPS_PKGS := openmesh libprotobuf-c sqlite3 jansson nettle cmocka arpack
 DEPS_OK := $(shell pkg-config --exists $(DEPS_PKGS) 2>/dev/null && command -v protoc-c >/dev/null && command -v g++ >/dev/null && echo yes)
 ifneq ($(DEPS_OK),yes)
   $(info msc: installing build dependencies (deploy/install-deps.sh))
@@ -25,7 +25,7 @@ B := build
 CPPFLAGS := -Icore -Iproto -I$(B)/gen -Iclient -Iserver -Itests/support -D_GNU_SOURCE
 CFLAGS := -std=c11 $(OPT) -g -Wall -Wextra -pthread -MMD -MP
 CXXFLAGS := -std=c++17 $(OPT) -g -Wall -Wextra -pthread -MMD -MP $(shell pkg-config --cflags openmesh)
-LDLIBS := $(shell pkg-config --libs libprotobuf-c sqlite3 jansson nettle) -lOpenMeshCore -lstdc++ -lm -pthread
+LDLIBS := $(shell pkg-config --libs libprotobuf-c sqlite3 jansson nettle arpack) -lOpenMeshCore -lstdc++ -lm -pthread
 TEST_LDLIBS := $(shell pkg-config --libs cmocka)
 
 obj = $(patsubst %.c,$(B)/obj/%.o,$(patsubst %.cpp,$(B)/obj/%.o,$(1)))

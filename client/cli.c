@@ -386,9 +386,16 @@ static int submit_option(void *ctx, int opt, const char *arg)
         return count_option("keep", arg, &p->has_keep, &p->keep);
     case 'm':
         if (parse_enum(&msc__method__descriptor, arg, &v))
-            return usage_error("submit", "--method: '%s' is not dp, sequential or exhaustive", arg);
+            return usage_error("submit",
+                               "--method: '%s' is not sync, dp, sequential or exhaustive", arg);
         p->has_method = 1;
         p->method = (Msc__Method)v;
+        return -1;
+    case 'V':
+        if (parse_enum(&msc__variant__descriptor, arg, &v))
+            return usage_error("submit", "--variant: '%s' is not refined or paper", arg);
+        p->has_variant = 1;
+        p->variant = (Msc__Variant)v;
         return -1;
     case 'g':
         if (parse_enum(&msc__geodesic__descriptor, arg, &v))
@@ -457,6 +464,7 @@ static int cmd_submit(const globals *g, int argc, char **argv)
         {"samples", required_argument, NULL, 's'},
         {"keep", required_argument, NULL, 'k'},
         {"method", required_argument, NULL, 'm'},
+        {"variant", required_argument, NULL, 'V'},
         {"geodesic", required_argument, NULL, 'g'},
         {"wait", no_argument, NULL, 'w'},
         {"help", no_argument, NULL, 'h'},
@@ -824,9 +832,13 @@ static const command commands[] = {
      "options (unset ones take the server's defaults):\n"
      "  --name NAME          a name for the job\n"
      "  --extremities N      extremities per shape, N (default 6)\n"
-     "  --samples N          dense samples per shape, N-hat (default 50)\n"
+     "  --samples N          dense samples per shape, N-hat (default 100;\n"
+     "                       50 with --variant paper)\n"
      "  --keep R             extremity maps kept per pair, R (default 16)\n"
-     "  --method M           dp, sequential or exhaustive (default dp)\n"
+     "  --method M           sync, dp, sequential or exhaustive (default sync)\n"
+     "  --variant V          refined (default: orientation-checked, refined,\n"
+     "                       synchronized maps) or paper (the paper as written;\n"
+     "                       with dp, sequential or exhaustive)\n"
      "  --geodesic G         fmm or dijkstra (default fmm)\n"
      "  --wait               then wait for the job, showing progress on stderr;\n"
      "                       exit 1 if it fails or is cancelled\n"

@@ -73,6 +73,7 @@ static json_t *shape_json(const Msc__Shape *s, int *bad)
     set(o, "faces", json_integer(s->faces), bad);
     set(o, "extremities", id_array(s->extremities, s->n_extremities, bad), bad);
     set(o, "samples", id_array(s->samples, s->n_samples, bad), bad);
+    set(o, "oriented", json_boolean(!s->has_oriented || s->oriented), bad);
     return o;
 }
 
@@ -88,24 +89,29 @@ static json_t *pair_json(const Msc__Result *r, const Msc__PairMap *pm, int *bad)
     set(o, "samples", pair_array(a->samples, b->samples, pm->samples, pm->n_samples, bad),
         bad);
     set(o, "distortion", json_real(pm->distortion), bad);
+    set(o, "orientation", pm->has_orientation ? json_real(pm->orientation) : json_null(),
+        bad);
+    set(o, "flip_suspect", json_boolean(pm->has_flip_suspect && pm->flip_suspect), bad);
     return o;
 }
 
 static json_t *result_json(const Msc__Result *r, int *bad)
 {
-    char method[32], geodesic[32];
+    char method[32], geodesic[32], variant[32];
     const Msc__Params *pa = r->params;
     const Msc__Timing *t = r->timing;
     json_t *doc = json_object();
     set(doc, "job", json_string(r->job_id), bad);
     set(doc, "name", r->name ? json_string(r->name) : json_null(), bad);
     set(doc, "params",
-        json_pack("{sI sI sI ss ss}", "extremities", (json_int_t)pa->extremities,
+        json_pack("{sI sI sI ss ss ss}", "extremities", (json_int_t)pa->extremities,
                   "samples", (json_int_t)pa->samples, "keep", (json_int_t)pa->keep,
                   "method", msc_client_enum_name(&msc__method__descriptor, pa->method,
                                                  NULL, method, sizeof method),
                   "geodesic", msc_client_enum_name(&msc__geodesic__descriptor, pa->geodesic,
-                                                   NULL, geodesic, sizeof geodesic)),
+                                                   NULL, geodesic, sizeof geodesic),
+                  "variant", msc_client_enum_name(&msc__variant__descriptor, pa->variant,
+                                                  NULL, variant, sizeof variant)),
         bad);
     json_t *shapes = json_array(), *path = json_array(), *pairs = json_array();
     for (size_t m = 0; m < r->n_shapes; m++)

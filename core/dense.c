@@ -8,6 +8,7 @@
 
 #include "assignment.h"
 #include "distortion.h"
+#include "orientation.h"
 
 /* The three smallest of the multiset, ascending (n >= 3). */
 static void three_smallest(const double *x, int n, double s[3])
@@ -92,31 +93,123 @@ static int check_perm(const int *perm, int n, msc_err *err)
 }
 
 /* Workspace of one call, in one allocation: the cost matrix, each sample's
- * distances to the kept extremities gathered into short contiguous rows (so
- * the O(ns^2 * kept) cost loop streams), and the identity sample list. */
+ * distances to the anchors gathered into short contiguous rows (so the
+ * O(ns^2 * anchors) cost loop streams), and the identity sample list. */
 typedef struct dense_ws {
     double *cost; /* ns * ns */
-    double *ra;   /* ns * kept: ga(sample, kept extremity c); sized for
-                     kept = n_ext, the most the cut can keep */
-    double *rb;   /* ns * kept: gb(sample, perm[c]) */
+    double *ra;   /* ns * na: ga(sample, anchor c) */
+    double *rb;   /* ns * na: gb(sample, image of anchor c) */
     int *ident;   /* ns */
+    int *prev;    /* ns: the previous round's map */
 } dense_ws;
 
-static void *ws_alloc(dense_ws *w, size_t ns, size_t kept)
+static void *ws_alloc(dense_ws *w, size_t ns, size_t na)
 {
-    size_t nd = ns * ns + 2 * ns * kept;
-    double *p = malloc(nd * sizeof(double) + ns * sizeof(int));
+    size_t nd = ns * ns + 2 * ns * na;
+    double *p = malloc(nd * sizeof(double) + 2 * ns * sizeof(int));
     if (!p)
         return NULL;
     w->cost = p;
     w->ra = p + ns * ns;
-    w->rb = w->ra + ns * kept;
+    w->rb = w->ra + ns * na;
     w->ident = (int *)(p + nd);
+    w->prev = w->ident + ns;
+    for (size_t s = 0; s < ns; s++)
+        w->ident[s] = (int)s;
     return p;
 }
 
-int msc_dense_map(const msc_profile *a, const msc_profile *b, const int *perm,
-                  int *dense, double *D, msc_err *err)
+/* c_ab over na anchors (sample ca[k] of a with sample cb[k] of b): the inner
+ * mean of Eq. 2, |ga(i, ca_k) - gb(j, cb_k)| averaged over k. A dense sample
+ * is not one of the anchor pairs, so none is excluded. */
+static void geodesic_cost(const msc_profile *a, const msc_profile *b,
+                          const int *ca, const int *cb, int na, dense_ws *w)
+{
+    const int ns = a->n_samples;
+    for (int s = 0; s < ns; s++) {
+        const double *ga = a->geo + (size_t)s * ns;
+        const double *gb = b->geo + (size_t)s * ns;
+        for (int k = 0; k < na; k++) {
+            w->ra[(size_t)s * na + k] = ga[ca[k]];
+            w->rb[(size_t)s * na + k] = gb[cb[k]];
+        }
+    }
+    for (int i = 0; i < ns; i++) {
+        const double *ri = w->ra + (size_t)i * na;
+        double *ci = w->cost + (size_t)i * ns;
+        for (int j = 0; j < ns; j++) {
+            const double *rj = w->rb + (size_t)j * na;
+            double s = 0.0;
+            for (int k = 0; k < na; k++)
+                s += fabs(ri[k] - rj[k]);
+            ci[j] = s / na;
+        }
+    }
+}
+
+/* Adds weight * mean over anchor pairs (k < k') of -sin_a * sin_b to every
+ * cost: sin_a the sine of the angle between the gradients of the fields of
+ * anchors ca_k and ca_k' at sample i of a, sin_b the same at sample j of b
+ * for cb_k, cb_k'. Pairs that keep orientation agree in sign and cost less.
+ * The sum over pairs is det(sum_k u_k v_k^T) for the 2-D unit gradients u_k
+ * at i and v_k at j (Cauchy-Binet), so a cost takes O(na), not O(na^2). */
+static void orientation_cost(const msc_profile *a, const msc_profile *b,
+                             const int *ca, const int *cb, int na,
+                             double weight, dense_ws *w)
+{
+    const int ns = a->n_samples;
+    double npairs = na * (na - 1) / 2.0;
+    if (npairs <= 0)
+        return;
+    double scale = weight / npairs;
+    for (int i = 0; i < ns; i++) {
+        const float *ga = a->grad + (size_t)i * ns * 2;
+        double *ci = w->cost + (size_t)i * ns;
+        for (int j = 0; j < ns; j++) {
+            const float *gb = b->grad + (size_t)j * ns * 2;
+            double m00 = 0, m01 = 0, m10 = 0, m11 = 0;
+            for (int k = 0; k < na; k++) {
+                const float *u = ga + 2 * ca[k], *v = gb + 2 * cb[k];
+                m00 += (double)u[0] * v[0];
+                m01 += (double)u[0] * v[1];
+                m10 += (double)u[1] * v[0];
+                m11 += (double)u[1] * v[1];
+            }
+            ci[j] -= scale * (m00 * m11 - m01 * m10);
+        }
+    }
+}
+
+/* One matching: the cost over the geodesic anchors (and, when weight > 0,
+ * the orientation term over the first no of them), then the assignment. */
+static int solve_anchored(const msc_profile *a, const msc_profile *b,
+                          const int *ca, const int *cb, int na, int no,
+                          double weight, dense_ws *w, int *dense, msc_err *err)
+{
+    geodesic_cost(a, b, ca, cb, na, w);
+    if (weight > 0)
+        orientation_cost(a, b, ca, cb, no, weight, w);
+    int rc = msc_assignment_solve(w->cost, a->n_samples, dense, NULL, err);
+    if (rc)
+        msc_err_prefix(err, "dense map");
+    return rc;
+}
+
+static int finish(const msc_profile *a, const msc_profile *b,
+                  const int *dense, double *D, msc_err *err)
+{
+    int ns = a->n_samples;
+    double d = msc_diso_map(a->geo, b->geo, dense, ns);
+    if (!isfinite(d))
+        return msc_fail(err, MSC_EINPUT, "dense map: D_iso is not finite; a "
+                        "geodesic matrix holds a non-finite distance");
+    if (D)
+        *D = d;
+    return MSC_OK;
+}
+
+static int check_args(const msc_profile *a, const msc_profile *b,
+                      const int *perm, const int *dense, msc_err *err)
 {
     int rc = msc_dense_check_profiles(a, b, "dense map", err);
     if (rc)
@@ -124,63 +217,107 @@ int msc_dense_map(const msc_profile *a, const msc_profile *b, const int *perm,
     if (!perm || !dense)
         return msc_fail(err, MSC_EINPUT, "dense map: NULL extremity map or "
                         "output");
-    const int ne = a->n_ext, ns = a->n_samples;
-    if ((rc = check_perm(perm, ne, err)))
-        return rc;
+    return check_perm(perm, a->n_ext, err);
+}
 
+/* The extremity pairs kept by the outlier cut on their individual
+ * distortions (the extremity geodesics are the top-left ne x ne block):
+ * ca[k] -> cb[k]; returns how many. */
+static int kept_extremities(const msc_profile *a, const msc_profile *b,
+                            const int *perm, const int *ident, int *ca,
+                            int *cb)
+{
+    const int ne = a->n_ext, ns = a->n_samples;
+    double indiv[MSC_MAX_EXT];
+    unsigned char keep[MSC_MAX_EXT];
+    msc_diso_individual(a->geo, ns, b->geo, ns, ident, perm, ne, indiv);
+    msc_outlier_cut(indiv, ne, keep);
+    int nk = 0;
+    for (int c = 0; c < ne; c++)
+        if (keep[c]) {
+            ca[nk] = c;
+            cb[nk++] = perm[c];
+        }
+    return nk;
+}
+
+int msc_dense_map(const msc_profile *a, const msc_profile *b, const int *perm,
+                  int *dense, double *D, msc_err *err)
+{
+    msc_dense_opts plain = {0};
+    return msc_dense_match(a, b, perm, &plain, dense, D, err);
+}
+
+/* Re-solves with every match as an anchor: the extremities alone leave many
+ * costs tied or nearly so (they are few, and on a human nearly coplanar),
+ * and the matching they give is improved by its own matches. The
+ * orientation term keeps its landmarks (the first samples: spread out,
+ * extremities first). Stops early when a round changes nothing. */
+static int refine(const msc_profile *a, const msc_profile *b, double weight,
+                  int rounds, dense_ws *w, int *dense, msc_err *err)
+{
+    const int ns = a->n_samples;
+    int nl = ns < MSC_ORIENT_LANDMARKS ? ns : MSC_ORIENT_LANDMARKS, rc = 0;
+    for (int r = 0; !rc && r < rounds; r++) {
+        memcpy(w->prev, dense, (size_t)ns * sizeof *dense);
+        rc = solve_anchored(a, b, w->ident, w->prev, ns, nl, weight, w, dense,
+                            err);
+        if (!rc && !memcmp(w->prev, dense, (size_t)ns * sizeof *dense))
+            break;
+    }
+    return rc;
+}
+
+static double weight_for(const msc_profile *a, const msc_profile *b,
+                         const msc_dense_opts *opt)
+{
+    return opt && msc_orientation_usable(a, b) ? opt->orient_weight : 0;
+}
+
+int msc_dense_match(const msc_profile *a, const msc_profile *b,
+                    const int *perm, const msc_dense_opts *opt, int *dense,
+                    double *D, msc_err *err)
+{
+    int rc = check_args(a, b, perm, dense, err);
+    if (rc)
+        return rc;
+    const int ns = a->n_samples;
+    double weight = weight_for(a, b, opt);
+    int rounds = opt ? opt->refine_rounds : 0;
     dense_ws w;
-    void *block = ws_alloc(&w, (size_t)ns, (size_t)ne);
+    int anchors[2 * MSC_MAX_EXT];
+    void *block = ws_alloc(&w, (size_t)ns, (size_t)(rounds > 0 ? ns : a->n_ext));
     if (!block)
         return msc_fail(err, MSC_ENOMEM, "dense map: out of memory for %d "
                         "samples", ns);
-    for (int s = 0; s < ns; s++)
-        w.ident[s] = s;
-
-    /* Outlier cut on the individual distortions of the extremity pairs; the
-     * extremity geodesics are the top-left ne x ne block. */
-    double indiv[MSC_MAX_EXT];
-    unsigned char keep[MSC_MAX_EXT];
-    msc_diso_individual(a->geo, ns, b->geo, ns, w.ident, perm, ne, indiv);
-    msc_outlier_cut(indiv, ne, keep);
-    int kc[MSC_MAX_EXT], nk = 0;
-    for (int c = 0; c < ne; c++)
-        if (keep[c])
-            kc[nk++] = c;
-    for (int s = 0; s < ns; s++) {
-        const double *ga = a->geo + (size_t)s * ns;
-        const double *gb = b->geo + (size_t)s * ns;
-        for (int k = 0; k < nk; k++) {
-            w.ra[(size_t)s * nk + k] = ga[kc[k]];
-            w.rb[(size_t)s * nk + k] = gb[perm[kc[k]]];
-        }
-    }
-    /* c_ab: the inner mean of Eq. 2 for the pair (a, b) over the kept
-     * extremity pairs. A dense sample is not one of those pairs, so none is
-     * excluded (the first ne samples are extremities, but as dense samples
-     * they are matched afresh). */
-    for (int i = 0; i < ns; i++) {
-        const double *ri = w.ra + (size_t)i * nk;
-        double *ci = w.cost + (size_t)i * ns;
-        for (int j = 0; j < ns; j++) {
-            const double *rj = w.rb + (size_t)j * nk;
-            double s = 0.0;
-            for (int k = 0; k < nk; k++)
-                s += fabs(ri[k] - rj[k]);
-            ci[j] = s / nk;
-        }
-    }
-    rc = msc_assignment_solve(w.cost, ns, dense, NULL, err);
-    if (rc) {
-        free(block);
-        msc_err_prefix(err, "dense map");
-        return rc;
-    }
-    double d = msc_diso(a->geo, ns, b->geo, ns, w.ident, dense, ns);
+    int *ca = anchors, *cb = anchors + MSC_MAX_EXT;
+    int nk = kept_extremities(a, b, perm, w.ident, ca, cb);
+    rc = solve_anchored(a, b, ca, cb, nk, nk, weight, &w, dense, err);
+    if (!rc)
+        rc = refine(a, b, weight, rounds, &w, dense, err);
+    if (!rc)
+        rc = finish(a, b, dense, D, err);
     free(block);
-    if (!isfinite(d))
-        return msc_fail(err, MSC_EINPUT, "dense map: D_iso is not finite; a "
-                        "geodesic matrix holds a non-finite distance");
-    if (D)
-        *D = d;
-    return MSC_OK;
+    return rc;
+}
+
+int msc_dense_refine(const msc_profile *a, const msc_profile *b,
+                     const msc_dense_opts *opt, int *dense, double *D,
+                     msc_err *err)
+{
+    int rc = msc_dense_check_profiles(a, b, "dense refinement", err);
+    if (rc)
+        return rc;
+    const int ns = a->n_samples;
+    dense_ws w;
+    void *block = ws_alloc(&w, (size_t)ns, (size_t)ns);
+    if (!block)
+        return msc_fail(err, MSC_ENOMEM, "dense refinement: out of memory "
+                        "for %d samples", ns);
+    rc = refine(a, b, weight_for(a, b, opt), opt ? opt->refine_rounds : 0, &w,
+                dense, err);
+    if (!rc)
+        rc = finish(a, b, dense, D, err);
+    free(block);
+    return rc;
 }

@@ -24,6 +24,31 @@ int msc_outlier_cut(const double *indiv, int n, unsigned char *keep);
 int msc_dense_map(const msc_profile *a, const msc_profile *b, const int *perm,
                   int *dense, double *D, msc_err *err);
 
+/* How a dense map is solved beyond Sec. 4.2. Zeroed, it is the paper's. */
+typedef struct msc_dense_opts {
+    double orient_weight; /* lambda: weight of the orientation term (orientation.h)
+                             added to each cost, lambda times the mean over
+                             anchor pairs of -sin_a * sin_b; 0 = off. Ignored
+                             for pairs where msc_orientation_usable is 0. */
+    int refine_rounds;    /* re-solves with every current match as an anchor
+                             (and the first MSC_ORIENT_LANDMARKS matches as
+                             orientation anchors); stops early once a round
+                             changes nothing. O(n_samples^3) each. */
+} msc_dense_opts;
+
+/* msc_dense_map with opt (NULL = the paper's): the matching of Sec. 4.2,
+ * orientation-aware when opt->orient_weight > 0, then refined. */
+int msc_dense_match(const msc_profile *a, const msc_profile *b,
+                    const int *perm, const msc_dense_opts *opt, int *dense,
+                    double *D, msc_err *err);
+
+/* The refinement rounds of opt alone, from the bijection dense (a ->
+ * b, n_samples ints, overwritten by the result); *D (may be NULL) gets D_iso
+ * of the result. */
+int msc_dense_refine(const msc_profile *a, const msc_profile *b,
+                     const msc_dense_opts *opt, int *dense, double *D,
+                     msc_err *err);
+
 /* Checks that a and b can be paired: both have geodesic matrices, the same
  * n_ext (1..MSC_MAX_EXT) and the same n_samples (>= n_ext). what names the
  * caller in the message. Shared by msc_dense_map and msc_graph_pair. */

@@ -37,3 +37,20 @@ void msc_diso_individual(const double *ga, int lda, const double *gb, int ldb,
     for (int i = 0; i < n; i++)
         out[i] = n < 2 ? 0.0 : pair_deviation(ga, lda, gb, ldb, pa, pb, n, i);
 }
+
+double msc_diso_map(const double *ga, const double *gb, const int *map, int n)
+{
+    if (n < 2)
+        return 0.0;
+    double d = 0.0;
+    for (int i = 0; i < n; i++) {
+        const double *ra = ga + (size_t)i * n;
+        const double *rb = gb + (size_t)map[i] * n;
+        double s = 0.0;
+        for (int j = 0; j < n; j++)
+            if (j != i)
+                s += fabs(ra[j] - rb[map[j]]);
+        d += s / (n - 1);
+    }
+    return d / n;
+}

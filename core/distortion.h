@@ -14,4 +14,9 @@ double msc_diso(const double *ga, int lda, const double *gb, int ldb,
 void msc_diso_individual(const double *ga, int lda, const double *gb, int ldb,
                          const int *pa, const int *pb, int n, double *out);
 
+/* msc_diso of a map between all n samples of two shapes: pair i is (i,
+ * map[i]); ga and gb are n x n. Same value, bit for bit, as msc_diso with
+ * pa the identity. */
+double msc_diso_map(const double *ga, const double *gb, const int *map, int n);
+
 #endif

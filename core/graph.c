@@ -2,10 +2,11 @@
  * by D_iso, each evaluated by its dense map (Sec. 4.2). */
 #include "graph.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "dense.h"
+#include "orientation.h"
 
 void msc_pair_graph_free(msc_pair_graph *g)
 {
@@ -18,8 +19,38 @@ void msc_pair_graph_free(msc_pair_graph *g)
     memset(g, 0, sizeof *g);
 }
 
+/* Removes the candidates whose dense maps reverse orientation (a NAN score
+ * never counts as reversing), keeping the order of the rest, unless none
+ * would be left. */
+static void drop_flipped(msc_pair_graph *g)
+{
+    int kept = 0;
+    for (int i = 0; i < g->n; i++)
+        kept += !(g->c[i].orient < MSC_ORIENT_FLIP_BELOW);
+    if (kept == 0 || kept == g->n)
+        return;
+    int w = 0;
+    for (int i = 0; i < g->n; i++) {
+        if (g->c[i].orient < MSC_ORIENT_FLIP_BELOW)
+            free(g->c[i].dense);
+        else
+            g->c[w++] = g->c[i];
+    }
+    g->n = w;
+}
+
+int msc_graph_best(const msc_pair_graph *g)
+{
+    int best = 0;
+    for (int i = 1; i < g->n; i++)
+        if (g->c[i].D < g->c[best].D)
+            best = i;
+    return best;
+}
+
 int msc_graph_pair(const msc_profile *a, const msc_profile *b, int R,
-                   msc_pair_graph *out, msc_err *err)
+                   const msc_dense_opts *opt, msc_pair_graph *out,
+                   msc_err *err)
 {
     if (!out)
         return msc_fail(err, MSC_EINPUT, "pair graph: NULL output");
@@ -59,13 +90,16 @@ int msc_graph_pair(const msc_profile *a, const msc_profile *b, int R,
                           "dense map of %d samples", ns);
             goto fail;
         }
-        rc = msc_dense_map(a, b, c->map.perm, c->dense, &c->D, err);
+        rc = msc_dense_match(a, b, c->map.perm, opt, c->dense, &c->D, err);
         if (rc) {
             msc_err_prefix(err, "pair graph, candidate %d", i);
             goto fail;
         }
+        c->orient = msc_orientation_score(a, b, c->dense);
     }
     free(maps);
+    if (opt)
+        drop_flipped(out);
     return MSC_OK;
 fail:
     free(maps);

@@ -3,6 +3,7 @@
 #ifndef MSC_GRAPH_H
 #define MSC_GRAPH_H
 
+#include "dense.h"
 #include "enumerate.h"
 #include "error.h"
 #include "profile.h"
@@ -10,6 +11,8 @@
 typedef struct msc_candidate {
     msc_ext_map map; /* extremity map a -> b and its D_iso (Eq. 2) */
     double D;        /* Eq. 3: D_iso of the dense map */
+    double orient;   /* msc_orientation_score of the dense map; NAN when the
+                        check is off for the pair */
     int *dense;      /* n_samples: sample i of a -> sample dense[i] of b */
 } msc_candidate;
 
@@ -20,11 +23,19 @@ typedef struct msc_pair_graph {
 } msc_pair_graph;
 
 /* The top min(R, n_ext!) extremity maps a -> b by D_iso (msc_enumerate_top),
- * each with its dense map and D (msc_dense_map). a and b must share n_ext and
- * n_samples; R >= 1. out is zeroed first and left zeroed on failure; release
- * it with msc_pair_graph_free (harmless on a zeroed graph). */
+ * each with its dense map and D (msc_dense_match with opt; NULL = the
+ * paper's msc_dense_map) and its orientation score. When opt is given and
+ * the orientation check applies, candidates scoring below
+ * MSC_ORIENT_FLIP_BELOW are dropped unless every candidate does (then all
+ * stay: a graph is never empty). a and b must share n_ext and n_samples;
+ * R >= 1. out is zeroed first and left zeroed on failure; release it with
+ * msc_pair_graph_free (harmless on a zeroed graph). */
 int msc_graph_pair(const msc_profile *a, const msc_profile *b, int R,
-                   msc_pair_graph *out, msc_err *err);
+                   const msc_dense_opts *opt, msc_pair_graph *out,
+                   msc_err *err);
+
+/* The index of the minimum-D candidate (ties: the smallest index). */
+int msc_graph_best(const msc_pair_graph *g);
 void msc_pair_graph_free(msc_pair_graph *g);
 
 #endif

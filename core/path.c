@@ -1,26 +1,28 @@
 /* Stage 3 entry point: method names, the checks every solver relies on, and
- * dispatch to dp, sequential or exhaustive, which share one memo of prices
- * with the pricing of the result. */
+ * dispatch to dp (Eq. 3 or composed pricing), sequential or exhaustive,
+ * which share one memo of Eq. 3 prices. */
 #include "path.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "path_dp_composed.h"
 #include "path_impl.h"
 
-static const char *const method_names[] = {"dp", "sequential", "exhaustive"};
+static const char *const method_names[] = {"dp", "sequential", "exhaustive",
+                                           "sync"};
 
 const char *msc_method_name(msc_method m)
 {
-    if ((int)m < 0 || (int)m > MSC_METHOD_EXHAUSTIVE)
+    if ((int)m < 0 || (int)m > MSC_METHOD_SYNC)
         return "unknown";
     return method_names[m];
 }
 
 int msc_method_parse(const char *name, msc_method *out)
 {
-    for (int m = 0; name && m <= MSC_METHOD_EXHAUSTIVE; m++)
+    for (int m = 0; name && m <= MSC_METHOD_SYNC; m++)
         if (!strcmp(name, method_names[m])) {
             *out = (msc_method)m;
             return 0;
@@ -113,45 +115,61 @@ int msc_path_check(const msc_profile *const *P, const msc_pair_graph *G,
     return rc;
 }
 
-int msc_path_solve(msc_method method, const msc_profile *const *P,
-                   const msc_pair_graph *G, int M, int nthreads,
-                   const msc_progress *prog, msc_result *out, msc_err *err)
+int msc_path_choose(msc_method method, int composed_pricing,
+                    const msc_profile *const *P, const msc_pair_graph *G,
+                    int M, int nthreads, const msc_progress *prog,
+                    int *choice, msc_err *err)
 {
-    memset(out, 0, sizeof *out);
     if (method != MSC_METHOD_DP && method != MSC_METHOD_SEQUENTIAL &&
         method != MSC_METHOD_EXHAUSTIVE)
-        return msc_fail(err, MSC_EINPUT, "path: unknown method %d; use dp, "
-                        "sequential or exhaustive", (int)method);
+        return msc_fail(err, MSC_EINPUT, "path: method %s does not choose a "
+                        "path; use dp, sequential or exhaustive",
+                        msc_method_name(method));
     if (nthreads < 1)
         return msc_fail(err, MSC_EINPUT, "path: %d threads; need at least 1",
                         nthreads);
     int rc = msc_path_check(P, G, M, err);
     if (rc)
         return rc;
+    if (method == MSC_METHOD_SEQUENTIAL) {
+        msc_path_sequential(G, M, choice);
+        return MSC_OK;
+    }
+    if (composed_pricing && method == MSC_METHOD_DP)
+        return msc_path_dp_composed(P, G, M, nthreads, prog, choice, err);
     msc_prices *pm;
     if ((rc = msc_prices_new(P, M, &pm, err)))
         return rc;
-    int *choice = malloc((size_t)(M - 1) * 2 * sizeof *choice);
-    if (!choice) {
+    int *start = malloc((size_t)(M - 1) * sizeof *start);
+    if (!start) {
         msc_prices_free(pm);
         return msc_fail(err, MSC_ENOMEM, "path: out of memory");
     }
-    int *best = choice + (M - 1);
-    if (method == MSC_METHOD_SEQUENTIAL) {
-        msc_path_sequential(G, M, best);
-    } else {
-        rc = msc_path_dp(P, G, M, nthreads, prog, pm, choice, err);
-        if (!rc && method == MSC_METHOD_EXHAUSTIVE)
-            rc = msc_path_exhaustive(P, G, M, choice,
-                                     MSC_EXHAUSTIVE_LB_BUDGET, nthreads, prog,
-                                     pm, best, err);
-        else if (!rc)
-            memcpy(best, choice, (size_t)(M - 1) * sizeof *choice);
-    }
-    /* Every price of dp's or exhaustive's path is in the memo already. */
-    if (!rc)
-        rc = msc_result_build(P, G, M, best, pm, nthreads, out, err);
-    free(choice);
+    rc = msc_path_dp(P, G, M, nthreads, prog, pm, start, err);
+    if (!rc && method == MSC_METHOD_EXHAUSTIVE)
+        rc = msc_path_exhaustive(P, G, M, start, MSC_EXHAUSTIVE_LB_BUDGET,
+                                 nthreads, prog, pm, choice, err);
+    else if (!rc)
+        memcpy(choice, start, (size_t)(M - 1) * sizeof *choice);
+    free(start);
     msc_prices_free(pm);
+    return rc;
+}
+
+int msc_path_solve(msc_method method, const msc_profile *const *P,
+                   const msc_pair_graph *G, int M, int nthreads,
+                   const msc_progress *prog, msc_result *out, msc_err *err)
+{
+    memset(out, 0, sizeof *out);
+    if (M < 2)
+        return msc_fail(err, MSC_EINPUT, "path: %d shapes given; need 2..%d",
+                        M, MSC_PATH_MAX_SHAPES);
+    int *choice = malloc((size_t)(M - 1) * sizeof *choice);
+    if (!choice)
+        return msc_fail(err, MSC_ENOMEM, "path: out of memory");
+    int rc = msc_path_choose(method, 0, P, G, M, nthreads, prog, choice, err);
+    if (!rc)
+        rc = msc_result_from_path(P, G, M, choice, out, err);
+    free(choice);
     return rc;
 }

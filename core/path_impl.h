@@ -38,11 +38,10 @@ int msc_path_price(const msc_pair_graph *G, int M, const int *choice,
                    const int *ext, msc_prices *pm, double *pair_D, double *D,
                    msc_err *err);
 
-/* msc_result_from_path with the memo pm, the missing prices computed on
- * nthreads threads; inputs already checked. */
-int msc_result_build(const msc_profile *const *P, const msc_pair_graph *G,
-                     int M, const int *choice, msc_prices *pm, int nthreads,
-                     msc_result *out, msc_err *err);
+/* Copies choice (when out has room for it) and composes its maps into
+ * out->ext and out->dense; out allocated by msc_result_alloc. */
+void msc_result_compose(const msc_pair_graph *G, int M, const int *choice,
+                        msc_result *out);
 
 /* ---- Solvers: each writes choice (M-1 entries); inputs already checked;
  * pm: a memo for P (msc_prices_new), shared so that no map is priced twice */

@@ -4,11 +4,6 @@
 
 void msc_path_sequential(const msc_pair_graph *G, int M, int *choice)
 {
-    for (int m = 0; m < M - 1; m++) {
-        int best = 0;
-        for (int j = 1; j < G[m].n; j++)
-            if (G[m].c[j].D < G[m].c[best].D)
-                best = j;
-        choice[m] = best;
-    }
+    for (int m = 0; m < M - 1; m++)
+        choice[m] = msc_graph_best(&G[m]);
 }

@@ -6,7 +6,9 @@
 #include <string.h>
 #include <time.h>
 
+#include "method_sync.h"
 #include "parallel.h"
+#include "path_impl.h"
 
 /* Stage 3 keeps R paths and prices each append at O(M R^2 N-hat^2) work. */
 #define MAX_KEEP 256
@@ -17,12 +19,47 @@
  * beyond this the worst case is out of reach. */
 #define MAX_EXHAUSTIVE_SHAPES 10
 
+static const char *const variant_names[] = {"refined", "paper"};
+
+/* The orientation term's weight is the one that fixed front-to-back
+ * mirrored torsos in an independent prototype; three rounds of refinement
+ * reach a fixed point on most pairs. */
+static const msc_dense_opts refined_opts = {.orient_weight = 0.1,
+                                            .refine_rounds = 3};
+
+const char *msc_variant_name(msc_variant v)
+{
+    return v == MSC_VARIANT_REFINED || v == MSC_VARIANT_PAPER
+               ? variant_names[v] : "unknown";
+}
+
+int msc_variant_parse(const char *name, msc_variant *out)
+{
+    for (int v = 0; name && v <= MSC_VARIANT_PAPER; v++)
+        if (!strcmp(name, variant_names[v])) {
+            *out = (msc_variant)v;
+            return 0;
+        }
+    return -1;
+}
+
+int msc_variant_default_samples(msc_variant v)
+{
+    return v == MSC_VARIANT_PAPER ? 50 : 100;
+}
+
+const msc_dense_opts *msc_variant_dense_opts(msc_variant v)
+{
+    return v == MSC_VARIANT_PAPER ? NULL : &refined_opts;
+}
+
 void msc_params_default(msc_params *p)
 {
+    p->variant = MSC_VARIANT_REFINED;
     p->n_ext = 6;
-    p->n_samples = 50;
+    p->n_samples = msc_variant_default_samples(p->variant);
     p->keep = 16;
-    p->method = MSC_METHOD_DP;
+    p->method = MSC_METHOD_SYNC;
     p->geodesic = MSC_GEODESIC_FMM;
 }
 
@@ -38,10 +75,16 @@ int msc_params_check(const msc_params *p, int M, msc_err *err)
     if (p->keep < 1 || p->keep > MAX_KEEP)
         return msc_fail(err, MSC_EINPUT, "keep (R) = %d: must be in 1..%d",
                         p->keep, MAX_KEEP);
-    if (p->method != MSC_METHOD_DP && p->method != MSC_METHOD_SEQUENTIAL &&
-        p->method != MSC_METHOD_EXHAUSTIVE)
-        return msc_fail(err, MSC_EINPUT, "unknown method %d (dp, sequential "
-                        "or exhaustive)", (int)p->method);
+    if ((int)p->method < 0 || (int)p->method > MSC_METHOD_SYNC)
+        return msc_fail(err, MSC_EINPUT, "unknown method %d (dp, sequential, "
+                        "exhaustive or sync)", (int)p->method);
+    if (p->variant != MSC_VARIANT_REFINED && p->variant != MSC_VARIANT_PAPER)
+        return msc_fail(err, MSC_EINPUT, "unknown variant %d (refined or "
+                        "paper)", (int)p->variant);
+    if (p->variant == MSC_VARIANT_PAPER && p->method == MSC_METHOD_SYNC)
+        return msc_fail(err, MSC_EINPUT, "method sync is not the paper's; "
+                        "with variant paper use dp, sequential or "
+                        "exhaustive");
     if (p->geodesic != MSC_GEODESIC_FMM && p->geodesic != MSC_GEODESIC_DIJKSTRA)
         return msc_fail(err, MSC_EINPUT, "unknown geodesic method %d (fmm or "
                         "dijkstra)", (int)p->geodesic);
@@ -71,13 +114,15 @@ static double now_s(void)
 typedef struct graph_ctx {
     const msc_profile *const *P;
     int keep;
+    const msc_dense_opts *opt;
     msc_pair_graph *G;
 } graph_ctx;
 
 static int graph_one(void *ctx, int i, msc_err *err)
 {
     graph_ctx *c = ctx;
-    int rc = msc_graph_pair(c->P[i], c->P[i + 1], c->keep, &c->G[i], err);
+    int rc = msc_graph_pair(c->P[i], c->P[i + 1], c->keep, c->opt, &c->G[i],
+                            err);
     if (rc)
         msc_err_prefix(err, "shapes %d and %d", i, i + 1);
     return rc;
@@ -89,14 +134,15 @@ static void free_graphs(msc_pair_graph *G, int n)
         msc_pair_graph_free(&G[i]);
 }
 
-int msc_graph_all(const msc_profile *const *P, int M, int keep, int nthreads,
+int msc_graph_all(const msc_profile *const *P, int M, int keep,
+                  const msc_dense_opts *opt, int nthreads,
                   const msc_progress *prog, msc_pair_graph *G, msc_err *err)
 {
     if (M < 2)
         return msc_fail(err, MSC_EINPUT, "%d shapes: a collection needs at "
                         "least 2", M);
     memset(G, 0, (size_t)(M - 1) * sizeof *G);
-    graph_ctx c = {.P = P, .keep = keep, .G = G};
+    graph_ctx c = {.P = P, .keep = keep, .opt = opt, .G = G};
     int rc = msc_parallel_for(M - 1, nthreads, graph_one, &c, MSC_STAGE_GRAPH,
                               prog, err);
     if (rc)
@@ -139,6 +185,74 @@ int msc_profile_all(const msc_mesh *meshes, int M,
     return rc;
 }
 
+/* A path method: graphs, path, composed maps; in the refined variant the
+ * maps are then refined and synchronized. */
+static int match_path(const msc_profile *const *P, int M,
+                      const msc_params *params, int nthreads,
+                      const msc_progress *prog, msc_result *out,
+                      msc_timing *t, msc_err *err)
+{
+    const msc_dense_opts *opt = msc_variant_dense_opts(params->variant);
+    msc_pair_graph *G = calloc((size_t)M - 1, sizeof *G);
+    int *choice = malloc((size_t)(M - 1) * sizeof *choice);
+    if (!G || !choice) {
+        free(G);
+        free(choice);
+        return msc_fail(err, MSC_ENOMEM, "no memory for %d pair graphs",
+                        M - 1);
+    }
+    double t0 = now_s();
+    int rc = msc_graph_all(P, M, params->keep, opt, nthreads, prog, G, err);
+    double t1 = now_s();
+    if (!rc) {
+        rc = msc_path_choose(params->method,
+                             params->variant == MSC_VARIANT_PAPER, P, G, M,
+                             nthreads, prog, choice, err);
+        if (!rc)
+            rc = msc_result_alloc(out, M, P[0]->n_ext, P[0]->n_samples, 1,
+                                  err);
+        if (!rc)
+            msc_result_compose(G, M, choice, out);
+        free_graphs(G, M - 1);
+    }
+    if (!rc && opt)
+        rc = msc_sync_refine_result(P, M, opt, nthreads, prog, out, err);
+    if (!rc)
+        msc_result_score(P, out);
+    else
+        msc_result_free(out);
+    free(G);
+    free(choice);
+    t->graph_s = t1 - t0;
+    t->path_s = now_s() - t1;
+    return rc;
+}
+
+int msc_match(const msc_profile *const *P, int M, const msc_params *params,
+              int nthreads, const msc_progress *prog, msc_result *out,
+              msc_timing *timing, msc_err *err)
+{
+    memset(out, 0, sizeof *out);
+    msc_timing t = {0};
+    int rc = msc_params_check(params, M, err);
+    if (rc)
+        return rc;
+    if (nthreads < 1)
+        nthreads = 1;
+    if (params->method == MSC_METHOD_SYNC)
+        rc = msc_sync_correspond(P, M, params->keep,
+                                 msc_variant_dense_opts(params->variant),
+                                 nthreads, prog, out, &t.graph_s, &t.path_s,
+                                 err);
+    else
+        rc = match_path(P, M, params, nthreads, prog, out, &t, err);
+    if (timing) {
+        timing->graph_s = t.graph_s;
+        timing->path_s = t.path_s;
+    }
+    return rc;
+}
+
 /* On failure nothing is left allocated in profiles or out: profiles already
  * computed are freed too. */
 int msc_correspond(const msc_mesh *meshes, int M, const msc_params *params,
@@ -164,34 +278,23 @@ int msc_correspond(const msc_mesh *meshes, int M, const msc_params *params,
     if (rc)
         return rc;
     const msc_profile **P = malloc((size_t)M * sizeof *P);
-    msc_pair_graph *G = malloc((size_t)(M - 1) * sizeof *G);
-    if (!P || !G) {
-        free(P);
-        free(G);
+    if (!P) {
         free_profiles(profiles, M);
         return msc_fail(err, MSC_ENOMEM, "no memory for %d shapes", M);
     }
     for (int i = 0; i < M; i++)
         P[i] = &profiles[i];
-
     double t1 = now_s();
-    rc = msc_graph_all(P, M, params->keep, nthreads, prog, G, err);
-    double t2 = now_s();
-    if (!rc) {
-        rc = msc_path_solve(params->method, P, G, M, nthreads, prog, out, err);
-        free_graphs(G, M - 1);
-    }
-    double t3 = now_s();
+    msc_timing t = {0};
+    rc = msc_match(P, M, params, nthreads, prog, out, &t, err);
     free(P);
-    free(G);
     if (rc) {
         free_profiles(profiles, M);
         return rc;
     }
     if (timing) {
+        *timing = t;
         timing->profile_s = t1 - t0;
-        timing->graph_s = t2 - t1;
-        timing->path_s = t3 - t2;
     }
     return MSC_OK;
 }

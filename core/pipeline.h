@@ -7,18 +7,38 @@
 
 #include "error.h"
 #include "geodesic.h"
+#include "dense.h"
 #include "mesh.h"
 #include "path.h"
 #include "profile.h"
 #include "progress.h"
 #include "result.h"
 
+/* How closely to follow the paper.
+ *  refined  (default) dense maps matched with an orientation term and
+ *           refined with their own matches as anchors, orientation-
+ *           reversing candidates dropped, the output synchronized; N-hat 100.
+ *  paper    the paper as written: Sec. 4.2 matching, dp with composed
+ *           pricing, composed output, N-hat 50. */
+typedef enum msc_variant {
+    MSC_VARIANT_REFINED = 0,
+    MSC_VARIANT_PAPER = 1
+} msc_variant;
+
+const char *msc_variant_name(msc_variant v);
+int msc_variant_parse(const char *name, msc_variant *out); /* 0 ok, -1 unknown */
+/* N-hat when none is given: 100 for refined, 50 for paper. */
+int msc_variant_default_samples(msc_variant v);
+/* The dense matching of the variant: NULL for paper. */
+const msc_dense_opts *msc_variant_dense_opts(msc_variant v);
+
 typedef struct msc_params {
     int n_ext;                    /* N, default 6 */
-    int n_samples;                /* N-hat, default 50 */
+    int n_samples;                /* N-hat, default msc_variant_default_samples */
     int keep;                     /* R, default 16 */
-    msc_method method;            /* default dp */
+    msc_method method;            /* default sync */
     msc_geodesic_method geodesic; /* default fmm */
+    msc_variant variant;          /* default refined */
 } msc_params;
 
 void msc_params_default(msc_params *p);
@@ -36,9 +56,19 @@ int msc_profile_all(const msc_mesh *meshes, int M,
                     const msc_progress *prog, msc_profile *profiles,
                     msc_err *err);
 
-/* Stage 2 for all consecutive pairs: G must hold M-1 graphs. */
-int msc_graph_all(const msc_profile *const *P, int M, int keep, int nthreads,
+/* Stage 2 for all consecutive pairs: G must hold M-1 graphs; opt as in
+ * msc_graph_pair. */
+int msc_graph_all(const msc_profile *const *P, int M, int keep,
+                  const msc_dense_opts *opt, int nthreads,
                   const msc_progress *prog, msc_pair_graph *G, msc_err *err);
+
+/* Stages 2 and 3 on M profiles, as params say (checked first): the pair
+ * graphs and the path, or the pairwise maps and their synchronization;
+ * timing (may be NULL) gets graph_s and path_s. The daemon calls this after
+ * its own stage 1, so both compute the same thing. */
+int msc_match(const msc_profile *const *P, int M, const msc_params *params,
+              int nthreads, const msc_progress *prog, msc_result *out,
+              msc_timing *timing, msc_err *err);
 
 /* meshes: M meshes. profiles: M profiles, filled (keep_fields selects whether
  * distance fields are kept). On error the message names the failing shape. */

@@ -3,9 +3,9 @@
  * Layout, all little-endian whatever the host:
  *   "MSCP"  u32 format  u32 MSC_ALGO_VERSION
  *   u32 n_ext  u32 n_samples  u32 geodesic  u32 nv  u32 nf  u32 has_fields
- *   f64 max_geodesic  f64 area
- *   u32 samples[n_samples]  f64 geo[n_samples^2]  f32 fields[n_samples*nv]
- *                                                  (only if has_fields)
+ *   u32 oriented  f64 max_geodesic  f64 area
+ *   u32 samples[n_samples]  f64 geo[n_samples^2]  f32 grad[2 n_samples^2]
+ *   f32 fields[n_samples*nv]                       (only if has_fields)
  *   u64 FNV-1a of every byte before it
  * FNV-1a maps each byte through a bijection of its state, so any change of
  * a single byte is always caught; the checksum guards against torn or
@@ -17,8 +17,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define FORMAT_VERSION 1
-#define HEADER_LEN (4 + 4 * 8 + 8 * 2)
+#define FORMAT_VERSION 2
+#define HEADER_LEN (4 + 4 * 9 + 8 * 2)
 #define CHECKSUM_LEN 8
 
 void msc_profile_free(msc_profile *p)
@@ -28,6 +28,7 @@ void msc_profile_free(msc_profile *p)
     free(p->samples);
     free(p->geo);
     free(p->fields);
+    free(p->grad);
     memset(p, 0, sizeof *p);
 }
 
@@ -62,6 +63,16 @@ static unsigned char *put_f64(unsigned char *o, double d)
     return put_u64(o, v);
 }
 
+static unsigned char *put_f32s(unsigned char *o, const float *f, size_t n)
+{
+    for (size_t i = 0; i < n; i++) {
+        uint32_t v;
+        memcpy(&v, &f[i], sizeof v);
+        o = put_u32(o, v);
+    }
+    return o;
+}
+
 static uint32_t get_u32(const unsigned char *b)
 {
     uint32_t v = 0;
@@ -90,7 +101,7 @@ static double get_f64(const unsigned char *b)
 static size_t image_len(uint64_t n_samples, uint64_t nv, int has_fields)
 {
     uint64_t n = HEADER_LEN + CHECKSUM_LEN + 4 * n_samples +
-                 8 * n_samples * n_samples;
+                 8 * n_samples * n_samples + 8 * n_samples * n_samples;
     if (has_fields) {
         uint64_t f = n_samples * nv; /* both < 2^32: no overflow */
         if (f > (UINT64_MAX - n) / 4)
@@ -126,18 +137,22 @@ int msc_profile_serialize(const msc_profile *p, unsigned char **buf,
     w = put_u32(w, (uint32_t)p->nv);
     w = put_u32(w, (uint32_t)p->nf);
     w = put_u32(w, p->fields != NULL);
+    w = put_u32(w, p->oriented && p->grad);
     w = put_f64(w, p->max_geodesic);
     w = put_f64(w, p->area);
     for (int i = 0; i < n; i++)
         w = put_u32(w, (uint32_t)p->samples[i]);
     for (size_t i = 0; i < (size_t)n * n; i++)
         w = put_f64(w, p->geo[i]);
+    /* A profile made without gradients is stored with all of them undefined
+     * (zero), which the orientation check reads as "no sign". */
+    if (p->grad)
+        w = put_f32s(w, p->grad, (size_t)n * n * 2);
+    else
+        for (size_t i = 0; i < (size_t)n * n * 2; i++)
+            w = put_u32(w, 0);
     if (p->fields)
-        for (size_t i = 0; i < (size_t)n * p->nv; i++) {
-            uint32_t v;
-            memcpy(&v, &p->fields[i], sizeof v);
-            w = put_u32(w, v);
-        }
+        w = put_f32s(w, p->fields, (size_t)n * p->nv);
     put_u64(w, fnv1a(o, (size_t)(w - o)));
     *buf = o;
     *len = total;
@@ -165,7 +180,7 @@ static int read_header(const unsigned char *b, size_t len, msc_profile *out,
                         MSC_ALGO_VERSION);
     uint32_t n_ext = get_u32(b + 12), n = get_u32(b + 16);
     uint32_t geod = get_u32(b + 20), nv = get_u32(b + 24), nf = get_u32(b + 28);
-    uint32_t hf = get_u32(b + 32);
+    uint32_t hf = get_u32(b + 32), oriented = get_u32(b + 36);
     if (n_ext < 2 || n_ext > MSC_MAX_EXT)
         return msc_fail(err, MSC_EINPUT, "profile image: n_ext %u not in "
                         "2..%d", n_ext, MSC_MAX_EXT);
@@ -178,9 +193,9 @@ static int read_header(const unsigned char *b, size_t len, msc_profile *out,
     if (nv < n || nv > INT32_MAX || nf < 1 || nf > INT32_MAX)
         return msc_fail(err, MSC_EINPUT, "profile image: mesh of %u vertices "
                         "and %u triangles cannot hold %u samples", nv, nf, n);
-    if (hf > 1)
-        return msc_fail(err, MSC_EINPUT, "profile image: fields flag %u not "
-                        "0 or 1", hf);
+    if (hf > 1 || oriented > 1)
+        return msc_fail(err, MSC_EINPUT, "profile image: fields flag %u or "
+                        "oriented flag %u not 0 or 1", hf, oriented);
     size_t want = image_len(n, nv, (int)hf);
     if (want != len)
         return msc_fail(err, MSC_EINPUT, "profile image: %zu bytes, but its "
@@ -191,8 +206,9 @@ static int read_header(const unsigned char *b, size_t len, msc_profile *out,
     out->geodesic = (msc_geodesic_method)geod;
     out->nv = (int)nv;
     out->nf = (int)nf;
-    out->max_geodesic = get_f64(b + 36);
-    out->area = get_f64(b + 44);
+    out->oriented = (int)oriented;
+    out->max_geodesic = get_f64(b + 40);
+    out->area = get_f64(b + 48);
     *has_fields = (int)hf;
     if (!(isfinite(out->max_geodesic) && out->max_geodesic > 0) ||
         !(isfinite(out->area) && out->area > 0))
@@ -200,6 +216,16 @@ static int read_header(const unsigned char *b, size_t len, msc_profile *out,
                         "area %g not positive and finite", out->max_geodesic,
                         out->area);
     return MSC_OK;
+}
+
+static const unsigned char *get_f32s(const unsigned char *r, float *f,
+                                     size_t n)
+{
+    for (size_t i = 0; i < n; i++, r += 4) {
+        uint32_t v = get_u32(r);
+        memcpy(&f[i], &v, sizeof v);
+    }
+    return r;
 }
 
 static int cmp_int(const void *a, const void *b)
@@ -234,6 +260,10 @@ static int check_contents(const msc_profile *p, msc_err *err)
                                 "matrix entry (%d, %d) = %g is not a "
                                 "distance", i, j, g);
         }
+    for (size_t i = 0; i < (size_t)n * n * 2; i++)
+        if (!(fabsf(p->grad[i]) <= 1.0f + 1e-5f))
+            return msc_fail(err, MSC_EINPUT, "profile image: gradient entry "
+                            "%zu is not a unit-vector component", i);
     if (p->fields)
         for (size_t i = 0; i < (size_t)n * p->nv; i++)
             if (!(p->fields[i] >= 0))
@@ -249,8 +279,10 @@ static int read_arrays(const unsigned char *b, msc_profile *out,
     size_t nf = has_fields ? (size_t)n * out->nv : 0;
     out->samples = malloc((size_t)n * sizeof *out->samples);
     out->geo = malloc((size_t)n * n * sizeof *out->geo);
+    out->grad = malloc((size_t)n * n * 2 * sizeof *out->grad);
     out->fields = has_fields ? malloc(nf * sizeof *out->fields) : NULL;
-    if (!out->samples || !out->geo || (has_fields && !out->fields))
+    if (!out->samples || !out->geo || !out->grad ||
+        (has_fields && !out->fields))
         return msc_fail(err, MSC_ENOMEM, "profile image: no memory for %d "
                         "samples", n);
     const unsigned char *r = b + HEADER_LEN;
@@ -263,10 +295,8 @@ static int read_arrays(const unsigned char *b, msc_profile *out,
     }
     for (size_t i = 0; i < (size_t)n * n; i++, r += 8)
         out->geo[i] = get_f64(r);
-    for (size_t i = 0; i < nf; i++, r += 4) {
-        uint32_t v = get_u32(r);
-        memcpy(&out->fields[i], &v, sizeof v);
-    }
+    r = get_f32s(r, out->grad, (size_t)n * n * 2);
+    get_f32s(r, out->fields, nf);
     return check_contents(out, err);
 }
 

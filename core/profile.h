@@ -13,7 +13,7 @@
 #include "mesh.h"
 
 /* Bump whenever profile contents for the same inputs would change. */
-#define MSC_ALGO_VERSION 1
+#define MSC_ALGO_VERSION 2
 #define MSC_MAX_EXT 10
 #define MSC_MAX_SAMPLES 2000
 
@@ -38,11 +38,19 @@ typedef struct msc_profile {
     double area;             /* surface area, mesh units squared */
     float *fields;           /* NULL, or n_samples*nv: distance from sample i to
                                 every vertex / max_geodesic (INFINITY if apart) */
+    int oriented;            /* 1 if the mesh could be wound consistently
+                                (msc_mesh_orient): grad is then meaningful */
+    float *grad;             /* n_samples*n_samples*2: at sample s, the unit
+                                tangent gradient of sample j's distance field
+                                at [(s*n_samples + j)*2] (orientation.h);
+                                NULL in profiles made without it */
 } msc_profile;
 
 /* Sec. 3: start at the vertex of maximum average geodesic distance, farthest-
  * point sampling to n_ext extremities, continued to n_samples dense samples;
- * geodesic matrix among them, normalized by the maximum geodesic distance. */
+ * geodesic matrix among them, normalized by the maximum geodesic distance;
+ * the mesh wound consistently outward and the gradient directions of the
+ * sample fields at the samples (orientation.h). */
 int msc_profile_compute(const msc_mesh *m, const msc_profile_params *p,
                         msc_profile *out, msc_err *err);
 

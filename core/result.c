@@ -1,15 +1,14 @@
-/* A multiple correspondence from a path: composing the M-1 chosen maps into
- * all M(M-1)/2 pairwise maps and pricing each (Sec. 5.1, Eqs. 1, 3 and 9).
- * Composition makes the maps consistent by construction; the prices are
- * those of the paper: each pair's composed extremity map evaluated by its own
- * dense matching (pair_price.h). Cost: O(M^2 N-hat^2) for composing and for
- * pair_D_composed, plus the matchings not already in the memo. */
+/* A multiple correspondence: its storage, the composition of a path's M-1
+ * chosen maps into all M(M-1)/2 pairwise maps (Sec. 5.1), and the scores of
+ * whatever maps it holds (D_iso, Eqs. 1 and 9; orientation). Composition
+ * makes the maps consistent by construction. Cost: O(M^2 N-hat^2). */
 #include "result.h"
 
 #include <stdlib.h>
 #include <string.h>
 
 #include "distortion.h"
+#include "orientation.h"
 #include "path_impl.h"
 
 int msc_npairs(int M)
@@ -32,8 +31,53 @@ void msc_result_free(msc_result *r)
     free(r->ext);
     free(r->dense);
     free(r->pair_D);
-    free(r->pair_D_composed);
+    free(r->pair_orient);
+    free(r->flip_suspect);
     memset(r, 0, sizeof *r);
+}
+
+int msc_result_alloc(msc_result *out, int M, int n_ext, int n_samples,
+                     int with_choice, msc_err *err)
+{
+    memset(out, 0, sizeof *out);
+    size_t np = (size_t)msc_npairs(M);
+    out->M = M;
+    out->n_ext = n_ext;
+    out->n_samples = n_samples;
+    out->choice = with_choice ? calloc((size_t)M, sizeof *out->choice) : NULL;
+    out->ext = calloc(np * n_ext, sizeof *out->ext);
+    out->dense = calloc(np * n_samples, sizeof *out->dense);
+    out->pair_D = calloc(np, sizeof *out->pair_D);
+    out->pair_orient = calloc(np, sizeof *out->pair_orient);
+    out->flip_suspect = calloc(np, 1);
+    if ((with_choice && !out->choice) || !out->ext || !out->dense ||
+        !out->pair_D || !out->pair_orient || !out->flip_suspect) {
+        msc_result_free(out);
+        return msc_fail(err, MSC_ENOMEM, "out of memory for %zu pairwise "
+                        "maps of %d samples", np, n_samples);
+    }
+    return MSC_OK;
+}
+
+void msc_result_score(const msc_profile *const *P, msc_result *out)
+{
+    int M = out->M, ns = out->n_samples, np = msc_npairs(M);
+    double sum = 0, path_sum = 0;
+    for (int k = 0; k < M - 1; k++)
+        for (int l = k + 1; l < M; l++) {
+            int p = msc_pair_index(M, k, l);
+            const int *map = out->dense + (size_t)p * ns;
+            out->pair_D[p] = msc_diso_map(P[k]->geo, P[l]->geo, map, ns);
+            out->pair_orient[p] = msc_orientation_score(P[k], P[l], map);
+            out->flip_suspect[p] = out->pair_orient[p] < MSC_ORIENT_FLIP_BELOW;
+        }
+    /* Summed in pair order, so every method's D is computed the same way. */
+    for (int p = 0; p < np; p++)
+        sum += out->pair_D[p];
+    for (int m = 0; m < M - 1; m++)
+        path_sum += out->pair_D[msc_pair_index(M, m, m + 1)];
+    out->D = sum / np;
+    out->D_tilde = path_sum / (M - 1);
 }
 
 /* All rows (k, l) of a pairwise-map array (n ints per row, pair order):
@@ -85,63 +129,13 @@ int msc_path_price(const msc_pair_graph *G, int M, const int *choice,
     return MSC_OK;
 }
 
-int msc_result_build(const msc_profile *const *P, const msc_pair_graph *G,
-                     int M, const int *choice, msc_prices *pm, int nthreads,
-                     msc_result *out, msc_err *err)
+void msc_result_compose(const msc_pair_graph *G, int M, const int *choice,
+                        msc_result *out)
 {
-    memset(out, 0, sizeof *out);
-    int ne = P[0]->n_ext, ns = P[0]->n_samples, np = msc_npairs(M);
-    out->M = M;
-    out->n_ext = ne;
-    out->n_samples = ns;
-    out->choice = malloc((size_t)(M - 1) * sizeof *out->choice);
-    out->ext = malloc((size_t)np * ne * sizeof *out->ext);
-    out->dense = malloc((size_t)np * ns * sizeof *out->dense);
-    out->pair_D = malloc((size_t)np * sizeof *out->pair_D);
-    out->pair_D_composed = malloc((size_t)np * sizeof *out->pair_D_composed);
-    int *ident = malloc((size_t)ns * sizeof *ident);
-    if (!out->choice || !out->ext || !out->dense || !out->pair_D ||
-        !out->pair_D_composed || !ident) {
-        free(ident);
-        msc_result_free(out);
-        return msc_fail(err, MSC_ENOMEM,
-                        "path: out of memory for %d pairwise maps of %d samples",
-                        np, ns);
-    }
-    memcpy(out->choice, choice, (size_t)(M - 1) * sizeof *choice);
+    if (out->choice)
+        memcpy(out->choice, choice, (size_t)(M - 1) * sizeof *choice);
     msc_path_compose_ext(G, M, choice, out->ext);
-    compose_rows(G, M, choice, ns, 1, out->dense);
-    for (int i = 0; i < ns; i++)
-        ident[i] = i;
-    for (int k = 0; k < M - 1; k++)
-        for (int l = k + 1; l < M; l++) {
-            int p = msc_pair_index(M, k, l);
-            out->pair_D_composed[p] = msc_diso(P[k]->geo, ns, P[l]->geo, ns,
-                                               ident, out->dense + (size_t)p * ns,
-                                               ns);
-        }
-    free(ident);
-
-    int rc = MSC_OK;
-    for (int k = 0; k < M - 1 && !rc; k++)
-        for (int l = k + 2; l < M && !rc; l++)
-            rc = msc_prices_want(pm, k, l,
-                                 out->ext + (size_t)msc_pair_index(M, k, l) * ne,
-                                 err);
-    if (!rc)
-        rc = msc_prices_settle(pm, nthreads, err);
-    if (!rc)
-        rc = msc_path_price(G, M, choice, out->ext, pm, out->pair_D, &out->D,
-                            err);
-    if (rc) {
-        msc_result_free(out);
-        return rc;
-    }
-    double path_sum = 0;
-    for (int m = 0; m < M - 1; m++)
-        path_sum += out->pair_D[msc_pair_index(M, m, m + 1)];
-    out->D_tilde = path_sum / (M - 1);
-    return MSC_OK;
+    compose_rows(G, M, choice, out->n_samples, 1, out->dense);
 }
 
 int msc_result_from_path(const msc_profile *const *P,
@@ -160,11 +154,10 @@ int msc_result_from_path(const msc_profile *const *P,
                             "path: choice %d for pair %d-%d is out of range "
                             "(the pair graph has %d candidates)",
                             choice[m], m, m + 1, G[m].n);
-    msc_prices *pm;
-    rc = msc_prices_new(P, M, &pm, err);
-    if (rc)
+    if ((rc = msc_result_alloc(out, M, P[0]->n_ext, P[0]->n_samples, 1,
+                               err)))
         return rc;
-    rc = msc_result_build(P, G, M, choice, pm, 1, out, err);
-    msc_prices_free(pm);
-    return rc;
+    msc_result_compose(G, M, choice, out);
+    msc_result_score(P, out);
+    return MSC_OK;
 }

@@ -9,30 +9,28 @@
 #include "graph.h"
 #include "profile.h"
 
-/* The maps in ext and dense are compositions of the path's consecutive maps,
- * so they are perfectly consistent (k -> l -> m equals k -> m).
+/* The maps in ext and dense are consistent (k -> l -> m equals k -> m):
+ * compositions of the path's consecutive maps, or maps through one
+ * synchronized universe (sync.h).
  *
- * pair_D is the paper's D(psi_kl) (Eq. 3): D_iso of the dense map that the
- * Sec. 4.2 matching (outlier cut, cost matrix, assignment) gives for the
- * composed EXTREMITY map ext of the pair. That dense map is not stored: the
- * one in dense (the composition of the path's dense maps) can differ from it,
- * because the dense samples of two shapes are not corresponding points and
- * every composition step displaces them a little. pair_D_composed prices the
- * stored dense map instead (D_iso of dense), which shows that drift. For a
- * consecutive pair (k, k+1) pair_D is the chosen candidate's D; so is
- * pair_D_composed when the pair graph comes from msc_graph_pair (whose D is
- * msc_dense_map's, of the candidate's own dense map). */
+ * pair_D is D_iso (Eq. 2, over the N-hat samples) of exactly the dense map
+ * stored for the pair, so D, their mean, is the distortion of what is
+ * returned. (Stage 3 may have chosen the path by other prices, e.g. Eq. 3's
+ * fresh matching of each composed extremity map; those stay internal.) */
 typedef struct msc_result {
     int M, n_ext, n_samples;
-    int *choice;    /* M-1: index into the candidates of pair graph m (m -> m+1) */
+    int *choice;    /* M-1: index into the candidates of pair graph m (m -> m+1);
+                       NULL when no path was chosen (method sync) */
     int *ext;       /* npairs*n_ext: for pair p = (k, l), k < l, extremity i of
                        shape k -> extremity ext[p*n_ext + i] of shape l */
     int *dense;     /* npairs*n_samples: likewise for dense samples */
-    double *pair_D; /* npairs: D(psi_kl), Eq. 3 on the composed extremity map */
-    double *pair_D_composed; /* npairs: D_iso of the dense map in dense; may be
-                                NULL in results not made by this library */
+    double *pair_D; /* npairs: D_iso of the pair's dense map */
+    double *pair_orient;        /* npairs: msc_orientation_score of the dense
+                                   map; NAN where the check is off */
+    unsigned char *flip_suspect; /* npairs: 1 if pair_orient is below
+                                   MSC_ORIENT_FLIP_BELOW */
     double D;       /* Eq. 1: mean of pair_D */
-    double D_tilde; /* Eq. 9: mean of pair_D over the M-1 pairs of the path */
+    double D_tilde; /* Eq. 9: mean of pair_D over the M-1 pairs (m, m+1) */
 } msc_result;
 
 /* Number of pairs k < l among M shapes, and the index of pair (k, l) in the
@@ -41,12 +39,18 @@ int msc_npairs(int M);
 int msc_pair_index(int M, int k, int l);
 
 /* Fills out from a path (choice, M-1 entries): composes the chosen maps into
- * all M(M-1)/2 pairwise maps and prices each pair (pair_D by a dense matching
- * of its composed extremity map, one O(N-hat^3) assignment per
- * non-consecutive pair; pair_D_composed by D_iso, O(N-hat^2)). */
+ * all M(M-1)/2 pairwise maps and scores them (msc_result_score). */
 int msc_result_from_path(const msc_profile *const *P,
                          const msc_pair_graph *G, int M, const int *choice,
                          msc_result *out, msc_err *err);
+
+/* Allocates out for M shapes (choice too if with_choice), zeroed. */
+int msc_result_alloc(msc_result *out, int M, int n_ext, int n_samples,
+                     int with_choice, msc_err *err);
+
+/* pair_D, pair_orient, flip_suspect, D and D_tilde from the maps in out.
+ * O(M^2 N-hat^2). */
+void msc_result_score(const msc_profile *const *P, msc_result *out);
 
 void msc_result_free(msc_result *r);
 

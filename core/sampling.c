@@ -16,6 +16,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "mesh_orient.h"
+#include "orientation.h"
+
 /* Sources used to approximate the average geodesic distance function. */
 #define START_SOURCES 16
 /* Working memory bound: one double distance field per sample is kept until
@@ -211,6 +214,21 @@ static int fill_fields(msc_profile *out, const double *F, msc_err *err)
     return MSC_OK;
 }
 
+/* The gradient directions of every sample field at every sample, on the
+ * mesh as wound by msc_profile_compute (consistently outward when it could
+ * be; a non-orientable mesh keeps them in its own winding, unused). */
+static int fill_grad(const msc_mesh *m, msc_profile *out, const double *F,
+                     msc_err *err)
+{
+    size_t n = (size_t)out->n_samples;
+    out->grad = malloc(n * n * 2 * sizeof *out->grad);
+    if (!out->grad)
+        return msc_fail(err, MSC_ENOMEM, "profile: no memory for %zu "
+                        "gradients", n * n);
+    return msc_sample_gradients(m, m->tri, out->samples, out->n_samples, F,
+                                out->grad, err);
+}
+
 /* Cost: k = min(16, reachable) start-search solves plus n_samples solves,
  * minus any sample whose source the start search already solved. */
 static int compute(sampler *s, const msc_profile_params *p, msc_profile *out,
@@ -265,7 +283,8 @@ static int compute(sampler *s, const msc_profile_params *p, msc_profile *out,
         goto done;
     }
     fill_geo(out, dense.fields, nv);
-    if (p->keep_fields)
+    rc = fill_grad(m, out, dense.fields, err);
+    if (!rc && p->keep_fields)
         rc = fill_fields(out, dense.fields, err);
 done:
     free(work);
@@ -295,14 +314,26 @@ int msc_profile_compute(const msc_mesh *m, const msc_profile_params *p,
         return msc_fail(err, MSC_ENOMEM, "profile: no memory for %d samples",
                         p->n_samples);
     }
-    sampler s = {.m = m};
-    s.solver = msc_geodesic_new(m, p->geodesic, err);
-    if (!s.solver) {
+    /* Everything is computed on the consistently wound copy, so that a
+     * file's face winding changes nothing (geodesics included). */
+    msc_mesh wound = *m;
+    wound.tri = malloc((size_t)m->nf * 3 * sizeof *wound.tri);
+    if (!wound.tri) {
         msc_profile_free(out);
-        return err && err->code ? err->code : MSC_EINTERNAL;
+        return msc_fail(err, MSC_ENOMEM, "profile: no memory for %d "
+                        "triangles", m->nf);
     }
-    rc = compute(&s, p, out, err);
+    rc = msc_mesh_orient(m, wound.tri, &out->oriented, err);
+    sampler s = {.m = &wound};
+    if (!rc) {
+        s.solver = msc_geodesic_new(&wound, p->geodesic, err);
+        if (!s.solver)
+            rc = err && err->code ? err->code : MSC_EINTERNAL;
+    }
+    if (!rc)
+        rc = compute(&s, p, out, err);
     msc_geodesic_free(s.solver);
+    free(wound.tri);
     if (rc)
         msc_profile_free(out);
     return rc;

@@ -4,7 +4,7 @@
 set -eu
 pkgs="build-essential g++ make pkg-config libopenmesh-dev libprotobuf-c-dev
 protobuf-c-compiler libsqlite3-dev libjansson-dev nettle-dev libcmocka-dev
-python3"
+python3 libarpack2-dev"
 missing=""
 for p in $pkgs; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"

@@ -4,8 +4,17 @@
 #include "pbconv.h"
 
 #include <limits.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
+
+/* The wire enums mirror the core's by value. */
+_Static_assert((int)MSC__METHOD__SYNC == (int)MSC_METHOD_SYNC &&
+               (int)MSC__METHOD__DP == (int)MSC_METHOD_DP,
+               "Method mirrors msc_method");
+_Static_assert((int)MSC__VARIANT__PAPER == (int)MSC_VARIANT_PAPER &&
+               (int)MSC__VARIANT__REFINED == (int)MSC_VARIANT_REFINED,
+               "Variant mirrors msc_variant");
 
 static int clamp_int(uint32_t v)
 {
@@ -17,8 +26,10 @@ void pbconv_params_to_core(const Msc__Params *in, msc_params *out)
     msc_params_default(out);
     if (!in)
         return;
+    out->variant = (msc_variant)in->variant;
     out->n_ext = clamp_int(in->extremities);
-    out->n_samples = clamp_int(in->samples);
+    out->n_samples = in->has_samples ? clamp_int(in->samples)
+                                     : msc_variant_default_samples(out->variant);
     out->keep = clamp_int(in->keep);
     out->method = (msc_method)in->method;
     out->geodesic = (msc_geodesic_method)in->geodesic;
@@ -31,7 +42,8 @@ Msc__Params *pbconv_params_from_core(const msc_params *p)
         return NULL;
     msc__params__init(m);
     m->has_extremities = m->has_samples = m->has_keep = 1;
-    m->has_method = m->has_geodesic = 1;
+    m->has_method = m->has_geodesic = m->has_variant = 1;
+    m->variant = (Msc__Variant)p->variant;
     m->extremities = (uint32_t)p->n_ext;
     m->samples = (uint32_t)p->n_samples;
     m->keep = (uint32_t)p->keep;
@@ -105,6 +117,8 @@ static void parts_fill(result_parts *r, const pbconv_job *j)
         s->n_samples = (size_t)NH;
         s->extremities = ids;
         s->n_extremities = (size_t)N;
+        s->has_oriented = 1;
+        s->oriented = j->P[m]->oriented != 0;
         ids = copy_ids(ids, j->P[m]->samples, NH);
         r->shape_ptrs[m] = s;
     }
@@ -131,6 +145,10 @@ static void parts_fill(result_parts *r, const pbconv_job *j)
             pm->n_samples = (size_t)NH;
             ids = copy_ids(ids, res->dense + (size_t)pi * NH, NH);
             pm->distortion = res->pair_D[pi];
+            pm->has_orientation = !isnan(res->pair_orient[pi]);
+            pm->orientation = pm->has_orientation ? res->pair_orient[pi] : 0;
+            pm->has_flip_suspect = 1;
+            pm->flip_suspect = res->flip_suspect[pi] != 0;
             r->pair_ptrs[pi] = pm;
         }
 }

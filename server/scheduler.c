@@ -117,29 +117,11 @@ static int run_stages(job_run *r, msc_result *res, msc_timing *t,
     mscd_log(r->job->id, "stage 1 done: %d of %d profiles from the cache",
              count_hits(r), M);
     double t1 = mscd_mono();
-    msc_pair_graph *G = calloc((size_t)M - 1, sizeof *G);
-    if (!G)
-        return msc_fail(err, MSC_ENOMEM, "no memory for %d pair graphs",
-                        M - 1);
-    set_progress(r, MSC_STAGE_GRAPH, 0, M - 1);
-    rc = msc_graph_all(r->P, M, p->keep, workers, &r->prog, G, err);
-    if (rc) {
-        free(G);
-        if (rc != MSC_ECANCELLED)
-            msc_err_prefix(err, "stage 2 (pair graphs)");
-        return rc;
-    }
-    double t2 = mscd_mono();
-    set_progress(r, MSC_STAGE_PATH, 0, 0);
-    rc = msc_path_solve(p->method, r->P, G, M, workers, &r->prog, res, err);
-    for (int i = 0; i < M - 1; i++)
-        msc_pair_graph_free(&G[i]);
-    free(G);
+    rc = msc_match(r->P, M, p, workers, &r->prog, res, t, err);
     if (rc && rc != MSC_ECANCELLED)
-        msc_err_prefix(err, "stage 3 (path, %s)", msc_method_name(p->method));
+        msc_err_prefix(err, "stages 2-3 (%s, %s)", msc_method_name(p->method),
+                       msc_variant_name(p->variant));
     t->profile_s = t1 - t0;
-    t->graph_s = t2 - t1;
-    t->path_s = mscd_mono() - t2;
     return rc;
 }
 
@@ -268,9 +250,10 @@ static void run_job(scheduler *s, const char *id)
     msc_result res = {0};
     msc_timing t = {0};
     if (!rc) {
-        mscd_log(id, "running: %d shapes, N=%d N-hat=%d R=%d, %s, %s, %d "
-                 "workers", M, job.params.n_ext, job.params.n_samples,
+        mscd_log(id, "running: %d shapes, N=%d N-hat=%d R=%d, %s, %s, %s, "
+                 "%d workers", M, job.params.n_ext, job.params.n_samples,
                  job.params.keep, msc_method_name(job.params.method),
+                 msc_variant_name(job.params.variant),
                  msc_geodesic_name(job.params.geodesic), s->cfg.workers);
         r.pp = (msc_profile_params){.n_ext = job.params.n_ext,
                                     .n_samples = job.params.n_samples,

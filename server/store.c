@@ -14,7 +14,7 @@ struct store {
     pthread_mutex_t mu;
 };
 
-#define SCHEMA_VERSION 1
+#define SCHEMA_VERSION 2
 
 static const char SCHEMA[] =
     "CREATE TABLE IF NOT EXISTS meshes("
@@ -32,7 +32,7 @@ static const char SCHEMA[] =
     " profiles_hit INTEGER NOT NULL DEFAULT 0,"
     " profiles_computed INTEGER NOT NULL DEFAULT 0,"
     " t_profile REAL NOT NULL DEFAULT 0, t_graph REAL NOT NULL DEFAULT 0,"
-    " t_path REAL NOT NULL DEFAULT 0);"
+    " t_path REAL NOT NULL DEFAULT 0, variant INTEGER NOT NULL DEFAULT 0);"
     "CREATE INDEX IF NOT EXISTS jobs_by_state ON jobs(state, seq);"
     "CREATE TABLE IF NOT EXISTS job_shapes("
     " job TEXT NOT NULL REFERENCES jobs(id),"
@@ -43,7 +43,12 @@ static const char SCHEMA[] =
 static const char JOB_COLS[] =
     "id, name, state, n_ext, n_samples, keep, method, geodesic, shapes,"
     " stage, done, total, error, submitted, started, finished,"
-    " profiles_hit, profiles_computed, t_profile, t_graph, t_path";
+    " profiles_hit, profiles_computed, t_profile, t_graph, t_path, variant";
+
+/* Schema 1 had no variant: its jobs ran before variants existed, closest to
+ * today's paper variant. */
+static const char MIGRATE_1_2[] =
+    "ALTER TABLE jobs ADD COLUMN variant INTEGER NOT NULL DEFAULT 1;";
 
 static int db_fail(store *s, msc_err *err, const char *what)
 {
@@ -195,7 +200,11 @@ int store_open(const char *path, store **out, msc_err *err)
     int v = found ? sqlite3_column_int(st, 0) : -1;
     sqlite3_finalize(st);
     if (!rc) {
-        if (v == 0) {
+        if (v == 1) {
+            rc = exec(s, MIGRATE_1_2, err);
+            v = 0; /* then stamp the current version */
+        }
+        if (!rc && v == 0) {
             char sql[64];
             snprintf(sql, sizeof sql, "PRAGMA user_version=%d",
                      SCHEMA_VERSION);
@@ -271,6 +280,7 @@ static void read_job(sqlite3_stmt *st, void *row)
     j->params.keep = sqlite3_column_int(st, 5);
     j->params.method = (msc_method)sqlite3_column_int(st, 6);
     j->params.geodesic = (msc_geodesic_method)sqlite3_column_int(st, 7);
+    j->params.variant = (msc_variant)sqlite3_column_int(st, 21);
     j->shapes = sqlite3_column_int(st, 8);
     j->stage = sqlite3_column_int(st, 9);
     j->done = sqlite3_column_int(st, 10);
@@ -373,10 +383,11 @@ static int create_job_locked(store *s, const char *name, const msc_params *p,
     const sql_arg job[] = {arg_text(name && *name ? name : NULL),
                            arg_int(p->n_ext), arg_int(p->n_samples),
                            arg_int(p->keep), arg_int(p->method),
-                           arg_int(p->geodesic), arg_int(M), arg_real(now)};
+                           arg_int(p->geodesic), arg_int(M), arg_real(now),
+                           arg_int(p->variant)};
     int rc = write_args(s, "INSERT INTO jobs(name, state, n_ext, n_samples,"
-                        " keep, method, geodesic, shapes, submitted)"
-                        " VALUES(?,0,?,?,?,?,?,?,?)", job,
+                        " keep, method, geodesic, shapes, submitted, variant)"
+                        " VALUES(?,0,?,?,?,?,?,?,?,?)", job,
                         sizeof job / sizeof *job, NULL, err);
     if (rc)
         return rc;

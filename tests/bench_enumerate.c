@@ -95,7 +95,7 @@ static void bench_dense(int ne, int ns)
     msc_pair_graph g;
     t0 = now();
     for (int r = 0; r < REPS; r++) {
-        msc_graph_pair(&a, &b, R, &g, &err);
+        msc_graph_pair(&a, &b, R, NULL, &g, &err);
         msc_pair_graph_free(&g);
     }
     double t_graph = (now() - t0) / REPS;

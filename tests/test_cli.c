@@ -129,6 +129,11 @@ static void test_usage(void **state)
     run_client(&r, (const char *[]){"submit", "--help", NULL});
     assert_int_equal(r.rc, 0);
     assert_non_null(strstr(r.out, "--extremities N"));
+    assert_non_null(strstr(r.out, "  --samples N          dense samples per shape, N-hat (default 100;\n"
+                                  "                       50 with --variant paper)\n"));
+    assert_non_null(strstr(r.out, "  --method M           sync, dp, sequential or exhaustive "
+                                  "(default sync)\n"));
+    assert_non_null(strstr(r.out, "  --variant V          refined (default: "));
     run_client(&r, (const char *[]){"fetch", "--help", NULL});
     assert_int_equal(r.rc, 0);
     assert_non_null(strstr(r.out, "--format json|csv"));
@@ -142,6 +147,8 @@ static void test_usage(void **state)
         (const char *[]){"submit", NULL},
         (const char *[]){"submit", "--keep", "many", "a.ply", NULL},
         (const char *[]){"submit", "--method", "greedy", "a.ply", NULL},
+        (const char *[]){"submit", "--variant", "fancy", "a.ply", NULL},
+        (const char *[]){"submit", "--variant", "sync", "a.ply", NULL},
         (const char *[]){"submit", "--geodesic", "heat", "a.ply", NULL},
         (const char *[]){"submit", "--bogus", "a.ply", NULL},
         (const char *[]){"fetch", "j-1", "--format", "xml", NULL},
@@ -156,6 +163,12 @@ static void test_usage(void **state)
         assert_string_equal(r.out, "");
         assert_non_null(strstr(r.err, "msc-client"));
     }
+    run_client(&r, (const char *[]){"submit", "--method", "greedy", "a.ply", NULL});
+    assert_string_equal(r.err, "msc-client submit: --method: 'greedy' is not sync, dp, "
+                               "sequential or exhaustive\nTry 'msc-client submit --help'.\n");
+    run_client(&r, (const char *[]){"submit", "--variant", "fancy", "a.ply", NULL});
+    assert_string_equal(r.err, "msc-client submit: --variant: 'fancy' is not refined or "
+                               "paper\nTry 'msc-client submit --help'.\n");
 }
 
 static void test_connect_refused(void **state)
@@ -241,7 +254,40 @@ static void test_submit_uploads_only_missing(void **state)
     assert_true(s->params->has_method && s->params->method == MSC__METHOD__SEQUENTIAL);
     assert_false(s->params->has_samples);
     assert_false(s->params->has_geodesic);
+    assert_false(s->params->has_variant); /* unset: the server's default */
     fake_mscd_free(f);
+}
+
+/* --method sync and --variant refined|paper reach the request as given. */
+static void test_submit_method_and_variant(void **state)
+{
+    (void)state;
+    char *a = write_file("a.ply", "A"), *b = write_file("b.ply", "B");
+    static const struct {
+        const char *method, *variant;
+        Msc__Method m;
+        Msc__Variant v;
+    } cases[] = {
+        {"sync", "refined", MSC__METHOD__SYNC, MSC__VARIANT__REFINED},
+        {"dp", "paper", MSC__METHOD__DP, MSC__VARIANT__PAPER},
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        fake_mscd *f = fake_mscd_new();
+        fake_mscd_hello(f, 1, 0);
+        fake_mscd_missing(f, NULL, 0);
+        fake_mscd_submit(f, "j-3");
+        run r;
+        run_on(f, &r, (const char *[]){"submit", "--method", cases[k].method, "--variant",
+                                       cases[k].variant, a, b, NULL});
+        assert_int_equal(r.rc, 0);
+        assert_string_equal(r.out, "j-3\n");
+        assert_int_equal(fake_mscd_nrequests(f), 3);
+        const Msc__Params *p = fake_mscd_request(f, 2)->submit->params;
+        assert_true(p->has_method && p->method == cases[k].m);
+        assert_true(p->has_variant && p->variant == cases[k].v);
+        assert_false(p->has_samples);
+        fake_mscd_free(f);
+    }
 }
 
 /* --wait: plain progress lines on a non-terminal, one per change; a failed
@@ -424,8 +470,13 @@ static void test_fetch(void **state)
     assert_string_equal(r.out, "");
     char text[4096];
     slurp(out, text, sizeof text);
-    assert_true(starts_with(text, "from,to,kind,index,vertex_from,vertex_to\n0,1,extremity,0,4,11\n"));
-    assert_int_equal(count_lines(text), 16);
+    assert_true(starts_with(text, "# pair from,to,distortion,orientation,flip_suspect\n"
+                                  "# pair 0,1,0.125,,0\n"
+                                  "# pair 0,2,0.1,,0\n"
+                                  "# pair 1,2,0.333333333,,0\n"
+                                  "from,to,kind,index,vertex_from,vertex_to\n"
+                                  "0,1,extremity,0,4,11\n"));
+    assert_int_equal(count_lines(text), 20);
     DIR *d = opendir(workdir);
     assert_non_null(d);
     for (struct dirent *e; (e = readdir(d));)
@@ -522,6 +573,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_connect_refused),
         cmocka_unit_test(test_missing_file_before_network),
         cmocka_unit_test(test_submit_uploads_only_missing),
+        cmocka_unit_test(test_submit_method_and_variant),
         cmocka_unit_test(test_submit_wait_failed),
         cmocka_unit_test(test_wait_done),
         cmocka_unit_test(test_upload_refused),

@@ -358,6 +358,8 @@ static void test_submit_round_trip(void **state)
     params.extremities = 4;
     params.has_method = 1;
     params.method = MSC__METHOD__EXHAUSTIVE;
+    params.has_variant = 1;
+    params.variant = MSC__VARIANT__PAPER;
     fake_mscd *f = fake_mscd_new();
     fake_mscd_submit(f, "j-000042");
     fake_mscd_submit(f, "j-000043");
@@ -386,6 +388,8 @@ static void test_submit_round_trip(void **state)
     assert_int_equal(s->params->extremities, 4);
     assert_true(s->params->has_method);
     assert_int_equal(s->params->method, MSC__METHOD__EXHAUSTIVE);
+    assert_true(s->params->has_variant);
+    assert_int_equal(s->params->variant, MSC__VARIANT__PAPER);
     assert_false(s->params->has_samples); /* unset: the server's default */
     assert_false(s->params->has_keep);
     assert_false(s->params->has_geodesic);
@@ -443,7 +447,13 @@ static void test_status_round_trip(void **state)
     assert_int_equal(out->done, 2);
     assert_int_equal(out->total, 5);
     assert_int_equal(out->profiles_hit, 3);
-    assert_int_equal(out->params->samples, 50); /* proto default */
+    /* samples has no proto default (the server picks it by variant); the
+     * others take theirs */
+    assert_false(out->params->has_samples);
+    assert_int_equal(out->params->samples, 0);
+    assert_int_equal(out->params->extremities, 6);
+    assert_int_equal(out->params->method, MSC__METHOD__SYNC);
+    assert_int_equal(out->params->variant, MSC__VARIANT__REFINED);
     msc__job_status__free_unpacked(out, NULL);
     finish(f, c);
     const Msc__Request *q = fake_mscd_request(f, 0);
@@ -639,6 +649,14 @@ static void test_fetch_round_trip(void **state)
     (void)state;
     result_fixture fx;
     result_fixture_init(&fx);
+    fx.params.has_variant = 1;
+    fx.params.variant = MSC__VARIANT__PAPER;
+    fx.shape[1].has_oriented = 1;
+    fx.shape[1].oriented = 0;
+    fx.pair[0].has_orientation = 1;
+    fx.pair[0].orientation = 0.25;
+    fx.pair[0].has_flip_suspect = 1;
+    fx.pair[0].flip_suspect = 1;
     fake_mscd *f = fake_mscd_new();
     fake_mscd_fetch(f, &fx.r);
     msc_client *c = client_on(f);
@@ -653,6 +671,16 @@ static void test_fetch_round_trip(void **state)
     assert_true(r->pairs[2]->distortion == 1.0 / 3.0);
     assert_true(r->timing->path_s == 0.0625);
     assert_int_equal(r->params->method, MSC__METHOD__SEQUENTIAL);
+    assert_true(r->params->has_variant);
+    assert_int_equal(r->params->variant, MSC__VARIANT__PAPER);
+    assert_false(r->shapes[0]->has_oriented);
+    assert_true(r->shapes[1]->has_oriented);
+    assert_false(r->shapes[1]->oriented);
+    assert_true(r->pairs[0]->has_orientation);
+    assert_true(r->pairs[0]->orientation == 0.25);
+    assert_true(r->pairs[0]->has_flip_suspect && r->pairs[0]->flip_suspect);
+    assert_false(r->pairs[1]->has_orientation);
+    assert_false(r->pairs[1]->has_flip_suspect);
     msc__result__free_unpacked(r, NULL);
     finish(f, c);
     assert_string_equal(fake_mscd_request(f, 0)->fetch->job_id, "job-7");
@@ -969,7 +997,14 @@ static void test_text_helpers(void **state)
                         "dijkstra");
     assert_string_equal(msc_client_enum_name(&msc__stage__descriptor, 2, "STAGE_", b, sizeof b),
                         "graph");
-    assert_null(msc_client_enum_name(&msc__method__descriptor, 3, NULL, b, sizeof b));
+    assert_string_equal(msc_client_enum_name(&msc__method__descriptor, 3, NULL, b, sizeof b),
+                        "sync");
+    assert_null(msc_client_enum_name(&msc__method__descriptor, 4, NULL, b, sizeof b));
+    assert_string_equal(msc_client_enum_name(&msc__variant__descriptor, 0, NULL, b, sizeof b),
+                        "refined");
+    assert_string_equal(msc_client_enum_name(&msc__variant__descriptor, 1, NULL, b, sizeof b),
+                        "paper");
+    assert_null(msc_client_enum_name(&msc__variant__descriptor, 2, NULL, b, sizeof b));
 }
 
 int main(void)

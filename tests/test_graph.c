@@ -44,7 +44,7 @@ static void test_candidates(void **state)
     make_pair(&rng, NE, NS, &a, &b, inv);
     msc_pair_graph g;
     msc_err err;
-    assert_int_equal(msc_graph_pair(&a, &b, R, &g, &err), MSC_OK);
+    assert_int_equal(msc_graph_pair(&a, &b, R, NULL, &g, &err), MSC_OK);
     assert_int_equal(g.n, R);
     assert_int_equal(g.n_ext, NE);
     assert_int_equal(g.n_samples, NS);
@@ -84,7 +84,7 @@ static void test_fewer_maps_than_r(void **state)
     make_pair(&rng, NE, NS, &a, &b, inv);
     msc_pair_graph g;
     msc_err err;
-    assert_int_equal(msc_graph_pair(&a, &b, 16, &g, &err), MSC_OK);
+    assert_int_equal(msc_graph_pair(&a, &b, 16, NULL, &g, &err), MSC_OK);
     assert_int_equal(g.n, 6);
     for (int i = 1; i < g.n; i++)
         assert_true(g.c[i - 1].map.d_iso <= g.c[i].map.d_iso);
@@ -105,19 +105,19 @@ static void test_errors(void **state)
     assert_int_equal(msc_fake_profile(pts, 4, 11, &c), 0);
     msc_pair_graph g;
     msc_err err;
-    assert_int_equal(msc_graph_pair(&a, &b, 4, &g, &err), MSC_EINPUT);
+    assert_int_equal(msc_graph_pair(&a, &b, 4, NULL, &g, &err), MSC_EINPUT);
     assert_non_null(strstr(err.msg, "4 and 5 extremities"));
     assert_int_equal(g.n, 0);
     assert_null(g.c);
-    assert_int_equal(msc_graph_pair(&a, &c, 4, &g, &err), MSC_EINPUT);
+    assert_int_equal(msc_graph_pair(&a, &c, 4, NULL, &g, &err), MSC_EINPUT);
     assert_non_null(strstr(err.msg, "12 and 11 dense samples"));
-    assert_int_equal(msc_graph_pair(&a, &a, 0, &g, &err), MSC_EINPUT);
+    assert_int_equal(msc_graph_pair(&a, &a, 0, NULL, &g, &err), MSC_EINPUT);
     assert_non_null(strstr(err.msg, "R = 0"));
-    assert_int_equal(msc_graph_pair(&a, NULL, 4, &g, &err), MSC_EINPUT);
-    assert_int_equal(msc_graph_pair(&a, &a, 4, NULL, &err), MSC_EINPUT);
+    assert_int_equal(msc_graph_pair(&a, NULL, 4, NULL, &g, &err), MSC_EINPUT);
+    assert_int_equal(msc_graph_pair(&a, &a, 4, NULL, NULL, &err), MSC_EINPUT);
     /* a failure in a candidate's dense map frees everything */
     a.geo[5 * 12 + 7] = -INFINITY; /* a dense sample, not an extremity */
-    assert_int_equal(msc_graph_pair(&a, &a, 4, &g, &err), MSC_EINPUT);
+    assert_int_equal(msc_graph_pair(&a, &a, 4, NULL, &g, &err), MSC_EINPUT);
     assert_non_null(strstr(err.msg, "candidate 0"));
     assert_null(g.c);
     msc_fake_profile_free(&a);

@@ -24,9 +24,10 @@ static void test_defaults(void **state)
     msc_params p;
     msc_params_default(&p);
     assert_int_equal(p.n_ext, 6);
-    assert_int_equal(p.n_samples, 50);
+    assert_int_equal(p.n_samples, 100);
     assert_int_equal(p.keep, 16);
-    assert_int_equal(p.method, MSC_METHOD_DP);
+    assert_int_equal(p.method, MSC_METHOD_SYNC);
+    assert_int_equal(p.variant, MSC_VARIANT_REFINED);
     assert_int_equal(p.geodesic, MSC_GEODESIC_FMM);
     msc_err err = {0};
     assert_int_equal(msc_params_check(&p, 71, &err), MSC_OK);
@@ -128,12 +129,12 @@ static void test_graph_all(void **state)
     msc_pair_graph want[NS - 1], got[NS - 1];
     msc_err err = {0};
     for (int i = 0; i + 1 < NS; i++)
-        assert_int_equal(msc_graph_pair(P[i], P[i + 1], 5, &want[i], &err),
+        assert_int_equal(msc_graph_pair(P[i], P[i + 1], 5, NULL, &want[i], &err),
                          MSC_OK);
     for (int nt = 1; nt <= 2; nt++) {
         counter c = {0};
         msc_progress prog = {count_progress, &c};
-        assert_int_equal(msc_graph_all(P, NS, 5, nt, &prog, got, &err), MSC_OK);
+        assert_int_equal(msc_graph_all(P, NS, 5, NULL, nt, &prog, got, &err), MSC_OK);
         assert_int_equal(c.calls, NS - 1);
         assert_int_equal(c.last_done, NS - 1);
         assert_int_equal(c.stage, MSC_STAGE_GRAPH);
@@ -144,7 +145,7 @@ static void test_graph_all(void **state)
     }
     /* a failing pair is named, and nothing is left allocated */
     prof[3].n_samples = 3;
-    assert_int_not_equal(msc_graph_all(P, NS, 5, 2, NULL, got, &err), MSC_OK);
+    assert_int_not_equal(msc_graph_all(P, NS, 5, NULL, 2, NULL, got, &err), MSC_OK);
     assert_non_null(strstr(err.msg, "shapes 2 and 3"));
     for (int i = 0; i + 1 < NS; i++)
         assert_null(got[i].c);
@@ -206,7 +207,9 @@ static void assert_same_bytes(const run *a, const run *b)
     const msc_result *x = &a->r, *y = &b->r;
     int np = msc_npairs(NSHAPES);
     assert_int_equal(x->M, y->M);
-    assert_memory_equal(x->choice, y->choice, (NSHAPES - 1) * sizeof(int));
+    assert_true((x->choice == NULL) == (y->choice == NULL));
+    if (x->choice)
+        assert_memory_equal(x->choice, y->choice, (NSHAPES - 1) * sizeof(int));
     assert_memory_equal(x->ext, y->ext, (size_t)np * x->n_ext * sizeof(int));
     assert_memory_equal(x->dense, y->dense,
                         (size_t)np * x->n_samples * sizeof(int));
@@ -299,11 +302,13 @@ static void test_end_to_end(void **state)
     correspond(&c, 2, NULL, &two);
     assert_same_bytes(&one, &two);
     assert_int_equal(prog_count[MSC_STAGE_PROFILE].last_done, NSHAPES);
-    assert_int_equal(prog_count[MSC_STAGE_GRAPH].last_done, NSHAPES - 1);
+    /* the default method maps every pair directly */
+    assert_int_equal(prog_count[MSC_STAGE_GRAPH].last_done,
+                     msc_npairs(NSHAPES));
 
     const msc_result *r = &one.r;
     assert_int_equal(r->M, NSHAPES);
-    assert_int_equal(r->n_samples, 50);
+    assert_int_equal(r->n_samples, 100);
     assert_consistent_bijections(r);
     enum { NP = NSHAPES * (NSHAPES - 1) / 2 };
     double d, da, pair[NP], mirrored[NP];
@@ -316,9 +321,12 @@ static void test_end_to_end(void **state)
         printf("pair %d: D_grd %.4f, against the mirror image %.4f\n", p,
                pair[p], mirrored[p]);
         flips += mirrored[p] < pair[p];
-        /* a dense sample's spacing is about 0.1 of the max geodesic here: a
-         * correct map lands within about half of it */
-        assert_true(pair[p] < 0.1 || mirrored[p] < 0.1);
+        /* a dense sample's spacing is about 0.07 of the max geodesic here:
+         * a correct map lands within about half of it, and the default
+         * method must not return the mirror image */
+        assert_true(pair[p] < 0.05);
+        assert_true(pair[p] < mirrored[p]);
+        assert_false(r->flip_suspect[p]);
     }
     printf("4 humanoids of %d vertices: D %.4f, D-tilde %.4f, D_grd %.4f "
            "(area-normalized %.4f), %d of %d maps left-right flipped; "
@@ -354,7 +362,7 @@ static void test_failures(void **state)
     msc_err err = {0};
     assert_int_equal(msc_correspond(meshes, 3, &p, 0, 2, NULL, prof, &r, NULL,
                                     &err), MSC_EINPUT);
-    assert_non_null(strstr(err.msg, "shape 1: n_samples (N-hat) = 50"));
+    assert_non_null(strstr(err.msg, "shape 1: n_samples (N-hat) = 100"));
     for (int k = 0; k < 3; k++)
         assert_null(prof[k].samples);
     assert_null(r.dense);

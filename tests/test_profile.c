@@ -29,6 +29,12 @@ static msc_profile make(int n_ext, int n, int nv, int fields)
     for (int i = 0; i < n; i++)
         for (int j = 0; j < n; j++)
             p.geo[i * n + j] = fabs(sin(i + 1.0) - sin(j + 1.0));
+    p.oriented = 1;
+    p.grad = malloc((size_t)n * n * 2 * sizeof *p.grad);
+    for (int k = 0; k < n * n; k++) {
+        p.grad[2 * k] = (float)cos(k + 0.5);
+        p.grad[2 * k + 1] = (float)sin(k + 0.5);
+    }
     if (fields) {
         p.fields = malloc((size_t)n * nv * sizeof *p.fields);
         for (int k = 0; k < n * nv; k++)
@@ -56,6 +62,8 @@ static void assert_same(const msc_profile *a, const msc_profile *b)
     int n = a->n_samples;
     assert_memory_equal(a->samples, b->samples, (size_t)n * sizeof(int));
     assert_memory_equal(a->geo, b->geo, (size_t)n * n * sizeof(double));
+    assert_int_equal(a->oriented, b->oriented);
+    assert_memory_equal(a->grad, b->grad, (size_t)n * n * 2 * sizeof(float));
     assert_true(!a->fields == !b->fields);
     if (a->fields)
         assert_memory_equal(a->fields, b->fields,
@@ -100,18 +108,18 @@ static void test_layout(void **state)
     unsigned char *b;
     size_t len;
     image(&p, &b, &len);
-    assert_int_equal(len, 52 + 7 * 4 + 49 * 8 + 77 * 4 + 8);
+    assert_int_equal(len, 56 + 7 * 4 + 49 * 8 + 98 * 4 + 77 * 4 + 8);
     assert_memory_equal(b, "MSCP", 4);
     static const unsigned char head[] = {
-        1, 0, 0, 0, MSC_ALGO_VERSION, 0, 0, 0, 3, 0, 0, 0, 7, 0, 0, 0,
-        1, 0, 0, 0, 11, 0, 0, 0, 22, 0, 0, 0, 1, 0, 0, 0};
+        2, 0, 0, 0, MSC_ALGO_VERSION, 0, 0, 0, 3, 0, 0, 0, 7, 0, 0, 0,
+        1, 0, 0, 0, 11, 0, 0, 0, 22, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
     assert_memory_equal(b + 4, head, sizeof head);
     /* sqrt(2) = 0x3FF6A09E667F3BCD, lowest byte first */
     static const unsigned char maxg[] = {0xCD, 0x3B, 0x7F, 0x66,
                                          0x9E, 0xA0, 0xF6, 0x3F};
-    assert_memory_equal(b + 36, maxg, 8);
-    assert_int_equal(b[52], 1); /* samples[0] = 1 */
-    assert_int_equal(b[56], 4); /* samples[1] = 4 */
+    assert_memory_equal(b + 40, maxg, 8);
+    assert_int_equal(b[56], 1); /* samples[0] = 1 */
+    assert_int_equal(b[60], 4); /* samples[1] = 4 */
     free(b);
     msc_profile_free(&p);
 }
@@ -208,7 +216,7 @@ static void test_forged_header(void **state)
 {
     (void)state;
     forged(0, 0x5043534e, "bad magic");
-    forged(4, 2, "format version 2");
+    forged(4, 3, "format version 3");
     forged(8, MSC_ALGO_VERSION + 1, "algorithm version");
     forged(12, 1, "n_ext 1");
     forged(12, MSC_MAX_EXT + 1, "n_ext 11");
@@ -223,20 +231,23 @@ static void test_forged_header(void **state)
     forged(28, 0, "cannot hold");
     forged(32, 2, "fields flag 2");
     forged(32, 0, "need");
-    forged(36 + 4, 0xfff80000u, "max geodesic"); /* NaN */
-    forged(44 + 4, 0x80000000u, "area");         /* -area */
+    forged(36, 2, "oriented flag 2");
+    forged(40 + 4, 0xfff80000u, "max geodesic"); /* NaN */
+    forged(48 + 4, 0x80000000u, "area");         /* -area */
 }
 
 static void test_forged_contents(void **state)
 {
     (void)state;
-    forged(52, 11, "sample 0 is vertex 11");
-    forged(52 + 4, 1, "sampled twice");
-    size_t geo = 52 + 7 * 4;
+    forged(56, 11, "sample 0 is vertex 11");
+    forged(56 + 4, 1, "sampled twice");
+    size_t geo = 56 + 7 * 4;
     forged(geo + 8 * 1 + 4, 0x3ff00000u, "entry (0, 1)"); /* asymmetric */
     forged(geo + 4, 0x3ff00000u, "entry (0, 0)");         /* diagonal */
     forged(geo + 8 * 8 + 4, 0x7ff80000u, "entry (1, 1)"); /* NaN */
-    size_t fields = geo + 49 * 8;
+    size_t grad = geo + 49 * 8;
+    forged(grad + 4 * 3, 0x40000000u, "gradient entry 3"); /* 2.0f */
+    size_t fields = grad + 98 * 4;
     forged(fields + 4 * 3, 0xbf800000u, "field entry 3"); /* -1.0f */
     forged(fields + 4 * 5, 0x7fc00000u, "field entry 5"); /* NaN */
 }

@@ -20,8 +20,9 @@
  * wrong maps (pairs whose D_grd exceeds 0.1 of the maximum geodesic), for
  * dp, sequential, exhaustive and the ground-truth path.
  *
- * Pairs are priced as the paper prices them (Eqs. 1, 3): a fresh dense
- * matching of each composed extremity map. Priced by the composed dense maps
+ * D here is the objective the solvers minimize, pairs priced by Eq. 3 (a
+ * fresh dense matching of each composed extremity map), not the D_iso of
+ * the composed maps a result reports. Priced by the composed dense maps
  * instead, D preferred paths that swap symmetric limbs (the composition
  * drifts less along them), and dp's D_grd was no better than sequential's. */
 #include <stdarg.h>
@@ -37,6 +38,7 @@
 
 #include "metrics.h"
 #include "path.h"
+#include "path_fixture.h"
 #include "synth_stages.h"
 
 enum variant { CLEAN, NOISY, RETRIANGULATED };
@@ -130,6 +132,7 @@ static void solve(const synth_stages *s, msc_method meth, int M, int nthreads,
     msc_err err = {0};
     if (msc_path_solve(meth, s->P, s->G, M, nthreads, NULL, r, &err))
         fail_msg("%s: %s", msc_method_name(meth), err.msg);
+    r->D = pfx_eq3_D(s->P, s->G, M, r->choice); /* the solvers' objective */
 }
 
 static void true_ext_map(const synth_stages *s, int k, int l, int *perm);

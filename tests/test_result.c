@@ -14,6 +14,7 @@
 #include <string.h>
 
 #include "dense.h"
+#include "distortion.h"
 #include "fake_profile.h"
 #include "path_fixture.h"
 #include "result.h"
@@ -86,10 +87,10 @@ static void test_truth_path_gives_true_maps(void **state)
     pfx_free(&c);
 }
 
-/* Any path: pair maps equal hand composition; pair_D equals msc_dense_map of
- * the composed extremity map, computed by hand (Eq. 3), and the candidate's
- * D on consecutive pairs; pair_D_composed equals msc_diso of the composed
- * dense map; D and D_tilde are the means. */
+/* Any path: pair maps equal hand composition; pair_D is msc_diso of exactly
+ * the dense map returned (the composition), which differs from Eq. 3's
+ * fresh matching of the composed extremity map; D and D_tilde are the
+ * means. */
 static void test_prices_and_means(void **state)
 {
     (void)state;
@@ -114,8 +115,7 @@ static void test_prices_and_means(void **state)
                 double price = pfx_path_pair_price(&c, choice, k, l, perm);
                 assert_memory_equal(r.dense + p * 25, map, sizeof map);
                 assert_memory_equal(r.ext + p * 6, perm, sizeof perm);
-                assert_true(r.pair_D_composed[p] == composed);
-                assert_true(r.pair_D[p] == price);
+                assert_true(r.pair_D[p] == composed);
                 rematched_differs += price != composed;
                 sum += r.pair_D[p];
                 if (l == k + 1) {
@@ -127,7 +127,7 @@ static void test_prices_and_means(void **state)
         assert_float_equal(r.D_tilde, path / 6, 1e-15);
         msc_result_free(&r);
     }
-    /* The two prices are not the same thing. */
+    /* What is returned is not what Eq. 3 would price. */
     assert_true(rematched_differs > 0);
     pfx_free(&c);
 }
@@ -157,16 +157,15 @@ static void test_consecutive_price_is_candidate_D(void **state)
         assert_int_equal(msc_result_from_path(c.P, c.G, 2, &j, &r, &err),
                          MSC_OK);
         assert_true(r.pair_D[0] == c.G[0].c[j].D);
-        assert_true(r.pair_D_composed[0] == c.G[0].c[j].D);
         assert_true(r.D == r.pair_D[0] && r.D_tilde == r.pair_D[0]);
         msc_result_free(&r);
     }
     pfx_free(&c);
 }
 
-/* M = 3 by hand: pair (0, 2) is priced by a fresh matching of the composed
- * extremity map, whatever the dense maps are; the stored dense map (0, 2)
- * is still the composition. */
+/* M = 3 by hand: the stored dense map (0, 2) is the composition, and pair
+ * (0, 2) is priced by D_iso of that composition, not by a fresh matching of
+ * the composed extremity map. */
 static void test_m3_by_hand(void **state)
 {
     (void)state;
@@ -175,17 +174,15 @@ static void test_m3_by_hand(void **state)
     assert_int_equal(pfx_graphs_random(&c, 4, 8, 0, 62), 0);
     for (int a = 0; a < 4; a++)
         for (int b = 0; b < 4; b++) {
-            int choice[2] = {a, b}, perm[5], dense[20], comp[20];
+            int choice[2] = {a, b}, perm[5], comp[20];
             const int *e0 = c.G[0].c[a].map.perm, *e1 = c.G[1].c[b].map.perm;
             const int *d0 = c.G[0].c[a].dense, *d1 = c.G[1].c[b].dense;
             for (int i = 0; i < 5; i++)
                 perm[i] = e1[e0[i]];
             for (int i = 0; i < 20; i++)
                 comp[i] = d1[d0[i]];
-            double D02;
+            double D02 = msc_diso_map(c.P[0]->geo, c.P[2]->geo, comp, 20);
             msc_err err = {0};
-            assert_int_equal(msc_dense_map(c.P[0], c.P[2], perm, dense, &D02,
-                                           &err), MSC_OK);
             msc_result r;
             assert_int_equal(msc_result_from_path(c.P, c.G, 3, choice, &r,
                                                   &err), MSC_OK);

@@ -3,12 +3,14 @@
 #include "path_fixture.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "dense.h"
 #include "distortion.h"
 #include "fake_profile.h"
+#include "path_impl.h"
 
 /* Random permutation keeping 0..ne-1 among themselves. */
 static void shuffle_keeping_ext(unsigned long long *st, int ne, int ns, int *q)
@@ -155,7 +157,7 @@ int pfx_graphs_real(pfx_collection *c, int R, msc_err *err)
     if (!c->G)
         return msc_fail(err, MSC_ENOMEM, "fixture: out of memory");
     for (int m = 0; m < c->M - 1; m++) {
-        int rc = msc_graph_pair(c->P[m], c->P[m + 1], R, &c->G[m], err);
+        int rc = msc_graph_pair(c->P[m], c->P[m + 1], R, NULL, &c->G[m], err);
         if (rc)
             return rc;
     }
@@ -217,5 +219,25 @@ double pfx_path_pair_price(const pfx_collection *c, const int *choice, int k,
     if (!dense || msc_dense_map(c->P[k], c->P[l], cur, dense, &D, &err))
         D = NAN;
     free(dense);
+    return D;
+}
+
+double pfx_eq3_D(const msc_profile *const *P, const msc_pair_graph *G, int M,
+                 const int *choice)
+{
+    int np = msc_npairs(M);
+    int *ext = malloc((size_t)np * P[0]->n_ext * sizeof *ext);
+    double *pair_D = malloc((size_t)np * sizeof *pair_D), D = 0;
+    msc_prices *pm = NULL;
+    msc_err err = {0};
+    if (!ext || !pair_D || msc_prices_new(P, M, &pm, &err) ||
+        (msc_path_compose_ext(G, M, choice, ext),
+         msc_path_price(G, M, choice, ext, pm, pair_D, &D, &err))) {
+        fprintf(stderr, "eq3 price: %s\n", err.msg);
+        abort();
+    }
+    msc_prices_free(pm);
+    free(ext);
+    free(pair_D);
     return D;
 }

@@ -45,7 +45,7 @@ int synth_stages_run(const msc_synth_params *p, int n_samples, int R,
     rc = msc_parallel_for(M, nthreads, profile_one, &job, MSC_STAGE_PROFILE,
                           NULL, err);
     if (!rc)
-        rc = msc_graph_all(out->P, M, R, nthreads, NULL, out->G, err);
+        rc = msc_graph_all(out->P, M, R, NULL, nthreads, NULL, out->G, err);
     if (rc) {
         synth_stages_free(out);
         return rc;

@@ -1,0 +1,283 @@
+/* Direct pairwise maps synchronized into consistent ones (method_sync.h).
+ *
+ * Why: along a chain (dp, sequential) one wrong link spoils every pair across
+ * it, and a path has no way to outvote it. With maps between many pairs, a
+ * wrong one is a minority among the cycles it lies on, and synchronization
+ * (sync.h) replaces it by what the others agree on. Where wrong maps are not
+ * a minority (a shape most of whose partners are mapped turned around),
+ * synchronization makes them all agree on the wrong answer: the orientation
+ * check of the candidates (graph.h) is what keeps them a minority. */
+#include "method_sync.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "graph.h"
+#include "parallel.h"
+#include "sync.h"
+
+#define DESC_BINS 32
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+/* Histogram of the normalized geodesics among the samples (each in [0, 1]),
+ * as fractions: nearly the same for two poses of one body. */
+static void descriptor(const msc_profile *p, double *h)
+{
+    int n = p->n_samples;
+    long count = 0;
+    memset(h, 0, DESC_BINS * sizeof *h);
+    for (int i = 0; i < n; i++)
+        for (int j = i + 1; j < n; j++) {
+            int b = (int)(p->geo[(size_t)i * n + j] * DESC_BINS);
+            h[b < 0 ? 0 : b >= DESC_BINS ? DESC_BINS - 1 : b] += 1;
+            count++;
+        }
+    for (int b = 0; count && b < DESC_BINS; b++)
+        h[b] /= (double)count;
+}
+
+static double l1(const double *a, const double *b)
+{
+    double s = 0;
+    for (int i = 0; i < DESC_BINS; i++)
+        s += fabs(a[i] - b[i]);
+    return s;
+}
+
+/* want[k*M + l] = 1 for the chain links and each shape's nearest shapes
+ * (ties to the lower index). */
+static int mark_neighbours(const msc_profile *const *P, int M,
+                           unsigned char *want, msc_err *err)
+{
+    double *h = malloc((size_t)M * DESC_BINS * sizeof *h);
+    double *d = malloc((size_t)M * sizeof *d);
+    unsigned char *taken = malloc((size_t)M);
+    if (!h || !d || !taken) {
+        free(h);
+        free(d);
+        free(taken);
+        return msc_fail(err, MSC_ENOMEM, "sync: no memory for the "
+                        "descriptors of %d shapes", M);
+    }
+    for (int m = 0; m < M; m++)
+        descriptor(P[m], h + (size_t)m * DESC_BINS);
+    for (int m = 0; m + 1 < M; m++)
+        want[(size_t)m * M + m + 1] = 1;
+    for (int k = 0; k < M; k++) {
+        for (int l = 0; l < M; l++) {
+            d[l] = l1(h + (size_t)k * DESC_BINS, h + (size_t)l * DESC_BINS);
+            taken[l] = l == k;
+        }
+        for (int t = 0; t < MSC_SYNC_NEIGHBOURS && t < M - 1; t++) {
+            int best = -1;
+            for (int l = 0; l < M; l++)
+                if (!taken[l] && (best < 0 || d[l] < d[best]))
+                    best = l;
+            taken[best] = 1;
+            int a = k < best ? k : best, b = k < best ? best : k;
+            want[(size_t)a * M + b] = 1;
+        }
+    }
+    free(h);
+    free(d);
+    free(taken);
+    return MSC_OK;
+}
+
+int msc_sync_pair_set(const msc_profile *const *P, int M, int **k, int **l,
+                      int *n, msc_err *err)
+{
+    *k = *l = NULL;
+    *n = 0;
+    unsigned char *want = calloc((size_t)M * M, 1);
+    if (!want)
+        return msc_fail(err, MSC_ENOMEM, "sync: no memory for the pairs of "
+                        "%d shapes", M);
+    int rc = MSC_OK;
+    if (M <= MSC_SYNC_ALL_PAIRS_UP_TO)
+        memset(want, 1, (size_t)M * M);
+    else
+        rc = mark_neighbours(P, M, want, err);
+    int cnt = 0;
+    for (int a = 0; a < M; a++)
+        for (int b = a + 1; b < M; b++)
+            cnt += want[(size_t)a * M + b];
+    *k = malloc((size_t)(cnt ? cnt : 1) * sizeof **k);
+    *l = malloc((size_t)(cnt ? cnt : 1) * sizeof **l);
+    if (!rc && (!*k || !*l))
+        rc = msc_fail(err, MSC_ENOMEM, "sync: no memory for %d pairs", cnt);
+    for (int a = 0; !rc && a < M; a++)
+        for (int b = a + 1; b < M; b++)
+            if (want[(size_t)a * M + b]) {
+                (*k)[*n] = a;
+                (*l)[(*n)++] = b;
+            }
+    free(want);
+    if (rc) {
+        free(*k);
+        free(*l);
+        *k = *l = NULL;
+        *n = 0;
+    }
+    return rc;
+}
+
+/* The pairs and their maps: dense[i] (n_samples ints) and ext[i] (n_ext)
+ * for pair (k[i], l[i]). */
+typedef struct pair_maps {
+    const msc_profile *const *P;
+    int M, npairs, R;
+    const msc_dense_opts *opt;
+    int *k, *l;
+    int *dense, *ext;
+    const int *composed; /* refine: out->dense of the composed result */
+} pair_maps;
+
+static void pair_maps_free(pair_maps *pm)
+{
+    free(pm->k);
+    free(pm->l);
+    free(pm->dense);
+    free(pm->ext);
+}
+
+static int pair_maps_new(const msc_profile *const *P, int M,
+                         const msc_dense_opts *opt, pair_maps *pm,
+                         msc_err *err)
+{
+    memset(pm, 0, sizeof *pm);
+    pm->P = P;
+    pm->M = M;
+    pm->opt = opt;
+    int rc = msc_sync_pair_set(P, M, &pm->k, &pm->l, &pm->npairs, err);
+    if (rc)
+        return rc;
+    size_t n = (size_t)pm->npairs;
+    pm->dense = malloc(n * P[0]->n_samples * sizeof *pm->dense);
+    pm->ext = malloc(n * P[0]->n_ext * sizeof *pm->ext);
+    if (!pm->dense || !pm->ext) {
+        pair_maps_free(pm);
+        return msc_fail(err, MSC_ENOMEM, "sync: no memory for the maps of "
+                        "%zu pairs", n);
+    }
+    return MSC_OK;
+}
+
+/* The best orientation-preserving candidate of pair i. */
+static int direct_one(void *ctx, int i, msc_err *err)
+{
+    pair_maps *pm = ctx;
+    int k = pm->k[i], l = pm->l[i], ns = pm->P[0]->n_samples,
+        ne = pm->P[0]->n_ext;
+    msc_pair_graph g;
+    int rc = msc_graph_pair(pm->P[k], pm->P[l], pm->R, pm->opt, &g, err);
+    if (rc) {
+        msc_err_prefix(err, "shapes %d and %d", k, l);
+        return rc;
+    }
+    const msc_candidate *c = &g.c[msc_graph_best(&g)];
+    memcpy(pm->dense + (size_t)i * ns, c->dense, (size_t)ns * sizeof(int));
+    memcpy(pm->ext + (size_t)i * ne, c->map.perm, (size_t)ne * sizeof(int));
+    msc_pair_graph_free(&g);
+    return MSC_OK;
+}
+
+/* The composed dense map of pair i, refined. */
+static int refine_one(void *ctx, int i, msc_err *err)
+{
+    pair_maps *pm = ctx;
+    int k = pm->k[i], l = pm->l[i], ns = pm->P[0]->n_samples;
+    int *map = pm->dense + (size_t)i * ns;
+    memcpy(map, pm->composed + (size_t)msc_pair_index(pm->M, k, l) * ns,
+           (size_t)ns * sizeof *map);
+    int rc = msc_dense_refine(pm->P[k], pm->P[l], pm->opt, map, NULL, err);
+    if (rc)
+        msc_err_prefix(err, "shapes %d and %d", k, l);
+    return rc;
+}
+
+/* Synchronizes the n-entry maps of every pair (maps[i*n]) and writes all
+ * M(M-1)/2 synchronized maps into rows (result layout). */
+static int synchronize(const pair_maps *pm, const int *maps, int n, int *rows,
+                       msc_err *err)
+{
+    int M = pm->M;
+    msc_sync_pair *sp = malloc((size_t)pm->npairs * sizeof *sp);
+    int *to_ref = malloc((size_t)M * n * sizeof *to_ref);
+    if (!sp || !to_ref) {
+        free(sp);
+        free(to_ref);
+        return msc_fail(err, MSC_ENOMEM, "sync: no memory for %d shapes", M);
+    }
+    for (int i = 0; i < pm->npairs; i++)
+        sp[i] = (msc_sync_pair){.k = pm->k[i], .l = pm->l[i],
+                                .map = maps + (size_t)i * n, .w = 1};
+    int rc = msc_sync_solve(M, n, sp, pm->npairs, to_ref, err);
+    for (int k = 0; !rc && k < M; k++)
+        for (int l = k + 1; l < M; l++)
+            msc_sync_map(to_ref, n, k, l,
+                         rows + (size_t)msc_pair_index(M, k, l) * n);
+    free(sp);
+    free(to_ref);
+    return rc;
+}
+
+int msc_sync_correspond(const msc_profile *const *P, int M, int R,
+                        const msc_dense_opts *opt, int nthreads,
+                        const msc_progress *prog, msc_result *out,
+                        double *graph_s, double *path_s, msc_err *err)
+{
+    memset(out, 0, sizeof *out);
+    double t0 = now_s();
+    pair_maps pm;
+    int rc = pair_maps_new(P, M, opt, &pm, err);
+    if (rc)
+        return rc;
+    pm.R = R;
+    rc = msc_parallel_for(pm.npairs, nthreads, direct_one, &pm,
+                          MSC_STAGE_GRAPH, prog, err);
+    double t1 = now_s();
+    if (!rc)
+        rc = msc_result_alloc(out, M, P[0]->n_ext, P[0]->n_samples, 0, err);
+    if (!rc)
+        rc = synchronize(&pm, pm.dense, P[0]->n_samples, out->dense, err);
+    if (!rc)
+        rc = synchronize(&pm, pm.ext, P[0]->n_ext, out->ext, err);
+    pair_maps_free(&pm);
+    if (rc) {
+        msc_result_free(out);
+        return rc;
+    }
+    msc_result_score(P, out);
+    if (graph_s)
+        *graph_s = t1 - t0;
+    if (path_s)
+        *path_s = now_s() - t1;
+    return MSC_OK;
+}
+
+int msc_sync_refine_result(const msc_profile *const *P, int M,
+                           const msc_dense_opts *opt, int nthreads,
+                           const msc_progress *prog, msc_result *out,
+                           msc_err *err)
+{
+    pair_maps pm;
+    int rc = pair_maps_new(P, M, opt, &pm, err);
+    if (rc)
+        return rc;
+    pm.composed = out->dense;
+    rc = msc_parallel_for(pm.npairs, nthreads, refine_one, &pm,
+                          MSC_STAGE_PATH, prog, err);
+    if (!rc)
+        rc = synchronize(&pm, pm.dense, P[0]->n_samples, out->dense, err);
+    pair_maps_free(&pm);
+    return rc;
+}

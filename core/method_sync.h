@@ -1,0 +1,48 @@
+/* Consistent maps from direct pairwise maps, synchronized (sync.h): the
+ * multi-shape method beyond the paper (--method sync), and the last step of
+ * the refined variant of the path methods.
+ *
+ * Pairs. All M(M-1)/2 pairs when M <= MSC_SYNC_ALL_PAIRS_UP_TO; beyond, the
+ * M-1 chain links (m, m+1) plus, for each shape, its MSC_SYNC_NEIGHBOURS
+ * nearest shapes by a cheap isometry-invariant descriptor (the histogram of
+ * its normalized sample geodesics), so the work grows as M, not M^2, and
+ * the pair graph stays connected. */
+#ifndef MSC_METHOD_SYNC_H
+#define MSC_METHOD_SYNC_H
+
+#include "dense.h"
+#include "error.h"
+#include "profile.h"
+#include "progress.h"
+#include "result.h"
+
+#define MSC_SYNC_ALL_PAIRS_UP_TO 16
+#define MSC_SYNC_NEIGHBOURS 10
+
+/* The pairs (k[i], l[i]), k < l, in pair order (result.h); *k and *l are
+ * malloc'ed (free both). P: M profiles. */
+int msc_sync_pair_set(const msc_profile *const *P, int M, int **k, int **l,
+                      int *n, msc_err *err);
+
+/* --method sync: for every pair of msc_sync_pair_set, the top R extremity
+ * maps, each densely matched with opt (orientation term, refinement), the
+ * orientation-reversing ones dropped (msc_graph_pair), the least-D one
+ * kept; then the dense maps and the extremity maps synchronized, and out
+ * (choice NULL) filled and scored (msc_result_score). graph_s and path_s
+ * (may be NULL) get the seconds of the pairwise maps and of the rest. */
+int msc_sync_correspond(const msc_profile *const *P, int M, int R,
+                        const msc_dense_opts *opt, int nthreads,
+                        const msc_progress *prog, msc_result *out,
+                        double *graph_s, double *path_s, msc_err *err);
+
+/* The refined variant's output of a path method: out holds composed maps
+ * (msc_result_compose). Each pair of msc_sync_pair_set has its composed
+ * dense map refined with opt (msc_dense_refine); the refined maps are then
+ * synchronized into out->dense. out->ext (compositions, consistent already)
+ * is kept. Scores are left to the caller. */
+int msc_sync_refine_result(const msc_profile *const *P, int M,
+                           const msc_dense_opts *opt, int nthreads,
+                           const msc_progress *prog, msc_result *out,
+                           msc_err *err);
+
+#endif

@@ -1,0 +1,341 @@
+/* Permutation synchronization [Pachauri, Kondor & Singh 2013]: the top n
+ * eigenvectors of the pair-map block matrix W by ARPACK's implicitly
+ * restarted Lanczos (reverse communication, so W is applied by walking the
+ * pairs and never stored), then one linear assignment per shape. */
+#include "sync.h"
+
+#include "assignment.h"
+
+#include <arpack/arpack.h>
+#include <limits.h>
+#include <math.h>
+#include <pthread.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* ARPACK keeps the Lanczos state between reverse-communication calls in
+ * Fortran SAVE variables: one solve at a time per process. */
+static pthread_mutex_t arpack_lock = PTHREAD_MUTEX_INITIALIZER;
+
+/* Restarts allowed. Noisy collections converge in tens; the bound only stops
+ * a pathological input (an almost disconnected pair graph, whose eigengap
+ * is tiny) from running for minutes. */
+enum { MAX_RESTARTS = 2000 };
+
+typedef struct sync_op {
+    int M, n;
+    const msc_sync_pair *pairs;
+    int npairs;
+} sync_op;
+
+/* y = W x. Block l of y gets w P_kl x_k, i.e. y_l[map[i]] += w x_k[i], and
+ * block k gets w P_kl^T x_l, i.e. y_k[i] += w x_l[map[i]]. Pairs in input
+ * order, so the sums are rounded the same way on every run. */
+static void sync_apply(const sync_op *o, const double *x, double *y)
+{
+    const size_t n = (size_t)o->n;
+    memcpy(y, x, (size_t)o->M * n * sizeof *y);
+    for (int p = 0; p < o->npairs; p++) {
+        const msc_sync_pair *q = &o->pairs[p];
+        const double *xk = x + q->k * n, *xl = x + q->l * n;
+        double *yk = y + q->k * n, *yl = y + q->l * n;
+        for (size_t i = 0; i < n; i++) {
+            yl[q->map[i]] += q->w * xk[i];
+            yk[i] += q->w * xl[q->map[i]];
+        }
+    }
+}
+
+static int find_root(int *parent, int s)
+{
+    while (parent[s] != s)
+        s = parent[s] = parent[parent[s]];
+    return s;
+}
+
+/* Shapes, maps and weights valid, and the pair graph connected. */
+static int check_input(int M, int n, const msc_sync_pair *pairs, int npairs,
+                       const int *to_ref, msc_err *err)
+{
+    if (M < 1 || n < 1 || npairs < 0 || !to_ref || (npairs > 0 && !pairs))
+        return msc_fail(err, MSC_EINPUT, "sync: invalid arguments (M = %d, "
+                        "n = %d, npairs = %d, pairs or to_ref NULL); need "
+                        "M >= 1, n >= 1, npairs >= 0", M, n, npairs);
+    if ((long long)M * n > INT_MAX)
+        return msc_fail(err, MSC_ELIMIT, "sync: M * n = %lld exceeds the "
+                        "eigensolver's int index range", (long long)M * n);
+    int *stamp = malloc((size_t)n * sizeof *stamp);
+    int *parent = malloc((size_t)M * sizeof *parent);
+    if (!stamp || !parent) {
+        free(stamp);
+        free(parent);
+        return msc_fail(err, MSC_ENOMEM, "sync: out of memory for M = %d, "
+                        "n = %d", M, n);
+    }
+    int rc = MSC_OK;
+    for (int i = 0; i < n; i++)
+        stamp[i] = -1;
+    for (int s = 0; s < M; s++)
+        parent[s] = s;
+    for (int p = 0; p < npairs && rc == MSC_OK; p++) {
+        const msc_sync_pair *q = &pairs[p];
+        if (q->k < 0 || q->k >= q->l || q->l >= M) {
+            rc = msc_fail(err, MSC_EINPUT, "sync: pair %d has shapes k = %d, "
+                          "l = %d; need 0 <= k < l < M = %d", p, q->k, q->l, M);
+            break;
+        }
+        if (!q->map) {
+            rc = msc_fail(err, MSC_EINPUT, "sync: pair %d (%d -> %d) has no "
+                          "map", p, q->k, q->l);
+            break;
+        }
+        if (!isfinite(q->w) || q->w <= 0) {
+            rc = msc_fail(err, MSC_EINPUT, "sync: pair %d (%d -> %d) has "
+                          "weight %g; need a finite weight > 0", p, q->k,
+                          q->l, q->w);
+            break;
+        }
+        for (int i = 0; i < n; i++) {
+            int j = q->map[i];
+            if (j < 0 || j >= n) {
+                rc = msc_fail(err, MSC_EINPUT, "sync: pair %d (%d -> %d) "
+                              "maps sample %d to %d, outside 0..%d", p, q->k,
+                              q->l, i, j, n - 1);
+                break;
+            }
+            if (stamp[j] == p) {
+                rc = msc_fail(err, MSC_EINPUT, "sync: pair %d (%d -> %d) is "
+                              "not a bijection: sample %d of shape %d is hit "
+                              "twice", p, q->k, q->l, j, q->l);
+                break;
+            }
+            stamp[j] = p;
+        }
+        parent[find_root(parent, q->k)] = find_root(parent, q->l);
+    }
+    for (int s = 1; s < M && rc == MSC_OK; s++)
+        if (find_root(parent, s) != find_root(parent, 0))
+            rc = msc_fail(err, MSC_EINPUT, "sync: shape %d is not connected "
+                          "to shape 0 by the pairs given; the pair graph must "
+                          "connect all %d shapes", s, M);
+    free(stamp);
+    free(parent);
+    return rc;
+}
+
+/* A fixed start vector (splitmix64): not all-ones, which for a complete pair
+ * graph with equal weights is itself an eigenvector and would end the
+ * Lanczos process at once. */
+static void start_vector(double *v, int N)
+{
+    uint64_t s = 0x9e3779b97f4a7c15u;
+    for (int i = 0; i < N; i++) {
+        uint64_t z = (s += 0x9e3779b97f4a7c15u);
+        z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9u;
+        z = (z ^ (z >> 27)) * 0x94d049bb133111ebu;
+        z ^= z >> 31;
+        v[i] = (double)(z >> 11) * 0x1.0p-53 - 0.5;
+    }
+}
+
+static int arpack_failed(int info, const char *where, int nconv, int N,
+                         int nev, int ncv, msc_err *err)
+{
+    switch (info) {
+    case 1:
+        return msc_fail(err, MSC_ELIMIT, "sync: the eigensolver (ARPACK) did "
+                        "not converge in %d restarts (%d of %d eigenvectors); "
+                        "the pair maps may be too contradictory or the pair "
+                        "graph too weakly connected: add pairs or drop "
+                        "unreliable ones", MAX_RESTARTS, nconv, nev);
+    case 3:
+    case -9999:
+        return msc_fail(err, MSC_EINTERNAL, "sync: ARPACK %s could not "
+                        "continue the Lanczos factorization (info %d) with "
+                        "ncv = %d for nev = %d", where, info, ncv, nev);
+    case -14:
+        return msc_fail(err, MSC_EINTERNAL, "sync: ARPACK %s found no "
+                        "eigenvector to the requested accuracy (info -14)",
+                        where);
+    default:
+        return msc_fail(err, MSC_EINTERNAL, "sync: ARPACK %s failed with "
+                        "info %d (N = %d, nev = %d, ncv = %d)", where, info,
+                        N, nev, ncv);
+    }
+}
+
+/* The top n eigenvectors of W into z (Mn x n, column-major). */
+static int top_eigenvectors(const sync_op *o, double *z, msc_err *err)
+{
+    const int n = o->n, N = o->M * n, nev = n;
+    /* ARPACK needs nev < ncv <= N; about 2 nev is its guide's advice, and
+     * the extra 20 cut the restarts when the top n eigenvalues are close
+     * to the next ones. M >= 3 here, so N >= 3n > ncv's lower bound. */
+    const int ncv = N < 2 * n + 20 ? N : 2 * n + 20;
+    if (!(nev < ncv && ncv <= N))
+        return msc_fail(err, MSC_EINTERNAL, "sync: ARPACK cannot compute "
+                        "nev = %d eigenvectors of an %d x %d matrix (needs "
+                        "nev < ncv <= N)", nev, N, N);
+    const int lworkl = ncv * (ncv + 8);
+    const size_t NN = (size_t)N;
+    double *v = malloc(NN * ncv * sizeof *v);
+    double *workd = malloc(3 * NN * sizeof *workd);
+    double *resid = malloc(NN * sizeof *resid);
+    double *workl = malloc((size_t)lworkl * sizeof *workl);
+    double *d = malloc((size_t)nev * sizeof *d);
+    a_int *select = malloc((size_t)ncv * sizeof *select);
+    int rc = MSC_OK;
+    if (!v || !workd || !resid || !workl || !d || !select) {
+        rc = msc_fail(err, MSC_ENOMEM, "sync: out of memory for the Lanczos "
+                      "basis (%d x %d doubles)", N, ncv);
+        goto done;
+    }
+    start_vector(resid, N);
+    a_int iparam[11] = {0}, ipntr[11] = {0};
+    iparam[0] = 1;            /* exact shifts */
+    iparam[2] = MAX_RESTARTS;
+    iparam[6] = 1;            /* mode 1: W x = lambda x */
+    a_int ido = 0, info = 1;  /* info 1: resid is the start vector */
+    const double tol = 1e-12; /* relative to |lambda| */
+
+    pthread_mutex_lock(&arpack_lock);
+    for (;;) {
+        dsaupd_c(&ido, "I", N, "LA", nev, tol, resid, ncv, v, N, iparam,
+                 ipntr, workd, workl, lworkl, &info);
+        if (ido != -1 && ido != 1)
+            break;
+        sync_apply(o, workd + ipntr[0] - 1, workd + ipntr[1] - 1);
+    }
+    if (info != 0) {
+        rc = arpack_failed(info, "dsaupd", iparam[4], N, nev, ncv, err);
+    } else if (iparam[4] < nev) {
+        rc = msc_fail(err, MSC_EINTERNAL, "sync: ARPACK converged on %d of "
+                      "%d eigenvectors", iparam[4], nev);
+    } else {
+        dseupd_c(1, "A", select, d, z, N, 0.0, "I", N, "LA", nev, tol, resid,
+                 ncv, v, N, iparam, ipntr, workd, workl, lworkl, &info);
+        if (info != 0)
+            rc = arpack_failed(info, "dseupd", iparam[4], N, nev, ncv, err);
+    }
+    pthread_mutex_unlock(&arpack_lock);
+done:
+    free(v);
+    free(workd);
+    free(resid);
+    free(workl);
+    free(d);
+    free(select);
+    return rc;
+}
+
+/* Row k of to_ref: the permutation maximizing sum_j S[j][to_ref[k n + j]]
+ * with S = V_k V_0^T (n x n, samples of k by samples of 0); LAPJV minimizes,
+ * so it gets -S. */
+static int round_rows(const double *z, int M, int n, int *to_ref, msc_err *err)
+{
+    const size_t N = (size_t)M * n, nn = (size_t)n;
+    double *c = malloc(nn * nn * sizeof *c);
+    if (!c)
+        return msc_fail(err, MSC_ENOMEM, "sync: out of memory for an %d x %d "
+                        "score matrix", n, n);
+    /* V_0 V_0^T is positive semidefinite, so S[i][j] <= (S[i][i] +
+     * S[j][j]) / 2 and the identity attains the maximum: row 0 is the
+     * identity by this bound, not by a special case. */
+    for (int i = 0; i < n; i++)
+        to_ref[i] = i;
+    int rc = MSC_OK;
+    for (int k = 1; k < M && rc == MSC_OK; k++) {
+        memset(c, 0, nn * nn * sizeof *c);
+        for (int e = 0; e < n; e++) {
+            const double *col = z + e * N;
+            for (size_t j = 0; j < nn; j++) {
+                double a = col[k * nn + j];
+                double *cj = c + j * nn;
+                for (size_t i = 0; i < nn; i++)
+                    cj[i] -= a * col[i];
+            }
+        }
+        rc = msc_assignment_solve(c, n, to_ref + k * nn, NULL, err);
+        if (rc != MSC_OK)
+            msc_err_prefix(err, "sync: rounding shape %d", k);
+    }
+    free(c);
+    return rc;
+}
+
+/* M = 2: W's top space is the permutation agreeing with the most pair
+ * weight, which an assignment on the vote matrix finds exactly; for a single
+ * pair that is its map (row 0 the identity, row 1 its inverse). */
+static int two_shapes(int n, const msc_sync_pair *pairs, int npairs,
+                      int *to_ref, msc_err *err)
+{
+    const size_t nn = (size_t)n;
+    double *c = calloc(nn * nn, sizeof *c);
+    int *perm = malloc(nn * sizeof *perm);
+    int rc = MSC_OK;
+    if (!c || !perm) {
+        rc = msc_fail(err, MSC_ENOMEM, "sync: out of memory for an %d x %d "
+                      "vote matrix", n, n);
+    } else {
+        for (int p = 0; p < npairs; p++)
+            for (size_t i = 0; i < nn; i++)
+                c[i * nn + pairs[p].map[i]] -= pairs[p].w;
+        rc = msc_assignment_solve(c, n, perm, NULL, err);
+        for (int i = 0; rc == MSC_OK && i < n; i++) {
+            to_ref[i] = i;
+            to_ref[n + perm[i]] = i;
+        }
+    }
+    free(c);
+    free(perm);
+    return rc;
+}
+
+int msc_sync_solve(int M, int n, const msc_sync_pair *pairs, int npairs,
+                   int *to_ref, msc_err *err)
+{
+    int rc = check_input(M, n, pairs, npairs, to_ref, err);
+    if (rc != MSC_OK)
+        return rc;
+    if (M == 1 || n == 1) {
+        for (int i = 0; i < M * n; i++)
+            to_ref[i] = i % n;
+        return MSC_OK;
+    }
+    if (M == 2)
+        return two_shapes(n, pairs, npairs, to_ref, err);
+    double *z = malloc((size_t)M * n * n * sizeof *z);
+    if (!z)
+        return msc_fail(err, MSC_ENOMEM, "sync: out of memory for the %d x %d "
+                        "eigenvectors", M * n, n);
+    sync_op o = {M, n, pairs, npairs};
+    rc = top_eigenvectors(&o, z, err);
+    if (rc == MSC_OK)
+        rc = round_rows(z, M, n, to_ref, err);
+    free(z);
+    return rc;
+}
+
+void msc_sync_map(const int *to_ref, int n, int k, int l, int *map)
+{
+    const int *rk = to_ref + (size_t)k * n, *rl = to_ref + (size_t)l * n;
+    for (int i = 0; i < n; i++)
+        map[rl[i]] = i;
+    /* map = map o row k, gathered in place along the cycles of row k so that
+     * no scratch array is needed; an entry already written holds ~value. */
+    for (int s = 0; s < n; s++) {
+        if (map[s] < 0)
+            continue;
+        int first = map[s];
+        for (int i = s;;) {
+            int j = rk[i];
+            map[i] = ~(j == s ? first : map[j]);
+            if (j == s)
+                break;
+            i = j;
+        }
+    }
+    for (int i = 0; i < n; i++)
+        map[i] = ~map[i];
+}
