@@ -369,8 +369,9 @@ static const char *job_status_problem(const Msc__JobStatus *js, const char *want
         return "unknown stage";
     if (js->params &&
         (!msc_client_enum_name(&msc__method__descriptor, js->params->method, NULL, b, sizeof b) ||
-         !msc_client_enum_name(&msc__geodesic__descriptor, js->params->geodesic, NULL, b, sizeof b)))
-        return "unknown method or geodesic";
+         !msc_client_enum_name(&msc__geodesic__descriptor, js->params->geodesic, NULL, b, sizeof b) ||
+         !msc_client_enum_name(&msc__variant__descriptor, js->params->variant, NULL, b, sizeof b)))
+        return "unknown method, geodesic or variant";
     return NULL;
 }
 

@@ -79,10 +79,11 @@ static int check_maps(const Msc__Result *r, size_t N, size_t NH,
                                        "the map from shape %zu to %zu is not a "
                                        "bijection of %zu extremities and %zu samples",
                                        k, l, N, NH);
-            if (!isfinite(pm->distortion))
+            if (!isfinite(pm->distortion) ||
+                (pm->has_orientation && !(pm->orientation >= 0 && pm->orientation <= 1)))
                 return msc_client_fail(err, MSC_CLIENT_EPROTO,
                                        "the map from shape %zu to %zu has a "
-                                       "non-finite distortion", k, l);
+                                       "non-finite distortion or an orientation outside [0, 1]", k, l);
         }
     return MSC_CLIENT_OK;
 }
@@ -94,8 +95,9 @@ int msc_result_check(const Msc__Result *r, msc_client_err *err)
     if (!msc_client_job_id_ok(r->job_id))
         return msc_client_fail(err, MSC_CLIENT_EPROTO, "malformed job id");
     if (!msc_client_enum_name(&msc__method__descriptor, pa->method, NULL, b, sizeof b) ||
-        !msc_client_enum_name(&msc__geodesic__descriptor, pa->geodesic, NULL, b, sizeof b))
-        return msc_client_fail(err, MSC_CLIENT_EPROTO, "unknown method or geodesic");
+        !msc_client_enum_name(&msc__geodesic__descriptor, pa->geodesic, NULL, b, sizeof b) ||
+        !msc_client_enum_name(&msc__variant__descriptor, pa->variant, NULL, b, sizeof b))
+        return msc_client_fail(err, MSC_CLIENT_EPROTO, "unknown method, geodesic or variant");
     size_t M = r->n_shapes, N = pa->extremities, NH = pa->samples;
     if (M < 2)
         return msc_client_fail(err, MSC_CLIENT_EPROTO, "%zu shapes; a result has at least 2", M);

@@ -48,6 +48,11 @@ int msc_variant_default_samples(msc_variant v)
     return v == MSC_VARIANT_PAPER ? 50 : 100;
 }
 
+msc_method msc_variant_default_method(msc_variant v)
+{
+    return v == MSC_VARIANT_PAPER ? MSC_METHOD_DP : MSC_METHOD_SYNC;
+}
+
 const msc_dense_opts *msc_variant_dense_opts(msc_variant v)
 {
     return v == MSC_VARIANT_PAPER ? NULL : &refined_opts;
@@ -59,7 +64,7 @@ void msc_params_default(msc_params *p)
     p->n_ext = 6;
     p->n_samples = msc_variant_default_samples(p->variant);
     p->keep = 16;
-    p->method = MSC_METHOD_SYNC;
+    p->method = msc_variant_default_method(p->variant);
     p->geodesic = MSC_GEODESIC_FMM;
 }
 

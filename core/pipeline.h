@@ -29,6 +29,8 @@ const char *msc_variant_name(msc_variant v);
 int msc_variant_parse(const char *name, msc_variant *out); /* 0 ok, -1 unknown */
 /* N-hat when none is given: 100 for refined, 50 for paper. */
 int msc_variant_default_samples(msc_variant v);
+/* The method when none is given: sync for refined, dp for paper. */
+msc_method msc_variant_default_method(msc_variant v);
 /* The dense matching of the variant: NULL for paper. */
 const msc_dense_opts *msc_variant_dense_opts(msc_variant v);
 
@@ -36,7 +38,7 @@ typedef struct msc_params {
     int n_ext;                    /* N, default 6 */
     int n_samples;                /* N-hat, default msc_variant_default_samples */
     int keep;                     /* R, default 16 */
-    msc_method method;            /* default sync */
+    msc_method method;            /* default msc_variant_default_method */
     msc_geodesic_method geodesic; /* default fmm */
     msc_variant variant;          /* default refined */
 } msc_params;

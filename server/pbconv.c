@@ -31,7 +31,8 @@ void pbconv_params_to_core(const Msc__Params *in, msc_params *out)
     out->n_samples = in->has_samples ? clamp_int(in->samples)
                                      : msc_variant_default_samples(out->variant);
     out->keep = clamp_int(in->keep);
-    out->method = (msc_method)in->method;
+    out->method = in->has_method ? (msc_method)in->method
+                                 : msc_variant_default_method(out->variant);
     out->geodesic = (msc_geodesic_method)in->geodesic;
 }
 

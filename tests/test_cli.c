@@ -132,7 +132,8 @@ static void test_usage(void **state)
     assert_non_null(strstr(r.out, "  --samples N          dense samples per shape, N-hat (default 100;\n"
                                   "                       50 with --variant paper)\n"));
     assert_non_null(strstr(r.out, "  --method M           sync, dp, sequential or exhaustive "
-                                  "(default sync)\n"));
+                                  "(default sync;\n"
+                                  "                       dp with --variant paper)\n"));
     assert_non_null(strstr(r.out, "  --variant V          refined (default: "));
     run_client(&r, (const char *[]){"fetch", "--help", NULL});
     assert_int_equal(r.rc, 0);

@@ -22,7 +22,12 @@ same_maps "$T/first.json" "$T/ref.json" || fail "mscd and msc-run disagree"
 [ "$(job_field "$T/first.json" "r['cache']['profiles_computed']")" -eq $M ] ||
     fail "first job should compute all $M profiles"
 [ "$(job_field "$T/first.json" "r['name']")" = e2e ] || fail "job name lost"
-pass "first job $job equals the in-process result"
+"$B/msc-eval" --result "$T/first.json" "${files[@]}" >"$T/eval1" ||
+    fail "the result's claims do not hold: $(cat "$T/eval1")"
+grep -q '^claims: *ok' "$T/eval1" || fail "msc-eval: $(cat "$T/eval1")"
+[ "$(job_field "$T/first.json" "r['params']['variant'] + ' ' + r['params']['method'] + ' ' + str(r['params']['samples'])")" = "refined sync 100" ] ||
+    fail "default params: $(job_field "$T/first.json" "r['params']")"
+pass "first job $job equals the in-process result; its distortions are its maps' D_iso, its maps consistent"
 
 # 2. the same files again: nothing uploaded, every profile a cache hit,
 # the same maps
@@ -47,9 +52,28 @@ client fetch "$job3" -o "$T/third.json" || fail "fetch $job3 failed"
     --geodesic dijkstra -o "$T/ref3.json" "${files[@]:0:3}" || fail "msc-run 3 failed"
 same_maps "$T/third.json" "$T/ref3.json" || fail "job 3 and msc-run disagree"
 client fetch "$job3" --format csv -o "$T/third.csv" || fail "fetch csv failed"
-# 3 pairs x (5 extremities + 30 samples) rows and a header
-[ "$(wc -l <"$T/third.csv")" -eq $((3 * 35 + 1)) ] || fail "csv has $(wc -l <"$T/third.csv") lines"
+# a quality comment per pair and its header, then 3 pairs x (5 extremities
+# + 30 samples) rows and a header
+[ "$(wc -l <"$T/third.csv")" -eq $((1 + 3 + 3 * 35 + 1)) ] || fail "csv has $(wc -l <"$T/third.csv") lines"
+[ "$(grep -c '^# pair [0-9],[0-9],[0-9.e-]*,[0-9.e-]*,[01]$' "$T/third.csv")" -eq 3 ] ||
+    fail "csv quality comments: $(head -4 "$T/third.csv")"
 pass "job $job3 (N=5, N-hat=30, R=8, sequential, dijkstra) equals msc-run"
+
+# 3a. the paper variant: N-hat 50 unless given, composed maps, against
+# msc-run; its claims hold too
+jobp=$(client submit --variant paper --method dp --wait "${files[@]}" 2>/dev/null) ||
+    fail "submit --variant paper failed"
+client fetch "$jobp" -o "$T/paper.json" || fail "fetch $jobp failed"
+"$B/msc-run" --variant paper --method dp -o "$T/refp.json" "${files[@]}" || fail "msc-run paper"
+same_maps "$T/paper.json" "$T/refp.json" || fail "paper job and msc-run disagree"
+[ "$(job_field "$T/paper.json" "r['params']['variant'] + ' ' + str(r['params']['samples'])")" = "paper 50" ] ||
+    fail "paper params: $(job_field "$T/paper.json" "r['params']")"
+"$B/msc-eval" --result "$T/paper.json" "${files[@]}" >"$T/evalp" || fail "paper claims: $(cat "$T/evalp")"
+if client submit --variant paper --method sync "${files[@]}" >/dev/null 2>"$T/badv.err"; then
+    fail "variant paper with method sync was accepted"
+fi
+grep -q "sync is not the paper" "$T/badv.err" || fail "paper+sync: $(cat "$T/badv.err")"
+pass "job $jobp (--variant paper) equals msc-run, claims hold"
 
 # 3b. the same mesh twice in one collection: its profile computed once
 rep=("${files[0]}" "${files[1]}" "${files[0]}")

@@ -22,27 +22,34 @@
 static const char expected[] =
     "{\"job\":\"job-7\",\"name\":\"walk\","
     "\"params\":{\"extremities\":2,\"samples\":3,\"keep\":4,\"method\":\"sequential\","
-    "\"geodesic\":\"dijkstra\"},"
+    "\"geodesic\":\"dijkstra\",\"variant\":\"refined\"},"
     "\"shapes\":["
     "{\"index\":0,\"name\":\"a.ply\",\"sha256\":\"" HEX("10") "\",\"vertices\":10,"
-    "\"faces\":16,\"extremities\":[4,7],\"samples\":[4,7,1]},"
+    "\"faces\":16,\"extremities\":[4,7],\"samples\":[4,7,1],\"oriented\":true},"
     "{\"index\":1,\"name\":\"b.off\",\"sha256\":\"" HEX("20") "\",\"vertices\":12,"
-    "\"faces\":20,\"extremities\":[0,11],\"samples\":[0,11,5]},"
+    "\"faces\":20,\"extremities\":[0,11],\"samples\":[0,11,5],\"oriented\":true},"
     "{\"index\":2,\"name\":\"c.obj\",\"sha256\":\"" HEX("30") "\",\"vertices\":8,"
-    "\"faces\":12,\"extremities\":[3,2],\"samples\":[3,2,6]}],"
+    "\"faces\":12,\"extremities\":[3,2],\"samples\":[3,2,6],\"oriented\":true}],"
     "\"path\":[[1,0],[0,1]],"
     "\"pairs\":["
     "{\"from\":0,\"to\":1,\"extremities\":[[4,11],[7,0]],"
-    "\"samples\":[[4,11],[7,0],[1,5]],\"distortion\":0.125},"
+    "\"samples\":[[4,11],[7,0],[1,5]],\"distortion\":0.125,"
+    "\"orientation\":null,\"flip_suspect\":false},"
     "{\"from\":0,\"to\":2,\"extremities\":[[4,2],[7,3]],"
-    "\"samples\":[[4,6],[7,3],[1,2]],\"distortion\":0.10000000000000001},"
+    "\"samples\":[[4,6],[7,3],[1,2]],\"distortion\":0.10000000000000001,"
+    "\"orientation\":null,\"flip_suspect\":false},"
     "{\"from\":1,\"to\":2,\"extremities\":[[0,3],[11,2]],"
-    "\"samples\":[[0,3],[11,6],[5,2]],\"distortion\":0.33333333333333331}],"
+    "\"samples\":[[0,3],[11,6],[5,2]],\"distortion\":0.33333333333333331,"
+    "\"orientation\":null,\"flip_suspect\":false}],"
     "\"distortion\":{\"overall\":0.25,\"path\":0.20000000000000001},"
     "\"timing_s\":{\"profile\":1.5,\"graph\":0.25,\"path\":0.0625},"
     "\"cache\":{\"profiles_hit\":1,\"profiles_computed\":2}}\n";
 
 static const char expected_csv[] =
+    "# pair from,to,distortion,orientation,flip_suspect\n"
+    "# pair 0,1,0.125,,0\n"
+    "# pair 0,2,0.1,,0\n"
+    "# pair 1,2,0.333333333,,0\n"
     "from,to,kind,index,vertex_from,vertex_to\n"
     "0,1,extremity,0,4,11\n"
     "0,1,extremity,1,7,0\n"
@@ -149,16 +156,18 @@ static void test_schema(void **state)
     assert_string_equal(json_string_value(json_object_get(doc, "name")), "walk");
 
     json_t *params = json_object_get(doc, "params");
-    static const char *const pkeys[] = {"extremities", "samples", "keep", "method", "geodesic"};
-    assert_keys(params, pkeys, 5);
+    static const char *const pkeys[] = {"extremities", "samples", "keep", "method", "geodesic",
+                                        "variant"};
+    assert_keys(params, pkeys, 6);
     assert_int_equal(json_integer_value(json_object_get(params, "extremities")), 2);
     assert_int_equal(json_integer_value(json_object_get(params, "samples")), 3);
     assert_int_equal(json_integer_value(json_object_get(params, "keep")), 4);
     assert_string_equal(json_string_value(json_object_get(params, "method")), "sequential");
     assert_string_equal(json_string_value(json_object_get(params, "geodesic")), "dijkstra");
+    assert_string_equal(json_string_value(json_object_get(params, "variant")), "refined");
 
     static const char *const skeys[] = {"index", "name", "sha256", "vertices", "faces",
-                                        "extremities", "samples"};
+                                        "extremities", "samples", "oriented"};
     static const int ext[3][2] = {{4, 7}, {0, 11}, {3, 2}};
     static const int samples[3][3] = {{4, 7, 1}, {0, 11, 5}, {3, 2, 6}};
     static const int vertices[3] = {10, 12, 8}, faces[3] = {16, 20, 12};
@@ -168,7 +177,7 @@ static void test_schema(void **state)
     assert_int_equal(json_array_size(shapes), 3);
     for (int m = 0; m < 3; m++) {
         json_t *s = json_array_get(shapes, (size_t)m);
-        assert_keys(s, skeys, 7);
+        assert_keys(s, skeys, 8);
         assert_int_equal(json_integer_value(json_object_get(s, "index")), m);
         assert_string_equal(json_string_value(json_object_get(s, "name")), names[m]);
         assert_string_equal(json_string_value(json_object_get(s, "sha256")), sha[m]);
@@ -176,6 +185,7 @@ static void test_schema(void **state)
         assert_int_equal(json_integer_value(json_object_get(s, "faces")), faces[m]);
         assert_ints(json_object_get(s, "extremities"), ext[m], 2);
         assert_ints(json_object_get(s, "samples"), samples[m], 3);
+        assert_true(json_is_true(json_object_get(s, "oriented"))); /* unset: true */
     }
 
     /* path keeps extremity indices */
@@ -192,17 +202,20 @@ static void test_schema(void **state)
     static const int psamp[3][6] = {{4, 11, 7, 0, 1, 5}, {4, 6, 7, 3, 1, 2},
                                     {0, 3, 11, 6, 5, 2}};
     static const double pD[3] = {0.125, 0.1, 1.0 / 3.0};
-    static const char *const pkeys2[] = {"from", "to", "extremities", "samples", "distortion"};
+    static const char *const pkeys2[] = {"from", "to", "extremities", "samples", "distortion",
+                                         "orientation", "flip_suspect"};
     json_t *pairs = json_object_get(doc, "pairs");
     assert_int_equal(json_array_size(pairs), 3);
     for (int p = 0; p < 3; p++) {
         json_t *o = json_array_get(pairs, (size_t)p);
-        assert_keys(o, pkeys2, 5);
+        assert_keys(o, pkeys2, 7);
         assert_int_equal(json_integer_value(json_object_get(o, "from")), from[p]);
         assert_int_equal(json_integer_value(json_object_get(o, "to")), to[p]);
         assert_pairs(json_object_get(o, "extremities"), pext[p], 2);
         assert_pairs(json_object_get(o, "samples"), psamp[p], 3);
         assert_real(json_object_get(o, "distortion"), pD[p]);
+        assert_true(json_is_null(json_object_get(o, "orientation"))); /* unset: null */
+        assert_true(json_is_false(json_object_get(o, "flip_suspect")));
     }
 
     json_t *d = json_object_get(doc, "distortion");
@@ -245,6 +258,64 @@ static void test_full_precision(void **state)
     for (int p = 0; p < 3; p++)
         assert_real(json_object_get(json_array_get(pairs, (size_t)p), "distortion"), hard[p]);
     json_decref(doc);
+}
+
+/* The orientation fields when set: a shape not oriented, a pair's score
+ * (17 digits in the JSON, %.6g in the CSV comments), a suspected flip, and
+ * variant paper. */
+static void test_orientation_fields(void **state)
+{
+    (void)state;
+    result_fixture fx;
+    result_fixture_init(&fx);
+    fx.params.has_variant = 1;
+    fx.params.variant = MSC__VARIANT__PAPER;
+    fx.shape[0].has_oriented = 1;
+    fx.shape[0].oriented = 1;
+    fx.shape[2].has_oriented = 1;
+    fx.shape[2].oriented = 0;
+    fx.pair[0].has_orientation = 1;
+    fx.pair[0].orientation = 2.0 / 3.0;
+    fx.pair[0].has_flip_suspect = 1;
+    fx.pair[0].flip_suspect = 0;
+    fx.pair[1].has_orientation = 1;
+    fx.pair[1].orientation = 0.125;
+    fx.pair[1].has_flip_suspect = 1;
+    fx.pair[1].flip_suspect = 1;
+    /* pair (1,2): orientation unset (the check is off), flip_suspect set
+     * but false */
+    fx.pair[2].has_flip_suspect = 1;
+    fx.pair[2].flip_suspect = 0;
+    char *text;
+    msc_client_err err;
+    assert_int_equal(write_json(&fx.r, &text, &err), MSC_CLIENT_OK);
+    assert_non_null(strstr(text, "\"geodesic\":\"dijkstra\",\"variant\":\"paper\"},"));
+    assert_non_null(strstr(text, "\"samples\":[4,7,1],\"oriented\":true}"));
+    assert_non_null(strstr(text, "\"samples\":[0,11,5],\"oriented\":true}"));
+    assert_non_null(strstr(text, "\"samples\":[3,2,6],\"oriented\":false}"));
+    assert_non_null(strstr(text, "\"distortion\":0.125,\"orientation\":0.66666666666666663,"
+                                 "\"flip_suspect\":false}"));
+    assert_non_null(strstr(text, "\"distortion\":0.10000000000000001,\"orientation\":0.125,"
+                                 "\"flip_suspect\":true}"));
+    assert_non_null(strstr(text, "\"distortion\":0.33333333333333331,\"orientation\":null,"
+                                 "\"flip_suspect\":false}"));
+    json_t *doc = json_loads(text, 0, NULL);
+    free(text);
+    assert_non_null(doc);
+    json_t *pairs = json_object_get(doc, "pairs");
+    assert_real(json_object_get(json_array_get(pairs, 0), "orientation"), 2.0 / 3.0);
+    assert_real(json_object_get(json_array_get(pairs, 1), "orientation"), 0.125);
+    json_decref(doc);
+
+    assert_int_equal(write_to_text(msc_result_write_csv, &fx.r, &text, &err), MSC_CLIENT_OK);
+    static const char head[] = "# pair from,to,distortion,orientation,flip_suspect\n"
+                               "# pair 0,1,0.125,0.666667,0\n"
+                               "# pair 0,2,0.1,0.125,1\n"
+                               "# pair 1,2,0.333333333,,0\n";
+    assert_int_equal(strncmp(text, head, strlen(head)), 0);
+    /* the header and rows are as without them */
+    assert_string_equal(text + strlen(head), strstr(expected_csv, "from,to,kind,"));
+    free(text);
 }
 
 static void test_unnamed_job_is_null(void **state)
@@ -313,6 +384,7 @@ int main(void)
         cmocka_unit_test(test_exact_text),
         cmocka_unit_test(test_schema),
         cmocka_unit_test(test_full_precision),
+        cmocka_unit_test(test_orientation_fields),
         cmocka_unit_test(test_unnamed_job_is_null),
         cmocka_unit_test(test_bad_utf8_name),
         cmocka_unit_test(test_invalid_result_refused),

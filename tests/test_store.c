@@ -9,7 +9,9 @@
 #include <cmocka.h>
 
 #include <dirent.h>
+#include <math.h>
 #include <signal.h>
+#include <sqlite3.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -380,6 +382,7 @@ static void test_store_reopen_keeps_jobs(void **state)
     assert_int_equal(j.shapes, 3);
     assert_int_equal(j.params.n_samples, 43);
     assert_int_equal(j.params.method, MSC_METHOD_SEQUENTIAL);
+    assert_int_equal(j.params.variant, MSC_VARIANT_REFINED);
     assert_int_equal(j.params.n_ext, 6);
     assert_true(j.submitted == 1003.0);
     assert_string_equal(get_job(s, id2).name, "");
@@ -439,6 +442,155 @@ static void test_store_reopen_keeps_jobs(void **state)
     assert_int_equal(c.jobs[JOB_DONE], 1);
     assert_int_equal(c.meshes, 3);
     store_close(s);
+}
+
+/* Every parameter, the variant included, comes back as it was stored:
+ * from store_get_job, store_list_jobs and after a reopen. */
+static void test_store_variant_round_trip(void **state)
+{
+    (void)state;
+    store *s = open_db("variant.db");
+    put_meshes(s, 2);
+    store_shape sh[2];
+    for (int i = 0; i < 2; i++) {
+        memset(&sh[i], 0, sizeof sh[i]);
+        fake_hex(i, sh[i].sha256);
+        snprintf(sh[i].name, sizeof sh[i].name, "v%d", i);
+    }
+    msc_params p;
+    msc_params_default(&p);
+    p.variant = MSC_VARIANT_PAPER;
+    p.method = MSC_METHOD_DP;
+    p.n_samples = msc_variant_default_samples(MSC_VARIANT_PAPER);
+    p.geodesic = MSC_GEODESIC_DIJKSTRA;
+    char paper[MSCD_JOB_ID_MAX], refined[MSCD_JOB_ID_MAX];
+    msc_err err;
+    assert_int_equal(store_create_job(s, "paper", &p, sh, 2, 10.0, paper, &err), MSC_OK);
+    msc_params q;
+    msc_params_default(&q);
+    assert_int_equal(store_create_job(s, "refined", &q, sh, 2, 11.0, refined, &err), MSC_OK);
+    for (int pass = 0; pass < 2; pass++) {
+        store_job j = get_job(s, paper);
+        assert_int_equal(j.params.variant, MSC_VARIANT_PAPER);
+        assert_int_equal(j.params.method, MSC_METHOD_DP);
+        assert_int_equal(j.params.n_samples, 50);
+        assert_int_equal(j.params.n_ext, 6);
+        assert_int_equal(j.params.keep, 16);
+        assert_int_equal(j.params.geodesic, MSC_GEODESIC_DIJKSTRA);
+        j = get_job(s, refined);
+        assert_int_equal(j.params.variant, MSC_VARIANT_REFINED);
+        assert_int_equal(j.params.method, MSC_METHOD_SYNC);
+        assert_int_equal(j.params.n_samples, 100);
+        store_job *list;
+        int n;
+        assert_int_equal(store_list_jobs(s, 10, &list, &n, &err), MSC_OK);
+        assert_int_equal(n, 2);
+        assert_string_equal(list[0].id, refined);
+        assert_int_equal(list[0].params.variant, MSC_VARIANT_REFINED);
+        assert_int_equal(list[1].params.variant, MSC_VARIANT_PAPER);
+        free(list);
+        store_close(s);
+        s = open_db("variant.db");
+    }
+    store_close(s);
+}
+
+static int user_version(const char *path)
+{
+    sqlite3 *db;
+    assert_int_equal(sqlite3_open_v2(path, &db, SQLITE_OPEN_READONLY, NULL), SQLITE_OK);
+    sqlite3_stmt *st;
+    assert_int_equal(sqlite3_prepare_v2(db, "PRAGMA user_version", -1, &st, NULL), SQLITE_OK);
+    assert_int_equal(sqlite3_step(st), SQLITE_ROW);
+    int v = sqlite3_column_int(st, 0);
+    sqlite3_finalize(st);
+    sqlite3_close(db);
+    return v;
+}
+
+static void exec_sql(const char *path, const char *sql)
+{
+    sqlite3 *db;
+    assert_int_equal(sqlite3_open(path, &db), SQLITE_OK);
+    char *msg = NULL;
+    int rc = sqlite3_exec(db, sql, NULL, NULL, &msg);
+    if (rc != SQLITE_OK)
+        fail_msg("%s: %s", sql, msg ? msg : "?");
+    sqlite3_close(db);
+}
+
+/* A database of schema version 1 (jobs without a variant column, as the
+ * previous mscd made it) is migrated to version 2: its jobs keep their
+ * parameters and become variant paper, the closest to how they ran; new
+ * jobs store their own variant. A version newer than this mscd's is
+ * refused. */
+static void test_store_migrates_schema_1(void **state)
+{
+    (void)state;
+    char path[512];
+    snprintf(path, sizeof path, "%s/v1.db", data_dir);
+    exec_sql(path,
+             "CREATE TABLE meshes("
+             " sha256 TEXT PRIMARY KEY, name TEXT NOT NULL, format INTEGER NOT NULL,"
+             " vertices INTEGER NOT NULL, faces INTEGER NOT NULL,"
+             " bytes INTEGER NOT NULL);"
+             "CREATE TABLE jobs("
+             " seq INTEGER PRIMARY KEY AUTOINCREMENT, id TEXT UNIQUE, name TEXT,"
+             " state INTEGER NOT NULL, n_ext INTEGER NOT NULL,"
+             " n_samples INTEGER NOT NULL, keep INTEGER NOT NULL,"
+             " method INTEGER NOT NULL, geodesic INTEGER NOT NULL,"
+             " shapes INTEGER NOT NULL, stage INTEGER NOT NULL DEFAULT 0,"
+             " done INTEGER NOT NULL DEFAULT 0, total INTEGER NOT NULL DEFAULT 0,"
+             " error TEXT, submitted REAL NOT NULL, started REAL, finished REAL,"
+             " profiles_hit INTEGER NOT NULL DEFAULT 0,"
+             " profiles_computed INTEGER NOT NULL DEFAULT 0,"
+             " t_profile REAL NOT NULL DEFAULT 0, t_graph REAL NOT NULL DEFAULT 0,"
+             " t_path REAL NOT NULL DEFAULT 0);"
+             "CREATE INDEX jobs_by_state ON jobs(state, seq);"
+             "CREATE TABLE job_shapes("
+             " job TEXT NOT NULL REFERENCES jobs(id),"
+             " idx INTEGER NOT NULL,"
+             " sha256 TEXT NOT NULL REFERENCES meshes(sha256),"
+             " name TEXT NOT NULL, PRIMARY KEY(job, idx));"
+             "INSERT INTO jobs(id, name, state, n_ext, n_samples, keep, method,"
+             " geodesic, shapes, submitted) VALUES('j000001', 'old', 0, 5, 40, 8,"
+             " 1, 1, 2, 123.0);"
+             "PRAGMA user_version=1;");
+    assert_int_equal(user_version(path), 1);
+
+    store *s;
+    msc_err err;
+    assert_int_equal(store_open(path, &s, &err), MSC_OK);
+    store_job j = get_job(s, "j000001");
+    assert_string_equal(j.name, "old");
+    assert_int_equal(j.state, JOB_QUEUED);
+    assert_int_equal(j.params.n_ext, 5);
+    assert_int_equal(j.params.n_samples, 40);
+    assert_int_equal(j.params.keep, 8);
+    assert_int_equal(j.params.method, MSC_METHOD_SEQUENTIAL);
+    assert_int_equal(j.params.geodesic, MSC_GEODESIC_DIJKSTRA);
+    assert_int_equal(j.params.variant, MSC_VARIANT_PAPER);
+    assert_true(j.submitted == 123.0);
+    put_meshes(s, 2);
+    char id[MSCD_JOB_ID_MAX];
+    new_job(s, "new", 2, id);
+    assert_string_equal(id, "j000002");
+    assert_int_equal(get_job(s, id).params.variant, MSC_VARIANT_REFINED);
+    store_close(s);
+    assert_int_equal(user_version(path), 2);
+
+    /* reopening a version-2 database changes nothing */
+    assert_int_equal(store_open(path, &s, &err), MSC_OK);
+    assert_int_equal(get_job(s, "j000001").params.variant, MSC_VARIANT_PAPER);
+    assert_int_equal(get_job(s, "j000002").params.variant, MSC_VARIANT_REFINED);
+    store_close(s);
+    assert_int_equal(user_version(path), 2);
+
+    exec_sql(path, "PRAGMA user_version=3;");
+    s = (store *)&err; /* must become NULL */
+    assert_int_not_equal(store_open(path, &s, &err), MSC_OK);
+    assert_null(s);
+    assert_non_null(strstr(err.msg, "has schema version 3; this mscd knows version 2"));
 }
 
 /* Transitions only apply from the state they expect, so a cancel racing
@@ -695,15 +847,20 @@ static void test_result_pack(void **state)
             prof[m].samples[i] = 10 * m + (NH - 1 - i); /* distinct ids */
         prof[m].nv = 100 + m;
         prof[m].nf = 200 + m;
+        prof[m].oriented = m != 1; /* shape 1 could not be wound */
         P[m] = &prof[m];
     }
     int ext[3 * N] = {0, 1, 2, 1, 2, 0, 2, 0, 1};
     int dense[3 * NH] = {0, 1, 2, 3, 4, 4, 3, 2, 1, 0, 1, 0, 3, 2, 4};
     double pair_D[3] = {0.1, 0.2, 0.3};
-    int choice[2] = {0, 0};
-    msc_result r = {.M = M, .n_ext = N, .n_samples = NH, .choice = choice,
-                    .ext = ext, .dense = dense, .pair_D = pair_D, .D = 0.2,
-                    .D_tilde = 0.15};
+    /* pair (0,2): the check off (NAN); pair (1,2): a suspected flip */
+    double pair_orient[3] = {0.875, NAN, 0.25};
+    unsigned char flip_suspect[3] = {0, 0, 1};
+    /* no path chosen, as method sync leaves it */
+    msc_result r = {.M = M, .n_ext = N, .n_samples = NH, .choice = NULL,
+                    .ext = ext, .dense = dense, .pair_D = pair_D,
+                    .pair_orient = pair_orient, .flip_suspect = flip_suspect,
+                    .D = 0.2, .D_tilde = 0.15};
     const char *names[M] = {"a.ply", "b.ply", "c.off"};
     unsigned char digests[M][32];
     const unsigned char *sha[M];
@@ -718,6 +875,8 @@ static void test_result_pack(void **state)
     msc_params_default(&pj.params);
     pj.params.n_ext = N;
     pj.params.n_samples = NH;
+    pj.params.variant = MSC_VARIANT_PAPER;
+    pj.params.method = MSC_METHOD_DP;
     unsigned char *buf;
     size_t len;
     msc_err err;
@@ -729,6 +888,10 @@ static void test_result_pack(void **state)
     assert_string_equal(u->name, "packed");
     assert_int_equal(u->params->extremities, N);
     assert_int_equal(u->params->samples, NH);
+    assert_true(u->params->has_variant);
+    assert_int_equal(u->params->variant, MSC__VARIANT__PAPER);
+    assert_true(u->params->has_method);
+    assert_int_equal(u->params->method, MSC__METHOD__DP);
     assert_int_equal(u->n_shapes, M);
     for (int m = 0; m < M; m++) {
         Msc__Shape *s = u->shapes[m];
@@ -743,6 +906,8 @@ static void test_result_pack(void **state)
             assert_int_equal(s->samples[i], 10 * m + NH - 1 - i);
         for (int i = 0; i < N; i++)
             assert_int_equal(s->extremities[i], s->samples[i]);
+        assert_true(s->has_oriented);
+        assert_int_equal(s->oriented, m != 1);
     }
     /* pairs (0,1) (0,2) (1,2); the path is pairs (0,1) and (1,2) */
     assert_int_equal(u->n_pairs, 3);
@@ -755,7 +920,12 @@ static void test_result_pack(void **state)
         for (int i = 0; i < NH; i++)
             assert_int_equal(u->pairs[p]->samples[i], dense[p * NH + i]);
         assert_true(u->pairs[p]->distortion == pair_D[p]);
+        assert_true(u->pairs[p]->has_flip_suspect);
+        assert_int_equal(u->pairs[p]->flip_suspect, flip_suspect[p]);
     }
+    assert_true(u->pairs[0]->has_orientation && u->pairs[0]->orientation == 0.875);
+    assert_false(u->pairs[1]->has_orientation); /* NAN: the check is off */
+    assert_true(u->pairs[2]->has_orientation && u->pairs[2]->orientation == 0.25);
     assert_int_equal(u->n_path, 2);
     for (int i = 0; i < N; i++) {
         assert_int_equal(u->path[0]->perm[i], ext[0 * N + i]);
@@ -776,16 +946,76 @@ static void test_params_conversion(void **state)
     msc_params p;
     pbconv_params_to_core(NULL, &p);
     assert_int_equal(p.n_ext, 6);
-    assert_int_equal(p.n_samples, 50);
+    assert_int_equal(p.n_samples, 100);
     assert_int_equal(p.keep, 16);
+    assert_int_equal(p.method, MSC_METHOD_SYNC);
+    assert_int_equal(p.geodesic, MSC_GEODESIC_FMM);
+    assert_int_equal(p.variant, MSC_VARIANT_REFINED);
     Msc__Params unset = MSC__PARAMS__INIT;
     pbconv_params_to_core(&unset, &p);
-    assert_int_equal(p.n_samples, 50); /* the .proto defaults */
+    /* the .proto defaults; samples unset: the variant's (100 for refined) */
+    assert_int_equal(p.n_ext, 6);
+    assert_int_equal(p.n_samples, 100);
+    assert_int_equal(p.keep, 16);
+    assert_int_equal(p.method, MSC_METHOD_SYNC);
+    assert_int_equal(p.geodesic, MSC_GEODESIC_FMM);
+    assert_int_equal(p.variant, MSC_VARIANT_REFINED);
+    msc_err err;
+    assert_int_equal(msc_params_check(&p, 3, &err), MSC_OK);
+
+    /* variant paper without samples or method: 50 and dp (sync is not
+     * the paper's); with them: as given */
+    Msc__Params paper = MSC__PARAMS__INIT;
+    paper.has_variant = 1;
+    paper.variant = MSC__VARIANT__PAPER;
+    pbconv_params_to_core(&paper, &p);
+    assert_int_equal(p.variant, MSC_VARIANT_PAPER);
+    assert_int_equal(p.method, MSC_METHOD_DP);
+    assert_int_equal(p.n_samples, 50);
+    assert_int_equal(msc_params_check(&p, 3, &err), MSC_OK);
+    paper.has_method = 1;
+    paper.method = MSC__METHOD__SEQUENTIAL;
+    pbconv_params_to_core(&paper, &p);
+    assert_int_equal(p.method, MSC_METHOD_SEQUENTIAL);
+    assert_int_equal(p.n_samples, 50);
+    paper.has_samples = 1;
+    paper.samples = 33;
+    pbconv_params_to_core(&paper, &p);
+    assert_int_equal(p.n_samples, 33);
+    assert_int_equal(p.variant, MSC_VARIANT_PAPER);
+    Msc__Params refined = MSC__PARAMS__INIT;
+    refined.has_variant = 1;
+    refined.variant = MSC__VARIANT__REFINED;
+    refined.has_samples = 1;
+    refined.samples = 60;
+    pbconv_params_to_core(&refined, &p);
+    assert_int_equal(p.variant, MSC_VARIANT_REFINED);
+    assert_int_equal(p.n_samples, 60);
+
+    /* and back: every field set, the variant included, and to the core again
+     * unchanged */
+    p.variant = MSC_VARIANT_PAPER;
+    p.method = MSC_METHOD_EXHAUSTIVE;
+    p.n_samples = 50;
+    Msc__Params *wire = pbconv_params_from_core(&p);
+    assert_non_null(wire);
+    assert_true(wire->has_variant);
+    assert_int_equal(wire->variant, MSC__VARIANT__PAPER);
+    assert_true(wire->has_method);
+    assert_int_equal(wire->method, MSC__METHOD__EXHAUSTIVE);
+    msc_params again;
+    pbconv_params_to_core(wire, &again);
+    assert_int_equal(again.variant, p.variant);
+    assert_int_equal(again.method, p.method);
+    assert_int_equal(again.n_samples, p.n_samples);
+    assert_int_equal(again.n_ext, p.n_ext);
+    assert_int_equal(again.keep, p.keep);
+    assert_int_equal(again.geodesic, p.geodesic);
+    msc__params__free_unpacked(wire, NULL);
     Msc__Params huge = MSC__PARAMS__INIT;
     huge.has_samples = 1;
     huge.samples = 4000000000u;
     pbconv_params_to_core(&huge, &p);
-    msc_err err;
     assert_int_not_equal(msc_params_check(&p, 3, &err), MSC_OK);
     assert_non_null(strstr(err.msg, "n_samples"));
     p.n_samples = 33;
@@ -829,6 +1059,8 @@ int main(void)
         cmocka_unit_test(test_lock_excludes_second_daemon),
         cmocka_unit_test(test_store_meshes),
         cmocka_unit_test(test_store_reopen_keeps_jobs),
+        cmocka_unit_test(test_store_variant_round_trip),
+        cmocka_unit_test(test_store_migrates_schema_1),
         cmocka_unit_test(test_store_state_guards),
         cmocka_unit_test(test_scheduler_stopped_then_freed),
         cmocka_unit_test(test_cache_hit_and_corruption),

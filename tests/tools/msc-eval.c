@@ -1,14 +1,16 @@
 /* msc-eval: scores a fetched result (msc-client fetch --format json) against
  * the meshes it was computed from and, when present, their ground truth
  * (FILE.gt beside FILE.ply, as msc-synth writes; identity otherwise).
- * Prints D, D-tilde and D_grd (Eqs. 1, 9, 7). The demo and the README's
- * tables use it. */
+ * Prints D, D-tilde and D_grd (Eqs. 1, 9, 7), and checks the result's claims
+ * about its own maps (distortions, consistency). The demo and the e2e test
+ * use it. */
 #include <jansson.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "blobs.h"
+#include "distortion.h"
 #include "msc.h"
 #include "synth.h"
 
@@ -26,7 +28,9 @@ static const char usage[] =
     "that its samples are the result's (they are deterministic).\n"
     "\n"
     "Prints: D (Eq. 1), D-tilde (Eq. 9), D_grd (Eq. 7) normalized by maximum\n"
-    "geodesic distance and by sqrt(area), timings and cache use.\n"
+    "geodesic distance and by sqrt(area), timings and cache use; and checks\n"
+    "that every pair's distortion is D_iso of its returned sample map (1e-9)\n"
+    "and that the maps are consistent on every triple (exit 1 if not).\n"
     "Exit codes: 0 ok, 1 failure, 2 usage error.\n";
 
 /* Ground truth of every mesh, or none: a partial set would mix conventions. */
@@ -159,6 +163,37 @@ static int result_from_json(json_t *root, const msc_profile *P, int M,
     return MSC_OK;
 }
 
+/* What a result claims about its own maps, recomputed: every pair's
+ * distortion is D_iso of its sample map (to 1e-9), overall D their mean,
+ * and the sample maps agree on every triple (k -> l -> m equals k -> m).
+ * Returns the number of violations; *worst gets the largest D error. */
+static int check_claims(const msc_result *r, const msc_profile *const *P,
+                        double *worst)
+{
+    int M = r->M, ns = r->n_samples, bad = 0;
+    double sum = 0;
+    *worst = 0;
+    for (int k = 0; k < M; k++)
+        for (int l = k + 1; l < M; l++) {
+            int p = msc_pair_index(M, k, l);
+            double d = msc_diso_map(P[k]->geo, P[l]->geo, r->dense + (size_t)p * ns, ns);
+            double e = d > r->pair_D[p] ? d - r->pair_D[p] : r->pair_D[p] - d;
+            *worst = e > *worst ? e : *worst;
+            bad += e > 1e-9;
+            sum += d;
+            for (int m = l + 1; m < M; m++) {
+                const int *kl = r->dense + (size_t)p * ns;
+                const int *lm = r->dense + (size_t)msc_pair_index(M, l, m) * ns;
+                const int *km = r->dense + (size_t)msc_pair_index(M, k, m) * ns;
+                for (int i = 0; i < ns; i++)
+                    bad += lm[kl[i]] != km[i];
+            }
+        }
+    double mean = sum / msc_npairs(M);
+    bad += (mean > r->D ? mean - r->D : r->D - mean) > 1e-9;
+    return bad;
+}
+
 static int params_from_json(json_t *root, msc_profile_params *pp, msc_err *err)
 {
     json_t *params = json_object_get(root, "params");
@@ -231,6 +266,8 @@ static int evaluate(json_t *root, char **mesh_paths, int M, msc_err *err)
     double dgrd = 0, dgrd_area = 0;
     if (!rc)
         rc = msc_metric_dgrd(&r, PP, gt.gt, &dgrd, &dgrd_area, NULL, err);
+    double worst = 0;
+    int violations = rc ? 0 : check_claims(&r, PP, &worst);
     if (!rc) {
         json_t *t = json_object_get(root, "timing_s"), *c = json_object_get(root, "cache");
         printf("shapes:        %d (%d..%d vertices), N = %d, N-hat = %d\n", M, vmin, vmax,
@@ -246,6 +283,12 @@ static int evaluate(json_t *root, char **mesh_paths, int M, msc_err *err)
         printf("cache:         %lld profiles hit, %lld computed\n",
                (long long)json_integer_value(json_object_get(c, "profiles_hit")),
                (long long)json_integer_value(json_object_get(c, "profiles_computed")));
+        printf("claims:        %s (largest |distortion - recomputed D_iso| %.3g; %d "
+               "violations of D or triple consistency)\n",
+               violations ? "WRONG" : "ok", worst, violations);
+        if (violations)
+            rc = msc_fail(err, MSC_EINPUT, "the result's distortions or consistency do not "
+                          "hold for its own maps");
     }
 done:
     free_ground_truth(&gt, M);
