@@ -15,6 +15,7 @@
 #include <time.h>
 
 #include "graph.h"
+#include "orientation.h"
 #include "parallel.h"
 #include "sync.h"
 
@@ -138,6 +139,10 @@ typedef struct pair_maps {
     const msc_dense_opts *opt;
     int *k, *l;
     int *dense, *ext;
+    double *D;           /* npairs: D_iso of dense[i] */
+    int *index;          /* M*M: pair index of (k, l), k < l, or -1 */
+    const int *first;    /* two hops: the maps of the first pass */
+    int *better;         /* two hops: npairs*n_samples, the improved maps */
     const int *composed; /* refine: out->dense of the composed result */
 } pair_maps;
 
@@ -147,6 +152,9 @@ static void pair_maps_free(pair_maps *pm)
     free(pm->l);
     free(pm->dense);
     free(pm->ext);
+    free(pm->D);
+    free(pm->index);
+    free(pm->better);
 }
 
 static int pair_maps_new(const msc_profile *const *P, int M,
@@ -162,8 +170,17 @@ static int pair_maps_new(const msc_profile *const *P, int M,
         return rc;
     size_t n = (size_t)pm->npairs;
     pm->dense = malloc(n * P[0]->n_samples * sizeof *pm->dense);
+    pm->better = malloc(n * P[0]->n_samples * sizeof *pm->better);
     pm->ext = malloc(n * P[0]->n_ext * sizeof *pm->ext);
-    if (!pm->dense || !pm->ext) {
+    pm->D = malloc(n * sizeof *pm->D);
+    pm->index = malloc((size_t)M * M * sizeof *pm->index);
+    if (pm->index) {
+        for (int i = 0; i < M * M; i++)
+            pm->index[i] = -1;
+        for (int i = 0; i < pm->npairs; i++)
+            pm->index[pm->k[i] * M + pm->l[i]] = i;
+    }
+    if (!pm->dense || !pm->better || !pm->ext || !pm->D || !pm->index) {
         pair_maps_free(pm);
         return msc_fail(err, MSC_ENOMEM, "sync: no memory for the maps of "
                         "%zu pairs", n);
@@ -185,9 +202,65 @@ static int direct_one(void *ctx, int i, msc_err *err)
     }
     const msc_candidate *c = &g.c[msc_graph_best(&g)];
     memcpy(pm->dense + (size_t)i * ns, c->dense, (size_t)ns * sizeof(int));
+    pm->D[i] = c->D;
     memcpy(pm->ext + (size_t)i * ne, c->map.perm, (size_t)ne * sizeof(int));
     msc_pair_graph_free(&g);
     return MSC_OK;
+}
+
+/* The first pass's map a -> b (either order), into map (n_samples). 0 if the
+ * pair has none. */
+static int first_map(const pair_maps *pm, int a, int b, int *map)
+{
+    int ns = pm->P[0]->n_samples;
+    int i = a < b ? pm->index[a * pm->M + b] : pm->index[b * pm->M + a];
+    if (i < 0)
+        return 0;
+    const int *m = pm->first + (size_t)i * ns;
+    for (int s = 0; s < ns; s++) {
+        if (a < b)
+            map[s] = m[s];
+        else
+            map[m[s]] = s;
+    }
+    return 1;
+}
+
+/* Pair i's map improved through every third shape m: the first pass's
+ * k -> m -> l, refined, replaces k -> l when it keeps orientation and has
+ * a lower D. A wrong direct map of k (its extremities did not correspond,
+ * so no candidate was right) is then replaced by the way round through a
+ * shape k does match. Reads only the first pass, so pairs are independent. */
+static int two_hop_one(void *ctx, int i, msc_err *err)
+{
+    pair_maps *pm = ctx;
+    int k = pm->k[i], l = pm->l[i], ns = pm->P[0]->n_samples, rc = 0;
+    int *best = pm->better + (size_t)i * ns;
+    memcpy(best, pm->first + (size_t)i * ns, (size_t)ns * sizeof *best);
+    double bestD = pm->D[i];
+    int *km = malloc(3 * (size_t)ns * sizeof *km);
+    if (!km)
+        return msc_fail(err, MSC_ENOMEM, "sync: out of memory");
+    int *ml = km + ns, *kl = ml + ns;
+    for (int m = 0; !rc && m < pm->M; m++) {
+        if (m == k || m == l || !first_map(pm, k, m, km) ||
+            !first_map(pm, m, l, ml))
+            continue;
+        for (int s = 0; s < ns; s++)
+            kl[s] = ml[km[s]];
+        double D;
+        rc = msc_dense_refine(pm->P[k], pm->P[l], pm->opt, kl, &D, err);
+        if (!rc && D < bestD &&
+            !(msc_orientation_score(pm->P[k], pm->P[l], kl) <
+              MSC_ORIENT_FLIP_BELOW)) {
+            bestD = D;
+            memcpy(best, kl, (size_t)ns * sizeof *best);
+        }
+    }
+    free(km);
+    if (rc)
+        msc_err_prefix(err, "shapes %d and %d", k, l);
+    return rc;
 }
 
 /* The composed dense map of pair i, refined. */
@@ -245,6 +318,14 @@ int msc_sync_correspond(const msc_profile *const *P, int M, int R,
     rc = msc_parallel_for(pm.npairs, nthreads, direct_one, &pm,
                           MSC_STAGE_GRAPH, prog, err);
     double t1 = now_s();
+    if (!rc) {
+        pm.first = pm.dense;
+        rc = msc_parallel_for(pm.npairs, nthreads, two_hop_one, &pm,
+                              MSC_STAGE_PATH, prog, err);
+        int *t = pm.dense;
+        pm.dense = pm.better;
+        pm.better = t;
+    }
     if (!rc)
         rc = msc_result_alloc(out, M, P[0]->n_ext, P[0]->n_samples, 0, err);
     if (!rc)
