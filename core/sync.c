@@ -27,7 +27,27 @@ typedef struct sync_op {
     int M, n;
     const msc_sync_pair *pairs;
     int npairs;
+    const double *split; /* M*n: the diagonal added to W (see below) */
 } sync_op;
+
+/* Lanczos from one start vector sees one direction per distinct eigenvalue:
+ * with consistent maps the top eigenvalue of W has multiplicity n exactly,
+ * and ARPACK would return one true eigenvector and n - 1 from the null
+ * space. A tiny deterministic diagonal (relative SPLIT of the largest pair
+ * weight) splits the multiplicity; it moves the top subspace by about
+ * SPLIT / gap, far below what changes a rounding. */
+#define SPLIT 1e-6
+
+static void split_diagonal(double *d, int N, double wmax)
+{
+    uint64_t s = 0x2545f4914f6cdd1du;
+    for (int i = 0; i < N; i++) {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        d[i] = SPLIT * wmax * (double)(s >> 11) * 0x1.0p-53;
+    }
+}
 
 /* y = W x. Block l of y gets w P_kl x_k, i.e. y_l[map[i]] += w x_k[i], and
  * block k gets w P_kl^T x_l, i.e. y_k[i] += w x_l[map[i]]. Pairs in input
@@ -35,7 +55,8 @@ typedef struct sync_op {
 static void sync_apply(const sync_op *o, const double *x, double *y)
 {
     const size_t n = (size_t)o->n;
-    memcpy(y, x, (size_t)o->M * n * sizeof *y);
+    for (size_t i = 0; i < (size_t)o->M * n; i++)
+        y[i] = (1 + o->split[i]) * x[i];
     for (int p = 0; p < o->npairs; p++) {
         const msc_sync_pair *q = &o->pairs[p];
         const double *xk = x + q->k * n, *xl = x + q->l * n;
@@ -309,8 +330,19 @@ int msc_sync_solve(int M, int n, const msc_sync_pair *pairs, int npairs,
     if (!z)
         return msc_fail(err, MSC_ENOMEM, "sync: out of memory for the %d x %d "
                         "eigenvectors", M * n, n);
-    sync_op o = {M, n, pairs, npairs};
+    double *split = malloc((size_t)M * n * sizeof *split);
+    if (!split) {
+        free(z);
+        return msc_fail(err, MSC_ENOMEM, "sync: out of memory for %d x %d "
+                        "entries", M, n);
+    }
+    double wmax = 0;
+    for (int p = 0; p < npairs; p++)
+        wmax = pairs[p].w > wmax ? pairs[p].w : wmax;
+    split_diagonal(split, M * n, wmax > 1 ? wmax : 1);
+    sync_op o = {M, n, pairs, npairs, split};
     rc = top_eigenvectors(&o, z, err);
+    free(split);
     if (rc == MSC_OK)
         rc = round_rows(z, M, n, to_ref, err);
     free(z);
