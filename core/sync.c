@@ -18,10 +18,11 @@
  * Fortran SAVE variables: one solve at a time per process. */
 static pthread_mutex_t arpack_lock = PTHREAD_MUTEX_INITIALIZER;
 
-/* Restarts allowed. Noisy collections converge in tens; the bound only stops
- * a pathological input (an almost disconnected pair graph, whose eigengap
- * is tiny) from running for minutes. */
-enum { MAX_RESTARTS = 2000 };
+/* Restarts allowed. The collections tried (M = 70, 420 to 2415 pairs, up to
+ * 20% of them random, or consistent) took 2 to 20; the bound stops an input
+ * whose top n eigenvalues are barely separated from the rest (too much noise
+ * for its pair graph) after about a minute at n = 100 instead of ten. */
+enum { MAX_RESTARTS = 300 };
 
 typedef struct sync_op {
     int M, n;
@@ -31,11 +32,16 @@ typedef struct sync_op {
 } sync_op;
 
 /* Lanczos from one start vector sees one direction per distinct eigenvalue:
- * with consistent maps the top eigenvalue of W has multiplicity n exactly,
- * and ARPACK would return one true eigenvector and n - 1 from the null
- * space. A tiny deterministic diagonal (relative SPLIT of the largest pair
- * weight) splits the multiplicity; it moves the top subspace by about
- * SPLIT / gap, far below what changes a rounding. */
+ * with consistent maps the top eigenvalue of W has multiplicity n exactly
+ * (nearly consistent maps keep most of it), and ARPACK, finding the other
+ * copies only by chance, returned exact but lower eigenpairs in place of
+ * missing copies for about half of the consistent collections tried. A tiny
+ * deterministic diagonal (relative SPLIT of the largest pair weight) splits
+ * the multiplicity; it moves the top subspace by about SPLIT / gap, far below
+ * what changes a rounding. The split copies are then only about
+ * SPLIT / (M^1.5 n) apart relative to the eigenvalue, so ARPACK's tolerance
+ * must stay far below that: it is machine precision (tol 0). A splitting
+ * comparable to the tolerance failed the same way as none. */
 #define SPLIT 1e-6
 
 static void split_diagonal(double *d, int N, double wmax)
@@ -218,7 +224,7 @@ static int top_eigenvectors(const sync_op *o, double *z, msc_err *err)
     iparam[2] = MAX_RESTARTS;
     iparam[6] = 1;            /* mode 1: W x = lambda x */
     a_int ido = 0, info = 1;  /* info 1: resid is the start vector */
-    const double tol = 1e-12; /* relative to |lambda| */
+    const double tol = 0.0;   /* machine precision, see SPLIT */
 
     pthread_mutex_lock(&arpack_lock);
     for (;;) {
@@ -285,9 +291,10 @@ static int round_rows(const double *z, int M, int n, int *to_ref, msc_err *err)
     return rc;
 }
 
-/* M = 2: W's top space is the permutation agreeing with the most pair
- * weight, which an assignment on the vote matrix finds exactly; for a single
- * pair that is its map (row 0 the identity, row 1 its inverse). */
+/* M = 2: no eigensolver (the spectral step is a relaxation, and nothing
+ * needs reconciling): the permutation 0 -> 1 agreeing with the most pair
+ * weight, found exactly by an assignment on the vote matrix. For a single
+ * pair that is its map: row 0 the identity, row 1 its inverse. */
 static int two_shapes(int n, const msc_sync_pair *pairs, int npairs,
                       int *to_ref, msc_err *err)
 {

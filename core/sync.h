@@ -13,7 +13,9 @@
  * W_kl = w P_kl^T, W_kk = I and zero blocks for pairs not given. If the maps
  * are consistent, W_lk = R_l^T R_k with R_k[to_ref[k n + i]][i] = 1 (paper,
  * Sec. 3: W = U U^T with U's block k equal to R_k^T), and the top n
- * eigenvectors of W span exactly the columns of U. */
+ * eigenvectors of W span exactly the columns of U. (The solver adds a tiny
+ * diagonal to W so that ARPACK can find all n copies of a repeated top
+ * eigenvalue; see core/sync.c.) */
 #ifndef MSC_SYNC_H
 #define MSC_SYNC_H
 
@@ -45,18 +47,26 @@ typedef struct msc_sync_pair {
  * message names it); MSC_ELIMIT if M*n does not fit an int or the eigensolver
  * does not converge; MSC_ENOMEM. to_ref is unspecified on failure.
  *
- * Deterministic: the same input gives the same output (fixed start vector,
- * no threads of its own). ARPACK keeps its state in Fortran SAVE variables,
- * so concurrent calls are serialized by a process-wide lock.
+ * Deterministic: the same input gives the same output (fixed start vector
+ * and diagonal, no threads of its own; with the reference BLAS that
+ * deploy/install-deps.sh installs. A threaded OpenBLAS may round differently
+ * from one thread count to another.) ARPACK keeps its state in Fortran SAVE
+ * variables, so concurrent calls are serialized by a process-wide lock.
  *
- * Cost: M <= 2 and n == 1 are exact and need no eigensolver. Otherwise ARPACK
- * (dsaupd/dseupd, implicitly restarted Lanczos) with ncv = min(Mn, 2n + 20)
- * Lanczos vectors; one product by W walks the pairs, O(M n + npairs n), and W
- * is never stored. Memory: Mn (ncv + n + 4) + ncv (ncv + 8) + 2 n^2 doubles:
- * at M = 70, n = 100 about 19 MB (V itself, Mn x n, is 5.6 MB). Time (this
- * machine, -O2, 2 cores, 20% of the pairs random): M = 70, n = 50, 2415
- * pairs, ~0.1 s; M = 70, n = 100, 2415 pairs, ~0.5 s; rounding is
- * M (n^3 + LAPJV). */
+ * Cost: M <= 2 and n == 1 are exact and need no eigensolver (M = 2: one
+ * n x n assignment). Otherwise ARPACK (dsaupd/dseupd, implicitly restarted
+ * Lanczos) with ncv = min(Mn, 2n + 20) Lanczos vectors; one product by W
+ * walks the pairs, O(M n + npairs n), and W is never stored; the rest of a
+ * Lanczos step, O(Mn ncv), dominates. Memory: Mn (ncv + n + 5) +
+ * ncv (ncv + 8) + n^2 doubles, growing as M n^2: at M = 70, n = 100 about
+ * 19 MB (V itself, Mn x n, is 5.6 MB); at n = 2000, M = 10 about 1.1 GB.
+ * Time, 20% of the pairs random, M = 70, all 2415 pairs / 420 pairs (a
+ * ring, each shape paired with the 6 next ones), 2-core VM under load, -O2,
+ * measured by tests/test_sync.c; rounding (M n^3 plus M LAPJVs) included:
+ *   reference BLAS:       n = 50: 0.18 s / 0.6 s;   n = 100: 1.3 s / 3.7 s
+ *   OpenBLAS, 1 thread:   n = 50: 0.11 s / 0.23 s;  n = 100: 0.7 s / 1.3 s
+ * Consistent maps can take longer (more restarts): n = 100, 420 pairs with
+ * random weights, 5.3 s with reference BLAS. */
 int msc_sync_solve(int M, int n, const msc_sync_pair *pairs, int npairs,
                    int *to_ref, msc_err *err);
 
