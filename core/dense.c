@@ -92,26 +92,33 @@ static int check_perm(const int *perm, int n, msc_err *err)
     return MSC_OK;
 }
 
-/* Workspace of one call, in one allocation: the cost matrix, each sample's
- * distances to the anchors gathered into short contiguous rows (so the
- * O(ns^2 * anchors) cost loop streams), and the identity sample list. */
+/* The most orientation anchors a matching uses: the extremities, or the
+ * landmarks of a refinement round. */
+#define MAX_ORIENT_ANCHORS \
+    (MSC_ORIENT_LANDMARKS > MSC_MAX_EXT ? MSC_ORIENT_LANDMARKS : MSC_MAX_EXT)
+
+/* Workspace of one call, in one allocation: the cost matrix, the anchors'
+ * gradient directions on b gathered by anchor (so the cost loops run along
+ * contiguous rows of j), the 2 x 2 sums of the orientation term, and the
+ * identity sample list. */
 typedef struct dense_ws {
     double *cost; /* ns * ns */
-    double *ra;   /* ns * na: ga(sample, anchor c) */
-    double *rb;   /* ns * na: gb(sample, image of anchor c) */
+    double *vx, *vy; /* MAX_ORIENT_ANCHORS * ns: gradient of anchor k at j */
+    double *m;    /* 4 * ns: the orientation sums of one row */
     int *ident;   /* ns */
     int *prev;    /* ns: the previous round's map */
 } dense_ws;
 
-static void *ws_alloc(dense_ws *w, size_t ns, size_t na)
+static void *ws_alloc(dense_ws *w, size_t ns)
 {
-    size_t nd = ns * ns + 2 * ns * na;
+    size_t nd = ns * ns + 2 * MAX_ORIENT_ANCHORS * ns + 4 * ns;
     double *p = malloc(nd * sizeof(double) + 2 * ns * sizeof(int));
     if (!p)
         return NULL;
     w->cost = p;
-    w->ra = p + ns * ns;
-    w->rb = w->ra + ns * na;
+    w->vx = p + ns * ns;
+    w->vy = w->vx + MAX_ORIENT_ANCHORS * ns;
+    w->m = w->vy + MAX_ORIENT_ANCHORS * ns;
     w->ident = (int *)(p + nd);
     w->prev = w->ident + ns;
     for (size_t s = 0; s < ns; s++)
@@ -121,29 +128,25 @@ static void *ws_alloc(dense_ws *w, size_t ns, size_t na)
 
 /* c_ab over na anchors (sample ca[k] of a with sample cb[k] of b): the inner
  * mean of Eq. 2, |ga(i, ca_k) - gb(j, cb_k)| averaged over k. A dense sample
- * is not one of the anchor pairs, so none is excluded. */
+ * is not one of the anchor pairs, so none is excluded. The geodesic matrices
+ * are exactly symmetric, so gb(j, cb_k) is row cb_k of b's: the loop over j
+ * streams it, and each cost still sums its terms in anchor order. */
 static void geodesic_cost(const msc_profile *a, const msc_profile *b,
                           const int *ca, const int *cb, int na, dense_ws *w)
 {
     const int ns = a->n_samples;
-    for (int s = 0; s < ns; s++) {
-        const double *ga = a->geo + (size_t)s * ns;
-        const double *gb = b->geo + (size_t)s * ns;
-        for (int k = 0; k < na; k++) {
-            w->ra[(size_t)s * na + k] = ga[ca[k]];
-            w->rb[(size_t)s * na + k] = gb[cb[k]];
-        }
-    }
     for (int i = 0; i < ns; i++) {
-        const double *ri = w->ra + (size_t)i * na;
+        const double *ga = a->geo + (size_t)i * ns;
         double *ci = w->cost + (size_t)i * ns;
-        for (int j = 0; j < ns; j++) {
-            const double *rj = w->rb + (size_t)j * na;
-            double s = 0.0;
-            for (int k = 0; k < na; k++)
-                s += fabs(ri[k] - rj[k]);
-            ci[j] = s / na;
+        for (int j = 0; j < ns; j++)
+            ci[j] = 0.0;
+        for (int k = 0; k < na; k++) {
+            const double x = ga[ca[k]], *row = b->geo + (size_t)cb[k] * ns;
+            for (int j = 0; j < ns; j++)
+                ci[j] += fabs(x - row[j]);
         }
+        for (int j = 0; j < ns; j++)
+            ci[j] /= na;
     }
 }
 
@@ -152,7 +155,8 @@ static void geodesic_cost(const msc_profile *a, const msc_profile *b,
  * anchors ca_k and ca_k' at sample i of a, sin_b the same at sample j of b
  * for cb_k, cb_k'. Pairs that keep orientation agree in sign and cost less.
  * The sum over pairs is det(sum_k u_k v_k^T) for the 2-D unit gradients u_k
- * at i and v_k at j (Cauchy-Binet), so a cost takes O(na), not O(na^2). */
+ * at i and v_k at j (Cauchy-Binet), so a cost takes O(na), not O(na^2).
+ * na <= MAX_ORIENT_ANCHORS. */
 static void orientation_cost(const msc_profile *a, const msc_profile *b,
                              const int *ca, const int *cb, int na,
                              double weight, dense_ws *w)
@@ -162,21 +166,30 @@ static void orientation_cost(const msc_profile *a, const msc_profile *b,
     if (npairs <= 0)
         return;
     double scale = weight / npairs;
+    for (int k = 0; k < na; k++)
+        for (int j = 0; j < ns; j++) {
+            const float *v = b->grad + ((size_t)j * ns + cb[k]) * 2;
+            w->vx[(size_t)k * ns + j] = v[0];
+            w->vy[(size_t)k * ns + j] = v[1];
+        }
+    double *m00 = w->m, *m01 = m00 + ns, *m10 = m01 + ns, *m11 = m10 + ns;
     for (int i = 0; i < ns; i++) {
         const float *ga = a->grad + (size_t)i * ns * 2;
         double *ci = w->cost + (size_t)i * ns;
-        for (int j = 0; j < ns; j++) {
-            const float *gb = b->grad + (size_t)j * ns * 2;
-            double m00 = 0, m01 = 0, m10 = 0, m11 = 0;
-            for (int k = 0; k < na; k++) {
-                const float *u = ga + 2 * ca[k], *v = gb + 2 * cb[k];
-                m00 += (double)u[0] * v[0];
-                m01 += (double)u[0] * v[1];
-                m10 += (double)u[1] * v[0];
-                m11 += (double)u[1] * v[1];
+        for (int j = 0; j < ns; j++)
+            m00[j] = m01[j] = m10[j] = m11[j] = 0;
+        for (int k = 0; k < na; k++) {
+            const double u0 = ga[2 * ca[k]], u1 = ga[2 * ca[k] + 1];
+            const double *vx = w->vx + (size_t)k * ns, *vy = w->vy + (size_t)k * ns;
+            for (int j = 0; j < ns; j++) {
+                m00[j] += u0 * vx[j];
+                m01[j] += u0 * vy[j];
+                m10[j] += u1 * vx[j];
+                m11[j] += u1 * vy[j];
             }
-            ci[j] -= scale * (m00 * m11 - m01 * m10);
         }
+        for (int j = 0; j < ns; j++)
+            ci[j] -= scale * (m00[j] * m11[j] - m01[j] * m10[j]);
     }
 }
 
@@ -286,7 +299,7 @@ int msc_dense_match(const msc_profile *a, const msc_profile *b,
     int rounds = opt ? opt->refine_rounds : 0;
     dense_ws w;
     int anchors[2 * MSC_MAX_EXT];
-    void *block = ws_alloc(&w, (size_t)ns, (size_t)(rounds > 0 ? ns : a->n_ext));
+    void *block = ws_alloc(&w, (size_t)ns);
     if (!block)
         return msc_fail(err, MSC_ENOMEM, "dense map: out of memory for %d "
                         "samples", ns);
@@ -310,7 +323,7 @@ int msc_dense_refine(const msc_profile *a, const msc_profile *b,
         return rc;
     const int ns = a->n_samples;
     dense_ws w;
-    void *block = ws_alloc(&w, (size_t)ns, (size_t)ns);
+    void *block = ws_alloc(&w, (size_t)ns);
     if (!block)
         return msc_fail(err, MSC_ENOMEM, "dense refinement: out of memory "
                         "for %d samples", ns);

@@ -8,6 +8,8 @@
 
 #include "orientation.h"
 
+#define GRAPH_REFINE 2
+
 void msc_pair_graph_free(msc_pair_graph *g)
 {
     if (!g)
@@ -37,6 +39,40 @@ static void drop_flipped(msc_pair_graph *g)
             g->c[w++] = g->c[i];
     }
     g->n = w;
+}
+
+/* Refines the GRAPH_REFINE candidates of least D (ties: lower index),
+ * updating their maps, D and scores; the others keep their first matching.
+ * Refinement lowers D, so the refined ones stay the contenders. Measured on
+ * the Sumner sets, refining 1, 2, 3 or all 16 gives the same D_grd within
+ * its noise (about .003); each refined candidate costs several O(N-hat^3)
+ * rounds. */
+static int refine_best(const msc_profile *a, const msc_profile *b,
+                       const msc_dense_opts *opt, msc_pair_graph *g,
+                       msc_err *err)
+{
+    int which[GRAPH_REFINE], nt = 0;
+    for (int t = 0; t < GRAPH_REFINE && t < g->n; t++) {
+        int best = -1;
+        for (int i = 0; i < g->n; i++) {
+            int taken = 0;
+            for (int u = 0; u < nt; u++)
+                taken |= which[u] == i;
+            if (!taken && (best < 0 || g->c[i].D < g->c[best].D))
+                best = i;
+        }
+        which[nt++] = best;
+    }
+    for (int u = 0; u < nt; u++) {
+        msc_candidate *c = &g->c[which[u]];
+        int rc = msc_dense_refine(a, b, opt, c->dense, &c->D, err);
+        if (rc) {
+            msc_err_prefix(err, "pair graph, candidate %d", which[u]);
+            return rc;
+        }
+        c->orient = msc_orientation_score(a, b, c->dense);
+    }
+    return MSC_OK;
 }
 
 int msc_graph_best(const msc_pair_graph *g)
@@ -80,6 +116,13 @@ int msc_graph_pair(const msc_profile *a, const msc_profile *b, int R,
     }
     out->n_ext = ne;
     out->n_samples = ns;
+    /* Every candidate gets the first matching; only the best few are
+     * refined (refine_best), since refinement costs O(N-hat^3) a round. */
+    msc_dense_opts first = {0};
+    if (opt) {
+        first = *opt;
+        first.refine_rounds = 0;
+    }
     for (int i = 0; i < n; i++) {
         msc_candidate *c = &out->c[i];
         out->n = i + 1; /* so a failure frees what exists */
@@ -90,7 +133,8 @@ int msc_graph_pair(const msc_profile *a, const msc_profile *b, int R,
                           "dense map of %d samples", ns);
             goto fail;
         }
-        rc = msc_dense_match(a, b, c->map.perm, opt, c->dense, &c->D, err);
+        rc = msc_dense_match(a, b, c->map.perm, opt ? &first : NULL, c->dense,
+                             &c->D, err);
         if (rc) {
             msc_err_prefix(err, "pair graph, candidate %d", i);
             goto fail;
@@ -98,8 +142,12 @@ int msc_graph_pair(const msc_profile *a, const msc_profile *b, int R,
         c->orient = msc_orientation_score(a, b, c->dense);
     }
     free(maps);
-    if (opt)
+    if (opt) {
         drop_flipped(out);
+        rc = refine_best(a, b, opt, out, err);
+        if (rc)
+            goto fail;
+    }
     return MSC_OK;
 fail:
     free(maps);

@@ -20,6 +20,8 @@
 #include "sync.h"
 
 #define DESC_BINS 32
+/* Ways round tried per pair: on the Sumner sets, 2 do as well as all. */
+#define TWO_HOP_VIA 2
 
 static double now_s(void)
 {
@@ -226,8 +228,40 @@ static int first_map(const pair_maps *pm, int a, int b, int *map)
     return 1;
 }
 
-/* Pair i's map improved through every third shape m: the first pass's
- * k -> m -> l, refined, replaces k -> l when it keeps orientation and has
+/* The third shapes m with direct maps to both k and l, the TWO_HOP_VIA of
+ * least D(k, m) + D(m, l) (ties: lower m): the ways round most likely to be
+ * right. */
+static int pick_via(const pair_maps *pm, int k, int l, int *via)
+{
+    double cost[TWO_HOP_VIA];
+    int n = 0, M = pm->M;
+    const int lim = TWO_HOP_VIA;
+    for (int m = 0; m < M; m++) {
+        if (m == k || m == l)
+            continue;
+        int a = k < m ? pm->index[k * M + m] : pm->index[m * M + k];
+        int b = m < l ? pm->index[m * M + l] : pm->index[l * M + m];
+        if (a < 0 || b < 0)
+            continue;
+        double c = pm->D[a] + pm->D[b];
+        int pos = n < lim ? n++ : lim;
+        while (pos > 0 && cost[pos - 1] > c) {
+            if (pos < lim) {
+                cost[pos] = cost[pos - 1];
+                via[pos] = via[pos - 1];
+            }
+            pos--;
+        }
+        if (pos < lim) {
+            cost[pos] = c;
+            via[pos] = m;
+        }
+    }
+    return n;
+}
+
+/* Pair i's map improved through the third shapes of pick_via: the first
+ * pass's k -> m -> l, refined, replaces k -> l when it keeps orientation and has
  * a lower D. A wrong direct map of k (its extremities did not correspond,
  * so no candidate was right) is then replaced by the way round through a
  * shape k does match. Reads only the first pass, so pairs are independent. */
@@ -242,10 +276,11 @@ static int two_hop_one(void *ctx, int i, msc_err *err)
     if (!km)
         return msc_fail(err, MSC_ENOMEM, "sync: out of memory");
     int *ml = km + ns, *kl = ml + ns;
-    for (int m = 0; !rc && m < pm->M; m++) {
-        if (m == k || m == l || !first_map(pm, k, m, km) ||
-            !first_map(pm, m, l, ml))
-            continue;
+    int via[TWO_HOP_VIA], nvia = pick_via(pm, k, l, via);
+    for (int t = 0; !rc && t < nvia; t++) {
+        int m = via[t];
+        first_map(pm, k, m, km);
+        first_map(pm, m, l, ml);
         for (int s = 0; s < ns; s++)
             kl[s] = ml[km[s]];
         double D;

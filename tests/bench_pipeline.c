@@ -1,7 +1,9 @@
 /* End-to-end benchmark of the core pipeline on a synthetic collection the
  * size of the paper's SCAPE run (71 shapes of about 12.5K vertices): stage
- * times, peak memory and the resulting D and D_grd, for the defaults and for
- * N-hat = 200 and N = 9. Prints figures; asserts nothing about time.
+ * times, peak memory and the resulting D and D_grd, for the defaults, for
+ * N-hat = 50, for the paper variant and for N = 9. A cached job skips stage
+ * 1, so its time is that of stages 2 and 3. Prints figures; asserts nothing
+ * about time.
  *
  * Environment: BENCH_SHAPES (71), BENCH_VERTICES (12500), BENCH_THREADS
  * (number of cores). */
@@ -20,8 +22,8 @@ static long peak_rss_mib(void)
     return ru.ru_maxrss / 1024;
 }
 
-static int run(const msc_synth_collection *c, const char *label, int n_ext,
-               int n_samples, int nthreads)
+static int run(const msc_synth_collection *c, const char *label,
+               msc_variant variant, int n_ext, int n_samples, int nthreads)
 {
     int M = c->n_shapes;
     msc_mesh *meshes = calloc((size_t)M, sizeof *meshes);
@@ -35,6 +37,8 @@ static int run(const msc_synth_collection *c, const char *label, int n_ext,
     }
     msc_params params;
     msc_params_default(&params);
+    params.variant = variant;
+    params.method = msc_variant_default_method(variant);
     params.n_ext = n_ext;
     params.n_samples = n_samples;
     msc_result r = {0};
@@ -50,10 +54,11 @@ static int run(const msc_synth_collection *c, const char *label, int n_ext,
     double dgrd = 0, dgrd_area = 0;
     rc = msc_metric_dgrd(&r, PP, c->same_connectivity ? NULL : c->gt, &dgrd,
                          &dgrd_area, NULL, &err);
-    printf("%-22s M=%d N=%d N-hat=%-3d threads=%d  profile %.2f s  graph %.3f s  "
-           "path %.2f s  total %.2f s  peak RSS %ld MiB  D %.4f  D~ %.4f  D_grd %.3f\n",
+    printf("%-24s M=%d N=%d N-hat=%-3d threads=%d  profile %.2f s  graph %.3f s  "
+           "path %.2f s  total (cold) %.2f s  cached (stages 2+3) %.2f s  peak RSS %ld MiB  "
+           "D %.4f  D~ %.4f  D_grd %.3f\n",
            label, M, n_ext, n_samples, nthreads, t.profile_s, t.graph_s, t.path_s,
-           wall, peak_rss_mib(), r.D, r.D_tilde, rc ? -1.0 : dgrd);
+           wall, t.graph_s + t.path_s, peak_rss_mib(), r.D, r.D_tilde, rc ? -1.0 : dgrd);
     msc_result_free(&r);
     for (int k = 0; k < M; k++)
         msc_profile_free(&P[k]);
@@ -83,8 +88,9 @@ int main(void)
     }
     printf("generated %d humanoids of %d vertices in %.2f s\n", M,
            c.shape[0].mesh.nv, bench_now_s() - t0);
-    int rc = run(&c, "defaults", 6, 50, nthreads);
-    rc |= run(&c, "N-hat = 200", 6, 200, nthreads);
+    int rc = run(&c, "defaults (refined, sync)", MSC_VARIANT_REFINED, 6, 100, nthreads);
+    rc |= run(&c, "refined, N-hat = 50", MSC_VARIANT_REFINED, 6, 50, nthreads);
+    rc |= run(&c, "paper (dp), N-hat = 50", MSC_VARIANT_PAPER, 6, 50, nthreads);
     msc_synth_free(&c);
 
     sp.creature = MSC_SYNTH_CENTAUR;
@@ -93,7 +99,7 @@ int main(void)
         fprintf(stderr, "bench_pipeline: generator: %s\n", err.msg);
         return 1;
     }
-    rc |= run(&c, "N = 9 (centaur)", 9, 50, nthreads);
+    rc |= run(&c, "N = 9 (centaur)", MSC_VARIANT_REFINED, 9, 100, nthreads);
     msc_synth_free(&c);
     return rc;
 }
