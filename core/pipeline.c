@@ -25,7 +25,7 @@ static const char *const variant_names[] = {"refined", "paper"};
  * mirrored torsos in an independent prototype; three rounds of refinement
  * reach a fixed point on most pairs. */
 static const msc_dense_opts refined_opts = {.orient_weight = 0.1,
-                                            .refine_rounds = 3};
+                                            .refine_rounds = 2};
 
 const char *msc_variant_name(msc_variant v)
 {
@@ -43,11 +43,6 @@ int msc_variant_parse(const char *name, msc_variant *out)
     return -1;
 }
 
-int msc_variant_default_samples(msc_variant v)
-{
-    return v == MSC_VARIANT_PAPER ? 50 : 100;
-}
-
 msc_method msc_variant_default_method(msc_variant v)
 {
     return v == MSC_VARIANT_PAPER ? MSC_METHOD_DP : MSC_METHOD_SYNC;
@@ -62,7 +57,11 @@ void msc_params_default(msc_params *p)
 {
     p->variant = MSC_VARIANT_REFINED;
     p->n_ext = 6;
-    p->n_samples = msc_variant_default_samples(p->variant);
+    /* Accuracy per second: on the Sumner sets N-hat 50 / 100 / 200 give
+     * D_grd .072 / .068 / .059 at 1 / 2.2 / 5 times the time, and at 50 a
+     * 71-shape collection of 12.5K-vertex humanoids takes under 10 s cold
+     * and 1.5 s cached on 2 cores (README). */
+    p->n_samples = 50;
     p->keep = 16;
     p->method = msc_variant_default_method(p->variant);
     p->geodesic = MSC_GEODESIC_FMM;

@@ -17,7 +17,7 @@
 /* How closely to follow the paper.
  *  refined  (default) dense maps matched with an orientation term and
  *           refined with their own matches as anchors, orientation-
- *           reversing candidates dropped, the output synchronized; N-hat 100.
+ *           reversing candidates dropped, the output synchronized.
  *  paper    the paper as written: Sec. 4.2 matching, dp with composed
  *           pricing, composed output, N-hat 50. */
 typedef enum msc_variant {
@@ -27,8 +27,6 @@ typedef enum msc_variant {
 
 const char *msc_variant_name(msc_variant v);
 int msc_variant_parse(const char *name, msc_variant *out); /* 0 ok, -1 unknown */
-/* N-hat when none is given: 100 for refined, 50 for paper. */
-int msc_variant_default_samples(msc_variant v);
 /* The method when none is given: sync for refined, dp for paper. */
 msc_method msc_variant_default_method(msc_variant v);
 /* The dense matching of the variant: NULL for paper. */
@@ -36,7 +34,7 @@ const msc_dense_opts *msc_variant_dense_opts(msc_variant v);
 
 typedef struct msc_params {
     int n_ext;                    /* N, default 6 */
-    int n_samples;                /* N-hat, default msc_variant_default_samples */
+    int n_samples;                /* N-hat, default 50 */
     int keep;                     /* R, default 16 */
     msc_method method;            /* default msc_variant_default_method */
     msc_geodesic_method geodesic; /* default fmm */

@@ -28,8 +28,7 @@ void pbconv_params_to_core(const Msc__Params *in, msc_params *out)
         return;
     out->variant = (msc_variant)in->variant;
     out->n_ext = clamp_int(in->extremities);
-    out->n_samples = in->has_samples ? clamp_int(in->samples)
-                                     : msc_variant_default_samples(out->variant);
+    out->n_samples = clamp_int(in->samples);
     out->keep = clamp_int(in->keep);
     out->method = in->has_method ? (msc_method)in->method
                                  : msc_variant_default_method(out->variant);

@@ -19,7 +19,7 @@ typedef struct variant {
 } variant;
 
 /* The configurations compared: the paper as written and the refined
- * variant, with their own default N-hat. */
+ * variant, at the default N-hat. */
 typedef struct config {
     msc_variant variant;
     msc_method method;
@@ -57,7 +57,6 @@ static int run_config(msc_synth_creature creature, const msc_synth_collection *c
     msc_params_default(&params);
     params.variant = cf->variant;
     params.method = cf->method;
-    params.n_samples = msc_variant_default_samples(cf->variant);
     msc_mesh *meshes = calloc((size_t)M, sizeof *meshes);
     msc_profile *P = calloc((size_t)M, sizeof *P);
     const msc_profile **PP = calloc((size_t)M, sizeof *PP);

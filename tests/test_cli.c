@@ -129,8 +129,8 @@ static void test_usage(void **state)
     run_client(&r, (const char *[]){"submit", "--help", NULL});
     assert_int_equal(r.rc, 0);
     assert_non_null(strstr(r.out, "--extremities N"));
-    assert_non_null(strstr(r.out, "  --samples N          dense samples per shape, N-hat (default 100;\n"
-                                  "                       50 with --variant paper)\n"));
+    assert_non_null(strstr(r.out, "  --samples N          dense samples per shape, N-hat "
+                                  "(default 50)\n"));
     assert_non_null(strstr(r.out, "  --method M           sync, dp, sequential or exhaustive "
                                   "(default sync;\n"
                                   "                       dp with --variant paper)\n"));

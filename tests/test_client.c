@@ -450,7 +450,7 @@ static void test_status_round_trip(void **state)
     /* samples has no proto default (the server picks it by variant); the
      * others take theirs */
     assert_false(out->params->has_samples);
-    assert_int_equal(out->params->samples, 0);
+    assert_int_equal(out->params->samples, 50); /* the .proto default */
     assert_int_equal(out->params->extremities, 6);
     assert_int_equal(out->params->method, MSC__METHOD__SYNC);
     assert_int_equal(out->params->variant, MSC__VARIANT__REFINED);

@@ -25,7 +25,7 @@ same_maps "$T/first.json" "$T/ref.json" || fail "mscd and msc-run disagree"
 "$B/msc-eval" --result "$T/first.json" "${files[@]}" >"$T/eval1" ||
     fail "the result's claims do not hold: $(cat "$T/eval1")"
 grep -q '^claims: *ok' "$T/eval1" || fail "msc-eval: $(cat "$T/eval1")"
-[ "$(job_field "$T/first.json" "r['params']['variant'] + ' ' + r['params']['method'] + ' ' + str(r['params']['samples'])")" = "refined sync 100" ] ||
+[ "$(job_field "$T/first.json" "r['params']['variant'] + ' ' + r['params']['method'] + ' ' + str(r['params']['samples'])")" = "refined sync 50" ] ||
     fail "default params: $(job_field "$T/first.json" "r['params']")"
 pass "first job $job equals the in-process result; its distortions are its maps' D_iso, its maps consistent"
 
@@ -59,14 +59,14 @@ client fetch "$job3" --format csv -o "$T/third.csv" || fail "fetch csv failed"
     fail "csv quality comments: $(head -4 "$T/third.csv")"
 pass "job $job3 (N=5, N-hat=30, R=8, sequential, dijkstra) equals msc-run"
 
-# 3a. the paper variant: N-hat 50 unless given, composed maps, against
+# 3a. the paper variant: dp unless a method is given, composed maps, against
 # msc-run; its claims hold too
 jobp=$(client submit --variant paper --method dp --wait "${files[@]}" 2>/dev/null) ||
     fail "submit --variant paper failed"
 client fetch "$jobp" -o "$T/paper.json" || fail "fetch $jobp failed"
 "$B/msc-run" --variant paper --method dp -o "$T/refp.json" "${files[@]}" || fail "msc-run paper"
 same_maps "$T/paper.json" "$T/refp.json" || fail "paper job and msc-run disagree"
-[ "$(job_field "$T/paper.json" "r['params']['variant'] + ' ' + str(r['params']['samples'])")" = "paper 50" ] ||
+[ "$(job_field "$T/paper.json" "r['params']['variant'] + ' ' + r['params']['method']")" = "paper dp" ] ||
     fail "paper params: $(job_field "$T/paper.json" "r['params']")"
 "$B/msc-eval" --result "$T/paper.json" "${files[@]}" >"$T/evalp" || fail "paper claims: $(cat "$T/evalp")"
 if client submit --variant paper --method sync "${files[@]}" >/dev/null 2>"$T/badv.err"; then

@@ -24,7 +24,7 @@ static void test_defaults(void **state)
     msc_params p;
     msc_params_default(&p);
     assert_int_equal(p.n_ext, 6);
-    assert_int_equal(p.n_samples, 100);
+    assert_int_equal(p.n_samples, 50);
     assert_int_equal(p.keep, 16);
     assert_int_equal(p.method, MSC_METHOD_SYNC);
     assert_int_equal(p.variant, MSC_VARIANT_REFINED);
@@ -308,7 +308,7 @@ static void test_end_to_end(void **state)
 
     const msc_result *r = &one.r;
     assert_int_equal(r->M, NSHAPES);
-    assert_int_equal(r->n_samples, 100);
+    assert_int_equal(r->n_samples, 50);
     assert_consistent_bijections(r);
     enum { NP = NSHAPES * (NSHAPES - 1) / 2 };
     double d, da, pair[NP], mirrored[NP];
@@ -321,10 +321,10 @@ static void test_end_to_end(void **state)
         printf("pair %d: D_grd %.4f, against the mirror image %.4f\n", p,
                pair[p], mirrored[p]);
         flips += mirrored[p] < pair[p];
-        /* a dense sample's spacing is about 0.07 of the max geodesic here:
-         * a correct map lands within about half of it, and the default
-         * method must not return the mirror image */
-        assert_true(pair[p] < 0.05);
+        /* a dense sample's spacing is about 0.1 of the max geodesic here:
+         * a correct map lands within about half of it (a mirrored one near
+         * 0.3), and the default method must not return the mirror image */
+        assert_true(pair[p] < 0.07);
         assert_true(pair[p] < mirrored[p]);
         assert_false(r->flip_suspect[p]);
     }
@@ -362,7 +362,7 @@ static void test_failures(void **state)
     msc_err err = {0};
     assert_int_equal(msc_correspond(meshes, 3, &p, 0, 2, NULL, prof, &r, NULL,
                                     &err), MSC_EINPUT);
-    assert_non_null(strstr(err.msg, "shape 1: n_samples (N-hat) = 100"));
+    assert_non_null(strstr(err.msg, "shape 1: n_samples (N-hat) = 50"));
     for (int k = 0; k < 3; k++)
         assert_null(prof[k].samples);
     assert_null(r.dense);

@@ -461,7 +461,7 @@ static void test_store_variant_round_trip(void **state)
     msc_params_default(&p);
     p.variant = MSC_VARIANT_PAPER;
     p.method = MSC_METHOD_DP;
-    p.n_samples = msc_variant_default_samples(MSC_VARIANT_PAPER);
+    p.n_samples = 50;
     p.geodesic = MSC_GEODESIC_DIJKSTRA;
     char paper[MSCD_JOB_ID_MAX], refined[MSCD_JOB_ID_MAX];
     msc_err err;
@@ -480,7 +480,7 @@ static void test_store_variant_round_trip(void **state)
         j = get_job(s, refined);
         assert_int_equal(j.params.variant, MSC_VARIANT_REFINED);
         assert_int_equal(j.params.method, MSC_METHOD_SYNC);
-        assert_int_equal(j.params.n_samples, 100);
+        assert_int_equal(j.params.n_samples, 50);
         store_job *list;
         int n;
         assert_int_equal(store_list_jobs(s, 10, &list, &n, &err), MSC_OK);
@@ -946,16 +946,16 @@ static void test_params_conversion(void **state)
     msc_params p;
     pbconv_params_to_core(NULL, &p);
     assert_int_equal(p.n_ext, 6);
-    assert_int_equal(p.n_samples, 100);
+    assert_int_equal(p.n_samples, 50);
     assert_int_equal(p.keep, 16);
     assert_int_equal(p.method, MSC_METHOD_SYNC);
     assert_int_equal(p.geodesic, MSC_GEODESIC_FMM);
     assert_int_equal(p.variant, MSC_VARIANT_REFINED);
     Msc__Params unset = MSC__PARAMS__INIT;
     pbconv_params_to_core(&unset, &p);
-    /* the .proto defaults; samples unset: the variant's (100 for refined) */
+    /* the .proto defaults */
     assert_int_equal(p.n_ext, 6);
-    assert_int_equal(p.n_samples, 100);
+    assert_int_equal(p.n_samples, 50);
     assert_int_equal(p.keep, 16);
     assert_int_equal(p.method, MSC_METHOD_SYNC);
     assert_int_equal(p.geodesic, MSC_GEODESIC_FMM);
@@ -963,8 +963,8 @@ static void test_params_conversion(void **state)
     msc_err err;
     assert_int_equal(msc_params_check(&p, 3, &err), MSC_OK);
 
-    /* variant paper without samples or method: 50 and dp (sync is not
-     * the paper's); with them: as given */
+    /* variant paper without a method: dp (sync is not the paper's); with
+     * one: as given */
     Msc__Params paper = MSC__PARAMS__INIT;
     paper.has_variant = 1;
     paper.variant = MSC__VARIANT__PAPER;

@@ -21,8 +21,8 @@ static const char USAGE[] =
     "msc_correspond) and writes the Result as mscd would store it.\n"
     "  --extremities N  --samples N  --keep R\n"
     "  --method sync|dp|sequential|exhaustive  --variant refined|paper\n"
-    "  --geodesic fmm|dijkstra   (defaults as in proto/msc.proto; --samples\n"
-    "                   defaults by variant: 100 refined, 50 paper)\n"
+    "  --geodesic fmm|dijkstra   (defaults as in proto/msc.proto; --method\n"
+    "                   defaults by variant: sync refined, dp paper)\n"
     "  --workers N      threads (default: cores; the result does not depend on it)\n"
     "  --job-id ID      job id written into the result (default msc-run)\n"
     "  --format json|pb JSON as msc-client fetch writes it (default), or the\n"
@@ -54,16 +54,14 @@ static int parse_args(int argc, char **argv, run_opts *o)
     o->workers = msc_ncpus();
     o->job_id = "msc-run";
     o->format = "json";
-    int i = 1, samples_given = 0, method_given = 0;
+    int i = 1, method_given = 0;
     for (; i < argc && argv[i][0] == '-' && argv[i][1]; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         int bad = !v;
         if (!bad && !strcmp(a, "--extremities"))
             bad = parse_int(v, &o->params.n_ext);
-        else if (!bad && !strcmp(a, "--samples")) {
+        else if (!bad && !strcmp(a, "--samples"))
             bad = parse_int(v, &o->params.n_samples);
-            samples_given = 1;
-        }
         else if (!bad && !strcmp(a, "--variant"))
             bad = msc_variant_parse(v, &o->params.variant);
         else if (!bad && !strcmp(a, "--keep"))
@@ -93,8 +91,6 @@ static int parse_args(int argc, char **argv, run_opts *o)
             o->format = v;
         i++;
     }
-    if (!samples_given)
-        o->params.n_samples = msc_variant_default_samples(o->params.variant);
     if (!method_given)
         o->params.method = msc_variant_default_method(o->params.variant);
     o->files = argv + i;
