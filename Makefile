@@ -6,7 +6,7 @@
 #   tests/support/*.c    -> build/libmsctest.a    (synthetic data, test helpers)
 #   tests/tools/NAME.c   -> build/NAME            (msc-synth, msc-eval, ...)
 #   tests/test_*.c       -> build/tests/test_*    (run by make test, with tests/test_*.sh)
-#   tests/bench_*.c      -> build/bench/bench_*   (run by make bench)
+#   tests/bench_*.c      -> build/bench/bench_*   (run by make bench, with tests/bench_*.sh)
 
 DEPS_PKGS := openmesh libprotobuf-c sqlite3 jansson nettle cmocka arpack
 DEPS_OK := $(shell pkg-config --exists $(DEPS_PKGS) 2>/dev/null && command -v protoc-c >/dev/null && command -v g++ >/dev/null && echo yes)
@@ -108,7 +108,8 @@ test: all $(TESTS)
 	@bash tests/run-tests.sh $(TESTS) $(wildcard tests/test_*.sh)
 
 bench: all $(BENCHES)
-	@set -e; for b in $(BENCHES); do echo "== $$b"; $$b; done
+	@set -e; for b in $(BENCHES) $(wildcard tests/bench_*.sh); do echo "== $$b"; \
+	  case $$b in *.sh) bash $$b ;; *) $$b ;; esac; done
 
 demo: all
 	@bash tests/demo.sh

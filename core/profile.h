@@ -13,7 +13,7 @@
 #include "mesh.h"
 
 /* Bump whenever profile contents for the same inputs would change. */
-#define MSC_ALGO_VERSION 2
+#define MSC_ALGO_VERSION 3
 #define MSC_MAX_EXT 10
 #define MSC_MAX_SAMPLES 2000
 

@@ -17,6 +17,7 @@
 #include <string.h>
 
 #include "mesh_orient.h"
+#include "mesh_spikes.h"
 #include "orientation.h"
 
 /* Sources used to approximate the average geodesic distance function. */
@@ -28,7 +29,8 @@
 typedef struct sampler {
     const msc_mesh *m;
     msc_geodesic *solver;
-    double max_geodesic; /* largest finite distance seen in any field */
+    const unsigned char *spike; /* nv: never a sample, never the normalizer */
+    double max_geodesic; /* largest finite distance to a non-spike vertex */
 } sampler;
 
 /* One single-source field; also updates the running max_geodesic. */
@@ -38,7 +40,7 @@ static int solve(sampler *s, int src, double *dist, msc_err *err)
     if (rc)
         return rc;
     for (int v = 0; v < s->m->nv; v++)
-        if (isfinite(dist[v]) && dist[v] > s->max_geodesic)
+        if (!s->spike[v] && isfinite(dist[v]) && dist[v] > s->max_geodesic)
             s->max_geodesic = dist[v];
     return MSC_OK;
 }
@@ -96,7 +98,7 @@ static int fps(sampler *s, fps_job *job, double *minf, unsigned char *taken,
     int nv = s->m->nv;
     for (int v = 0; v < nv; v++) {
         minf[v] = INFINITY;
-        taken[v] = 0;
+        taken[v] = s->spike[v];
     }
     for (int i = 0; i < job->n; i++) {
         if (i > 0) {
@@ -137,17 +139,18 @@ static int find_start(sampler *s, fps_job *job, double *work,
         for (int i = 0; i < job->n; i++)
             sum += job->fields[(size_t)i * nv + v];
         work[v] = sum; /* the sum ranks like the mean */
-        taken[v] = 0;
+        taken[v] = s->spike[v];
     }
     *start = argmax_free(work, taken, nv);
     return MSC_OK;
 }
 
-static int count_finite(const double *f, int n)
+/* Vertices a sample can be: reached by the field f, not a spike. */
+static int count_candidates(const sampler *s, const double *f)
 {
     int c = 0;
-    for (int i = 0; i < n; i++)
-        c += isfinite(f[i]) != 0;
+    for (int v = 0; v < s->m->nv; v++)
+        c += isfinite(f[v]) && !s->spike[v];
     return c;
 }
 
@@ -176,11 +179,14 @@ static int check_params(const msc_mesh *m, const msc_profile_params *p,
     return MSC_OK;
 }
 
-static int lowest_referenced(const msc_mesh *m)
+/* The first source: the lowest vertex used by a triangle that is not a
+ * spike (a spike's field would set the normalizer); nv if none. */
+static int lowest_referenced(const sampler *s)
 {
+    const msc_mesh *m = s->m;
     int lo = m->nv;
     for (size_t i = 0; i < (size_t)m->nf * 3; i++)
-        if (m->tri[i] < lo)
+        if (m->tri[i] < lo && !s->spike[m->tri[i]])
             lo = m->tri[i];
     return lo;
 }
@@ -250,15 +256,16 @@ static int compute(sampler *s, const msc_profile_params *p, msc_profile *out,
         goto done;
     }
 
-    start_src[0] = lowest_referenced(m);
+    start_src[0] = lowest_referenced(s);
     if (start_src[0] >= nv) {
-        rc = msc_fail(err, MSC_EINPUT, "profile: no vertex is used by a triangle");
+        rc = msc_fail(err, MSC_EINPUT, "profile: no vertex is used by a "
+                      "triangle (or every one is a spike)");
         goto done;
     }
     rc = solve(s, start_src[0], start.fields, err);
     if (rc)
         goto done;
-    int reachable = count_finite(start.fields, nv);
+    int reachable = count_candidates(s, start.fields);
     if (p->n_samples > reachable) {
         rc = msc_fail(err, MSC_EINPUT,
                       "n_samples (N-hat) = %d but the mesh has only %d "
@@ -323,8 +330,17 @@ int msc_profile_compute(const msc_mesh *m, const msc_profile_params *p,
         return msc_fail(err, MSC_ENOMEM, "profile: no memory for %d "
                         "triangles", m->nf);
     }
+    unsigned char *spike = malloc((size_t)m->nv);
+    if (!spike) {
+        free(wound.tri);
+        msc_profile_free(out);
+        return msc_fail(err, MSC_ENOMEM, "profile: no memory for %d vertices",
+                        m->nv);
+    }
     rc = msc_mesh_orient(m, wound.tri, &out->oriented, err);
-    sampler s = {.m = &wound};
+    if (!rc)
+        rc = msc_mesh_spikes(m, spike, err);
+    sampler s = {.m = &wound, .spike = spike};
     if (!rc) {
         s.solver = msc_geodesic_new(&wound, p->geodesic, err);
         if (!s.solver)
@@ -334,6 +350,7 @@ int msc_profile_compute(const msc_mesh *m, const msc_profile_params *p,
         rc = compute(&s, p, out, err);
     msc_geodesic_free(s.solver);
     free(wound.tri);
+    free(spike);
     if (rc)
         msc_profile_free(out);
     return rc;

@@ -1,7 +1,7 @@
 /* End-to-end benchmark of the core pipeline on a synthetic collection the
  * size of the paper's SCAPE run (71 shapes of about 12.5K vertices): stage
  * times, peak memory and the resulting D and D_grd, for the defaults, for
- * N-hat = 50, for the paper variant and for N = 9. A cached job skips stage
+ * N-hat = 100, for the paper variant and for N = 9. A cached job skips stage
  * 1, so its time is that of stages 2 and 3. Prints figures; asserts nothing
  * about time.
  *
@@ -88,8 +88,8 @@ int main(void)
     }
     printf("generated %d humanoids of %d vertices in %.2f s\n", M,
            c.shape[0].mesh.nv, bench_now_s() - t0);
-    int rc = run(&c, "defaults (refined, sync)", MSC_VARIANT_REFINED, 6, 100, nthreads);
-    rc |= run(&c, "refined, N-hat = 50", MSC_VARIANT_REFINED, 6, 50, nthreads);
+    int rc = run(&c, "defaults (refined, sync)", MSC_VARIANT_REFINED, 6, 50, nthreads);
+    rc |= run(&c, "refined, N-hat = 100", MSC_VARIANT_REFINED, 6, 100, nthreads);
     rc |= run(&c, "paper (dp), N-hat = 50", MSC_VARIANT_PAPER, 6, 50, nthreads);
     msc_synth_free(&c);
 
@@ -99,7 +99,7 @@ int main(void)
         fprintf(stderr, "bench_pipeline: generator: %s\n", err.msg);
         return 1;
     }
-    rc |= run(&c, "N = 9 (centaur)", MSC_VARIANT_REFINED, 9, 100, nthreads);
+    rc |= run(&c, "N = 9 (centaur)", MSC_VARIANT_REFINED, 9, 50, nthreads);
     msc_synth_free(&c);
     return rc;
 }
