@@ -11,13 +11,18 @@
 #include "error.h"
 #include "geodesic.h"
 #include "graph.h"
+#include "mesh_orient.h"
+#include "mesh_spikes.h"
 #include "mesh.h"
+#include "method_sync.h"
 #include "metrics.h"
+#include "orientation.h"
 #include "parallel.h"
 #include "path.h"
 #include "pipeline.h"
 #include "profile.h"
 #include "progress.h"
 #include "result.h"
+#include "sync.h"
 
 #endif

@@ -15,7 +15,7 @@ if ! /usr/bin/python3 -c 'import scipy' 2>/dev/null && ! python3 -c 'import scip
     echo "bench_sumner: skipped (the evaluator needs scipy: apt-get install python3-scipy)"
     exit 0
 fi
-for opts in "" "--variant paper" "--samples 100" "--samples 200"; do
+for opts in "" "--variant paper" "--method dp" "--samples 100" "--samples 200"; do
     echo "Sumner sets, msc-client submit ${opts:-(defaults)}:"
     # shellcheck disable=SC2086
     "$eval_dir/sumner.sh" $opts

@@ -38,6 +38,7 @@
 
 #include "metrics.h"
 #include "path.h"
+#include "path_dp_composed.h"
 #include "path_fixture.h"
 #include "synth_stages.h"
 
@@ -136,6 +137,18 @@ static void solve(const synth_stages *s, msc_method meth, int M, int nthreads,
 }
 
 static void true_ext_map(const synth_stages *s, int k, int l, int *perm);
+
+/* The paper variant's path of meth (dp priced by composed dense maps) and
+ * the D of the composed maps it returns. */
+static void composed_D(const synth_stages *s, msc_method meth, double *D)
+{
+    int choice[16];
+    double pair_D[16 * 15 / 2];
+    msc_err err = {0};
+    if (msc_path_choose(meth, 1, s->P, s->G, s->M, 2, NULL, choice, &err) ||
+        msc_path_price_composed(s->P, s->G, s->M, choice, pair_D, D, &err))
+        fail_msg("paper variant %s: %s", msc_method_name(meth), err.msg);
+}
 
 /* D, D_grd and the numbers of wrong and flipped maps of r into column j of
  * row. */
@@ -252,6 +265,14 @@ static void test_collection(void **state)
     assert_memory_equal(&dp.D, &dp1.D, sizeof dp.D);
     assert_memory_equal(dp3.choice, ex3.choice, 2 * sizeof(int));
     assert_true(dp3.D == ex3.D);
+    /* The paper variant returns what it prices (D_iso of the composed dense
+     * maps): there, dp's D of the returned maps is at most sequential's. */
+    double pc_dp, pc_seq;
+    composed_D(&s, MSC_METHOD_DP, &pc_dp);
+    composed_D(&s, MSC_METHOD_SEQUENTIAL, &pc_seq);
+    printf("paper variant, D of the returned maps: dp %.5f, sequential %.5f\n",
+           pc_dp, pc_seq);
+    assert_true(pc_dp <= pc_seq);
     row->done = 1;
     msc_result *all[] = {&dp, &dp1, &seq, &ex, &dp3, &ex3};
     for (size_t i = 0; i < sizeof all / sizeof *all; i++)
