@@ -141,13 +141,13 @@ int msc_graph_pair(const msc_profile *a, const msc_profile *b, int R,
         }
         c->orient = msc_orientation_score(a, b, c->dense);
     }
-    free(maps);
     if (opt) {
         drop_flipped(out);
         rc = refine_best(a, b, opt, out, err);
         if (rc)
             goto fail;
     }
+    free(maps);
     return MSC_OK;
 fail:
     free(maps);

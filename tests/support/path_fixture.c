@@ -230,9 +230,12 @@ double pfx_eq3_D(const msc_profile *const *P, const msc_pair_graph *G, int M,
     double *pair_D = malloc((size_t)np * sizeof *pair_D), D = 0;
     msc_prices *pm = NULL;
     msc_err err = {0};
-    if (!ext || !pair_D || msc_prices_new(P, M, &pm, &err) ||
-        (msc_path_compose_ext(G, M, choice, ext),
-         msc_path_price(G, M, choice, ext, pm, pair_D, &D, &err))) {
+    int rc = !ext || !pair_D || msc_prices_new(P, M, &pm, &err);
+    if (!rc) {
+        msc_path_compose_ext(G, M, choice, ext);
+        rc = msc_path_price(G, M, choice, ext, pm, pair_D, &D, &err);
+    }
+    if (rc) {
         fprintf(stderr, "eq3 price: %s\n", err.msg);
         abort();
     }
