@@ -2,6 +2,7 @@
 #   core/*.c core/*.cpp  -> build/libmsc.a        (the computation)
 #   proto/*.c + msc.proto -> build/libmscproto.a  (schema and framing)
 #   client/*.c but cli.c -> build/libmscclient.a; client/cli.c -> build/msc-client
+#   client/python/** + msc.proto -> build/python  (the Python package msc)
 #   server/*.c but main.c -> build/libmscd.a;     server/main.c -> build/mscd
 #   tests/support/*.c    -> build/libmsctest.a    (synthetic data, test helpers)
 #   tests/tools/NAME.c   -> build/NAME            (msc-synth, msc-eval, ...)
@@ -9,7 +10,10 @@
 #   tests/bench_*.c      -> build/bench/bench_*   (run by make bench, with tests/bench_*.sh)
 
 DEPS_PKGS := openmesh libprotobuf-c sqlite3 jansson nettle cmocka arpack
-DEPS_OK := $(shell pkg-config --exists $(DEPS_PKGS) 2>/dev/null && command -v protoc-c >/dev/null && command -v g++ >/dev/null && echo yes)
+# The Python client needs protoc to build, and Debian's python3 with protobuf
+# and numpy to import (find_spec: checked without importing them).
+PY_DEPS_OK = command -v protoc >/dev/null && /usr/bin/python3 -c 'import importlib.util as u, sys; sys.exit(not (u.find_spec("google.protobuf") and u.find_spec("numpy")))' 2>/dev/null
+DEPS_OK := $(shell pkg-config --exists $(DEPS_PKGS) 2>/dev/null && command -v protoc-c >/dev/null && command -v g++ >/dev/null && $(PY_DEPS_OK) && echo yes)
 ifneq ($(DEPS_OK),yes)
   $(info msc: installing build dependencies (deploy/install-deps.sh))
   DEPS_RC := $(shell bash deploy/install-deps.sh >&2; echo $$?)
@@ -53,15 +57,26 @@ CLIENT := $(if $(wildcard client/cli.c),$(B)/msc-client)
 TOOLS := $(patsubst tests/tools/%.c,$(B)/%,$(TOOL_SRC))
 TESTS := $(patsubst tests/%.c,$(B)/tests/%,$(TEST_SRC))
 BENCHES := $(patsubst tests/%.c,$(B)/bench/%,$(BENCH_SRC))
+# The Python package: its sources copied to build/python, msc_pb2.py generated there.
+PY_SRC := $(wildcard client/python/pyproject.toml client/python/msc/*.py)
+PYTHON_PKG := $(if $(PY_SRC),$(patsubst client/python/%,$(B)/python/%,$(PY_SRC)) $(B)/python/msc/msc_pb2.py)
 
 .PHONY: all test bench demo clean
 .SECONDARY:
 
-all: $(ALL_LIBS) $(MSCD) $(CLIENT) $(TOOLS)
+all: $(ALL_LIBS) $(MSCD) $(CLIENT) $(TOOLS) $(PYTHON_PKG)
 
 $(B)/gen/msc.pb-c.c $(B)/gen/msc.pb-c.h: proto/msc.proto
 	@mkdir -p $(B)/gen
 	protoc-c --proto_path=proto --c_out=$(B)/gen proto/msc.proto
+
+$(B)/python/msc/msc_pb2.py: proto/msc.proto
+	@mkdir -p $(dir $@)
+	protoc --proto_path=proto --python_out=$(dir $@) proto/msc.proto
+
+$(B)/python/%: client/python/%
+	@mkdir -p $(dir $@)
+	cp $< $@
 
 # Everything may include the generated header, so generate it first.
 GEN_HDR := $(if $(wildcard proto/msc.proto),$(B)/gen/msc.pb-c.h)

@@ -608,9 +608,11 @@ static int cmd_cancel(const globals *g, int argc, char **argv)
     return job_command(g, argc, argv, "cancel");
 }
 
+enum fetch_format { FETCH_JSON, FETCH_CSV, FETCH_VERTICES };
+
 typedef struct fetch_opts {
-    int csv;
-    const char *out;
+    enum fetch_format format;
+    const char *out, *pair;
 } fetch_opts;
 
 static int fetch_option(void *ctx, int opt, const char *arg)
@@ -620,15 +622,40 @@ static int fetch_option(void *ctx, int opt, const char *arg)
         o->out = arg;
         return -1;
     }
-    if (strcmp(arg, "json") != 0 && strcmp(arg, "csv") != 0)
-        return usage_error("fetch", "--format: '%s' is not json or csv", arg);
-    o->csv = strcmp(arg, "csv") == 0;
+    if (opt == 'p') {
+        o->pair = arg;
+        return -1;
+    }
+    if (!strcmp(arg, "json"))
+        o->format = FETCH_JSON;
+    else if (!strcmp(arg, "csv"))
+        o->format = FETCH_CSV;
+    else if (!strcmp(arg, "vertices"))
+        o->format = FETCH_VERTICES;
+    else
+        return usage_error("fetch", "--format: '%s' is not json, csv or vertices", arg);
     return -1;
 }
 
-static int write_result(FILE *f, const Msc__Result *r, int csv, msc_client_err *err)
+/* What an output file gets: the result as JSON or CSV, or a column of
+ * numbers (a vertex map, transferred values). */
+typedef struct output {
+    const Msc__Result *result;
+    int csv;
+    const uint32_t *ids;   /* n vertex ids, one per line */
+    const char *const *lines; /* or n lines as given */
+    size_t n;
+} output;
+
+static int write_output(FILE *f, const output *o, msc_client_err *err)
 {
-    return csv ? msc_result_write_csv(f, r, err) : msc_result_write_json(f, r, err);
+    if (o->result)
+        return o->csv ? msc_result_write_csv(f, o->result, err)
+                      : msc_result_write_json(f, o->result, err);
+    for (size_t i = 0; i < o->n; i++)
+        if ((o->ids ? fprintf(f, "%u\n", o->ids[i]) : fprintf(f, "%s\n", o->lines[i])) < 0)
+            return msc_client_fail(err, MSC_CLIENT_EINPUT, "%s", strerror(errno));
+    return MSC_CLIENT_OK;
 }
 
 /* fsync of the directory holding path, so a rename into it survives a
@@ -651,7 +678,7 @@ static int sync_parent(const char *path)
 /* Writes to a temporary file next to path, fsyncs it, renames it over path
  * and fsyncs the directory, so a reader never sees a half-written result,
  * even after a crash. */
-static int write_atomic(const char *path, const Msc__Result *r, int csv)
+static int write_atomic(const char *path, const output *out)
 {
     size_t len = strlen(path) + 16;
     char *tmp = malloc(len);
@@ -671,7 +698,7 @@ static int write_atomic(const char *path, const Msc__Result *r, int csv)
     fchmod(fd, 0666 & ~mask);
     FILE *f = fdopen(fd, "w");
     msc_client_err err;
-    int rc = f ? write_result(f, r, csv, &err) : msc_client_fail(&err, MSC_CLIENT_EINPUT, "%s", strerror(errno));
+    int rc = f ? write_output(f, out, &err) : msc_client_fail(&err, MSC_CLIENT_EINPUT, "%s", strerror(errno));
     if (!rc && (fflush(f) != 0 || fsync(fd) != 0))
         rc = msc_client_fail(&err, MSC_CLIENT_EINPUT, "%s", strerror(errno));
     if (f ? fclose(f) != 0 : close(fd) != 0)
@@ -687,11 +714,62 @@ static int write_atomic(const char *path, const Msc__Result *r, int csv)
     return rc;
 }
 
+/* out to path (atomically) or stdout. */
+static int emit(const char *path, const output *out)
+{
+    if (path)
+        return write_atomic(path, out);
+    msc_client_err err;
+    if (write_output(stdout, out, &err)) {
+        fprintf(stderr, "msc-client: %s\n", err.msg);
+        return EXIT_FAILED;
+    }
+    if (fflush(stdout) != 0) {
+        fprintf(stderr, "msc-client: cannot write to standard output: %s\n", strerror(errno));
+        return EXIT_FAILED;
+    }
+    return 0;
+}
+
+/* "K,L": two different shape indices of r. */
+static int parse_pair(const char *cmd, const char *opt, const char *arg, const Msc__Result *r,
+                      uint32_t *k, uint32_t *l)
+{
+    char a[16], b[16];
+    const char *comma = arg ? strchr(arg, ',') : NULL;
+    if (!comma || (size_t)(comma - arg) >= sizeof a || strlen(comma + 1) >= sizeof b)
+        return usage_error(cmd, "--pair: '%s' is not K,L (two shape indices)", arg ? arg : "");
+    memcpy(a, arg, (size_t)(comma - arg));
+    a[comma - arg] = 0;
+    strcpy(b, comma + 1);
+    if (parse_u32(a, k) || parse_u32(b, l) || *k == *l || *k >= r->n_shapes ||
+        *l >= r->n_shapes) {
+        char why[64];
+        snprintf(why, sizeof why, "%s '%.20s' needs two different shapes among 0..%zu", opt,
+                 arg, r->n_shapes - 1);
+        return usage_error(cmd, "%s", why);
+    }
+    return -1;
+}
+
+/* The per-vertex map from -> to of job r, on connection c. */
+static int fetch_vertex_map(msc_client *c, const Msc__Result *r, uint32_t from, uint32_t to,
+                            uint32_t **map)
+{
+    msc_client_err err;
+    int cached;
+    if (msc_client_vertex_map(c, r->job_id, from, to, r->shapes[from]->vertices,
+                              r->shapes[to]->vertices, map, &cached, &err))
+        return report(&err);
+    return 0;
+}
+
 static int cmd_fetch(const globals *g, int argc, char **argv)
 {
     static const struct option longopts[] = {
         {"format", required_argument, NULL, 'f'},
         {"output", required_argument, NULL, 'o'},
+        {"pair", required_argument, NULL, 'p'},
         {"help", no_argument, NULL, 'h'},
         {0}};
     fetch_opts o = {0};
@@ -700,6 +778,9 @@ static int cmd_fetch(const globals *g, int argc, char **argv)
                            &o, &job);
     if (rc >= 0)
         return rc;
+    if ((o.format == FETCH_VERTICES) != (o.pair != NULL))
+        return usage_error("fetch", "%s", o.pair ? "--pair goes with --format vertices"
+                                                 : "--format vertices needs --pair K,L");
     msc_client *c;
     if ((rc = open_client(g, &c, NULL)))
         return rc;
@@ -709,17 +790,153 @@ static int cmd_fetch(const globals *g, int argc, char **argv)
         msc_client_close(c);
         return report(&err);
     }
-    msc_client_close(c);
-    if (o.out) {
-        rc = write_atomic(o.out, r, o.csv);
-    } else if (write_result(stdout, r, o.csv, &err)) {
-        fprintf(stderr, "msc-client: %s\n", err.msg);
-        rc = EXIT_FAILED;
-    } else if (fflush(stdout) != 0) {
-        fprintf(stderr, "msc-client: cannot write to standard output: %s\n", strerror(errno));
-        rc = EXIT_FAILED;
+    output out = {.result = r, .csv = o.format == FETCH_CSV};
+    uint32_t k, l, *map = NULL;
+    if (o.format == FETCH_VERTICES) {
+        rc = parse_pair("fetch", "--pair", o.pair, r, &k, &l);
+        if (rc < 0)
+            rc = fetch_vertex_map(c, r, k, l, &map);
+        out = (output){.ids = map, .n = map ? r->shapes[k]->vertices : 0};
     }
+    msc_client_close(c);
+    if (rc <= 0)
+        rc = emit(o.out, &out);
+    free(map);
     msc__result__free_unpacked(r, NULL);
+    return rc;
+}
+
+typedef struct transfer_opts {
+    const char *from, *to, *values, *out;
+} transfer_opts;
+
+static int transfer_option(void *ctx, int opt, const char *arg)
+{
+    transfer_opts *o = ctx;
+    if (opt == 'F')
+        o->from = arg;
+    else if (opt == 'T')
+        o->to = arg;
+    else if (opt == 'v')
+        o->values = arg;
+    else
+        o->out = arg;
+    return -1;
+}
+
+/* The lines of path (trailing newline and carriage return dropped), n of
+ * them; *text owns the storage. */
+static int read_lines(const char *path, char **text, char ***lines, size_t *n)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        fprintf(stderr, "msc-client: cannot open %s: %s\n", path, strerror(errno));
+        return EXIT_INPUT;
+    }
+    size_t cap = 0, len = 0;
+    *text = NULL;
+    for (;;) {
+        if (len + 4096 + 1 > cap) {
+            cap = cap ? 2 * cap : 65536;
+            char *t = realloc(*text, cap);
+            if (!t) {
+                free(*text);
+                fclose(f);
+                fprintf(stderr, "msc-client: out of memory reading %s\n", path);
+                return EXIT_FAILED;
+            }
+            *text = t;
+        }
+        size_t got = fread(*text + len, 1, 4096, f);
+        len += got;
+        if (got < 4096)
+            break;
+    }
+    fclose(f);
+    (*text)[len] = 0;
+    size_t count = 0;
+    for (size_t i = 0; i < len; i++)
+        count += (*text)[i] == '\n';
+    count += len > 0 && (*text)[len - 1] != '\n';
+    *lines = malloc((count ? count : 1) * sizeof **lines);
+    if (!*lines) {
+        free(*text);
+        fprintf(stderr, "msc-client: out of memory reading %s\n", path);
+        return EXIT_FAILED;
+    }
+    *n = 0;
+    for (char *p = *text; *n < count; (*n)++) {
+        char *e = strchr(p, '\n');
+        if (e)
+            *e = 0;
+        size_t ll = strlen(p);
+        if (ll && p[ll - 1] == '\r')
+            p[ll - 1] = 0;
+        (*lines)[*n] = p;
+        p = e ? e + 1 : p + ll;
+    }
+    return 0;
+}
+
+static int cmd_transfer(const globals *g, int argc, char **argv)
+{
+    static const struct option longopts[] = {
+        {"from", required_argument, NULL, 'F'},
+        {"to", required_argument, NULL, 'T'},
+        {"values", required_argument, NULL, 'v'},
+        {"output", required_argument, NULL, 'o'},
+        {"help", no_argument, NULL, 'h'},
+        {0}};
+    transfer_opts o = {0};
+    const char *job;
+    int rc = parse_job_arg(find_command("transfer"), argc, argv, ":ho:", longopts,
+                           transfer_option, &o, &job);
+    if (rc >= 0)
+        return rc;
+    if (!o.from || !o.to || !o.values)
+        return usage_error("transfer", "%s", "needs --from K --to L --values FILE");
+    char *text, **lines;
+    size_t n;
+    if ((rc = read_lines(o.values, &text, &lines, &n)))
+        return rc;
+    msc_client *c;
+    if ((rc = open_client(g, &c, NULL))) {
+        free(lines);
+        free(text);
+        return rc;
+    }
+    Msc__Result *r;
+    msc_client_err err;
+    rc = msc_client_fetch(c, job, &r, &err) ? report(&err) : -1;
+    uint32_t k = 0, l = 0, *map = NULL;
+    char pair[48];
+    snprintf(pair, sizeof pair, "%s,%s", o.from, o.to);
+    if (rc < 0)
+        rc = parse_pair("transfer", "--from,--to", pair, r, &k, &l);
+    if (rc < 0 && n != r->shapes[k]->vertices) {
+        fprintf(stderr, "msc-client: %s has %zu lines but shape %u (%s) has %u vertices; give "
+                "one value per vertex, in the file's vertex order\n", o.values, n, k,
+                r->shapes[k]->name, r->shapes[k]->vertices);
+        rc = EXIT_INPUT;
+    }
+    /* every vertex u of L takes the value of its image on K */
+    if (rc < 0)
+        rc = fetch_vertex_map(c, r, l, k, &map);
+    msc_client_close(c);
+    const char **moved = NULL;
+    if (rc <= 0 && map) {
+        moved = malloc((size_t)r->shapes[l]->vertices * sizeof *moved + 1);
+        for (uint32_t u = 0; moved && u < r->shapes[l]->vertices; u++)
+            moved[u] = lines[map[u]];
+        output out = {.lines = moved, .n = moved ? r->shapes[l]->vertices : 0};
+        rc = moved ? emit(o.out, &out) : EXIT_FAILED;
+    }
+    free(moved);
+    free(map);
+    if (r)
+        msc__result__free_unpacked(r, NULL);
+    free(lines);
+    free(text);
     return rc;
 }
 
@@ -853,7 +1070,8 @@ static const command commands[] = {
      "Polls the job until it ends, showing its progress on stderr (a bar on a\n"
      "terminal, a line per change otherwise). Exits 0 when it is done, 1 when\n"
      "it failed (the reason on stderr) or was cancelled.\n"},
-    {"fetch", cmd_fetch, "fetch JOB [--format json|csv] [-o FILE]",
+    {"fetch", cmd_fetch, "fetch JOB [--format json|csv] [-o FILE]\n"
+     "       fetch JOB --format vertices --pair K,L [-o FILE]",
      "Writes the result of a finished job: its shapes, their extremities and\n"
      "samples, and the maps between every pair of shapes. Vertex ids are\n"
      "0-based in each uploaded file's own vertex order.\n"
@@ -861,8 +1079,18 @@ static const command commands[] = {
      "options:\n"
      "  --format json|csv    the output format (default json; schema in\n"
      "                       proto/README.md)\n"
+     "  --format vertices    the per-vertex map from shape K to shape L\n"
+     "  --pair K,L           (with vertices) one line per vertex of shape K:\n"
+     "                       the vertex of shape L it maps to. The daemon\n"
+     "                       computes it on the first request and keeps it\n"
      "  -o, --output FILE    write FILE (atomically: a temporary file renamed\n"
      "                       over it) instead of stdout\n"},
+    {"transfer", cmd_transfer, "transfer JOB --from K --to L --values FILE [-o FILE]",
+     "Carries one value per vertex of shape K (FILE: one line per vertex, in\n"
+     "the file's vertex order; a label, a number, any text) to every vertex\n"
+     "of shape L through the per-vertex map: vertex u of L gets the line of\n"
+     "the vertex of K that it maps to. Writes one line per vertex of L.\n"
+     "Exit 4 if FILE cannot be read or has the wrong number of lines.\n"},
     {"list", cmd_list, "list",
      "Lists the newest jobs (up to 100): id, state, shapes, submission time,\n"
      "name.\n"},

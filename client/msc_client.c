@@ -742,6 +742,39 @@ int msc_client_fetch(msc_client *c, const char *job_id, Msc__Result **out,
     return rc;
 }
 
+int msc_client_vertex_map(msc_client *c, const char *job_id, uint32_t from,
+                          uint32_t to, uint32_t nv_from, uint32_t nv_to,
+                          uint32_t **out, int *cached, msc_client_err *err)
+{
+    *out = NULL;
+    int rc = check_job_id_arg(job_id, err);
+    if (rc)
+        return rc;
+    Msc__VertexMapRequest q = MSC__VERTEX_MAP_REQUEST__INIT;
+    q.job_id = (char *)job_id;
+    q.from = from;
+    q.to = to;
+    Msc__Response *resp;
+    if ((rc = call(c, "vertex_map", &q.base, &resp, err)))
+        return rc;
+    Msc__VertexMapResponse *v = resp->vertex_map;
+    if (v->n_vertices != nv_from)
+        rc = bad_answer(c, err, "vertex_map", "a map whose length is not the "
+                        "vertex count of its shape");
+    for (size_t i = 0; !rc && i < v->n_vertices; i++)
+        if (v->vertices[i] >= nv_to)
+            rc = bad_answer(c, err, "vertex_map", "a vertex id beyond its "
+                            "shape's vertices");
+    if (!rc) {
+        *out = v->vertices;
+        *cached = v->has_cached && v->cached;
+        v->vertices = NULL;
+        v->n_vertices = 0;
+    }
+    msc__response__free_unpacked(resp, NULL);
+    return rc;
+}
+
 int msc_client_list(msc_client *c, unsigned limit, Msc__ListResponse **out,
                     msc_client_err *err)
 {

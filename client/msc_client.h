@@ -120,6 +120,14 @@ int msc_client_wait(msc_client *c, const char *job_id, int poll_ms,
 int msc_client_fetch(msc_client *c, const char *job_id, Msc__Result **out,
                      msc_client_err *err);
 
+/* The per-vertex map of a finished job from shape `from` to shape `to`
+ * (either order): *out gets nv_from vertex ids of shape `to` (malloc'ed;
+ * the caller knows the counts from the fetched Result and they are checked
+ * here), *cached whether the daemon had it kept. */
+int msc_client_vertex_map(msc_client *c, const char *job_id, uint32_t from,
+                          uint32_t to, uint32_t nv_from, uint32_t nv_to,
+                          uint32_t **out, int *cached, msc_client_err *err);
+
 int msc_client_cancel(msc_client *c, const char *job_id, Msc__JobStatus **out,
                       msc_client_err *err);
 

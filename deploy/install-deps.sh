@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
-# Installs the Debian packages msc needs to build, test and run. Idempotent:
+# Installs the Debian packages msc needs to build, test and run (the last
+# three: the Python client, build/python). Idempotent:
 # when everything is present it only checks and exits.
 set -eu
 pkgs="build-essential g++ make pkg-config libopenmesh-dev libprotobuf-c-dev
 protobuf-c-compiler libsqlite3-dev libjansson-dev nettle-dev libcmocka-dev
-python3 libarpack2-dev"
+python3 libarpack2-dev protobuf-compiler python3-protobuf python3-numpy"
 missing=""
 for p in $pkgs; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"

@@ -93,10 +93,10 @@ int cache_put(cache *c, const char *sha256, const msc_profile_params *p,
     return rc;
 }
 
-static int compute(cache *c, const char *sha256, msc_format fmt,
-                   int max_vertices, const msc_profile_params *p,
-                   msc_profile *out, msc_err *err)
+int cache_load_mesh(cache *c, const char *sha256, msc_format fmt,
+                    int max_vertices, msc_mesh *out, msc_err *err)
 {
+    memset(out, 0, sizeof *out);
     char path[PATH_MAX];
     unsigned char *buf;
     size_t len;
@@ -125,10 +125,18 @@ static int compute(cache *c, const char *sha256, msc_format fmt,
                         "was damaged on disk and has been removed; submit "
                         "the collection again to upload it anew", sha256);
     }
-    msc_mesh m = {0};
     msc_read_options opt = {.max_vertices = max_vertices};
-    rc = msc_mesh_read(buf, len, fmt, &opt, &m, err);
+    rc = msc_mesh_read(buf, len, fmt, &opt, out, err);
     free(buf);
+    return rc;
+}
+
+static int compute(cache *c, const char *sha256, msc_format fmt,
+                   int max_vertices, const msc_profile_params *p,
+                   msc_profile *out, msc_err *err)
+{
+    msc_mesh m;
+    int rc = cache_load_mesh(c, sha256, fmt, max_vertices, &m, err);
     if (!rc)
         rc = msc_profile_compute(&m, p, out, err);
     msc_mesh_free(&m);

@@ -34,6 +34,11 @@ int cache_obtain(cache *c, const char *job, const char *sha256,
                  const msc_profile_params *p, msc_profile *out, int *hit,
                  msc_err *err);
 
+/* The stored mesh blob of sha256, checked against its digest (a damaged
+ * blob is removed, and the message says to upload it again) and parsed. */
+int cache_load_mesh(cache *c, const char *sha256, msc_format fmt,
+                    int max_vertices, msc_mesh *out, msc_err *err);
+
 /* Lookups since start, and profile files on disk (a directory scan: O(files),
  * fine for a stats request). */
 void cache_stats(cache *c, uint64_t *hits, uint64_t *misses,

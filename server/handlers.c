@@ -4,6 +4,7 @@
  * bytes by the contained checker (meshcheck.h), never the client's word,
  * and their digest recomputed here. */
 #include "handlers.h"
+#include "vertexmaps.h"
 
 #include <limits.h>
 #include <stdarg.h>
@@ -622,29 +623,31 @@ static void handle_stats(mscd_server *srv, Msc__Response *resp)
     resp->stats = s;
 }
 
-static void handle_fetch(mscd_server *srv, const char *id,
-                         Msc__Response *resp)
+/* The finished job id and its stored result; NULL with resp's error set
+ * when the job is unknown, not finished, or its result unreadable. */
+static Msc__Result *done_result(mscd_server *srv, const char *id,
+                                store_job *j, Msc__Response *resp)
 {
-    store_job j;
-    if (find_job(srv, id, &j, resp))
-        return;
-    if (j.state == JOB_QUEUED || j.state == JOB_RUNNING) {
+    if (find_job(srv, id, j, resp))
+        return NULL;
+    if (j->state == JOB_QUEUED || j->state == JOB_RUNNING) {
         handlers_error(resp, MSC__ERROR_CODE__NOT_READY, "job %s is %s; wait "
-                       "for it (msc-client wait %s)", j.id,
-                       j.state == JOB_QUEUED ? "queued" : "running", j.id);
-        return;
+                       "for it (msc-client wait %s)", j->id,
+                       j->state == JOB_QUEUED ? "queued" : "running", j->id);
+        return NULL;
     }
-    if (j.state != JOB_DONE) {
+    if (j->state != JOB_DONE) {
         handlers_error(resp, MSC__ERROR_CODE__JOB_FAILED, "job %s %s: %s",
-                       j.id, j.state == JOB_FAILED ? "failed" : "was cancelled",
-                       j.error[0] ? j.error : "no reason recorded");
-        return;
+                       j->id, j->state == JOB_FAILED ? "failed"
+                                                     : "was cancelled",
+                       j->error[0] ? j->error : "no reason recorded");
+        return NULL;
     }
     char file[MSCD_JOB_ID_MAX + 8], path[PATH_MAX];
     unsigned char *buf = NULL;
     size_t len = 0;
     msc_err err;
-    snprintf(file, sizeof file, "%s.pb", j.id);
+    snprintf(file, sizeof file, "%s.pb", j->id);
     Msc__Result *r = NULL;
     int buf_ok = !blobs_path(srv->cfg.data_dir, "results", file, 0, path,
                              sizeof path, &err) &&
@@ -652,21 +655,100 @@ static void handle_fetch(mscd_server *srv, const char *id,
     if (buf_ok)
         r = msc__result__unpack(NULL, len, buf);
     free(buf);
-    Msc__FetchResponse *f = r ? malloc(sizeof *f) : NULL;
-    if (!f) {
-        if (r)
-            msc__result__free_unpacked(r, NULL);
-        mscd_log(j.id, "stored result unreadable: %s", r ? "out of memory"
-                 : buf_ok ? "not an msc.Result (damaged)" : err.msg);
+    if (!r) {
+        mscd_log(j->id, "stored result unreadable: %s",
+                 buf_ok ? "not an msc.Result (damaged)" : err.msg);
         handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "the stored result of "
                        "job %s is unreadable; submit the collection again "
-                       "(its profiles are cached)", j.id);
+                       "(its profiles are cached)", j->id);
+    }
+    return r;
+}
+
+static void handle_fetch(mscd_server *srv, const char *id,
+                         Msc__Response *resp)
+{
+    store_job j;
+    Msc__Result *r = done_result(srv, id, &j, resp);
+    if (!r)
+        return;
+    Msc__FetchResponse *f = malloc(sizeof *f);
+    if (!f) {
+        msc__result__free_unpacked(r, NULL);
+        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "out of memory");
         return;
     }
     msc__fetch_response__init(f);
     f->result = r;
     resp->body_case = MSC__RESPONSE__BODY_FETCH;
     resp->fetch = f;
+}
+
+/* The stored result was written by this daemon, but it is a file: its
+ * shape and pair counts are checked before they index anything. */
+static int result_fits(const Msc__Result *r, int M, int ns)
+{
+    if ((int)r->n_shapes != M || (int)r->n_pairs != msc_npairs(M))
+        return 0;
+    for (int k = 0; k < M; k++)
+        if (!r->shapes[k] || (int)r->shapes[k]->n_samples != ns)
+            return 0;
+    for (size_t p = 0; p < r->n_pairs; p++) {
+        if (!r->pairs[p] || (int)r->pairs[p]->n_samples != ns)
+            return 0;
+        for (int i = 0; i < ns; i++)
+            if (r->pairs[p]->samples[i] >= (uint32_t)ns)
+                return 0;
+    }
+    return 1;
+}
+
+static void handle_vertex_map(mscd_server *srv,
+                              const Msc__VertexMapRequest *req,
+                              Msc__Response *resp)
+{
+    store_job j;
+    Msc__Result *r = done_result(srv, req->job_id, &j, resp);
+    if (!r)
+        return;
+    store_shape *shapes = NULL;
+    int M = 0;
+    msc_err err;
+    if (store_job_shapes(srv->st, j.id, &shapes, &M, &err)) {
+        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "%s", err.msg);
+    } else if (!result_fits(r, M, j.params.n_samples)) {
+        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "the stored result of "
+                       "job %s does not match the job; submit the collection "
+                       "again", j.id);
+    } else if (req->from >= (uint32_t)M || req->to >= (uint32_t)M ||
+               req->from == req->to) {
+        handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "vertex map %u -> "
+                       "%u: job %s has shapes 0..%d; give two different ones",
+                       req->from, req->to, j.id, M - 1);
+    } else {
+        uint32_t *map = NULL;
+        int cached = 0;
+        Msc__VertexMapResponse *v = malloc(sizeof *v);
+        int rc = v ? vertexmaps_get(srv, &j, shapes, M, r, (int)req->from,
+                                    (int)req->to, &map, &cached, &err)
+                   : msc_fail(&err, MSC_ENOMEM, "out of memory");
+        if (rc) {
+            free(v);
+            handlers_error(resp, code_for(rc, MSC__ERROR_CODE__INTERNAL),
+                           "vertex map %u -> %u of job %s: %s", req->from,
+                           req->to, j.id, err.msg);
+        } else {
+            msc__vertex_map_response__init(v);
+            v->vertices = map;
+            v->n_vertices = r->shapes[req->from]->vertices;
+            v->has_cached = 1;
+            v->cached = cached != 0;
+            resp->body_case = MSC__RESPONSE__BODY_VERTEX_MAP;
+            resp->vertex_map = v;
+        }
+    }
+    free(shapes);
+    msc__result__free_unpacked(r, NULL);
 }
 
 void handlers_dispatch(mscd_server *srv, const Msc__Request *req,
@@ -690,6 +772,9 @@ void handlers_dispatch(mscd_server *srv, const Msc__Request *req,
     case MSC__REQUEST__BODY_LIST: handle_list(srv, req->list, resp); break;
     case MSC__REQUEST__BODY_STATS: handle_stats(srv, resp); break;
     case MSC__REQUEST__BODY_FETCH: handle_fetch(srv, req->fetch->job_id, resp);
+        break;
+    case MSC__REQUEST__BODY_VERTEX_MAP:
+        handle_vertex_map(srv, req->vertex_map, resp);
         break;
     default:
         handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "request without "

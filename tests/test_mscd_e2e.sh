@@ -29,6 +29,37 @@ grep -q '^claims: *ok' "$T/eval1" || fail "msc-eval: $(cat "$T/eval1")"
     fail "default params: $(job_field "$T/first.json" "r['params']")"
 pass "first job $job equals the in-process result; its distortions are its maps' D_iso, its maps consistent"
 
+# 1b. per-vertex maps: one line per vertex of K, each a vertex of L;
+# computed once, then served from the store; both directions; transfer
+V0=$(job_field "$T/first.json" "r['shapes'][0]['vertices']")
+V1=$(job_field "$T/first.json" "r['shapes'][1]['vertices']")
+client fetch "$job" --format vertices --pair 0,1 -o "$T/v01.txt" || fail "fetch vertices 0,1"
+[ "$(wc -l <"$T/v01.txt")" -eq "$V0" ] || fail "vertex map 0->1 has $(wc -l <"$T/v01.txt") lines, not $V0"
+awk -v n="$V1" '$1 !~ /^[0-9]+$/ || $1 >= n { bad = 1 } END { exit bad }' "$T/v01.txt" ||
+    fail "vertex map 0->1 has an entry outside 0..$((V1 - 1))"
+client fetch "$job" --format vertices --pair 0,1 -o "$T/v01b.txt" || fail "second fetch vertices"
+cmp -s "$T/v01.txt" "$T/v01b.txt" || fail "the kept vertex map differs"
+[ "$(grep -c "vertex map 0->1 computed" "$MSCD_LOG")" -eq 1 ] ||
+    fail "vertex map 0->1 was computed $(grep -c "vertex map 0->1 computed" "$MSCD_LOG") times"
+client fetch "$job" --format vertices --pair 1,0 -o "$T/v10.txt" || fail "fetch vertices 1,0"
+[ "$(wc -l <"$T/v10.txt")" -eq "$V1" ] || fail "vertex map 1->0 has the wrong length"
+seq 0 $((V0 - 1)) | sed 's/^/label/' >"$T/labels0.txt"
+client transfer "$job" --from 0 --to 1 --values "$T/labels0.txt" -o "$T/labels1.txt" ||
+    fail "transfer failed"
+sed 's/^/label/' "$T/v10.txt" | cmp -s - "$T/labels1.txt" ||
+    fail "transfer does not follow the vertex map 1->0"
+{ cat "$T/labels0.txt"; echo extra; } >"$T/labels_long.txt"
+if client transfer "$job" --from 0 --to 1 --values "$T/labels_long.txt" >/dev/null 2>"$T/tr.err"; then
+    fail "transfer accepted a file with the wrong number of lines"
+else
+    [ $? -eq 4 ] && grep -q "one value per vertex" "$T/tr.err" || fail "transfer: $(cat "$T/tr.err")"
+fi
+if client fetch "$job" --format vertices --pair 0,0 >/dev/null 2>"$T/pair.err"; then
+    fail "a vertex map from a shape to itself was accepted"
+fi
+grep -q "two different shapes" "$T/pair.err" || fail "pair 0,0: $(cat "$T/pair.err")"
+pass "per-vertex maps: $V0 lines in range, kept after the first fetch, both directions, transfer"
+
 # 2. the same files again: nothing uploaded, every profile a cache hit,
 # the same maps
 job2=$(client submit --wait "${files[@]}" 2>"$T/submit2.err") ||

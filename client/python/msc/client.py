@@ -1,0 +1,291 @@
+"""The requests of the msc protocol (proto/README.md): hello on connect,
+then one method per request. Each sends one Request, reads one Response and
+checks it before anything in it is used.
+"""
+import hashlib
+import os
+import time
+
+from google.protobuf.message import DecodeError
+
+from . import msc_pb2 as pb
+from .errors import (Error, InvalidArgument, JobFailed, LimitExceeded, ProtocolError,
+                     from_server, sanitize)
+from .result import Result
+from .status import Status, job_id_ok
+from .wire import IO_TIMEOUT, Connection
+
+DEFAULT_SERVER = "127.0.0.1:7341"
+CLIENT_NAME = "msc-python 0.1"
+PROTOCOL_VERSION = 1
+MAX_FRAME = 256 * 1024 * 1024  # the server's default, until hello says otherwise
+TOKEN_MAX = 4096               # mscd's longest token
+FORMATS = {".ply": pb.PLY, ".off": pb.OFF, ".obj": pb.OBJ}
+# submit's keyword arguments naming enum values, and their enums.
+ENUM_PARAMS = {"method": pb.Method, "variant": pb.Variant, "geodesic": pb.Geodesic}
+# Headroom for the protobuf fields around a put_mesh's bytes.
+PUT_MESH_OVERHEAD = 1024
+
+
+def _env(name):
+    v = os.environ.get(name)
+    return v if v else None
+
+
+def read_token(path):
+    """The token file's contents without trailing whitespace, as mscd reads it."""
+    with open(path, "rb") as f:
+        data = f.read(TOKEN_MAX + 65)
+    token = data.rstrip(b" \t\r\n")
+    if len(token) > TOKEN_MAX:
+        raise InvalidArgument("token file %s: the token is over %d bytes" % (path, TOKEN_MAX))
+    try:
+        return token.decode("utf-8")
+    except UnicodeDecodeError:
+        raise InvalidArgument("token file %s: not UTF-8 text" % path) from None
+
+
+def _sha256_file(path):
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for chunk in iter(lambda: f.read(1 << 20), b""):
+            h.update(chunk)
+    return h.digest()
+
+
+def _job_arg(job):
+    if not job_id_ok(job):
+        raise InvalidArgument("%r is not a job id (1 to 128 printable characters, "
+                              "no spaces)" % (job,))
+    return job
+
+
+def _params(kwargs):
+    """msc.Params from submit's keyword arguments; None leaves a field unset
+    (the daemon's default, e.g. method dp for variant paper)."""
+    p = pb.Params()
+    for key, value in kwargs.items():
+        if value is None:
+            continue
+        if key in ENUM_PARAMS:
+            enum = ENUM_PARAMS[key]
+            names = [n.lower() for n in enum.keys()]
+            if not isinstance(value, str) or value.lower() not in names:
+                raise InvalidArgument("%s=%r: must be one of %s" % (key, value, ", ".join(names)))
+            setattr(p, key, enum.Value(value.upper()))
+        else:
+            if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value < 2**32:
+                raise InvalidArgument("%s=%r: must be a non-negative integer" % (key, value))
+            setattr(p, key, value)  # the daemon checks the range and names it
+    return p
+
+
+class Client:
+    """One connection to mscd; see msc.connect. Usable as a context manager."""
+
+    def __init__(self, address=None, token_file=None, timeout=IO_TIMEOUT):
+        address = address or _env("MSC_SERVER") or DEFAULT_SERVER
+        token_file = token_file or _env("MSC_TOKEN_FILE")
+        token = read_token(token_file) if token_file else None
+        try:
+            self._conn = Connection(address, io_timeout=timeout)
+        except ValueError:
+            raise InvalidArgument("bad server address '%s': expected HOST:PORT with a "
+                                  "port from 1 to 65535" % address) from None
+        self.address = address
+        self.max_frame = MAX_FRAME
+        self.uploaded = []  # the paths the last submit uploaded
+        try:
+            hello = pb.HelloRequest(protocol_version=PROTOCOL_VERSION, client=CLIENT_NAME)
+            if token is not None:
+                hello.token = token
+            h = self._call("hello", hello)
+            if h.protocol_version != PROTOCOL_VERSION:
+                self._bad("hello", "it speaks protocol %d, this client %d"
+                          % (h.protocol_version, PROTOCOL_VERSION))
+        except BaseException:
+            self.close()
+            raise
+        self.server = sanitize(h.server)
+        if h.HasField("max_frame") and h.max_frame > 0:
+            self.max_frame = h.max_frame
+        self.max_vertices = h.max_vertices if h.HasField("max_vertices") else None
+        self.max_shapes = h.max_shapes if h.HasField("max_shapes") else None
+
+    def close(self):
+        self._conn.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    # ---- one request, one response ----
+
+    def _bad(self, what, why):
+        self.close()
+        raise ProtocolError("%s sent an invalid answer to the %s request: %s"
+                            % (self.address, what, why))
+
+    def _call(self, what, body):
+        """Sends Request{what: body}; returns the Response's body of the same
+        name (the two oneofs name their members alike)."""
+        data = pb.Request(**{what: body}).SerializeToString()
+        if len(data) > self.max_frame:
+            raise LimitExceeded("the %s request would be %d bytes, over the frame limit of "
+                                "%s (%d bytes)" % (what, len(data), self.address, self.max_frame))
+        answer = self._conn.send(data, what)
+        if answer is None:
+            answer = self._conn.recv(what)
+        try:
+            resp = pb.Response.FromString(answer)
+            # Parsing does not check proto2's required fields (nor enum
+            # values outside the schema, which leave a field unset).
+            complete = resp.IsInitialized()
+        except DecodeError:
+            complete = False
+        if not complete:
+            self._bad(what, "%d bytes that are not a complete msc Response (is it mscd, "
+                      "protocol %d?)" % (len(answer), PROTOCOL_VERSION))
+        if resp.HasField("error"):
+            # The server closes after these (proto/README.md, "Hello first").
+            if resp.error.code in (pb.UNAUTHENTICATED, pb.UNSUPPORTED_VERSION):
+                self.close()
+            raise from_server(resp.error)
+        if resp.WhichOneof("body") != what:
+            self._bad(what, "a different kind of response (a newer or different protocol?)")
+        return getattr(resp, what)
+
+    # ---- the requests ----
+
+    def ping(self):
+        """The round trip of one ping, in seconds."""
+        t0 = time.monotonic()
+        self._call("ping", pb.PingRequest())
+        return time.monotonic() - t0
+
+    def missing(self, digests):
+        """The subset of these SHA-256 digests (32 bytes each) the daemon lacks."""
+        asked = set(digests)
+        lacking = list(self._call("missing", pb.MissingRequest(sha256=digests)).sha256)
+        if len(lacking) > len(digests) or not set(lacking) <= asked:
+            self._bad("missing", "digests that were not asked about")
+        return set(lacking)
+
+    def put_mesh(self, path, digest=None):
+        """Uploads one mesh file, named by its base name, format from its
+        extension. A refusal raises with e.path = path and the daemon's
+        message (which names the file)."""
+        path = os.fspath(path)
+        with open(path, "rb") as f:
+            data = f.read()
+        name = os.path.basename(path)
+        if len(data) + PUT_MESH_OVERHEAD > self.max_frame:
+            raise LimitExceeded("%s: %d bytes, over the frame limit of %s (%d bytes)"
+                                % (name, len(data), self.address, self.max_frame), path=path)
+        sha = hashlib.sha256(data).digest()
+        if digest is not None and sha != digest:
+            raise InvalidArgument("%s changed while it was being uploaded" % path, path=path)
+        fmt = FORMATS.get(os.path.splitext(path)[1].lower(), pb.FORMAT_AUTO)
+        try:
+            r = self._call("put_mesh", pb.PutMeshRequest(name=name, format=fmt, data=data))
+        except Error as e:
+            if e.path is None:
+                e.path = path
+            raise
+        if r.sha256 != sha:
+            self._bad("put_mesh", "it stored %s under a different SHA-256 than its bytes have" % name)
+        return r
+
+    def submit(self, paths, extremities=None, samples=None, keep=None, method=None,
+               variant=None, geodesic=None, name=None):
+        """A job over these mesh files, in this order; returns its job id.
+        Uploads only the meshes the daemon lacks (self.uploaded lists them).
+        Unset parameters take the daemon's defaults."""
+        if isinstance(paths, (str, bytes, os.PathLike)):
+            raise InvalidArgument("submit takes a list of mesh files, not one path")
+        paths = [os.fspath(p) for p in paths]
+        params = _params({"extremities": extremities, "samples": samples, "keep": keep,
+                          "method": method, "variant": variant, "geodesic": geodesic})
+        digests = [_sha256_file(p) for p in paths]
+        lacking = self.missing(list(dict.fromkeys(digests)))
+        self.uploaded = []
+        for p, d in zip(paths, digests):
+            if d in lacking:
+                self.put_mesh(p, d)
+                lacking.discard(d)
+                self.uploaded.append(p)
+        body = pb.SubmitRequest(sha256=digests, names=[os.path.basename(p) for p in paths],
+                                params=params)
+        if name is not None:
+            body.name = name
+        job = self._call("submit", body).job_id
+        if not job_id_ok(job):
+            self._bad("submit", "malformed job id")
+        return job
+
+    def _job_status(self, what, job):
+        body = (pb.StatusRequest if what == "status" else pb.CancelRequest)(job_id=_job_arg(job))
+        js = self._call(what, body).job
+        try:
+            st = Status(js)
+        except ProtocolError as e:
+            self._bad(what, str(e))
+        if st.job_id != job:
+            self._bad(what, "the status of a different job")
+        return st
+
+    def status(self, job):
+        return self._job_status("status", job)
+
+    def cancel(self, job):
+        """The job's status after the cancel (a final job is left as it is)."""
+        return self._job_status("cancel", job)
+
+    def wait(self, job, progress=None, poll=0.25):
+        """Polls status until the job is final; returns its last Status when
+        DONE. progress (e.g. print) gets the Status each time what it shows
+        changes. Raises msc.JobFailed, with the daemon's reason, if the job
+        FAILED or was CANCELLED."""
+        last = None
+        while True:
+            st = self.status(job)
+            if progress is not None and st.progress_key() != last:
+                progress(st)
+                last = st.progress_key()
+            if st.final:
+                break
+            time.sleep(poll)
+        if st.state != "done":
+            e = JobFailed("job %s failed: %s" % (job, st.error or "no reason given")
+                          if st.state == "failed" else "job %s was cancelled" % job)
+            e.status = st
+            raise e
+        return st
+
+    def fetch(self, job):
+        """The checked Result of a DONE job (msc.NotReady before)."""
+        raw = self._call("fetch", pb.FetchRequest(job_id=_job_arg(job))).result
+        if raw.job_id != job:
+            self._bad("fetch", "the result of a different job")
+        try:
+            return Result(raw, self)
+        except ProtocolError:
+            self.close()  # as after any answer that breaks the protocol
+            raise
+
+    def vertex_map_raw(self, job, k, l):
+        """The daemon's per-vertex map from shape k to l, unchecked; use
+        Result.vertex_map, which checks it against the shapes."""
+        body = pb.VertexMapRequest(job_id=_job_arg(job), to=l)
+        setattr(body, "from", k)  # `from` is a Python keyword
+        return self._call("vertex_map", body).vertices
+
+
+def connect(address=None, token_file=None, timeout=IO_TIMEOUT):
+    """A Client connected to mscd at address ("HOST:PORT"; default
+    $MSC_SERVER, else 127.0.0.1:7341) that has said hello, with the token
+    from token_file (default $MSC_TOKEN_FILE, else none). timeout bounds
+    each wait for the daemon, in seconds."""
+    return Client(address, token_file, timeout)

@@ -1,0 +1,176 @@
+"""A fetched result (msc.Result), checked once, with its maps as numpy arrays.
+
+The result comes from the network, so every count and index in it is
+bounded here before anything follows it, as client/result_check.c does for
+msc-client: a Result that breaks proto/README.md ("Results") raises
+msc.ProtocolError instead of giving wrong maps or out-of-range indices.
+"""
+import math
+import operator
+from collections import namedtuple
+
+import numpy as np
+
+from .errors import InvalidArgument, ProtocolError, sanitize
+from .status import job_id_ok, params_dict
+
+# sha256 is hex; extremities and samples are vertex ids (numpy arrays).
+Shape = namedtuple("Shape", "index name sha256 vertices faces extremities samples oriented")
+# The quality of the map between shapes k < l; orientation is None when
+# the check is off for the pair.
+Pair = namedtuple("Pair", "k l distortion orientation flip_suspect")
+
+
+def _ids(values):
+    return np.fromiter(values, dtype=np.int64, count=len(values))
+
+
+def _is_permutation(a, n):
+    return len(a) == n and np.array_equal(np.sort(a), np.arange(n))
+
+
+def _check(ok, why):
+    if not ok:
+        raise ProtocolError("mscd sent an invalid result: " + why)
+
+
+class Result:
+    """job_id, name, params (dict), shapes (list of Shape), pairs (list of
+    Pair, in the order (0,1), (0,2), ..., (M-2,M-1)), path (M-1 extremity
+    permutations), distortion (D), distortion_path (D-tilde), timing
+    (seconds per stage), profiles_hit, profiles_computed, raw (the
+    msc.Result message).
+
+    vertex_map and transfer ask the daemon, through the client that fetched
+    the result, so that client must still be open."""
+
+    def __init__(self, raw, client=None):
+        self.raw = raw
+        self._client = client
+        self._vertex_maps = {}
+        _check(job_id_ok(raw.job_id), "malformed job id")
+        self.job_id = raw.job_id
+        self.name = sanitize(raw.name) if raw.HasField("name") else None
+        try:
+            self.params = params_dict(raw.params)
+        except ProtocolError as e:
+            _check(False, str(e))
+        M, N, NH = len(raw.shapes), raw.params.extremities, raw.params.samples
+        _check(M >= 2, "%d shapes; a result has at least 2" % M)
+        _check(1 <= N <= NH, "%d extremities and %d samples (need 1 <= N <= N-hat)" % (N, NH))
+        _check(len(raw.path) == M - 1 and len(raw.pairs) == M * (M - 1) // 2,
+               "%d path maps and %d pair maps for %d shapes" % (len(raw.path), len(raw.pairs), M))
+        t = raw.timing
+        _check(all(map(math.isfinite, (raw.distortion, raw.distortion_path,
+                                       t.profile_s, t.graph_s, t.path_s))),
+               "a non-finite distortion or timing")
+        self.distortion = raw.distortion
+        self.distortion_path = raw.distortion_path
+        self.timing = {"profile": t.profile_s, "graph": t.graph_s, "path": t.path_s}
+        self.profiles_hit = raw.profiles_hit
+        self.profiles_computed = raw.profiles_computed
+        self.shapes = [self._shape(m, s, N, NH) for m, s in enumerate(raw.shapes)]
+        self.path = []
+        for m, p in enumerate(raw.path):
+            perm = _ids(p.perm)
+            _check(_is_permutation(perm, N),
+                   "path map %d is not a permutation of the %d extremities" % (m, N))
+            self.path.append(perm)
+        # Index maps of each pair k < l: entry i is the index on shape l of
+        # extremity (sample) i of shape k.
+        self._ext, self._smp = {}, {}
+        self.pairs = []
+        expected = ((k, l) for k in range(M) for l in range(k + 1, M))
+        for pm, (k, l) in zip(raw.pairs, expected):
+            f = getattr(pm, "from")  # `from` is a Python keyword
+            _check((f, pm.to) == (k, l), "pair (%d, %d) where (%d, %d) belongs" % (f, pm.to, k, l))
+            ext, smp = _ids(pm.extremities), _ids(pm.samples)
+            _check(_is_permutation(ext, N) and _is_permutation(smp, NH),
+                   "the map from shape %d to %d is not a bijection of %d extremities "
+                   "and %d samples" % (k, l, N, NH))
+            has_o = pm.HasField("orientation")
+            _check(math.isfinite(pm.distortion) and (not has_o or 0 <= pm.orientation <= 1),
+                   "the map from shape %d to %d has a non-finite distortion or an "
+                   "orientation outside [0, 1]" % (k, l))
+            self._ext[k, l], self._smp[k, l] = ext, smp
+            self.pairs.append(Pair(k, l, pm.distortion, pm.orientation if has_o else None,
+                                   pm.HasField("flip_suspect") and pm.flip_suspect))
+
+    @staticmethod
+    def _shape(m, s, N, NH):
+        _check(s.index == m, "shape %d has index %d" % (m, s.index))
+        _check(len(s.sha256) == 32, "shape %d: a SHA-256 of %d bytes" % (m, len(s.sha256)))
+        ext, smp = _ids(s.extremities), _ids(s.samples)
+        _check(len(ext) == N and len(smp) == NH,
+               "shape %d has %d extremities and %d samples, the job asked for %d and %d"
+               % (m, len(ext), len(smp), N, NH))
+        _check(s.vertices >= 1 and ext.max() < s.vertices and smp.max() < s.vertices,
+               "shape %d: a vertex id beyond its %d vertices" % (m, s.vertices))
+        # Unset means the check was on (as msc-client's JSON writes it).
+        oriented = not s.HasField("oriented") or s.oriented
+        return Shape(m, sanitize(s.name), s.sha256.hex(), s.vertices, s.faces, ext, smp, oriented)
+
+    def _pair_args(self, k, l):
+        try:
+            k, l = operator.index(k), operator.index(l)
+        except TypeError:
+            raise InvalidArgument("shape indices must be integers") from None
+        M = len(self.shapes)
+        if not (0 <= k < M and 0 <= l < M) or k == l:
+            raise InvalidArgument("shapes (%d, %d): need two different shape indices "
+                                  "from 0 to %d" % (k, l, M - 1))
+        return k, l
+
+    def pair(self, k, l):
+        """The Pair (quality) of the map between shapes k and l, either order."""
+        k, l = sorted(self._pair_args(k, l))
+        return self.pairs[k * len(self.shapes) - k * (k + 1) // 2 + (l - k - 1)]
+
+    def _point_map(self, k, l, kind, maps):
+        k, l = self._pair_args(k, l)
+        a, b = getattr(self.shapes[k], kind), getattr(self.shapes[l], kind)
+        if k < l:
+            return np.column_stack((a, b[maps[k, l]]))
+        # The reverse of l -> k: row i is point i of shape k, whose partner
+        # is the point of l that maps to it (the inverse permutation).
+        return np.column_stack((a, b[np.argsort(maps[l, k])]))
+
+    def samples(self, k, l):
+        """(N-hat, 2) array: row i is [sample i of shape k, its vertex on shape l]."""
+        return self._point_map(k, l, "samples", self._smp)
+
+    def extremities(self, k, l):
+        """(N, 2) array: row i is [extremity i of shape k, its vertex on shape l]."""
+        return self._point_map(k, l, "extremities", self._ext)
+
+    def vertex_map(self, k, l):
+        """(V_k,) array: entry v is the vertex of shape l that vertex v of
+        shape k maps to. Asked of the daemon once, then kept (read-only)."""
+        k, l = self._pair_args(k, l)
+        if (k, l) not in self._vertex_maps:
+            if self._client is None:
+                raise InvalidArgument("this result has no client to ask for vertex maps")
+            vertices = self._client.vertex_map_raw(self.job_id, k, l)
+            vk, vl = self.shapes[k].vertices, self.shapes[l].vertices
+            if len(vertices) != vk:
+                raise ProtocolError("mscd sent a vertex map from shape %d to %d with %d "
+                                    "entries; shape %d has %d vertices" % (k, l, len(vertices), k, vk))
+            m = _ids(vertices)
+            if vk and m.max() >= vl:
+                raise ProtocolError("mscd sent a vertex map from shape %d to %d with a "
+                                    "vertex id beyond the %d vertices of shape %d" % (k, l, vl, l))
+            m.flags.writeable = False
+            self._vertex_maps[k, l] = m
+        return self._vertex_maps[k, l]
+
+    def transfer(self, k, l, values):
+        """Per-vertex values of shape k (labels, numbers, or rows of an array
+        with V_k rows) carried to shape l: vertex u of shape l takes
+        values[vertex_map(l, k)[u]], so every vertex of l gets one."""
+        k, l = self._pair_args(k, l)
+        values = np.asarray(values)
+        if values.ndim == 0 or values.shape[0] != self.shapes[k].vertices:
+            raise InvalidArgument("transfer from shape %d needs one value per vertex (%d), "
+                                  "got %s" % (k, self.shapes[k].vertices,
+                                              "a scalar" if values.ndim == 0 else values.shape[0]))
+        return values[self.vertex_map(l, k)]

@@ -1,0 +1,193 @@
+/* Geodesic-coordinate extension of a sample map to every vertex
+ * (vertex_map.h). */
+#include "vertex_map.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* Starts of the descent: the images of this many nearest samples. */
+#define STARTS 3
+/* Keeps a zero distance (v on an anchor) from getting an infinite weight;
+ * about a tenth of the sample spacing at N-hat = 50, in normalized units. */
+#define WEIGHT_FLOOR 0.01
+
+/* Vertex adjacency of a mesh as CSR, neighbours sorted and distinct. */
+typedef struct adjacency {
+    int *start; /* nv + 1 */
+    int *nbr;
+} adjacency;
+
+static int cmp_int(const void *x, const void *y)
+{
+    int a = *(const int *)x, b = *(const int *)y;
+    return (a > b) - (a < b);
+}
+
+static int adjacency_build(const msc_mesh *m, adjacency *g)
+{
+    g->start = calloc((size_t)m->nv + 1, sizeof *g->start);
+    g->nbr = malloc((size_t)m->nf * 6 * sizeof *g->nbr + 1);
+    int *fill = malloc((size_t)m->nv * sizeof *fill);
+    if (!g->start || !g->nbr || !fill) {
+        free(fill);
+        return -1;
+    }
+    for (size_t c = 0; c < (size_t)m->nf * 3; c++)
+        g->start[m->tri[c] + 1] += 2;
+    for (int v = 0; v < m->nv; v++)
+        g->start[v + 1] += g->start[v];
+    memcpy(fill, g->start, (size_t)m->nv * sizeof *fill);
+    for (int f = 0; f < m->nf; f++)
+        for (int c = 0; c < 3; c++) {
+            int v = m->tri[3 * f + c];
+            g->nbr[fill[v]++] = m->tri[3 * f + (c + 1) % 3];
+            g->nbr[fill[v]++] = m->tri[3 * f + (c + 2) % 3];
+        }
+    /* sort and compact each list in place */
+    int w = 0;
+    for (int v = 0; v < m->nv; v++) {
+        int b = g->start[v], e = g->start[v + 1];
+        qsort(g->nbr + b, (size_t)(e - b), sizeof *g->nbr, cmp_int);
+        g->start[v] = w;
+        for (int i = b; i < e; i++)
+            if (i == b || g->nbr[i] != g->nbr[i - 1])
+                g->nbr[w++] = g->nbr[i];
+    }
+    g->start[m->nv] = w;
+    free(fill);
+    return 0;
+}
+
+/* The anchors of one vertex: its nearest samples, their distances and
+ * weights, and the rows of b's fields at their images. */
+typedef struct anchors {
+    int n;
+    int sample[MSC_VMAP_ANCHORS];
+    double dist[MSC_VMAP_ANCHORS], weight[MSC_VMAP_ANCHORS];
+    const float *row[MSC_VMAP_ANCHORS];
+} anchors;
+
+/* The n nearest samples of vertex v by fields fa (ties: lower index). */
+static void nearest_samples(const float *fa, int ns, int nv, int v,
+                            anchors *an)
+{
+    an->n = 0;
+    for (int s = 0; s < ns; s++) {
+        double d = fa[(size_t)s * nv + v];
+        if (!isfinite(d))
+            continue;
+        int pos = an->n < MSC_VMAP_ANCHORS ? an->n++ : MSC_VMAP_ANCHORS;
+        while (pos > 0 && an->dist[pos - 1] > d) {
+            if (pos < MSC_VMAP_ANCHORS) {
+                an->dist[pos] = an->dist[pos - 1];
+                an->sample[pos] = an->sample[pos - 1];
+            }
+            pos--;
+        }
+        if (pos < MSC_VMAP_ANCHORS) {
+            an->dist[pos] = d;
+            an->sample[pos] = s;
+        }
+    }
+}
+
+static double cost_at(const anchors *an, int u)
+{
+    double c = 0;
+    for (int k = 0; k < an->n; k++)
+        c += an->weight[k] * fabs(an->dist[k] - an->row[k][u]);
+    return c;
+}
+
+/* Steepest descent over the vertex graph from u: the neighbour of least
+ * cost while it improves. Ends at a local minimum (every step lowers a
+ * finite cost over finitely many vertices). */
+static int descend(const adjacency *g, const anchors *an, int u, double *cu)
+{
+    *cu = cost_at(an, u);
+    for (;;) {
+        int best = u;
+        double bc = *cu;
+        for (int i = g->start[u]; i < g->start[u + 1]; i++) {
+            double c = cost_at(an, g->nbr[i]);
+            if (c < bc) {
+                bc = c;
+                best = g->nbr[i];
+            }
+        }
+        if (best == u)
+            return u;
+        u = best;
+        *cu = bc;
+    }
+}
+
+static int check(const msc_mesh *ma, const msc_profile *pa,
+                 const msc_mesh *mb, const msc_profile *pb, const int *dense,
+                 const int *out, msc_err *err)
+{
+    if (!ma || !pa || !mb || !pb || !dense || !out)
+        return msc_fail(err, MSC_EINPUT, "vertex map: missing input");
+    if (!pa->fields || !pb->fields)
+        return msc_fail(err, MSC_EINPUT, "vertex map: the profiles need their "
+                        "distance fields (keep_fields)");
+    if (pa->nv != ma->nv || pb->nv != mb->nv ||
+        pa->n_samples != pb->n_samples || pa->n_samples < 1)
+        return msc_fail(err, MSC_EINPUT, "vertex map: profiles of %d and %d "
+                        "samples do not belong to meshes of %d and %d "
+                        "vertices", pa->n_samples, pb->n_samples, ma->nv,
+                        mb->nv);
+    for (int i = 0; i < pa->n_samples; i++)
+        if (dense[i] < 0 || dense[i] >= pb->n_samples)
+            return msc_fail(err, MSC_EINPUT, "vertex map: sample %d maps to "
+                            "%d, outside 0..%d", i, dense[i],
+                            pb->n_samples - 1);
+    return MSC_OK;
+}
+
+int msc_vertex_map(const msc_mesh *ma, const msc_profile *pa,
+                   const msc_mesh *mb, const msc_profile *pb, const int *dense,
+                   int *out, msc_err *err)
+{
+    int rc = check(ma, pa, mb, pb, dense, out, err);
+    if (rc)
+        return rc;
+    adjacency g = {0};
+    if (adjacency_build(mb, &g)) {
+        free(g.start);
+        free(g.nbr);
+        return msc_fail(err, MSC_ENOMEM, "vertex map: out of memory for the "
+                        "adjacency of %d vertices", mb->nv);
+    }
+    const int ns = pa->n_samples;
+    for (int v = 0; v < ma->nv; v++) {
+        anchors an;
+        nearest_samples(pa->fields, ns, ma->nv, v, &an);
+        if (an.n == 0) {
+            out[v] = pb->samples[dense[0]];
+            continue;
+        }
+        for (int k = 0; k < an.n; k++) {
+            an.weight[k] = 1.0 / (an.dist[k] + WEIGHT_FLOOR);
+            an.row[k] = pb->fields + (size_t)dense[an.sample[k]] * mb->nv;
+        }
+        int best = -1;
+        double bc = INFINITY;
+        for (int t = 0; t < STARTS && t < an.n; t++) {
+            double c;
+            int u = descend(&g, &an, pb->samples[dense[an.sample[t]]], &c);
+            if (c < bc) {
+                bc = c;
+                best = u;
+            }
+        }
+        out[v] = best;
+    }
+    /* samples map exactly as the sample map says */
+    for (int i = 0; i < ns; i++)
+        out[pa->samples[i]] = pb->samples[dense[i]];
+    free(g.start);
+    free(g.nbr);
+    return MSC_OK;
+}

@@ -1,0 +1,171 @@
+/* The kept per-vertex maps of finished jobs (vertexmaps.h). */
+#include "vertexmaps.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "blobs.h"
+#include "log.h"
+#include "result.h"
+#include "vertex_map.h"
+
+static int map_path(const mscd_server *srv, const char *job, int from, int to,
+                    char *path, size_t len, msc_err *err)
+{
+    char name[MSCD_JOB_ID_MAX + 32];
+    snprintf(name, sizeof name, "%s-%d-%d.u32", job, from, to);
+    return blobs_path(srv->cfg.data_dir, "vertexmaps", name, 0, path, len,
+                      err);
+}
+
+/* The kept file, if it is whole and every entry names a vertex of `to`. */
+static int read_kept(const char *path, uint32_t nv_from, uint32_t nv_to,
+                     uint32_t **out)
+{
+    unsigned char *buf;
+    size_t len;
+    msc_err err;
+    if (blobs_read(path, (size_t)nv_from * 4, &buf, &len, NULL, &err))
+        return 0;
+    if (len != (size_t)nv_from * 4) {
+        free(buf);
+        return 0;
+    }
+    uint32_t *m = malloc((size_t)nv_from * sizeof *m + 1);
+    for (uint32_t v = 0; m && v < nv_from; v++) {
+        const unsigned char *b = buf + 4 * (size_t)v;
+        m[v] = (uint32_t)b[0] | (uint32_t)b[1] << 8 | (uint32_t)b[2] << 16 |
+               (uint32_t)b[3] << 24;
+        if (m[v] >= nv_to) {
+            free(m);
+            m = NULL;
+        }
+    }
+    free(buf);
+    *out = m;
+    return m != NULL;
+}
+
+static int write_kept(const mscd_server *srv, const char *path,
+                      const uint32_t *m, uint32_t n, msc_err *err)
+{
+    unsigned char *buf = malloc((size_t)n * 4 + 1);
+    if (!buf)
+        return msc_fail(err, MSC_ENOMEM, "no memory for a %u-vertex map", n);
+    for (uint32_t v = 0; v < n; v++)
+        for (int i = 0; i < 4; i++)
+            buf[4 * (size_t)v + i] = (unsigned char)(m[v] >> (8 * i));
+    int rc = blobs_write(srv->cfg.data_dir, path, buf, (size_t)n * 4, err);
+    free(buf);
+    return rc;
+}
+
+/* Mesh and profile (with distance fields) of shape k, its samples checked
+ * against the result's: they are deterministic, so a difference means the
+ * stored result came from another build. */
+static int load_shape(mscd_server *srv, const store_job *j,
+                      const store_shape *sh, const Msc__Shape *rs,
+                      msc_mesh *m, msc_profile *p, msc_err *err)
+{
+    msc_profile_params pp = {.n_ext = j->params.n_ext,
+                             .n_samples = j->params.n_samples,
+                             .geodesic = j->params.geodesic,
+                             .keep_fields = 1};
+    int rc = cache_load_mesh(srv->ca, sh->sha256, (msc_format)sh->format,
+                             srv->cfg.max_vertices, m, err);
+    if (!rc)
+        rc = msc_profile_compute(m, &pp, p, err);
+    if (rc)
+        return rc;
+    if ((uint32_t)m->nv != rs->vertices ||
+        rs->n_samples != (size_t)p->n_samples)
+        return msc_fail(err, MSC_EINTERNAL, "shape %s: the stored result does "
+                        "not match its mesh", sh->name);
+    for (int i = 0; i < p->n_samples; i++)
+        if (rs->samples[i] != (uint32_t)p->samples[i])
+            return msc_fail(err, MSC_EINTERNAL, "shape %s: the stored result's "
+                            "samples differ from this build's; submit the "
+                            "collection again", sh->name);
+    return MSC_OK;
+}
+
+/* The result's sample map from -> to (either order), as indices. */
+static void sample_map(const Msc__Result *r, int M, int from, int to,
+                       int *dense)
+{
+    int k = from < to ? from : to, l = from < to ? to : from;
+    const Msc__PairMap *pm = r->pairs[msc_pair_index(M, k, l)];
+    for (size_t i = 0; i < pm->n_samples; i++) {
+        if (from < to)
+            dense[i] = (int)pm->samples[i];
+        else
+            dense[pm->samples[i]] = (int)i;
+    }
+}
+
+static int compute(mscd_server *srv, const store_job *j,
+                   const store_shape *shapes, int M, const Msc__Result *r,
+                   int from, int to, uint32_t *out, msc_err *err)
+{
+    msc_mesh ma = {0}, mb = {0};
+    msc_profile pa = {0}, pb = {0};
+    int ns = j->params.n_samples;
+    int *dense = malloc((size_t)ns * sizeof *dense);
+    int *vm = malloc((size_t)r->shapes[from]->vertices * sizeof *vm + 1);
+    int rc = dense && vm ? MSC_OK
+                         : msc_fail(err, MSC_ENOMEM, "no memory for a vertex "
+                                    "map");
+    if (!rc)
+        rc = load_shape(srv, j, &shapes[from], r->shapes[from], &ma, &pa, err);
+    if (!rc)
+        rc = load_shape(srv, j, &shapes[to], r->shapes[to], &mb, &pb, err);
+    if (!rc) {
+        sample_map(r, M, from, to, dense);
+        rc = msc_vertex_map(&ma, &pa, &mb, &pb, dense, vm, err);
+    }
+    for (int v = 0; !rc && v < ma.nv; v++)
+        out[v] = (uint32_t)vm[v];
+    msc_mesh_free(&ma);
+    msc_mesh_free(&mb);
+    msc_profile_free(&pa);
+    msc_profile_free(&pb);
+    free(dense);
+    free(vm);
+    return rc;
+}
+
+int vertexmaps_get(mscd_server *srv, const store_job *j,
+                   const store_shape *shapes, int M, const Msc__Result *r,
+                   int from, int to, uint32_t **out, int *cached,
+                   msc_err *err)
+{
+    *out = NULL;
+    *cached = 0;
+    uint32_t nv_from = r->shapes[from]->vertices, nv_to = r->shapes[to]->vertices;
+    char path[PATH_MAX];
+    int rc = map_path(srv, j->id, from, to, path, sizeof path, err);
+    if (rc)
+        return rc;
+    if (read_kept(path, nv_from, nv_to, out)) {
+        *cached = 1;
+        return MSC_OK;
+    }
+    uint32_t *m = malloc((size_t)nv_from * sizeof *m + 1);
+    if (!m)
+        return msc_fail(err, MSC_ENOMEM, "no memory for a %u-vertex map",
+                        nv_from);
+    double t0 = mscd_mono();
+    rc = compute(srv, j, shapes, M, r, from, to, m, err);
+    if (rc) {
+        free(m);
+        return rc;
+    }
+    msc_err werr;
+    if (write_kept(srv, path, m, nv_from, &werr))
+        mscd_log(j->id, "vertex map %d->%d not kept: %s", from, to, werr.msg);
+    mscd_log(j->id, "vertex map %d->%d computed in %.2f s", from, to,
+             mscd_mono() - t0);
+    *out = m;
+    return MSC_OK;
+}

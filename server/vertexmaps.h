@@ -1,0 +1,25 @@
+/* Per-vertex maps of finished jobs (core/vertex_map.h), computed on the
+ * first request for a pair and kept beside the job's result as
+ * DATA/vertexmaps/JOB-FROM-TO.u32: one little-endian uint32 per vertex of
+ * shape FROM, its image on shape TO. A kept file is checked (length, every
+ * entry in range) before it is served; a bad one is recomputed. */
+#ifndef MSCD_VERTEXMAPS_H
+#define MSCD_VERTEXMAPS_H
+
+#include <stdint.h>
+
+#include "msc.pb-c.h"
+#include "mscd.h"
+
+/* The map from shape `from` to shape `to` of the finished job j whose
+ * stored result is r and shapes (M, from the store) are shapes; the caller
+ * has checked from != to, both < M. *out: r->shapes[from]->vertices
+ * entries, malloc'ed. *cached: 1 if it came from the kept file. Cost of a
+ * computation: both meshes parsed and their sample fields recomputed
+ * (N-hat fast-marching sources each), then O(V_from) local searches. */
+int vertexmaps_get(mscd_server *srv, const store_job *j,
+                   const store_shape *shapes, int M, const Msc__Result *r,
+                   int from, int to, uint32_t **out, int *cached,
+                   msc_err *err);
+
+#endif

@@ -1,0 +1,316 @@
+"""Checks of the Python package msc, for tests/test_python.sh (run with
+PYTHONPATH=build/python against a real mscd). Prints "ok: ..." per check,
+"skip: ..." for what the daemon cannot do yet; exits non-zero at the first
+failed check.
+
+usage: check_client.py main SERVER MESH_DIR TMP_DIR MSCD_LOG
+       check_client.py token SERVER TOKEN_FILE TMP_DIR
+"""
+import glob
+import math
+import os
+import socket
+import struct
+import sys
+import threading
+
+import numpy as np
+
+import msc
+from msc import msc_pb2 as pb
+
+
+def check(cond, what):
+    if not cond:
+        sys.exit("FAIL: " + what)
+
+
+def raises(cls, fn, *args, **kwargs):
+    """The exception of class cls that fn(*args, **kwargs) raises."""
+    try:
+        fn(*args, **kwargs)
+    except cls as e:
+        return e
+    except Exception as e:
+        sys.exit("FAIL: %s(%s) raised %s (%s), not %s"
+                 % (fn.__name__, args, type(e).__name__, e, cls.__name__))
+    sys.exit("FAIL: %s(%s) raised nothing, expected %s" % (fn.__name__, args, cls.__name__))
+
+
+def ok(what):
+    print("ok: " + what, flush=True)
+
+
+def stored_meshes(log):
+    with open(log) as f:
+        return sum("stored mesh" in line for line in f)
+
+
+# ---- the example of the README, end to end ----
+
+def example(server, files, log):
+    os.environ["MSC_SERVER"] = server  # connect() without an address uses it
+    with msc.connect() as c:
+        job = c.submit(files, samples=100, name="python")
+        check(c.uploaded == files, "first submit uploaded %s" % c.uploaded)
+        check(stored_meshes(log) == len(files), "the daemon did not store every mesh")
+        seen = []
+        st = c.wait(job, progress=seen.append)
+        check(st.state == "done" and seen and seen[-1].state == "done",
+              "wait: %s, progress %s" % (st, seen))
+        check(all(isinstance(s, msc.Status) and str(s).startswith(job) for s in seen),
+              "progress gets Status objects that print as a short line: %s" % seen)
+        ok("submit uploaded %d meshes, wait reported %s" % (len(files), [str(s) for s in seen]))
+
+        job2 = c.submit(files, samples=100)
+        check(job2 != job and c.uploaded == [], "second submit uploaded %s" % c.uploaded)
+        c.wait(job2)
+        check(stored_meshes(log) == len(files), "the daemon stored meshes twice")
+        check(c.status(job2).profiles_hit == len(files), "second job: no cache hits")
+        ok("second submit %s uploaded nothing and hit the profile cache" % job2)
+
+        r = c.fetch(job)
+        M, V = len(files), [s.vertices for s in r.shapes]
+        check(len(r.shapes) == M and r.name == "python" and
+              [s.name for s in r.shapes] == [os.path.basename(f) for f in files],
+              "shapes: %s" % [s.name for s in r.shapes])
+        check(r.params["samples"] == 100 and r.params["method"] == "sync", "params %s" % r.params)
+        check(len(r.pairs) == M * (M - 1) // 2 and
+              all(math.isfinite(p.distortion) for p in r.pairs) and
+              r.pair(1, 0) == r.pairs[0] and r.pair(0, 1).l == 1,
+              "pairs: %s" % r.pairs)
+        for k in range(M):
+            for l in range(M):
+                if k == l:
+                    continue
+                s = r.samples(k, l)
+                check(s.shape == (100, 2) and s.dtype.kind == "i", "samples(%d, %d) %s" % (k, l, s.shape))
+                check(0 <= s.min() and s[:, 0].max() < V[k] and s[:, 1].max() < V[l],
+                      "samples(%d, %d) out of range" % (k, l))
+                check(np.array_equal(s[:, 0], r.shapes[k].samples),
+                      "samples(%d, %d): row i is not sample i of shape %d" % (k, l, k))
+                check(r.extremities(k, l).shape == (r.params["extremities"], 2),
+                      "extremities(%d, %d)" % (k, l))
+        fwd, back = r.samples(0, 1), r.samples(1, 0)
+        check(set(map(tuple, fwd)) == set(map(tuple, back[:, ::-1])), "samples(1, 0) is not the reverse")
+        # Consistency (README "Output"): 0 -> 1 -> 2 is 0 -> 2, sample for sample.
+        m01, m12, m02 = (dict(map(tuple, r.samples(k, l))) for k, l in ((0, 1), (1, 2), (0, 2)))
+        check(all(m12[m01[v]] == m02[v] for v in m01), "the maps are not consistent")
+        ok("fetch %s: %d shapes, samples maps (N-hat, 2), in range, reversible, consistent"
+           % (job, M))
+
+        for bad in ((0, 0), (0, M), (-1, 1)):
+            raises(msc.InvalidArgument, r.samples, *bad)
+        ok("samples of a shape with itself or beyond the collection: msc.InvalidArgument")
+
+        try:
+            vm = r.vertex_map(0, 1)
+        except msc.BadRequest as e:
+            print("skip: vertex_map and transfer: this mscd answers the vertex_map request "
+                  "with BAD_REQUEST (not implemented yet?): %s" % e, flush=True)
+            return r
+        check(vm.shape == (V[0],) and vm.dtype.kind == "i" and vm.min() >= 0 and vm.max() < V[1],
+              "vertex_map(0, 1): %s entries in [%d, %d] for %d -> %d vertices"
+              % (vm.shape, vm.min(), vm.max(), V[0], V[1]))
+        back = r.vertex_map(1, 0)
+        check(back.shape == (V[1],) and back.max() < V[0], "vertex_map(1, 0)")
+        check(r.vertex_map(0, 1) is vm and not vm.flags.writeable, "vertex maps are kept, read-only")
+        labels = ["left" if x % 2 else "right" for x in range(V[0])]
+        moved = r.transfer(0, 1, labels)
+        check(moved.shape == (V[1],) and
+              all(moved[u] == labels[back[u]] for u in range(V[1])),
+              "transfer(0, 1) of labels is not labels[vertex_map(1, 0)]")
+        colours = np.arange(V[0] * 3, dtype=float).reshape(V[0], 3)
+        check(r.transfer(0, 1, colours).shape == (V[1], 3), "transfer of per-vertex rows")
+        raises(msc.InvalidArgument, r.transfer, 0, 1, labels[:-1])
+        agree = np.mean(vm[r.shapes[0].samples] == r.samples(0, 1)[:, 1])
+        ok("vertex_map(0, 1): %d entries below %d (%.0f%% agree with the samples map); "
+           "transfer of %d labels to %d vertices" % (V[0], V[1], 100 * agree, V[0], V[1]))
+        return r
+
+
+# ---- refusals and failures ----
+
+def write(path, text):
+    with open(path, "w") as f:
+        f.write(text)
+    return path
+
+
+TET = "OFF\n4 4 0\n0 0 0\n%g 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n"
+
+
+def refusals(server, files, tmp):
+    with msc.connect(server) as c:
+        garbage = write(os.path.join(tmp, "garbage.ply"), "this is not a mesh\n")
+        short = write(os.path.join(tmp, "short.off"), "OFF\n10 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n")
+        for bad in (garbage, short):
+            e = raises(msc.InvalidMesh, c.submit, [files[0], bad])
+            check(isinstance(e, msc.Error) and e.code == pb.INVALID_MESH and e.path == bad and
+                  os.path.basename(bad) in str(e), "refused %s: %r (path %s)" % (bad, str(e), e.path))
+            ok("invalid mesh %s: msc.InvalidMesh naming it: %s" % (os.path.basename(bad), e))
+        c.ping()
+        ok("the connection is still usable after a refused mesh")
+
+        e = raises(msc.BadRequest, c.submit, files[:2], samples=1)
+        check(isinstance(e, msc.Error) and "samples" in str(e), "samples=1: %s" % e)
+        ok("samples=1: msc.BadRequest: %s" % e)
+        e = raises(msc.BadRequest, c.submit, files[:2], variant="paper", method="sync")
+        ok("variant paper with method sync: msc.BadRequest: %s" % e)
+        e = raises(msc.InvalidArgument, c.submit, files[:2], method="nope")
+        check(isinstance(e, msc.Error) and "method" in str(e), "method=nope: %s" % e)
+        ok("method='nope': msc.InvalidArgument (an msc.Error): %s" % e)
+        raises(msc.InvalidArgument, c.submit, files[0])
+        raises(msc.InvalidArgument, c.status, "no spaces allowed")
+
+        e = raises(msc.NotFound, c.status, "j999999")
+        raises(msc.NotFound, c.fetch, "j999999")
+        ok("unknown job: msc.NotFound: %s" % e)
+
+        # Two tetrahedra upload fine, but have fewer vertices than N-hat.
+        tets = [write(os.path.join(tmp, "tet%d.off" % i), TET % (i + 1)) for i in range(2)]
+        job = c.submit(tets)
+        e = raises(msc.JobFailed, c.wait, job)
+        check(e.status.state == "failed" and "tet0.off" in str(e), "failed job: %s" % e)
+        raises(msc.JobFailed, c.fetch, job)
+        ok("a failing job: wait and fetch raise msc.JobFailed: %s" % e)
+
+        # A job queued behind a running one is not ready, and can be cancelled.
+        first = c.submit(files, samples=200, geodesic="dijkstra")
+        queued = c.submit(files, samples=150)
+        e = raises(msc.NotReady, c.fetch, queued)
+        check(c.cancel(queued).state == "cancelled", "cancel")
+        e = raises(msc.JobFailed, c.wait, queued)
+        check(e.status.state == "cancelled" and "cancelled" in str(e), "cancelled: %s" % e)
+        c.wait(first)
+        ok("fetch of a queued job: msc.NotReady; wait of a cancelled one: msc.JobFailed")
+
+    c.close()
+    raises(msc.ConnectionError, c.ping)
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    free = "127.0.0.1:%d" % s.getsockname()[1]
+    s.close()  # nothing listens there now
+    e = raises(msc.ConnectionError, msc.connect, free)
+    check(isinstance(e, msc.Error) and isinstance(e, ConnectionError) and free in str(e),
+          "unreachable: %s" % e)
+    ok("unreachable server: msc.ConnectionError: %s" % e)
+    raises(msc.InvalidArgument, msc.connect, "127.0.0.1:99999")
+
+
+# ---- answers that break the protocol, from a fake daemon ----
+
+def frame(resp):
+    data = resp.SerializeToString()
+    return struct.pack(">I", len(data)) + data
+
+
+def read_frame(conn):
+    head = b""
+    while len(head) < 4:
+        chunk = conn.recv(4 - len(head))
+        if not chunk:
+            return False
+        head += chunk
+    (n,) = struct.unpack(">I", head)
+    while n:
+        n -= len(conn.recv(min(n, 65536)))
+    return True
+
+
+def fake_mscd(answers):
+    """Address of a one-connection fake daemon that answers hello, then each
+    request with the next of answers (raw bytes), then closes."""
+    srv = socket.create_server(("127.0.0.1", 0))
+    hello = frame(pb.Response(hello=pb.HelloResponse(protocol_version=1, server="fake")))
+
+    def run():
+        conn, _ = srv.accept()
+        srv.close()
+        with conn:
+            for a in [hello] + answers:
+                if not read_frame(conn):
+                    return
+                conn.sendall(a)
+
+    threading.Thread(target=run, daemon=True).start()
+    return "127.0.0.1:%d" % srv.getsockname()[1]
+
+
+def hostile(r):
+    fetched = frame(pb.Response(fetch=pb.FetchResponse(result=r.raw)))
+    V0, V1 = r.shapes[0].vertices, r.shapes[1].vertices
+
+    def vmap(vertices):
+        return frame(pb.Response(vertex_map=pb.VertexMapResponse(vertices=vertices)))
+
+    for what, vertices in (("short", [0] * (V0 - 1)), ("out of range", [V1] * V0)):
+        c = msc.connect(fake_mscd([fetched, vmap(vertices)]))
+        e = raises(msc.ProtocolError, c.fetch(r.job_id).vertex_map, 0, 1)
+        ok("a vertex map %s: msc.ProtocolError: %s" % (what, e))
+        c.close()
+
+    other = pb.JobStatus(job_id="j1", state=pb.DONE)
+    bad_status = (
+        ("garbage bytes", struct.pack(">I", 3) + b"\xff\xff\xff", msc.ProtocolError),
+        ("a 1 GiB frame", struct.pack(">I", 1 << 30), msc.ConnectionError),
+        ("half a frame", struct.pack(">I", 100) + b"\x00", msc.ConnectionError),
+        ("the wrong body", frame(pb.Response(ping=pb.PingResponse())), msc.ProtocolError),
+        ("another job's status", frame(pb.Response(status=pb.StatusResponse(job=other))),
+         msc.ProtocolError),
+    )
+    for what, answer, cls in bad_status:
+        c = msc.connect(fake_mscd([answer]))
+        e = raises(cls, c.status, "j2")
+        raises(msc.ConnectionError, c.ping)  # closed after a broken answer
+        ok("status answered with %s: %s: %s" % (what, cls.__name__, e))
+
+    def corrupt(change):
+        bad = pb.Result()
+        bad.CopyFrom(r.raw)
+        change(bad)
+        return raises(msc.ProtocolError, msc.Result, bad)
+
+    nh = r.params["samples"]
+    cases = {
+        "sample vertex id past the mesh": lambda b: b.shapes[0].samples.__setitem__(0, b.shapes[0].vertices),
+        "pair map not a permutation": lambda b: b.pairs[0].samples.__setitem__(0, b.pairs[0].samples[1]),
+        "sample index past N-hat": lambda b: b.pairs[1].samples.__setitem__(0, nh),
+        "pairs out of order": lambda b: b.pairs[0].__setattr__("to", 2),
+        "a path map missing": lambda b: b.path.pop(),
+        "N-hat not the samples' count": lambda b: b.params.__setattr__("samples", nh + 1),
+        "orientation above 1": lambda b: b.pairs[0].__setattr__("orientation", 1.5),
+        "non-finite distortion": lambda b: b.__setattr__("distortion", float("nan")),
+        "shape index": lambda b: b.shapes[1].__setattr__("index", 0),
+    }
+    for what, change in cases.items():
+        corrupt(change)
+    c = msc.connect(fake_mscd([frame(pb.Response(fetch=pb.FetchResponse(result=r.raw)))]))
+    raises(msc.ProtocolError, c.fetch, "j-other")
+    ok("results with %s: msc.ProtocolError" % ", ".join(cases))
+
+
+def main_checks(server, mesh_dir, tmp, log):
+    files = sorted(glob.glob(os.path.join(mesh_dir, "*.ply")))
+    check(len(files) >= 3, "need 3 meshes in %s" % mesh_dir)
+    r = example(server, files, log)
+    refusals(server, files, tmp)
+    hostile(r)
+
+
+def token_checks(server, token_file, tmp):
+    wrong = write(os.path.join(tmp, "wrong.token"), "not-the-token\n")
+    e = raises(msc.Unauthenticated, msc.connect, server, token_file=wrong)
+    ok("wrong token: msc.Unauthenticated: %s" % e)
+    raises(msc.Unauthenticated, msc.connect, server)
+    with msc.connect(server, token_file=token_file) as c:
+        c.ping()
+    os.environ["MSC_TOKEN_FILE"] = token_file
+    with msc.connect(server) as c:
+        c.ping()
+    ok("the right token, from token_file= and from MSC_TOKEN_FILE")
+
+
+if __name__ == "__main__":
+    scenario, args = sys.argv[1], sys.argv[2:]
+    {"main": main_checks, "token": token_checks}[scenario](*args)

@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# The Python package msc (client/python, built into build/python) against a
+# real mscd: the README example end to end (uploads only what the daemon
+# lacks, wait, fetch, sample maps, vertex maps and transfer), refused meshes,
+# bad parameters, failed and cancelled jobs, an unreachable server, tokens,
+# and answers that break the protocol (tests/python/check_client.py).
+. "$(dirname "$0")/mscd_lib.sh"
+
+# Debian's python3: the one python3-protobuf and python3-numpy install into.
+PY=/usr/bin/python3
+CHECKS="$(dirname "$0")/python/check_client.py"
+[ -x "$PY" ] || fail "$PY is missing: apt-get install python3 python3-protobuf python3-numpy"
+"$PY" -c 'import google.protobuf, numpy' 2>/dev/null ||
+    fail "$PY lacks protobuf or numpy: apt-get install python3-protobuf python3-numpy"
+[ -f "$B/python/msc/msc_pb2.py" ] && [ -f "$B/python/msc/__init__.py" ] ||
+    fail "$B/python/msc is not built: run make"
+unset MSC_SERVER MSC_TOKEN_FILE
+py() {
+    PYTHONPATH="$B/python" PYTHONDONTWRITEBYTECODE=1 timeout 300 "$PY" "$CHECKS" "$@"
+}
+
+synth "$T/meshes" 3 1500 21
+start_mscd data --workers 2
+py main "$SERVER" "$T/meshes" "$T" "$MSCD_LOG" || fail "the Python client checks failed (above)"
+pass "msc (Python) against mscd: example, refusals, failures, hostile answers"
+
+printf 'py-secret-token\n' >"$T/token"
+start_mscd tokened --token-file "$T/token"
+py token "$SERVER" "$T/token" "$T" || fail "the Python client's token checks failed (above)"
+pass "msc (Python) with a token-protected mscd"

@@ -1,0 +1,132 @@
+/* Per-vertex maps (core/vertex_map.h) on a synthetic collection with
+ * ground truth (same connectivity: vertex v corresponds to vertex v): the
+ * error over all vertices stays below 1.2 times the error of the sample map
+ * it extends, every entry is in range, samples map as the sample map says,
+ * and both directions exist. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "geodesic.h"
+#include "pipeline.h"
+#include "synth.h"
+#include "vertex_map.h"
+
+#define M 4
+#define SOURCES 150
+
+/* Mean geodesic distance on mesh l between the true image of vertex v
+ * (v itself) and got[v], over SOURCES vertices v spread by index, /
+ * max_geodesic; for the samples, over the sample vertices of k mapped by
+ * the sample map. */
+static double mean_error(const msc_mesh *ml, const msc_profile *pl,
+                         const int *from, const int *to, int n)
+{
+    msc_err err = {0};
+    msc_geodesic *g = msc_geodesic_new(ml, MSC_GEODESIC_FMM, &err);
+    assert_non_null(g);
+    double *d = malloc((size_t)ml->nv * sizeof *d), sum = 0;
+    assert_non_null(d);
+    for (int i = 0; i < n; i++) {
+        int src = from[i];
+        assert_int_equal(msc_geodesic_distances(g, &src, 1, d, &err), MSC_OK);
+        sum += d[to[i]];
+    }
+    free(d);
+    msc_geodesic_free(g);
+    return sum / n / pl->max_geodesic;
+}
+
+static void test_synthetic_collection(void **state)
+{
+    (void)state;
+    msc_synth_params sp;
+    msc_synth_params_default(&sp);
+    sp.n_shapes = M;
+    sp.target_vertices = 2500;
+    msc_synth_collection c;
+    msc_err err = {0};
+    assert_int_equal(msc_synth_generate(&sp, &c, &err), MSC_OK);
+    assert_true(c.same_connectivity);
+    msc_mesh meshes[M];
+    for (int k = 0; k < M; k++)
+        meshes[k] = c.shape[k].mesh;
+    msc_params p;
+    msc_params_default(&p);
+    msc_profile prof[M];
+    msc_result r;
+    assert_int_equal(msc_correspond(meshes, M, &p, 1, 2, NULL, prof, &r, NULL,
+                                    &err), MSC_OK);
+    int nv = meshes[0].nv, ns = r.n_samples;
+    int *out = malloc((size_t)nv * sizeof *out), *dense = malloc((size_t)ns * sizeof *dense);
+    int *src = malloc((size_t)nv * sizeof *src), *img = malloc((size_t)nv * sizeof *img);
+    assert_non_null(out);
+    assert_non_null(dense);
+    for (int k = 0; k < M; k++)
+        for (int l = 0; l < M; l++) {
+            if (k == l)
+                continue;
+            /* the sample map k -> l, either order of the stored pair */
+            const int *d = r.dense + (size_t)msc_pair_index(M, k < l ? k : l, k < l ? l : k) * ns;
+            for (int i = 0; i < ns; i++) {
+                if (k < l)
+                    dense[i] = d[i];
+                else
+                    dense[d[i]] = i;
+            }
+            assert_int_equal(msc_vertex_map(&meshes[k], &prof[k], &meshes[l], &prof[l],
+                                            dense, out, &err), MSC_OK);
+            for (int v = 0; v < nv; v++)
+                assert_true(out[v] >= 0 && out[v] < meshes[l].nv);
+            for (int i = 0; i < ns; i++)
+                assert_int_equal(out[prof[k].samples[i]], prof[l].samples[dense[i]]);
+            for (int i = 0; i < ns; i++) {
+                src[i] = prof[k].samples[i]; /* its true image on l */
+                img[i] = prof[l].samples[dense[i]];
+            }
+            double at_samples = mean_error(&meshes[l], &prof[l], src, img, ns);
+            for (int i = 0; i < SOURCES; i++) {
+                src[i] = (int)((long long)i * nv / SOURCES);
+                img[i] = out[src[i]];
+            }
+            double at_vertices = mean_error(&meshes[l], &prof[l], src, img, SOURCES);
+            print_message("vertex map %d -> %d: error %.4f over vertices, %.4f at the "
+                          "samples\n", k, l, at_vertices, at_samples);
+            assert_true(at_vertices <= 1.2 * at_samples);
+        }
+    free(out);
+    free(dense);
+    free(src);
+    free(img);
+    msc_result_free(&r);
+    for (int k = 0; k < M; k++)
+        msc_profile_free(&prof[k]);
+    msc_synth_free(&c);
+}
+
+static void test_guards(void **state)
+{
+    (void)state;
+    msc_err err = {0};
+    msc_mesh m = {0};
+    msc_profile p = {0};
+    int out[1], dense[1] = {0};
+    assert_int_equal(msc_vertex_map(NULL, &p, &m, &p, dense, out, &err), MSC_EINPUT);
+    assert_int_equal(msc_vertex_map(&m, &p, &m, &p, dense, out, &err), MSC_EINPUT);
+    assert_non_null(strstr(err.msg, "distance fields"));
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_synthetic_collection),
+        cmocka_unit_test(test_guards),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
