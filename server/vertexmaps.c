@@ -7,6 +7,7 @@
 
 #include "blobs.h"
 #include "log.h"
+#include "parallel.h"
 #include "result.h"
 #include "vertex_map.h"
 
@@ -90,6 +91,24 @@ static int load_shape(mscd_server *srv, const store_job *j,
     return MSC_OK;
 }
 
+/* Both shapes of a pair, loaded on two threads: their sample fields are
+ * most of a map's cost. */
+typedef struct load_job {
+    mscd_server *srv;
+    const store_job *j;
+    const store_shape *sh[2];
+    const Msc__Shape *rs[2];
+    msc_mesh *m[2];
+    msc_profile *p[2];
+} load_job;
+
+static int load_one(void *ctx, int i, msc_err *err)
+{
+    load_job *lj = ctx;
+    return load_shape(lj->srv, lj->j, lj->sh[i], lj->rs[i], lj->m[i], lj->p[i],
+                      err);
+}
+
 /* The result's sample map from -> to (either order), as indices. */
 static void sample_map(const Msc__Result *r, int M, int from, int to,
                        int *dense)
@@ -116,10 +135,11 @@ static int compute(mscd_server *srv, const store_job *j,
     int rc = dense && vm ? MSC_OK
                          : msc_fail(err, MSC_ENOMEM, "no memory for a vertex "
                                     "map");
+    load_job lj = {.srv = srv, .j = j, .sh = {&shapes[from], &shapes[to]},
+                   .rs = {r->shapes[from], r->shapes[to]}, .m = {&ma, &mb},
+                   .p = {&pa, &pb}};
     if (!rc)
-        rc = load_shape(srv, j, &shapes[from], r->shapes[from], &ma, &pa, err);
-    if (!rc)
-        rc = load_shape(srv, j, &shapes[to], r->shapes[to], &mb, &pb, err);
+        rc = msc_parallel_for(2, 2, load_one, &lj, 0, NULL, err);
     if (!rc) {
         sample_map(r, M, from, to, dense);
         rc = msc_vertex_map(&ma, &pa, &mb, &pb, dense, vm, err);
