@@ -6,6 +6,7 @@
 #include "frame.h"
 #include "sha256.h"
 
+#include <ctype.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <getopt.h>
@@ -608,7 +609,7 @@ static int cmd_cancel(const globals *g, int argc, char **argv)
     return job_command(g, argc, argv, "cancel");
 }
 
-enum fetch_format { FETCH_JSON, FETCH_CSV, FETCH_VERTICES };
+enum fetch_format { FETCH_JSON, FETCH_CSV, FETCH_VERTICES, FETCH_PLY };
 
 typedef struct fetch_opts {
     enum fetch_format format;
@@ -632,8 +633,10 @@ static int fetch_option(void *ctx, int opt, const char *arg)
         o->format = FETCH_CSV;
     else if (!strcmp(arg, "vertices"))
         o->format = FETCH_VERTICES;
+    else if (!strcmp(arg, "ply"))
+        o->format = FETCH_PLY;
     else
-        return usage_error("fetch", "--format: '%s' is not json, csv or vertices", arg);
+        return usage_error("fetch", "--format: '%s' is not json, csv, vertices or ply", arg);
     return -1;
 }
 
@@ -642,6 +645,8 @@ static int fetch_option(void *ctx, int opt, const char *arg)
 typedef struct output {
     const Msc__Result *result;
     int csv;
+    const Msc__GeometryResponse *mesh; /* or a coloured PLY of it */
+    const uint8_t *rgb;
     const uint32_t *ids;   /* n vertex ids, one per line */
     const char *const *lines; /* or n lines as given */
     size_t n;
@@ -652,6 +657,8 @@ static int write_output(FILE *f, const output *o, msc_client_err *err)
     if (o->result)
         return o->csv ? msc_result_write_csv(f, o->result, err)
                       : msc_result_write_json(f, o->result, err);
+    if (o->mesh)
+        return msc_ply_write(f, o->mesh, o->rgb, err);
     for (size_t i = 0; i < o->n; i++)
         if ((o->ids ? fprintf(f, "%u\n", o->ids[i]) : fprintf(f, "%s\n", o->lines[i])) < 0)
             return msc_client_fail(err, MSC_CLIENT_EINPUT, "%s", strerror(errno));
@@ -764,6 +771,67 @@ static int fetch_vertex_map(msc_client *c, const Msc__Result *r, uint32_t from, 
     return 0;
 }
 
+/* DIR/NNN-name.ply for shape m: the display name without its extension,
+ * every character outside [A-Za-z0-9._-] replaced, so the file stays in
+ * DIR whatever the name holds. */
+static void ply_name(const char *dir, const Msc__Shape *sh, char *out, size_t len)
+{
+    char base[96];
+    size_t n = 0;
+    for (const char *p = sh->name; *p && n + 1 < sizeof base; p++)
+        base[n++] = (isalnum((unsigned char)*p) || *p == '-' || *p == '_' || *p == '.') ? *p : '_';
+    base[n] = 0;
+    char *dot = strrchr(base, '.');
+    if (dot && dot != base)
+        *dot = 0;
+    snprintf(out, len, "%s/%03u-%s.ply", dir, sh->index, base[0] && base[0] != '.' ? base : "shape");
+}
+
+/* Every shape of r as a coloured PLY in dir (created if missing). */
+static int write_plys(msc_client *c, const Msc__Result *r, const char *dir)
+{
+    if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
+        fprintf(stderr, "msc-client: cannot create %s: %s\n", dir, strerror(errno));
+        return EXIT_FAILED;
+    }
+    msc_client_err err;
+    uint8_t *rgb0 = NULL;
+    int rc = 0;
+    for (size_t m = 0; !rc && m < r->n_shapes; m++) {
+        const Msc__Shape *sh = r->shapes[m];
+        Msc__GeometryResponse *geo;
+        if (msc_client_geometry(c, r->job_id, (uint32_t)m, sh->vertices, &geo, &err)) {
+            rc = report(&err);
+            break;
+        }
+        uint8_t *rgb = malloc((size_t)sh->vertices * 3 + 1);
+        uint32_t *map = NULL;
+        if (!rgb) {
+            fprintf(stderr, "msc-client: out of memory\n");
+            rc = EXIT_FAILED;
+        } else if (m == 0) {
+            msc_ply_colours(geo, rgb);
+            rgb0 = rgb;
+        } else if (!(rc = fetch_vertex_map(c, r, (uint32_t)m, 0, &map))) {
+            for (uint32_t u = 0; u < sh->vertices; u++)
+                memcpy(rgb + 3 * u, rgb0 + 3 * map[u], 3);
+        }
+        char path[PATH_MAX];
+        ply_name(dir, sh, path, sizeof path);
+        output out = {.mesh = geo, .rgb = rgb};
+        if (!rc)
+            rc = write_atomic(path, &out);
+        if (!rc)
+            fprintf(stderr, "msc-client: wrote %s\n", path);
+        free(map);
+        if (rgb != rgb0)
+            free(rgb);
+        msc__geometry_response__free_unpacked(geo, NULL);
+    }
+    free(rgb0);
+    return rc;
+}
+
 static int cmd_fetch(const globals *g, int argc, char **argv)
 {
     static const struct option longopts[] = {
@@ -781,6 +849,8 @@ static int cmd_fetch(const globals *g, int argc, char **argv)
     if ((o.format == FETCH_VERTICES) != (o.pair != NULL))
         return usage_error("fetch", "%s", o.pair ? "--pair goes with --format vertices"
                                                  : "--format vertices needs --pair K,L");
+    if (o.format == FETCH_PLY && !o.out)
+        return usage_error("fetch", "%s", "--format ply needs -o DIR (a file per shape)");
     msc_client *c;
     if ((rc = open_client(g, &c, NULL)))
         return rc;
@@ -797,6 +867,12 @@ static int cmd_fetch(const globals *g, int argc, char **argv)
         if (rc < 0)
             rc = fetch_vertex_map(c, r, k, l, &map);
         out = (output){.ids = map, .n = map ? r->shapes[k]->vertices : 0};
+    }
+    if (o.format == FETCH_PLY) {
+        rc = write_plys(c, r, o.out);
+        msc_client_close(c);
+        msc__result__free_unpacked(r, NULL);
+        return rc;
     }
     msc_client_close(c);
     if (rc <= 0)
@@ -1071,7 +1147,8 @@ static const command commands[] = {
      "terminal, a line per change otherwise). Exits 0 when it is done, 1 when\n"
      "it failed (the reason on stderr) or was cancelled.\n"},
     {"fetch", cmd_fetch, "fetch JOB [--format json|csv] [-o FILE]\n"
-     "       fetch JOB --format vertices --pair K,L [-o FILE]",
+     "       fetch JOB --format vertices --pair K,L [-o FILE]\n"
+     "       fetch JOB --format ply -o DIR",
      "Writes the result of a finished job: its shapes, their extremities and\n"
      "samples, and the maps between every pair of shapes. Vertex ids are\n"
      "0-based in each uploaded file's own vertex order.\n"
@@ -1080,6 +1157,10 @@ static const command commands[] = {
      "  --format json|csv    the output format (default json; schema in\n"
      "                       proto/README.md)\n"
      "  --format vertices    the per-vertex map from shape K to shape L\n"
+     "  --format ply         with -o DIR: DIR/NNN-name.ply for every shape, its\n"
+     "                       geometry with per-vertex colours: shape 0 coloured\n"
+     "                       by position, the others through their per-vertex\n"
+     "                       maps, so corresponding points share a colour\n"
      "  --pair K,L           (with vertices) one line per vertex of shape K:\n"
      "                       the vertex of shape L it maps to. The daemon\n"
      "                       computes it on the first request and keeps it\n"

@@ -10,6 +10,7 @@
 
 #include <ctype.h>
 #include <errno.h>
+#include <math.h>
 #include <fcntl.h>
 #include <netdb.h>
 #include <netinet/in.h>
@@ -770,6 +771,38 @@ int msc_client_vertex_map(msc_client *c, const char *job_id, uint32_t from,
         *cached = v->has_cached && v->cached;
         v->vertices = NULL;
         v->n_vertices = 0;
+    }
+    msc__response__free_unpacked(resp, NULL);
+    return rc;
+}
+
+int msc_client_geometry(msc_client *c, const char *job_id, uint32_t shape,
+                        uint32_t nv, Msc__GeometryResponse **out,
+                        msc_client_err *err)
+{
+    *out = NULL;
+    int rc = check_job_id_arg(job_id, err);
+    if (rc)
+        return rc;
+    Msc__GeometryRequest q = MSC__GEOMETRY_REQUEST__INIT;
+    q.job_id = (char *)job_id;
+    q.shape = shape;
+    Msc__Response *resp;
+    if ((rc = call(c, "geometry", &q.base, &resp, err)))
+        return rc;
+    Msc__GeometryResponse *g = resp->geometry;
+    if (g->n_xyz != (size_t)nv * 3 || g->n_triangles % 3 != 0)
+        rc = bad_answer(c, err, "geometry", "counts that do not fit the shape");
+    for (size_t i = 0; !rc && i < g->n_xyz; i++)
+        if (!isfinite(g->xyz[i]))
+            rc = bad_answer(c, err, "geometry", "a non-finite coordinate");
+    for (size_t i = 0; !rc && i < g->n_triangles; i++)
+        if (g->triangles[i] >= nv)
+            rc = bad_answer(c, err, "geometry", "a triangle beyond the vertices");
+    if (!rc) {
+        *out = g;
+        resp->geometry = NULL;
+        resp->body_case = MSC__RESPONSE__BODY__NOT_SET;
     }
     msc__response__free_unpacked(resp, NULL);
     return rc;

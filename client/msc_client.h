@@ -128,6 +128,19 @@ int msc_client_vertex_map(msc_client *c, const char *job_id, uint32_t from,
                           uint32_t to, uint32_t nv_from, uint32_t nv_to,
                           uint32_t **out, int *cached, msc_client_err *err);
 
+/* The geometry of shape `shape` of a finished job, which has nv vertices
+ * (from the fetched Result; checked, as are the triangles' vertex ids).
+ * Free *out with msc__geometry_response__free_unpacked(*out, NULL). */
+int msc_client_geometry(msc_client *c, const char *job_id, uint32_t shape,
+                        uint32_t nv, Msc__GeometryResponse **out,
+                        msc_client_err *err);
+
+/* Coloured PLY output (result_ply.c): colours by position, rgb 3 bytes per
+ * vertex of g; and g with those colours as binary PLY. */
+void msc_ply_colours(const Msc__GeometryResponse *g, uint8_t *rgb);
+int msc_ply_write(FILE *f, const Msc__GeometryResponse *g, const uint8_t *rgb,
+                  msc_client_err *err);
+
 int msc_client_cancel(msc_client *c, const char *job_id, Msc__JobStatus **out,
                       msc_client_err *err);
 

@@ -751,6 +751,52 @@ static void handle_vertex_map(mscd_server *srv,
     msc__result__free_unpacked(r, NULL);
 }
 
+static void handle_geometry(mscd_server *srv, const Msc__GeometryRequest *req,
+                            Msc__Response *resp)
+{
+    store_job j;
+    Msc__Result *r = done_result(srv, req->job_id, &j, resp);
+    if (!r)
+        return;
+    msc__result__free_unpacked(r, NULL);
+    store_shape *shapes = NULL;
+    int M = 0;
+    msc_err err;
+    msc_mesh m = {0};
+    Msc__GeometryResponse *g = NULL;
+    if (store_job_shapes(srv->st, j.id, &shapes, &M, &err)) {
+        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "%s", err.msg);
+    } else if (req->shape >= (uint32_t)M) {
+        handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "geometry: job %s "
+                       "has shapes 0..%d, not %u", j.id, M - 1, req->shape);
+    } else if (cache_load_mesh(srv->ca, shapes[req->shape].sha256,
+                               (msc_format)shapes[req->shape].format,
+                               srv->cfg.max_vertices, &m, &err)) {
+        handlers_error(resp, code_for(MSC_EINTERNAL, MSC__ERROR_CODE__INTERNAL),
+                       "geometry of shape %u (%s): %s", req->shape,
+                       shapes[req->shape].name, err.msg);
+    } else if (!(g = malloc(sizeof *g)) ||
+               !(g->triangles = malloc((size_t)m.nf * 3 * sizeof *g->triangles))) {
+        free(g);
+        g = NULL;
+        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "out of memory");
+    } else {
+        uint32_t *tri = g->triangles;
+        msc__geometry_response__init(g);
+        g->xyz = m.xyz;
+        g->n_xyz = (size_t)m.nv * 3;
+        m.xyz = NULL; /* now the response's */
+        g->triangles = tri;
+        g->n_triangles = (size_t)m.nf * 3;
+        for (size_t i = 0; i < g->n_triangles; i++)
+            tri[i] = (uint32_t)m.tri[i];
+        resp->body_case = MSC__RESPONSE__BODY_GEOMETRY;
+        resp->geometry = g;
+    }
+    msc_mesh_free(&m);
+    free(shapes);
+}
+
 void handlers_dispatch(mscd_server *srv, const Msc__Request *req,
                        Msc__Response *resp, const char *peer)
 {
@@ -775,6 +821,9 @@ void handlers_dispatch(mscd_server *srv, const Msc__Request *req,
         break;
     case MSC__REQUEST__BODY_VERTEX_MAP:
         handle_vertex_map(srv, req->vertex_map, resp);
+        break;
+    case MSC__REQUEST__BODY_GEOMETRY:
+        handle_geometry(srv, req->geometry, resp);
         break;
     default:
         handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "request without "

@@ -60,6 +60,15 @@ fi
 grep -q "two different shapes" "$T/pair.err" || fail "pair 0,0: $(cat "$T/pair.err")"
 pass "per-vertex maps: $V0 lines in range, kept after the first fetch, both directions, transfer"
 
+# 1c. coloured PLY files: the uploaded geometry, corresponding points coloured alike
+client fetch "$job" --format ply -o "$T/ply" 2>"$T/ply.err" || fail "fetch ply: $(cat "$T/ply.err")"
+[ "$(ls "$T/ply" | wc -l)" -eq $M ] || fail "expected $M PLY files: $(ls "$T/ply")"
+/usr/bin/python3 "$(dirname "$0")/ply_check.py" "$T/first.json" "$T/ply" >"$T/ply.out" 2>&1 ||
+    fail "PLY output: $(cat "$T/ply.out")"
+if client fetch "$job" --format ply >/dev/null 2>"$T/ply2.err"; then fail "ply without -o worked"; fi
+grep -q "needs -o DIR" "$T/ply2.err" || fail "ply without -o: $(cat "$T/ply2.err")"
+pass "coloured PLY per shape: counts as uploaded, $(tail -n 1 "$T/ply.out")"
+
 # 2. the same files again: nothing uploaded, every profile a cache hit,
 # the same maps
 job2=$(client submit --wait "${files[@]}" 2>"$T/submit2.err") ||
