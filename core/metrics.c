@@ -1,7 +1,10 @@
 /* Ground-truth error of a multiple correspondence, D_grd (Eqs. 7-8). */
 #include "metrics.h"
 
+#include "assignment.h"
+
 #include <math.h>
+#include <stdlib.h>
 
 static int check_inputs(const msc_result *r, const msc_profile *const *P,
                         const msc_ground_truth *gt, msc_err *err)
@@ -102,4 +105,42 @@ int msc_metric_dgrd(const msc_result *r, const msc_profile *const *P,
     if (dgrd_area)
         *dgrd_area = sum_area / p;
     return MSC_OK;
+}
+
+int msc_metric_dgrd_floor(const msc_profile *const *P, int M,
+                          const msc_ground_truth *gt, double *floor_dgrd,
+                          msc_err *err)
+{
+    if (!P || M < 2 || !P[0] || !floor_dgrd)
+        return msc_fail(err, MSC_EINPUT, "D_grd floor: need 2 or more profiles");
+    int n = P[0]->n_samples;
+    for (int k = 0; k < M; k++)
+        if (!P[k] || !P[k]->fields || P[k]->n_samples != n)
+            return msc_fail(err, MSC_EINPUT, "D_grd floor: profile %d lacks "
+                            "distance fields or has another sample count", k);
+    double *cost = malloc((size_t)n * n * sizeof *cost), sum = 0;
+    int *assign = malloc((size_t)n * sizeof *assign), pairs = 0, rc = MSC_OK;
+    if (!cost || !assign)
+        rc = msc_fail(err, MSC_ENOMEM, "D_grd floor: out of memory");
+    for (int k = 0; !rc && k < M; k++)
+        for (int l = k + 1; !rc && l < M; l++) {
+            for (int a = 0; !rc && a < n; a++) {
+                int t = 0;
+                rc = true_image(gt, P, k, l, P[k]->samples[a], &t, err);
+                for (int b = 0; !rc && b < n; b++) {
+                    double e = P[l]->fields[(size_t)b * P[l]->nv + t];
+                    cost[(size_t)a * n + b] = isfinite(e) ? e : 1e9;
+                }
+            }
+            double total = 0;
+            if (!rc)
+                rc = msc_assignment_solve(cost, n, assign, &total, err);
+            sum += total / n;
+            pairs++;
+        }
+    free(cost);
+    free(assign);
+    if (!rc)
+        *floor_dgrd = sum / pairs;
+    return rc;
 }

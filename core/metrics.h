@@ -29,4 +29,13 @@ int msc_metric_dgrd(const msc_result *r, const msc_profile *const *P,
                     const msc_ground_truth *gt, double *dgrd,
                     double *dgrd_area, double *pair_dgrd, msc_err *err);
 
+/* The sampling floor of D_grd: per pair k < l, the least mean error any
+ * bijection between the two sample sets can have (a minimum-cost matching
+ * of k's samples' true images to l's samples), averaged over the pairs;
+ * max-geodesic normalized. Fields required, as for msc_metric_dgrd.
+ * O(M^2 N-hat^3). */
+int msc_metric_dgrd_floor(const msc_profile *const *P, int M,
+                          const msc_ground_truth *gt, double *floor_dgrd,
+                          msc_err *err);
+
 #endif

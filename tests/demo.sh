@@ -1,11 +1,18 @@
 #!/usr/bin/env bash
 # make demo: start mscd on a free loopback port with a temporary data dir,
 # generate a small synthetic collection, submit it, fetch the maps as JSON,
-# print a summary scored against the generator's ground truth, stop mscd.
+# per-vertex maps and coloured PLYs into a folder it keeps (DEMO_OUT,
+# default build/demo), score the result against the generator's ground
+# truth and say whether it is good, stop mscd.
 set -euo pipefail
 B=${B:-build}
 SHAPES=${DEMO_SHAPES:-6}
 VERTICES=${DEMO_VERTICES:-3000}
+# Quadrupeds: on synthetic humanoids a 180-degree turn (left/right and
+# front/back at once) keeps orientation and is still missed now and then
+# (README, Results); DEMO_CREATURE=humanoid shows it.
+CREATURE=${DEMO_CREATURE:-quadruped}
+OUT=${DEMO_OUT:-$B/demo}
 tmp=$(mktemp -d "${TMPDIR:-/tmp}/msc-demo.XXXXXX")
 pid=""
 cleanup() {
@@ -29,11 +36,31 @@ done
 server=$(cat "$tmp/ready")
 echo "demo: mscd listening on $server (data in $tmp/data)"
 
-"$B/msc-synth" --creature humanoid --shapes "$SHAPES" --vertices "$VERTICES" \
+"$B/msc-synth" --creature "$CREATURE" --shapes "$SHAPES" --vertices "$VERTICES" \
     --seed 1 --noise 0.1 -o "$tmp/meshes"
-echo "demo: generated $SHAPES humanoid poses of about $VERTICES vertices in $tmp/meshes"
+echo "demo: generated $SHAPES $CREATURE poses of about $VERTICES vertices in $tmp/meshes"
 
 job=$("$B/msc-client" --server "$server" submit --name demo --wait "$tmp"/meshes/*.ply)
-"$B/msc-client" --server "$server" fetch "$job" -o "$tmp/result.json"
-echo "demo: job $job done; result: $tmp/result.json"
-"$B/msc-eval" --result "$tmp/result.json" "$tmp"/meshes/*.ply
+rm -rf "$OUT"
+mkdir -p "$OUT"
+cp -r "$tmp/meshes" "$OUT/meshes"
+"$B/msc-client" --server "$server" fetch "$job" -o "$OUT/result.json"
+"$B/msc-client" --server "$server" fetch "$job" --format vertices --pair 0,1 -o "$OUT/vertices-0-1.txt"
+"$B/msc-client" --server "$server" fetch "$job" --format ply -o "$OUT/ply" 2>/dev/null
+if "$B/msc-client" view --help >/dev/null 2>&1; then
+    "$B/msc-client" --server "$server" view "$job" -o "$OUT/view.html"
+fi
+echo "demo: job $job done"
+"$B/msc-eval" --result "$OUT/result.json" "$OUT"/meshes/*.ply | tee "$OUT/eval.txt"
+grd=$(sed -n 's/^D_grd (Eq. 7): *\([0-9.]*\).*/\1/p' "$OUT/eval.txt")
+floor=$(sed -n 's/^D_grd floor: *\([0-9.]*\).*/\1/p' "$OUT/eval.txt")
+suspects=$(python3 -c 'import json,sys; r=json.load(open(sys.argv[1])); print(sum(p["flip_suspect"] for p in r["pairs"]), len(r["pairs"]))' "$OUT/result.json")
+verdict=$(awk -v g="$grd" -v f="$floor" 'BEGIN { if (g <= 2 * f) print "good: within twice the sampling floor"; else if (g <= 0.1) print "fair: above twice the floor, but no map is a flip on average"; else print "poor: look for flipped pairs" }')
+echo
+echo "demo: D_grd $grd of the max geodesic against a sampling floor of $floor"
+echo "      (the paper reports 0.19-0.30 on real collections): $verdict;"
+echo "      suspected flips: ${suspects% *} of ${suspects#* } pairs"
+echo "demo: kept in $OUT: result.json, vertices-0-1.txt (every vertex of shape 0 -> shape 1),"
+echo "      ply/ (open in MeshLab: corresponding points share a colour)$([ -f "$OUT/view.html" ] && echo ", view.html")"
+[ -f "$OUT/view.html" ] && echo "demo: open the viewer with:  chromium $OUT/view.html   (or any browser)"
+exit 0

@@ -266,8 +266,10 @@ static int evaluate(json_t *root, char **mesh_paths, int M, msc_err *err)
     double dgrd = 0, dgrd_area = 0;
     if (!rc)
         rc = msc_metric_dgrd(&r, PP, gt.gt, &dgrd, &dgrd_area, NULL, err);
-    double worst = 0;
+    double worst = 0, floor_dgrd = 0;
     int violations = rc ? 0 : check_claims(&r, PP, &worst);
+    if (!rc)
+        rc = msc_metric_dgrd_floor(PP, M, gt.gt, &floor_dgrd, err);
     if (!rc) {
         json_t *t = json_object_get(root, "timing_s"), *c = json_object_get(root, "cache");
         printf("shapes:        %d (%d..%d vertices), N = %d, N-hat = %d\n", M, vmin, vmax,
@@ -276,6 +278,8 @@ static int evaluate(json_t *root, char **mesh_paths, int M, msc_err *err)
         printf("D~ (Eq. 9):    %.5f\n", r.D_tilde);
         printf("D_grd (Eq. 7): %.5f of max geodesic, %.5f of sqrt(area)  [ground truth: %s]\n",
                dgrd, dgrd_area, gt.gt ? ".gt files" : "identity");
+        printf("D_grd floor:   %.5f of max geodesic (the best bijection of these samples)\n",
+               floor_dgrd);
         printf("timing:        profile %.3f s, graph %.3f s, path %.3f s\n",
                json_number_value(json_object_get(t, "profile")),
                json_number_value(json_object_get(t, "graph")),
