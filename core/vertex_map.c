@@ -2,6 +2,8 @@
  * (vertex_map.h). */
 #include "vertex_map.h"
 
+#include "geodesic.h"
+
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -59,8 +61,16 @@ static int adjacency_build(const msc_mesh *m, adjacency *g)
     return 0;
 }
 
-/* The anchors of one vertex: its nearest samples, their distances and
- * weights, and the rows of b's fields at their images. */
+/* Points with known images: their distance fields on a (rows_a, nv_a
+ * floats each) and at their images on b (rows_b), and the image vertex. */
+typedef struct landmarks {
+    int n;
+    const float **rows_a, **rows_b;
+    int *image;
+} landmarks;
+
+/* The anchors of one vertex: its nearest landmarks, their distances and
+ * weights. */
 typedef struct anchors {
     int n;
     int sample[MSC_VMAP_ANCHORS];
@@ -68,13 +78,12 @@ typedef struct anchors {
     const float *row[MSC_VMAP_ANCHORS];
 } anchors;
 
-/* The n nearest samples of vertex v by fields fa (ties: lower index). */
-static void nearest_samples(const float *fa, int ns, int nv, int v,
-                            anchors *an)
+/* The MSC_VMAP_ANCHORS nearest landmarks of vertex v (ties: lower index). */
+static void nearest_samples(const landmarks *lm, int v, anchors *an)
 {
     an->n = 0;
-    for (int s = 0; s < ns; s++) {
-        double d = fa[(size_t)s * nv + v];
+    for (int s = 0; s < lm->n; s++) {
+        double d = lm->rows_a[s][v];
         if (!isfinite(d))
             continue;
         int pos = an->n < MSC_VMAP_ANCHORS ? an->n++ : MSC_VMAP_ANCHORS;
@@ -146,6 +155,93 @@ static int check(const msc_mesh *ma, const msc_profile *pa,
     return MSC_OK;
 }
 
+/* One pass: every vertex of a placed by its nearest landmarks, by descent
+ * from the images of its STARTS nearest ones. */
+static void place_all(const msc_mesh *ma, const adjacency *g,
+                      const landmarks *lm, int fallback, int *out)
+{
+    for (int v = 0; v < ma->nv; v++) {
+        anchors an;
+        nearest_samples(lm, v, &an);
+        if (an.n == 0) {
+            out[v] = fallback;
+            continue;
+        }
+        for (int k = 0; k < an.n; k++) {
+            an.weight[k] = 1.0 / (an.dist[k] + WEIGHT_FLOOR);
+            an.row[k] = lm->rows_b[an.sample[k]];
+        }
+        int best = -1;
+        double bc = INFINITY;
+        for (int t = 0; t < STARTS && t < an.n; t++) {
+            double c;
+            int u = descend(g, &an, lm->image[an.sample[t]], &c);
+            if (c < bc) {
+                bc = c;
+                best = u;
+            }
+        }
+        out[v] = best;
+    }
+}
+
+/* Adds MSC_VMAP_EXTRA landmarks: vertices of a spread by farthest-point
+ * sampling away from the samples (and from each other), their images
+ * taken from out, and both fields computed (one fast-marching source on
+ * each shape per landmark). fields: room for MSC_VMAP_EXTRA rows of
+ * nv_a + nv_b floats. */
+static int add_landmarks(const msc_mesh *ma, const msc_profile *pa,
+                         const msc_mesh *mb, const msc_profile *pb,
+                         const int *out, landmarks *lm, float *fields,
+                         msc_err *err)
+{
+    int rc = MSC_OK, na = ma->nv, nb = mb->nv;
+    double *minf = malloc((size_t)na * sizeof *minf);
+    double *d = malloc((size_t)(na > nb ? na : nb) * sizeof *d);
+    msc_geodesic *ga = msc_geodesic_new(ma, pa->geodesic, err);
+    msc_geodesic *gb = ga ? msc_geodesic_new(mb, pb->geodesic, err) : NULL;
+    if (!minf || !d)
+        rc = msc_fail(err, MSC_ENOMEM, "vertex map: out of memory");
+    else if (!ga || !gb)
+        rc = err && err->code ? err->code : MSC_EINTERNAL;
+    for (int v = 0; !rc && v < na; v++) {
+        minf[v] = INFINITY;
+        for (int s = 0; s < lm->n; s++)
+            if (lm->rows_a[s][v] < minf[v])
+                minf[v] = lm->rows_a[s][v];
+    }
+    for (int e = 0; !rc && e < MSC_VMAP_EXTRA; e++) {
+        int x = -1;
+        for (int v = 0; v < na; v++)
+            if (isfinite(minf[v]) && (x < 0 || minf[v] > minf[x]))
+                x = v;
+        if (x < 0 || !(minf[x] > 0))
+            break;
+        float *fa = fields + (size_t)e * (na + nb), *fb = fa + na;
+        int src = x, img = out[x];
+        rc = msc_geodesic_distances(ga, &src, 1, d, err);
+        for (int v = 0; !rc && v < na; v++) {
+            fa[v] = (float)(d[v] / pa->max_geodesic);
+            if (fa[v] < minf[v])
+                minf[v] = fa[v];
+        }
+        if (!rc)
+            rc = msc_geodesic_distances(gb, &img, 1, d, err);
+        for (int u = 0; !rc && u < nb; u++)
+            fb[u] = (float)(d[u] / pb->max_geodesic);
+        if (!rc) {
+            lm->rows_a[lm->n] = fa;
+            lm->rows_b[lm->n] = fb;
+            lm->image[lm->n++] = img;
+        }
+    }
+    msc_geodesic_free(ga);
+    msc_geodesic_free(gb);
+    free(minf);
+    free(d);
+    return rc;
+}
+
 int msc_vertex_map(const msc_mesh *ma, const msc_profile *pa,
                    const msc_mesh *mb, const msc_profile *pb, const int *dense,
                    int *out, msc_err *err)
@@ -154,40 +250,43 @@ int msc_vertex_map(const msc_mesh *ma, const msc_profile *pa,
     if (rc)
         return rc;
     adjacency g = {0};
-    if (adjacency_build(mb, &g)) {
-        free(g.start);
-        free(g.nbr);
-        return msc_fail(err, MSC_ENOMEM, "vertex map: out of memory for the "
-                        "adjacency of %d vertices", mb->nv);
+    const int ns = pa->n_samples, cap = ns + MSC_VMAP_EXTRA;
+    landmarks lm = {0};
+    lm.rows_a = malloc((size_t)cap * sizeof *lm.rows_a);
+    lm.rows_b = malloc((size_t)cap * sizeof *lm.rows_b);
+    lm.image = malloc((size_t)cap * sizeof *lm.image);
+    float *extra = malloc((size_t)MSC_VMAP_EXTRA * (ma->nv + mb->nv) *
+                          sizeof *extra + 1);
+    if (adjacency_build(mb, &g) || !lm.rows_a || !lm.rows_b || !lm.image ||
+        !extra) {
+        rc = msc_fail(err, MSC_ENOMEM, "vertex map: out of memory for %d and "
+                      "%d vertices", ma->nv, mb->nv);
+        goto done;
     }
-    const int ns = pa->n_samples;
-    for (int v = 0; v < ma->nv; v++) {
-        anchors an;
-        nearest_samples(pa->fields, ns, ma->nv, v, &an);
-        if (an.n == 0) {
-            out[v] = pb->samples[dense[0]];
-            continue;
-        }
-        for (int k = 0; k < an.n; k++) {
-            an.weight[k] = 1.0 / (an.dist[k] + WEIGHT_FLOOR);
-            an.row[k] = pb->fields + (size_t)dense[an.sample[k]] * mb->nv;
-        }
-        int best = -1;
-        double bc = INFINITY;
-        for (int t = 0; t < STARTS && t < an.n; t++) {
-            double c;
-            int u = descend(&g, &an, pb->samples[dense[an.sample[t]]], &c);
-            if (c < bc) {
-                bc = c;
-                best = u;
-            }
-        }
-        out[v] = best;
+    for (int i = 0; i < ns; i++) {
+        lm.rows_a[i] = pa->fields + (size_t)i * ma->nv;
+        lm.rows_b[i] = pb->fields + (size_t)dense[i] * mb->nv;
+        lm.image[i] = pb->samples[dense[i]];
     }
+    lm.n = ns;
+    place_all(ma, &g, &lm, lm.image[0], out);
+    for (int i = 0; i < ns; i++)
+        out[pa->samples[i]] = lm.image[i];
+    /* A second pass with landmarks between the samples, placed by the
+     * first: nearer anchors, so a finer trilateration. */
+    rc = add_landmarks(ma, pa, mb, pb, out, &lm, extra, err);
+    if (rc)
+        goto done;
+    place_all(ma, &g, &lm, lm.image[0], out);
     /* samples map exactly as the sample map says */
     for (int i = 0; i < ns; i++)
-        out[pa->samples[i]] = pb->samples[dense[i]];
+        out[pa->samples[i]] = lm.image[i];
+done:
     free(g.start);
     free(g.nbr);
-    return MSC_OK;
+    free(lm.rows_a);
+    free(lm.rows_b);
+    free(lm.image);
+    free(extra);
+    return rc;
 }

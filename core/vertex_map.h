@@ -17,6 +17,8 @@
 #include "profile.h"
 
 #define MSC_VMAP_ANCHORS 32
+/* Landmarks added between the samples for the second pass. */
+#define MSC_VMAP_EXTRA 50
 
 /* ma, mb: the meshes; pa, pb: their profiles computed with keep_fields (the
  * sample distance fields, pa->n_samples x ma->nv). dense: pa->n_samples
