@@ -54,6 +54,12 @@ typedef struct msc_profile {
 int msc_profile_compute(const msc_mesh *m, const msc_profile_params *p,
                         msc_profile *out, msc_err *err);
 
+/* The distance fields of a profile made without them (keep_fields 0, e.g.
+ * from a cache): one fast-marching source per sample on m, the mesh p was
+ * computed from, normalized by p->max_geodesic; the same fields
+ * msc_profile_compute keeps, at a sixth less work (no start search). */
+int msc_profile_add_fields(const msc_mesh *m, msc_profile *p, msc_err *err);
+
 void msc_profile_free(msc_profile *p);
 
 /* Versioned (MSC_ALGO_VERSION), checksummed byte image; *buf is malloc'ed. */

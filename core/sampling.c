@@ -355,3 +355,32 @@ int msc_profile_compute(const msc_mesh *m, const msc_profile_params *p,
         msc_profile_free(out);
     return rc;
 }
+
+int msc_profile_add_fields(const msc_mesh *m, msc_profile *p, msc_err *err)
+{
+    if (!m || !p || !p->samples || p->nv != m->nv || p->fields)
+        return msc_fail(err, MSC_EINPUT, "profile fields: the profile is not "
+                        "this mesh's, or already has its fields");
+    msc_mesh wound = *m;
+    wound.tri = malloc((size_t)m->nf * 3 * sizeof *wound.tri);
+    double *F = malloc((size_t)p->n_samples * m->nv * sizeof *F);
+    int oriented, rc = wound.tri && F ? MSC_OK
+                                      : msc_fail(err, MSC_ENOMEM, "profile "
+                                                 "fields: no memory for %d x "
+                                                 "%d distances", p->n_samples,
+                                                 m->nv);
+    if (!rc)
+        rc = msc_mesh_orient(m, wound.tri, &oriented, err);
+    msc_geodesic *g = rc ? NULL : msc_geodesic_new(&wound, p->geodesic, err);
+    if (!rc && !g)
+        rc = err && err->code ? err->code : MSC_EINTERNAL;
+    for (int i = 0; !rc && i < p->n_samples; i++)
+        rc = msc_geodesic_distances(g, &p->samples[i], 1,
+                                    F + (size_t)i * m->nv, err);
+    if (!rc)
+        rc = fill_fields(p, F, err);
+    msc_geodesic_free(g);
+    free(wound.tri);
+    free(F);
+    return rc;
+}

@@ -3,6 +3,7 @@
 #include "vertex_map.h"
 
 #include "geodesic.h"
+#include "parallel.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -13,6 +14,8 @@
 /* Keeps a zero distance (v on an anchor) from getting an infinite weight;
  * about a tenth of the sample spacing at N-hat = 50, in normalized units. */
 #define WEIGHT_FLOOR 0.01
+/* Vertices per unit of parallel work. */
+#define PLACE_CHUNK 512
 
 /* Vertex adjacency of a mesh as CSR, neighbours sorted and distinct. */
 typedef struct adjacency {
@@ -75,7 +78,8 @@ typedef struct anchors {
     int n;
     int sample[MSC_VMAP_ANCHORS];
     double dist[MSC_VMAP_ANCHORS], weight[MSC_VMAP_ANCHORS];
-    const float *row[MSC_VMAP_ANCHORS];
+    const float *bt; /* b's fields by vertex: bt[u * stride + landmark] */
+    int stride;
 } anchors;
 
 /* The MSC_VMAP_ANCHORS nearest landmarks of vertex v (ties: lower index). */
@@ -105,7 +109,8 @@ static double cost_at(const anchors *an, int u)
 {
     double c = 0;
     for (int k = 0; k < an->n; k++)
-        c += an->weight[k] * fabs(an->dist[k] - an->row[k][u]);
+        c += an->weight[k] *
+             fabs(an->dist[k] - an->bt[(size_t)u * an->stride + an->sample[k]]);
     return c;
 }
 
@@ -156,26 +161,44 @@ static int check(const msc_mesh *ma, const msc_profile *pa,
 }
 
 /* One pass: every vertex of a placed by its nearest landmarks, by descent
- * from the images of its STARTS nearest ones. */
-static void place_all(const msc_mesh *ma, const adjacency *g,
-                      const landmarks *lm, int fallback, int *out)
+ * from the images of its STARTS nearest ones. bt: room for nv_b * lm->n
+ * floats, b's landmark fields by vertex, so that the cost at a vertex reads
+ * one short row instead of one cache line per anchor. */
+typedef struct place_job {
+    const msc_mesh *ma;
+    const adjacency *g;
+    const landmarks *lm;
+    const float *bt;
+    int fallback;
+    int *out;
+} place_job;
+
+/* Vertices [i * PLACE_CHUNK, (i + 1) * PLACE_CHUNK) of a; each on its own,
+ * so the chunks can run on any thread in any order. */
+static int place_chunk(void *ctx, int i, msc_err *err)
 {
-    for (int v = 0; v < ma->nv; v++) {
+    (void)err;
+    const place_job *pj = ctx;
+    const landmarks *lm = pj->lm;
+    int end = (i + 1) * PLACE_CHUNK < pj->ma->nv ? (i + 1) * PLACE_CHUNK
+                                                  : pj->ma->nv;
+    int *out = pj->out;
+    for (int v = i * PLACE_CHUNK; v < end; v++) {
         anchors an;
         nearest_samples(lm, v, &an);
         if (an.n == 0) {
-            out[v] = fallback;
+            out[v] = pj->fallback;
             continue;
         }
-        for (int k = 0; k < an.n; k++) {
+        an.bt = pj->bt;
+        an.stride = lm->n;
+        for (int k = 0; k < an.n; k++)
             an.weight[k] = 1.0 / (an.dist[k] + WEIGHT_FLOOR);
-            an.row[k] = lm->rows_b[an.sample[k]];
-        }
         int best = -1;
         double bc = INFINITY;
         for (int t = 0; t < STARTS && t < an.n; t++) {
             double c;
-            int u = descend(g, &an, lm->image[an.sample[t]], &c);
+            int u = descend(pj->g, &an, lm->image[an.sample[t]], &c);
             if (c < bc) {
                 bc = c;
                 best = u;
@@ -183,6 +206,19 @@ static void place_all(const msc_mesh *ma, const adjacency *g,
         }
         out[v] = best;
     }
+    return MSC_OK;
+}
+
+static int place_all(const msc_mesh *ma, const msc_mesh *mb,
+                     const adjacency *g, const landmarks *lm, float *bt,
+                     int fallback, int nthreads, int *out, msc_err *err)
+{
+    for (int k = 0; k < lm->n; k++)
+        for (int u = 0; u < mb->nv; u++)
+            bt[(size_t)u * lm->n + k] = lm->rows_b[k][u];
+    place_job pj = {ma, g, lm, bt, fallback, out};
+    return msc_parallel_for((ma->nv + PLACE_CHUNK - 1) / PLACE_CHUNK, nthreads,
+                            place_chunk, &pj, 0, NULL, err);
 }
 
 /* Adds MSC_VMAP_EXTRA landmarks: vertices of a spread by farthest-point
@@ -244,7 +280,7 @@ static int add_landmarks(const msc_mesh *ma, const msc_profile *pa,
 
 int msc_vertex_map(const msc_mesh *ma, const msc_profile *pa,
                    const msc_mesh *mb, const msc_profile *pb, const int *dense,
-                   int *out, msc_err *err)
+                   int nthreads, int *out, msc_err *err)
 {
     int rc = check(ma, pa, mb, pb, dense, out, err);
     if (rc)
@@ -257,8 +293,9 @@ int msc_vertex_map(const msc_mesh *ma, const msc_profile *pa,
     lm.image = malloc((size_t)cap * sizeof *lm.image);
     float *extra = malloc((size_t)MSC_VMAP_EXTRA * (ma->nv + mb->nv) *
                           sizeof *extra + 1);
+    float *bt = malloc((size_t)cap * mb->nv * sizeof *bt);
     if (adjacency_build(mb, &g) || !lm.rows_a || !lm.rows_b || !lm.image ||
-        !extra) {
+        !extra || !bt) {
         rc = msc_fail(err, MSC_ENOMEM, "vertex map: out of memory for %d and "
                       "%d vertices", ma->nv, mb->nv);
         goto done;
@@ -269,15 +306,18 @@ int msc_vertex_map(const msc_mesh *ma, const msc_profile *pa,
         lm.image[i] = pb->samples[dense[i]];
     }
     lm.n = ns;
-    place_all(ma, &g, &lm, lm.image[0], out);
+    rc = place_all(ma, mb, &g, &lm, bt, lm.image[0], nthreads, out, err);
+    if (rc)
+        goto done;
     for (int i = 0; i < ns; i++)
         out[pa->samples[i]] = lm.image[i];
     /* A second pass with landmarks between the samples, placed by the
      * first: nearer anchors, so a finer trilateration. */
     rc = add_landmarks(ma, pa, mb, pb, out, &lm, extra, err);
+    if (!rc)
+        rc = place_all(ma, mb, &g, &lm, bt, lm.image[0], nthreads, out, err);
     if (rc)
         goto done;
-    place_all(ma, &g, &lm, lm.image[0], out);
     /* samples map exactly as the sample map says */
     for (int i = 0; i < ns; i++)
         out[pa->samples[i]] = lm.image[i];
@@ -288,5 +328,6 @@ done:
     free(lm.rows_b);
     free(lm.image);
     free(extra);
+    free(bt);
     return rc;
 }

@@ -26,9 +26,11 @@
  * ints, vertex v of a -> vertex out[v] of b, both in file order. A sample
  * vertex maps exactly to its sample's image; a vertex no triangle uses maps
  * to the image of sample 0. O(nv_a * (anchors + descent steps * degree *
- * anchors)) after an O(nf_b) adjacency pass; no threads. */
+ * anchors)) after an O(nf_b) adjacency pass, plus 2 * MSC_VMAP_EXTRA
+ * fast-marching sources; the placements run on nthreads (>= 1) threads,
+ * the result is the same for any number. */
 int msc_vertex_map(const msc_mesh *ma, const msc_profile *pa,
                    const msc_mesh *mb, const msc_profile *pb, const int *dense,
-                   int *out, msc_err *err);
+                   int nthreads, int *out, msc_err *err);
 
 #endif

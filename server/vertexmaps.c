@@ -75,8 +75,16 @@ static int load_shape(mscd_server *srv, const store_job *j,
                              .keep_fields = 1};
     int rc = cache_load_mesh(srv->ca, sh->sha256, (msc_format)sh->format,
                              srv->cfg.max_vertices, m, err);
-    if (!rc)
+    if (rc)
+        return rc;
+    /* The job's profile is normally cached: only its fields are missing. */
+    pp.keep_fields = 0;
+    if (cache_get(srv->ca, j->id, sh->sha256, &pp, p)) {
+        rc = msc_profile_add_fields(m, p, err);
+    } else {
+        pp.keep_fields = 1;
         rc = msc_profile_compute(m, &pp, p, err);
+    }
     if (rc)
         return rc;
     if ((uint32_t)m->nv != rs->vertices ||
@@ -142,7 +150,7 @@ static int compute(mscd_server *srv, const store_job *j,
         rc = msc_parallel_for(2, 2, load_one, &lj, 0, NULL, err);
     if (!rc) {
         sample_map(r, M, from, to, dense);
-        rc = msc_vertex_map(&ma, &pa, &mb, &pb, dense, vm, err);
+        rc = msc_vertex_map(&ma, &pa, &mb, &pb, dense, 2, vm, err);
     }
     for (int v = 0; !rc && v < ma.nv; v++)
         out[v] = (uint32_t)vm[v];

@@ -81,7 +81,7 @@ static void test_synthetic_collection(void **state)
                     dense[d[i]] = i;
             }
             assert_int_equal(msc_vertex_map(&meshes[k], &prof[k], &meshes[l], &prof[l],
-                                            dense, out, &err), MSC_OK);
+                                            dense, 2, out, &err), MSC_OK);
             for (int v = 0; v < nv; v++)
                 assert_true(out[v] >= 0 && out[v] < meshes[l].nv);
             for (int i = 0; i < ns; i++)
@@ -117,8 +117,8 @@ static void test_guards(void **state)
     msc_mesh m = {0};
     msc_profile p = {0};
     int out[1], dense[1] = {0};
-    assert_int_equal(msc_vertex_map(NULL, &p, &m, &p, dense, out, &err), MSC_EINPUT);
-    assert_int_equal(msc_vertex_map(&m, &p, &m, &p, dense, out, &err), MSC_EINPUT);
+    assert_int_equal(msc_vertex_map(NULL, &p, &m, &p, dense, 1, out, &err), MSC_EINPUT);
+    assert_int_equal(msc_vertex_map(&m, &p, &m, &p, dense, 1, out, &err), MSC_EINPUT);
     assert_non_null(strstr(err.msg, "distance fields"));
 }
 
