@@ -54,8 +54,12 @@ static void usage(FILE *f)
         "                             print its id\n"
         "  status JOB                 state, progress, parameters of a job\n"
         "  wait JOB                   show progress until the job ends\n"
-        "  fetch JOB [--format json|csv] [-o FILE]\n"
-        "                             write the result of a finished job\n"
+        "  fetch JOB [--format json|csv|vertices|ply] [--pair K,L] [-o FILE|DIR]\n"
+        "                             write the result of a finished job, a\n"
+        "                             per-vertex map, or coloured PLYs\n"
+        "  transfer JOB --from K --to L --values FILE\n"
+        "                             carry per-vertex values from K to L\n"
+        "  view JOB -o view.html      a page showing the maps in colour\n"
         "  list                       the newest jobs\n"
         "  cancel JOB                 stop a queued or running job\n"
         "  ping                       check that the server answers\n"
@@ -1016,6 +1020,109 @@ static int cmd_transfer(const globals *g, int argc, char **argv)
     return rc;
 }
 
+typedef struct view_opts {
+    const char *out;
+    uint32_t max_triangles;
+} view_opts;
+
+static int view_option(void *ctx, int opt, const char *arg)
+{
+    view_opts *o = ctx;
+    if (opt == 'o') {
+        o->out = arg;
+        return -1;
+    }
+    if (parse_u32(arg, &o->max_triangles) || o->max_triangles < 100 ||
+        o->max_triangles > 1000000)
+        return usage_error("view", "--max-triangles: '%s' is not a count in 100..1000000", arg);
+    return -1;
+}
+
+/* Shape m's geometry and its maps to and from shape 0, added to v. */
+static int view_add(msc_client *c, const Msc__Result *r, msc_view *v, uint32_t m)
+{
+    msc_client_err err;
+    Msc__GeometryResponse *geo;
+    if (msc_client_geometry(c, r->job_id, m, r->shapes[m]->vertices, &geo, &err))
+        return report(&err);
+    uint32_t *to0 = NULL, *from0 = NULL;
+    int rc = m ? fetch_vertex_map(c, r, m, 0, &to0) : 0;
+    if (!rc && m)
+        rc = fetch_vertex_map(c, r, 0, m, &from0);
+    if (!rc && msc_view_add_shape(v, m, geo, to0, from0, &err))
+        rc = report(&err);
+    free(to0);
+    free(from0);
+    msc__geometry_response__free_unpacked(geo, NULL);
+    return rc;
+}
+
+static int cmd_view(const globals *g, int argc, char **argv)
+{
+    static const struct option longopts[] = {
+        {"output", required_argument, NULL, 'o'},
+        {"max-triangles", required_argument, NULL, 't'},
+        {"help", no_argument, NULL, 'h'},
+        {0}};
+    view_opts o = {0};
+    const char *job;
+    int rc = parse_job_arg(find_command("view"), argc, argv, ":ho:", longopts, view_option,
+                           &o, &job);
+    if (rc >= 0)
+        return rc;
+    msc_client *c;
+    if ((rc = open_client(g, &c, NULL)))
+        return rc;
+    Msc__Result *r;
+    msc_client_err err;
+    if (msc_client_fetch(c, job, &r, &err)) {
+        msc_client_close(c);
+        return report(&err);
+    }
+    msc_view *v = msc_view_new(r, o.max_triangles);
+    if (!v) {
+        fprintf(stderr, "msc-client: out of memory\n");
+        rc = EXIT_FAILED;
+    }
+    for (uint32_t m = 0; !rc && m < r->n_shapes; m++)
+        rc = view_add(c, r, v, m);
+    msc_client_close(c);
+    /* the page is built in memory, then written like any output (one block
+     * of text, atomically with -o) */
+    char *html = NULL;
+    size_t len = 0, most = 0;
+    FILE *mem = rc ? NULL : open_memstream(&html, &len);
+    if (!rc && !mem) {
+        fprintf(stderr, "msc-client: out of memory\n");
+        rc = EXIT_FAILED;
+    }
+    if (mem) {
+        int bad = msc_view_write_html(mem, v, &err);
+        if (fclose(mem) != 0 && !bad)
+            bad = msc_client_fail(&err, MSC_CLIENT_ENOMEM, "out of memory");
+        rc = bad ? report(&err) : 0;
+    }
+    for (uint32_t m = 0; !rc && m < r->n_shapes; m++) {
+        uint32_t nd;
+        size_t nt;
+        msc_view_shown(v, m, &nd, &nt);
+        most = nt > most ? nt : most;
+    }
+    if (!rc) {
+        const char *page = html;
+        output out = {.lines = &page, .n = 1};
+        rc = emit(o.out, &out);
+    }
+    if (!rc)
+        fprintf(stderr, "msc-client: %s%s: job %s, %zu shapes, up to %zu triangles each, "
+                "%.1f MB\n", o.out ? "wrote " : "", o.out ? o.out : "page on stdout",
+                r->job_id, r->n_shapes, most, len / 1e6);
+    free(html);
+    msc_view_free(v);
+    msc__result__free_unpacked(r, NULL);
+    return rc;
+}
+
 /* Commands without arguments: parse, then connect. -1 means go on. */
 static int start_plain(const globals *g, const char *name, int argc, char **argv,
                        msc_client **c, Msc__HelloResponse **hello)
@@ -1172,6 +1279,22 @@ static const command commands[] = {
      "of shape L through the per-vertex map: vertex u of L gets the line of\n"
      "the vertex of K that it maps to. Writes one line per vertex of L.\n"
      "Exit 4 if FILE cannot be read or has the wrong number of lines.\n"},
+    {"view", cmd_view, "view JOB [-o FILE.html] [--max-triangles N]",
+     "Writes one self-contained HTML page (inline script and data, nothing\n"
+     "fetched when it opens; WebGL) showing every shape of a finished job side\n"
+     "by side, coloured as by 'fetch --format ply': shape 0 by position, the\n"
+     "others through their per-vertex maps to shape 0. Drag to rotate all\n"
+     "shapes, the wheel zooms; a click on a point marks it and its images on\n"
+     "every other shape (through shape 0: K->0->L). Pairs flagged flip_suspect\n"
+     "are listed, and outlined in red when one of their shapes is clicked.\n"
+     "Fetches each shape's geometry and its per-vertex maps to and from\n"
+     "shape 0 (the daemon computes those it lacks).\n"
+     "\n"
+     "options:\n"
+     "  --max-triangles N    show at most N triangles per shape (default 3000,\n"
+     "                       100..1000000): larger shapes are decimated by\n"
+     "                       vertex clustering; vertex ids stay the upload's\n"
+     "  -o, --output FILE    write FILE (atomically) instead of stdout\n"},
     {"list", cmd_list, "list",
      "Lists the newest jobs (up to 100): id, state, shapes, submission time,\n"
      "name.\n"},

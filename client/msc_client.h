@@ -189,4 +189,28 @@ void msc_client_sanitize(const char *s, char *out, size_t outlen);
 const char *msc_client_enum_name(const ProtobufCEnumDescriptor *desc, int value,
                                  const char *strip, char *buf, size_t buflen);
 
+/* The HTML viewer of `msc-client view` (view_html.c): one self-contained
+ * page with every shape of a job in the colours of msc_ply_colours (shape
+ * 0 by position, the others through their maps to shape 0), a click
+ * marking a point's images on all other shapes (through shape 0), pairs
+ * flagged flip_suspect listed and outlined. Shapes over max_triangles are
+ * decimated by vertex clustering for display; ids shown are the upload's.
+ * msc_view_new borrows r (it must pass msc_result_check) until
+ * msc_view_free; max_triangles 0 means MSC_VIEW_MAX_TRIANGLES. NULL when
+ * out of memory. */
+#define MSC_VIEW_MAX_TRIANGLES 3000
+typedef struct msc_view msc_view;
+msc_view *msc_view_new(const Msc__Result *r, uint32_t max_triangles);
+/* Adds shape m, shape 0 first: g its geometry (msc_client_geometry), to0
+ * its per-vertex map to shape 0 (V_m ids) and from0 the map from shape 0
+ * to it (V_0 ids), both NULL for m == 0. Counts and ids are checked. The
+ * caller may free g and the maps afterwards. */
+int msc_view_add_shape(msc_view *v, uint32_t m, const Msc__GeometryResponse *g,
+                       const uint32_t *to0, const uint32_t *from0, msc_client_err *err);
+/* How many vertices and triangles of added shape m the page shows. */
+void msc_view_shown(const msc_view *v, uint32_t m, uint32_t *vertices, size_t *triangles);
+/* The page, once every shape is added. */
+int msc_view_write_html(FILE *f, const msc_view *v, msc_client_err *err);
+void msc_view_free(msc_view *v);
+
 #endif
