@@ -62,6 +62,7 @@ static void usage(FILE *f)
         "  view JOB -o view.html      a page showing the maps in colour\n"
         "  list                       the newest jobs\n"
         "  cancel JOB                 stop a queued or running job\n"
+        "  delete JOB                 remove a finished job, its result and maps\n"
         "  ping                       check that the server answers\n"
         "  stats                      server counters\n"
         "'msc-client COMMAND --help' describes a command and its options.\n"
@@ -585,6 +586,10 @@ static int job_command(const globals *g, int argc, char **argv, const char *name
         rc = msc_client_status(c, job, &st, &err) ? report(&err) : EXIT_OK;
         if (st)
             print_status(st);
+    } else if (strcmp(name, "delete") == 0) {
+        rc = msc_client_delete(c, job, &err) ? report(&err) : EXIT_OK;
+        if (!rc)
+            printf("%s deleted\n", job);
     } else {
         rc = msc_client_cancel(c, job, &st, &err) ? report(&err) : EXIT_OK;
         if (st) {
@@ -611,6 +616,11 @@ static int cmd_wait(const globals *g, int argc, char **argv)
 static int cmd_cancel(const globals *g, int argc, char **argv)
 {
     return job_command(g, argc, argv, "cancel");
+}
+
+static int cmd_delete(const globals *g, int argc, char **argv)
+{
+    return job_command(g, argc, argv, "delete");
 }
 
 enum fetch_format { FETCH_JSON, FETCH_CSV, FETCH_VERTICES, FETCH_PLY };
@@ -1301,6 +1311,11 @@ static const command commands[] = {
     {"cancel", cmd_cancel, "cancel JOB",
      "Cancels a queued or running job and prints its resulting state. A job\n"
      "that already ended is left as it is.\n"},
+    {"delete", cmd_delete, "delete JOB",
+     "Removes a finished, failed or cancelled job from the server: its record,\n"
+     "result and kept per-vertex maps (the meshes and their cached profiles\n"
+     "stay for other jobs). A queued or running job is refused: cancel it\n"
+     "first. Exit 1 if the server refuses.\n"},
     {"ping", cmd_ping, "ping",
      "Says hello and pings the server; prints e.g.\n"
      "'ok mscd 0.1.0 (protocol 1) 0.4 ms'.\n"},

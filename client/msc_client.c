@@ -673,6 +673,22 @@ int msc_client_cancel(msc_client *c, const char *job_id, Msc__JobStatus **out,
     return job_call(c, job_id, 1, out, err);
 }
 
+int msc_client_delete(msc_client *c, const char *job_id, msc_client_err *err)
+{
+    int rc = check_job_id_arg(job_id, err);
+    if (rc)
+        return rc;
+    Msc__DeleteRequest q = MSC__DELETE_REQUEST__INIT;
+    q.job_id = (char *)job_id;
+    Msc__Response *resp;
+    if ((rc = call(c, "delete", &q.base, &resp, err)))
+        return rc;
+    if (strcmp(resp->delete_->job_id, job_id) != 0)
+        rc = bad_answer(c, err, "delete", "another job's id");
+    msc__response__free_unpacked(resp, NULL);
+    return rc;
+}
+
 static int job_final(Msc__JobState s)
 {
     return s == MSC__JOB_STATE__DONE || s == MSC__JOB_STATE__FAILED ||

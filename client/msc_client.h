@@ -141,6 +141,10 @@ void msc_ply_colours(const Msc__GeometryResponse *g, uint8_t *rgb);
 int msc_ply_write(FILE *f, const Msc__GeometryResponse *g, const uint8_t *rgb,
                   msc_client_err *err);
 
+/* Deletes a finished, failed or cancelled job with its result and kept
+ * maps (the server refuses a queued or running one: cancel it first). */
+int msc_client_delete(msc_client *c, const char *job_id, msc_client_err *err);
+
 int msc_client_cancel(msc_client *c, const char *job_id, Msc__JobStatus **out,
                       msc_client_err *err);
 

@@ -11,6 +11,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "auth.h"
 #include "blobs.h"
@@ -797,6 +798,52 @@ static void handle_geometry(mscd_server *srv, const Msc__GeometryRequest *req,
     free(shapes);
 }
 
+static void handle_delete(mscd_server *srv, const char *id,
+                          Msc__Response *resp)
+{
+    store_job j;
+    if (find_job(srv, id, &j, resp))
+        return;
+    if (j.state == JOB_QUEUED || j.state == JOB_RUNNING) {
+        handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "job %s is %s; "
+                       "cancel it first (msc-client cancel %s)", j.id,
+                       j.state == JOB_QUEUED ? "queued" : "running", j.id);
+        return;
+    }
+    msc_err err;
+    int changed = 0;
+    if (store_delete_job(srv->st, j.id, &changed, &err)) {
+        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "%s", err.msg);
+        return;
+    }
+    if (!changed) { /* it started in between */
+        handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "job %s is no "
+                       "longer finished; cancel it first", j.id);
+        return;
+    }
+    /* The record goes first: a crash before the files are gone leaves
+     * only files nothing refers to. */
+    char file[MSCD_JOB_ID_MAX + 8], path[PATH_MAX];
+    snprintf(file, sizeof file, "%s.pb", j.id);
+    if (!blobs_path(srv->cfg.data_dir, "results", file, 0, path, sizeof path,
+                    &err))
+        unlink(path);
+    int maps = vertexmaps_drop(srv, j.id);
+    mscd_log(j.id, "deleted, with its result and %d kept vertex maps", maps);
+    Msc__DeleteResponse *d = malloc(sizeof *d);
+    char *copy = strdup(j.id);
+    if (!d || !copy) {
+        free(d);
+        free(copy);
+        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "out of memory");
+        return;
+    }
+    msc__delete_response__init(d);
+    d->job_id = copy;
+    resp->body_case = MSC__RESPONSE__BODY_DELETE;
+    resp->delete_ = d;
+}
+
 void handlers_dispatch(mscd_server *srv, const Msc__Request *req,
                        Msc__Response *resp, const char *peer)
 {
@@ -824,6 +871,9 @@ void handlers_dispatch(mscd_server *srv, const Msc__Request *req,
         break;
     case MSC__REQUEST__BODY_GEOMETRY:
         handle_geometry(srv, req->geometry, resp);
+        break;
+    case MSC__REQUEST__BODY_DELETE:
+        handle_delete(srv, req->delete_->job_id, resp);
         break;
     default:
         handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "request without "

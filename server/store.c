@@ -422,6 +422,35 @@ int store_create_job(store *s, const char *name, const msc_params *p,
     return rc;
 }
 
+static int delete_job_locked(store *s, const char *id, int *changed,
+                             msc_err *err)
+{
+    const sql_arg a[] = {arg_text(id)};
+    int rc = write_args(s, "DELETE FROM job_shapes WHERE job=?", a, 1, NULL,
+                        err);
+    if (!rc)
+        rc = write_args(s, "DELETE FROM jobs WHERE id=? AND state >= 2", a, 1,
+                        changed, err);
+    return rc;
+}
+
+int store_delete_job(store *s, const char *id, int *changed, msc_err *err)
+{
+    pthread_mutex_lock(&s->mu);
+    int rc = exec(s, "BEGIN IMMEDIATE", err);
+    if (!rc) {
+        rc = delete_job_locked(s, id, changed, err);
+        /* a job that is still queued or running keeps its shapes too */
+        if (!rc && !*changed)
+            rc = MSC_ECANCELLED;
+        rc = end_transaction(s, rc, err);
+        if (rc == MSC_ECANCELLED)
+            rc = MSC_OK;
+    }
+    pthread_mutex_unlock(&s->mu);
+    return rc;
+}
+
 int store_get_job(store *s, const char *id, store_job *out, int *found,
                   msc_err *err)
 {

@@ -109,6 +109,11 @@ int store_fail_job(store *s, const char *id, int state, const char *error,
 int store_requeue_job(store *s, const char *id, msc_err *err);
 
 /* QUEUED -> CANCELLED; *changed = 0 if the job was not QUEUED. */
+/* Removes a finished, failed or cancelled job and its shape rows in one
+ * transaction; *changed = 0 (nothing removed) when it is unknown, queued or
+ * running. The meshes stay: other jobs may share them. */
+int store_delete_job(store *s, const char *id, int *changed, msc_err *err);
+
 int store_cancel_queued(store *s, const char *id, double now, int *changed,
                         msc_err *err);
 

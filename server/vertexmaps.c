@@ -1,9 +1,11 @@
 /* The kept per-vertex maps of finished jobs (vertexmaps.h). */
 #include "vertexmaps.h"
 
+#include <dirent.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "blobs.h"
 #include "log.h"
@@ -196,4 +198,27 @@ int vertexmaps_get(mscd_server *srv, const store_job *j,
              mscd_mono() - t0);
     *out = m;
     return MSC_OK;
+}
+
+int vertexmaps_drop(mscd_server *srv, const char *job)
+{
+    char dir[PATH_MAX + 16], prefix[MSCD_JOB_ID_MAX + 2];
+    snprintf(dir, sizeof dir, "%s/vertexmaps", srv->cfg.data_dir);
+    snprintf(prefix, sizeof prefix, "%s-", job);
+    DIR *d = opendir(dir);
+    if (!d)
+        return 0;
+    int n = 0;
+    struct dirent *e;
+    while ((e = readdir(d))) {
+        if (strncmp(e->d_name, prefix, strlen(prefix)) != 0)
+            continue;
+        char path[PATH_MAX];
+        msc_err err;
+        if (!blobs_path(srv->cfg.data_dir, "vertexmaps", e->d_name, 0, path,
+                        sizeof path, &err) && unlink(path) == 0)
+            n++;
+    }
+    closedir(d);
+    return n;
 }

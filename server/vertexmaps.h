@@ -22,4 +22,8 @@ int vertexmaps_get(mscd_server *srv, const store_job *j,
                    int from, int to, uint32_t **out, int *cached,
                    msc_err *err);
 
+/* Removes every kept map of job (DATA/vertexmaps/JOB-*.u32); returns how
+ * many. */
+int vertexmaps_drop(mscd_server *srv, const char *job);
+
 #endif

@@ -99,6 +99,19 @@ client fetch "$job3" --format csv -o "$T/third.csv" || fail "fetch csv failed"
     fail "csv quality comments: $(head -4 "$T/third.csv")"
 pass "job $job3 (N=5, N-hat=30, R=8, sequential, dijkstra) equals msc-run"
 
+# 3c. delete: the job, its result and its kept vertex maps go; other jobs stay
+client fetch "$job3" --format vertices --pair 0,2 -o /dev/null || fail "vertices of $job3"
+ls "$T/data/vertexmaps/$job3-"* >/dev/null 2>&1 || fail "no kept vertex map for $job3"
+[ -f "$T/data/results/$job3.pb" ] || fail "no stored result for $job3"
+client delete "$job3" >"$T/del.out" || fail "delete $job3 failed"
+grep -q "$job3 deleted" "$T/del.out" || fail "delete said: $(cat "$T/del.out")"
+! ls "$T/data/vertexmaps/$job3-"* >/dev/null 2>&1 || fail "$job3's vertex maps survived its deletion"
+[ ! -f "$T/data/results/$job3.pb" ] || fail "$job3's result survived its deletion"
+if client status "$job3" >/dev/null 2>&1; then fail "a deleted job still has a status"; fi
+client fetch "$job" -o "$T/first-again.json" || fail "fetch $job after deleting $job3"
+same_maps "$T/first-again.json" "$T/first.json" || fail "deleting $job3 changed $job"
+pass "delete $job3: record, result and kept maps gone; $job intact"
+
 # 3a. the paper variant: dp unless a method is given, composed maps, against
 # msc-run; its claims hold too
 jobp=$(client submit --variant paper --method dp --wait "${files[@]}" 2>/dev/null) ||
@@ -158,9 +171,10 @@ pass "bad parameter refused: $(cat "$T/bad.err")"
 
 # 7. list, status, cancel of a final job (unchanged, no error)
 client list >"$T/list" || fail "list failed"
-for j in "$job" "$job2" "$job3"; do
+for j in "$job" "$job2" "$jobp"; do
     grep -q "^$j " "$T/list" || fail "list lacks $j"
 done
+! grep -q "^$job3 " "$T/list" || fail "list shows the deleted $job3"
 client cancel "$job" >/dev/null || fail "cancel of a done job failed"
 client status "$job" | grep -q done || fail "cancel changed a done job"
 if client fetch j424242 >/dev/null 2>"$T/nf.err"; then fail "fetch of an unknown job"; fi
