@@ -221,24 +221,57 @@ static int place_all(const msc_mesh *ma, const msc_mesh *mb,
                             place_chunk, &pj, 0, NULL, err);
 }
 
+/* The fields at the landmarks' images on b: half of them on each of two
+ * tasks, each with its own solver, so they can run on two threads. */
+typedef struct image_fields {
+    const msc_mesh *mb;
+    const msc_profile *pb;
+    const int *image; /* n */
+    float *fields;    /* landmark e's field on b at e * stride + offset */
+    size_t stride, offset;
+    int n;
+} image_fields;
+
+static int image_fields_half(void *ctx, int half, msc_err *err)
+{
+    const image_fields *f = ctx;
+    int nb = f->mb->nv, rc = MSC_OK;
+    double *d = malloc((size_t)nb * sizeof *d);
+    msc_geodesic *g = d ? msc_geodesic_new(f->mb, f->pb->geodesic, err) : NULL;
+    if (!d)
+        rc = msc_fail(err, MSC_ENOMEM, "vertex map: out of memory");
+    else if (!g)
+        rc = err && err->code ? err->code : MSC_EINTERNAL;
+    for (int e = half; !rc && e < f->n; e += 2) {
+        int src = f->image[e];
+        rc = msc_geodesic_distances(g, &src, 1, d, err);
+        float *row = f->fields + (size_t)e * f->stride + f->offset;
+        for (int u = 0; !rc && u < nb; u++)
+            row[u] = (float)(d[u] / f->pb->max_geodesic);
+    }
+    msc_geodesic_free(g);
+    free(d);
+    return rc;
+}
+
 /* Adds MSC_VMAP_EXTRA landmarks: vertices of a spread by farthest-point
  * sampling away from the samples (and from each other), their images
  * taken from out, and both fields computed (one fast-marching source on
- * each shape per landmark). fields: room for MSC_VMAP_EXTRA rows of
- * nv_a + nv_b floats. */
+ * each shape per landmark; b's on nthreads threads). fields: room for
+ * MSC_VMAP_EXTRA rows of nv_a + nv_b floats. */
 static int add_landmarks(const msc_mesh *ma, const msc_profile *pa,
                          const msc_mesh *mb, const msc_profile *pb,
-                         const int *out, landmarks *lm, float *fields,
-                         msc_err *err)
+                         const int *out, int nthreads, landmarks *lm,
+                         float *fields, msc_err *err)
 {
-    int rc = MSC_OK, na = ma->nv, nb = mb->nv;
+    int rc = MSC_OK, na = ma->nv, nb = mb->nv, first = lm->n, added = 0;
     double *minf = malloc((size_t)na * sizeof *minf);
-    double *d = malloc((size_t)(na > nb ? na : nb) * sizeof *d);
-    msc_geodesic *ga = msc_geodesic_new(ma, pa->geodesic, err);
-    msc_geodesic *gb = ga ? msc_geodesic_new(mb, pb->geodesic, err) : NULL;
+    double *d = malloc((size_t)na * sizeof *d);
+    msc_geodesic *ga = minf && d ? msc_geodesic_new(ma, pa->geodesic, err)
+                                 : NULL;
     if (!minf || !d)
         rc = msc_fail(err, MSC_ENOMEM, "vertex map: out of memory");
-    else if (!ga || !gb)
+    else if (!ga)
         rc = err && err->code ? err->code : MSC_EINTERNAL;
     for (int v = 0; !rc && v < na; v++) {
         minf[v] = INFINITY;
@@ -253,28 +286,28 @@ static int add_landmarks(const msc_mesh *ma, const msc_profile *pa,
                 x = v;
         if (x < 0 || !(minf[x] > 0))
             break;
-        float *fa = fields + (size_t)e * (na + nb), *fb = fa + na;
-        int src = x, img = out[x];
-        rc = msc_geodesic_distances(ga, &src, 1, d, err);
+        float *fa = fields + (size_t)e * (na + nb);
+        rc = msc_geodesic_distances(ga, &x, 1, d, err);
         for (int v = 0; !rc && v < na; v++) {
             fa[v] = (float)(d[v] / pa->max_geodesic);
             if (fa[v] < minf[v])
                 minf[v] = fa[v];
         }
-        if (!rc)
-            rc = msc_geodesic_distances(gb, &img, 1, d, err);
-        for (int u = 0; !rc && u < nb; u++)
-            fb[u] = (float)(d[u] / pb->max_geodesic);
         if (!rc) {
             lm->rows_a[lm->n] = fa;
-            lm->rows_b[lm->n] = fb;
-            lm->image[lm->n++] = img;
+            lm->rows_b[lm->n] = fa + na;
+            lm->image[lm->n++] = out[x];
+            added++;
         }
     }
     msc_geodesic_free(ga);
-    msc_geodesic_free(gb);
     free(minf);
     free(d);
+    if (!rc && added) {
+        image_fields f = {mb, pb, lm->image + first, fields,
+                          (size_t)na + nb, (size_t)na, added};
+        rc = msc_parallel_for(2, nthreads, image_fields_half, &f, 0, NULL, err);
+    }
     return rc;
 }
 
@@ -313,7 +346,7 @@ int msc_vertex_map(const msc_mesh *ma, const msc_profile *pa,
         out[pa->samples[i]] = lm.image[i];
     /* A second pass with landmarks between the samples, placed by the
      * first: nearer anchors, so a finer trilateration. */
-    rc = add_landmarks(ma, pa, mb, pb, out, &lm, extra, err);
+    rc = add_landmarks(ma, pa, mb, pb, out, nthreads, &lm, extra, err);
     if (!rc)
         rc = place_all(ma, mb, &g, &lm, bt, lm.image[0], nthreads, out, err);
     if (rc)
