@@ -773,6 +773,22 @@ static int parse_pair(const char *cmd, const char *opt, const char *arg, const M
     return -1;
 }
 
+/* Connects and fetches the result of job: 0 with *c and *r set (the
+ * caller closes and frees them), or an exit code with nothing left open. */
+static int connect_and_fetch(const globals *g, const char *job, msc_client **c,
+                             Msc__Result **r)
+{
+    int rc = open_client(g, c, NULL);
+    if (rc)
+        return rc;
+    msc_client_err err;
+    if (msc_client_fetch(*c, job, r, &err)) {
+        msc_client_close(*c);
+        return report(&err);
+    }
+    return 0;
+}
+
 /* The per-vertex map from -> to of job r, on connection c. */
 static int fetch_vertex_map(msc_client *c, const Msc__Result *r, uint32_t from, uint32_t to,
                             uint32_t **map)
@@ -866,14 +882,9 @@ static int cmd_fetch(const globals *g, int argc, char **argv)
     if (o.format == FETCH_PLY && !o.out)
         return usage_error("fetch", "%s", "--format ply needs -o DIR (a file per shape)");
     msc_client *c;
-    if ((rc = open_client(g, &c, NULL)))
-        return rc;
     Msc__Result *r;
-    msc_client_err err;
-    if (msc_client_fetch(c, job, &r, &err)) {
-        msc_client_close(c);
-        return report(&err);
-    }
+    if ((rc = connect_and_fetch(g, job, &c, &r)))
+        return rc;
     output out = {.result = r, .csv = o.format == FETCH_CSV};
     uint32_t k, l, *map = NULL;
     if (o.format == FETCH_VERTICES) {
@@ -990,14 +1001,13 @@ static int cmd_transfer(const globals *g, int argc, char **argv)
     if ((rc = read_lines(o.values, &text, &lines, &n)))
         return rc;
     msc_client *c;
-    if ((rc = open_client(g, &c, NULL))) {
+    Msc__Result *r = NULL;
+    if ((rc = connect_and_fetch(g, job, &c, &r))) {
         free(lines);
         free(text);
         return rc;
     }
-    Msc__Result *r;
-    msc_client_err err;
-    rc = msc_client_fetch(c, job, &r, &err) ? report(&err) : -1;
+    rc = -1;
     uint32_t k = 0, l = 0, *map = NULL;
     char pair[48];
     snprintf(pair, sizeof pair, "%s,%s", o.from, o.to);
@@ -1081,14 +1091,9 @@ static int cmd_view(const globals *g, int argc, char **argv)
     if (rc >= 0)
         return rc;
     msc_client *c;
-    if ((rc = open_client(g, &c, NULL)))
-        return rc;
     Msc__Result *r;
-    msc_client_err err;
-    if (msc_client_fetch(c, job, &r, &err)) {
-        msc_client_close(c);
-        return report(&err);
-    }
+    if ((rc = connect_and_fetch(g, job, &c, &r)))
+        return rc;
     msc_view *v = msc_view_new(r, o.max_triangles);
     if (!v) {
         fprintf(stderr, "msc-client: out of memory\n");
@@ -1107,6 +1112,7 @@ static int cmd_view(const globals *g, int argc, char **argv)
         rc = EXIT_FAILED;
     }
     if (mem) {
+        msc_client_err err;
         int bad = msc_view_write_html(mem, v, &err);
         if (fclose(mem) != 0 && !bad)
             bad = msc_client_fail(&err, MSC_CLIENT_ENOMEM, "out of memory");
