@@ -81,7 +81,8 @@ static void usage(FILE *f)
         "  3  cannot connect, refused at hello (token, protocol version, the\n"
         "     server's connection limit), or a protocol error\n"
         "  4  a mesh file is unreadable, or the server refused it (invalid, or\n"
-        "     over a limit such as --max-vertices)\n",
+        "     over a limit such as --max-vertices); for transfer, the values\n"
+        "     file is unreadable or has the wrong number of lines\n",
         MSC_CLIENT_DEFAULT_SERVER);
 }
 
@@ -537,7 +538,7 @@ static const char *format_time(int has, double t, char *buf, size_t len)
 
 static void print_status(const Msc__JobStatus *st)
 {
-    char text[96], name[256], buf[32], method[32], geodesic[32];
+    char text[96], name[256], buf[32], method[32], geodesic[32], variant[32];
     printf("job        %s\n", st->job_id);
     if (st->name) {
         msc_client_sanitize(st->name, name, sizeof name);
@@ -548,12 +549,15 @@ static void print_status(const Msc__JobStatus *st)
     if (st->has_shapes)
         printf("shapes     %u\n", st->shapes);
     if (st->params)
-        printf("params     extremities=%u samples=%u keep=%u method=%s geodesic=%s\n",
+        printf("params     extremities=%u samples=%u keep=%u method=%s geodesic=%s "
+               "variant=%s\n",
                st->params->extremities, st->params->samples, st->params->keep,
                msc_client_enum_name(&msc__method__descriptor, st->params->method, NULL,
                                     method, sizeof method),
                msc_client_enum_name(&msc__geodesic__descriptor, st->params->geodesic,
-                                    NULL, geodesic, sizeof geodesic));
+                                    NULL, geodesic, sizeof geodesic),
+               msc_client_enum_name(&msc__variant__descriptor, st->params->variant, NULL,
+                                    variant, sizeof variant));
     printf("submitted  %s UTC\n", format_time(st->has_submitted_at, st->submitted_at, buf, sizeof buf));
     printf("started    %s UTC\n", format_time(st->has_started_at, st->started_at, buf, sizeof buf));
     printf("finished   %s UTC\n", format_time(st->has_finished_at, st->finished_at, buf, sizeof buf));

@@ -22,8 +22,8 @@
 static const char *const variant_names[] = {"refined", "paper"};
 
 /* The orientation term's weight is the one that fixed front-to-back
- * mirrored torsos in an independent prototype; three rounds of refinement
- * reach a fixed point on most pairs. */
+ * mirrored torsos in an independent prototype; two rounds of refinement do
+ * as well as three on the Sumner sets, in two thirds of the time. */
 static const msc_dense_opts refined_opts = {.orient_weight = 0.1,
                                             .refine_rounds = 2};
 
