@@ -152,6 +152,8 @@ pass "failed job: $(grep -o 'stage 1.*' "$T/fetch.err" | head -n 1)"
 # 5. cancel: a queued job at once, a running one at its next check
 big=$(client submit --samples 200 --keep 48 "${files[@]}" 2>/dev/null) || fail "submit big"
 queued=$(client submit --samples 190 --keep 48 "${files[@]}" 2>/dev/null) || fail "submit queued"
+if client delete "$queued" >/dev/null 2>"$T/delq.err"; then fail "a queued job was deleted"; fi
+grep -q "cancel it first" "$T/delq.err" || fail "delete of a queued job: $(cat "$T/delq.err")"
 client cancel "$queued" | grep -q cancelled || fail "queued job not cancelled"
 client cancel "$big" >"$T/cancel" || fail "cancel of $big failed"
 grep -Eq "cancelled|done" "$T/cancel" || fail "cancel: $(cat "$T/cancel")"
@@ -160,7 +162,8 @@ if grep -q cancelled "$T/cancel"; then
 fi
 if client fetch "$queued" >/dev/null 2>"$T/fetch.err"; then fail "fetch of a cancelled job"; fi
 grep -q cancelled "$T/fetch.err" || fail "fetch of a cancelled job: $(cat "$T/fetch.err")"
-pass "cancel of a queued and a running job"
+client delete "$queued" >/dev/null || fail "delete of a cancelled job failed"
+pass "cancel of a queued and a running job; a queued job cannot be deleted, a cancelled one can"
 
 # 6. a bad parameter is refused with its name; nothing is queued
 if client submit --extremities 1 "${files[@]}" >/dev/null 2>"$T/bad.err"; then
