@@ -301,6 +301,32 @@ done:
     return rc;
 }
 
+/* Geodesics are computed on a consistently wound copy of m, so that a
+ * file's face winding changes nothing: *wound gets m with its triangles
+ * reoriented (wound->tri malloc'ed; the caller frees it after the solver,
+ * which refers to *wound). NULL, with nothing left allocated, on failure. */
+static msc_geodesic *wound_solver(const msc_mesh *m, msc_geodesic_method gm,
+                                  msc_mesh *wound, int *oriented, msc_err *err)
+{
+    *wound = *m;
+    wound->tri = malloc((size_t)m->nf * 3 * sizeof *wound->tri);
+    if (!wound->tri) {
+        msc_fail(err, MSC_ENOMEM, "profile: no memory for %d triangles", m->nf);
+        return NULL;
+    }
+    msc_geodesic *g = NULL;
+    if (!msc_mesh_orient(m, wound->tri, oriented, err)) {
+        g = msc_geodesic_new(wound, gm, err);
+        if (!g && err && !err->code)
+            msc_fail(err, MSC_EINTERNAL, "profile: no geodesic solver");
+    }
+    if (!g) {
+        free(wound->tri);
+        wound->tri = NULL;
+    }
+    return g;
+}
+
 int msc_profile_compute(const msc_mesh *m, const msc_profile_params *p,
                         msc_profile *out, msc_err *err)
 {
@@ -321,35 +347,25 @@ int msc_profile_compute(const msc_mesh *m, const msc_profile_params *p,
         return msc_fail(err, MSC_ENOMEM, "profile: no memory for %d samples",
                         p->n_samples);
     }
-    /* Everything is computed on the consistently wound copy, so that a
-     * file's face winding changes nothing (geodesics included). */
-    msc_mesh wound = *m;
-    wound.tri = malloc((size_t)m->nf * 3 * sizeof *wound.tri);
-    if (!wound.tri) {
-        msc_profile_free(out);
-        return msc_fail(err, MSC_ENOMEM, "profile: no memory for %d "
-                        "triangles", m->nf);
-    }
+    /* Everything is computed on the consistently wound copy (wound_solver),
+     * the gradients included. */
+    msc_mesh wound;
     unsigned char *spike = malloc((size_t)m->nv);
-    if (!spike) {
-        free(wound.tri);
-        msc_profile_free(out);
-        return msc_fail(err, MSC_ENOMEM, "profile: no memory for %d vertices",
-                        m->nv);
-    }
-    rc = msc_mesh_orient(m, wound.tri, &out->oriented, err);
+    sampler s = {.m = &wound, .spike = spike};
+    if (!spike)
+        rc = msc_fail(err, MSC_ENOMEM, "profile: no memory for %d vertices",
+                      m->nv);
+    else if (!(s.solver = wound_solver(m, p->geodesic, &wound, &out->oriented,
+                                       err)))
+        rc = err && err->code ? err->code : MSC_EINTERNAL;
     if (!rc)
         rc = msc_mesh_spikes(m, spike, err);
-    sampler s = {.m = &wound, .spike = spike};
-    if (!rc) {
-        s.solver = msc_geodesic_new(&wound, p->geodesic, err);
-        if (!s.solver)
-            rc = err && err->code ? err->code : MSC_EINTERNAL;
-    }
     if (!rc)
         rc = compute(&s, p, out, err);
-    msc_geodesic_free(s.solver);
-    free(wound.tri);
+    if (s.solver) {
+        msc_geodesic_free(s.solver);
+        free(wound.tri);
+    }
     free(spike);
     if (rc)
         msc_profile_free(out);
@@ -361,26 +377,24 @@ int msc_profile_add_fields(const msc_mesh *m, msc_profile *p, msc_err *err)
     if (!m || !p || !p->samples || p->nv != m->nv || p->fields)
         return msc_fail(err, MSC_EINPUT, "profile fields: the profile is not "
                         "this mesh's, or already has its fields");
-    msc_mesh wound = *m;
-    wound.tri = malloc((size_t)m->nf * 3 * sizeof *wound.tri);
+    msc_mesh wound;
+    int oriented, rc = MSC_OK;
     double *F = malloc((size_t)p->n_samples * m->nv * sizeof *F);
-    int oriented, rc = wound.tri && F ? MSC_OK
-                                      : msc_fail(err, MSC_ENOMEM, "profile "
-                                                 "fields: no memory for %d x "
-                                                 "%d distances", p->n_samples,
-                                                 m->nv);
-    if (!rc)
-        rc = msc_mesh_orient(m, wound.tri, &oriented, err);
-    msc_geodesic *g = rc ? NULL : msc_geodesic_new(&wound, p->geodesic, err);
-    if (!rc && !g)
+    msc_geodesic *g = NULL;
+    if (!F)
+        rc = msc_fail(err, MSC_ENOMEM, "profile fields: no memory for %d x %d "
+                      "distances", p->n_samples, m->nv);
+    else if (!(g = wound_solver(m, p->geodesic, &wound, &oriented, err)))
         rc = err && err->code ? err->code : MSC_EINTERNAL;
     for (int i = 0; !rc && i < p->n_samples; i++)
         rc = msc_geodesic_distances(g, &p->samples[i], 1,
                                     F + (size_t)i * m->nv, err);
     if (!rc)
         rc = fill_fields(p, F, err);
-    msc_geodesic_free(g);
-    free(wound.tri);
+    if (g) {
+        msc_geodesic_free(g);
+        free(wound.tri);
+    }
     free(F);
     return rc;
 }
