@@ -297,3 +297,14 @@ int blobs_exists(const char *path)
     struct stat st;
     return stat(path, &st) == 0 && S_ISREG(st.st_mode);
 }
+
+int blobs_result_path(const char *data_dir, const char *job, char *out,
+                      size_t outlen, msc_err *err)
+{
+    /* blobs_path refuses a name over 200 characters */
+    char file[216];
+    if (snprintf(file, sizeof file, "%s.pb", job) >= (int)sizeof file)
+        return msc_fail(err, MSC_EINPUT, "job id '%.32s...' is too long for "
+                        "a file name", job);
+    return blobs_path(data_dir, "results", file, 0, out, outlen, err);
+}

@@ -39,6 +39,11 @@ int blobs_init(const char *data_dir, int *lock_fd, msc_err *err);
 int blobs_path(const char *data_dir, const char *area, const char *name,
                int shard, char *out, size_t outlen, msc_err *err);
 
+/* DATA/results/JOB.pb, where a finished job's packed Result is kept (the
+ * scheduler writes it; fetch, vertex maps and delete read or remove it). */
+int blobs_result_path(const char *data_dir, const char *job, char *out,
+                      size_t outlen, msc_err *err);
+
 /* Atomically replaces path (which blobs_path built) with len bytes; creates
  * its shard directory. Refuses a path outside data_dir or with a component
  * starting with '.'. On failure path is untouched and no temporary

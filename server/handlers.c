@@ -644,14 +644,13 @@ static Msc__Result *done_result(mscd_server *srv, const char *id,
                        j->error[0] ? j->error : "no reason recorded");
         return NULL;
     }
-    char file[MSCD_JOB_ID_MAX + 8], path[PATH_MAX];
+    char path[PATH_MAX];
     unsigned char *buf = NULL;
     size_t len = 0;
     msc_err err;
-    snprintf(file, sizeof file, "%s.pb", j->id);
     Msc__Result *r = NULL;
-    int buf_ok = !blobs_path(srv->cfg.data_dir, "results", file, 0, path,
-                             sizeof path, &err) &&
+    int buf_ok = !blobs_result_path(srv->cfg.data_dir, j->id, path,
+                                    sizeof path, &err) &&
                  !blobs_read(path, UINT32_MAX, &buf, &len, NULL, &err);
     if (buf_ok)
         r = msc__result__unpack(NULL, len, buf);
@@ -823,10 +822,8 @@ static void handle_delete(mscd_server *srv, const char *id,
     }
     /* The record goes first: a crash before the files are gone leaves
      * only files nothing refers to. */
-    char file[MSCD_JOB_ID_MAX + 8], path[PATH_MAX];
-    snprintf(file, sizeof file, "%s.pb", j.id);
-    if (!blobs_path(srv->cfg.data_dir, "results", file, 0, path, sizeof path,
-                    &err))
+    char path[PATH_MAX];
+    if (!blobs_result_path(srv->cfg.data_dir, j.id, path, sizeof path, &err))
         unlink(path);
     int maps = vertexmaps_drop(srv, j.id);
     mscd_log(j.id, "deleted, with its result and %d kept vertex maps", maps);

@@ -151,12 +151,11 @@ static int save_result(job_run *r, const msc_result *res, const msc_timing *t,
                      .profiles_hit = hits, .profiles_computed = M - hits};
     unsigned char *buf = NULL;
     size_t len = 0;
-    char file[MSCD_JOB_ID_MAX + 8], path[PATH_MAX];
-    snprintf(file, sizeof file, "%s.pb", r->job->id);
+    char path[PATH_MAX];
     rc = pbconv_result_pack(&pj, &buf, &len, err);
     if (!rc)
-        rc = blobs_path(r->s->data_dir, "results", file, 0, path, sizeof path,
-                        err);
+        rc = blobs_result_path(r->s->data_dir, r->job->id, path, sizeof path,
+                               err);
     if (!rc)
         rc = blobs_write(r->s->data_dir, path, buf, len, err);
     free(buf);
