@@ -4,19 +4,15 @@
  * pairs and never stored), then one linear assignment per shape. */
 #include "sync.h"
 
+#include "arpack_shared.h"
 #include "assignment.h"
 
 #include <arpack/arpack.h>
 #include <limits.h>
 #include <math.h>
-#include <pthread.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
-
-/* ARPACK keeps the Lanczos state between reverse-communication calls in
- * Fortran SAVE variables: one solve at a time per process. */
-static pthread_mutex_t arpack_lock = PTHREAD_MUTEX_INITIALIZER;
 
 /* Restarts allowed. The collections tried (M = 70, 420 to 2415 pairs, up to
  * 20% of them random, or consistent) took 2 to 20; the bound stops an input
@@ -151,21 +147,6 @@ static int check_input(int M, int n, const msc_sync_pair *pairs, int npairs,
     return rc;
 }
 
-/* A fixed start vector (splitmix64): not all-ones, which for a complete pair
- * graph with equal weights is itself an eigenvector and would end the
- * Lanczos process at once. */
-static void start_vector(double *v, int N)
-{
-    uint64_t s = 0x9e3779b97f4a7c15u;
-    for (int i = 0; i < N; i++) {
-        uint64_t z = (s += 0x9e3779b97f4a7c15u);
-        z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9u;
-        z = (z ^ (z >> 27)) * 0x94d049bb133111ebu;
-        z ^= z >> 31;
-        v[i] = (double)(z >> 11) * 0x1.0p-53 - 0.5;
-    }
-}
-
 static int arpack_failed(int info, const char *where, int nconv, int N,
                          int nev, int ncv, msc_err *err)
 {
@@ -218,7 +199,7 @@ static int top_eigenvectors(const sync_op *o, double *z, msc_err *err)
                       "basis (%d x %d doubles)", N, ncv);
         goto done;
     }
-    start_vector(resid, N);
+    msc_arpack_start_vector(resid, N);
     a_int iparam[11] = {0}, ipntr[11] = {0};
     iparam[0] = 1;            /* exact shifts */
     iparam[2] = MAX_RESTARTS;
@@ -226,7 +207,7 @@ static int top_eigenvectors(const sync_op *o, double *z, msc_err *err)
     a_int ido = 0, info = 1;  /* info 1: resid is the start vector */
     const double tol = 0.0;   /* machine precision, see SPLIT */
 
-    pthread_mutex_lock(&arpack_lock);
+    msc_arpack_lock();
     for (;;) {
         dsaupd_c(&ido, "I", N, "LA", nev, tol, resid, ncv, v, N, iparam,
                  ipntr, workd, workl, lworkl, &info);
@@ -245,7 +226,7 @@ static int top_eigenvectors(const sync_op *o, double *z, msc_err *err)
         if (info != 0)
             rc = arpack_failed(info, "dseupd", iparam[4], N, nev, ncv, err);
     }
-    pthread_mutex_unlock(&arpack_lock);
+    msc_arpack_unlock();
 done:
     free(v);
     free(workd);

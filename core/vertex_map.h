@@ -1,36 +1,48 @@
 /* Per-vertex maps: a sample correspondence between two shapes extended to
  * every vertex (the paper's Fig. 9 shows such full maps, interpolated from
- * the N-hat sample pairs).
+ * the N-hat sample pairs), in two steps.
  *
- * Geodesic-coordinate extension: a vertex v of shape a is described by its
- * geodesic distances to its MSC_VMAP_ANCHORS nearest samples; its image is
- * the vertex of b whose distances to the images of those samples match best
- * (weighted L1, nearer anchors weigh more), found by descent over b's
- * vertex graph from the images of v's three nearest samples. Distances to
- * anchors that surround v fix it on either side of them, so a correct
- * sample map is not turned into a mirrored one. */
+ * 1. Geodesic-coordinate extension: a vertex v of shape a is described by
+ *    its geodesic distances to its MSC_VMAP_ANCHORS nearest samples; its
+ *    image is the vertex of b whose distances to the images of those
+ *    samples match best (weighted L1, nearer anchors weigh more), found by
+ *    descent over b's vertex graph from the images of v's three nearest
+ *    samples. Distances to anchors that surround v fix it on either side of
+ *    them, so a correct sample map is not turned into a mirrored one. Its
+ *    error is about that of the sample map (which maps samples to samples,
+ *    so it cannot be finer than their spacing).
+ * 2. ZoomOut refinement (core/zoomout.h) in the first MSC_VMAP_SPECTRUM
+ *    Laplace-Beltrami eigenfunctions of each shape: not tied to the
+ *    samples, it takes the error on the Sumner poses from about .05 to
+ *    about .025 of sqrt(area) (README). It walks the vertex graph, so it
+ *    keeps the extension's side as well. */
 #ifndef MSC_VERTEX_MAP_H
 #define MSC_VERTEX_MAP_H
 
 #include "error.h"
 #include "mesh.h"
 #include "profile.h"
+#include "spectrum.h"
 
 #define MSC_VMAP_ANCHORS 32
-/* Landmarks added between the samples for the second pass. */
-#define MSC_VMAP_EXTRA 50
+/* Eigenfunctions per shape for the ZoomOut refinement: on the Sumner sets
+ * 100 gained .003 of sqrt(area) over 60 for three times the time. */
+#define MSC_VMAP_SPECTRUM 60
 
 /* ma, mb: the meshes; pa, pb: their profiles computed with keep_fields (the
  * sample distance fields, pa->n_samples x ma->nv). dense: pa->n_samples
- * ints, a bijection, sample i of a -> sample dense[i] of b. out: ma->nv
- * ints, vertex v of a -> vertex out[v] of b, both in file order. A sample
- * vertex maps exactly to its sample's image; a vertex no triangle uses maps
- * to the image of sample 0. O(nv_a * (anchors + descent steps * degree *
- * anchors)) after an O(nf_b) adjacency pass, plus 2 * MSC_VMAP_EXTRA
- * fast-marching sources; the placements run on nthreads (>= 1) threads,
- * the result is the same for any number. */
+ * ints, a bijection, sample i of a -> sample dense[i] of b. sa, sb: the
+ * meshes' spectra (msc_spectrum_compute with MSC_VMAP_SPECTRUM
+ * eigenfunctions), or both NULL for the extension alone (then a sample
+ * vertex maps exactly to its sample's image). out: ma->nv ints, vertex v
+ * of a -> vertex out[v] of b, both in file order; a vertex no triangle
+ * uses maps to the image of sample 0. O(nv_a * (anchors + descent steps *
+ * degree * anchors)) after an O(nf_b) adjacency pass, plus O(nv k^2) per
+ * ZoomOut step; runs on nthreads (>= 1) threads, the result is the same
+ * for any number. */
 int msc_vertex_map(const msc_mesh *ma, const msc_profile *pa,
                    const msc_mesh *mb, const msc_profile *pb, const int *dense,
+                   const msc_spectrum *sa, const msc_spectrum *sb,
                    int nthreads, int *out, msc_err *err);
 
 #endif

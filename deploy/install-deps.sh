@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
-# Installs the Debian packages msc needs to build, test and run (protobuf-
+# Installs the Debian packages msc needs to build, test and run (suitesparse
+# and openblas: the Laplace-Beltrami eigenbases of per-vertex maps; protobuf-
 # compiler, python3-protobuf, python3-numpy: the Python client, build/python;
 # chromium: tests/test_view.sh opens `msc-client view` pages in it, headless).
 # Idempotent: when everything is present it only checks and exits.
 set -eu
 pkgs="build-essential g++ make pkg-config libopenmesh-dev libprotobuf-c-dev
 protobuf-c-compiler libsqlite3-dev libjansson-dev nettle-dev libcmocka-dev
-python3 libarpack2-dev protobuf-compiler python3-protobuf python3-numpy
+python3 libarpack2-dev libsuitesparse-dev libopenblas-dev protobuf-compiler python3-protobuf python3-numpy
 chromium"
 missing=""
 for p in $pkgs; do

@@ -150,10 +150,17 @@ static int compute(mscd_server *srv, const store_job *j,
                    .p = {&pa, &pb}};
     if (!rc)
         rc = msc_parallel_for(2, 2, load_one, &lj, 0, NULL, err);
+    msc_spectrum sa = {0}, sb = {0};
+    if (!rc)
+        rc = msc_spectrum_compute(&ma, MSC_VMAP_SPECTRUM, &sa, err);
+    if (!rc)
+        rc = msc_spectrum_compute(&mb, MSC_VMAP_SPECTRUM, &sb, err);
     if (!rc) {
         sample_map(r, M, from, to, dense);
-        rc = msc_vertex_map(&ma, &pa, &mb, &pb, dense, 2, vm, err);
+        rc = msc_vertex_map(&ma, &pa, &mb, &pb, dense, &sa, &sb, 2, vm, err);
     }
+    msc_spectrum_free(&sa);
+    msc_spectrum_free(&sb);
     for (int v = 0; !rc && v < ma.nv; v++)
         out[v] = (uint32_t)vm[v];
     msc_mesh_free(&ma);

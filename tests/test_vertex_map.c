@@ -1,8 +1,9 @@
 /* Per-vertex maps (core/vertex_map.h) on a synthetic collection with
- * ground truth (same connectivity: vertex v corresponds to vertex v): the
- * error over all vertices stays below 1.2 times the error of the sample map
- * it extends, every entry is in range, samples map as the sample map says,
- * and both directions exist. */
+ * ground truth (same connectivity: vertex v corresponds to vertex v), both
+ * directions of every pair: every entry is in range; the geodesic-coordinate
+ * extension alone maps the samples as the sample map says and stays below
+ * 1.2 times the sample map's error; the ZoomOut refinement (the default)
+ * stays below that too and below the extension it starts from. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -63,6 +64,10 @@ static void test_synthetic_collection(void **state)
     msc_result r;
     assert_int_equal(msc_correspond(meshes, M, &p, 1, 2, NULL, prof, &r, NULL,
                                     &err), MSC_OK);
+    msc_spectrum spec[M];
+    for (int k = 0; k < M; k++)
+        assert_int_equal(msc_spectrum_compute(&meshes[k], MSC_VMAP_SPECTRUM, &spec[k], &err),
+                         MSC_OK);
     int nv = meshes[0].nv, ns = r.n_samples;
     int *out = malloc((size_t)nv * sizeof *out), *dense = malloc((size_t)ns * sizeof *dense);
     int *src = malloc((size_t)nv * sizeof *src), *img = malloc((size_t)nv * sizeof *img);
@@ -81,7 +86,7 @@ static void test_synthetic_collection(void **state)
                     dense[d[i]] = i;
             }
             assert_int_equal(msc_vertex_map(&meshes[k], &prof[k], &meshes[l], &prof[l],
-                                            dense, 2, out, &err), MSC_OK);
+                                            dense, NULL, NULL, 2, out, &err), MSC_OK);
             for (int v = 0; v < nv; v++)
                 assert_true(out[v] >= 0 && out[v] < meshes[l].nv);
             for (int i = 0; i < ns; i++)
@@ -95,18 +100,29 @@ static void test_synthetic_collection(void **state)
                 src[i] = (int)((long long)i * nv / SOURCES);
                 img[i] = out[src[i]];
             }
-            double at_vertices = mean_error(&meshes[l], &prof[l], src, img, SOURCES);
-            print_message("vertex map %d -> %d: error %.4f over vertices, %.4f at the "
-                          "samples\n", k, l, at_vertices, at_samples);
-            assert_true(at_vertices <= 1.2 * at_samples);
+            double extended = mean_error(&meshes[l], &prof[l], src, img, SOURCES);
+            assert_int_equal(msc_vertex_map(&meshes[k], &prof[k], &meshes[l], &prof[l],
+                                            dense, &spec[k], &spec[l], 2, out, &err), MSC_OK);
+            for (int v = 0; v < nv; v++)
+                assert_true(out[v] >= 0 && out[v] < meshes[l].nv);
+            for (int i = 0; i < SOURCES; i++)
+                img[i] = out[src[i]];
+            double refined = mean_error(&meshes[l], &prof[l], src, img, SOURCES);
+            print_message("vertex map %d -> %d: error %.4f refined, %.4f extended, %.4f at "
+                          "the samples\n", k, l, refined, extended, at_samples);
+            assert_true(extended <= 1.2 * at_samples);
+            assert_true(refined <= 1.2 * at_samples);
+            assert_true(refined <= 0.6 * extended);
         }
     free(out);
     free(dense);
     free(src);
     free(img);
     msc_result_free(&r);
-    for (int k = 0; k < M; k++)
+    for (int k = 0; k < M; k++) {
         msc_profile_free(&prof[k]);
+        msc_spectrum_free(&spec[k]);
+    }
     msc_synth_free(&c);
 }
 
@@ -117,8 +133,8 @@ static void test_guards(void **state)
     msc_mesh m = {0};
     msc_profile p = {0};
     int out[1], dense[1] = {0};
-    assert_int_equal(msc_vertex_map(NULL, &p, &m, &p, dense, 1, out, &err), MSC_EINPUT);
-    assert_int_equal(msc_vertex_map(&m, &p, &m, &p, dense, 1, out, &err), MSC_EINPUT);
+    assert_int_equal(msc_vertex_map(NULL, &p, &m, &p, dense, NULL, NULL, 1, out, &err), MSC_EINPUT);
+    assert_int_equal(msc_vertex_map(&m, &p, &m, &p, dense, NULL, NULL, 1, out, &err), MSC_EINPUT);
     assert_non_null(strstr(err.msg, "distance fields"));
 }
 

@@ -1,0 +1,346 @@
+/* Laplace-Beltrami eigenbasis by ARPACK shift-invert Lanczos over a
+ * CHOLMOD factor (spectrum.h). */
+#include "spectrum.h"
+
+#include "arpack_shared.h"
+
+#include <arpack/arpack.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <suitesparse/cholmod.h>
+
+/* sigma of the shift-invert: just below the spectrum (lambda >= 0), so
+ * L - sigma M is positive definite though L is singular; on the unit-area
+ * mesh the first nonzero eigenvalue of a body is about 10 or more, so the
+ * lowest k are the best separated eigenvalues of (L - sigma M)^-1 M. */
+#define SHIFT (-1e-2)
+/* Triangles smaller than this fraction of the total area have no reliable
+ * angles (cot blows up); they carry no area worth keeping either. */
+#define DEGENERATE 1e-14
+/* Lanczos accuracy: eigenvectors good to about 1e-9 relative, far below
+ * what moves a nearest neighbour in a vertex map; tol 0 (machine precision)
+ * took twice the restarts. */
+#define TOL 1e-9
+enum { MAX_RESTARTS = 300 };
+
+/* The system L - sigma M on the used vertices, numbered 0..n-1. */
+typedef struct lb_system {
+    int n;
+    int *compact;     /* nv: used vertex -> 0..n-1, else -1 */
+    double *mass;     /* nv, unit total */
+    cholmod_sparse *A;
+} lb_system;
+
+static double tri_area(const double *a, const double *b, const double *c)
+{
+    double u[3], w[3];
+    for (int i = 0; i < 3; i++) {
+        u[i] = b[i] - a[i];
+        w[i] = c[i] - a[i];
+    }
+    double x = u[1] * w[2] - u[2] * w[1], y = u[2] * w[0] - u[0] * w[2],
+           z = u[0] * w[1] - u[1] * w[0];
+    return 0.5 * sqrt(x * x + y * y + z * z);
+}
+
+/* cot of the angle at l in triangle (i, j, l). */
+static double cot_at(const double *pi, const double *pj, const double *pl)
+{
+    double u[3], w[3];
+    for (int c = 0; c < 3; c++) {
+        u[c] = pi[c] - pl[c];
+        w[c] = pj[c] - pl[c];
+    }
+    double x = u[1] * w[2] - u[2] * w[1], y = u[2] * w[0] - u[0] * w[2],
+           z = u[0] * w[1] - u[1] * w[0];
+    double cross = sqrt(x * x + y * y + z * z);
+    return (u[0] * w[0] + u[1] * w[1] + u[2] * w[2]) / cross;
+}
+
+static int build_system(const msc_mesh *m, lb_system *s, cholmod_common *c,
+                        msc_err *err)
+{
+    const double *p = m->xyz;
+    double total = 0;
+    for (int f = 0; f < m->nf; f++) {
+        const int *t = m->tri + 3 * f;
+        total += tri_area(p + 3 * t[0], p + 3 * t[1], p + 3 * t[2]);
+    }
+    if (!(total > 0) || !isfinite(total))
+        return msc_fail(err, MSC_EINPUT, "spectrum: the mesh has no triangle "
+                        "of positive area");
+    s->compact = malloc((size_t)m->nv * sizeof *s->compact);
+    s->mass = calloc((size_t)m->nv, sizeof *s->mass);
+    double *diag = calloc((size_t)m->nv, sizeof *diag);
+    cholmod_triplet *T = NULL;
+    int rc = MSC_OK;
+    if (!s->compact || !s->mass || !diag) {
+        rc = msc_fail(err, MSC_ENOMEM, "spectrum: out of memory for the "
+                      "Laplacian of %d vertices", m->nv);
+        goto done;
+    }
+    for (int v = 0; v < m->nv; v++)
+        s->compact[v] = -1;
+    for (int f = 0; f < m->nf; f++) {
+        const int *t = m->tri + 3 * f;
+        double a = tri_area(p + 3 * t[0], p + 3 * t[1], p + 3 * t[2]);
+        if (!(a > DEGENERATE * total))
+            continue;
+        for (int k = 0; k < 3; k++) {
+            s->mass[t[k]] += a / (3 * total);
+            s->compact[t[k]] = 0;
+        }
+    }
+    s->n = 0;
+    for (int v = 0; v < m->nv; v++)
+        if (s->compact[v] == 0)
+            s->compact[v] = s->n++;
+    /* stype 1: the upper triangle, duplicates summed */
+    T = cholmod_allocate_triplet((size_t)s->n, (size_t)s->n,
+                                 (size_t)m->nf * 3 + (size_t)s->n, 1,
+                                 CHOLMOD_REAL, c);
+    if (!T) {
+        rc = msc_fail(err, MSC_ENOMEM, "spectrum: out of memory for the "
+                      "Laplacian of %d vertices", m->nv);
+        goto done;
+    }
+    int *ri = T->i, *ci = T->j;
+    double *x = T->x;
+    size_t nz = 0;
+    for (int f = 0; f < m->nf; f++) {
+        const int *t = m->tri + 3 * f;
+        if (!(tri_area(p + 3 * t[0], p + 3 * t[1], p + 3 * t[2]) >
+              DEGENERATE * total))
+            continue;
+        for (int k = 0; k < 3; k++) {
+            int i = t[k], j = t[(k + 1) % 3], l = t[(k + 2) % 3];
+            double w = 0.5 * cot_at(p + 3 * i, p + 3 * j, p + 3 * l);
+            int a = s->compact[i], b = s->compact[j];
+            ri[nz] = a < b ? a : b;
+            ci[nz] = a < b ? b : a;
+            x[nz++] = -w;
+            diag[i] += w;
+            diag[j] += w;
+        }
+    }
+    for (int v = 0; v < m->nv; v++)
+        if (s->compact[v] >= 0) {
+            ri[nz] = ci[nz] = s->compact[v];
+            x[nz++] = diag[v] - SHIFT * s->mass[v];
+        }
+    T->nnz = nz;
+    s->A = cholmod_triplet_to_sparse(T, nz, c);
+    if (!s->A)
+        rc = msc_fail(err, MSC_ENOMEM, "spectrum: out of memory for the "
+                      "Laplacian of %d vertices", m->nv);
+done:
+    cholmod_free_triplet(&T, c);
+    free(diag);
+    return rc;
+}
+
+/* The Lanczos loop: y = (L - sigma M)^-1 M x on ARPACK's request. */
+typedef struct lb_solver {
+    int n;
+    const double *mass_c; /* n: masses by compact index */
+    cholmod_factor *L;
+    cholmod_dense *B, *X, *Y, *E;
+    cholmod_common *c;
+} lb_solver;
+
+static int solve(lb_solver *sv, const double *rhs, double *y)
+{
+    memcpy(sv->B->x, rhs, (size_t)sv->n * sizeof *y);
+    if (!cholmod_solve2(CHOLMOD_A, sv->L, sv->B, NULL, &sv->X, NULL, &sv->Y,
+                        &sv->E, sv->c))
+        return -1;
+    memcpy(y, sv->X->x, (size_t)sv->n * sizeof *y);
+    return 0;
+}
+
+static int lanczos(lb_solver *sv, int k, double *lambda, double *z,
+                   msc_err *err)
+{
+    const int n = sv->n, nev = k;
+    const int ncv = n < 2 * k + 20 ? n : 2 * k + 20;
+    const int lworkl = ncv * (ncv + 8);
+    double *v = malloc((size_t)n * ncv * sizeof *v);
+    double *workd = malloc(3 * (size_t)n * sizeof *workd);
+    double *resid = malloc((size_t)n * sizeof *resid);
+    double *workl = malloc((size_t)lworkl * sizeof *workl);
+    double *mx = malloc((size_t)n * sizeof *mx);
+    a_int *select = malloc((size_t)ncv * sizeof *select);
+    int rc = MSC_OK;
+    if (!v || !workd || !resid || !workl || !mx || !select) {
+        rc = msc_fail(err, MSC_ENOMEM, "spectrum: out of memory for the "
+                      "Lanczos basis (%d x %d doubles)", n, ncv);
+        goto done;
+    }
+    msc_arpack_start_vector(resid, n);
+    a_int iparam[11] = {0}, ipntr[11] = {0};
+    iparam[0] = 1; /* exact shifts */
+    iparam[2] = MAX_RESTARTS;
+    iparam[6] = 3; /* shift-invert, generalized: B = M */
+    a_int ido = 0, info = 1;
+    msc_arpack_lock();
+    for (;;) {
+        dsaupd_c(&ido, "G", n, "LM", nev, TOL, resid, ncv, v, n, iparam, ipntr,
+                 workd, workl, lworkl, &info);
+        double *x = workd + ipntr[0] - 1, *y = workd + ipntr[1] - 1;
+        if (ido == -1) {
+            for (int i = 0; i < n; i++)
+                mx[i] = sv->mass_c[i] * x[i];
+            if (solve(sv, mx, y))
+                break;
+        } else if (ido == 1) {
+            if (solve(sv, workd + ipntr[2] - 1, y))
+                break;
+        } else if (ido == 2) {
+            for (int i = 0; i < n; i++)
+                y[i] = sv->mass_c[i] * x[i];
+        } else {
+            break;
+        }
+    }
+    if (ido == -1 || ido == 1)
+        rc = msc_fail(err, MSC_ENOMEM, "spectrum: the sparse solve failed "
+                      "(CHOLMOD status %d)", sv->c->status);
+    else if (info != 0)
+        rc = msc_fail(err, MSC_EINTERNAL, "spectrum: ARPACK dsaupd failed "
+                      "with info %d (n = %d, k = %d, ncv = %d, %d converged)",
+                      (int)info, n, k, ncv, (int)iparam[4]);
+    else if (iparam[4] < nev)
+        rc = msc_fail(err, MSC_EINTERNAL, "spectrum: ARPACK converged on %d "
+                      "of %d eigenpairs", (int)iparam[4], nev);
+    if (!rc) {
+        dseupd_c(1, "A", select, lambda, z, n, SHIFT, "G", n, "LM", nev, TOL,
+                 resid, ncv, v, n, iparam, ipntr, workd, workl, lworkl, &info);
+        if (info != 0)
+            rc = msc_fail(err, MSC_EINTERNAL, "spectrum: ARPACK dseupd "
+                          "failed with info %d", (int)info);
+    }
+    msc_arpack_unlock();
+done:
+    free(v);
+    free(workd);
+    free(resid);
+    free(workl);
+    free(mx);
+    free(select);
+    return rc;
+}
+
+/* Eigenpairs ascending (dseupd's order is not promised for mode 3), into
+ * out's row-major layout at the original vertex numbers. */
+static int store_sorted(const lb_system *s, int nv, int k, const double *d,
+                        const double *z, msc_spectrum *out, msc_err *err)
+{
+    int *order = malloc((size_t)k * sizeof *order);
+    out->phi = calloc((size_t)nv * k, sizeof *out->phi);
+    out->lambda = malloc((size_t)k * sizeof *out->lambda);
+    if (!order || !out->phi || !out->lambda) {
+        free(order);
+        return msc_fail(err, MSC_ENOMEM, "spectrum: out of memory for %d x "
+                        "%d eigenfunctions", nv, k);
+    }
+    for (int i = 0; i < k; i++) {
+        int j = i;
+        while (j > 0 && d[order[j - 1]] > d[i]) {
+            order[j] = order[j - 1];
+            j--;
+        }
+        order[j] = i;
+    }
+    for (int i = 0; i < k; i++) {
+        out->lambda[i] = d[order[i]];
+        const double *col = z + (size_t)order[i] * s->n;
+        for (int v = 0; v < nv; v++)
+            if (s->compact[v] >= 0)
+                out->phi[(size_t)v * k + i] = col[s->compact[v]];
+    }
+    free(order);
+    return MSC_OK;
+}
+
+int msc_spectrum_compute(const msc_mesh *m, int k, msc_spectrum *out,
+                         msc_err *err)
+{
+    if (!m || !out || k < 1)
+        return msc_fail(err, MSC_EINPUT, "spectrum: need a mesh, an output "
+                        "and k >= 1 (k = %d)", k);
+    memset(out, 0, sizeof *out);
+    cholmod_common c;
+    cholmod_start(&c);
+    c.print = 0; /* errors come back as status codes, not on stderr */
+    c.supernodal = CHOLMOD_SIMPLICIAL;
+    lb_system s = {0};
+    lb_solver sv = {0};
+    double *d = NULL, *z = NULL, *mass_c = NULL;
+    int rc = build_system(m, &s, &c, err);
+    if (!rc && s.n <= k)
+        rc = msc_fail(err, MSC_EINPUT, "spectrum: %d eigenfunctions need more "
+                      "than %d used vertices", k, s.n);
+    if (rc)
+        goto done;
+    d = malloc((size_t)k * sizeof *d);
+    z = malloc((size_t)s.n * k * sizeof *z);
+    mass_c = malloc((size_t)s.n * sizeof *mass_c);
+    sv = (lb_solver){s.n, mass_c, cholmod_analyze(s.A, &c),
+                     cholmod_allocate_dense((size_t)s.n, 1, (size_t)s.n,
+                                            CHOLMOD_REAL, &c),
+                     NULL, NULL, NULL, &c};
+    if (!d || !z || !mass_c || !sv.L || !sv.B) {
+        rc = msc_fail(err, MSC_ENOMEM, "spectrum: out of memory for %d "
+                      "vertices", m->nv);
+        goto done;
+    }
+    for (int v = 0; v < m->nv; v++)
+        if (s.compact[v] >= 0)
+            mass_c[s.compact[v]] = s.mass[v];
+    if (!cholmod_factorize(s.A, sv.L, &c) || c.status != CHOLMOD_OK) {
+        rc = c.status == CHOLMOD_OUT_OF_MEMORY
+                 ? msc_fail(err, MSC_ENOMEM, "spectrum: out of memory for the "
+                            "Cholesky factor of %d vertices", s.n)
+                 : msc_fail(err, MSC_EINTERNAL, "spectrum: the Laplacian is "
+                            "not positive definite after the shift (CHOLMOD "
+                            "status %d); the mesh has degenerate triangles",
+                            c.status);
+        goto done;
+    }
+    rc = lanczos(&sv, k, d, z, err);
+    if (!rc)
+        rc = store_sorted(&s, m->nv, k, d, z, out, err);
+    if (!rc) {
+        out->nv = m->nv;
+        out->k = k;
+        out->mass = s.mass;
+        s.mass = NULL;
+    }
+done:
+    if (rc)
+        msc_spectrum_free(out);
+    cholmod_free_factor(&sv.L, &c);
+    cholmod_free_dense(&sv.B, &c);
+    cholmod_free_dense(&sv.X, &c);
+    cholmod_free_dense(&sv.Y, &c);
+    cholmod_free_dense(&sv.E, &c);
+    cholmod_free_sparse(&s.A, &c);
+    cholmod_finish(&c);
+    free(s.compact);
+    free(s.mass);
+    free(d);
+    free(z);
+    free(mass_c);
+    return rc;
+}
+
+void msc_spectrum_free(msc_spectrum *s)
+{
+    if (!s)
+        return;
+    free(s->phi);
+    free(s->mass);
+    free(s->lambda);
+    memset(s, 0, sizeof *s);
+}
