@@ -18,6 +18,7 @@
 #include "frame.h"
 #include "handlers.h"
 #include "log.h"
+#include "request_decode.h"
 
 /* Connections over the limit still get an answer, up to this many more;
  * their first frame (a hello) is read only up to a small size, so they
@@ -96,9 +97,15 @@ static int answer(conn *c, const uint8_t *buf, uint32_t len, int *hello_done,
     mscd_server *srv = c->srv;
     Msc__ErrorCode first_code = srv->token ? MSC__ERROR_CODE__UNAUTHENTICATED
                                            : MSC__ERROR_CODE__BAD_REQUEST;
-    Msc__Request *req = msc__request__unpack(NULL, len, buf);
+    Msc__Request *req;
+    char why[512];
     int close_after = 0;
-    if (!req) {
+    int rc = request_decode(buf, len, &req, why, sizeof why);
+    if (rc == REQUEST_BAD_STRING) {
+        /* said plainly even before hello: it names a field, nothing more */
+        handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "%s", why);
+        close_after = !*hello_done;
+    } else if (rc) {
         handlers_error(resp, *hello_done ? MSC__ERROR_CODE__BAD_REQUEST
                                          : first_code,
                        "the %u-byte frame is not an msc.Request of protocol "

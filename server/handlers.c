@@ -1,5 +1,7 @@
-/* Request handlers. Everything from the network is checked here before use:
- * digest lengths, names (UTF-8 text without control characters), counts
+/* Request handlers. Every string of a request arrives UTF-8 without NUL
+ * bytes (checked on the wire, request_decode.h), so strlen and printing are
+ * safe here. Everything else from the network is checked here before use:
+ * digest lengths, names (msc_name_ok: no control characters), counts
  * against the limits, parameters with msc_params_check, enum values; mesh
  * bytes by the contained checker (meshcheck.h), never the client's word,
  * and their digest recomputed here. */
@@ -18,6 +20,7 @@
 #include "frame.h"
 #include "log.h"
 #include "pbconv.h"
+#include "text_rules.h"
 
 #define LIST_DEFAULT 100
 #define LIST_MAX 1000
@@ -37,39 +40,6 @@ void handlers_error(Msc__Response *resp, Msc__ErrorCode code,
     e->code = code;
     e->message = strdup(msg);
     resp->error = e;
-}
-
-/* Length of the well-formed UTF-8 sequence starting at s (RFC 3629: no
- * overlong forms, surrogates or code points past U+10FFFF), or 0. JSON
- * writers refuse anything else, so such a name would make results
- * unreadable. */
-static int utf8_len(const unsigned char *s)
-{
-    int n = s[0] < 0x80 ? 1 : (s[0] & 0xe0) == 0xc0 ? 2
-          : (s[0] & 0xf0) == 0xe0 ? 3 : (s[0] & 0xf8) == 0xf0 ? 4 : 0;
-    for (int i = 1; i < n; i++)
-        if ((s[i] & 0xc0) != 0x80)
-            return 0;
-    if ((n == 2 && s[0] < 0xc2) || (s[0] == 0xe0 && s[1] < 0xa0) ||
-        (s[0] == 0xed && s[1] >= 0xa0) || (s[0] == 0xf0 && s[1] < 0x90) ||
-        (s[0] == 0xf4 && s[1] >= 0x90) || s[0] > 0xf4)
-        return 0;
-    return n;
-}
-
-/* A name from the network that goes into messages, logs and JSON. */
-static int name_ok(const char *s)
-{
-    size_t n = strlen(s);
-    if (n == 0 || n >= MSCD_NAME_MAX)
-        return 0;
-    for (const unsigned char *p = (const unsigned char *)s; *p;) {
-        int k = utf8_len(p);
-        if (!k || (k == 1 && (*p < 0x20 || *p == 0x7f)))
-            return 0;
-        p += k;
-    }
-    return 1;
 }
 
 /* proto/README.md: job ids are 1..128 printable ASCII characters without
@@ -265,10 +235,10 @@ static void handle_put_mesh(mscd_server *srv, const Msc__PutMeshRequest *req,
                        "stopping; upload again once it is back");
         return;
     }
-    if (!name_ok(req->name)) {
+    if (!msc_name_ok(req->name)) {
         handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "mesh name: must "
                        "be 1..%d bytes of UTF-8 text without control "
-                       "characters", MSCD_NAME_MAX - 1);
+                       "characters", MSC_NAME_MAX_BYTES);
         return;
     }
     const char *name = req->name;
@@ -356,10 +326,10 @@ static int submit_shapes(mscd_server *srv, const Msc__SubmitRequest *req,
     for (size_t i = 0; !rc && i < M; i++) {
         if (!found[i] && !missing++)
             first = i;
-        if (req->n_names && !name_ok(req->names[i])) {
+        if (req->n_names && !msc_name_ok(req->names[i])) {
             handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "names[%zu]: "
                            "must be 1..%d bytes of UTF-8 text without "
-                           "control characters", i, MSCD_NAME_MAX - 1);
+                           "control characters", i, MSC_NAME_MAX_BYTES);
             rc = -1;
         }
         snprintf(shapes[i].sha256, sizeof shapes[i].sha256, "%s",
@@ -407,10 +377,10 @@ static void handle_submit(mscd_server *srv, const Msc__SubmitRequest *req,
                        M);
         return;
     }
-    if (req->name && !name_ok(req->name)) {
+    if (req->name && !msc_name_ok(req->name)) {
         handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "job name: must "
                        "be 1..%d bytes of UTF-8 text without control "
-                       "characters", MSCD_NAME_MAX - 1);
+                       "characters", MSC_NAME_MAX_BYTES);
         return;
     }
     msc_params p;

@@ -8,9 +8,10 @@
 
 #include "blobs.h"
 #include "pipeline.h"
+#include "text_rules.h"
 
 #define MSCD_JOB_ID_MAX 32
-#define MSCD_NAME_MAX 256 /* names are at most MSCD_NAME_MAX - 1 bytes */
+#define MSCD_NAME_MAX (MSC_NAME_MAX_BYTES + 1) /* a name and its NUL */
 #define MSCD_ERROR_MAX 1024
 
 /* The values of Msc__JobState. */

@@ -13,6 +13,10 @@ usage: mscd_wire.py SCENARIO HOST:PORT [ARGS...]   (exit status 0 = passed)
   hostile FILE...          each file refused by put_mesh, naming the file
   token TOKEN              hello with no, wrong and right token
   busy N                   N connections are served, the next is refused
+  strings JOB              strings with a NUL or invalid UTF-8 refused with
+                           BAD_REQUEST naming the field (JOB: a real job id,
+                           so a cut-short id would be found)
+  token_nul TOKEN          hello with TOKEN + NUL + junk refused, not let in
 """
 import hashlib
 import os
@@ -51,8 +55,8 @@ def request(body_field, body=b""):
     return field_bytes(body_field, body)
 
 
-def hello(version=1, token=None):
-    body = field_varint(1, version) + field_bytes(3, "mscd_wire.py")
+def hello(version=1, token=None, client="mscd_wire.py"):
+    body = field_varint(1, version) + field_bytes(3, client)
     if token is not None:
         body += field_bytes(2, token)
     return request(1, body)
@@ -249,6 +253,16 @@ def scenario_garbage(addr, max_shapes):
     ping_ok(addr, "after truncated frames")
 
 
+def lacking(addr, digest):
+    """True if the daemon says it has not stored digest."""
+    c = greeted(addr)
+    c.send(request(3, field_bytes(1, digest)))
+    hdr = c._read(4)
+    fields = decode(c._read(struct.unpack(">I", hdr)[0]))
+    c.close()
+    return (decode(fields[4][0]).get(1, []) if 4 in fields else []) == [digest]
+
+
 def scenario_hostile(addr, files):
     for path in files:
         name = os.path.basename(path)
@@ -260,15 +274,7 @@ def scenario_hostile(addr, files):
         expect(c.call(PING), OK, "same connection still usable after %s" % name)
         c.close()
         ping_ok(addr, "after " + name)
-        # nothing was stored under its digest
-        c = greeted(addr)
-        digest = hashlib.sha256(data).digest()
-        c.send(request(3, field_bytes(1, digest)))
-        hdr = c._read(4)
-        fields = decode(c._read(struct.unpack(">I", hdr)[0]))
-        lacking = decode(fields[4][0]).get(1, []) if 4 in fields else []
-        check(lacking == [digest], "%s was not stored" % name)
-        c.close()
+        check(lacking(addr, hashlib.sha256(data).digest()), "%s was not stored" % name)
 
 
 def scenario_token(addr, token):
@@ -313,6 +319,78 @@ def scenario_busy(addr, n):
         h.close()
 
 
+def scenario_strings(addr, job):
+    job = job.encode()
+    # Each bad string on its own connection after hello: refused, and the
+    # connection stays usable. (field number of the body, its bytes, field)
+    nul_id = job + b"\x00x"
+    cases = [
+        (6, field_bytes(1, nul_id), "status.job_id", "NUL"),
+        (7, field_bytes(1, nul_id), "fetch.job_id", "NUL"),
+        (8, field_bytes(1, nul_id), "cancel.job_id", "NUL"),
+        (13, field_bytes(1, nul_id), "delete.job_id", "NUL"),
+        (11, field_bytes(1, nul_id) + field_varint(2, 0) + field_varint(3, 1),
+         "vertex_map.job_id", "NUL"),
+        (12, field_bytes(1, nul_id) + field_varint(2, 0), "geometry.job_id", "NUL"),
+        (6, field_bytes(1, job[:-1] + b"\xff"), "status.job_id", "UTF-8"),
+        (6, field_bytes(1, b"j\xc3("), "status.job_id", "UTF-8"),           # cut sequence
+        (6, field_bytes(1, b"j\xc0\xaf"), "status.job_id", "UTF-8"),        # overlong '/'
+        (6, field_bytes(1, b"j\xed\xa0\x80"), "status.job_id", "UTF-8"),   # surrogate
+        (4, field_bytes(1, b"cat.ply\x00/../x") + field_bytes(3, b"ply\n"),
+         "put_mesh.name", "NUL"),
+        (4, field_bytes(1, b"cat\xfe.ply") + field_bytes(3, b"ply\n"),
+         "put_mesh.name", "UTF-8"),
+        (5, field_bytes(1, os.urandom(32)) + field_bytes(1, os.urandom(32)) +
+         field_bytes(2, "a.ply") + field_bytes(2, b"b.ply\x00c"), "submit.names[1]", "NUL"),
+        (5, field_bytes(1, os.urandom(32)) + field_bytes(1, os.urandom(32)) +
+         field_bytes(4, b"run\x00 7"), "submit.name", "NUL"),
+        (5, field_bytes(1, os.urandom(32)) + field_bytes(1, os.urandom(32)) +
+         field_bytes(4, b"run \xf5\x80\x80\x80"), "submit.name", "UTF-8"),  # > U+10FFFF
+    ]
+    c = greeted(addr)
+    for body_field, body, name, kind in cases:
+        r = c.call(request(body_field, body))
+        expect(r, BAD_REQUEST, "%s with %s (%r)" % (name, kind, body[:40]), name)
+        check(r is not None and kind in r[1], "the message says %s: %r" % (kind, r and r[1]))
+    expect(c.call(PING), OK, "ping on the same connection after the bad strings")
+    # the same job id without the junk still works, so the refusals above
+    # were the strings' doing
+    expect(c.call(request(6, field_bytes(1, job))), OK, "status of the job itself")
+    c.close()
+    # a name cut at the NUL was not stored as "cat.ply" either
+    mesh = b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"
+    c = greeted(addr)
+    expect(c.call(put_mesh(b"cat.off\x00/../x", mesh)), BAD_REQUEST,
+           "put_mesh of real bytes under a name with a NUL", "put_mesh.name")
+    c.close()
+    check(lacking(addr, hashlib.sha256(mesh).digest()), "nothing was stored for it")
+    # before hello: refused and closed
+    c = Conn(addr)
+    expect(c.call(hello(client=b"mscd_wire\x00.py")), BAD_REQUEST,
+           "hello with a NUL in its client name", "hello.client")
+    check(c.closed(), "closed after a bad hello")
+    c = Conn(addr)
+    expect(c.call(request(6, field_bytes(1, nul_id))), BAD_REQUEST,
+           "status with a NUL before hello", "status.job_id")
+    check(c.closed(), "closed after it")
+    ping_ok(addr, "after the bad strings")
+
+
+def scenario_token_nul(addr, token):
+    for junk in (b"\x00", b"\x00junk", b"\x00" + token.encode()):
+        c = Conn(addr)
+        expect(c.call(hello(token=token.encode() + junk)), BAD_REQUEST,
+               "hello with the token followed by %r" % junk, "hello.token")
+        check(c.closed(), "closed after it")
+    c = Conn(addr)
+    expect(c.call(hello(token=token.encode()[:-1] + b"\xff")), BAD_REQUEST,
+           "hello with a token that is not UTF-8", "hello.token")
+    c = Conn(addr)
+    expect(c.call(hello(token=token)), OK, "hello with the right token")
+    expect(c.call(PING), OK, "ping after the right token")
+    c.close()
+
+
 def main(argv):
     if len(argv) < 3:
         sys.exit(__doc__)
@@ -325,6 +403,10 @@ def main(argv):
         scenario_token(addr, rest[0])
     elif scenario == "busy":
         scenario_busy(addr, int(rest[0]))
+    elif scenario == "strings":
+        scenario_strings(addr, rest[0])
+    elif scenario == "token_nul":
+        scenario_token_nul(addr, rest[0])
     else:
         sys.exit(__doc__)
     if failures:
