@@ -1,10 +1,16 @@
 /* msc-client: the command line over the client library, for lab pipelines.
  * Job ids and results go to stdout, everything else (progress, errors) to
- * stderr; exit codes say what kind of failure happened (see usage()). */
+ * stderr; exit codes say what kind of failure happened (see usage()).
+ * submit checks its parameters against the library's own limits
+ * (core/profile.h, core/pipeline.h: constants only, nothing of core is
+ * called) so a bad one is refused before anything is uploaded. */
 #include "msc_client.h"
 
 #include "frame.h"
+#include "pipeline.h"
 #include "sha256.h"
+#include "text_rules.h"
+#include "version.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -12,20 +18,25 @@
 #include <getopt.h>
 #include <libgen.h>
 #include <math.h>
+#include <signal.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
 
-#define CLIENT_NAME "msc-client 0.1"
+#define CLIENT_NAME "msc-client " MSC_VERSION
+/* The text of a number macro, so help texts quote the limits themselves. */
+#define TEXT_OF(x) #x
+#define NUMBER_TEXT(x) TEXT_OF(x)
 
 enum exit_code {
     EXIT_OK = 0,
     EXIT_FAILED = 1,  /* job failed or cancelled, or the server refused */
     EXIT_USAGE = 2,   /* bad command line */
     EXIT_CONNECT = 3, /* cannot connect, refused at hello, protocol error */
-    EXIT_INPUT = 4    /* a mesh file is unreadable or refused by the server */
+    EXIT_INPUT = 4,   /* a mesh file is unreadable or refused by the server */
+    EXIT_INTERRUPTED = 130 /* Ctrl-C while waiting: the job runs on (128 + SIGINT) */
 };
 
 typedef struct globals {
@@ -72,6 +83,7 @@ static void usage(FILE *f)
         "  --token-file F      file holding the server's token (default:\n"
         "                      $MSC_TOKEN_FILE, else no token)\n"
         "  --help              this text\n"
+        "  --version           print 'msc-client VERSION'\n"
         "\n"
         "exit codes:\n"
         "  0  success\n"
@@ -82,7 +94,8 @@ static void usage(FILE *f)
         "     server's connection limit), or a protocol error\n"
         "  4  a mesh file is unreadable, or the server refused it (invalid, or\n"
         "     over a limit such as --max-vertices); for transfer, the values\n"
-        "     file is unreadable or has the wrong number of lines\n",
+        "     file is unreadable or has the wrong number of lines\n"
+        "  130  interrupted (Ctrl-C) while waiting for a job, which keeps running\n",
         MSC_CLIENT_DEFAULT_SERVER);
 }
 
@@ -253,6 +266,19 @@ static int read_token(const char *path, char *token)
     return EXIT_OK;
 }
 
+/* Connects to server and says hello with token (may be NULL), printing
+ * nothing; hello (may be NULL) gets the server's answer. */
+static int connect_hello(const char *server, const char *token, msc_client **c,
+                         Msc__HelloResponse **hello, msc_client_err *err)
+{
+    int rc = msc_client_connect(server, MSC_CLIENT_CONNECT_TIMEOUT_MS, c, err);
+    if (!rc && (rc = msc_client_hello(*c, token, CLIENT_NAME, hello, err))) {
+        msc_client_close(*c);
+        *c = NULL;
+    }
+    return rc;
+}
+
 /* Connects and says hello; hello (may be NULL) gets the server's answer. */
 static int open_client(const globals *g, msc_client **c, Msc__HelloResponse **hello)
 {
@@ -263,23 +289,18 @@ static int open_client(const globals *g, msc_client **c, Msc__HelloResponse **he
             return rc;
     }
     msc_client_err err;
-    if (msc_client_connect(g->server, MSC_CLIENT_CONNECT_TIMEOUT_MS, c, &err)) {
+    *c = NULL;
+    if (connect_hello(g->server, g->token_file ? token : NULL, c, hello, &err)) {
         if (err.status == MSC_CLIENT_EINPUT)
             return usage_error(NULL, "%s", err.msg);
-        return report(&err);
-    }
-    if (msc_client_hello(*c, g->token_file ? token : NULL, CLIENT_NAME, hello, &err)) {
-        msc_client_close(*c);
-        *c = NULL;
-        if (err.status == MSC_CLIENT_ESERVER &&
-            err.server_code == MSC__ERROR_CODE__UNAUTHENTICATED)
-            fprintf(stderr, "msc-client: %s (check --token-file or MSC_TOKEN_FILE)\n",
-                    err.msg);
-        else
-            fprintf(stderr, "msc-client: %s\n", err.msg);
+        if (err.status != MSC_CLIENT_ESERVER)
+            return report(&err);
+        fprintf(stderr, "msc-client: %s%s\n", err.msg,
+                err.server_code == MSC__ERROR_CODE__UNAUTHENTICATED
+                    ? " (check --token-file or MSC_TOKEN_FILE)" : "");
         /* Any refusal at hello (token, version, a full server) is one of
          * connecting: a pipeline retries those, not the job. */
-        return err.status == MSC_CLIENT_ESERVER ? EXIT_CONNECT : exit_code(&err);
+        return EXIT_CONNECT;
     }
     return EXIT_OK;
 }
@@ -341,13 +362,76 @@ static void show_progress(void *ctx, const Msc__JobStatus *st)
     fflush(stderr);
 }
 
-static int wait_job(msc_client *c, const char *job)
+/* Set by SIGINT while a job is waited for. */
+static volatile sig_atomic_t interrupted;
+
+static void on_sigint(int sig)
 {
-    progress p = {.tty = isatty(STDERR_FILENO)};
-    msc_client_err err;
-    int rc = msc_client_wait(c, job, 0, show_progress, &p, NULL, &err);
-    if (p.tty && p.shown)
+    (void)sig;
+    interrupted = 1;
+}
+
+/* From here on Ctrl-C ends the wait, not the process, so the job id can be
+ * said. A shell starts background commands with SIGINT ignored, so that a
+ * Ctrl-C meant for the foreground leaves them be; that is kept. */
+static void catch_sigint(void)
+{
+    struct sigaction old, sa = {.sa_handler = on_sigint};
+    sigemptyset(&sa.sa_mask);
+    if (sigaction(SIGINT, NULL, &old) == 0 && old.sa_handler != SIG_IGN)
+        sigaction(SIGINT, &sa, NULL);
+}
+
+/* What a wait needs to get a lost connection back and to show progress. */
+typedef struct waiting {
+    const char *server;
+    const char *token; /* NULL: none */
+    progress p;
+} waiting;
+
+static void wait_progress(void *ctx, const Msc__JobStatus *st)
+{
+    show_progress(&((waiting *)ctx)->p, st);
+}
+
+static void wait_note(void *ctx, const char *text)
+{
+    progress *p = &((waiting *)ctx)->p;
+    if (p->tty && p->shown)
         fputc('\n', stderr);
+    p->shown = 0; /* the progress line starts again */
+    fprintf(stderr, "msc-client: %s\n", text);
+}
+
+static int wait_reconnect(void *ctx, msc_client **c, msc_client_err *err)
+{
+    waiting *w = ctx;
+    return connect_hello(w->server, w->token, c, NULL, err);
+}
+
+/* Waits for job on *c (replaced if the daemon restarts meanwhile). */
+static int wait_job(const globals *g, msc_client **c, const char *job)
+{
+    char token[TOKEN_BUF];
+    if (g->token_file) {
+        int rc = read_token(g->token_file, token);
+        if (rc)
+            return rc;
+    }
+    waiting w = {.server = g->server, .token = g->token_file ? token : NULL,
+                 .p = {.tty = isatty(STDERR_FILENO)}};
+    msc_client_wait_opts o = {.progress = wait_progress, .reconnect = wait_reconnect,
+                              .note = wait_note, .stop = &interrupted, .ctx = &w};
+    msc_client_err err;
+    catch_sigint();
+    int rc = msc_client_wait_job(c, job, &o, NULL, &err);
+    if (w.p.tty && w.p.shown)
+        fputc('\n', stderr);
+    if (rc == MSC_CLIENT_ESTOPPED) {
+        fprintf(stderr, "msc-client: job %s keeps running; cancel it with: msc-client "
+                "cancel %s\n", job, job);
+        return EXIT_INTERRUPTED;
+    }
     return rc ? report(&err) : EXIT_OK;
 }
 
@@ -413,6 +497,64 @@ static int submit_option(void *ctx, int opt, const char *arg)
     default:
         return EXIT_USAGE;
     }
+}
+
+/* Every submit parameter, before anything is read or sent, named as on the
+ * command line, against the library's limits (unset members of o->params
+ * hold the defaults of msc.proto, which the server applies too). paths: the
+ * n MESH files, whose base names become the shapes' names. Returns -1 to go
+ * on, else the exit code of a usage error. */
+static int check_submit(const submit_opts *o, char **paths, size_t n)
+{
+    const Msc__Params *p = &o->params;
+    char why[600] = "";
+    size_t pairs = n * (n - 1) / 2;
+    if (n < 2)
+        snprintf(why, sizeof why, "expects at least 2 MESH files (a collection), not %zu", n);
+    else if (p->extremities < MSC_MIN_EXT || p->extremities > MSC_MAX_EXT)
+        snprintf(why, sizeof why, "--extremities %u: must be %d..%d", p->extremities,
+                 MSC_MIN_EXT, MSC_MAX_EXT);
+    else if (p->samples < p->extremities || p->samples > MSC_MAX_SAMPLES)
+        snprintf(why, sizeof why, "--samples %u: must be %u..%d (at least the %u "
+                 "extremities)", p->samples, p->extremities, MSC_MAX_SAMPLES, p->extremities);
+    else if (p->keep < MSC_MIN_KEEP || p->keep > MSC_MAX_KEEP)
+        snprintf(why, sizeof why, "--keep %u: must be %d..%d", p->keep, MSC_MIN_KEEP,
+                 MSC_MAX_KEEP);
+    else if (p->has_method && p->method == MSC__METHOD__SYNC &&
+             p->variant == MSC__VARIANT__PAPER)
+        snprintf(why, sizeof why, "--method sync does not go with --variant paper (the "
+                 "paper's methods are dp, sequential and exhaustive)");
+    else if (p->has_method && p->method == MSC__METHOD__EXHAUSTIVE &&
+             n > MSC_MAX_EXHAUSTIVE_SHAPES)
+        snprintf(why, sizeof why, "--method exhaustive takes at most %d MESH files, not "
+                 "%zu; use dp for larger collections", MSC_MAX_EXHAUSTIVE_SHAPES, n);
+    else if ((long long)pairs * p->samples > MSC_MAX_RESULT_ENTRIES)
+        snprintf(why, sizeof why, "%zu MESH files with --samples %u: the %zu pairwise maps "
+                 "would exceed %lld entries; use fewer samples or split the collection",
+                 n, p->samples, pairs, MSC_MAX_RESULT_ENTRIES);
+    else if (o->name && !msc_name_ok(o->name))
+        snprintf(why, sizeof why, "--name: must be 1..%d bytes of UTF-8 text without "
+                 "control characters", MSC_NAME_MAX_BYTES);
+    for (size_t i = 0; !why[0] && i < n; i++) {
+        const char *slash = strrchr(paths[i], '/');
+        if (!msc_name_ok(slash ? slash + 1 : paths[i]))
+            snprintf(why, sizeof why, "%.300s: a file name names its shape, so it must be "
+                     "1..%d bytes of UTF-8 text without control characters; rename the "
+                     "file", paths[i], MSC_NAME_MAX_BYTES);
+    }
+    return why[0] ? usage_error("submit", "%s", why) : -1;
+}
+
+/* The collection against the server's own limit (from its hello), before
+ * anything is uploaded. */
+static int check_server_limits(const Msc__HelloResponse *h, size_t n)
+{
+    if (!h->has_max_shapes || n <= h->max_shapes)
+        return -1;
+    char why[200];
+    snprintf(why, sizeof why, "%zu MESH files: this server takes at most %u shapes per job "
+             "(mscd --max-shapes)", n, h->max_shapes);
+    return usage_error("submit", "%s", why);
 }
 
 /* Hashes every file before any network use, so an unreadable file fails
@@ -483,12 +625,13 @@ static int cmd_submit(const globals *g, int argc, char **argv)
         return rc;
     size_t n = (size_t)(argc - optind);
     char **paths = argv + optind;
-    if (n == 0)
-        return usage_error("submit", "%s", "expects at least one MESH file");
+    if ((rc = check_submit(&o, paths, n)) >= 0)
+        return rc;
     uint8_t *digests = malloc(n * MSC_SHA256_LEN);
     unsigned char *lacking = calloc(n, 1);
     const char **names = malloc(n * sizeof *names);
     msc_client *c = NULL;
+    Msc__HelloResponse *hello = NULL;
     char *job = NULL;
     msc_client_err err;
     if (!digests || !lacking || !names) {
@@ -496,7 +639,9 @@ static int cmd_submit(const globals *g, int argc, char **argv)
         rc = EXIT_FAILED;
         goto out;
     }
-    if ((rc = hash_files(paths, n, digests)) || (rc = open_client(g, &c, NULL)))
+    if ((rc = hash_files(paths, n, digests)) || (rc = open_client(g, &c, &hello)))
+        goto out;
+    if ((rc = check_server_limits(hello, n)) >= 0)
         goto out;
     if (msc_client_missing(c, digests, n, lacking, &err)) {
         rc = report(&err);
@@ -514,17 +659,20 @@ static int cmd_submit(const globals *g, int argc, char **argv)
     }
     printf("%s\n", job);
     fflush(stdout);
-    rc = o.wait ? wait_job(c, job) : EXIT_OK;
+    rc = o.wait ? wait_job(g, &c, job) : EXIT_OK;
 out:
     free(job);
     msc_client_close(c);
+    if (hello)
+        msc__hello_response__free_unpacked(hello, NULL);
     free(digests);
     free(lacking);
     free(names);
     return rc;
 }
 
-/* "2024-05-01 12:00:00" in UTC, or "-" for a missing or absurd time. */
+/* "2024-05-01 12:00:00" in UTC, written to buf and returned, or "-" (not
+ * buf: a table's placeholder) for a missing or absurd time. */
 static const char *format_time(int has, double t, char *buf, size_t len)
 {
     if (!has || !isfinite(t) || t < 0 || t > 1e11)
@@ -558,9 +706,20 @@ static void print_status(const Msc__JobStatus *st)
                                     NULL, geodesic, sizeof geodesic),
                msc_client_enum_name(&msc__variant__descriptor, st->params->variant, NULL,
                                     variant, sizeof variant));
-    printf("submitted  %s UTC\n", format_time(st->has_submitted_at, st->submitted_at, buf, sizeof buf));
-    printf("started    %s UTC\n", format_time(st->has_started_at, st->started_at, buf, sizeof buf));
-    printf("finished   %s UTC\n", format_time(st->has_finished_at, st->finished_at, buf, sizeof buf));
+    /* A time that does not apply (not started yet, still running) is left
+     * out rather than shown as a placeholder. */
+    const struct {
+        const char *label;
+        int has;
+        double t;
+    } times[] = {
+        {"submitted", st->has_submitted_at, st->submitted_at},
+        {"started", st->has_started_at, st->started_at},
+        {"finished", st->has_finished_at, st->finished_at},
+    };
+    for (size_t i = 0; i < sizeof times / sizeof times[0]; i++)
+        if (format_time(times[i].has, times[i].t, buf, sizeof buf) == buf)
+            printf("%-10s %s UTC\n", times[i].label, buf);
     if (st->has_profiles_hit || st->has_profiles_computed)
         printf("profiles   %u from cache, %u computed\n", st->profiles_hit,
                st->profiles_computed);
@@ -585,7 +744,7 @@ static int job_command(const globals *g, int argc, char **argv, const char *name
     msc_client_err err;
     Msc__JobStatus *st = NULL;
     if (strcmp(name, "wait") == 0) {
-        rc = wait_job(c, job);
+        rc = wait_job(g, &c, job);
     } else if (strcmp(name, "status") == 0) {
         rc = msc_client_status(c, job, &st, &err) ? report(&err) : EXIT_OK;
         if (st)
@@ -1249,30 +1408,42 @@ static const command commands[] = {
      "collection in the order given, named by the files' base names, and\n"
      "prints the job id alone on stdout.\n"
      "\n"
-     "options (unset ones take the server's defaults):\n"
+     "options (unset ones take the server's defaults; every one is checked\n"
+     "before anything is uploaded, exit 2 if it is out of range):\n"
      "  --name NAME          a name for the job\n"
-     "  --extremities N      extremities per shape, N (default 6)\n"
-     "  --samples N          dense samples per shape, N-hat (default 50)\n"
-     "  --keep R             extremity maps kept per pair, R (default 16)\n"
+     "  --extremities N      extremities per shape, N, "
+     NUMBER_TEXT(MSC_MIN_EXT) ".." NUMBER_TEXT(MSC_MAX_EXT) " (default 6)\n"
+     "  --samples N          dense samples per shape, N-hat, N.." NUMBER_TEXT(MSC_MAX_SAMPLES)
+     " (default 50)\n"
+     "  --keep R             extremity maps kept per pair, R, "
+     NUMBER_TEXT(MSC_MIN_KEEP) ".." NUMBER_TEXT(MSC_MAX_KEEP) " (default 16)\n"
      "  --method M           sync, dp, sequential or exhaustive (default sync;\n"
-     "                       dp with --variant paper)\n"
+     "                       dp with --variant paper; exhaustive: at most\n"
+     "                       " NUMBER_TEXT(MSC_MAX_EXHAUSTIVE_SHAPES) " shapes)\n"
      "  --variant V          refined (default: orientation-checked, refined,\n"
      "                       synchronized maps) or paper (the paper as written;\n"
      "                       with dp, sequential or exhaustive)\n"
      "  --geodesic G         fmm or dijkstra (default fmm)\n"
      "  --wait               then wait for the job, showing progress on stderr;\n"
-     "                       exit 1 if it fails or is cancelled\n"
+     "                       exit 1 if it fails or is cancelled (see 'wait')\n"
      "\n"
      "Each upload is reported on stderr ('msc-client: uploaded FILE: V vertices,\n"
      "F faces'). A mesh the server refuses is reported as\n"
      "'msc-client: FILE: reason' (exit 4).\n"},
     {"status", cmd_status, "status JOB",
      "Prints the job's state, progress, parameters, times (UTC), cache use\n"
-     "and error. Exits 0 whenever the server reported the job.\n"},
+     "and error; lines that do not apply yet (started, finished, cache use)\n"
+     "are left out. Exits 0 whenever the server reported the job.\n"},
     {"wait", cmd_wait, "wait JOB",
      "Polls the job until it ends, showing its progress on stderr (a bar on a\n"
      "terminal, a line per change otherwise). Exits 0 when it is done, 1 when\n"
-     "it failed (the reason on stderr) or was cancelled.\n"},
+     "it failed (the reason on stderr) or was cancelled.\n"
+     "\n"
+     "If the connection is lost (the daemon restarted: its jobs survive), it\n"
+     "says so on stderr and reconnects, waiting 0.25 s, then twice as long\n"
+     "each time up to 5 s, for up to " NUMBER_TEXT(MSC_CLIENT_RECONNECT_S) " s; then exit 3. Ctrl-C\n"
+     "stops waiting, not the job: it prints 'job J keeps running; cancel it\n"
+     "with: msc-client cancel J' and exits 130.\n"},
     {"fetch", cmd_fetch, "fetch JOB [--format json|csv] [-o FILE]\n"
      "       fetch JOB --format vertices --pair K,L [-o FILE]\n"
      "       fetch JOB --format ply -o DIR",
@@ -1354,6 +1525,7 @@ int main(int argc, char **argv)
         {"server", required_argument, NULL, 's'},
         {"token-file", required_argument, NULL, 't'},
         {"help", no_argument, NULL, 'h'},
+        {"version", no_argument, NULL, 'v'},
         {0}};
     globals g = {env("MSC_SERVER"), env("MSC_TOKEN_FILE")};
     if (!g.server)
@@ -1371,6 +1543,9 @@ int main(int argc, char **argv)
             break;
         case 'h':
             usage(stdout);
+            return EXIT_OK;
+        case 'v':
+            printf("%s\n", CLIENT_NAME);
             return EXIT_OK;
         default:
             return option_error(NULL, opt, argv);

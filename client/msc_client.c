@@ -196,6 +196,25 @@ void msc_client_close(msc_client *c)
 
 /* ---- one request, one response ---- */
 
+/* The peer, judged by the 4 bytes where an answer's length should be, when
+ * they announce more than any mscd answer: 4 bytes of text (any, as a
+ * length, is over 500 MB) are another server's greeting or reply, e.g.
+ * "HTTP/1.1 400" or python's "<!DOCTYPE". NULL when they are not text. */
+static const char *peer_said(uint32_t len, char *buf, size_t buflen)
+{
+    char b[5] = {(char)(len >> 24), (char)(len >> 16), (char)(len >> 8), (char)len, 0};
+    for (int i = 0; i < 4; i++)
+        if (!isprint((unsigned char)b[i]) && !isspace((unsigned char)b[i]))
+            return NULL;
+    if (strcmp(b, "HTTP") == 0 || b[0] == '<')
+        return "it answered like HTTP";
+    for (int i = 0; i < 4; i++)
+        if (isspace((unsigned char)b[i]))
+            b[i] = ' ';
+    snprintf(buf, buflen, "it answered with text starting '%s'", b);
+    return buf;
+}
+
 static int frame_fail(msc_client *c, int rc, uint32_t len, const char *what,
                       msc_client_err *err)
 {
@@ -209,11 +228,18 @@ static int frame_fail(msc_client *c, int rc, uint32_t len, const char *what,
         return msc_client_fail(err, MSC_CLIENT_EPROTO,
                                "%s did not answer the %s request within %d s",
                                c->label, what, c->timeout_ms / 1000);
-    case MSC_FRAME_TOO_LARGE:
+    case MSC_FRAME_TOO_LARGE: {
+        char text[64];
+        const char *said = peer_said(len, text, sizeof text);
+        if (said)
+            return msc_client_fail(err, MSC_CLIENT_EPROTO,
+                                   "%s is not an mscd (%s); check --server or "
+                                   "MSC_SERVER", c->label, said);
         return msc_client_fail(err, MSC_CLIENT_EPROTO,
                                "%s announced a %u-byte answer to the %s request, "
-                               "over the client's limit of %u bytes", c->label,
-                               len, what, MSC_DEFAULT_MAX_FRAME);
+                               "over the client's limit of %u bytes (is it an "
+                               "mscd?)", c->label, len, what, MSC_DEFAULT_MAX_FRAME);
+    }
     case MSC_FRAME_NOMEM:
         return msc_client_fail(err, MSC_CLIENT_ENOMEM,
                                "out of memory for a %u-byte answer from %s", len,
@@ -256,7 +282,7 @@ static int read_response(msc_client *c, int timeout_ms, const char *what,
         c->broken = 1;
         return msc_client_fail(err, MSC_CLIENT_EPROTO,
                                "%s answered the %s request with %u bytes that are "
-                               "not an msc Response (is it mscd, protocol %d?)",
+                               "not an msc Response (is it an mscd of protocol %d?)",
                                c->label, what, len, MSC_PROTOCOL_VERSION);
     }
     return MSC_CLIENT_OK;
@@ -598,6 +624,15 @@ int msc_client_put_file(msc_client *c, const char *path, uint8_t *digest,
     return rc;
 }
 
+int msc_client_err_is_connection(const msc_client_err *err)
+{
+    return err->status == MSC_CLIENT_ECONNECT ||
+           err->status == MSC_CLIENT_EPROTO ||
+           (err->status == MSC_CLIENT_ESERVER &&
+            (err->server_code == MSC__ERROR_CODE__SHUTTING_DOWN ||
+             err->server_code == MSC__ERROR_CODE__LIMIT_EXCEEDED));
+}
+
 int msc_client_err_is_file(const msc_client_err *err)
 {
     return err->status == MSC_CLIENT_EINPUT ||
@@ -686,49 +721,6 @@ int msc_client_delete(msc_client *c, const char *job_id, msc_client_err *err)
     if (strcmp(resp->delete_->job_id, job_id) != 0)
         rc = bad_answer(c, err, "delete", "another job's id");
     msc__response__free_unpacked(resp, NULL);
-    return rc;
-}
-
-static int job_final(Msc__JobState s)
-{
-    return s == MSC__JOB_STATE__DONE || s == MSC__JOB_STATE__FAILED ||
-           s == MSC__JOB_STATE__CANCELLED;
-}
-
-int msc_client_wait(msc_client *c, const char *job_id, int poll_ms,
-                    msc_client_progress_fn fn, void *ctx,
-                    Msc__JobStatus **out, msc_client_err *err)
-{
-    if (out)
-        *out = NULL;
-    if (poll_ms <= 0)
-        poll_ms = 250;
-    Msc__JobStatus *st;
-    for (;;) {
-        int rc = msc_client_status(c, job_id, &st, err);
-        if (rc)
-            return rc;
-        if (fn)
-            fn(ctx, st);
-        if (job_final(st->state))
-            break;
-        msc__job_status__free_unpacked(st, NULL);
-        struct timespec ts = {poll_ms / 1000, (poll_ms % 1000) * 1000000L};
-        while (nanosleep(&ts, &ts) < 0 && errno == EINTR)
-            ;
-    }
-    int rc = MSC_CLIENT_OK;
-    if (st->state == MSC__JOB_STATE__FAILED) {
-        char why[400];
-        msc_client_sanitize(st->error ? st->error : "no reason given", why, sizeof why);
-        rc = msc_client_fail(err, MSC_CLIENT_EJOB, "job %s failed: %s", job_id, why);
-    } else if (st->state == MSC__JOB_STATE__CANCELLED) {
-        rc = msc_client_fail(err, MSC_CLIENT_EJOB, "job %s was cancelled", job_id);
-    }
-    if (out)
-        *out = st;
-    else
-        msc__job_status__free_unpacked(st, NULL);
     return rc;
 }
 

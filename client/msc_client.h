@@ -17,6 +17,7 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include <signal.h>
 #include <stdio.h>
 
 #include "msc.pb-c.h"
@@ -36,7 +37,8 @@ enum msc_client_status {
                                 server_code (an Msc__ErrorCode) */
     MSC_CLIENT_EJOB = 4,     /* msc_client_wait: the job FAILED or was CANCELLED */
     MSC_CLIENT_EINPUT = 5,   /* a local argument or file is unusable */
-    MSC_CLIENT_ENOMEM = 6
+    MSC_CLIENT_ENOMEM = 6,
+    MSC_CLIENT_ESTOPPED = 7  /* msc_client_wait_job: the caller's stop flag */
 };
 
 typedef struct msc_client_err {
@@ -88,6 +90,12 @@ int msc_client_put_mesh(msc_client *c, const char *name, Msc__MeshFormat format,
 int msc_client_put_file(msc_client *c, const char *path, uint8_t *digest,
                         Msc__PutMeshResponse **out, msc_client_err *err);
 
+/* 1 when err is about the connection rather than the request: it could
+ * not be made or broke (MSC_CLIENT_ECONNECT, MSC_CLIENT_EPROTO), or the
+ * server is stopping or full (SHUTTING_DOWN, LIMIT_EXCEEDED at hello).
+ * Trying again later on a new connection may work. */
+int msc_client_err_is_connection(const msc_client_err *err);
+
 /* 1 when err (from msc_client_put_file) is about the mesh file itself: it
  * is unreadable or over the frame limit (MSC_CLIENT_EINPUT), or the server
  * refused it (INVALID_MESH, LIMIT_EXCEEDED). */
@@ -111,10 +119,42 @@ typedef void (*msc_client_progress_fn)(void *ctx, const Msc__JobStatus *st);
 
 /* Polls status every poll_ms (<= 0: 250 ms) until the job is final. Returns
  * MSC_CLIENT_OK when DONE, MSC_CLIENT_EJOB (message: the job's error) when
- * FAILED or CANCELLED. out (may be NULL) gets the final status either way. */
+ * FAILED or CANCELLED. out (may be NULL) gets the final status either way.
+ * (msc_client_wait_job with only poll_ms and fn set.) */
 int msc_client_wait(msc_client *c, const char *job_id, int poll_ms,
                     msc_client_progress_fn fn, void *ctx,
                     Msc__JobStatus **out, msc_client_err *err);
+
+/* How msc_client_wait_job waits (wait_job.c). Zero means "not used" for
+ * every member; ctx goes to every callback. */
+#define MSC_CLIENT_RECONNECT_S 180
+typedef struct msc_client_wait_opts {
+    int poll_ms;                     /* <= 0: 250 ms */
+    msc_client_progress_fn progress; /* after every poll */
+    /* A connection lost while waiting (the daemon restarted, or its host
+     * went away: jobs survive a restart) is opened again with reconnect,
+     * backing off from 0.25 s to 5 s, for up to reconnect_s seconds per
+     * outage (<= 0: MSC_CLIENT_RECONNECT_S). NULL: a lost connection ends
+     * the wait. reconnect returns an msc_client_status, *out connected and
+     * greeted on success. */
+    int (*reconnect)(void *ctx, msc_client **out, msc_client_err *err);
+    int reconnect_s;
+    /* What the reconnecting does, a sentence for a person. */
+    void (*note)(void *ctx, const char *text);
+    /* Checked between polls and backoff steps (within 50 ms): once a
+     * signal handler sets it, the wait ends with MSC_CLIENT_ESTOPPED. */
+    volatile sig_atomic_t *stop;
+    void *ctx;
+} msc_client_wait_opts;
+
+/* Waits for job_id on *c as msc_client_wait does, and as o says: across
+ * reconnects (*c is then the new connection, or NULL when reconnecting
+ * failed) and until *o->stop. Returns as msc_client_wait, or
+ * MSC_CLIENT_ESTOPPED, or the error that ended the wait (after a
+ * reconnect budget spent: the last one, saying so). */
+int msc_client_wait_job(msc_client **c, const char *job_id,
+                        const msc_client_wait_opts *o, Msc__JobStatus **out,
+                        msc_client_err *err);
 
 /* The result of a DONE job, already checked by msc_result_check. */
 int msc_client_fetch(msc_client *c, const char *job_id, Msc__Result **out,

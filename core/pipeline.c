@@ -10,14 +10,7 @@
 #include "parallel.h"
 #include "path_impl.h"
 
-/* Stage 3 keeps R paths and prices each append at O(M R^2 N-hat^2) work. */
-#define MAX_KEEP 256
-/* Every pairwise dense map is kept in the result: npairs * n_samples ints. */
 #define MAX_SHAPES 1000
-#define MAX_RESULT_ENTRIES ((long long)1 << 27)
-/* exhaustive visits up to R^(M-1) paths; branch and bound cuts most, but
- * beyond this the worst case is out of reach. */
-#define MAX_EXHAUSTIVE_SHAPES 10
 
 static const char *const variant_names[] = {"refined", "paper"};
 
@@ -69,16 +62,16 @@ void msc_params_default(msc_params *p)
 
 int msc_params_check(const msc_params *p, int M, msc_err *err)
 {
-    if (p->n_ext < 2 || p->n_ext > MSC_MAX_EXT)
-        return msc_fail(err, MSC_EINPUT, "n_ext (N) = %d: must be in 2..%d",
-                        p->n_ext, MSC_MAX_EXT);
+    if (p->n_ext < MSC_MIN_EXT || p->n_ext > MSC_MAX_EXT)
+        return msc_fail(err, MSC_EINPUT, "n_ext (N) = %d: must be in %d..%d",
+                        p->n_ext, MSC_MIN_EXT, MSC_MAX_EXT);
     if (p->n_samples < p->n_ext || p->n_samples > MSC_MAX_SAMPLES)
         return msc_fail(err, MSC_EINPUT, "n_samples (N-hat) = %d: must be in "
                         "n_ext (%d)..%d", p->n_samples, p->n_ext,
                         MSC_MAX_SAMPLES);
-    if (p->keep < 1 || p->keep > MAX_KEEP)
-        return msc_fail(err, MSC_EINPUT, "keep (R) = %d: must be in 1..%d",
-                        p->keep, MAX_KEEP);
+    if (p->keep < MSC_MIN_KEEP || p->keep > MSC_MAX_KEEP)
+        return msc_fail(err, MSC_EINPUT, "keep (R) = %d: must be in %d..%d",
+                        p->keep, MSC_MIN_KEEP, MSC_MAX_KEEP);
     if ((int)p->method < 0 || (int)p->method > MSC_METHOD_SYNC)
         return msc_fail(err, MSC_EINPUT, "unknown method %d (dp, sequential, "
                         "exhaustive or sync)", (int)p->method);
@@ -95,16 +88,16 @@ int msc_params_check(const msc_params *p, int M, msc_err *err)
     if (M < 2 || M > MAX_SHAPES)
         return msc_fail(err, MSC_EINPUT, "%d shapes: a collection needs 2..%d",
                         M, MAX_SHAPES);
-    if ((long long)M * (M - 1) / 2 * p->n_samples > MAX_RESULT_ENTRIES)
+    if ((long long)M * (M - 1) / 2 * p->n_samples > MSC_MAX_RESULT_ENTRIES)
         return msc_fail(err, MSC_ELIMIT, "%d shapes x %d samples: the %d "
                         "pairwise dense maps would exceed %lld entries; use "
                         "fewer samples or split the collection", M,
-                        p->n_samples, M * (M - 1) / 2, MAX_RESULT_ENTRIES);
-    if (p->method == MSC_METHOD_EXHAUSTIVE && M > MAX_EXHAUSTIVE_SHAPES)
+                        p->n_samples, M * (M - 1) / 2, MSC_MAX_RESULT_ENTRIES);
+    if (p->method == MSC_METHOD_EXHAUSTIVE && M > MSC_MAX_EXHAUSTIVE_SHAPES)
         return msc_fail(err, MSC_ELIMIT, "method exhaustive with %d shapes: "
                         "it searches up to R^(M-1) paths and is limited to "
                         "M <= %d; use dp for larger collections", M,
-                        MAX_EXHAUSTIVE_SHAPES);
+                        MSC_MAX_EXHAUSTIVE_SHAPES);
     return MSC_OK;
 }
 

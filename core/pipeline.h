@@ -41,6 +41,17 @@ typedef struct msc_params {
     msc_variant variant;          /* default refined */
 } msc_params;
 
+/* The ranges msc_params_check enforces beyond those of profile.h (N, N-hat),
+ * for anyone who checks parameters before they get here (msc-client). */
+#define MSC_MIN_KEEP 1
+/* Stage 3 keeps R paths and prices each append at O(M R^2 N-hat^2) work. */
+#define MSC_MAX_KEEP 256
+/* exhaustive visits up to R^(M-1) paths; branch and bound cuts most, but
+ * beyond this the worst case is out of reach. */
+#define MSC_MAX_EXHAUSTIVE_SHAPES 10
+/* Every pairwise dense map is kept in the result: npairs * n_samples ints. */
+#define MSC_MAX_RESULT_ENTRIES ((long long)1 << 27)
+
 void msc_params_default(msc_params *p);
 /* Checks ranges; the message names the bad parameter and its allowed range. */
 int msc_params_check(const msc_params *p, int M, msc_err *err);

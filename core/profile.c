@@ -181,9 +181,9 @@ static int read_header(const unsigned char *b, size_t len, msc_profile *out,
     uint32_t n_ext = get_u32(b + 12), n = get_u32(b + 16);
     uint32_t geod = get_u32(b + 20), nv = get_u32(b + 24), nf = get_u32(b + 28);
     uint32_t hf = get_u32(b + 32), oriented = get_u32(b + 36);
-    if (n_ext < 2 || n_ext > MSC_MAX_EXT)
+    if (n_ext < MSC_MIN_EXT || n_ext > MSC_MAX_EXT)
         return msc_fail(err, MSC_EINPUT, "profile image: n_ext %u not in "
-                        "2..%d", n_ext, MSC_MAX_EXT);
+                        "%d..%d", n_ext, MSC_MIN_EXT, MSC_MAX_EXT);
     if (n < n_ext || n > MSC_MAX_SAMPLES)
         return msc_fail(err, MSC_EINPUT, "profile image: n_samples %u not in "
                         "n_ext (%u)..%d", n, n_ext, MSC_MAX_SAMPLES);

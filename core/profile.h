@@ -14,11 +14,12 @@
 
 /* Bump whenever profile contents for the same inputs would change. */
 #define MSC_ALGO_VERSION 3
+#define MSC_MIN_EXT 2
 #define MSC_MAX_EXT 10
 #define MSC_MAX_SAMPLES 2000
 
 typedef struct msc_profile_params {
-    int n_ext;                    /* N, extremities (2..MSC_MAX_EXT) */
+    int n_ext;                    /* N, extremities (MSC_MIN_EXT..MSC_MAX_EXT) */
     int n_samples;                /* N-hat, dense samples (n_ext..MSC_MAX_SAMPLES) */
     msc_geodesic_method geodesic;
     int keep_fields;              /* also keep each sample's distance field

@@ -159,10 +159,10 @@ static int check_params(const msc_mesh *m, const msc_profile_params *p,
 {
     if (!m || !p || m->nv < 1 || m->nf < 1 || !m->xyz || !m->tri)
         return msc_fail(err, MSC_EINPUT, "profile: empty mesh");
-    if (p->n_ext < 2 || p->n_ext > MSC_MAX_EXT)
+    if (p->n_ext < MSC_MIN_EXT || p->n_ext > MSC_MAX_EXT)
         return msc_fail(err, MSC_EINPUT,
-                        "n_ext (N) = %d: must be in 2..%d", p->n_ext,
-                        MSC_MAX_EXT);
+                        "n_ext (N) = %d: must be in %d..%d", p->n_ext,
+                        MSC_MIN_EXT, MSC_MAX_EXT);
     if (p->n_samples < p->n_ext || p->n_samples > MSC_MAX_SAMPLES)
         return msc_fail(err, MSC_EINPUT,
                         "n_samples (N-hat) = %d: must be in n_ext (%d)..%d",

@@ -48,6 +48,7 @@ static const char USAGE[] =
     "  --config F             read `key = value` lines with the option names\n"
     "                         above (without dashes); the command line wins\n"
     "  --help                 this text\n"
+    "  --version              print 'mscd VERSION' and exit\n"
     "\n"
     "Signals: SIGTERM or SIGINT stop accepting, put the running job back in\n"
     "the queue (it resumes from its cached profiles at the next start) and\n"
@@ -94,7 +95,7 @@ static int option_at(int argc, char **argv, int i, char *key, size_t kn,
 }
 
 /* The config file first, then every other option over it. Returns 0, 1 for
- * --help, -1 on an error (printed). */
+ * --help, 2 for --version, -1 on an error (printed). */
 static int parse_args(int argc, char **argv, mscd_config *cfg)
 {
     mscd_config_default(cfg);
@@ -105,6 +106,8 @@ static int parse_args(int argc, char **argv, mscd_config *cfg)
             const char *value = NULL;
             if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h"))
                 return 1;
+            if (!strcmp(argv[i], "--version"))
+                return 2;
             int used = option_at(argc, argv, i, key, sizeof key, &value);
             if (!used) {
                 fprintf(stderr, "mscd: bad argument '%s' (options take a "
@@ -220,11 +223,12 @@ int main(int argc, char **argv)
 
     static mscd_server srv; /* large (paths); static keeps it off the stack */
     int pr = parse_args(argc, argv, &srv.cfg);
-    if (pr) {
-        if (pr > 0)
-            fputs(USAGE, stdout);
+    if (pr == 2)
+        printf("mscd %s\n", MSCD_VERSION);
+    if (pr == 1)
+        fputs(USAGE, stdout);
+    if (pr)
         return pr > 0 ? 0 : 2;
-    }
     mscd_config *cfg = &srv.cfg;
     msc_err err = {0};
     if (cfg->token_file[0] &&

@@ -11,8 +11,9 @@
 #include "meshcheck.h"
 #include "scheduler.h"
 #include "store.h"
+#include "version.h"
 
-#define MSCD_VERSION "0.1.0"
+#define MSCD_VERSION MSC_VERSION
 
 typedef struct mscd_server {
     mscd_config cfg;    /* workers resolved (never 0) */

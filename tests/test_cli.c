@@ -12,6 +12,7 @@
 #include "fake_mscd.h"
 #include "result_fixture.h"
 #include "sha256.h"
+#include "version.h"
 
 #include <dirent.h>
 #include <fcntl.h>
@@ -129,11 +130,16 @@ static void test_usage(void **state)
     run_client(&r, (const char *[]){"submit", "--help", NULL});
     assert_int_equal(r.rc, 0);
     assert_non_null(strstr(r.out, "--extremities N"));
-    assert_non_null(strstr(r.out, "  --samples N          dense samples per shape, N-hat "
-                                  "(default 50)\n"));
+    assert_non_null(strstr(r.out, "  --extremities N      extremities per shape, N, 2..10 "
+                                  "(default 6)\n"));
+    assert_non_null(strstr(r.out, "  --samples N          dense samples per shape, N-hat, "
+                                  "N..2000 (default 50)\n"));
+    assert_non_null(strstr(r.out, "  --keep R             extremity maps kept per pair, R, "
+                                  "1..256 (default 16)\n"));
     assert_non_null(strstr(r.out, "  --method M           sync, dp, sequential or exhaustive "
                                   "(default sync;\n"
-                                  "                       dp with --variant paper)\n"));
+                                  "                       dp with --variant paper; "
+                                  "exhaustive: at most\n"));
     assert_non_null(strstr(r.out, "  --variant V          refined (default: "));
     run_client(&r, (const char *[]){"fetch", "--help", NULL});
     assert_int_equal(r.rc, 0);
@@ -170,6 +176,125 @@ static void test_usage(void **state)
     run_client(&r, (const char *[]){"submit", "--variant", "fancy", "a.ply", NULL});
     assert_string_equal(r.err, "msc-client submit: --variant: 'fancy' is not refined or "
                                "paper\nTry 'msc-client submit --help'.\n");
+}
+
+static void test_version(void **state)
+{
+    (void)state;
+    run r;
+    run_client(&r, (const char *[]){"--version", NULL});
+    assert_int_equal(r.rc, 0);
+    assert_string_equal(r.out, "msc-client " MSC_VERSION "\n");
+    assert_string_equal(r.err, "");
+}
+
+/* Every submit parameter is checked before the files are read or the
+ * server is contacted (nobody listens on addr: trying would be exit 3),
+ * named as on the command line, exit 2. */
+static void test_submit_checked_first(void **state)
+{
+    (void)state;
+    char addr[64], ten[11][16];
+    fake_mscd_refused_addr(addr, sizeof addr);
+    const char *a = write_file("a.ply", "ply\n"), *b = write_file("b.ply", "ply\n");
+    const char *weird = write_file("new\nline.ply", "ply\n");
+    static const struct {
+        const char *args[6];
+        const char *why;
+    } bad[] = {
+        {{"--extremities", "11"}, "--extremities 11: must be 2..10"},
+        {{"--extremities", "1"}, "--extremities 1: must be 2..10"},
+        {{"--samples", "5"}, "--samples 5: must be 6..2000 (at least the 6 extremities)"},
+        {{"--extremities", "9", "--samples", "8"},
+         "--samples 8: must be 9..2000 (at least the 9 extremities)"},
+        {{"--samples", "2001"}, "--samples 2001: must be 6..2000 (at least the 6 extremities)"},
+        {{"--keep", "0"}, "--keep 0: must be 1..256"},
+        {{"--keep", "257"}, "--keep 257: must be 1..256"},
+        {{"--variant", "paper", "--method", "sync"},
+         "--method sync does not go with --variant paper (the paper's methods are dp, "
+         "sequential and exhaustive)"},
+        {{"--name", ""}, "--name: must be 1..255 bytes of UTF-8 text without control "
+                         "characters"},
+        {{"--name", "a\tb"}, "--name: must be 1..255 bytes of UTF-8 text without control "
+                              "characters"},
+        {{"--name", "\xff"}, "--name: must be 1..255 bytes of UTF-8 text without control "
+                              "characters"},
+    };
+    run r;
+    char want[1024];
+    for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+        const char *argv[16] = {"--server", addr, "submit"};
+        size_t n = 3;
+        for (size_t i = 0; bad[k].args[i]; i++)
+            argv[n++] = bad[k].args[i];
+        argv[n++] = a;
+        argv[n++] = b;
+        argv[n] = NULL;
+        run_client(&r, argv);
+        snprintf(want, sizeof want, "msc-client submit: %s\nTry 'msc-client submit "
+                 "--help'.\n", bad[k].why);
+        assert_int_equal(r.rc, 2);
+        assert_string_equal(r.err, want);
+        assert_string_equal(r.out, "");
+    }
+    /* one file is not a collection; exhaustive has a shape limit */
+    run_client(&r, (const char *[]){"--server", addr, "submit", a, NULL});
+    assert_int_equal(r.rc, 2);
+    assert_non_null(strstr(r.err, "expects at least 2 MESH files (a collection), not 1"));
+    const char *argv[20] = {"--server", addr, "submit", "--method", "exhaustive"};
+    for (int i = 0; i < 11; i++) {
+        snprintf(ten[i], sizeof ten[i], "%d.ply", i);
+        argv[5 + i] = ten[i];
+    }
+    run_client(&r, argv);
+    assert_int_equal(r.rc, 2);
+    assert_non_null(strstr(r.err, "--method exhaustive takes at most 10 MESH files, not 11"));
+    run_client(&r, (const char *[]){"--server", addr, "submit", a, weird, NULL});
+    assert_int_equal(r.rc, 2);
+    assert_non_null(strstr(r.err, "a file name names its shape"));
+
+    /* the server's own limit on shapes, from its hello: nothing after it */
+    Msc__HelloResponse h = MSC__HELLO_RESPONSE__INIT;
+    h.protocol_version = 1;
+    h.server = (char *)"mscd test";
+    h.has_max_shapes = 1;
+    h.max_shapes = 2;
+    fake_mscd *f = fake_mscd_new();
+    fake_mscd_body(f, "hello", &h.base);
+    run_on(f, &r, (const char *[]){"submit", a, b, write_file("c.ply", "ply\n"), NULL});
+    assert_int_equal(r.rc, 2);
+    assert_non_null(strstr(r.err, "3 MESH files: this server takes at most 2 shapes per job "
+                                  "(mscd --max-shapes)"));
+    assert_int_equal(fake_mscd_nrequests(f), 1);
+    fake_mscd_free(f);
+}
+
+/* Something else on the port (a web server, ssh) is named as not mscd,
+ * not as a frame of absurd length. */
+static void test_not_mscd(void **state)
+{
+    (void)state;
+    static const struct {
+        const char *answer, *said;
+    } peers[] = {
+        {"HTTP/1.0 400 Bad Request\r\nContent-Length: 0\r\n\r\n", "it answered like HTTP"},
+        {"<!DOCTYPE HTML>\n<html><body>Bad request</body></html>\n", "it answered like HTTP"},
+        {"SSH-2.0-OpenSSH_9.2p1\r\n", "it answered with text starting 'SSH-'"},
+    };
+    for (size_t k = 0; k < sizeof peers / sizeof peers[0]; k++) {
+        fake_mscd *f = fake_mscd_new();
+        fake_mscd_raw(f, peers[k].answer, strlen(peers[k].answer), 1);
+        char addr[64], want[256];
+        fake_mscd_start_tcp(f, addr, sizeof addr);
+        run r;
+        run_client(&r, (const char *[]){"--server", addr, "ping", NULL});
+        fake_mscd_stop(f);
+        fake_mscd_free(f);
+        snprintf(want, sizeof want, "msc-client: %s is not an mscd (%s); check --server or "
+                 "MSC_SERVER\n", addr, peers[k].said);
+        assert_int_equal(r.rc, 3);
+        assert_string_equal(r.err, want);
+    }
 }
 
 static void test_connect_refused(void **state)
@@ -525,6 +650,27 @@ static void test_ping_status_cancel(void **state)
     assert_int_equal(r.rc, 0);
     assert_non_null(strstr(r.out, "job        j-5\n"));
     assert_non_null(strstr(r.out, "state      running path 2/4\n"));
+    /* times it does not have are left out, not shown as "-" */
+    assert_null(strstr(r.out, "-\n"));
+    assert_null(strstr(r.out, "started"));
+    assert_null(strstr(r.out, "finished"));
+
+    f = fake_mscd_new();
+    fake_mscd_hello(f, 1, 0);
+    Msc__JobStatus js = MSC__JOB_STATUS__INIT;
+    js.job_id = (char *)"j-7";
+    js.state = MSC__JOB_STATE__RUNNING;
+    js.has_submitted_at = js.has_started_at = 1;
+    js.submitted_at = 1700000000;
+    js.started_at = 1700000001;
+    fake_mscd_status(f, &js);
+    run_on(f, &r, (const char *[]){"status", "j-7", NULL});
+    fake_mscd_free(f);
+    assert_int_equal(r.rc, 0);
+    assert_non_null(strstr(r.out, "submitted  2023-11-14 22:13:20 UTC\n"
+                                  "started    2023-11-14 22:13:21 UTC\n"));
+    assert_null(strstr(r.out, "-\n"));
+    assert_null(strstr(r.out, "finished"));
 
     f = fake_mscd_new();
     fake_mscd_hello(f, 1, 0);
@@ -571,6 +717,9 @@ int main(int argc, char **argv)
     }
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_usage),
+        cmocka_unit_test(test_version),
+        cmocka_unit_test(test_submit_checked_first),
+        cmocka_unit_test(test_not_mscd),
         cmocka_unit_test(test_connect_refused),
         cmocka_unit_test(test_missing_file_before_network),
         cmocka_unit_test(test_submit_uploads_only_missing),
