@@ -110,4 +110,4 @@ grep -q "127.0.0.1:$port is not an mscd (it answered like HTTP)" "$T/err" ||
     fail "the web server was not named as such: $(cat "$T/err")"
 pass "a web server on the port: $(cat "$T/err")"
 kill "$http"
-wait "$http" 2>/dev/null
+wait "$http" 2>/dev/null || true # its status is that of SIGTERM

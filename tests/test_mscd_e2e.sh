@@ -122,10 +122,11 @@ same_maps "$T/paper.json" "$T/refp.json" || fail "paper job and msc-run disagree
 [ "$(job_field "$T/paper.json" "r['params']['variant'] + ' ' + r['params']['method']")" = "paper dp" ] ||
     fail "paper params: $(job_field "$T/paper.json" "r['params']")"
 "$B/msc-eval" --result "$T/paper.json" "${files[@]}" >"$T/evalp" || fail "paper claims: $(cat "$T/evalp")"
-if client submit --variant paper --method sync "${files[@]}" >/dev/null 2>"$T/badv.err"; then
-    fail "variant paper with method sync was accepted"
-fi
-grep -q "sync is not the paper" "$T/badv.err" || fail "paper+sync: $(cat "$T/badv.err")"
+rc=0
+client submit --variant paper --method sync "${files[@]}" >/dev/null 2>"$T/badv.err" || rc=$?
+[ $rc -eq 2 ] || fail "variant paper with method sync: exit $rc, expected 2 (refused before upload)"
+grep -q -- "--method sync does not go with --variant paper" "$T/badv.err" ||
+    fail "paper+sync: $(cat "$T/badv.err")"
 pass "job $jobp (--variant paper) equals msc-run, claims hold"
 
 # 3b. the same mesh twice in one collection: its profile computed once
@@ -165,11 +166,13 @@ grep -q cancelled "$T/fetch.err" || fail "fetch of a cancelled job: $(cat "$T/fe
 client delete "$queued" >/dev/null || fail "delete of a cancelled job failed"
 pass "cancel of a queued and a running job; a queued job cannot be deleted, a cancelled one can"
 
-# 6. a bad parameter is refused with its name; nothing is queued
-if client submit --extremities 1 "${files[@]}" >/dev/null 2>"$T/bad.err"; then
-    fail "N=1 was accepted"
-fi
-grep -q "n_ext" "$T/bad.err" || fail "no parameter named in: $(cat "$T/bad.err")"
+# 6. a bad parameter is refused with its name as on the command line,
+# before anything is sent (exit 2); nothing is queued
+rc=0
+client submit --extremities 1 "${files[@]}" >/dev/null 2>"$T/bad.err" || rc=$?
+[ $rc -eq 2 ] || fail "N=1: exit $rc, expected 2: $(cat "$T/bad.err")"
+grep -q -- "--extremities 1: must be 2..10" "$T/bad.err" ||
+    fail "no parameter named in: $(cat "$T/bad.err")"
 pass "bad parameter refused: $(cat "$T/bad.err")"
 
 # 7. list, status, cancel of a final job (unchanged, no error)
