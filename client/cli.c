@@ -1234,10 +1234,19 @@ static int cmd_stats(const globals *g, int argc, char **argv)
         {"cache_hits", s->has_cache_hits, s->cache_hits},
         {"cache_misses", s->has_cache_misses, s->cache_misses},
         {"connections", s->has_connections, s->connections},
+        {"bytes_meshes", s->has_bytes_meshes, s->bytes_meshes},
+        {"bytes_profiles", s->has_bytes_profiles, s->bytes_profiles},
+        {"bytes_results", s->has_bytes_results, s->bytes_results},
+        {"bytes_vertex_maps", s->has_bytes_vertex_maps, s->bytes_vertex_maps},
     };
     for (size_t i = 0; i < sizeof counts / sizeof counts[0]; i++)
         if (counts[i].has)
             printf("%-18s %llu\n", counts[i].name, (unsigned long long)counts[i].value);
+    if (s->has_bytes_meshes && s->has_bytes_profiles && s->has_bytes_results &&
+        s->has_bytes_vertex_maps)
+        printf("%-18s %llu\n", "bytes_total",
+               (unsigned long long)(s->bytes_meshes + s->bytes_profiles +
+                                    s->bytes_results + s->bytes_vertex_maps));
     msc__stats_response__free_unpacked(s, NULL);
     return EXIT_OK;
 }

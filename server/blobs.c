@@ -13,7 +13,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-static const char *const AREAS[] = {"blobs", "profiles", "results", "tmp"};
+static const char *const AREAS[] = {"blobs", "profiles", "results",
+                                    "vertexmaps", "tmp"};
 
 void mscd_sha256(const void *data, size_t len,
                  unsigned char digest[MSCD_SHA256_LEN])
@@ -91,6 +92,15 @@ static int lock_dir(const char *data_dir, int *fd, msc_err *err)
                         "stop it or give another --data-dir", data_dir);
     }
     return MSC_OK;
+}
+
+int blobs_lock(const char *data_dir, int *lock_fd, msc_err *err)
+{
+    struct stat st;
+    *lock_fd = -1;
+    if (stat(data_dir, &st) || !S_ISDIR(st.st_mode))
+        return msc_fail(err, MSC_EINPUT, "%s is not a directory", data_dir);
+    return lock_dir(data_dir, lock_fd, err);
 }
 
 int blobs_init(const char *data_dir, int *lock_fd, msc_err *err)
@@ -307,4 +317,123 @@ int blobs_result_path(const char *data_dir, const char *job, char *out,
         return msc_fail(err, MSC_EINPUT, "job id '%.32s...' is too long for "
                         "a file name", job);
     return blobs_path(data_dir, "results", file, 0, out, outlen, err);
+}
+
+int blobs_sha256_file(const char *path, unsigned char digest[MSCD_SHA256_LEN],
+                      long long *size, int *missing, msc_err *err)
+{
+    *size = 0;
+    if (missing)
+        *missing = 0;
+    int fd = open(path, O_RDONLY | O_CLOEXEC);
+    if (fd < 0) {
+        if (missing)
+            *missing = errno == ENOENT;
+        return msc_fail(err, MSC_EINPUT, "cannot open %s: %s", path,
+                        strerror(errno));
+    }
+    struct sha256_ctx c;
+    sha256_init(&c);
+    unsigned char buf[1 << 16]; /* threads here have 8 MiB stacks */
+    long long n = 0;
+    ssize_t r;
+    while ((r = read(fd, buf, sizeof buf)) != 0) {
+        if (r < 0 && errno == EINTR)
+            continue;
+        if (r < 0) {
+            int saved = errno;
+            close(fd);
+            return msc_fail(err, MSC_EINPUT, "cannot read %s: %s", path,
+                            strerror(saved));
+        }
+        sha256_update(&c, (size_t)r, buf);
+        n += r;
+    }
+    close(fd);
+    sha256_digest(&c, MSCD_SHA256_LEN, digest);
+    *size = n;
+    return MSC_OK;
+}
+
+long long blobs_mtime_ns(const struct stat *st)
+{
+    return (long long)st->st_mtim.tv_sec * 1000000000LL + st->st_mtim.tv_nsec;
+}
+
+blob_state blobs_verify(const char *path,
+                        const unsigned char digest[MSCD_SHA256_LEN],
+                        long long size, long long known_mtime_ns,
+                        long long *mtime_ns, char *why, size_t whylen)
+{
+    struct stat st;
+    *mtime_ns = 0;
+    snprintf(why, whylen, "ok");
+    if (stat(path, &st)) {
+        snprintf(why, whylen, "%s", errno == ENOENT ? "the file is missing"
+                                                    : strerror(errno));
+        return BLOB_MISSING;
+    }
+    if (!S_ISREG(st.st_mode)) {
+        snprintf(why, whylen, "not a regular file");
+        return BLOB_DAMAGED;
+    }
+    if (size >= 0 && (long long)st.st_size != size) {
+        snprintf(why, whylen, "%lld bytes on disk, %lld when stored",
+                 (long long)st.st_size, size);
+        return BLOB_DAMAGED;
+    }
+    *mtime_ns = blobs_mtime_ns(&st);
+    if (known_mtime_ns && *mtime_ns == known_mtime_ns)
+        return BLOB_OK;
+    unsigned char got[MSCD_SHA256_LEN];
+    long long n;
+    int missing;
+    msc_err err;
+    if (blobs_sha256_file(path, got, &n, &missing, &err)) {
+        snprintf(why, whylen, "%s", err.msg);
+        return missing ? BLOB_MISSING : BLOB_DAMAGED;
+    }
+    if (memcmp(got, digest, MSCD_SHA256_LEN)) {
+        char hex[MSCD_HEX_LEN + 1];
+        mscd_hex(got, hex);
+        snprintf(why, whylen, "its bytes hash to %.16s..., not to its name",
+                 hex);
+        return BLOB_DAMAGED;
+    }
+    return BLOB_OK;
+}
+
+/* One directory of blobs_walk: dir is DATA/area or one of its shards. */
+static int walk_dir(const char *dir, int depth, blobs_walk_fn fn, void *ctx)
+{
+    DIR *d = opendir(dir);
+    if (!d)
+        return 0; /* an area not made yet holds nothing */
+    struct dirent *e;
+    int rc = 0;
+    while (!rc && (e = readdir(d))) {
+        if (e->d_name[0] == '.')
+            continue;
+        char path[PATH_MAX];
+        struct stat st;
+        if (snprintf(path, sizeof path, "%s/%s", dir, e->d_name) >=
+                (int)sizeof path ||
+            lstat(path, &st))
+            continue;
+        if (depth > 0 && S_ISDIR(st.st_mode))
+            rc = walk_dir(path, depth - 1, fn, ctx);
+        else if (S_ISREG(st.st_mode))
+            rc = fn(ctx, e->d_name, path, &st);
+    }
+    closedir(d);
+    return rc;
+}
+
+int blobs_walk(const char *data_dir, const char *area, int shard,
+               blobs_walk_fn fn, void *ctx)
+{
+    char dir[PATH_MAX];
+    if (snprintf(dir, sizeof dir, "%s/%s", data_dir, area) >= (int)sizeof dir)
+        return 0;
+    return walk_dir(dir, shard ? 1 : 0, fn, ctx);
 }

@@ -7,11 +7,13 @@
  * Layout:  DATA/blobs/ab/ab12...   mesh files by SHA-256 (hex)
  *          DATA/profiles/ab/KEY    cached stage-1 profiles (cache.c)
  *          DATA/results/JOB.pb     packed Msc__Result of a DONE job
+ *          DATA/vertexmaps/JOB-K-L.u32  kept per-vertex maps (vertexmaps.c)
  *          DATA/tmp/               temporaries, emptied at start */
 #ifndef MSCD_BLOBS_H
 #define MSCD_BLOBS_H
 
 #include <stddef.h>
+#include <sys/stat.h>
 
 #include "error.h"
 
@@ -32,6 +34,11 @@ int mscd_unhex(const char *hex, unsigned char digest[MSCD_SHA256_LEN]);
  * second daemon started by mistake fails without touching the first one's
  * files. *lock_fd stays open for the daemon's lifetime. */
 int blobs_init(const char *data_dir, int *lock_fd, msc_err *err);
+
+/* Only takes DATA/lock (which must be in an existing directory), for tools
+ * that work on a stopped daemon's directory (mscd --check): fails, naming
+ * the directory, while a daemon holds it. */
+int blobs_lock(const char *data_dir, int *lock_fd, msc_err *err);
 
 /* DATA/area/name, or DATA/area/<first two chars of name>/name when shard is
  * set. name must be 1..200 characters of [A-Za-z0-9._-] not starting with
@@ -63,5 +70,37 @@ int blobs_read(const char *path, size_t max_len, unsigned char **buf,
                size_t *len, int *missing, msc_err *err);
 
 int blobs_exists(const char *path);
+
+/* SHA-256 of a file's bytes, read in pieces (a mesh may be larger than is
+ * worth holding twice); *size gets its length. A missing file is
+ * MSC_EINPUT with *missing set (may be NULL). */
+int blobs_sha256_file(const char *path, unsigned char digest[MSCD_SHA256_LEN],
+                      long long *size, int *missing, msc_err *err);
+
+/* st_mtim in nanoseconds: what a blob's verification is remembered by. */
+long long blobs_mtime_ns(const struct stat *st);
+
+typedef enum blob_state { BLOB_OK, BLOB_MISSING, BLOB_DAMAGED } blob_state;
+
+/* Is the content-addressed file at path whole? Its size must be `size`
+ * (when size >= 0); its SHA-256 must be digest, hashed only when its mtime
+ * is not known_mtime_ns (the one recorded when it was last verified; 0:
+ * never, so always hash), since rehashing a 100 MB mesh per request would
+ * cost more than the request. *mtime_ns: the file's mtime, to record after
+ * a hash that matched. why: what is wrong, for a damaged or missing file. */
+blob_state blobs_verify(const char *path,
+                        const unsigned char digest[MSCD_SHA256_LEN],
+                        long long size, long long known_mtime_ns,
+                        long long *mtime_ns, char *why, size_t whylen);
+
+/* Calls fn for every regular file of DATA/area (one shard level deep when
+ * shard is set), in directory order; name is the file's name, path its
+ * full path. A nonzero return from fn stops the walk and is returned.
+ * Files whose names start with '.' are skipped. Cost: one readdir and one
+ * stat per file. */
+typedef int (*blobs_walk_fn)(void *ctx, const char *name, const char *path,
+                             const struct stat *st);
+int blobs_walk(const char *data_dir, const char *area, int shard,
+               blobs_walk_fn fn, void *ctx);
 
 #endif

@@ -37,14 +37,58 @@ void cache_close(cache *c)
     free(c);
 }
 
+void cache_profile_name(const char *sha256, int n_ext, int n_samples,
+                        int geodesic, char *out, size_t n)
+{
+    snprintf(out, n, "%s-n%d-s%d-%s-v%d.prof", sha256, n_ext, n_samples,
+             msc_geodesic_name((msc_geodesic_method)geodesic),
+             MSC_ALGO_VERSION);
+}
+
 static int profile_path(const cache *c, const char *sha256,
                         const msc_profile_params *p, char *out, size_t n,
                         msc_err *err)
 {
-    char key[160];
-    snprintf(key, sizeof key, "%s-n%d-s%d-%s-v%d.prof", sha256, p->n_ext,
-             p->n_samples, msc_geodesic_name(p->geodesic), MSC_ALGO_VERSION);
+    char key[CACHE_PROFILE_NAME_MAX];
+    cache_profile_name(sha256, p->n_ext, p->n_samples, p->geodesic, key,
+                       sizeof key);
     return blobs_path(c->data_dir, "profiles", key, 1, out, n, err);
+}
+
+int cache_verify_file(const char *name, const char *path, int *stale,
+                      msc_err *err)
+{
+    *stale = 0;
+    char sha[MSCD_HEX_LEN + 1], want[CACHE_PROFILE_NAME_MAX];
+    unsigned char digest[MSCD_SHA256_LEN];
+    snprintf(sha, sizeof sha, "%s", name);
+    if (strlen(name) <= MSCD_HEX_LEN || name[MSCD_HEX_LEN] != '-' ||
+        mscd_unhex(sha, digest))
+        return msc_fail(err, MSC_EINPUT, "not a profile file name");
+    char tail[32];
+    snprintf(tail, sizeof tail, "-v%d.prof", MSC_ALGO_VERSION);
+    size_t nl = strlen(name), tl = strlen(tail);
+    if (nl < tl || strcmp(name + nl - tl, tail)) {
+        *stale = 1; /* an older algorithm's: never read, only collected */
+        return MSC_OK;
+    }
+    unsigned char *buf;
+    size_t len;
+    int rc = blobs_read(path, MAX_PROFILE_BYTES, &buf, &len, NULL, err);
+    if (rc)
+        return rc;
+    msc_profile prof;
+    rc = msc_profile_deserialize(buf, len, &prof, err);
+    free(buf);
+    if (rc)
+        return rc;
+    cache_profile_name(sha, prof.n_ext, prof.n_samples, prof.geodesic, want,
+                       sizeof want);
+    msc_profile_free(&prof);
+    if (strcmp(want, name))
+        return msc_fail(err, MSC_EINPUT, "holds the profile %s, not the one "
+                        "its name says", want);
+    return MSC_OK;
 }
 
 int cache_get(cache *c, const char *job, const char *sha256,

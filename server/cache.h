@@ -6,6 +6,7 @@
 #ifndef MSCD_CACHE_H
 #define MSCD_CACHE_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "error.h"
@@ -13,6 +14,20 @@
 #include "profile.h"
 
 typedef struct cache cache;
+
+#define CACHE_PROFILE_NAME_MAX 160
+
+/* The file name (under DATA/profiles/<2 hex>/) of the profile of mesh
+ * sha256 for these parameters and this build's MSC_ALGO_VERSION. */
+void cache_profile_name(const char *sha256, int n_ext, int n_samples,
+                        int geodesic, char *out, size_t n);
+
+/* Checks the cached profile file `name` at path (mscd --check): it must
+ * deserialize (the image is checksummed) and hold what its name says.
+ * *stale = 1 (and MSC_OK) for another MSC_ALGO_VERSION's file, which is
+ * never read. */
+int cache_verify_file(const char *name, const char *path, int *stale,
+                      msc_err *err);
 
 int cache_open(const char *data_dir, cache **out, msc_err *err);
 void cache_close(cache *c);

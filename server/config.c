@@ -20,6 +20,7 @@ void mscd_config_default(mscd_config *c)
     c->max_shapes = MSCD_DEFAULT_MAX_SHAPES;
     c->max_connections = MSCD_DEFAULT_MAX_CONNECTIONS;
     c->idle_timeout_s = MSCD_DEFAULT_IDLE_TIMEOUT_S;
+    c->gc_grace_s = MSCD_DEFAULT_GC_GRACE_S;
 }
 
 static int set_int(long long *out, const char *key, const char *value,
@@ -86,6 +87,21 @@ int mscd_config_set(mscd_config *c, const char *key, const char *value,
     if (!strcmp(key, "idle-timeout")) {
         if (!(rc = set_int(&v, key, value, 1, 86400, err)))
             c->idle_timeout_s = (int)v;
+        return rc;
+    }
+    if (!strcmp(key, "keep-days")) {
+        if (!(rc = set_int(&v, key, value, 0, 36500, err)))
+            c->keep_days = (int)v;
+        return rc;
+    }
+    if (!strcmp(key, "max-store-bytes")) {
+        if (!(rc = set_int(&v, key, value, 0, LLONG_MAX, err)))
+            c->max_store_bytes = v;
+        return rc;
+    }
+    if (!strcmp(key, "gc-grace")) {
+        if (!(rc = set_int(&v, key, value, 0, 30 * 86400, err)))
+            c->gc_grace_s = (int)v;
         return rc;
     }
     return msc_fail(err, MSC_EINPUT, "unknown option '%s' (mscd --help lists "

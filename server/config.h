@@ -12,6 +12,10 @@
 #define MSCD_DEFAULT_MAX_SHAPES 1000
 #define MSCD_DEFAULT_MAX_CONNECTIONS 64
 #define MSCD_DEFAULT_IDLE_TIMEOUT_S 300
+/* Nothing younger than this is collected: a mesh uploaded (or confirmed by
+ * `missing`) for a submit that has not come yet, a job just finished and
+ * not yet fetched. An hour covers uploading a large collection. */
+#define MSCD_DEFAULT_GC_GRACE_S 3600
 
 typedef struct mscd_config {
     char listen[256];          /* HOST:PORT */
@@ -24,6 +28,9 @@ typedef struct mscd_config {
     int max_shapes;            /* per job */
     int max_connections;
     int idle_timeout_s;
+    int keep_days;             /* 0: finished jobs are kept until deleted */
+    long long max_store_bytes; /* 0: no limit */
+    int gc_grace_s;
 } mscd_config;
 
 void mscd_config_default(mscd_config *c);

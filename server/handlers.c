@@ -11,6 +11,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "auth.h"
@@ -18,6 +19,7 @@
 #include "frame.h"
 #include "log.h"
 #include "pbconv.h"
+#include "results.h"
 
 #define LIST_DEFAULT 100
 #define LIST_MAX 1000
@@ -145,17 +147,57 @@ static void handle_ping(Msc__Response *resp)
     resp->ping = p;
 }
 
-/* A mesh counts as stored when its row and its blob file both exist. */
+/* A mesh counts as stored when its row exists and its blob is whole: the
+ * recorded size, and the digest when the file changed since it was last
+ * verified (blobs_verify). A damaged copy counts as missing, so the client
+ * uploads it again and put_mesh replaces it; nothing is removed here, a
+ * re-upload may be writing the same path. */
 static int mesh_stored(mscd_server *srv, const char *hex, store_mesh *m,
                        int *found, msc_err *err)
 {
-    char path[PATH_MAX];
+    char path[PATH_MAX], why[256];
+    unsigned char digest[MSCD_SHA256_LEN];
+    long long mtime;
     int rc = store_get_mesh(srv->st, hex, m, found, err);
-    if (!rc && *found &&
-        (blobs_path(srv->cfg.data_dir, "blobs", hex, 1, path, sizeof path,
-                    err) || !blobs_exists(path)))
+    if (rc || !*found)
+        return rc;
+    if (blobs_path(srv->cfg.data_dir, "blobs", hex, 1, path, sizeof path,
+                   err) || mscd_unhex(hex, digest)) {
         *found = 0;
-    return rc;
+        return MSC_OK;
+    }
+    blob_state b = blobs_verify(path, digest, m->bytes, m->mtime_ns, &mtime,
+                                why, sizeof why);
+    if (b != BLOB_OK) {
+        if (b == BLOB_DAMAGED || m->bytes >= 0)
+            mscd_log(NULL, "mesh %.12s (%s): the stored copy is %s: %s; "
+                     "reported missing, so that it is uploaded again", hex,
+                     m->name, b == BLOB_DAMAGED ? "damaged" : "gone", why);
+        *found = 0;
+        return MSC_OK;
+    }
+    msc_err werr;
+    if (mtime != m->mtime_ns &&
+        store_mesh_verified(srv->st, hex, mtime, &werr))
+        mscd_log(NULL, "mesh %.12s: verification not recorded: %s", hex,
+                 werr.msg);
+    return MSC_OK;
+}
+
+/* The client was told these meshes are stored: keep them out of the
+ * collector's reach for its grace period, until its submit comes. */
+static void touch_found(mscd_server *srv, const store_mesh *meshes,
+                        const unsigned char *found, size_t n)
+{
+    const char **hex = malloc((n ? n : 1) * sizeof *hex);
+    int k = 0;
+    for (size_t i = 0; hex && i < n; i++)
+        if (found[i])
+            hex[k++] = meshes[i].sha256;
+    msc_err err;
+    if (hex && store_touch_meshes(srv->st, hex, k, mscd_now(), &err))
+        mscd_log(NULL, "meshes not marked as used: %s", err.msg);
+    free(hex);
 }
 
 /* Checks n digests from the network and looks each up: found[i], and
@@ -209,6 +251,8 @@ static void handle_missing(mscd_server *srv, const Msc__MissingRequest *req,
         handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "out of memory");
     else
         rc = lookup_digests(srv, req->sha256, n, found, meshes, resp);
+    if (!rc)
+        touch_found(srv, meshes, found, n);
     for (size_t i = 0; !rc && i < n; i++) {
         if (found[i])
             continue;
@@ -295,6 +339,8 @@ static void handle_put_mesh(mscd_server *srv, const Msc__PutMeshRequest *req,
         return;
     }
     if (found) {
+        unsigned char yes = 1;
+        touch_found(srv, &sm, &yes, 1);
         put_mesh_reply(resp, digest, sm.vertices, sm.faces);
         return;
     }
@@ -322,13 +368,23 @@ static void handle_put_mesh(mscd_server *srv, const Msc__PutMeshRequest *req,
     sm.vertices = nv;
     sm.faces = nf;
     sm.bytes = (long long)req->data.len;
+    sm.used_at = mscd_now();
+    struct stat st;
     rc = blobs_path(srv->cfg.data_dir, "blobs", hex, 1, path, sizeof path,
                     &err);
+    /* Written over a damaged copy, if any: the rename replaces it whole. */
+    gc_uploads_lock(srv->gc);
     if (!rc)
         rc = blobs_write(srv->cfg.data_dir, path, req->data.data,
                          req->data.len, &err);
-    if (!rc)
+    if (!rc && stat(path, &st))
+        rc = msc_fail(&err, MSC_EINTERNAL, "cannot stat %s after writing "
+                      "it", path);
+    if (!rc) {
+        sm.mtime_ns = blobs_mtime_ns(&st); /* hashed just now: verified */
         rc = store_put_mesh(srv->st, &sm, &err);
+    }
+    gc_uploads_unlock(srv->gc);
     if (rc) {
         mscd_log(NULL, "%s: cannot store mesh %s: %s", peer, name, err.msg);
         handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "%s: cannot store "
@@ -620,6 +676,14 @@ static void handle_stats(mscd_server *srv, Msc__Response *resp)
     s->cache_hits = hits;
     s->cache_misses = misses;
     s->connections = (uint32_t)count_connections(srv);
+    gc_usage u;
+    gc_usage_scan(srv->cfg.data_dir, &u);
+    s->has_bytes_meshes = s->has_bytes_profiles = 1;
+    s->has_bytes_results = s->has_bytes_vertex_maps = 1;
+    s->bytes_meshes = (uint64_t)u.bytes[GC_MESHES];
+    s->bytes_profiles = (uint64_t)u.bytes[GC_PROFILES];
+    s->bytes_results = (uint64_t)u.bytes[GC_RESULTS];
+    s->bytes_vertex_maps = (uint64_t)u.bytes[GC_VERTEX_MAPS];
     resp->body_case = MSC__RESPONSE__BODY_STATS;
     resp->stats = s;
 }
@@ -644,23 +708,15 @@ static Msc__Result *done_result(mscd_server *srv, const char *id,
                        j->error[0] ? j->error : "no reason recorded");
         return NULL;
     }
-    char path[PATH_MAX];
-    unsigned char *buf = NULL;
-    size_t len = 0;
     msc_err err;
     Msc__Result *r = NULL;
-    int buf_ok = !blobs_result_path(srv->cfg.data_dir, j->id, path,
-                                    sizeof path, &err) &&
-                 !blobs_read(path, UINT32_MAX, &buf, &len, NULL, &err);
-    if (buf_ok)
-        r = msc__result__unpack(NULL, len, buf);
-    free(buf);
-    if (!r) {
-        mscd_log(j->id, "stored result unreadable: %s",
-                 buf_ok ? "not an msc.Result (damaged)" : err.msg);
+    if (results_load(srv->cfg.data_dir, j->id, j->result_sha256, &r, NULL,
+                     &err)) {
+        mscd_log(j->id, "stored result unreadable: %s", err.msg);
         handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "the stored result of "
                        "job %s is unreadable; submit the collection again "
-                       "(its profiles are cached)", j->id);
+                       "(its profiles are cached), or stop mscd and run "
+                       "mscd --check --repair to recompute it", j->id);
     }
     return r;
 }
@@ -810,8 +866,8 @@ static void handle_delete(mscd_server *srv, const char *id,
         return;
     }
     msc_err err;
-    int changed = 0;
-    if (store_delete_job(srv->st, j.id, &changed, &err)) {
+    int changed = 0, maps = 0;
+    if (gc_delete_job(srv, j.id, &changed, &maps, &err)) {
         handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "%s", err.msg);
         return;
     }
@@ -820,13 +876,8 @@ static void handle_delete(mscd_server *srv, const char *id,
                        "longer finished; cancel it first", j.id);
         return;
     }
-    /* The record goes first: a crash before the files are gone leaves
-     * only files nothing refers to. */
-    char path[PATH_MAX];
-    if (!blobs_result_path(srv->cfg.data_dir, j.id, path, sizeof path, &err))
-        unlink(path);
-    int maps = vertexmaps_drop(srv, j.id);
     mscd_log(j.id, "deleted, with its result and %d kept vertex maps", maps);
+    gc_wake(srv->gc); /* its meshes and profiles may be unused now */
     Msc__DeleteResponse *d = malloc(sizeof *d);
     char *copy = strdup(j.id);
     if (!d || !copy) {

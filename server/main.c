@@ -13,6 +13,7 @@
 
 #include "auth.h"
 #include "blobs.h"
+#include "check.h"
 #include "conn.h"
 #include "listener.h"
 #include "log.h"
@@ -45,9 +46,26 @@ static const char USAGE[] =
     "                         request, 2..1000 (default 1000)\n"
     "  --max-connections N    concurrent connections (default 64)\n"
     "  --idle-timeout S       close a connection silent this long (default 300)\n"
+    "  --keep-days N          delete finished jobs N days after they finished\n"
+    "                         (default 0: keep them until deleted)\n"
+    "  --max-store-bytes B    keep meshes, profiles, results and vertex maps\n"
+    "                         under B bytes by deleting the oldest finished\n"
+    "                         jobs (default 0: no limit)\n"
+    "  --gc-grace S           collect nothing younger than S seconds: fresh\n"
+    "                         uploads awaiting their submit, jobs just\n"
+    "                         finished (default 3600)\n"
     "  --config F             read `key = value` lines with the option names\n"
     "                         above (without dashes); the command line wins\n"
     "  --help                 this text\n"
+    "\n"
+    "  mscd --check --data-dir DIR [--repair]\n"
+    "                         verify a stopped daemon's DIR: every mesh,\n"
+    "                         profile, result and vertex map against its\n"
+    "                         digest and the database; one line per problem;\n"
+    "                         exit 1 if any, 0 if none. --repair drops what is\n"
+    "                         damaged: meshes are uploaded again by the next\n"
+    "                         submit, profiles and vertex maps recomputed,\n"
+    "                         jobs with a damaged result queued again.\n"
     "\n"
     "Signals: SIGTERM or SIGINT stop accepting, put the running job back in\n"
     "the queue (it resumes from its cached profiles at the next start) and\n"
@@ -55,7 +73,7 @@ static const char USAGE[] =
     "next start. Logs: one line per event on stderr: UTC time, the job id (or\n"
     "'-'), what happened.\n"
     "Exit status: 0 after a clean stop, 1 on a runtime failure, 2 on a usage\n"
-    "or configuration error.\n";
+    "or configuration error (also --check on a directory a daemon holds).\n";
 
 static int wake_pipe[2] = {-1, -1};
 
@@ -91,6 +109,23 @@ static int option_at(int argc, char **argv, int i, char *key, size_t kn,
         return 0;
     *value = argv[i + 1];
     return 2;
+}
+
+/* Removes the options that take no value (--check, --repair) from argv,
+ * setting their flags; returns the new argc. */
+static int take_flags(int argc, char **argv, int *check, int *repair)
+{
+    int k = 1;
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--check"))
+            *check = 1;
+        else if (!strcmp(argv[i], "--repair"))
+            *repair = 1;
+        else
+            argv[k++] = argv[i];
+    }
+    argv[k] = NULL;
+    return k;
 }
 
 /* The config file first, then every other option over it. Returns 0, 1 for
@@ -159,6 +194,13 @@ static int install_signals(msc_err *err)
     return MSC_OK;
 }
 
+/* After each job: results grow the store, and the budget may be spent. */
+static void job_ended(void *ctx)
+{
+    mscd_server *srv = ctx;
+    gc_wake(srv->gc);
+}
+
 /* Opens everything under the data directory and starts the scheduler. */
 static int open_server(mscd_server *srv, msc_err *err)
 {
@@ -186,9 +228,12 @@ static int open_server(mscd_server *srv, msc_err *err)
                            &srv->mc, err);
     if (!rc)
         rc = conn_init(srv, err);
+    if (!rc)
+        rc = gc_start(srv, &srv->gc, err);
     scheduler_config sc = {.st = srv->st, .ca = srv->ca,
                            .data_dir = cfg->data_dir, .workers = cfg->workers,
-                           .max_vertices = cfg->max_vertices};
+                           .max_vertices = cfg->max_vertices,
+                           .job_ended = job_ended, .job_ended_ctx = srv};
     if (!rc)
         rc = scheduler_start(&sc, &srv->sch, err);
     return rc;
@@ -207,6 +252,7 @@ static void stop_server(mscd_server *srv)
         return;
     }
     scheduler_free(srv->sch);
+    gc_free(srv->gc);
     conn_fini(srv);
     store_close(srv->st);
     cache_close(srv->ca);
@@ -219,7 +265,16 @@ int main(int argc, char **argv)
         return meshcheck_child_main(argc, argv);
 
     static mscd_server srv; /* large (paths); static keeps it off the stack */
+    int check = 0, repair = 0;
+    argc = take_flags(argc, argv, &check, &repair);
+    if (repair && !check) {
+        fprintf(stderr, "mscd: --repair goes with --check (mscd --check "
+                "--repair --data-dir DIR)\n");
+        return 2;
+    }
     int pr = parse_args(argc, argv, &srv.cfg);
+    if (!pr && check)
+        return check_main(srv.cfg.data_dir, repair);
     if (pr) {
         if (pr > 0)
             fputs(USAGE, stdout);

@@ -8,6 +8,7 @@
 
 #include "cache.h"
 #include "config.h"
+#include "gc.h"
 #include "meshcheck.h"
 #include "scheduler.h"
 #include "store.h"
@@ -21,6 +22,7 @@ typedef struct mscd_server {
     cache *ca;
     meshcheck *mc;
     scheduler *sch;
+    gc *gc;
     double started_at;  /* Unix seconds */
     atomic_int stopping; /* set at SIGTERM: no new uploads or jobs */
 

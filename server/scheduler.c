@@ -158,11 +158,19 @@ static int save_result(job_run *r, const msc_result *res, const msc_timing *t,
                                err);
     if (!rc)
         rc = blobs_write(r->s->data_dir, path, buf, len, err);
+    /* The digest lets fetch and mscd --check tell a damaged result file
+     * from a whole one. */
+    unsigned char digest[MSCD_SHA256_LEN];
+    char hex[MSCD_HEX_LEN + 1];
+    if (!rc) {
+        mscd_sha256(buf, len, digest);
+        mscd_hex(digest, hex);
+    }
     free(buf);
     int changed = 0;
     if (!rc)
         rc = store_finish_job(r->s->cfg.st, r->job->id, hits, M - hits, t,
-                              mscd_now(), &changed, err);
+                              hex, mscd_now(), &changed, err);
     if (!rc && !changed) {
         unlink(path); /* cancelled while the last stage ran */
         mscd_log(r->job->id, "finished after it was cancelled; result "
@@ -312,6 +320,8 @@ static void *scheduler_main(void *arg)
         run_job(s, id);
         pthread_mutex_lock(&s->mu);
         s->running[0] = 0;
+        if (s->cfg.job_ended)
+            s->cfg.job_ended(s->cfg.job_ended_ctx);
     }
     pthread_mutex_unlock(&s->mu);
     return NULL;

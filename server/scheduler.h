@@ -19,6 +19,11 @@ typedef struct scheduler_config {
     const char *data_dir;
     int workers;      /* >= 1 */
     int max_vertices; /* for reading stored meshes */
+    /* Called (may be NULL) on the scheduler thread after each job ends,
+     * with the scheduler's lock held: must not block (the garbage
+     * collector only wakes its thread). */
+    void (*job_ended)(void *ctx);
+    void *job_ended_ctx;
 } scheduler_config;
 
 int scheduler_start(const scheduler_config *cfg, scheduler **out,

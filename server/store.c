@@ -14,13 +14,14 @@ struct store {
     pthread_mutex_t mu;
 };
 
-#define SCHEMA_VERSION 2
+#define SCHEMA_VERSION 3
 
 static const char SCHEMA[] =
     "CREATE TABLE IF NOT EXISTS meshes("
     " sha256 TEXT PRIMARY KEY, name TEXT NOT NULL, format INTEGER NOT NULL,"
     " vertices INTEGER NOT NULL, faces INTEGER NOT NULL,"
-    " bytes INTEGER NOT NULL);"
+    " bytes INTEGER NOT NULL, mtime_ns INTEGER NOT NULL DEFAULT 0,"
+    " used_at REAL NOT NULL DEFAULT 0);"
     "CREATE TABLE IF NOT EXISTS jobs("
     " seq INTEGER PRIMARY KEY AUTOINCREMENT, id TEXT UNIQUE, name TEXT,"
     " state INTEGER NOT NULL, n_ext INTEGER NOT NULL,"
@@ -32,23 +33,36 @@ static const char SCHEMA[] =
     " profiles_hit INTEGER NOT NULL DEFAULT 0,"
     " profiles_computed INTEGER NOT NULL DEFAULT 0,"
     " t_profile REAL NOT NULL DEFAULT 0, t_graph REAL NOT NULL DEFAULT 0,"
-    " t_path REAL NOT NULL DEFAULT 0, variant INTEGER NOT NULL DEFAULT 0);"
+    " t_path REAL NOT NULL DEFAULT 0, variant INTEGER NOT NULL DEFAULT 0,"
+    " result_sha256 TEXT);"
     "CREATE INDEX IF NOT EXISTS jobs_by_state ON jobs(state, seq);"
     "CREATE TABLE IF NOT EXISTS job_shapes("
     " job TEXT NOT NULL REFERENCES jobs(id),"
     " idx INTEGER NOT NULL,"
     " sha256 TEXT NOT NULL REFERENCES meshes(sha256),"
-    " name TEXT NOT NULL, PRIMARY KEY(job, idx));";
+    " name TEXT NOT NULL, PRIMARY KEY(job, idx));"
+    "CREATE INDEX IF NOT EXISTS job_shapes_by_mesh ON job_shapes(sha256);";
 
 static const char JOB_COLS[] =
     "id, name, state, n_ext, n_samples, keep, method, geodesic, shapes,"
     " stage, done, total, error, submitted, started, finished,"
-    " profiles_hit, profiles_computed, t_profile, t_graph, t_path, variant";
+    " profiles_hit, profiles_computed, t_profile, t_graph, t_path, variant,"
+    " result_sha256";
 
 /* Schema 1 had no variant: its jobs ran before variants existed, closest to
  * today's paper variant. */
 static const char MIGRATE_1_2[] =
     "ALTER TABLE jobs ADD COLUMN variant INTEGER NOT NULL DEFAULT 1;";
+
+/* Schema 3 remembers when a mesh blob was last verified (its mtime then) and
+ * used (the garbage collector's grace period), and each result's digest.
+ * Meshes of an older store count as used at the upgrade and as never
+ * verified, so each is hashed once. */
+static const char MIGRATE_2_3[] =
+    "ALTER TABLE meshes ADD COLUMN mtime_ns INTEGER NOT NULL DEFAULT 0;"
+    "ALTER TABLE meshes ADD COLUMN used_at REAL NOT NULL DEFAULT 0;"
+    "UPDATE meshes SET used_at = CAST(strftime('%s', 'now') AS REAL);"
+    "ALTER TABLE jobs ADD COLUMN result_sha256 TEXT;";
 
 static int db_fail(store *s, msc_err *err, const char *what)
 {
@@ -202,6 +216,10 @@ int store_open(const char *path, store **out, msc_err *err)
     if (!rc) {
         if (v == 1) {
             rc = exec(s, MIGRATE_1_2, err);
+            v = 2;
+        }
+        if (!rc && v == 2) {
+            rc = exec(s, MIGRATE_2_3, err);
             v = 0; /* then stamp the current version */
         }
         if (!rc && v == 0) {
@@ -209,7 +227,7 @@ int store_open(const char *path, store **out, msc_err *err)
             snprintf(sql, sizeof sql, "PRAGMA user_version=%d",
                      SCHEMA_VERSION);
             rc = exec(s, sql, err);
-        } else if (v != SCHEMA_VERSION) {
+        } else if (!rc && v != SCHEMA_VERSION) {
             rc = msc_fail(err, MSC_EINPUT, "database %s has schema version "
                           "%d; this mscd knows version %d", path, v,
                           SCHEMA_VERSION);
@@ -294,6 +312,7 @@ static void read_job(sqlite3_stmt *st, void *row)
     j->timing.profile_s = sqlite3_column_double(st, 18);
     j->timing.graph_s = sqlite3_column_double(st, 19);
     j->timing.path_s = sqlite3_column_double(st, 20);
+    text_col(st, 22, j->result_sha256, sizeof j->result_sha256);
 }
 
 /* The jobs of "SELECT JOB_COLS FROM jobs tail" (a bound to tail's '?');
@@ -343,23 +362,33 @@ int store_requeue_interrupted(store *s, store_job **jobs, int *n,
     return rc;
 }
 
+#define MESH_COLS "sha256, name, format, vertices, faces, bytes, mtime_ns," \
+                  " used_at"
+
+static void read_mesh(sqlite3_stmt *st, void *row)
+{
+    store_mesh *m = row;
+    memset(m, 0, sizeof *m);
+    text_col(st, 0, m->sha256, sizeof m->sha256);
+    text_col(st, 1, m->name, sizeof m->name);
+    m->format = sqlite3_column_int(st, 2);
+    m->vertices = sqlite3_column_int(st, 3);
+    m->faces = sqlite3_column_int(st, 4);
+    m->bytes = sqlite3_column_int64(st, 5);
+    m->mtime_ns = sqlite3_column_int64(st, 6);
+    m->used_at = sqlite3_column_double(st, 7);
+}
+
 int store_get_mesh(store *s, const char *sha256, store_mesh *out, int *found,
                    msc_err *err)
 {
     const sql_arg a[] = {arg_text(sha256)};
     sqlite3_stmt *st;
     pthread_mutex_lock(&s->mu);
-    int rc = query_row(s, "SELECT name, format, vertices, faces, bytes FROM"
-                       " meshes WHERE sha256=?", a, 1, &st, found,
-                       "read mesh", err);
-    if (*found) {
-        snprintf(out->sha256, sizeof out->sha256, "%s", sha256);
-        text_col(st, 0, out->name, sizeof out->name);
-        out->format = sqlite3_column_int(st, 1);
-        out->vertices = sqlite3_column_int(st, 2);
-        out->faces = sqlite3_column_int(st, 3);
-        out->bytes = sqlite3_column_int64(st, 4);
-    }
+    int rc = query_row(s, "SELECT " MESH_COLS " FROM meshes WHERE sha256=?",
+                       a, 1, &st, found, "read mesh", err);
+    if (*found)
+        read_mesh(st, out);
     sqlite3_finalize(st);
     pthread_mutex_unlock(&s->mu);
     return rc;
@@ -369,10 +398,16 @@ int store_put_mesh(store *s, const store_mesh *m, msc_err *err)
 {
     const sql_arg a[] = {arg_text(m->sha256), arg_text(m->name),
                          arg_int(m->format), arg_int(m->vertices),
-                         arg_int(m->faces), arg_int(m->bytes)};
-    return write_locked(s, "INSERT OR IGNORE INTO meshes(sha256, name,"
-                        " format, vertices, faces, bytes)"
-                        " VALUES(?,?,?,?,?,?)", a, sizeof a / sizeof *a,
+                         arg_int(m->faces), arg_int(m->bytes),
+                         arg_int(m->mtime_ns), arg_real(m->used_at)};
+    /* A re-upload repairs a damaged copy: the first name and format stay,
+     * the file's size and mtime are the new ones. */
+    return write_locked(s, "INSERT INTO meshes(sha256, name, format,"
+                        " vertices, faces, bytes, mtime_ns, used_at)"
+                        " VALUES(?,?,?,?,?,?,?,?) ON CONFLICT(sha256) DO"
+                        " UPDATE SET bytes=excluded.bytes,"
+                        " mtime_ns=excluded.mtime_ns,"
+                        " used_at=excluded.used_at", a, sizeof a / sizeof *a,
                         NULL, err);
 }
 
@@ -575,16 +610,17 @@ int store_set_progress(store *s, const char *id, int stage, int done,
 }
 
 int store_finish_job(store *s, const char *id, int profiles_hit,
-                     int profiles_computed, const msc_timing *t, double now,
-                     int *changed, msc_err *err)
+                     int profiles_computed, const msc_timing *t,
+                     const char *result_sha256, double now, int *changed,
+                     msc_err *err)
 {
     const sql_arg a[] = {arg_real(now), arg_int(profiles_hit),
                          arg_int(profiles_computed), arg_real(t->profile_s),
                          arg_real(t->graph_s), arg_real(t->path_s),
-                         arg_text(id)};
+                         arg_text(result_sha256), arg_text(id)};
     return write_locked(s, "UPDATE jobs SET state=2, finished=?,"
                         " profiles_hit=?, profiles_computed=?, t_profile=?,"
-                        " t_graph=?, t_path=?, error=NULL"
+                        " t_graph=?, t_path=?, error=NULL, result_sha256=?"
                         " WHERE id=? AND state=1", a, sizeof a / sizeof *a,
                         changed, err);
 }
@@ -611,4 +647,211 @@ int store_cancel_queued(store *s, const char *id, double now, int *changed,
     return write_locked(s, "UPDATE jobs SET state=4, finished=?,"
                         " error='cancelled before it started'"
                         " WHERE id=? AND state=0", a, 2, changed, err);
+}
+
+int store_mesh_verified(store *s, const char *sha256, long long mtime_ns,
+                        msc_err *err)
+{
+    const sql_arg a[] = {arg_int(mtime_ns), arg_text(sha256)};
+    return write_locked(s, "UPDATE meshes SET mtime_ns=? WHERE sha256=?", a,
+                        2, NULL, err);
+}
+
+int store_touch_meshes(store *s, const char *const *sha256, int n, double now,
+                       msc_err *err)
+{
+    if (n <= 0)
+        return MSC_OK;
+    pthread_mutex_lock(&s->mu);
+    /* one transaction: one fsync for the whole collection */
+    int rc = exec(s, "BEGIN IMMEDIATE", err);
+    if (!rc) {
+        for (int i = 0; !rc && i < n; i++) {
+            const sql_arg a[] = {arg_real(now), arg_text(sha256[i])};
+            rc = write_args(s, "UPDATE meshes SET used_at=? WHERE sha256=?",
+                            a, 2, NULL, err);
+        }
+        rc = end_transaction(s, rc, err);
+    }
+    pthread_mutex_unlock(&s->mu);
+    return rc;
+}
+
+int store_list_meshes(store *s, const char *tail, double used_before,
+                      store_mesh **meshes, int *n, msc_err *err)
+{
+    *meshes = NULL;
+    *n = 0;
+    char sql[512];
+    snprintf(sql, sizeof sql, "SELECT " MESH_COLS " FROM meshes %s", tail);
+    const sql_arg a[] = {arg_real(used_before)};
+    sqlite3_stmt *st;
+    void *rows = NULL;
+    pthread_mutex_lock(&s->mu);
+    int rc = prep(s, sql, a, strchr(tail, '?') ? 1 : 0, &st, err);
+    if (!rc)
+        rc = collect(s, st, sizeof **meshes, read_mesh, &rows, n,
+                     "read meshes", err);
+    pthread_mutex_unlock(&s->mu);
+    *meshes = rows;
+    return rc;
+}
+
+int store_all_meshes(store *s, store_mesh **meshes, int *n, msc_err *err)
+{
+    return store_list_meshes(s, "ORDER BY sha256", 0, meshes, n, err);
+}
+
+/* No job of any state refers to the mesh: what the garbage collector may
+ * take. The index job_shapes_by_mesh makes each test one lookup. */
+#define MESH_UNUSED "NOT EXISTS (SELECT 1 FROM job_shapes js" \
+                    " WHERE js.sha256 = meshes.sha256)"
+
+int store_unused_meshes(store *s, double used_before, store_mesh **meshes,
+                        int *n, msc_err *err)
+{
+    return store_list_meshes(s, "WHERE used_at < ? AND " MESH_UNUSED
+                             " ORDER BY sha256", used_before, meshes, n, err);
+}
+
+int store_drop_unused_mesh(store *s, const char *sha256, double used_before,
+                           int *changed, msc_err *err)
+{
+    const sql_arg a[] = {arg_text(sha256), arg_real(used_before)};
+    return write_locked(s, "DELETE FROM meshes WHERE sha256=? AND used_at < ?"
+                        " AND " MESH_UNUSED, a, 2, changed, err);
+}
+
+int store_mesh_users(store *s, const char *sha256, int *active, int *final,
+                     msc_err *err)
+{
+    const sql_arg a[] = {arg_text(sha256)};
+    sqlite3_stmt *st;
+    int found;
+    *active = *final = 0;
+    pthread_mutex_lock(&s->mu);
+    int rc = query_row(s, "SELECT COUNT(DISTINCT CASE WHEN j.state < 2 THEN"
+                       " j.id END), COUNT(DISTINCT CASE WHEN j.state >= 2"
+                       " THEN j.id END) FROM job_shapes js JOIN jobs j"
+                       " ON j.id = js.job WHERE js.sha256=?", a, 1, &st,
+                       &found, "count mesh users", err);
+    if (found) {
+        *active = sqlite3_column_int(st, 0);
+        *final = sqlite3_column_int(st, 1);
+    }
+    sqlite3_finalize(st);
+    pthread_mutex_unlock(&s->mu);
+    return rc;
+}
+
+int store_fail_jobs_needing(store *s, const char *sha256, const char *error,
+                            double now, int *changed, msc_err *err)
+{
+    const sql_arg a[] = {arg_text(error), arg_real(now), arg_text(sha256)};
+    return write_locked(s, "UPDATE jobs SET state=3, error=?, finished=?"
+                        " WHERE state < 2 AND id IN (SELECT job FROM"
+                        " job_shapes WHERE sha256=?)", a, 3, changed, err);
+}
+
+static void read_ref(sqlite3_stmt *st, void *row)
+{
+    store_job_ref *r = row;
+    memset(r, 0, sizeof *r);
+    text_col(st, 0, r->id, sizeof r->id);
+    r->state = sqlite3_column_int(st, 1);
+    r->finished = sqlite3_column_double(st, 2);
+    text_col(st, 3, r->result_sha256, sizeof r->result_sha256);
+}
+
+static int job_refs(store *s, const char *tail, const sql_arg *a, size_t na,
+                    store_job_ref **jobs, int *n, msc_err *err)
+{
+    *jobs = NULL;
+    *n = 0;
+    char sql[512];
+    snprintf(sql, sizeof sql, "SELECT id, state, finished, result_sha256"
+             " FROM jobs %s", tail);
+    sqlite3_stmt *st;
+    void *rows = NULL;
+    pthread_mutex_lock(&s->mu);
+    int rc = prep(s, sql, a, na, &st, err);
+    if (!rc)
+        rc = collect(s, st, sizeof **jobs, read_ref, &rows, n, "read jobs",
+                     err);
+    pthread_mutex_unlock(&s->mu);
+    *jobs = rows;
+    return rc;
+}
+
+int store_job_refs(store *s, store_job_ref **jobs, int *n, msc_err *err)
+{
+    return job_refs(s, "ORDER BY id", NULL, 0, jobs, n, err);
+}
+
+int store_finished_before(store *s, double before, int limit,
+                          store_job_ref **jobs, int *n, msc_err *err)
+{
+    const sql_arg a[] = {arg_real(before), arg_int(limit)};
+    return job_refs(s, "WHERE state >= 2 AND finished < ?"
+                    " ORDER BY finished, seq LIMIT ?", a, 2, jobs, n, err);
+}
+
+static void read_key(sqlite3_stmt *st, void *row)
+{
+    store_profile_key *k = row;
+    memset(k, 0, sizeof *k);
+    text_col(st, 0, k->sha256, sizeof k->sha256);
+    k->n_ext = sqlite3_column_int(st, 1);
+    k->n_samples = sqlite3_column_int(st, 2);
+    k->geodesic = sqlite3_column_int(st, 3);
+}
+
+int store_profile_keys(store *s, store_profile_key **keys, int *n,
+                       msc_err *err)
+{
+    *keys = NULL;
+    *n = 0;
+    sqlite3_stmt *st;
+    void *rows = NULL;
+    pthread_mutex_lock(&s->mu);
+    int rc = prep(s, "SELECT DISTINCT js.sha256, j.n_ext, j.n_samples,"
+                  " j.geodesic FROM job_shapes js JOIN jobs j"
+                  " ON j.id = js.job", NULL, 0, &st, err);
+    if (!rc)
+        rc = collect(s, st, sizeof **keys, read_key, &rows, n,
+                     "read profile keys", err);
+    pthread_mutex_unlock(&s->mu);
+    *keys = rows;
+    return rc;
+}
+
+int store_requeue_done(store *s, const char *id, int *changed, msc_err *err)
+{
+    const sql_arg a[] = {arg_text(id)};
+    return write_locked(s, "UPDATE jobs SET state=0, stage=0, done=0,"
+                        " total=0, started=NULL, finished=NULL,"
+                        " result_sha256=NULL WHERE id=? AND state=2", a, 1,
+                        changed, err);
+}
+
+int store_mesh_dropped(store *s, const char *sha256, msc_err *err)
+{
+    const sql_arg a[] = {arg_text(sha256)};
+    return write_locked(s, "UPDATE meshes SET bytes=-1, mtime_ns=0"
+                        " WHERE sha256=?", a, 1, NULL, err);
+}
+
+int store_quick_check(store *s, char *out, size_t n, msc_err *err)
+{
+    sqlite3_stmt *st;
+    int found;
+    pthread_mutex_lock(&s->mu);
+    int rc = query_row(s, "PRAGMA quick_check", NULL, 0, &st, &found,
+                       "check the database", err);
+    snprintf(out, n, "%s", "no answer");
+    if (found)
+        text_col(st, 0, out, n);
+    sqlite3_finalize(st);
+    pthread_mutex_unlock(&s->mu);
+    return rc;
 }

@@ -29,7 +29,9 @@ typedef struct store_mesh {
     char name[MSCD_NAME_MAX];   /* the name it was first uploaded with */
     int format;                 /* msc_format it was checked with */
     int vertices, faces;
-    long long bytes;
+    long long bytes;            /* the blob's size; -1: dropped as damaged */
+    long long mtime_ns;         /* the blob's mtime when last verified; 0: never */
+    double used_at;             /* Unix seconds: last upload or `missing` hit */
 } store_mesh;
 
 typedef struct store_shape {
@@ -49,7 +51,22 @@ typedef struct store_job {
     double submitted, started, finished; /* Unix seconds; 0 if not yet */
     int profiles_hit, profiles_computed;
     msc_timing timing;
+    char result_sha256[MSCD_HEX_LEN + 1]; /* DONE: of the result file; "" if unknown */
 } store_job;
+
+/* What the garbage collector and mscd --check need of a job. */
+typedef struct store_job_ref {
+    char id[MSCD_JOB_ID_MAX];
+    int state;
+    double finished;
+    char result_sha256[MSCD_HEX_LEN + 1];
+} store_job_ref;
+
+/* The parameters a cached profile is made for (cache.h names its file). */
+typedef struct store_profile_key {
+    char sha256[MSCD_HEX_LEN + 1];
+    int n_ext, n_samples, geodesic;
+} store_profile_key;
 
 typedef struct store_counts {
     int jobs[5]; /* per enum mscd_job_state */
@@ -69,9 +86,48 @@ int store_requeue_interrupted(store *s, store_job **jobs, int *n,
 /* *found = 0 if the mesh is not stored. */
 int store_get_mesh(store *s, const char *sha256, store_mesh *out, int *found,
                    msc_err *err);
-/* Records a mesh whose blob is already written; a second put of the same
- * digest keeps the first row. */
+/* Records a mesh whose blob is already written, with its size, mtime and
+ * used_at; a second put of the same digest (a repaired copy) keeps the
+ * first name and format and takes the new size, mtime and used_at. */
 int store_put_mesh(store *s, const store_mesh *m, msc_err *err);
+/* The blob was hashed and matched: remember its mtime. */
+int store_mesh_verified(store *s, const char *sha256, long long mtime_ns,
+                        msc_err *err);
+/* The meshes a client was just told are stored (or re-uploaded) are in use:
+ * the garbage collector leaves them alone for its grace period, so a
+ * submit between `missing` and `submit` finds them. One transaction. */
+int store_touch_meshes(store *s, const char *const *sha256, int n, double now,
+                       msc_err *err);
+/* Every mesh row, by digest; *meshes malloc'ed. */
+int store_all_meshes(store *s, store_mesh **meshes, int *n, msc_err *err);
+/* Meshes no job refers to and unused since before used_before. */
+int store_unused_meshes(store *s, double used_before, store_mesh **meshes,
+                        int *n, msc_err *err);
+/* Removes the row if it is still unused (checked in the same statement, so
+ * a submit that just referred to it wins); *changed = 1 if removed. */
+int store_drop_unused_mesh(store *s, const char *sha256, double used_before,
+                           int *changed, msc_err *err);
+/* How many queued or running (*active) and final (*final) jobs refer to it. */
+int store_mesh_users(store *s, const char *sha256, int *active, int *final,
+                     msc_err *err);
+/* Marks every queued or running job over the mesh FAILED with error. */
+int store_fail_jobs_needing(store *s, const char *sha256, const char *error,
+                            double now, int *changed, msc_err *err);
+/* Every job (id order), light; *jobs malloc'ed. */
+int store_job_refs(store *s, store_job_ref **jobs, int *n, msc_err *err);
+/* Final jobs finished before `before`, oldest first, at most limit. */
+int store_finished_before(store *s, double before, int limit,
+                          store_job_ref **jobs, int *n, msc_err *err);
+/* The (mesh, N, N-hat, geodesic) of every shape of every job, distinct. */
+int store_profile_keys(store *s, store_profile_key **keys, int *n,
+                       msc_err *err);
+/* The mesh's blob was dropped as damaged (mscd --check --repair) while
+ * jobs still name it: bytes -1 until a re-upload records it again. */
+int store_mesh_dropped(store *s, const char *sha256, msc_err *err);
+/* SQLite's quick_check: out is "ok" for a sound database file. */
+int store_quick_check(store *s, char *out, size_t n, msc_err *err);
+/* DONE -> QUEUED (its result was lost): the next start recomputes it. */
+int store_requeue_done(store *s, const char *id, int *changed, msc_err *err);
 
 /* A new QUEUED job over M shapes (sha256 and name of each). id: the new job
  * id, "j" and a zero-padded sequence number, never reused. */
@@ -99,9 +155,11 @@ int store_claim_next(store *s, double now, char id[MSCD_JOB_ID_MAX],
  * (changed may be NULL). */
 int store_set_progress(store *s, const char *id, int stage, int done,
                        int total, msc_err *err);
+/* result_sha256: hex digest of the stored result file. */
 int store_finish_job(store *s, const char *id, int profiles_hit,
-                     int profiles_computed, const msc_timing *t, double now,
-                     int *changed, msc_err *err);
+                     int profiles_computed, const msc_timing *t,
+                     const char *result_sha256, double now, int *changed,
+                     msc_err *err);
 /* state: JOB_FAILED or JOB_CANCELLED. */
 int store_fail_job(store *s, const char *id, int state, const char *error,
                    double now, int *changed, msc_err *err);

@@ -22,10 +22,10 @@ static int map_path(const mscd_server *srv, const char *job, int from, int to,
                       err);
 }
 
-/* The kept file, if it is whole and every entry names a vertex of `to`. */
-static int read_kept(const char *path, uint32_t nv_from, uint32_t nv_to,
-                     uint32_t **out)
+int vertexmaps_read_file(const char *path, uint32_t nv_from, uint32_t nv_to,
+                         uint32_t **out)
 {
+    *out = NULL;
     unsigned char *buf;
     size_t len;
     msc_err err;
@@ -177,7 +177,7 @@ int vertexmaps_get(mscd_server *srv, const store_job *j,
     int rc = map_path(srv, j->id, from, to, path, sizeof path, err);
     if (rc)
         return rc;
-    if (read_kept(path, nv_from, nv_to, out)) {
+    if (vertexmaps_read_file(path, nv_from, nv_to, out)) {
         *cached = 1;
         return MSC_OK;
     }
@@ -202,16 +202,19 @@ int vertexmaps_get(mscd_server *srv, const store_job *j,
 
 int vertexmaps_drop(mscd_server *srv, const char *job)
 {
-    char dir[PATH_MAX + 16], prefix[MSCD_JOB_ID_MAX + 2];
+    char dir[PATH_MAX + 16];
     snprintf(dir, sizeof dir, "%s/vertexmaps", srv->cfg.data_dir);
-    snprintf(prefix, sizeof prefix, "%s-", job);
     DIR *d = opendir(dir);
     if (!d)
         return 0;
     int n = 0;
     struct dirent *e;
     while ((e = readdir(d))) {
-        if (strncmp(e->d_name, prefix, strlen(prefix)) != 0)
+        /* by the parsed name, not a prefix: job "a" must not take "a-b"'s */
+        char of[MSCD_JOB_ID_MAX];
+        int from, to;
+        if (vertexmaps_parse_name(e->d_name, of, &from, &to) ||
+            strcmp(of, job))
             continue;
         char path[PATH_MAX];
         msc_err err;
@@ -221,4 +224,37 @@ int vertexmaps_drop(mscd_server *srv, const char *job)
     }
     closedir(d);
     return n;
+}
+
+int vertexmaps_parse_name(const char *name, char job[MSCD_JOB_ID_MAX],
+                          int *from, int *to)
+{
+    /* JOB-FROM-TO.u32, where JOB may itself hold '-': the last two */
+    size_t n = strlen(name);
+    if (n < 9 || strcmp(name + n - 4, ".u32"))
+        return -1;
+    char tmp[256];
+    if (n >= sizeof tmp)
+        return -1;
+    memcpy(tmp, name, n - 4);
+    tmp[n - 4] = 0;
+    char *d2 = strrchr(tmp, '-');
+    if (!d2 || d2 == tmp)
+        return -1;
+    *d2 = 0;
+    char *d1 = strrchr(tmp, '-');
+    if (!d1 || d1 == tmp || (size_t)(d1 - tmp) >= MSCD_JOB_ID_MAX)
+        return -1;
+    *d1 = 0;
+    char *end;
+    long a = strtol(d1 + 1, &end, 10);
+    if (end == d1 + 1 || *end || a < 0 || a > 1000000)
+        return -1;
+    long b = strtol(d2 + 1, &end, 10);
+    if (end == d2 + 1 || *end || b < 0 || b > 1000000)
+        return -1;
+    memcpy(job, tmp, strlen(tmp) + 1); /* shorter than MSCD_JOB_ID_MAX */
+    *from = (int)a;
+    *to = (int)b;
+    return 0;
 }

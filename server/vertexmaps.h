@@ -22,6 +22,15 @@ int vertexmaps_get(mscd_server *srv, const store_job *j,
                    int from, int to, uint32_t **out, int *cached,
                    msc_err *err);
 
+/* A kept file, if it is whole (nv_from entries) and every entry names a
+ * vertex of `to` (below nv_to): 1 and *out malloc'ed, else 0. */
+int vertexmaps_read_file(const char *path, uint32_t nv_from, uint32_t nv_to,
+                         uint32_t **out);
+
+/* Splits a kept file's name JOB-FROM-TO.u32; -1 if it is not one. */
+int vertexmaps_parse_name(const char *name, char job[MSCD_JOB_ID_MAX],
+                          int *from, int *to);
+
 /* Removes every kept map of job (DATA/vertexmaps/JOB-*.u32); returns how
  * many. */
 int vertexmaps_drop(mscd_server *srv, const char *job);

@@ -411,7 +411,7 @@ static void test_store_reopen_keeps_jobs(void **state)
     assert_string_equal(claimed, id1);
     msc_timing t = {1.5, 2.5, 0.25};
     int changed;
-    assert_int_equal(store_finish_job(s, id1, 2, 1, &t, 3100.0, &changed,
+    assert_int_equal(store_finish_job(s, id1, 2, 1, &t, NULL, 3100.0, &changed,
                                       &err), MSC_OK);
     assert_true(changed);
     store_close(s);
@@ -520,7 +520,7 @@ static void exec_sql(const char *path, const char *sql)
 }
 
 /* A database of schema version 1 (jobs without a variant column, as the
- * previous mscd made it) is migrated to version 2: its jobs keep their
+ * first mscd made it) is migrated to version 3: its jobs keep their
  * parameters and become variant paper, the closest to how they ran; new
  * jobs store their own variant. A version newer than this mscd's is
  * refused. */
@@ -577,20 +577,20 @@ static void test_store_migrates_schema_1(void **state)
     assert_string_equal(id, "j000002");
     assert_int_equal(get_job(s, id).params.variant, MSC_VARIANT_REFINED);
     store_close(s);
-    assert_int_equal(user_version(path), 2);
+    assert_int_equal(user_version(path), 3);
 
-    /* reopening a version-2 database changes nothing */
+    /* reopening a version-3 database changes nothing */
     assert_int_equal(store_open(path, &s, &err), MSC_OK);
     assert_int_equal(get_job(s, "j000001").params.variant, MSC_VARIANT_PAPER);
     assert_int_equal(get_job(s, "j000002").params.variant, MSC_VARIANT_REFINED);
     store_close(s);
-    assert_int_equal(user_version(path), 2);
+    assert_int_equal(user_version(path), 3);
 
-    exec_sql(path, "PRAGMA user_version=3;");
+    exec_sql(path, "PRAGMA user_version=4;");
     s = (store *)&err; /* must become NULL */
     assert_int_not_equal(store_open(path, &s, &err), MSC_OK);
     assert_null(s);
-    assert_non_null(strstr(err.msg, "has schema version 3; this mscd knows version 2"));
+    assert_non_null(strstr(err.msg, "has schema version 4; this mscd knows version 3"));
 }
 
 /* Transitions only apply from the state they expect, so a cancel racing
@@ -605,7 +605,7 @@ static void test_store_state_guards(void **state)
     msc_err err;
     msc_timing t = {0};
     new_job(s, "g", 2, id);
-    assert_int_equal(store_finish_job(s, id, 0, 2, &t, 1.0, &changed, &err),
+    assert_int_equal(store_finish_job(s, id, 0, 2, &t, NULL, 1.0, &changed, &err),
                      MSC_OK);
     assert_false(changed); /* QUEUED, not RUNNING */
     assert_int_equal(store_claim_next(s, 2.0, claimed, &found, &err), MSC_OK);
@@ -614,7 +614,7 @@ static void test_store_state_guards(void **state)
     assert_int_equal(store_fail_job(s, id, JOB_CANCELLED, "stop", 4.0,
                                     &changed, &err), MSC_OK);
     assert_true(changed);
-    assert_int_equal(store_finish_job(s, id, 0, 2, &t, 5.0, &changed, &err),
+    assert_int_equal(store_finish_job(s, id, 0, 2, &t, NULL, 5.0, &changed, &err),
                      MSC_OK);
     assert_false(changed);
     store_job j = get_job(s, id);

@@ -1,0 +1,52 @@
+/* The store's lifecycle: deleting a finished job with its files, expiring
+ * finished jobs older than --keep-days, keeping the store under
+ * --max-store-bytes (oldest finished jobs first), and collecting what no
+ * remaining job refers to: meshes, cached profiles, results and kept
+ * vertex maps. Queued and running jobs are never deleted, and nothing they
+ * refer to is collected; nothing younger than --gc-grace is either (a mesh
+ * uploaded for a submit that has not come yet, a job just finished).
+ * One thread, woken after a delete, after each job, and every
+ * GC_INTERVAL_S. */
+#ifndef MSCD_GC_H
+#define MSCD_GC_H
+
+#include <pthread.h>
+
+#include "error.h"
+
+struct mscd_server;
+typedef struct gc gc;
+
+/* The store's bytes by kind (what `stats` reports). */
+enum gc_kind { GC_MESHES, GC_PROFILES, GC_RESULTS, GC_VERTEX_MAPS,
+               GC_KINDS };
+typedef struct gc_usage {
+    long long bytes[GC_KINDS];
+    long long files[GC_KINDS];
+} gc_usage;
+
+/* The thread is started by gc_start and runs one pass at once. */
+int gc_start(struct mscd_server *srv, gc **out, msc_err *err);
+/* Look again soon (a job was deleted or ended). Never blocks for long. */
+void gc_wake(gc *g);
+/* Ends the thread (after its current pass) and frees g. */
+void gc_free(gc *g);
+
+/* put_mesh holds this (shared) from writing a blob to recording it, and
+ * the collector (exclusive) from dropping a mesh's row to unlinking its
+ * blob, so a re-upload racing a collection never loses its new blob. */
+void gc_uploads_lock(gc *g);
+void gc_uploads_unlock(gc *g);
+
+/* Removes a final (DONE, FAILED, CANCELLED) job: its record first (a
+ * crash after that leaves only files nothing refers to, which the next
+ * pass collects), then its result and kept vertex maps. *changed = 0 when
+ * the job is unknown or not final. *maps: vertex maps removed (may be
+ * NULL). Meshes and profiles go at the next pass, if unused. */
+int gc_delete_job(struct mscd_server *srv, const char *id, int *changed,
+                  int *maps, msc_err *err);
+
+/* Walks the four areas (O(files)). */
+void gc_usage_scan(const char *data_dir, gc_usage *u);
+
+#endif
