@@ -99,7 +99,7 @@ static int cmp_row(const void *key, const void *elem)
     return strcmp(key, ((const store_mesh *)elem)->sha256);
 }
 
-static const store_job_ref *find_job(const checker *c, const char *id)
+static store_job_ref *find_job(const checker *c, const char *id)
 {
     return bsearch(id, c->jobs, (size_t)c->njobs, sizeof *c->jobs, cmp_ref);
 }
@@ -251,6 +251,9 @@ static void requeue(checker *c, const char *id)
     else if (changed)
         printf("  repaired: job %s queued again; the next start of mscd "
                "recomputes it (its maps are the same)\n", job);
+    store_job_ref *j = find_job(c, job);
+    if (changed && j)
+        j->state = JOB_QUEUED; /* the meshes' check must see it queued */
 }
 
 static int check_result(void *ctx, const char *name, const char *path,
@@ -371,12 +374,15 @@ static int run(checker *c)
         problem(c, "mscd.db", "%s", err.msg);
         return 1;
     }
+    /* Results first: a job queued again for a damaged result needs its
+     * meshes, and the meshes' repair must know it (it fails such a job
+     * when a mesh is lost too). */
+    blobs_walk(c->dir, "results", 0, check_result, c);
+    check_done_jobs(c);
     for (int i = 0; i < c->nrows; i++)
         check_mesh(c, &c->rows[i]);
     blobs_walk(c->dir, "blobs", 1, check_blob_file, c);
     blobs_walk(c->dir, "profiles", 1, check_profile, c);
-    blobs_walk(c->dir, "results", 0, check_result, c);
-    check_done_jobs(c);
     blobs_walk(c->dir, "vertexmaps", 0, check_vertex_map, c);
     int tmp = 0;
     blobs_walk(c->dir, "tmp", 0, count_tmp, &tmp);
@@ -398,8 +404,8 @@ int check_main(const char *data_dir, int repair)
         return 2;
     }
     if (blobs_lock(data_dir, &lock_fd, &err)) {
-        fprintf(stderr, "mscd --check: %s; --check works on a stopped "
-                "daemon's directory\n", err.msg);
+        fprintf(stderr, "mscd --check: %s (--check works on a stopped "
+                "daemon's directory)\n", err.msg);
         return 2;
     }
     checker c = {.dir = data_dir, .repair = repair};
