@@ -9,6 +9,8 @@
 #include <cmocka.h>
 
 #include <dirent.h>
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <math.h>
 #include <signal.h>
 #include <sqlite3.h>
@@ -104,6 +106,46 @@ static void test_sha256_and_hex(void **state)
     hex[5] = 'A';
     assert_int_equal(mscd_unhex(hex, back), -1);
     assert_int_equal(mscd_unhex("abcd", back), -1);
+}
+
+/* blobs_verify: whole, truncated, same size but other bytes (found by the
+ * hash once the mtime changed; not before, by design: that is what
+ * mscd --check is for), missing. */
+static void test_blobs_verify(void **state)
+{
+    (void)state;
+    const char body[] = "ply\nsome mesh bytes\n";
+    unsigned char d[MSCD_SHA256_LEN];
+    char hex[MSCD_HEX_LEN + 1], p[512], why[256];
+    msc_err err;
+    mscd_sha256(body, sizeof body - 1, d);
+    mscd_hex(d, hex);
+    assert_int_equal(blobs_path(data_dir, "blobs", hex, 1, p, sizeof p, &err), MSC_OK);
+    assert_int_equal(blobs_write(data_dir, p, body, sizeof body - 1, &err), MSC_OK);
+    long long size = (long long)sizeof body - 1, mt = 0, mt2 = 0;
+    assert_int_equal(blobs_verify(p, d, size, 0, &mt, why, sizeof why), BLOB_OK);
+    assert_true(mt != 0);
+    assert_int_equal(blobs_verify(p, d, size + 1, mt, &mt2, why, sizeof why), BLOB_DAMAGED);
+    assert_non_null(strstr(why, "bytes on disk"));
+    /* other bytes of the same size, mtime kept: trusted (no rehash) */
+    FILE *f = fopen(p, "r+");
+    assert_non_null(f);
+    fputc('X', f);
+    fclose(f);
+    struct timespec ts[2] = {{mt / 1000000000LL, mt % 1000000000LL},
+                             {mt / 1000000000LL, mt % 1000000000LL}};
+    assert_int_equal(utimensat(AT_FDCWD, p, ts, 0), 0);
+    assert_int_equal(blobs_verify(p, d, size, mt, &mt2, why, sizeof why), BLOB_OK);
+    /* unknown mtime (or a changed one): hashed, found */
+    assert_int_equal(blobs_verify(p, d, size, 0, &mt2, why, sizeof why), BLOB_DAMAGED);
+    assert_non_null(strstr(why, "hash"));
+    unsigned char d2[MSCD_SHA256_LEN];
+    long long n2;
+    assert_int_equal(blobs_sha256_file(p, d2, &n2, NULL, &err), MSC_OK);
+    assert_int_equal(n2, size);
+    assert_memory_not_equal(d, d2, MSCD_SHA256_LEN);
+    unlink(p);
+    assert_int_equal(blobs_verify(p, d, size, mt, &mt2, why, sizeof why), BLOB_MISSING);
 }
 
 static void test_paths_stay_in_data_dir(void **state)
@@ -593,6 +635,99 @@ static void test_store_migrates_schema_1(void **state)
     assert_non_null(strstr(err.msg, "has schema version 4; this mscd knows version 3"));
 }
 
+/* What the garbage collector and mscd --check ask of the store: unused
+ * meshes (none a job refers to, not touched since the cutoff), their
+ * guarded removal, finished jobs by age, the profiles jobs need, and a
+ * re-upload that repairs a row. */
+static void test_store_gc_queries(void **state)
+{
+    (void)state;
+    store *s = open_db("gc.db");
+    put_meshes(s, 3); /* used_at 0 */
+    char id[MSCD_JOB_ID_MAX], claimed[MSCD_JOB_ID_MAX], h0[65], h2[65];
+    fake_hex(0, h0);
+    fake_hex(2, h2);
+    new_job(s, "g", 2, id); /* meshes 1 and 0 */
+    store_mesh *m = NULL;
+    int n = 0, changed = 0, found = 0, active = 0, final = 0;
+    msc_err err;
+    assert_int_equal(store_unused_meshes(s, 10.0, &m, &n, &err), MSC_OK);
+    assert_int_equal(n, 1);
+    assert_string_equal(m[0].sha256, h2);
+    free(m);
+    /* touched (a `missing` hit): no longer collectable before 10 */
+    const char *touch[] = {h2};
+    assert_int_equal(store_touch_meshes(s, touch, 1, 50.0, &err), MSC_OK);
+    assert_int_equal(store_unused_meshes(s, 10.0, &m, &n, &err), MSC_OK);
+    assert_int_equal(n, 0);
+    free(m);
+    assert_int_equal(store_drop_unused_mesh(s, h2, 10.0, &changed, &err), MSC_OK);
+    assert_false(changed);
+    assert_int_equal(store_drop_unused_mesh(s, h0, 1e300, &changed, &err), MSC_OK);
+    assert_false(changed); /* the job refers to it */
+    assert_int_equal(store_mesh_users(s, h0, &active, &final, &err), MSC_OK);
+    assert_int_equal(active, 1);
+    assert_int_equal(final, 0);
+    assert_int_equal(store_drop_unused_mesh(s, h2, 60.0, &changed, &err), MSC_OK);
+    assert_true(changed);
+    store_mesh got;
+    assert_int_equal(store_get_mesh(s, h2, &got, &found, &err), MSC_OK);
+    assert_false(found);
+
+    /* finished jobs by age; profile keys of every job */
+    store_job_ref *refs = NULL;
+    assert_int_equal(store_finished_before(s, 1e300, 10, &refs, &n, &err), MSC_OK);
+    assert_int_equal(n, 0); /* queued */
+    free(refs);
+    msc_timing t = {0};
+    assert_int_equal(store_claim_next(s, 100.0, claimed, &found, &err), MSC_OK);
+    assert_int_equal(store_finish_job(s, id, 0, 2, &t, h0, 500.0, &changed, &err), MSC_OK);
+    assert_true(changed);
+    assert_string_equal(get_job(s, id).result_sha256, h0);
+    assert_int_equal(store_finished_before(s, 400.0, 10, &refs, &n, &err), MSC_OK);
+    assert_int_equal(n, 0);
+    free(refs);
+    assert_int_equal(store_finished_before(s, 600.0, 10, &refs, &n, &err), MSC_OK);
+    assert_int_equal(n, 1);
+    assert_string_equal(refs[0].id, id);
+    assert_true(refs[0].finished == 500.0);
+    free(refs);
+    store_profile_key *keys = NULL;
+    assert_int_equal(store_profile_keys(s, &keys, &n, &err), MSC_OK);
+    assert_int_equal(n, 2);
+    assert_int_equal(keys[0].n_samples, 42);
+    free(keys);
+
+    /* a lost result: the job is queued again, its digest forgotten */
+    assert_int_equal(store_requeue_done(s, id, &changed, &err), MSC_OK);
+    assert_true(changed);
+    store_job j = get_job(s, id);
+    assert_int_equal(j.state, JOB_QUEUED);
+    assert_string_equal(j.result_sha256, "");
+
+    /* a dropped mesh, then re-uploaded: the new size and mtime, first name */
+    assert_int_equal(store_mesh_dropped(s, h0, &err), MSC_OK);
+    assert_int_equal(store_get_mesh(s, h0, &got, &found, &err), MSC_OK);
+    assert_int_equal(got.bytes, -1);
+    store_mesh again = got;
+    again.bytes = 5000;
+    again.mtime_ns = 77;
+    again.used_at = 900.0;
+    snprintf(again.name, sizeof again.name, "other.ply");
+    assert_int_equal(store_put_mesh(s, &again, &err), MSC_OK);
+    assert_int_equal(store_get_mesh(s, h0, &got, &found, &err), MSC_OK);
+    assert_int_equal(got.bytes, 5000);
+    assert_int_equal(got.mtime_ns, 77);
+    assert_string_equal(got.name, "shape0.ply");
+    assert_int_equal(store_mesh_verified(s, h0, 88, &err), MSC_OK);
+    assert_int_equal(store_get_mesh(s, h0, &got, &found, &err), MSC_OK);
+    assert_int_equal(got.mtime_ns, 88);
+    char ok[64];
+    assert_int_equal(store_quick_check(s, ok, sizeof ok, &err), MSC_OK);
+    assert_string_equal(ok, "ok");
+    store_close(s);
+}
+
 /* Transitions only apply from the state they expect, so a cancel racing
  * the end of a job cannot be overwritten. */
 static void test_store_state_guards(void **state)
@@ -1051,6 +1186,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_sha256_and_hex),
+        cmocka_unit_test(test_blobs_verify),
         cmocka_unit_test(test_paths_stay_in_data_dir),
         cmocka_unit_test(test_replace_any_file),
         cmocka_unit_test(test_atomic_write_replaces_whole_file),
@@ -1062,6 +1198,7 @@ int main(void)
         cmocka_unit_test(test_store_variant_round_trip),
         cmocka_unit_test(test_store_migrates_schema_1),
         cmocka_unit_test(test_store_state_guards),
+        cmocka_unit_test(test_store_gc_queries),
         cmocka_unit_test(test_scheduler_stopped_then_freed),
         cmocka_unit_test(test_cache_hit_and_corruption),
         cmocka_unit_test(test_cache_missing_mesh_fails),
