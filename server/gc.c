@@ -307,6 +307,15 @@ static void collect(gc *g, double cutoff)
 
 /* ---- a pass ---- */
 
+/* Checked between deletions, so a shutdown never waits for a long pass. */
+static int stopping(gc *g)
+{
+    pthread_mutex_lock(&g->mu);
+    int s = g->stopping;
+    pthread_mutex_unlock(&g->mu);
+    return s;
+}
+
 static int delete_for(gc *g, const store_job_ref *r, const char *why)
 {
     int changed = 0, maps = 0;
@@ -337,7 +346,7 @@ static void expire(gc *g, double now, double cutoff)
     char why[64];
     snprintf(why, sizeof why, "finished over %d days ago, --keep-days",
              cfg->keep_days);
-    for (int i = 0; i < n; i++)
+    for (int i = 0; i < n && !stopping(g); i++)
         delete_for(g, &old[i], why);
     free(old);
 }
@@ -345,7 +354,7 @@ static void expire(gc *g, double now, double cutoff)
 static void fit_budget(gc *g, double cutoff)
 {
     const mscd_config *cfg = &g->srv->cfg;
-    for (;;) {
+    while (!stopping(g)) {
         gc_usage u;
         gc_usage_scan(cfg->data_dir, &u);
         long long total = usage_total(&u);

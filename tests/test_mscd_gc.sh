@@ -48,7 +48,10 @@ db.commit()
 EOF
 }
 
-start_mscd data --workers 2 --gc-grace 0
+# --gc-grace 1, not 0: a pass that runs after some job (they wake it)
+# while a submit is between its upload and its job must not take the fresh
+# meshes; what the test deletes is older than a second.
+start_mscd data --workers 2 --gc-grace 1
 jobA=$(client submit --wait "${A[@]}" 2>/dev/null) || fail "submit A"
 jobA30=$(client submit --samples 30 --wait "${A[@]}" 2>/dev/null) || fail "submit A, 30 samples"
 jobB=$(client submit --wait "${Bm[@]}" 2>/dev/null) || fail "submit B"
@@ -70,12 +73,14 @@ pass "stats: bytes by kind match the files ($total1 bytes in all)"
 
 # 1. delete A (N-hat 50): its result, vertex map and profiles go; the
 # meshes stay, job A30 uses them
+sleep 1.2
 client delete "$jobA" >/dev/null || fail "delete $jobA"
 wait_log "gc: removed 0 meshes, 3 profiles"
 [ "$(count blobs)" -eq 6 ] && [ "$(count profiles)" -eq 6 ] && [ "$(count vertexmaps)" -eq 0 ] &&
     [ ! -e "$D/results/$jobA.pb" ] ||
     fail "after deleting $jobA: $(count blobs) blobs, $(count profiles) profiles, $(count vertexmaps) maps"
 # 2. delete A30: now A's meshes are unused and go too
+sleep 1.2
 client delete "$jobA30" >/dev/null || fail "delete $jobA30"
 wait_log "gc: removed 3 meshes, 3 profiles"
 [ "$(count blobs)" -eq 3 ] && [ "$(count profiles)" -eq 3 ] || fail "after deleting $jobA30: $(count blobs) blobs"
@@ -113,7 +118,7 @@ stop_mscd
 ids=$(final_jobs)
 old=$(echo "$ids" | head -n 2)
 for j in $old; do backdate "$j" $((10 * 86400)); done
-start_mscd data --workers 2 --gc-grace 0 --keep-days 5
+start_mscd data --workers 2 --gc-grace 1 --keep-days 5
 for j in $old; do wait_log "$j gc: deleted (finished over 5 days ago"; done
 for j in $old; do
     if client status "$j" >/dev/null 2>&1; then fail "$j outlived --keep-days"; fi
