@@ -20,6 +20,10 @@ void mscd_config_default(mscd_config *c)
     c->max_shapes = MSCD_DEFAULT_MAX_SHAPES;
     c->max_connections = MSCD_DEFAULT_MAX_CONNECTIONS;
     c->idle_timeout_s = MSCD_DEFAULT_IDLE_TIMEOUT_S;
+    c->hello_timeout_s = MSCD_DEFAULT_HELLO_TIMEOUT_S;
+    c->frame_timeout_s = MSCD_DEFAULT_FRAME_TIMEOUT_S;
+    c->frame_min_rate = MSCD_DEFAULT_FRAME_MIN_RATE;
+    c->frame_memory = MSCD_DEFAULT_FRAME_MEMORY;
 }
 
 static int set_int(long long *out, const char *key, const char *value,
@@ -86,6 +90,26 @@ int mscd_config_set(mscd_config *c, const char *key, const char *value,
     if (!strcmp(key, "idle-timeout")) {
         if (!(rc = set_int(&v, key, value, 1, 86400, err)))
             c->idle_timeout_s = (int)v;
+        return rc;
+    }
+    if (!strcmp(key, "hello-timeout")) {
+        if (!(rc = set_int(&v, key, value, 1, 3600, err)))
+            c->hello_timeout_s = (int)v;
+        return rc;
+    }
+    if (!strcmp(key, "frame-timeout")) {
+        if (!(rc = set_int(&v, key, value, 1, 86400, err)))
+            c->frame_timeout_s = (int)v;
+        return rc;
+    }
+    if (!strcmp(key, "frame-min-rate")) {
+        if (!(rc = set_int(&v, key, value, 1, UINT32_MAX, err)))
+            c->frame_min_rate = (uint32_t)v;
+        return rc;
+    }
+    if (!strcmp(key, "frame-memory")) {
+        if (!(rc = set_int(&v, key, value, 1ll << 20, 1ll << 50, err)))
+            c->frame_memory = (uint64_t)v;
         return rc;
     }
     return msc_fail(err, MSC_EINPUT, "unknown option '%s' (mscd --help lists "

@@ -10,8 +10,12 @@
 
 #define MSCD_DEFAULT_LISTEN "127.0.0.1:7341" /* MSC_DEFAULT_PORT */
 #define MSCD_DEFAULT_MAX_SHAPES 1000
-#define MSCD_DEFAULT_MAX_CONNECTIONS 64
+#define MSCD_DEFAULT_MAX_CONNECTIONS 2048
 #define MSCD_DEFAULT_IDLE_TIMEOUT_S 300
+#define MSCD_DEFAULT_HELLO_TIMEOUT_S 10
+#define MSCD_DEFAULT_FRAME_TIMEOUT_S 10
+#define MSCD_DEFAULT_FRAME_MIN_RATE (256u * 1024u)     /* bytes/s */
+#define MSCD_DEFAULT_FRAME_MEMORY (1024ull << 20)      /* bytes */
 
 typedef struct mscd_config {
     char listen[256];          /* HOST:PORT */
@@ -23,7 +27,11 @@ typedef struct mscd_config {
     int max_vertices;          /* per mesh */
     int max_shapes;            /* per job */
     int max_connections;
-    int idle_timeout_s;
+    int idle_timeout_s;        /* silence allowed between frames */
+    int hello_timeout_s;       /* from accept to the hello, whole */
+    int frame_timeout_s;       /* a frame of n bytes must be whole within */
+    uint32_t frame_min_rate;   /*   frame_timeout_s + n / frame_min_rate s */
+    uint64_t frame_memory;     /* bytes all frames in memory may hold */
 } mscd_config;
 
 void mscd_config_default(mscd_config *c);

@@ -1,38 +1,89 @@
 /* Per-connection threads. A connection can only hurt itself: a frame over
  * the limit, a frame that does not parse or a silent peer ends that
- * connection (or that request), nothing else. Blocking writes are bounded
- * by SO_SNDTIMEO, so a client that stops reading cannot pin a thread. */
+ * connection (or that request), nothing else. What a peer may cost is
+ * bounded in time and memory (README: "Limits and deadlines"): the hello
+ * must be whole within --hello-timeout of the accept, and be at most
+ * PRE_HELLO_MAX_FRAME bytes; every frame has a deadline that grows with its
+ * size (inframe.c); frames held in memory draw on one budget shared by all
+ * connections, and large ones are spooled to DATA/tmp as they arrive.
+ * Blocking writes are bounded by SO_SNDTIMEO, so a client that stops
+ * reading cannot pin a thread.
+ *
+ * A thread per connection costs a few pages of stack while it waits, which
+ * is why thousands of idle connections are cheap here; an event loop would
+ * save those pages but would have to hand every request to a worker anyway,
+ * since handlers block on SQLite and the mesh checker. */
 #include "conn.h"
 
 #include <errno.h>
+#include <math.h>
 #include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <netinet/in.h>
 #include <netinet/tcp.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
 #include <time.h>
 #include <unistd.h>
 
 #include "frame.h"
 #include "handlers.h"
+#include "inframe.h"
 #include "log.h"
 
 /* Connections over the limit still get an answer, up to this many more;
- * their first frame (a hello) is read only up to a small size, so they
- * cannot make the server hold large frames. */
+ * their first frame (a hello) is read only up to a small size and for a
+ * short time, so they cannot make the server hold large frames. */
 #define OVERFLOW_SLOTS 16
-#define OVERFLOW_TIMEOUT_MS 2000
+#define OVERFLOW_TIMEOUT_S 2.0
 #define OVERFLOW_MAX_FRAME 4096
+
+/* Before the hello nobody is known: a hello with a 4096-byte token is far
+ * below this. */
+#define PRE_HELLO_MAX_FRAME 65536u
+
+/* Frames up to this size are read into memory (when the budget allows);
+ * larger ones, meshes mostly, go through a spool file. */
+#define MEMORY_MAX_FRAME (1u << 20)
+
+/* File descriptors kept for the database, blobs, the mesh checkers' pipes
+ * and the listener, beyond one per connection. */
+#define FD_RESERVE 128
 
 typedef struct conn {
     mscd_server *srv;
     int fd;
     int slot;
     int over_limit;
+    double accepted; /* mscd_mono() at accept: the hello deadline runs from it */
     char peer[64];
 } conn;
+
+/* Raises the soft open-file limit to the hard one: each connection is a
+ * socket, and one more file while it spools a large frame. Says so when
+ * even the hard limit is short of what --max-connections needs. */
+static void raise_fd_limit(int max_connections)
+{
+    struct rlimit rl;
+    if (getrlimit(RLIMIT_NOFILE, &rl))
+        return;
+    rlim_t soft = rl.rlim_cur;
+    if (rl.rlim_cur < rl.rlim_max) {
+        struct rlimit up = {.rlim_cur = rl.rlim_max, .rlim_max = rl.rlim_max};
+        if (setrlimit(RLIMIT_NOFILE, &up) == 0)
+            soft = rl.rlim_max;
+    }
+    rlim_t need = (rlim_t)max_connections + OVERFLOW_SLOTS + FD_RESERVE;
+    if (soft < need)
+        mscd_log(NULL, "the open-file limit is %llu (hard limit %llu); %d "
+                 "connections need about %llu: raise it (ulimit -n, or "
+                 "LimitNOFILE= in the systemd unit), or lower "
+                 "--max-connections", (unsigned long long)soft,
+                 (unsigned long long)rl.rlim_max, max_connections,
+                 (unsigned long long)need);
+}
 
 int conn_init(mscd_server *srv, msc_err *err)
 {
@@ -44,8 +95,16 @@ int conn_init(mscd_server *srv, msc_err *err)
     for (int i = 0; i < srv->conn_cap; i++)
         srv->conn_fds[i] = -1;
     srv->nconn = 0;
+    if (snprintf(srv->spool_dir, sizeof srv->spool_dir, "%s/tmp",
+                 srv->cfg.data_dir) >= (int)sizeof srv->spool_dir) {
+        free(srv->conn_fds);
+        srv->conn_fds = NULL;
+        return msc_fail(err, MSC_EINPUT, "--data-dir is too long");
+    }
     pthread_mutex_init(&srv->conn_mu, NULL);
     pthread_cond_init(&srv->conn_cv, NULL);
+    budget_init(&srv->frames, (size_t)srv->cfg.frame_memory);
+    raise_fd_limit(srv->cfg.max_connections);
     return MSC_OK;
 }
 
@@ -55,6 +114,7 @@ void conn_fini(mscd_server *srv)
     srv->conn_fds = NULL;
     pthread_mutex_destroy(&srv->conn_mu);
     pthread_cond_destroy(&srv->conn_cv);
+    budget_fini(&srv->frames);
 }
 
 /* Sends resp; NULL or an unpackable size sends a fixed INTERNAL error. */
@@ -125,39 +185,101 @@ static int answer(conn *c, const uint8_t *buf, uint32_t len, int *hello_done,
     return close_after;
 }
 
+/* The rules for the next frame: before the hello, small and within the
+ * hello deadline; after it, up to --max-frame, after at most --idle-timeout
+ * of silence. */
+static void next_rules(const conn *c, int hello_done, inframe_rules *r)
+{
+    mscd_server *srv = c->srv;
+    const mscd_config *cfg = &srv->cfg;
+    r->max_len = cfg->max_frame;
+    r->cap = HUGE_VAL;
+    if (!hello_done) {
+        if (r->max_len > PRE_HELLO_MAX_FRAME)
+            r->max_len = PRE_HELLO_MAX_FRAME;
+        r->cap = c->accepted + cfg->hello_timeout_s;
+    }
+    r->first_byte_by = mscd_mono() + cfg->idle_timeout_s;
+    r->base_s = cfg->frame_timeout_s;
+    r->min_rate = cfg->frame_min_rate;
+    r->memory_max = MEMORY_MAX_FRAME;
+    r->bud = &srv->frames;
+    r->spool_dir = srv->spool_dir;
+}
+
+/* Says why a frame read ended the connection: in the log, and to the peer
+ * when the framing still allows an answer. */
+static void report_read_failure(conn *c, int rc, const inframe *f,
+                                const inframe_rules *r, int hello_done)
+{
+    mscd_server *srv = c->srv;
+    const mscd_config *cfg = &srv->cfg;
+    char msg[PATH_MAX + 400];
+    switch (rc) {
+    case INFRAME_EOF:
+        return;
+    case INFRAME_TOO_LARGE:
+        if (!hello_done && f->len <= cfg->max_frame)
+            snprintf(msg, sizeof msg, "a %u-byte frame before hello; frames "
+                     "before hello are limited to %u bytes", f->len,
+                     r->max_len);
+        else
+            snprintf(msg, sizeof msg, "request frame of %u bytes is over "
+                     "this server's limit of %u bytes (mscd --max-frame); "
+                     "send a smaller mesh or raise the limit", f->len,
+                     cfg->max_frame);
+        mscd_log(NULL, "%s: %s; closing", c->peer, msg);
+        send_error(c->fd, MSC__ERROR_CODE__LIMIT_EXCEEDED, msg);
+        return;
+    case INFRAME_IDLE:
+        mscd_log(NULL, "%s: idle for %d s; closing", c->peer,
+                 cfg->idle_timeout_s);
+        return;
+    case INFRAME_LATE:
+        if (!hello_done)
+            mscd_log(NULL, "%s: no hello within %d s (mscd --hello-timeout); "
+                     "closing", c->peer, cfg->hello_timeout_s);
+        else
+            mscd_log(NULL, "%s: a %u-byte frame was not whole within %.0f s "
+                     "of its first byte (--frame-timeout %d + size / "
+                     "--frame-min-rate %u); closing", c->peer, f->len,
+                     r->base_s + f->len / r->min_rate, cfg->frame_timeout_s,
+                     cfg->frame_min_rate);
+        return;
+    case INFRAME_SPOOL:
+        snprintf(msg, sizeof msg, "cannot keep a %u-byte request in %s: %s",
+                 f->len, srv->spool_dir, strerror(f->spool_errno));
+        mscd_log(NULL, "%s: %s; closing", c->peer, msg);
+        send_error(c->fd, MSC__ERROR_CODE__INTERNAL, msg);
+        return;
+    default:
+        mscd_log(NULL, "%s: %s; closing", c->peer, inframe_strerror(rc));
+        return;
+    }
+}
+
 static void serve(conn *c)
 {
     mscd_server *srv = c->srv;
-    int idle_ms = srv->cfg.idle_timeout_s * 1000, hello_done = 0;
+    int hello_done = 0;
     for (;;) {
-        uint8_t *buf;
-        uint32_t len;
-        int rc = msc_frame_read(c->fd, srv->cfg.max_frame, idle_ms, &buf,
-                                &len);
-        if (rc == MSC_FRAME_TOO_LARGE) {
-            char msg[256];
-            snprintf(msg, sizeof msg, "request frame of %u bytes is over "
-                     "this server's limit of %u bytes (mscd --max-frame); "
-                     "send a smaller mesh or raise the limit", len,
-                     srv->cfg.max_frame);
-            mscd_log(NULL, "%s: %s; closing", c->peer, msg);
-            send_error(c->fd, MSC__ERROR_CODE__LIMIT_EXCEEDED, msg);
+        inframe_rules r;
+        inframe f;
+        next_rules(c, hello_done, &r);
+        int rc = inframe_read(c->fd, &r, &f);
+        if (rc) {
+            report_read_failure(c, rc, &f, &r, hello_done);
             return;
         }
-        if (rc == MSC_FRAME_TIMEOUT)
-            mscd_log(NULL, "%s: idle for %d s; closing", c->peer,
-                     srv->cfg.idle_timeout_s);
-        else if (rc == MSC_FRAME_IO || rc == MSC_FRAME_NOMEM)
-            mscd_log(NULL, "%s: %s; closing", c->peer, msc_frame_strerror(rc));
-        if (rc)
-            return;
         Msc__Response *resp = malloc(sizeof *resp);
         int close_after = 1;
         if (resp) {
             msc__response__init(resp);
-            close_after = answer(c, buf, len, &hello_done, resp);
+            close_after = answer(c, f.buf, f.len, &hello_done, resp);
         }
-        free(buf);
+        /* The request and its decoded copy are gone: give the budget back
+         * before a possibly slow send. */
+        inframe_free(&f, &srv->frames);
         rc = send_response(c->fd, resp);
         if (resp)
             msc__response__free_unpacked(resp, NULL);
@@ -169,12 +291,19 @@ static void serve(conn *c)
 /* Over the limit: answer the hello (or whatever comes first) and go. */
 static void refuse_busy(conn *c)
 {
-    uint8_t *buf;
-    uint32_t len;
-    int rc = msc_frame_read(c->fd, OVERFLOW_MAX_FRAME, OVERFLOW_TIMEOUT_MS,
-                            &buf, &len);
-    free(buf);
-    if (rc == MSC_FRAME_OK || rc == MSC_FRAME_TOO_LARGE) {
+    double now = mscd_mono();
+    inframe_rules r = {.max_len = OVERFLOW_MAX_FRAME,
+                       .first_byte_by = now + OVERFLOW_TIMEOUT_S,
+                       .cap = now + OVERFLOW_TIMEOUT_S,
+                       .base_s = OVERFLOW_TIMEOUT_S,
+                       .min_rate = 1,
+                       .memory_max = OVERFLOW_MAX_FRAME,
+                       .bud = NULL, /* at most 16 x 4 KiB */
+                       .spool_dir = c->srv->spool_dir};
+    inframe f;
+    int rc = inframe_read(c->fd, &r, &f);
+    inframe_free(&f, NULL);
+    if (rc == INFRAME_OK || rc == INFRAME_TOO_LARGE) {
         char msg[160];
         snprintf(msg, sizeof msg, "the server has its maximum of %d "
                  "connections open; retry in a moment",
@@ -215,6 +344,7 @@ void conn_start(mscd_server *srv, int fd, const char *peer)
     }
     c->srv = srv;
     c->fd = fd;
+    c->accepted = mscd_mono();
     snprintf(c->peer, sizeof c->peer, "%s", peer);
     c->slot = -1;
     pthread_mutex_lock(&srv->conn_mu);
@@ -260,6 +390,7 @@ int conn_close_all(mscd_server *srv, int wait_s)
     struct timespec deadline;
     clock_gettime(CLOCK_REALTIME, &deadline);
     deadline.tv_sec += wait_s;
+    budget_close(&srv->frames); /* frames waiting to be read back give up */
     pthread_mutex_lock(&srv->conn_mu);
     for (int i = 0; i < srv->conn_cap; i++)
         if (srv->conn_fds[i] >= 0)

@@ -43,8 +43,19 @@ static const char USAGE[] =
     "  --max-vertices N       largest mesh accepted (default 2000000)\n"
     "  --max-shapes N         most shapes per job, and digests per missing\n"
     "                         request, 2..1000 (default 1000)\n"
-    "  --max-connections N    concurrent connections (default 64)\n"
-    "  --idle-timeout S       close a connection silent this long (default 300)\n"
+    "  --max-connections N    concurrent connections (default 2048; the soft\n"
+    "                         open-file limit is raised to the hard one)\n"
+    "  --idle-timeout S       close a connection silent this long between\n"
+    "                         frames (default 300)\n"
+    "  --hello-timeout S      close a connection whose hello is not whole this\n"
+    "                         long after it was accepted (default 10); frames\n"
+    "                         before hello are at most 65536 bytes\n"
+    "  --frame-timeout S      every frame must arrive whole within S + n / B\n"
+    "  --frame-min-rate B     seconds of its first byte (n: its length), however\n"
+    "                         it trickles (defaults: 10 s, 262144 bytes/s)\n"
+    "  --frame-memory BYTES   memory all connections' frames may hold at once\n"
+    "                         (default 1073741824); frames over 1 MiB are\n"
+    "                         spooled to DIR/tmp as they arrive\n"
     "  --config F             read `key = value` lines with the option names\n"
     "                         above (without dashes); the command line wins\n"
     "  --help                 this text\n"
@@ -252,10 +263,13 @@ int main(int argc, char **argv)
     }
     mscd_log(NULL, "mscd %s listening on %s; data %s; %d workers; token %s; "
              "max %u-byte frames, %d vertices, %d shapes, %d connections, "
-             "%d s idle", MSCD_VERSION, bound, cfg->data_dir, cfg->workers,
+             "%d s idle, %d s to hello, frames within %d s + n / %u B/s, "
+             "%llu bytes of frames in memory", MSCD_VERSION, bound,
+             cfg->data_dir, cfg->workers,
              srv.token ? "required" : "not required", cfg->max_frame,
              cfg->max_vertices, cfg->max_shapes, cfg->max_connections,
-             cfg->idle_timeout_s);
+             cfg->idle_timeout_s, cfg->hello_timeout_s, cfg->frame_timeout_s,
+             cfg->frame_min_rate, (unsigned long long)cfg->frame_memory);
 
     listener_run(&srv, lfd, wake_pipe[0]);
 

@@ -3,9 +3,11 @@
 #ifndef MSCD_H
 #define MSCD_H
 
+#include <limits.h>
 #include <pthread.h>
 #include <stdatomic.h>
 
+#include "budget.h"
 #include "cache.h"
 #include "config.h"
 #include "meshcheck.h"
@@ -30,6 +32,8 @@ typedef struct mscd_server {
     int nconn;
     int conn_cap;
     int *conn_fds; /* conn_cap slots, -1 when free */
+    budget frames; /* memory of request frames in flight (inframe.h) */
+    char spool_dir[PATH_MAX + 8]; /* DATA/tmp: large frames as they arrive */
 } mscd_server;
 
 #endif
