@@ -6,8 +6,8 @@
  * PRE_HELLO_MAX_FRAME bytes; every frame has a deadline that grows with its
  * size (inframe.c); frames held in memory draw on one budget shared by all
  * connections, and large ones are spooled to DATA/tmp as they arrive.
- * Blocking writes are bounded by SO_SNDTIMEO, so a client that stops
- * reading cannot pin a thread.
+ * Answers have the same kind of deadline (outframe.c), so a client that
+ * stops reading cannot pin a thread either.
  *
  * A thread per connection costs a few pages of stack while it waits, which
  * is why thousands of idle connections are cheap here; an event loop would
@@ -31,6 +31,7 @@
 #include "frame.h"
 #include "handlers.h"
 #include "inframe.h"
+#include "outframe.h"
 #include "log.h"
 
 /* Connections over the limit still get an answer, up to this many more;
@@ -117,8 +118,23 @@ void conn_fini(mscd_server *srv)
     budget_fini(&srv->frames);
 }
 
+/* One answer frame, within the same kind of deadline as a request: a peer
+ * that does not read its answers is closed, whatever the trickle. */
+static int send_frame(conn *c, const uint8_t *buf, uint32_t n)
+{
+    const mscd_config *cfg = &c->srv->cfg;
+    double allowed = cfg->frame_timeout_s + (double)n / cfg->frame_min_rate;
+    int rc = outframe_write(c->fd, buf, n, mscd_mono() + allowed);
+    if (rc == OUTFRAME_LATE)
+        mscd_log(NULL, "%s: a %u-byte answer was not read within %.0f s "
+                 "(--frame-timeout %d + size / --frame-min-rate %u); "
+                 "closing", c->peer, n, allowed, cfg->frame_timeout_s,
+                 cfg->frame_min_rate);
+    return rc;
+}
+
 /* Sends resp; NULL or an unpackable size sends a fixed INTERNAL error. */
-static int send_response(int fd, const Msc__Response *resp)
+static int send_response(conn *c, const Msc__Response *resp)
 {
     size_t n = resp ? msc__response__get_packed_size(resp) : 0;
     uint8_t *buf = n && n <= UINT32_MAX ? malloc(n) : NULL;
@@ -129,23 +145,22 @@ static int send_response(int fd, const Msc__Response *resp)
         Msc__Response r = MSC__RESPONSE__INIT;
         r.error = &e;
         uint8_t small[256];
-        return msc_frame_write(fd, small,
-                               (uint32_t)msc__response__pack(&r, small));
+        return send_frame(c, small, (uint32_t)msc__response__pack(&r, small));
     }
     msc__response__pack(resp, buf);
-    int rc = msc_frame_write(fd, buf, (uint32_t)n);
+    int rc = send_frame(c, buf, (uint32_t)n);
     free(buf);
     return rc;
 }
 
-static int send_error(int fd, Msc__ErrorCode code, const char *msg)
+static int send_error(conn *c, Msc__ErrorCode code, const char *msg)
 {
     Msc__Error e = MSC__ERROR__INIT;
     e.code = code;
     e.message = (char *)msg;
     Msc__Response r = MSC__RESPONSE__INIT;
     r.error = &e;
-    return send_response(fd, &r);
+    return send_response(c, &r);
 }
 
 /* Builds the answer to one frame. Returns 1 when the connection must be
@@ -229,7 +244,7 @@ static void report_read_failure(conn *c, int rc, const inframe *f,
                      "send a smaller mesh or raise the limit", f->len,
                      cfg->max_frame);
         mscd_log(NULL, "%s: %s; closing", c->peer, msg);
-        send_error(c->fd, MSC__ERROR_CODE__LIMIT_EXCEEDED, msg);
+        send_error(c, MSC__ERROR_CODE__LIMIT_EXCEEDED, msg);
         return;
     case INFRAME_IDLE:
         mscd_log(NULL, "%s: idle for %d s; closing", c->peer,
@@ -250,7 +265,7 @@ static void report_read_failure(conn *c, int rc, const inframe *f,
         snprintf(msg, sizeof msg, "cannot keep a %u-byte request in %s: %s",
                  f->len, srv->spool_dir, strerror(f->spool_errno));
         mscd_log(NULL, "%s: %s; closing", c->peer, msg);
-        send_error(c->fd, MSC__ERROR_CODE__INTERNAL, msg);
+        send_error(c, MSC__ERROR_CODE__INTERNAL, msg);
         return;
     default:
         mscd_log(NULL, "%s: %s; closing", c->peer, inframe_strerror(rc));
@@ -280,7 +295,7 @@ static void serve(conn *c)
         /* The request and its decoded copy are gone: give the budget back
          * before a possibly slow send. */
         inframe_free(&f, &srv->frames);
-        rc = send_response(c->fd, resp);
+        rc = send_response(c, resp);
         if (resp)
             msc__response__free_unpacked(resp, NULL);
         if (rc || close_after)
@@ -308,7 +323,7 @@ static void refuse_busy(conn *c)
         snprintf(msg, sizeof msg, "the server has its maximum of %d "
                  "connections open; retry in a moment",
                  c->srv->cfg.max_connections);
-        send_error(c->fd, MSC__ERROR_CODE__LIMIT_EXCEEDED, msg);
+        send_error(c, MSC__ERROR_CODE__LIMIT_EXCEEDED, msg);
     }
 }
 
@@ -366,8 +381,6 @@ void conn_start(mscd_server *srv, int fd, const char *peer)
     if (c->over_limit)
         mscd_log(NULL, "%s: over the limit of %d connections; refusing",
                  peer, srv->cfg.max_connections);
-    struct timeval tv = {.tv_sec = srv->cfg.idle_timeout_s};
-    setsockopt(fd, SOL_SOCKET, SO_SNDTIMEO, &tv, sizeof tv);
     /* A frame goes out as two writes (length, body); without this Nagle
      * holds the body back for the peer's delayed ACK, ~40 ms a response. */
     int one = 1;

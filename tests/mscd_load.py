@@ -12,10 +12,12 @@ usage: mscd_load.py SCENARIO HOST:PORT [ARGS...]   (exit status 0 = passed)
       stalled one, and checks each was closed at its deadline (DEADLINE_BASE
       + length / MIN_RATE s after its first byte) and every idle one is still
       open.
-  hello HELLO_TIMEOUT
+  deadlines HELLO_TIMEOUT FRAME_TIMEOUT
       a silent connection and one trickling a hello are closed after
       HELLO_TIMEOUT s; a frame over 64 KiB before hello is refused from its
-      header; one of exactly 64 KiB is read (and refused as garbage).
+      header; one of exactly 64 KiB is read (and refused as garbage); a peer
+      that never reads its answers is left for FRAME_TIMEOUT + 2 s (the
+      caller checks the daemon's log for its close).
 """
 import os
 import resource
@@ -31,6 +33,7 @@ import mscd_wire as w  # noqa: E402
 TRICKLE_EVERY_S = 2.0
 TRICKLE_FRAME_LEN = 1000
 PRE_HELLO_MAX = 65536
+MISSING_DIGESTS = 1000  # mscd's default --max-shapes
 SLACK_S = 5.0  # how late past its deadline a close may be seen (busy machine)
 
 
@@ -184,7 +187,7 @@ def closed_within(c, lo, hi, what):
             (what, t, lo, hi))
 
 
-def scenario_hello(addr, hello_timeout):
+def scenario_deadlines(addr, hello_timeout, frame_timeout):
     silent = w.Conn(addr)
     closed_within(silent, hello_timeout - 0.5, hello_timeout,
                   "a connection that never says hello")
@@ -224,6 +227,31 @@ def scenario_hello(addr, hello_timeout):
              "a %d-byte garbage frame before hello is read" % PRE_HELLO_MAX)
     c.close()
 
+    # a peer that sends requests but never reads the answers: once the
+    # daemon's send blocks, the answer's deadline closes the connection
+    host, port = addr.rsplit(":", 1)
+    s = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+    s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)  # before connect
+    s.connect((host, int(port)))
+    msg = w.hello()
+    s.sendall(struct.pack(">I", len(msg)) + msg)
+    many = w.request(3, b"".join(w.field_bytes(1, os.urandom(32))
+                                 for _ in range(MISSING_DIGESTS)))
+    frame = struct.pack(">I", len(many)) + many
+    s.setblocking(False)
+    sent, cap = 0, 1000 * len(frame)
+    while sent < cap:
+        try:
+            sent += s.send(frame[sent % len(frame):])
+        except BlockingIOError:
+            _, ready, _ = select.select([], [s], [], 1.0)
+            if not ready:
+                break  # no progress for 1 s: the daemon stopped reading
+    w.check(sent < cap, "requests pile up unread: %d bytes sent before the "
+            "daemon stopped reading" % sent)
+    time.sleep(frame_timeout + 2)
+    s.close()
+
     c = w.greeted(addr)
     w.expect(c.call(w.PING), w.OK, "hello and ping still work")
     c.close()
@@ -237,8 +265,8 @@ def main(argv):
         scenario_siege(addr, rest[0], int(rest[1]), int(rest[2]), int(rest[3]),
                        int(rest[4]), float(rest[5]), float(rest[6]),
                        float(rest[7]))
-    elif scenario == "hello" and len(rest) == 1:
-        scenario_hello(addr, float(rest[0]))
+    elif scenario == "deadlines" and len(rest) == 2:
+        scenario_deadlines(addr, float(rest[0]), float(rest[1]))
     else:
         sys.exit(__doc__)
     if w.failures:

@@ -7,7 +7,7 @@
 # trickling and stalled peer is closed at its frame deadline (short ones
 # here, to keep the test fast) while the idle ones stay. And: a connection
 # that never says hello is closed at the hello deadline; a frame over 64 KiB
-# before hello is refused.
+# before hello is refused; a peer that does not read its answers is closed.
 . "$(dirname "$0")/mscd_lib.sh"
 LOAD="$(dirname "$0")/mscd_load.py"
 
@@ -19,14 +19,16 @@ FRAME_MIN_RATE=$((24 << 20)) # B/s: a stalled 250 MiB upload 15 + 10.4 s after i
 vm_kb() { awk -v k="$2:" '$1 == k {print $2}' "/proc/$1/status"; }
 
 # 1. the hello deadline and the size limit before hello
-start_mscd hello --hello-timeout 2 --idle-timeout 60
-python3 "$LOAD" hello "$SERVER" 2 >"$T/hello.out" ||
+start_mscd hello --hello-timeout 2 --idle-timeout 60 --frame-timeout 2
+python3 "$LOAD" deadlines "$SERVER" 2 2 >"$T/hello.out" ||
     fail "hello deadline: $(grep FAIL "$T/hello.out")"
 grep -q "no hello within 2 s" "$MSCD_LOG" || fail "hello deadline not logged"
 grep -q "frames before hello are limited to 65536 bytes" "$MSCD_LOG" ||
     fail "pre-hello size limit not logged"
+grep -q "answer was not read within 2 s" "$MSCD_LOG" ||
+    fail "a peer not reading its answers was not closed"
 stop_mscd
-pass "hello deadline and 64 KiB before hello: $(grep -c '^ok' "$T/hello.out") checks"
+pass "hello deadline, 64 KiB before hello, answers not read: $(grep -c '^ok' "$T/hello.out") checks"
 
 # 2. the siege
 synth "$T/good" 2 1200 41
