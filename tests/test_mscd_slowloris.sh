@@ -18,8 +18,24 @@ FRAME_MIN_RATE=$((24 << 20)) # B/s: a stalled 250 MiB upload 15 + 10.4 s after i
 
 vm_kb() { awk -v k="$2:" '$1 == k {print $2}' "/proc/$1/status"; }
 
-# 1. the hello deadline and the size limit before hello
-start_mscd hello --hello-timeout 2 --idle-timeout 60 --frame-timeout 2
+# 0. the options: in --help, refused out of range, taken from a config file
+"$B/mscd" --help >"$T/help" || fail "--help failed"
+for opt in --hello-timeout --frame-timeout --frame-min-rate --frame-memory; do
+    grep -q -- "$opt" "$T/help" || fail "--help does not mention $opt"
+done
+for bad in "--hello-timeout 0" "--frame-timeout x" "--frame-min-rate 0" \
+    "--frame-memory 1000"; do
+    # shellcheck disable=SC2086
+    "$B/mscd" --data-dir "$T/x" $bad 2>/dev/null
+    [ $? -eq 2 ] || fail "$bad not refused with status 2"
+done
+printf 'hello-timeout = 2\nframe-timeout = 2\nidle-timeout = 60\nframe-memory = 67108864\n' \
+    >"$T/deadlines.conf"
+
+# 1. the hello deadline, the size limit before hello, answers not read
+start_mscd hello --config "$T/deadlines.conf"
+grep -q "60 s idle, 2 s to hello, frames within 2 s + n / 262144 B/s, 67108864 bytes" \
+    "$MSCD_LOG" || fail "config file not applied: $(head -n 1 "$MSCD_LOG")"
 python3 "$LOAD" deadlines "$SERVER" 2 2 >"$T/hello.out" ||
     fail "hello deadline: $(grep FAIL "$T/hello.out")"
 grep -q "no hello within 2 s" "$MSCD_LOG" || fail "hello deadline not logged"
