@@ -9,10 +9,12 @@
  * Answers have the same kind of deadline (outframe.c), so a client that
  * stops reading cannot pin a thread either.
  *
- * A thread per connection costs a few pages of stack while it waits, which
- * is why thousands of idle connections are cheap here; an event loop would
- * save those pages but would have to hand every request to a worker anyway,
- * since handlers block on SQLite and the mesh checker. */
+ * A thread per connection costs about 70 KB resident while it waits (60 KB
+ * of it OpenBLAS's static thread-local storage, which every thread of the
+ * process gets), so 2048 idle connections hold about 140 MB. An event loop
+ * would save that, but would have to hand every request to a worker pool
+ * anyway, since handlers block on SQLite and the mesh checker; threads
+ * keep the handlers as they are. */
 #include "conn.h"
 
 #include <errno.h>
