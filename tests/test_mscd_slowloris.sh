@@ -9,7 +9,9 @@
 # that never says hello is closed at the hello deadline; a frame over 64 KiB
 # before hello is refused; a peer that does not read its answers is closed.
 . "$(dirname "$0")/mscd_lib.sh"
-LOAD="$(dirname "$0")/mscd_load.py"
+TESTS="$(cd "$(dirname "$0")" && pwd)"
+export TESTS
+LOAD="$TESTS/mscd_load.py"
 
 RSS_LIMIT_KB=$((1024 * 1024))
 FRAME_LEN=$((250 << 20))
@@ -43,8 +45,27 @@ grep -q "frames before hello are limited to 65536 bytes" "$MSCD_LOG" ||
     fail "pre-hello size limit not logged"
 grep -q "answer was not read within 2 s" "$MSCD_LOG" ||
     fail "a peer not reading its answers was not closed"
+# a mesh over 1 MiB goes through the spool file and is stored intact
+"$B/msc-synth" --creature humanoid --shapes 2 --vertices 30000 --seed 3 \
+    -o "$T/big" >/dev/null || fail "msc-synth failed"
+big=$(ls "$T"/big/*.ply | head -n 1)
+[ "$(stat -c %s "$big")" -gt $((1 << 20)) ] || fail "$big is not over 1 MiB"
+python3 - "$SERVER" "$big" <<'PY' >/dev/null || fail "upload of a mesh over 1 MiB"
+import hashlib, os, sys
+sys.path.insert(0, os.path.join(os.environ.get("TESTS", "tests")))
+import mscd_wire as w
+data = open(sys.argv[2], "rb").read()
+c = w.greeted(sys.argv[1])
+c.send(w.put_mesh(os.path.basename(sys.argv[2]), data))
+hdr = c._read(4)
+fields = w.decode(c._read(int.from_bytes(hdr, "big")))
+body = w.decode(fields[5][0]) if 5 in fields else {}
+sys.exit(0 if body.get(1) == [hashlib.sha256(data).digest()] else
+         "put_mesh answered %r" % fields)
+PY
+[ -z "$(ls -A "$T/hello/tmp")" ] || fail "spool files left in DATA/tmp"
 stop_mscd
-pass "hello deadline, 64 KiB before hello, answers not read: $(grep -c '^ok' "$T/hello.out") checks"
+pass "hello deadline, 64 KiB before hello, answers not read ($(grep -c '^ok' "$T/hello.out") checks); a $(stat -c %s "$big")-byte mesh stored through the spool"
 
 # 2. the siege
 synth "$T/good" 2 1200 41
