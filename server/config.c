@@ -106,6 +106,8 @@ int mscd_config_set(mscd_config *c, const char *key, const char *value,
     if (!strcmp(key, "gc-grace")) {
         if (!(rc = set_int(&v, key, value, 0, 30 * 86400, err)))
             c->gc_grace_s = (int)v;
+        return rc;
+    }
     if (!strcmp(key, "hello-timeout")) {
         if (!(rc = set_int(&v, key, value, 1, 3600, err)))
             c->hello_timeout_s = (int)v;
