@@ -1397,15 +1397,17 @@ static int cmd_stats(const globals *g, int argc, char **argv)
         {"bytes_profiles", s->has_bytes_profiles, s->bytes_profiles},
         {"bytes_results", s->has_bytes_results, s->bytes_results},
         {"bytes_vertex_maps", s->has_bytes_vertex_maps, s->bytes_vertex_maps},
+        {"bytes_spectra", s->has_bytes_spectra, s->bytes_spectra},
     };
     for (size_t i = 0; i < sizeof counts / sizeof counts[0]; i++)
         if (counts[i].has)
             printf("%-18s %llu\n", counts[i].name, (unsigned long long)counts[i].value);
     if (s->has_bytes_meshes && s->has_bytes_profiles && s->has_bytes_results &&
-        s->has_bytes_vertex_maps)
+        s->has_bytes_vertex_maps && s->has_bytes_spectra)
         printf("%-18s %llu\n", "bytes_total",
                (unsigned long long)(s->bytes_meshes + s->bytes_profiles +
-                                    s->bytes_results + s->bytes_vertex_maps));
+                                    s->bytes_results + s->bytes_vertex_maps +
+                                    s->bytes_spectra));
     msc__stats_response__free_unpacked(s, NULL);
     return EXIT_OK;
 }

@@ -14,7 +14,7 @@
 #include <unistd.h>
 
 static const char *const AREAS[] = {"blobs", "profiles", "results",
-                                    "vertexmaps", "tmp"};
+                                    "vertexmaps", "spectra", "tmp"};
 
 void mscd_sha256(const void *data, size_t len,
                  unsigned char digest[MSCD_SHA256_LEN])

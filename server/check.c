@@ -27,6 +27,8 @@
 #include "log.h"
 #include "results.h"
 #include "store.h"
+#include "spectra.h"
+#include "vertex_map.h"
 #include "vertexmaps.h"
 
 typedef struct checker {
@@ -34,7 +36,7 @@ typedef struct checker {
     store *st;
     int repair;
     int problems, notes;
-    int meshes, profiles, results, maps; /* checked and whole */
+    int meshes, profiles, results, maps, spectra; /* checked and whole */
     store_job_ref *jobs; /* by id */
     int njobs;
     store_mesh *rows;    /* by sha256 */
@@ -233,6 +235,34 @@ static int check_profile(void *ctx, const char *name, const char *path,
     return 0;
 }
 
+/* ---- spectra ---- */
+
+static int check_spectrum(void *ctx, const char *name, const char *path,
+                          const struct stat *st)
+{
+    (void)st;
+    checker *c = ctx;
+    char sha[MSCD_HEX_LEN + 1], want[SPECTRA_NAME_MAX];
+    msc_err err;
+    snprintf(sha, sizeof sha, "%s", name);
+    spectra_name(sha, MSC_VMAP_SPECTRUM, want, sizeof want);
+    if (strcmp(name, want) || !well_placed(c, SPECTRA_AREA, 1, name, path)) {
+        note(c, rel(c, path), "not a spectrum this build reads (another "
+             "version or size); the collector removes it");
+        drop_file(c, path, "it is never read");
+    } else if (!bsearch(sha, c->rows, (size_t)c->nrows, sizeof *c->rows,
+                        cmp_row)) {
+        note(c, rel(c, path), "the spectrum of a mesh no longer stored");
+        drop_file(c, path, "nothing can use it");
+    } else if (spectra_verify(path, &err)) {
+        problem(c, rel(c, path), "%s", err.msg);
+        drop_file(c, path, "the next vertex map that needs it recomputes it");
+    } else {
+        c->spectra++;
+    }
+    return 0;
+}
+
 /* ---- results ---- */
 
 static void requeue(checker *c, const char *id)
@@ -316,9 +346,16 @@ static int check_vertex_map(void *ctx, const char *name, const char *path,
     checker *c = ctx;
     char id[MSCD_JOB_ID_MAX];
     int from, to, M = 0;
-    if (vertexmaps_parse_name(name, id, &from, &to)) {
+    int kind = vertexmaps_parse_name(name, id, &from, &to);
+    if (kind < 0) {
         problem(c, rel(c, path), "not a kept vertex map");
         drop_file(c, path, "nothing referred to it");
+        return 0;
+    }
+    if (kind == 1) {
+        note(c, rel(c, path), "vertex map of an older mscd's method; never "
+             "served, the daemon collects it");
+        drop_file(c, path, "nothing refers to it");
         return 0;
     }
     const store_job_ref *j = find_job(c, id);
@@ -384,6 +421,7 @@ static int run(checker *c)
     blobs_walk(c->dir, "blobs", 1, check_blob_file, c);
     blobs_walk(c->dir, "profiles", 1, check_profile, c);
     blobs_walk(c->dir, "vertexmaps", 0, check_vertex_map, c);
+    blobs_walk(c->dir, SPECTRA_AREA, 1, check_spectrum, c);
     int tmp = 0;
     blobs_walk(c->dir, "tmp", 0, count_tmp, &tmp);
     if (tmp)
@@ -416,8 +454,8 @@ int check_main(const char *data_dir, int repair)
     }
     run(&c);
     printf("mscd --check %s: %d meshes, %d profiles, %d results, %d vertex "
-           "maps whole; %d problem(s)%s, %d note(s)\n", data_dir, c.meshes,
-           c.profiles, c.results, c.maps, c.problems,
+           "maps, %d spectra whole; %d problem(s)%s, %d note(s)\n", data_dir,
+           c.meshes, c.profiles, c.results, c.maps, c.spectra, c.problems,
            c.problems && repair ? " (repaired: run --check again to confirm)"
                                 : "", c.notes);
     free(c.jobs);

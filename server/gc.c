@@ -20,6 +20,8 @@
 #include "log.h"
 #include "mscd.h"
 #include "store.h"
+#include "spectra.h"
+#include "vertex_map.h"
 #include "vertexmaps.h"
 
 #define GC_INTERVAL_S 600
@@ -66,8 +68,8 @@ int gc_delete_job(mscd_server *srv, const char *id, int *changed, int *maps,
 /* ---- usage ---- */
 
 static const char *const AREA[GC_KINDS] = {"blobs", "profiles", "results",
-                                           "vertexmaps"};
-static const int SHARDED[GC_KINDS] = {1, 1, 0, 0};
+                                           "vertexmaps", SPECTRA_AREA};
+static const int SHARDED[GC_KINDS] = {1, 1, 0, 0, 1};
 
 static int add_usage(void *ctx, const char *name, const char *path,
                      const struct stat *st)
@@ -215,12 +217,36 @@ static int sweep_vertex_map(void *ctx, const char *name, const char *path,
     sweep *w = ctx;
     char id[MSCD_JOB_ID_MAX];
     int from, to, state;
-    if (vertexmaps_parse_name(name, id, &from, &to))
+    int kind = vertexmaps_parse_name(name, id, &from, &to);
+    if (kind < 0)
         return 0;
+    if (kind == 1) { /* made by an older method: never served */
+        removed(w, GC_VERTEX_MAPS, path, st);
+        return 0;
+    }
     const store_job_ref *r = find_ref(w, id);
     if (r ? r->state != JOB_DONE
           : !job_exists_now(w, id, &state) || state != JOB_DONE)
         removed(w, GC_VERTEX_MAPS, path, st);
+    return 0;
+}
+
+/* A spectrum goes with its mesh's row, or when it is not the file this
+ * build would read (another version or size). */
+static int sweep_spectrum(void *ctx, const char *name, const char *path,
+                          const struct stat *st)
+{
+    sweep *w = ctx;
+    char sha[MSCD_HEX_LEN + 1], want[SPECTRA_NAME_MAX];
+    if (mtime_s(st) >= w->cutoff || strlen(name) < MSCD_HEX_LEN)
+        return 0;
+    memcpy(sha, name, MSCD_HEX_LEN);
+    sha[MSCD_HEX_LEN] = 0;
+    spectra_name(sha, MSC_VMAP_SPECTRUM, want, sizeof want);
+    if (strcmp(name, want) ||
+        !bsearch(sha, w->meshes, (size_t)w->nmeshes, sizeof *w->meshes,
+                 cmp_mesh))
+        removed(w, GC_SPECTRA, path, st);
     return 0;
 }
 
@@ -288,6 +314,7 @@ static void collect(gc *g, double cutoff)
         blobs_walk(dir, "profiles", 1, sweep_profile, &w);
         blobs_walk(dir, "results", 0, sweep_result, &w);
         blobs_walk(dir, "vertexmaps", 0, sweep_vertex_map, &w);
+        blobs_walk(dir, SPECTRA_AREA, 1, sweep_spectrum, &w);
     }
     long long freed = 0;
     int any = 0;
@@ -297,9 +324,10 @@ static void collect(gc *g, double cutoff)
     }
     if (any)
         mscd_log(NULL, "gc: removed %d meshes, %d profiles, %d results, %d "
-                 "vertex maps that no job uses (%lld bytes)",
+                 "vertex maps, %d spectra that no job uses (%lld bytes)",
                  w.removed[GC_MESHES], w.removed[GC_PROFILES],
-                 w.removed[GC_RESULTS], w.removed[GC_VERTEX_MAPS], freed);
+                 w.removed[GC_RESULTS], w.removed[GC_VERTEX_MAPS],
+                 w.removed[GC_SPECTRA], freed);
     free(w.jobs);
     free(w.meshes);
     free(w.profiles);

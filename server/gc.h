@@ -1,8 +1,8 @@
 /* The store's lifecycle: deleting a finished job with its files, expiring
  * finished jobs older than --keep-days, keeping the store under
  * --max-store-bytes (oldest finished jobs first), and collecting what no
- * remaining job refers to: meshes, cached profiles, results and kept
- * vertex maps. Queued and running jobs are never deleted, and nothing they
+ * remaining job refers to: meshes, cached profiles, results, kept vertex
+ * maps and the spectra of meshes that are gone. Queued and running jobs are never deleted, and nothing they
  * refer to is collected; nothing younger than --gc-grace is either (a mesh
  * uploaded for a submit that has not come yet, a job just finished).
  * One thread, woken after a delete, after each job, and every
@@ -19,7 +19,7 @@ typedef struct gc gc;
 
 /* The store's bytes by kind (what `stats` reports). */
 enum gc_kind { GC_MESHES, GC_PROFILES, GC_RESULTS, GC_VERTEX_MAPS,
-               GC_KINDS };
+               GC_SPECTRA, GC_KINDS };
 typedef struct gc_usage {
     long long bytes[GC_KINDS];
     long long files[GC_KINDS];
@@ -46,7 +46,7 @@ void gc_uploads_unlock(gc *g);
 int gc_delete_job(struct mscd_server *srv, const char *id, int *changed,
                   int *maps, msc_err *err);
 
-/* Walks the four areas (O(files)). */
+/* Walks the areas (O(files)). */
 void gc_usage_scan(const char *data_dir, gc_usage *u);
 
 #endif

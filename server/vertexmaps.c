@@ -11,13 +11,19 @@
 #include "log.h"
 #include "parallel.h"
 #include "result.h"
+#include "spectra.h"
 #include "vertex_map.h"
+
+/* The maps' method version is in the name: maps an older mscd kept (made
+ * by an older method) are not served, and the collector drops them. */
+#define MAP_EXT ".v2.u32"
+#define OLD_EXT ".u32"
 
 static int map_path(const mscd_server *srv, const char *job, int from, int to,
                     char *path, size_t len, msc_err *err)
 {
     char name[MSCD_JOB_ID_MAX + 32];
-    snprintf(name, sizeof name, "%s-%d-%d.u32", job, from, to);
+    snprintf(name, sizeof name, "%s-%d-%d%s", job, from, to, MAP_EXT);
     return blobs_path(srv->cfg.data_dir, "vertexmaps", name, 0, path, len,
                       err);
 }
@@ -150,11 +156,14 @@ static int compute(mscd_server *srv, const store_job *j,
                    .p = {&pa, &pb}};
     if (!rc)
         rc = msc_parallel_for(2, 2, load_one, &lj, 0, NULL, err);
+    /* one after the other: ARPACK solves one problem at a time anyway */
     msc_spectrum sa = {0}, sb = {0};
     if (!rc)
-        rc = msc_spectrum_compute(&ma, MSC_VMAP_SPECTRUM, &sa, err);
+        rc = spectra_get(srv->cfg.data_dir, shapes[from].sha256, &ma,
+                         MSC_VMAP_SPECTRUM, &sa, err);
     if (!rc)
-        rc = msc_spectrum_compute(&mb, MSC_VMAP_SPECTRUM, &sb, err);
+        rc = spectra_get(srv->cfg.data_dir, shapes[to].sha256, &mb,
+                         MSC_VMAP_SPECTRUM, &sb, err);
     if (!rc) {
         sample_map(r, M, from, to, dense);
         rc = msc_vertex_map(&ma, &pa, &mb, &pb, dense, &sa, &sb, 2, vm, err);
@@ -220,7 +229,7 @@ int vertexmaps_drop(mscd_server *srv, const char *job)
         /* by the parsed name, not a prefix: job "a" must not take "a-b"'s */
         char of[MSCD_JOB_ID_MAX];
         int from, to;
-        if (vertexmaps_parse_name(e->d_name, of, &from, &to) ||
+        if (vertexmaps_parse_name(e->d_name, of, &from, &to) < 0 ||
             strcmp(of, job))
             continue;
         char path[PATH_MAX];
@@ -236,15 +245,23 @@ int vertexmaps_drop(mscd_server *srv, const char *job)
 int vertexmaps_parse_name(const char *name, char job[MSCD_JOB_ID_MAX],
                           int *from, int *to)
 {
-    /* JOB-FROM-TO.u32, where JOB may itself hold '-': the last two */
-    size_t n = strlen(name);
-    if (n < 9 || strcmp(name + n - 4, ".u32"))
+    /* JOB-FROM-TO.v2.u32, where JOB may itself hold '-': the last two */
+    size_t n = strlen(name), ext = strlen(MAP_EXT);
+    int old = 0;
+    if (n > ext && !strcmp(name + n - ext, MAP_EXT)) {
+        n -= ext;
+    } else if (n > strlen(OLD_EXT) && !strcmp(name + n - strlen(OLD_EXT),
+                                              OLD_EXT)) {
+        n -= strlen(OLD_EXT);
+        old = 1;
+    } else {
         return -1;
+    }
     char tmp[256];
-    if (n >= sizeof tmp)
+    if (n < 5 || n >= sizeof tmp)
         return -1;
-    memcpy(tmp, name, n - 4);
-    tmp[n - 4] = 0;
+    memcpy(tmp, name, n);
+    tmp[n] = 0;
     char *d2 = strrchr(tmp, '-');
     if (!d2 || d2 == tmp)
         return -1;
@@ -263,5 +280,5 @@ int vertexmaps_parse_name(const char *name, char job[MSCD_JOB_ID_MAX],
     memcpy(job, tmp, strlen(tmp) + 1); /* shorter than MSCD_JOB_ID_MAX */
     *from = (int)a;
     *to = (int)b;
-    return 0;
+    return old;
 }

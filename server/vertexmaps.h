@@ -27,11 +27,12 @@ int vertexmaps_get(mscd_server *srv, const store_job *j,
 int vertexmaps_read_file(const char *path, uint32_t nv_from, uint32_t nv_to,
                          uint32_t **out);
 
-/* Splits a kept file's name JOB-FROM-TO.u32; -1 if it is not one. */
+/* Splits a kept file's name JOB-FROM-TO.v2.u32: 0; 1 for JOB-FROM-TO.u32,
+ * a map of an older mscd's method (never served); -1 if it is neither. */
 int vertexmaps_parse_name(const char *name, char job[MSCD_JOB_ID_MAX],
                           int *from, int *to);
 
-/* Removes every kept map of job (DATA/vertexmaps/JOB-*.u32); returns how
+/* Removes every kept map of job (DATA/vertexmaps/JOB-*, either version); returns how
  * many. */
 int vertexmaps_drop(mscd_server *srv, const char *job);
 

@@ -84,6 +84,16 @@ client stats >"$T/stats" || fail "stats failed"
 grep -Eq "^meshes +$M\$" "$T/stats" || fail "stats: $(cat "$T/stats")"
 pass "second job $job2: no uploads, $M cache hits, same maps"
 
+# 2b. each shape's spectrum is computed once, for every map and job it
+# takes part in, and a map from kept spectra equals one from fresh ones
+client fetch "$job2" --format vertices --pair 0,1 -o "$T/v01c.txt" || fail "fetch vertices of $job2"
+cmp -s "$T/v01.txt" "$T/v01c.txt" || fail "vertex map 0->1 from kept spectra differs from fresh"
+# (the PLY files of 1c took every shape's)
+[ "$(grep -c 'spectrum of .* computed' "$MSCD_LOG")" -eq $M ] ||
+    fail "spectra computed $(grep -c 'spectrum of .* computed' "$MSCD_LOG") times for $M shapes"
+ls "$T"/data/spectra/*/*.lbs >/dev/null 2>&1 || fail "no kept spectra in DATA/spectra"
+pass "spectra: computed once per shape, kept, the same maps from kept ones"
+
 # 3. other parameters and the CSV output, against msc-run again
 job3=$(client submit --extremities 5 --samples 30 --keep 8 --method sequential \
     --geodesic dijkstra --wait "${files[@]:0:3}" 2>/dev/null) || fail "submit 3 failed"

@@ -72,23 +72,26 @@ rot "$b0" 500
 prof=$(ls "$D"/profiles/*/* | head -n 1)
 rot "$prof" 2000
 rot "$D/results/$job.pb" 40
-vmap=$(ls "$D"/vertexmaps/"$job"-0-1.u32) || fail "no kept vertex map"
+vmap=$(ls "$D"/vertexmaps/"$job"-0-1.v2.u32) || fail "no kept vertex map"
 truncate -s 8 "$vmap"
+spec=$(ls "$D"/spectra/*/*.lbs | head -n 1) || fail "no kept spectrum"
+rot "$spec" 3000
 if "$B/mscd" --check --data-dir "$D" >"$T/c2.out" 2>&1; then fail "--check passed a damaged store"; else rc=$?; fi
 [ "$rc" -eq 1 ] || fail "--check of a damaged store: exit $rc"
-for f in "${b0#"$D"/}" "${prof#"$D"/}" "results/$job.pb" "vertexmaps/$job-0-1.u32"; do
+for f in "${b0#"$D"/}" "${prof#"$D"/}" "results/$job.pb" "vertexmaps/$job-0-1.v2.u32" "${spec#"$D"/}"; do
     grep -q "^problem: $f: " "$T/c2.out" || fail "--check did not name $f: $(cat "$T/c2.out")"
 done
 grep -q "^problem: .*shape_000.ply: its bytes hash to" "$T/c2.out" || fail "blob problem: $(cat "$T/c2.out")"
 grep -q "^problem: results/$job.pb: .*SHA-256 differs" "$T/c2.out" || fail "result problem: $(cat "$T/c2.out")"
-pass "--check names the damaged blob, profile, result and vertex map (exit 1)"
+grep -q "^problem: ${spec#"$D"/}: spectrum digest mismatch" "$T/c2.out" || fail "spectrum problem: $(cat "$T/c2.out")"
+pass "--check names the damaged blob, profile, result, vertex map and spectrum (exit 1)"
 
 # 5. --repair drops them; --check then passes; the daemon recomputes the job
 # whose result was damaged and the next submit uploads the mesh again
 "$B/mscd" --check --repair --data-dir "$D" >"$T/c3.out" 2>&1
 [ $? -eq 1 ] || fail "--repair should still report what it found: $(cat "$T/c3.out")"
 grep -q "repaired: job $job queued again" "$T/c3.out" || fail "repair: $(cat "$T/c3.out")"
-[ ! -e "$b0" ] && [ ! -e "$prof" ] && [ ! -e "$vmap" ] || fail "--repair left a damaged file"
+[ ! -e "$b0" ] && [ ! -e "$prof" ] && [ ! -e "$vmap" ] && [ ! -e "$spec" ] || fail "--repair left a damaged file"
 "$B/mscd" --check --data-dir "$D" >"$T/c4.out" 2>&1 || fail "--check after --repair: $(cat "$T/c4.out")"
 start_mscd data --workers 2
 # job needed shape_000's mesh, which --repair dropped: it fails, saying so
