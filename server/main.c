@@ -208,11 +208,13 @@ static int install_signals(msc_err *err)
     return MSC_OK;
 }
 
-/* After each job: results grow the store, and the budget may be spent. */
-static void job_ended(void *ctx)
+/* After each job: results grow the store, and the budget may be spent; a
+ * done job's shapes may soon want per-vertex maps. */
+static void job_ended(void *ctx, const char *job)
 {
     mscd_server *srv = ctx;
     gc_wake(srv->gc);
+    spectra_warmer_add(srv->warm, job);
 }
 
 /* Opens everything under the data directory and starts the scheduler. */
@@ -244,6 +246,8 @@ static int open_server(mscd_server *srv, msc_err *err)
         rc = conn_init(srv, err);
     if (!rc)
         rc = gc_start(srv, &srv->gc, err);
+    if (!rc)
+        rc = spectra_warmer_start(srv, &srv->warm, err);
     scheduler_config sc = {.st = srv->st, .ca = srv->ca,
                            .data_dir = cfg->data_dir, .workers = cfg->workers,
                            .max_vertices = cfg->max_vertices,
@@ -266,6 +270,7 @@ static void stop_server(mscd_server *srv)
         return;
     }
     scheduler_free(srv->sch);
+    spectra_warmer_free(srv->warm);
     gc_free(srv->gc);
     conn_fini(srv);
     store_close(srv->st);

@@ -13,6 +13,7 @@
 #include "gc.h"
 #include "meshcheck.h"
 #include "scheduler.h"
+#include "spectra_warm.h"
 #include "store.h"
 #include "version.h"
 
@@ -26,6 +27,7 @@ typedef struct mscd_server {
     meshcheck *mc;
     scheduler *sch;
     gc *gc;
+    spectra_warmer *warm;
     double started_at;  /* Unix seconds */
     atomic_int stopping; /* set at SIGTERM: no new uploads or jobs */
 

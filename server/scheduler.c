@@ -321,7 +321,7 @@ static void *scheduler_main(void *arg)
         pthread_mutex_lock(&s->mu);
         s->running[0] = 0;
         if (s->cfg.job_ended)
-            s->cfg.job_ended(s->cfg.job_ended_ctx);
+            s->cfg.job_ended(s->cfg.job_ended_ctx, id);
     }
     pthread_mutex_unlock(&s->mu);
     return NULL;

@@ -20,9 +20,9 @@ typedef struct scheduler_config {
     int workers;      /* >= 1 */
     int max_vertices; /* for reading stored meshes */
     /* Called (may be NULL) on the scheduler thread after each job ends,
-     * with the scheduler's lock held: must not block (the garbage
-     * collector only wakes its thread). */
-    void (*job_ended)(void *ctx);
+     * with its id, with the scheduler's lock held: must not block (the
+     * garbage collector and the spectra warmer only wake their threads). */
+    void (*job_ended)(void *ctx, const char *job);
     void *job_ended_ctx;
 } scheduler_config;
 

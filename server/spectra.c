@@ -3,6 +3,7 @@
 
 #include <limits.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -16,6 +17,46 @@
 #define SPECTRA_VERSION 1
 #define MAGIC "MSCSPEC1"
 #define HEADER 16
+
+/* Meshes whose spectrum is being computed: a second request for one waits
+ * for the first instead of computing it again (the warmer and a fetch
+ * often want the same shape at the same moment). */
+#define IN_FLIGHT_MAX 16
+static pthread_mutex_t flight_mu = PTHREAD_MUTEX_INITIALIZER;
+static pthread_cond_t flight_cv = PTHREAD_COND_INITIALIZER;
+static char in_flight[IN_FLIGHT_MAX][SPECTRA_NAME_MAX];
+
+static int flight_find(const char *name)
+{
+    for (int i = 0; i < IN_FLIGHT_MAX; i++)
+        if (!strcmp(in_flight[i], name))
+            return i;
+    return -1;
+}
+
+/* Waits while name is being computed elsewhere, then claims it; returns
+ * the slot, or -1 when every slot is taken (compute without a claim). */
+static int flight_claim(const char *name)
+{
+    pthread_mutex_lock(&flight_mu);
+    while (flight_find(name) >= 0)
+        pthread_cond_wait(&flight_cv, &flight_mu);
+    int slot = flight_find("");
+    if (slot >= 0)
+        snprintf(in_flight[slot], sizeof in_flight[slot], "%s", name);
+    pthread_mutex_unlock(&flight_mu);
+    return slot;
+}
+
+static void flight_release(int slot)
+{
+    if (slot < 0)
+        return;
+    pthread_mutex_lock(&flight_mu);
+    in_flight[slot][0] = 0;
+    pthread_cond_broadcast(&flight_cv);
+    pthread_mutex_unlock(&flight_mu);
+}
 
 void spectra_name(const char *sha256, int k, char *out, size_t len)
 {
@@ -163,16 +204,36 @@ int spectra_get(const char *data_dir, const char *sha256, const msc_mesh *m,
         return rc;
     if (read_kept(path, m, k, out))
         return MSC_OK;
+    int slot = flight_claim(name);
+    if (read_kept(path, m, k, out)) { /* computed while we waited */
+        flight_release(slot);
+        return MSC_OK;
+    }
     double t0 = mscd_mono();
-    if ((rc = msc_spectrum_compute(m, k, out, err)))
-        return rc;
-    round_to_float(out);
-    msc_err werr;
-    if (write_kept(data_dir, path, out, &werr))
-        mscd_log(NULL, "spectrum of %.12s not kept: %s", sha256, werr.msg);
-    mscd_log(NULL, "spectrum of %.12s (%d vertices, %d eigenfunctions) "
-             "computed in %.2f s", sha256, m->nv, k, mscd_mono() - t0);
-    return MSC_OK;
+    rc = msc_spectrum_compute(m, k, out, err);
+    if (!rc) {
+        round_to_float(out);
+        msc_err werr;
+        if (write_kept(data_dir, path, out, &werr))
+            mscd_log(NULL, "spectrum of %.12s not kept: %s", sha256,
+                     werr.msg);
+        mscd_log(NULL, "spectrum of %.12s (%d vertices, %d eigenfunctions) "
+                 "computed in %.2f s", sha256, m->nv, k, mscd_mono() - t0);
+    }
+    flight_release(slot);
+    return rc;
+}
+
+int spectra_kept(const char *data_dir, const char *sha256, int nv, int k)
+{
+    char name[SPECTRA_NAME_MAX], path[PATH_MAX];
+    struct stat st;
+    msc_err err;
+    spectra_name(sha256, k, name, sizeof name);
+    return !blobs_path(data_dir, SPECTRA_AREA, name, 1, path, sizeof path,
+                       &err) &&
+           stat(path, &st) == 0 &&
+           (size_t)st.st_size == file_size((size_t)nv, (size_t)k);
 }
 
 int spectra_verify(const char *path, msc_err *err)

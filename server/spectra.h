@@ -25,9 +25,13 @@ void spectra_name(const char *sha256, int k, char *out, size_t len);
 
 /* The spectrum of mesh m (whose digest is sha256) with k eigenfunctions:
  * read back if kept and whole, else computed and kept (a failure to keep
- * it is logged, not returned). out is owned by the caller. */
+ * it is logged, not returned); while another thread computes the same one,
+ * waits for it. out is owned by the caller. */
 int spectra_get(const char *data_dir, const char *sha256, const msc_mesh *m,
                 int k, msc_spectrum *out, msc_err *err);
+
+/* 1 if a spectrum of the right size is kept (not read: a cheap look). */
+int spectra_kept(const char *data_dir, const char *sha256, int nv, int k);
 
 /* 0 if the file at path is a whole spectrum (digest, sizes, finite
  * values), else -1 with what is wrong in err (mscd --check). */

@@ -1,0 +1,138 @@
+/* The spectra warmer's thread and queue (spectra_warm.h). */
+#include "spectra_warm.h"
+
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "log.h"
+#include "mscd.h"
+#include "spectra.h"
+#include "vertex_map.h"
+
+/* Jobs waiting to be warmed; a burst of more drops the oldest. */
+#define QUEUE 32
+
+struct spectra_warmer {
+    mscd_server *srv;
+    pthread_t thread;
+    pthread_mutex_t mu;
+    pthread_cond_t cv;
+    char queue[QUEUE][MSCD_JOB_ID_MAX];
+    int head, count;
+    int stopping;
+};
+
+static int stopping(spectra_warmer *w)
+{
+    pthread_mutex_lock(&w->mu);
+    int s = w->stopping;
+    pthread_mutex_unlock(&w->mu);
+    return s;
+}
+
+static void warm_job(spectra_warmer *w, const char *id)
+{
+    mscd_server *srv = w->srv;
+    store_job j;
+    store_shape *shapes = NULL;
+    int found = 0, M = 0;
+    msc_err err;
+    if (store_get_job(srv->st, id, &j, &found, &err) || !found ||
+        j.state != JOB_DONE ||
+        store_job_shapes(srv->st, id, &shapes, &M, &err))
+        return;
+    int computed = 0;
+    for (int k = 0; k < M && !stopping(w); k++) {
+        const store_shape *sh = &shapes[k];
+        if (spectra_kept(srv->cfg.data_dir, sh->sha256, sh->vertices,
+                         MSC_VMAP_SPECTRUM))
+            continue;
+        msc_mesh m = {0};
+        msc_spectrum s = {0};
+        if (cache_load_mesh(srv->ca, sh->sha256, (msc_format)sh->format,
+                            srv->cfg.max_vertices, &m, &err) ||
+            spectra_get(srv->cfg.data_dir, sh->sha256, &m, MSC_VMAP_SPECTRUM,
+                        &s, &err))
+            mscd_log(id, "spectrum of shape %d not warmed: %s", k, err.msg);
+        else
+            computed++;
+        msc_spectrum_free(&s);
+        msc_mesh_free(&m);
+    }
+    if (computed)
+        mscd_log(id, "warmed the spectra of %d shape(s) for vertex maps",
+                 computed);
+    free(shapes);
+}
+
+static void *warm_main(void *arg)
+{
+    spectra_warmer *w = arg;
+    pthread_mutex_lock(&w->mu);
+    for (;;) {
+        while (!w->count && !w->stopping)
+            pthread_cond_wait(&w->cv, &w->mu);
+        if (w->stopping)
+            break;
+        char id[MSCD_JOB_ID_MAX];
+        memcpy(id, w->queue[w->head], sizeof id);
+        w->head = (w->head + 1) % QUEUE;
+        w->count--;
+        pthread_mutex_unlock(&w->mu);
+        warm_job(w, id);
+        pthread_mutex_lock(&w->mu);
+    }
+    pthread_mutex_unlock(&w->mu);
+    return NULL;
+}
+
+int spectra_warmer_start(mscd_server *srv, spectra_warmer **out, msc_err *err)
+{
+    spectra_warmer *w = calloc(1, sizeof *w);
+    if (!w)
+        return msc_fail(err, MSC_ENOMEM, "no memory for the spectra warmer");
+    w->srv = srv;
+    pthread_mutex_init(&w->mu, NULL);
+    pthread_cond_init(&w->cv, NULL);
+    if (pthread_create(&w->thread, NULL, warm_main, w)) {
+        pthread_mutex_destroy(&w->mu);
+        pthread_cond_destroy(&w->cv);
+        free(w);
+        return msc_fail(err, MSC_EINTERNAL, "cannot start the spectra "
+                        "warmer thread");
+    }
+    *out = w;
+    return MSC_OK;
+}
+
+void spectra_warmer_add(spectra_warmer *w, const char *job)
+{
+    if (!w)
+        return;
+    pthread_mutex_lock(&w->mu);
+    if (w->count == QUEUE) {
+        w->head = (w->head + 1) % QUEUE;
+        w->count--;
+    }
+    snprintf(w->queue[(w->head + w->count) % QUEUE], MSCD_JOB_ID_MAX, "%s",
+             job);
+    w->count++;
+    pthread_cond_signal(&w->cv);
+    pthread_mutex_unlock(&w->mu);
+}
+
+void spectra_warmer_free(spectra_warmer *w)
+{
+    if (!w)
+        return;
+    pthread_mutex_lock(&w->mu);
+    w->stopping = 1;
+    pthread_cond_signal(&w->cv);
+    pthread_mutex_unlock(&w->mu);
+    pthread_join(w->thread, NULL);
+    pthread_mutex_destroy(&w->mu);
+    pthread_cond_destroy(&w->cv);
+    free(w);
+}
