@@ -184,7 +184,7 @@ int msc_vertex_map(const msc_mesh *ma, const msc_profile *pa,
     int rc = check(ma, pa, mb, pb, dense, out, err);
     if (rc)
         return rc;
-    msc_adjacency g = {0};
+    msc_adjacency g = {0}, ga = {0};
     const int ns = pa->n_samples;
     landmarks lm = {0};
     lm.rows_a = malloc((size_t)ns * sizeof *lm.rows_a);
@@ -209,10 +209,11 @@ int msc_vertex_map(const msc_mesh *ma, const msc_profile *pa,
         goto done;
     for (int i = 0; i < ns; i++)
         out[pa->samples[i]] = lm.image[i];
-    if (sa && sb)
-        rc = msc_zoomout(sa, sb, &g, nthreads, out, err);
+    if (sa && sb && !(rc = msc_adjacency_build(ma, &ga, err)))
+        rc = msc_zoomout(sa, sb, &ga, &g, nthreads, out, err);
 done:
     msc_adjacency_free(&g);
+    msc_adjacency_free(&ga);
     free(lm.rows_a);
     free(lm.rows_b);
     free(lm.image);

@@ -12,9 +12,10 @@
 
 typedef struct zoom_step {
     const msc_spectrum *sa;
-    const msc_adjacency *gb;
+    const msc_adjacency *ga, *gb;
     const double *emb; /* nv_b x k: Phi_b C^T */
     int k;
+    const int *prev;   /* the map before this step */
     int *map;
 } zoom_step;
 
@@ -41,8 +42,18 @@ static int step_chunk(void *ctx, int i, msc_err *err)
         if (!(z->sa->mass[v] > 0))
             continue;
         const double *q = z->sa->phi + (size_t)v * K;
-        int u = z->map[v];
+        int u = z->prev[v];
         double du = dist2(z->emb + (size_t)u * k, q, k);
+        /* a neighbour's image may be nearer: a wrongly placed patch is
+         * taken over from its rim, a few rings a step */
+        for (int j = z->ga->start[v]; j < z->ga->start[v + 1]; j++) {
+            int w = z->prev[z->ga->nbr[j]];
+            double dw = dist2(z->emb + (size_t)w * k, q, k);
+            if (dw < du) {
+                du = dw;
+                u = w;
+            }
+        }
         for (;;) {
             int best = u;
             for (int j = z->gb->start[u]; j < z->gb->start[u + 1]; j++) {
@@ -63,10 +74,11 @@ static int step_chunk(void *ctx, int i, msc_err *err)
 }
 
 int msc_zoomout(const msc_spectrum *sa, const msc_spectrum *sb,
-                const msc_adjacency *gb, int nthreads, int *map, msc_err *err)
+                const msc_adjacency *ga, const msc_adjacency *gb, int nthreads,
+                int *map, msc_err *err)
 {
-    if (!sa || !sb || !gb || !map || sa->k != sb->k ||
-        sa->k < MSC_ZOOMOUT_K0 || gb->nv != sb->nv)
+    if (!sa || !sb || !ga || !gb || !map || sa->k != sb->k ||
+        sa->k < MSC_ZOOMOUT_K0 || ga->nv != sa->nv || gb->nv != sb->nv)
         return msc_fail(err, MSC_EINPUT, "zoomout: need two spectra of one "
                         "size >= %d and the target's vertex graph",
                         MSC_ZOOMOUT_K0);
@@ -79,8 +91,9 @@ int msc_zoomout(const msc_spectrum *sa, const msc_spectrum *sb,
     double *gathered = malloc((size_t)na * K * sizeof *gathered + 1);
     double *emb = malloc((size_t)nb * K * sizeof *emb + 1);
     double *c = malloc((size_t)K * K * sizeof *c);
+    int *prev = malloc((size_t)na * sizeof *prev + 1);
     int rc = MSC_OK;
-    if (!wa || !gathered || !emb || !c) {
+    if (!wa || !gathered || !emb || !c || !prev) {
         rc = msc_fail(err, MSC_ENOMEM, "zoomout: out of memory for %d and %d "
                       "vertices x %d eigenfunctions", na, nb, K);
         goto done;
@@ -100,7 +113,8 @@ int msc_zoomout(const msc_spectrum *sa, const msc_spectrum *sb,
                     K, gathered, K, 0.0, c, k);
         cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasTrans, nb, k, k, 1.0,
                     sb->phi, K, c, k, 0.0, emb, k);
-        zoom_step z = {sa, gb, emb, k, map};
+        memcpy(prev, map, (size_t)na * sizeof *prev);
+        zoom_step z = {sa, ga, gb, emb, k, prev, map};
         rc = msc_parallel_for((na + CHUNK - 1) / CHUNK, nthreads, step_chunk,
                               &z, 0, NULL, err);
         if (k == K)
@@ -111,5 +125,6 @@ done:
     free(gathered);
     free(emb);
     free(c);
+    free(prev);
     return rc;
 }

@@ -23,11 +23,12 @@
 #define MSC_ZOOMOUT_K0 10
 #define MSC_ZOOMOUT_STEP 2
 
-/* sa, sb: the spectra of a and b, of one size k >= MSC_ZOOMOUT_K0; gb: b's
- * vertex graph. map: sa->nv entries, vertex v of a -> map[v] of b, refined
+/* sa, sb: the spectra of a and b, of one size k >= MSC_ZOOMOUT_K0; ga,
+ * gb: their vertex graphs. map: sa->nv entries, vertex v of a -> map[v] of b, refined
  * in place; vertices of a that no triangle uses keep their entry. nthreads
  * >= 1; the result is the same for any number. */
 int msc_zoomout(const msc_spectrum *sa, const msc_spectrum *sb,
-                const msc_adjacency *gb, int nthreads, int *map, msc_err *err);
+                const msc_adjacency *ga, const msc_adjacency *gb, int nthreads,
+                int *map, msc_err *err);
 
 #endif
