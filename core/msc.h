@@ -11,6 +11,7 @@
 #include "error.h"
 #include "geodesic.h"
 #include "graph.h"
+#include "mesh_adjacency.h"
 #include "mesh_orient.h"
 #include "mesh_spikes.h"
 #include "mesh.h"
@@ -23,6 +24,9 @@
 #include "profile.h"
 #include "progress.h"
 #include "result.h"
+#include "spectrum.h"
 #include "sync.h"
+#include "vertex_map.h"
+#include "zoomout.h"
 
 #endif

@@ -1,0 +1,119 @@
+/* The cost of a first per-vertex map of two 20K-vertex shapes, in process
+ * (core/vertex_map.h): the sample distance fields of both profiles, each
+ * shape's Laplace-Beltrami spectrum (kept by mscd per mesh, so paid once
+ * per shape; its warmer computes them after a job), the geodesic-
+ * coordinate extension and the ZoomOut refinement; and the error over all
+ * vertices against the samples' (synthetic quadrupeds, same connectivity).
+ * Prints figures; asserts nothing about time.
+ *
+ * Environment: BENCH_VERTICES (20000), BENCH_THREADS (2, as mscd uses). */
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "bench_env.h"
+#include "geodesic.h"
+#include "msc.h"
+#include "spectrum.h"
+#include "synth.h"
+#include "vertex_map.h"
+
+#define SOURCES 200
+
+/* Mean geodesic error on b of vertices spread by index (identity truth). */
+static double error_of(const msc_mesh *mb, const msc_profile *pb,
+                       const int *map)
+{
+    msc_err err = {0};
+    msc_geodesic *g = msc_geodesic_new(mb, MSC_GEODESIC_FMM, &err);
+    double *d = malloc((size_t)mb->nv * sizeof *d), sum = 0;
+    if (!g || !d)
+        return -1;
+    for (int i = 0; i < SOURCES; i++) {
+        int v = (int)((long long)i * mb->nv / SOURCES);
+        msc_geodesic_distances(g, &v, 1, d, &err);
+        sum += d[map[v]];
+    }
+    free(d);
+    msc_geodesic_free(g);
+    return sum / SOURCES / pb->max_geodesic;
+}
+
+int main(void)
+{
+    int nv = bench_env_int("BENCH_VERTICES", 20000);
+    int threads = bench_env_int("BENCH_THREADS", 2);
+    msc_synth_params sp;
+    msc_synth_params_default(&sp);
+    sp.creature = MSC_SYNTH_QUADRUPED;
+    sp.n_shapes = 2;
+    sp.target_vertices = nv;
+    msc_synth_collection c;
+    msc_err err = {0};
+    if (msc_synth_generate(&sp, &c, &err)) {
+        fprintf(stderr, "bench_vertex_map: %s\n", err.msg);
+        return 1;
+    }
+    msc_mesh meshes[2] = {c.shape[0].mesh, c.shape[1].mesh};
+    msc_params p;
+    msc_params_default(&p);
+    msc_profile prof[2];
+    msc_result r;
+    if (msc_correspond(meshes, 2, &p, 1, threads, NULL, prof, &r, NULL, &err)) {
+        fprintf(stderr, "bench_vertex_map: %s\n", err.msg);
+        return 1;
+    }
+    double t0 = bench_now_s();
+    for (int k = 0; k < 2; k++) {
+        free(prof[k].fields); /* as mscd has them: profiles from its cache */
+        prof[k].fields = NULL;
+        if (msc_profile_add_fields(&meshes[k], &prof[k], &err)) {
+            fprintf(stderr, "bench_vertex_map: %s\n", err.msg);
+            return 1;
+        }
+    }
+    double t_fields = bench_now_s() - t0;
+    msc_spectrum s[2];
+    double t_spec[2];
+    for (int k = 0; k < 2; k++) {
+        t0 = bench_now_s();
+        if (msc_spectrum_compute(&meshes[k], MSC_VMAP_SPECTRUM, &s[k], &err)) {
+            fprintf(stderr, "bench_vertex_map: %s\n", err.msg);
+            return 1;
+        }
+        t_spec[k] = bench_now_s() - t0;
+    }
+    int *out = malloc((size_t)meshes[0].nv * sizeof *out);
+    int *ext = malloc((size_t)meshes[0].nv * sizeof *ext);
+    if (!out || !ext)
+        return 1;
+    t0 = bench_now_s();
+    if (msc_vertex_map(&meshes[0], &prof[0], &meshes[1], &prof[1], r.dense, NULL, NULL,
+                       threads, ext, &err)) {
+        fprintf(stderr, "bench_vertex_map: %s\n", err.msg);
+        return 1;
+    }
+    double t_ext = bench_now_s() - t0;
+    t0 = bench_now_s();
+    if (msc_vertex_map(&meshes[0], &prof[0], &meshes[1], &prof[1], r.dense, &s[0], &s[1],
+                       threads, out, &err)) {
+        fprintf(stderr, "bench_vertex_map: %s\n", err.msg);
+        return 1;
+    }
+    double t_all = bench_now_s() - t0;
+    printf("vertex map 0 -> 1, %d and %d vertices, %d threads: sample fields %.2f s, "
+           "spectra %.2f + %.2f s (once per shape), extension %.2f s, ZoomOut %.2f s; "
+           "first map with kept spectra %.2f s, with none %.2f s; error / max geodesic: "
+           "refined %.4f, extension %.4f\n",
+           meshes[0].nv, meshes[1].nv, threads, t_fields, t_spec[0], t_spec[1], t_ext,
+           t_all - t_ext, t_fields + t_all, t_fields + t_all + t_spec[0] + t_spec[1],
+           error_of(&meshes[1], &prof[1], out), error_of(&meshes[1], &prof[1], ext));
+    free(out);
+    free(ext);
+    for (int k = 0; k < 2; k++) {
+        msc_spectrum_free(&s[k]);
+        msc_profile_free(&prof[k]);
+    }
+    msc_result_free(&r);
+    msc_synth_free(&c);
+    return 0;
+}
