@@ -5,6 +5,27 @@
 #ifndef MSC_ARPACK_SHARED_H
 #define MSC_ARPACK_SHARED_H
 
+#include <arpack/arpack.h>
+
+#include "error.h"
+
+/* dsaupd/dseupd's workspace for an n x n problem with ncv Lanczos
+ * vectors, resid filled with the start vector. */
+typedef struct msc_arpack_work {
+    int n, ncv, lworkl;
+    double *v;     /* n x ncv */
+    double *workd; /* 3 n */
+    double *resid; /* n */
+    double *workl; /* lworkl = ncv (ncv + 8) */
+    a_int *select; /* ncv */
+} msc_arpack_work;
+
+/* MSC_ENOMEM (message prefixed by who) or MSC_OK; free with
+ * msc_arpack_work_free either way. */
+int msc_arpack_work_alloc(msc_arpack_work *w, int n, int ncv,
+                          const char *who, msc_err *err);
+void msc_arpack_work_free(msc_arpack_work *w);
+
 void msc_arpack_lock(void);
 void msc_arpack_unlock(void);
 

@@ -4,7 +4,6 @@
 
 #include "arpack_shared.h"
 
-#include <arpack/arpack.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -32,30 +31,32 @@ typedef struct lb_system {
     cholmod_sparse *A;
 } lb_system;
 
-static double tri_area(const double *a, const double *b, const double *c)
+/* The edges u = a - o, w = b - o; returns |u x w|, *dot = u . w. */
+static double corner(const double *a, const double *b, const double *o,
+                     double *dot)
 {
     double u[3], w[3];
     for (int i = 0; i < 3; i++) {
-        u[i] = b[i] - a[i];
-        w[i] = c[i] - a[i];
+        u[i] = a[i] - o[i];
+        w[i] = b[i] - o[i];
     }
     double x = u[1] * w[2] - u[2] * w[1], y = u[2] * w[0] - u[0] * w[2],
            z = u[0] * w[1] - u[1] * w[0];
-    return 0.5 * sqrt(x * x + y * y + z * z);
+    *dot = u[0] * w[0] + u[1] * w[1] + u[2] * w[2];
+    return sqrt(x * x + y * y + z * z);
+}
+
+static double tri_area(const double *a, const double *b, const double *c)
+{
+    double dot;
+    return 0.5 * corner(b, c, a, &dot);
 }
 
 /* cot of the angle at l in triangle (i, j, l). */
 static double cot_at(const double *pi, const double *pj, const double *pl)
 {
-    double u[3], w[3];
-    for (int c = 0; c < 3; c++) {
-        u[c] = pi[c] - pl[c];
-        w[c] = pj[c] - pl[c];
-    }
-    double x = u[1] * w[2] - u[2] * w[1], y = u[2] * w[0] - u[0] * w[2],
-           z = u[0] * w[1] - u[1] * w[0];
-    double cross = sqrt(x * x + y * y + z * z);
-    return (u[0] * w[0] + u[1] * w[1] + u[2] * w[2]) / cross;
+    double dot, cross = corner(pi, pj, pl, &dot);
+    return dot / cross;
 }
 
 static int build_system(const msc_mesh *m, lb_system *s, cholmod_common *c,
@@ -164,20 +165,13 @@ static int lanczos(lb_solver *sv, int k, double *lambda, double *z,
 {
     const int n = sv->n, nev = k;
     const int ncv = n < 2 * k + 20 ? n : 2 * k + 20;
-    const int lworkl = ncv * (ncv + 8);
-    double *v = malloc((size_t)n * ncv * sizeof *v);
-    double *workd = malloc(3 * (size_t)n * sizeof *workd);
-    double *resid = malloc((size_t)n * sizeof *resid);
-    double *workl = malloc((size_t)lworkl * sizeof *workl);
+    msc_arpack_work w;
     double *mx = malloc((size_t)n * sizeof *mx);
-    a_int *select = malloc((size_t)ncv * sizeof *select);
-    int rc = MSC_OK;
-    if (!v || !workd || !resid || !workl || !mx || !select) {
-        rc = msc_fail(err, MSC_ENOMEM, "spectrum: out of memory for the "
-                      "Lanczos basis (%d x %d doubles)", n, ncv);
+    int rc = msc_arpack_work_alloc(&w, n, ncv, "spectrum", err);
+    if (!rc && !mx)
+        rc = msc_fail(err, MSC_ENOMEM, "spectrum: out of memory");
+    if (rc)
         goto done;
-    }
-    msc_arpack_start_vector(resid, n);
     a_int iparam[11] = {0}, ipntr[11] = {0};
     iparam[0] = 1; /* exact shifts */
     iparam[2] = MAX_RESTARTS;
@@ -185,16 +179,16 @@ static int lanczos(lb_solver *sv, int k, double *lambda, double *z,
     a_int ido = 0, info = 1;
     msc_arpack_lock();
     for (;;) {
-        dsaupd_c(&ido, "G", n, "LM", nev, TOL, resid, ncv, v, n, iparam, ipntr,
-                 workd, workl, lworkl, &info);
-        double *x = workd + ipntr[0] - 1, *y = workd + ipntr[1] - 1;
+        dsaupd_c(&ido, "G", n, "LM", nev, TOL, w.resid, ncv, w.v, n, iparam,
+                 ipntr, w.workd, w.workl, w.lworkl, &info);
+        double *x = w.workd + ipntr[0] - 1, *y = w.workd + ipntr[1] - 1;
         if (ido == -1) {
             for (int i = 0; i < n; i++)
                 mx[i] = sv->mass_c[i] * x[i];
             if (solve(sv, mx, y))
                 break;
         } else if (ido == 1) {
-            if (solve(sv, workd + ipntr[2] - 1, y))
+            if (solve(sv, w.workd + ipntr[2] - 1, y))
                 break;
         } else if (ido == 2) {
             for (int i = 0; i < n; i++)
@@ -214,20 +208,17 @@ static int lanczos(lb_solver *sv, int k, double *lambda, double *z,
         rc = msc_fail(err, MSC_EINTERNAL, "spectrum: ARPACK converged on %d "
                       "of %d eigenpairs", (int)iparam[4], nev);
     if (!rc) {
-        dseupd_c(1, "A", select, lambda, z, n, SHIFT, "G", n, "LM", nev, TOL,
-                 resid, ncv, v, n, iparam, ipntr, workd, workl, lworkl, &info);
+        dseupd_c(1, "A", w.select, lambda, z, n, SHIFT, "G", n, "LM", nev,
+                 TOL, w.resid, ncv, w.v, n, iparam, ipntr, w.workd, w.workl,
+                 w.lworkl, &info);
         if (info != 0)
             rc = msc_fail(err, MSC_EINTERNAL, "spectrum: ARPACK dseupd "
                           "failed with info %d", (int)info);
     }
     msc_arpack_unlock();
 done:
-    free(v);
-    free(workd);
-    free(resid);
-    free(workl);
+    msc_arpack_work_free(&w);
     free(mx);
-    free(select);
     return rc;
 }
 

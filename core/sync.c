@@ -7,7 +7,6 @@
 #include "arpack_shared.h"
 #include "assignment.h"
 
-#include <arpack/arpack.h>
 #include <limits.h>
 #include <math.h>
 #include <stdint.h>
@@ -185,21 +184,13 @@ static int top_eigenvectors(const sync_op *o, double *z, msc_err *err)
         return msc_fail(err, MSC_EINTERNAL, "sync: ARPACK cannot compute "
                         "nev = %d eigenvectors of an %d x %d matrix (needs "
                         "nev < ncv <= N)", nev, N, N);
-    const int lworkl = ncv * (ncv + 8);
-    const size_t NN = (size_t)N;
-    double *v = malloc(NN * ncv * sizeof *v);
-    double *workd = malloc(3 * NN * sizeof *workd);
-    double *resid = malloc(NN * sizeof *resid);
-    double *workl = malloc((size_t)lworkl * sizeof *workl);
+    msc_arpack_work w;
     double *d = malloc((size_t)nev * sizeof *d);
-    a_int *select = malloc((size_t)ncv * sizeof *select);
-    int rc = MSC_OK;
-    if (!v || !workd || !resid || !workl || !d || !select) {
-        rc = msc_fail(err, MSC_ENOMEM, "sync: out of memory for the Lanczos "
-                      "basis (%d x %d doubles)", N, ncv);
+    int rc = msc_arpack_work_alloc(&w, N, ncv, "sync", err);
+    if (!rc && !d)
+        rc = msc_fail(err, MSC_ENOMEM, "sync: out of memory");
+    if (rc)
         goto done;
-    }
-    msc_arpack_start_vector(resid, N);
     a_int iparam[11] = {0}, ipntr[11] = {0};
     iparam[0] = 1;            /* exact shifts */
     iparam[2] = MAX_RESTARTS;
@@ -209,11 +200,11 @@ static int top_eigenvectors(const sync_op *o, double *z, msc_err *err)
 
     msc_arpack_lock();
     for (;;) {
-        dsaupd_c(&ido, "I", N, "LA", nev, tol, resid, ncv, v, N, iparam,
-                 ipntr, workd, workl, lworkl, &info);
+        dsaupd_c(&ido, "I", N, "LA", nev, tol, w.resid, ncv, w.v, N, iparam,
+                 ipntr, w.workd, w.workl, w.lworkl, &info);
         if (ido != -1 && ido != 1)
             break;
-        sync_apply(o, workd + ipntr[0] - 1, workd + ipntr[1] - 1);
+        sync_apply(o, w.workd + ipntr[0] - 1, w.workd + ipntr[1] - 1);
     }
     if (info != 0) {
         rc = arpack_failed(info, "dsaupd", iparam[4], N, nev, ncv, err);
@@ -221,19 +212,16 @@ static int top_eigenvectors(const sync_op *o, double *z, msc_err *err)
         rc = msc_fail(err, MSC_EINTERNAL, "sync: ARPACK converged on %d of "
                       "%d eigenvectors", iparam[4], nev);
     } else {
-        dseupd_c(1, "A", select, d, z, N, 0.0, "I", N, "LA", nev, tol, resid,
-                 ncv, v, N, iparam, ipntr, workd, workl, lworkl, &info);
+        dseupd_c(1, "A", w.select, d, z, N, 0.0, "I", N, "LA", nev, tol,
+                 w.resid, ncv, w.v, N, iparam, ipntr, w.workd, w.workl,
+                 w.lworkl, &info);
         if (info != 0)
             rc = arpack_failed(info, "dseupd", iparam[4], N, nev, ncv, err);
     }
     msc_arpack_unlock();
 done:
-    free(v);
-    free(workd);
-    free(resid);
-    free(workl);
+    msc_arpack_work_free(&w);
     free(d);
-    free(select);
     return rc;
 }
 
