@@ -70,7 +70,8 @@ static void make_wedge(geo_wedge *w, int y, int c, double lx, double ly,
     }
 }
 
-/* (coordinates are below 1e100: no need for hypot's care) */
+/* The length of a 2-D vector (of the unfolded plane; not a squared
+ * length). Coordinates are below 1e100: no need for hypot's care. */
 static double len2(const double v[2])
 {
     return sqrt(v[0] * v[0] + v[1] * v[1]);

@@ -4,7 +4,8 @@
  *
  * One farthest-point run gives both sample sets: its first n_ext samples are
  * the extremities, and continuing it to n_samples gives the dense samples
- * (DESIGN.md), so samples[0..n_ext) are the extremities.
+ * (the paper leaves it open; this continuation is what makes them
+ * nested), so samples[0..n_ext) are the extremities.
  *
  * max_geodesic, the normalizer of Sec. 4.1, is the largest finite distance in
  * any field computed here (start search and samples). The extremities' fields

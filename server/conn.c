@@ -390,8 +390,9 @@ void conn_start(mscd_server *srv, int fd, const char *peer)
     if (c->over_limit)
         mscd_log(NULL, "%s: over the limit of %d connections; refusing",
                  peer, srv->cfg.max_connections);
-    /* A frame goes out as two writes (length, body); without this Nagle
-     * holds the body back for the peer's delayed ACK, ~40 ms a response. */
+    /* A frame goes out in one sendmsg (outframe.c), but a large one or a
+     * slow reader splits it into several sends, and Nagle would hold each
+     * tail back for the peer's delayed ACK, ~40 ms a response. */
     int one = 1;
     setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
     pthread_attr_t at;
