@@ -192,7 +192,7 @@ static int parse_job_arg(const command *cmd, int argc, char **argv, const char *
     if (argc - optind != 1)
         return usage_error(cmd->name, "%s", "expects exactly one JOB");
     *job = argv[optind];
-    if (!msc_client_job_id_ok(*job))
+    if (!msc_job_id_ok(*job))
         return usage_error(cmd->name, "'%s' is not a job id", *job);
     return -1;
 }

@@ -54,18 +54,6 @@ void msc_client_sanitize(const char *s, char *out, size_t outlen)
     out[o] = '\0';
 }
 
-int msc_client_job_id_ok(const char *s)
-{
-    if (!s)
-        return 0;
-    const unsigned char *u = (const unsigned char *)s;
-    size_t n = 0;
-    for (; u[n]; n++)
-        if (u[n] <= 0x20 || u[n] >= 0x7F || n >= MSC_CLIENT_JOB_ID_MAX)
-            return 0;
-    return n > 0;
-}
-
 const char *msc_client_enum_name(const ProtobufCEnumDescriptor *desc, int value,
                                  const char *strip, char *buf, size_t buflen)
 {

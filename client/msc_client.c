@@ -7,6 +7,7 @@
 
 #include "frame.h"
 #include "sha256.h"
+#include "text_rules.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -385,7 +386,7 @@ static int bad_answer(msc_client *c, msc_client_err *err, const char *what,
 static const char *job_status_problem(const Msc__JobStatus *js, const char *want_id)
 {
     char b[32];
-    if (!msc_client_job_id_ok(js->job_id))
+    if (!msc_job_id_ok(js->job_id))
         return "malformed job id";
     if (want_id && strcmp(js->job_id, want_id) != 0)
         return "status of a different job";
@@ -404,13 +405,13 @@ static const char *job_status_problem(const Msc__JobStatus *js, const char *want
 
 static int check_job_id_arg(const char *job_id, msc_client_err *err)
 {
-    if (msc_client_job_id_ok(job_id))
+    if (msc_job_id_ok(job_id))
         return MSC_CLIENT_OK;
     char shown[64];
     msc_client_sanitize(job_id, shown, sizeof shown);
     return msc_client_fail(err, MSC_CLIENT_EINPUT,
-                           "'%s' is not a job id (1 to %d printable characters, "
-                           "no spaces)", shown, MSC_CLIENT_JOB_ID_MAX);
+                           "'%s' is not a job id (1 to %d letters, digits, "
+                           "'_' or '-')", shown, MSC_JOB_ID_MAX_BYTES);
 }
 
 /* ---- the requests ---- */
@@ -660,7 +661,7 @@ int msc_client_submit(msc_client *c, const uint8_t *digests, size_t n,
     free(s.sha256);
     if (rc)
         return rc;
-    if (!msc_client_job_id_ok(resp->submit->job_id))
+    if (!msc_job_id_ok(resp->submit->job_id))
         rc = bad_answer(c, err, "submit", "malformed job id");
     else if (!(*job_id = strdup(resp->submit->job_id)))
         rc = msc_client_fail(err, MSC_CLIENT_ENOMEM, "out of memory");

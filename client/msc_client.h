@@ -25,7 +25,6 @@
 #define MSC_CLIENT_DEFAULT_SERVER "127.0.0.1:7341"
 #define MSC_CLIENT_CONNECT_TIMEOUT_MS 5000
 #define MSC_CLIENT_IO_TIMEOUT_MS 120000 /* per wait for bytes, not per call */
-#define MSC_CLIENT_JOB_ID_MAX 128
 
 enum msc_client_status {
     MSC_CLIENT_OK = 0,
@@ -217,10 +216,6 @@ int msc_client_fail(msc_client_err *err, int status, const char *fmt, ...)
 /* Prefixes the message already in err with "prefix: " (e.g. the file name). */
 void msc_client_err_prefix(msc_client_err *err, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
-
-/* 1 if s is a well-formed job id: 1..MSC_CLIENT_JOB_ID_MAX printable ASCII
- * characters, no spaces. */
-int msc_client_job_id_ok(const char *s);
 
 /* Copies s into out (size outlen, always NUL-terminated, truncated if
  * needed) with control characters replaced by '?', so text from the network

@@ -4,6 +4,7 @@
 #include "msc_client.h"
 
 #include "sha256.h"
+#include "text_rules.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -92,7 +93,7 @@ int msc_result_check(const Msc__Result *r, msc_client_err *err)
 {
     char b[32];
     const Msc__Params *pa = r->params;
-    if (!msc_client_job_id_ok(r->job_id))
+    if (!msc_job_id_ok(r->job_id))
         return msc_client_fail(err, MSC_CLIENT_EPROTO, "malformed job id");
     if (!msc_client_enum_name(&msc__method__descriptor, pa->method, NULL, b, sizeof b) ||
         !msc_client_enum_name(&msc__geodesic__descriptor, pa->geodesic, NULL, b, sizeof b) ||

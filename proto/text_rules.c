@@ -1,4 +1,4 @@
-/* UTF-8 and name checks of the protocol's text rules (text_rules.h). One
+/* UTF-8, name and job-id checks of the protocol's text rules (text_rules.h). One
  * implementation for both ends, so what msc-client lets through is what
  * mscd accepts. */
 #include "text_rules.h"
@@ -54,6 +54,20 @@ int msc_name_ok(const char *s)
         if (!k || (k == 1 && (*p < 0x20 || *p == 0x7f)))
             return 0;
         i += (size_t)k;
+    }
+    return 1;
+}
+
+int msc_job_id_ok(const char *s)
+{
+    size_t n = s ? strlen(s) : 0;
+    if (n == 0 || n > MSC_JOB_ID_MAX_BYTES)
+        return 0;
+    for (size_t i = 0; i < n; i++) {
+        char c = s[i];
+        if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
+              (c >= '0' && c <= '9') || c == '_' || c == '-'))
+            return 0;
     }
     return 1;
 }

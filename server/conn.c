@@ -63,6 +63,7 @@ typedef struct conn {
     int over_limit;
     double accepted; /* mscd_mono() at accept: the hello deadline runs from it */
     char peer[64];
+    char owner[MSCD_OWNER_MAX]; /* the hello's token name; "" before it */
 } conn;
 
 /* Raises the soft open-file limit to the hard one: each connection is a
@@ -172,7 +173,7 @@ static int answer(conn *c, const uint8_t *buf, uint32_t len, int *hello_done,
                   Msc__Response *resp)
 {
     mscd_server *srv = c->srv;
-    Msc__ErrorCode first_code = srv->token ? MSC__ERROR_CODE__UNAUTHENTICATED
+    Msc__ErrorCode first_code = srv->tokens ? MSC__ERROR_CODE__UNAUTHENTICATED
                                            : MSC__ERROR_CODE__BAD_REQUEST;
     Msc__Request *req;
     char why[512];
@@ -194,15 +195,16 @@ static int answer(conn *c, const uint8_t *buf, uint32_t len, int *hello_done,
             handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "second hello "
                            "on this connection; the first one holds");
         } else {
-            close_after = handle_hello(srv, req->hello, resp, c->peer);
+            close_after = handle_hello(srv, req->hello, resp, c->peer,
+                                       c->owner, sizeof c->owner);
             *hello_done = !close_after;
         }
     } else if (!*hello_done) {
         handlers_error(resp, first_code, "the first request on a connection "
-                       "must be hello%s", srv->token ? " with the token" : "");
+                       "must be hello%s", srv->tokens ? " with a token" : "");
         close_after = 1;
     } else {
-        handlers_dispatch(srv, req, resp, c->peer);
+        handlers_dispatch(srv, req, resp, c->peer, c->owner);
     }
     if (req)
         msc__request__free_unpacked(req, NULL);

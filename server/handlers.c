@@ -44,20 +44,8 @@ void handlers_error(Msc__Response *resp, Msc__ErrorCode code,
     resp->error = e;
 }
 
-/* proto/README.md: job ids are 1..128 printable ASCII characters without
- * spaces (this server makes shorter ones, but looks up any well-formed id). */
-#define JOB_ID_WIRE_MAX 128
-
-static int job_id_ok(const char *s)
-{
-    size_t n = s ? strlen(s) : 0;
-    if (n == 0 || n > JOB_ID_WIRE_MAX)
-        return 0;
-    for (size_t i = 0; i < n; i++)
-        if (s[i] <= ' ' || s[i] > '~')
-            return 0;
-    return 1;
-}
+_Static_assert(AUTH_NAME_MAX < MSCD_OWNER_MAX, "a token name fits a job's "
+               "owner");
 
 static Msc__ErrorCode code_for(int status, Msc__ErrorCode input_code)
 {
@@ -69,7 +57,8 @@ static Msc__ErrorCode code_for(int status, Msc__ErrorCode input_code)
 }
 
 int handle_hello(mscd_server *srv, const Msc__HelloRequest *req,
-                 Msc__Response *resp, const char *peer)
+                 Msc__Response *resp, const char *peer, char *owner,
+                 size_t n)
 {
     if (req->protocol_version != MSC_PROTOCOL_VERSION) {
         handlers_error(resp, MSC__ERROR_CODE__UNSUPPORTED_VERSION,
@@ -78,13 +67,15 @@ int handle_hello(mscd_server *srv, const Msc__HelloRequest *req,
                        MSCD_VERSION, MSC_PROTOCOL_VERSION);
         return 1;
     }
-    if (srv->token && !auth_token_equal(srv->token, req->token)) {
+    const char *name = srv->tokens ? auth_match(srv->tokens, req->token)
+                                   : AUTH_DEFAULT_NAME;
+    if (!name) {
         mscd_log(NULL, "%s: refused: %s token", peer,
                  req->token ? "wrong" : "no");
         handlers_error(resp, MSC__ERROR_CODE__UNAUTHENTICATED,
-                       "%s: this server requires the token of its "
-                       "--token-file; pass the same file with msc-client "
-                       "--token-file (or MSC_TOKEN_FILE)",
+                       "%s: this server requires one of the tokens of its "
+                       "--token-file; pass a file holding yours with "
+                       "msc-client --token-file (or MSC_TOKEN_FILE)",
                        req->token ? "wrong token" : "no token given");
         return 1;
     }
@@ -102,6 +93,7 @@ int handle_hello(mscd_server *srv, const Msc__HelloRequest *req,
     h->max_shapes = (uint32_t)srv->cfg.max_shapes;
     resp->body_case = MSC__RESPONSE__BODY_HELLO;
     resp->hello = h;
+    snprintf(owner, n, "%s", name);
     return 0;
 }
 
@@ -407,7 +399,8 @@ static int submit_shapes(mscd_server *srv, const Msc__SubmitRequest *req,
 }
 
 static void handle_submit(mscd_server *srv, const Msc__SubmitRequest *req,
-                          Msc__Response *resp, const char *peer)
+                          Msc__Response *resp, const char *peer,
+                          const char *owner)
 {
     size_t M = req->n_sha256;
     if (atomic_load(&srv->stopping)) {
@@ -457,13 +450,14 @@ static void handle_submit(mscd_server *srv, const Msc__SubmitRequest *req,
     Msc__SubmitResponse *s = NULL;
     if (submit_shapes(srv, req, shapes, resp))
         goto out;
-    if (store_create_job(srv->st, req->name, &p, shapes, (int)M, mscd_now(),
-                         id, &err)) {
+    if (store_create_job(srv->st, owner, req->name, &p, shapes, (int)M,
+                         mscd_now(), id, &err)) {
         handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "%s", err.msg);
         goto out;
     }
-    mscd_log(id, "%s: queued %s%s%s: %zu shapes, N=%d N-hat=%d R=%d, %s, %s",
-             peer, req->name ? "'" : "", req->name ? req->name : "unnamed job",
+    mscd_log(id, "%s (%s): queued %s%s%s: %zu shapes, N=%d N-hat=%d R=%d, %s, %s",
+             peer, owner, req->name ? "'" : "",
+             req->name ? req->name : "unnamed job",
              req->name ? "'" : "", M, p.n_ext, p.n_samples, p.keep,
              msc_method_name(p.method), msc_geodesic_name(p.geodesic));
     scheduler_notify(srv->sch);
@@ -508,23 +502,25 @@ static Msc__JobStatus *job_status(const store_job *j)
     return s;
 }
 
-/* Looks the job up; on failure resp carries the error. */
-static int find_job(mscd_server *srv, const char *id, store_job *j,
-                    Msc__Response *resp)
+/* Looks up a job of owner; on failure resp carries the error. Another
+ * name's job gets the very answer of a job that does not exist, so nobody
+ * learns which ids are taken. */
+static int find_job(mscd_server *srv, const char *owner, const char *id,
+                    store_job *j, Msc__Response *resp)
 {
     int found = 0;
     msc_err err;
-    if (!job_id_ok(id)) {
+    if (!msc_job_id_ok(id)) {
         handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "job id: must be "
-                       "1..%d printable characters without spaces",
-                       JOB_ID_WIRE_MAX);
+                       "1..%d letters, digits, '_' or '-'",
+                       MSC_JOB_ID_MAX_BYTES);
         return -1;
     }
     if (store_get_job(srv->st, id, j, &found, &err)) {
         handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "%s", err.msg);
         return -1;
     }
-    if (!found) {
+    if (!found || strcmp(j->owner, owner)) {
         handlers_error(resp, MSC__ERROR_CODE__NOT_FOUND, "no job '%s' on this "
                        "server; `msc-client list` shows the jobs it knows",
                        id);
@@ -533,16 +529,16 @@ static int find_job(mscd_server *srv, const char *id, store_job *j,
     return 0;
 }
 
-static void handle_status(mscd_server *srv, const char *id,
-                          Msc__Response *resp, int cancel)
+static void handle_status(mscd_server *srv, const char *owner,
+                          const char *id, Msc__Response *resp, int cancel)
 {
     store_job j;
     msc_err err;
-    if (find_job(srv, id, &j, resp))
+    if (find_job(srv, owner, id, &j, resp))
         return;
     if (cancel && (j.state == JOB_QUEUED || j.state == JOB_RUNNING)) {
         if (scheduler_cancel(srv->sch, id, &err) ||
-            find_job(srv, id, &j, resp)) {
+            find_job(srv, owner, id, &j, resp)) {
             if (!resp->error)
                 handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "%s", err.msg);
             return;
@@ -571,8 +567,8 @@ static void handle_status(mscd_server *srv, const char *id,
     }
 }
 
-static void handle_list(mscd_server *srv, const Msc__ListRequest *req,
-                        Msc__Response *resp)
+static void handle_list(mscd_server *srv, const char *owner,
+                        const Msc__ListRequest *req, Msc__Response *resp)
 {
     /* 0 asks for the server's choice, the .proto default */
     int limit = req->limit == 0 ? LIST_DEFAULT
@@ -580,7 +576,7 @@ static void handle_list(mscd_server *srv, const Msc__ListRequest *req,
     store_job *jobs = NULL;
     int n = 0;
     msc_err err;
-    if (store_list_jobs(srv->st, limit, &jobs, &n, &err)) {
+    if (store_list_jobs(srv->st, owner, limit, &jobs, &n, &err)) {
         handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "%s", err.msg);
         return;
     }
@@ -660,10 +656,11 @@ static void handle_stats(mscd_server *srv, Msc__Response *resp)
 
 /* The finished job id and its stored result; NULL with resp's error set
  * when the job is unknown, not finished, or its result unreadable. */
-static Msc__Result *done_result(mscd_server *srv, const char *id,
-                                store_job *j, Msc__Response *resp)
+static Msc__Result *done_result(mscd_server *srv, const char *owner,
+                                const char *id, store_job *j,
+                                Msc__Response *resp)
 {
-    if (find_job(srv, id, j, resp))
+    if (find_job(srv, owner, id, j, resp))
         return NULL;
     if (j->state == JOB_QUEUED || j->state == JOB_RUNNING) {
         handlers_error(resp, MSC__ERROR_CODE__NOT_READY, "job %s is %s; wait "
@@ -691,11 +688,11 @@ static Msc__Result *done_result(mscd_server *srv, const char *id,
     return r;
 }
 
-static void handle_fetch(mscd_server *srv, const char *id,
+static void handle_fetch(mscd_server *srv, const char *owner, const char *id,
                          Msc__Response *resp)
 {
     store_job j;
-    Msc__Result *r = done_result(srv, id, &j, resp);
+    Msc__Result *r = done_result(srv, owner, id, &j, resp);
     if (!r)
         return;
     Msc__FetchResponse *f = malloc(sizeof *f);
@@ -729,12 +726,12 @@ static int result_fits(const Msc__Result *r, int M, int ns)
     return 1;
 }
 
-static void handle_vertex_map(mscd_server *srv,
+static void handle_vertex_map(mscd_server *srv, const char *owner,
                               const Msc__VertexMapRequest *req,
                               Msc__Response *resp)
 {
     store_job j;
-    Msc__Result *r = done_result(srv, req->job_id, &j, resp);
+    Msc__Result *r = done_result(srv, owner, req->job_id, &j, resp);
     if (!r)
         return;
     store_shape *shapes = NULL;
@@ -777,11 +774,12 @@ static void handle_vertex_map(mscd_server *srv,
     msc__result__free_unpacked(r, NULL);
 }
 
-static void handle_geometry(mscd_server *srv, const Msc__GeometryRequest *req,
+static void handle_geometry(mscd_server *srv, const char *owner,
+                            const Msc__GeometryRequest *req,
                             Msc__Response *resp)
 {
     store_job j;
-    Msc__Result *r = done_result(srv, req->job_id, &j, resp);
+    Msc__Result *r = done_result(srv, owner, req->job_id, &j, resp);
     if (!r)
         return;
     msc__result__free_unpacked(r, NULL);
@@ -823,11 +821,11 @@ static void handle_geometry(mscd_server *srv, const Msc__GeometryRequest *req,
     free(shapes);
 }
 
-static void handle_delete(mscd_server *srv, const char *id,
-                          Msc__Response *resp)
+static void handle_delete(mscd_server *srv, const char *owner,
+                          const char *id, Msc__Response *resp)
 {
     store_job j;
-    if (find_job(srv, id, &j, resp))
+    if (find_job(srv, owner, id, &j, resp))
         return;
     if (j.state == JOB_QUEUED || j.state == JOB_RUNNING) {
         handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "job %s is %s; "
@@ -863,7 +861,8 @@ static void handle_delete(mscd_server *srv, const char *id,
 }
 
 void handlers_dispatch(mscd_server *srv, const Msc__Request *req,
-                       Msc__Response *resp, const char *peer)
+                       Msc__Response *resp, const char *peer,
+                       const char *owner)
 {
     switch (req->body_case) {
     case MSC__REQUEST__BODY_PING: handle_ping(resp); break;
@@ -872,26 +871,30 @@ void handlers_dispatch(mscd_server *srv, const Msc__Request *req,
     case MSC__REQUEST__BODY_PUT_MESH:
         handle_put_mesh(srv, req->put_mesh, resp, peer);
         break;
-    case MSC__REQUEST__BODY_SUBMIT: handle_submit(srv, req->submit, resp, peer);
+    case MSC__REQUEST__BODY_SUBMIT:
+        handle_submit(srv, req->submit, resp, peer, owner);
         break;
     case MSC__REQUEST__BODY_STATUS:
-        handle_status(srv, req->status->job_id, resp, 0);
+        handle_status(srv, owner, req->status->job_id, resp, 0);
         break;
     case MSC__REQUEST__BODY_CANCEL:
-        handle_status(srv, req->cancel->job_id, resp, 1);
+        handle_status(srv, owner, req->cancel->job_id, resp, 1);
         break;
-    case MSC__REQUEST__BODY_LIST: handle_list(srv, req->list, resp); break;
+    case MSC__REQUEST__BODY_LIST:
+        handle_list(srv, owner, req->list, resp);
+        break;
     case MSC__REQUEST__BODY_STATS: handle_stats(srv, resp); break;
-    case MSC__REQUEST__BODY_FETCH: handle_fetch(srv, req->fetch->job_id, resp);
+    case MSC__REQUEST__BODY_FETCH:
+        handle_fetch(srv, owner, req->fetch->job_id, resp);
         break;
     case MSC__REQUEST__BODY_VERTEX_MAP:
-        handle_vertex_map(srv, req->vertex_map, resp);
+        handle_vertex_map(srv, owner, req->vertex_map, resp);
         break;
     case MSC__REQUEST__BODY_GEOMETRY:
-        handle_geometry(srv, req->geometry, resp);
+        handle_geometry(srv, owner, req->geometry, resp);
         break;
     case MSC__REQUEST__BODY_DELETE:
-        handle_delete(srv, req->delete_->job_id, resp);
+        handle_delete(srv, owner, req->delete_->job_id, resp);
         break;
     default:
         handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "request without "

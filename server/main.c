@@ -36,8 +36,10 @@ static const char USAGE[] =
     "  --data-dir DIR         database, meshes, profile cache, results (required;\n"
     "                         created if missing; one daemon per DIR)\n"
     "  --workers N            threads per job stage, 1..256 (default: cores)\n"
-    "  --token-file F         clients must send this file's contents (trailing\n"
-    "                         whitespace dropped) in their hello\n"
+    "  --token-file F         clients must send one of this file's tokens in\n"
+    "                         their hello; a line per token, NAME TOKEN (a\n"
+    "                         bare TOKEN is named default), # comments; a job\n"
+    "                         is seen only by the name that submitted it\n"
     "  --ready-file F         once accepting connections, write \"HOST:PORT\\n\"\n"
     "                         (the bound address) to F; removed at exit\n"
     "  --max-frame BYTES      largest request frame (default 268435456)\n"
@@ -298,13 +300,13 @@ int main(int argc, char **argv)
     mscd_config *cfg = &srv.cfg;
     msc_err err = {0};
     if (cfg->token_file[0] &&
-        auth_load_token(cfg->token_file, &srv.token, &err)) {
+        auth_load(cfg->token_file, &srv.tokens, &err)) {
         fprintf(stderr, "mscd: %s\n", err.msg);
         return 2;
     }
     int lfd;
     char bound[300];
-    int rc = listener_open(cfg->listen, srv.token != NULL, &lfd, bound,
+    int rc = listener_open(cfg->listen, srv.tokens != NULL, &lfd, bound,
                            sizeof bound, &err);
     if (rc) {
         fprintf(stderr, "mscd: %s\n", err.msg);
@@ -320,12 +322,13 @@ int main(int argc, char **argv)
         stop_server(&srv);
         return 1;
     }
-    mscd_log(NULL, "mscd %s listening on %s; data %s; %d workers; token %s; "
-             "max %u-byte frames, %d vertices, %d shapes, %d connections, "
+    mscd_log(NULL, "mscd %s listening on %s; data %s; %d workers; token %s "
+             "(%d names); max %u-byte frames, %d vertices, %d shapes, %d connections, "
              "%d s idle, %d s to hello, frames within %d s + n / %u B/s, "
              "%llu bytes of frames in memory", MSCD_VERSION, bound,
              cfg->data_dir, cfg->workers,
-             srv.token ? "required" : "not required", cfg->max_frame,
+             srv.tokens ? "required" : "not required",
+             auth_count(srv.tokens), cfg->max_frame,
              cfg->max_vertices, cfg->max_shapes, cfg->max_connections,
              cfg->idle_timeout_s, cfg->hello_timeout_s, cfg->frame_timeout_s,
              cfg->frame_min_rate, (unsigned long long)cfg->frame_memory);
@@ -337,7 +340,7 @@ int main(int argc, char **argv)
     if (cfg->ready_file[0])
         unlink(cfg->ready_file);
     stop_server(&srv);
-    free(srv.token);
+    auth_free(srv.tokens);
     mscd_log(NULL, "stopped");
     return 0;
 }

@@ -7,6 +7,7 @@
 #include <pthread.h>
 #include <stdatomic.h>
 
+#include "auth.h"
 #include "budget.h"
 #include "cache.h"
 #include "config.h"
@@ -20,7 +21,7 @@
 
 typedef struct mscd_server {
     mscd_config cfg;    /* workers resolved (never 0) */
-    char *token;        /* NULL: no token required */
+    auth_tokens *tokens; /* NULL: no token required, everybody "default" */
     store *st;
     cache *ca;
     meshcheck *mc;

@@ -2,6 +2,7 @@
  * rare next to the work of a job (a few per request, progress at most a few
  * times a second), so a statement cache would buy nothing. */
 #include "store.h"
+#include "jobid.h"
 
 #include <pthread.h>
 #include <sqlite3.h>
@@ -14,7 +15,7 @@ struct store {
     pthread_mutex_t mu;
 };
 
-#define SCHEMA_VERSION 3
+#define SCHEMA_VERSION 4
 
 static const char SCHEMA[] =
     "CREATE TABLE IF NOT EXISTS meshes("
@@ -34,7 +35,7 @@ static const char SCHEMA[] =
     " profiles_computed INTEGER NOT NULL DEFAULT 0,"
     " t_profile REAL NOT NULL DEFAULT 0, t_graph REAL NOT NULL DEFAULT 0,"
     " t_path REAL NOT NULL DEFAULT 0, variant INTEGER NOT NULL DEFAULT 0,"
-    " result_sha256 TEXT);"
+    " result_sha256 TEXT, owner TEXT NOT NULL DEFAULT 'default');"
     "CREATE INDEX IF NOT EXISTS jobs_by_state ON jobs(state, seq);"
     "CREATE TABLE IF NOT EXISTS job_shapes("
     " job TEXT NOT NULL REFERENCES jobs(id),"
@@ -47,7 +48,7 @@ static const char JOB_COLS[] =
     "id, name, state, n_ext, n_samples, keep, method, geodesic, shapes,"
     " stage, done, total, error, submitted, started, finished,"
     " profiles_hit, profiles_computed, t_profile, t_graph, t_path, variant,"
-    " result_sha256";
+    " result_sha256, owner";
 
 /* Schema 1 had no variant: its jobs ran before variants existed, closest to
  * today's paper variant. */
@@ -63,6 +64,17 @@ static const char MIGRATE_2_3[] =
     "ALTER TABLE meshes ADD COLUMN used_at REAL NOT NULL DEFAULT 0;"
     "UPDATE meshes SET used_at = CAST(strftime('%s', 'now') AS REAL);"
     "ALTER TABLE jobs ADD COLUMN result_sha256 TEXT;";
+
+/* Schema 4: a job belongs to the token name that submitted it. Jobs of an
+ * older store were submitted with the one token there was, or none: both
+ * are now the name "default" (auth.h). */
+static const char MIGRATE_3_4[] =
+    "ALTER TABLE jobs ADD COLUMN owner TEXT NOT NULL DEFAULT 'default';";
+
+/* After the migrations, so that the column exists in every store: `list`
+ * reads one owner's jobs newest first. */
+static const char OWNER_INDEX[] =
+    "CREATE INDEX IF NOT EXISTS jobs_by_owner ON jobs(owner, seq);";
 
 static int db_fail(store *s, msc_err *err, const char *what)
 {
@@ -213,13 +225,21 @@ int store_open(const char *path, store **out, msc_err *err)
                        "read schema version", err);
     int v = found ? sqlite3_column_int(st, 0) : -1;
     sqlite3_finalize(st);
-    if (!rc) {
+    /* One transaction from the first migration to the new version number,
+     * so a daemon killed in between finds the store as it was. */
+    if (!rc && v != SCHEMA_VERSION)
+        rc = exec(s, "BEGIN IMMEDIATE", err);
+    if (!rc && v != SCHEMA_VERSION) {
         if (v == 1) {
             rc = exec(s, MIGRATE_1_2, err);
             v = 2;
         }
         if (!rc && v == 2) {
             rc = exec(s, MIGRATE_2_3, err);
+            v = 3;
+        }
+        if (!rc && v == 3) {
+            rc = exec(s, MIGRATE_3_4, err);
             v = 0; /* then stamp the current version */
         }
         if (!rc && v == 0) {
@@ -227,12 +247,15 @@ int store_open(const char *path, store **out, msc_err *err)
             snprintf(sql, sizeof sql, "PRAGMA user_version=%d",
                      SCHEMA_VERSION);
             rc = exec(s, sql, err);
-        } else if (!rc && v != SCHEMA_VERSION) {
+        } else if (!rc) {
             rc = msc_fail(err, MSC_EINPUT, "database %s has schema version "
                           "%d; this mscd knows version %d", path, v,
                           SCHEMA_VERSION);
         }
+        rc = end_transaction(s, rc, err);
     }
+    if (!rc)
+        rc = exec(s, OWNER_INDEX, err);
     if (rc) {
         store_close(s);
         return rc;
@@ -313,6 +336,7 @@ static void read_job(sqlite3_stmt *st, void *row)
     j->timing.graph_s = sqlite3_column_double(st, 19);
     j->timing.path_s = sqlite3_column_double(st, 20);
     text_col(st, 22, j->result_sha256, sizeof j->result_sha256);
+    text_col(st, 23, j->owner, sizeof j->owner);
 }
 
 /* The jobs of "SELECT JOB_COLS FROM jobs tail" (a bound to tail's '?');
@@ -411,26 +435,27 @@ int store_put_mesh(store *s, const store_mesh *m, msc_err *err)
                         NULL, err);
 }
 
-static int create_job_locked(store *s, const char *name, const msc_params *p,
-                             const store_shape *shapes, int M, double now,
-                             char id[MSCD_JOB_ID_MAX], msc_err *err)
+static int create_job_locked(store *s, const char *owner, const char *name,
+                             const msc_params *p, const store_shape *shapes,
+                             int M, double now, char id[MSCD_JOB_ID_MAX],
+                             msc_err *err)
 {
-    const sql_arg job[] = {arg_text(name && *name ? name : NULL),
+    /* 130 random bits: a clash with any id ever made is not to be expected,
+     * and the UNIQUE column would refuse one rather than mix two jobs. seq
+     * still orders the queue and the listing. */
+    int rc = jobid_new(id, err);
+    if (rc)
+        return rc;
+    const sql_arg job[] = {arg_text(id), arg_text(owner),
+                           arg_text(name && *name ? name : NULL),
                            arg_int(p->n_ext), arg_int(p->n_samples),
                            arg_int(p->keep), arg_int(p->method),
                            arg_int(p->geodesic), arg_int(M), arg_real(now),
                            arg_int(p->variant)};
-    int rc = write_args(s, "INSERT INTO jobs(name, state, n_ext, n_samples,"
-                        " keep, method, geodesic, shapes, submitted, variant)"
-                        " VALUES(?,0,?,?,?,?,?,?,?,?)", job,
-                        sizeof job / sizeof *job, NULL, err);
-    if (rc)
-        return rc;
-    long long seq = sqlite3_last_insert_rowid(s->db);
-    snprintf(id, MSCD_JOB_ID_MAX, "j%06lld", seq);
-    const sql_arg named[] = {arg_text(id), arg_int(seq)};
-    rc = write_args(s, "UPDATE jobs SET id=? WHERE seq=?", named, 2, NULL,
-                    err);
+    rc = write_args(s, "INSERT INTO jobs(id, owner, name, state, n_ext,"
+                    " n_samples, keep, method, geodesic, shapes, submitted,"
+                    " variant) VALUES(?,?,?,0,?,?,?,?,?,?,?,?)", job,
+                    sizeof job / sizeof *job, NULL, err);
     /* One statement per shape: M is at most a thousand, and the whole
      * insert is one transaction, so it is one fsync either way. */
     for (int i = 0; !rc && i < M; i++) {
@@ -444,15 +469,15 @@ static int create_job_locked(store *s, const char *name, const msc_params *p,
     return rc;
 }
 
-int store_create_job(store *s, const char *name, const msc_params *p,
-                     const store_shape *shapes, int M, double now,
-                     char id[MSCD_JOB_ID_MAX], msc_err *err)
+int store_create_job(store *s, const char *owner, const char *name,
+                     const msc_params *p, const store_shape *shapes, int M,
+                     double now, char id[MSCD_JOB_ID_MAX], msc_err *err)
 {
     pthread_mutex_lock(&s->mu);
     int rc = exec(s, "BEGIN IMMEDIATE", err);
     if (!rc)
-        rc = end_transaction(s, create_job_locked(s, name, p, shapes, M, now,
-                                                  id, err), err);
+        rc = end_transaction(s, create_job_locked(s, owner, name, p, shapes,
+                                                  M, now, id, err), err);
     pthread_mutex_unlock(&s->mu);
     return rc;
 }
@@ -533,16 +558,17 @@ int store_job_shapes(store *s, const char *id, store_shape **shapes, int *M,
     return rc;
 }
 
-int store_list_jobs(store *s, int limit, store_job **jobs, int *n,
-                    msc_err *err)
+int store_list_jobs(store *s, const char *owner, int limit, store_job **jobs,
+                    int *n, msc_err *err)
 {
     *jobs = NULL;
     *n = 0;
     if (limit <= 0)
         return MSC_OK; /* SQLite reads a negative LIMIT as none */
-    const sql_arg a[] = {arg_int(limit)};
+    const sql_arg a[] = {arg_text(owner), arg_int(limit)};
     pthread_mutex_lock(&s->mu);
-    int rc = select_jobs(s, "ORDER BY seq DESC LIMIT ?", a, 1, jobs, n, err);
+    int rc = select_jobs(s, "WHERE owner=? ORDER BY seq DESC LIMIT ?", a, 2,
+                         jobs, n, err);
     pthread_mutex_unlock(&s->mu);
     return rc;
 }
@@ -785,7 +811,7 @@ static int job_refs(store *s, const char *tail, const sql_arg *a, size_t na,
 
 int store_job_refs(store *s, store_job_ref **jobs, int *n, msc_err *err)
 {
-    return job_refs(s, "ORDER BY id", NULL, 0, jobs, n, err);
+    return job_refs(s, "ORDER BY seq", NULL, 0, jobs, n, err);
 }
 
 int store_finished_before(store *s, double before, int limit,

@@ -10,7 +10,8 @@
 #include "pipeline.h"
 #include "text_rules.h"
 
-#define MSCD_JOB_ID_MAX 32
+#define MSCD_JOB_ID_MAX (MSC_JOB_ID_MAX_BYTES + 1) /* any well-formed id */
+#define MSCD_OWNER_MAX 65 /* a token's name (auth.h) and its NUL */
 #define MSCD_NAME_MAX (MSC_NAME_MAX_BYTES + 1) /* a name and its NUL */
 #define MSCD_ERROR_MAX 1024
 
@@ -43,6 +44,7 @@ typedef struct store_shape {
 
 typedef struct store_job {
     char id[MSCD_JOB_ID_MAX];
+    char owner[MSCD_OWNER_MAX]; /* the token name that submitted it */
     char name[MSCD_NAME_MAX];   /* "" if none */
     int state;                  /* enum mscd_job_state */
     msc_params params;
@@ -114,7 +116,7 @@ int store_mesh_users(store *s, const char *sha256, int *active, int *final,
 /* Marks every queued or running job over the mesh FAILED with error. */
 int store_fail_jobs_needing(store *s, const char *sha256, const char *error,
                             double now, int *changed, msc_err *err);
-/* Every job (id order), light; *jobs malloc'ed. */
+/* Every job (submission order), light; *jobs malloc'ed. */
 int store_job_refs(store *s, store_job_ref **jobs, int *n, msc_err *err);
 /* Final jobs finished before `before`, oldest first, at most limit. */
 int store_finished_before(store *s, double before, int limit,
@@ -130,9 +132,11 @@ int store_quick_check(store *s, char *out, size_t n, msc_err *err);
 /* DONE -> QUEUED (its result was lost): the next start recomputes it. */
 int store_requeue_done(store *s, const char *id, int *changed, msc_err *err);
 
-/* A new QUEUED job over M shapes (sha256 and name of each). id: the new job
- * id, "j" and a zero-padded sequence number, never reused. */
-int store_create_job(store *s, const char *name, const msc_params *p,
+/* A new QUEUED job of owner over M shapes (sha256 and name of each). id:
+ * the new job id, random (jobid.h); stores made before schema 4 hold
+ * sequential ids ("j000042") too. */
+int store_create_job(store *s, const char *owner, const char *name,
+                     const msc_params *p,
                      const store_shape *shapes, int M, double now,
                      char id[MSCD_JOB_ID_MAX], msc_err *err);
 
@@ -142,9 +146,9 @@ int store_get_job(store *s, const char *id, store_job *out, int *found,
  * counts; *shapes is malloc'ed (M entries). */
 int store_job_shapes(store *s, const char *id, store_shape **shapes, int *M,
                      msc_err *err);
-/* Newest first, at most limit; *jobs is malloc'ed. */
-int store_list_jobs(store *s, int limit, store_job **jobs, int *n,
-                    msc_err *err);
+/* The jobs of owner, newest first, at most limit; *jobs is malloc'ed. */
+int store_list_jobs(store *s, const char *owner, int limit, store_job **jobs,
+                    int *n, msc_err *err);
 int store_count(store *s, store_counts *out, msc_err *err);
 
 /* The oldest QUEUED job, moved to RUNNING; *found = 0 when none is queued. */

@@ -9,6 +9,7 @@
 
 #include "blobs.h"
 #include "log.h"
+#include "text_rules.h"
 #include "parallel.h"
 #include "result.h"
 #include "vertex_map.h"
@@ -253,6 +254,8 @@ int vertexmaps_parse_name(const char *name, char job[MSCD_JOB_ID_MAX],
     if (!d1 || d1 == tmp || (size_t)(d1 - tmp) >= MSCD_JOB_ID_MAX)
         return -1;
     *d1 = 0;
+    if (!msc_job_id_ok(tmp)) /* a stray file, not a job's */
+        return -1;
     char *end;
     long a = strtol(d1 + 1, &end, 10);
     if (end == d1 + 1 || *end || a < 0 || a > 1000000)

@@ -14,6 +14,7 @@
 #include "msc_client.h"
 #include "result_fixture.h"
 #include "sha256.h"
+#include "text_rules.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -969,19 +970,23 @@ static void test_sha256(void **state)
 static void test_text_helpers(void **state)
 {
     (void)state;
-    assert_true(msc_client_job_id_ok("j-000001"));
-    assert_true(msc_client_job_id_ok("a:b/c_d.e"));
-    assert_false(msc_client_job_id_ok(""));
-    assert_false(msc_client_job_id_ok(NULL));
-    assert_false(msc_client_job_id_ok("a b"));
-    assert_false(msc_client_job_id_ok("\xc3\xa9"));
-    char id[MSC_CLIENT_JOB_ID_MAX + 2];
+    /* one rule for both ends (proto/text_rules.c): old and new daemon ids */
+    assert_true(msc_job_id_ok("j000001"));
+    assert_true(msc_job_id_ok("jq3v7bm2xk4ahd5wz6pe2ny7rc"));
+    assert_true(msc_job_id_ok("A_b-9"));
+    assert_false(msc_job_id_ok("a:b/c_d.e")); /* never a path, whatever the id */
+    assert_false(msc_job_id_ok(".."));
+    assert_false(msc_job_id_ok(""));
+    assert_false(msc_job_id_ok(NULL));
+    assert_false(msc_job_id_ok("a b"));
+    assert_false(msc_job_id_ok("\xc3\xa9"));
+    char id[MSC_JOB_ID_MAX_BYTES + 2];
     memset(id, 'x', sizeof id);
-    id[MSC_CLIENT_JOB_ID_MAX] = '\0';
-    assert_true(msc_client_job_id_ok(id));
-    id[MSC_CLIENT_JOB_ID_MAX] = 'x';
-    id[MSC_CLIENT_JOB_ID_MAX + 1] = '\0';
-    assert_false(msc_client_job_id_ok(id));
+    id[MSC_JOB_ID_MAX_BYTES] = '\0';
+    assert_true(msc_job_id_ok(id));
+    id[MSC_JOB_ID_MAX_BYTES] = 'x';
+    id[MSC_JOB_ID_MAX_BYTES + 1] = '\0';
+    assert_false(msc_job_id_ok(id));
 
     char out[8];
     msc_client_sanitize("abcdefghij", out, sizeof out);

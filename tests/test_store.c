@@ -27,6 +27,9 @@
 #include "shapes.h"
 #include "scheduler.h"
 #include "store.h"
+#include "jobid.h"
+#include "text_rules.h"
+#include "vertexmaps.h"
 
 static char dir_template[] = "/tmp/test_store.XXXXXX";
 static const char *data_dir;
@@ -324,7 +327,9 @@ static void put_meshes(store *s, int n)
     }
 }
 
-static void new_job(store *s, const char *name, int M, char *id)
+/* A job of owner over M of put_meshes' meshes. */
+static void owned_job(store *s, const char *owner, const char *name, int M,
+                      char *id)
 {
     store_shape sh[8];
     msc_params p;
@@ -337,8 +342,22 @@ static void new_job(store *s, const char *name, int M, char *id)
         snprintf(sh[i].name, sizeof sh[i].name, "display%d", i);
     }
     msc_err err;
-    assert_int_equal(store_create_job(s, name, &p, sh, M, 1000.0 + M, id,
-                                      &err), MSC_OK);
+    assert_int_equal(store_create_job(s, owner, name, &p, sh, M, 1000.0 + M,
+                                      id, &err), MSC_OK);
+}
+
+static void new_job(store *s, const char *name, int M, char *id)
+{
+    owned_job(s, "default", name, M, id);
+}
+
+/* A job id as this mscd makes them: "j" and 26 base32 characters. */
+static void assert_random_id(const char *id)
+{
+    assert_int_equal(strlen(id), 27);
+    assert_int_equal(id[0], 'j');
+    assert_true(msc_job_id_ok(id));
+    assert_int_equal(strspn(id + 1, "abcdefghijklmnopqrstuvwxyz234567"), 26);
 }
 
 static store_job get_job(store *s, const char *id)
@@ -390,8 +409,9 @@ static void test_store_reopen_keeps_jobs(void **state)
     msc_err err;
     new_job(s, "first", 3, id1);
     new_job(s, NULL, 2, id2);
-    assert_string_equal(id1, "j000001");
-    assert_string_equal(id2, "j000002");
+    assert_random_id(id1);
+    assert_random_id(id2);
+    assert_string_not_equal(id1, id2);
     assert_int_equal(store_claim_next(s, 2000.0, claimed, &found, &err),
                      MSC_OK);
     assert_true(found);
@@ -445,9 +465,9 @@ static void test_store_reopen_keeps_jobs(void **state)
     }
     free(sh);
 
-    /* ids keep counting after a reopen; the queue keeps submission order */
+    /* the queue keeps submission order after a reopen */
     new_job(s, "third", 2, id3);
-    assert_string_equal(id3, "j000003");
+    assert_random_id(id3);
     assert_int_equal(store_claim_next(s, 3000.0, claimed, &found, &err),
                      MSC_OK);
     assert_string_equal(claimed, id1);
@@ -466,16 +486,16 @@ static void test_store_reopen_keeps_jobs(void **state)
     assert_true(j.timing.graph_s == 2.5);
     assert_true(j.started == 3000.0 && j.finished == 3100.0);
     store_job *list;
-    assert_int_equal(store_list_jobs(s, 10, &list, &n, &err), MSC_OK);
+    assert_int_equal(store_list_jobs(s, "default", 10, &list, &n, &err), MSC_OK);
     assert_int_equal(n, 3);
     assert_string_equal(list[0].id, id3); /* newest first */
     assert_string_equal(list[2].id, id1);
     free(list);
-    assert_int_equal(store_list_jobs(s, 2, &list, &n, &err), MSC_OK);
+    assert_int_equal(store_list_jobs(s, "default", 2, &list, &n, &err), MSC_OK);
     assert_int_equal(n, 2);
     assert_string_equal(list[1].id, id2);
     free(list);
-    assert_int_equal(store_list_jobs(s, 0, &list, &n, &err), MSC_OK);
+    assert_int_equal(store_list_jobs(s, "default", 0, &list, &n, &err), MSC_OK);
     assert_int_equal(n, 0);
     free(list);
     store_counts c;
@@ -507,10 +527,10 @@ static void test_store_variant_round_trip(void **state)
     p.geodesic = MSC_GEODESIC_DIJKSTRA;
     char paper[MSCD_JOB_ID_MAX], refined[MSCD_JOB_ID_MAX];
     msc_err err;
-    assert_int_equal(store_create_job(s, "paper", &p, sh, 2, 10.0, paper, &err), MSC_OK);
+    assert_int_equal(store_create_job(s, "default", "paper", &p, sh, 2, 10.0, paper, &err), MSC_OK);
     msc_params q;
     msc_params_default(&q);
-    assert_int_equal(store_create_job(s, "refined", &q, sh, 2, 11.0, refined, &err), MSC_OK);
+    assert_int_equal(store_create_job(s, "default", "refined", &q, sh, 2, 11.0, refined, &err), MSC_OK);
     for (int pass = 0; pass < 2; pass++) {
         store_job j = get_job(s, paper);
         assert_int_equal(j.params.variant, MSC_VARIANT_PAPER);
@@ -525,7 +545,7 @@ static void test_store_variant_round_trip(void **state)
         assert_int_equal(j.params.n_samples, 50);
         store_job *list;
         int n;
-        assert_int_equal(store_list_jobs(s, 10, &list, &n, &err), MSC_OK);
+        assert_int_equal(store_list_jobs(s, "default", 10, &list, &n, &err), MSC_OK);
         assert_int_equal(n, 2);
         assert_string_equal(list[0].id, refined);
         assert_int_equal(list[0].params.variant, MSC_VARIANT_REFINED);
@@ -562,7 +582,7 @@ static void exec_sql(const char *path, const char *sql)
 }
 
 /* A database of schema version 1 (jobs without a variant column, as the
- * first mscd made it) is migrated to version 3: its jobs keep their
+ * first mscd made it) is migrated to version 4: its jobs keep their
  * parameters and become variant paper, the closest to how they ran; new
  * jobs store their own variant. A version newer than this mscd's is
  * refused. */
@@ -615,24 +635,154 @@ static void test_store_migrates_schema_1(void **state)
     assert_true(j.submitted == 123.0);
     put_meshes(s, 2);
     char id[MSCD_JOB_ID_MAX];
+    assert_string_equal(j.owner, "default");
     new_job(s, "new", 2, id);
-    assert_string_equal(id, "j000002");
+    assert_random_id(id);
     assert_int_equal(get_job(s, id).params.variant, MSC_VARIANT_REFINED);
     store_close(s);
-    assert_int_equal(user_version(path), 3);
+    assert_int_equal(user_version(path), 4);
 
-    /* reopening a version-3 database changes nothing */
+    /* reopening a current database changes nothing */
     assert_int_equal(store_open(path, &s, &err), MSC_OK);
     assert_int_equal(get_job(s, "j000001").params.variant, MSC_VARIANT_PAPER);
-    assert_int_equal(get_job(s, "j000002").params.variant, MSC_VARIANT_REFINED);
+    assert_int_equal(get_job(s, id).params.variant, MSC_VARIANT_REFINED);
     store_close(s);
-    assert_int_equal(user_version(path), 3);
+    assert_int_equal(user_version(path), 4);
 
-    exec_sql(path, "PRAGMA user_version=4;");
+    exec_sql(path, "PRAGMA user_version=5;");
     s = (store *)&err; /* must become NULL */
     assert_int_not_equal(store_open(path, &s, &err), MSC_OK);
     assert_null(s);
-    assert_non_null(strstr(err.msg, "has schema version 4; this mscd knows version 3"));
+    assert_non_null(strstr(err.msg, "has schema version 5; this mscd knows version 4"));
+}
+
+/* A store of schema version 3 (the last without owners), with a job of
+ * each kind of id it could hold: after the migration both belong to
+ * "default" and keep their ids; new jobs get random ids and their owner. */
+static void test_store_migrates_schema_3(void **state)
+{
+    (void)state;
+    char path[512];
+    snprintf(path, sizeof path, "%s/v3.db", data_dir);
+    exec_sql(path,
+             "CREATE TABLE meshes("
+             " sha256 TEXT PRIMARY KEY, name TEXT NOT NULL, format INTEGER NOT NULL,"
+             " vertices INTEGER NOT NULL, faces INTEGER NOT NULL,"
+             " bytes INTEGER NOT NULL, mtime_ns INTEGER NOT NULL DEFAULT 0,"
+             " used_at REAL NOT NULL DEFAULT 0);"
+             "CREATE TABLE jobs("
+             " seq INTEGER PRIMARY KEY AUTOINCREMENT, id TEXT UNIQUE, name TEXT,"
+             " state INTEGER NOT NULL, n_ext INTEGER NOT NULL,"
+             " n_samples INTEGER NOT NULL, keep INTEGER NOT NULL,"
+             " method INTEGER NOT NULL, geodesic INTEGER NOT NULL,"
+             " shapes INTEGER NOT NULL, stage INTEGER NOT NULL DEFAULT 0,"
+             " done INTEGER NOT NULL DEFAULT 0, total INTEGER NOT NULL DEFAULT 0,"
+             " error TEXT, submitted REAL NOT NULL, started REAL, finished REAL,"
+             " profiles_hit INTEGER NOT NULL DEFAULT 0,"
+             " profiles_computed INTEGER NOT NULL DEFAULT 0,"
+             " t_profile REAL NOT NULL DEFAULT 0, t_graph REAL NOT NULL DEFAULT 0,"
+             " t_path REAL NOT NULL DEFAULT 0, variant INTEGER NOT NULL DEFAULT 0,"
+             " result_sha256 TEXT);"
+             "CREATE INDEX jobs_by_state ON jobs(state, seq);"
+             "CREATE TABLE job_shapes("
+             " job TEXT NOT NULL REFERENCES jobs(id),"
+             " idx INTEGER NOT NULL,"
+             " sha256 TEXT NOT NULL REFERENCES meshes(sha256),"
+             " name TEXT NOT NULL, PRIMARY KEY(job, idx));"
+             "CREATE INDEX job_shapes_by_mesh ON job_shapes(sha256);"
+             "INSERT INTO jobs(id, name, state, n_ext, n_samples, keep, method,"
+             " geodesic, shapes, submitted, finished, error) VALUES"
+             " ('j000001', 'one', 4, 6, 50, 16, 0, 0, 2, 100.0, 101.0, 'x'),"
+             " ('j000002', 'two', 3, 6, 50, 16, 0, 0, 2, 102.0, 103.0, 'y');"
+             "PRAGMA user_version=3;");
+    store *s;
+    msc_err err;
+    assert_int_equal(store_open(path, &s, &err), MSC_OK);
+    assert_int_equal(user_version(path), 4);
+    assert_string_equal(get_job(s, "j000001").owner, "default");
+    assert_string_equal(get_job(s, "j000002").name, "two");
+    put_meshes(s, 2);
+    char mine[MSCD_JOB_ID_MAX];
+    owned_job(s, "alice", "hers", 2, mine);
+    assert_random_id(mine);
+    assert_string_equal(get_job(s, mine).owner, "alice");
+    store_job *list;
+    int n;
+    assert_int_equal(store_list_jobs(s, "default", 10, &list, &n, &err),
+                     MSC_OK);
+    assert_int_equal(n, 2);
+    assert_string_equal(list[0].id, "j000002"); /* newest first */
+    assert_string_equal(list[1].id, "j000001");
+    free(list);
+    assert_int_equal(store_list_jobs(s, "alice", 10, &list, &n, &err),
+                     MSC_OK);
+    assert_int_equal(n, 1);
+    assert_string_equal(list[0].id, mine);
+    free(list);
+    assert_int_equal(store_list_jobs(s, "bob", 10, &list, &n, &err), MSC_OK);
+    assert_int_equal(n, 0);
+    free(list);
+    /* the light listing of the collector and --check stays in seq order */
+    store_job_ref *refs;
+    assert_int_equal(store_job_refs(s, &refs, &n, &err), MSC_OK);
+    assert_int_equal(n, 3);
+    assert_string_equal(refs[0].id, "j000001");
+    assert_string_equal(refs[2].id, mine);
+    free(refs);
+    store_close(s);
+    /* a second open finds the current version and changes nothing */
+    assert_int_equal(store_open(path, &s, &err), MSC_OK);
+    assert_string_equal(get_job(s, mine).owner, "alice");
+    store_close(s);
+}
+
+static int cmp_ids(const void *a, const void *b)
+{
+    return strcmp(a, b);
+}
+
+/* Many fresh ids: all well formed and distinct, every character of the
+ * alphabet seen in every position (each holds 5 random bits), safe as the
+ * file names of a result and a vertex map, and parsed back from the
+ * latter. */
+static void test_job_ids_random(void **state)
+{
+    (void)state;
+    enum { N = 20000 };
+    char (*ids)[MSCD_JOB_ID_MAX] = malloc(N * sizeof *ids);
+    assert_non_null(ids);
+    unsigned seen[JOBID_LEN] = {0}; /* bit c: character c of the alphabet */
+    const char *b32 = "abcdefghijklmnopqrstuvwxyz234567";
+    msc_err err;
+    for (int i = 0; i < N; i++) {
+        assert_int_equal(jobid_new(ids[i], &err), MSC_OK);
+        assert_random_id(ids[i]);
+        for (int k = 1; k < JOBID_LEN; k++)
+            seen[k] |= 1u << (strchr(b32, ids[i][k]) - b32);
+    }
+    for (int k = 1; k < JOBID_LEN; k++)
+        assert_int_equal(seen[k], 0xffffffffu);
+    qsort(ids, N, sizeof *ids, cmp_ids);
+    for (int i = 1; i < N; i++)
+        assert_string_not_equal(ids[i - 1], ids[i]);
+    char path[PATH_MAX], name[128], job[MSCD_JOB_ID_MAX];
+    assert_int_equal(blobs_result_path(data_dir, ids[0], path, sizeof path,
+                                       &err), MSC_OK);
+    snprintf(name, sizeof name, "%s-12-3.u32", ids[0]);
+    assert_int_equal(blobs_path(data_dir, "vertexmaps", name, 0, path,
+                                sizeof path, &err), MSC_OK);
+    int from, to;
+    assert_int_equal(vertexmaps_parse_name(name, job, &from, &to), 0);
+    assert_string_equal(job, ids[0]);
+    assert_int_equal(from, 12);
+    assert_int_equal(to, 3);
+    /* and an old store's sequential id, and what is no job's file */
+    assert_int_equal(vertexmaps_parse_name("j000042-0-1.u32", job, &from,
+                                           &to), 0);
+    assert_string_equal(job, "j000042");
+    assert_int_equal(vertexmaps_parse_name("j.x-0-1.u32", job, &from, &to),
+                     -1);
+    free(ids);
 }
 
 /* What the garbage collector and mscd --check ask of the store: unused
@@ -1197,6 +1347,8 @@ int main(void)
         cmocka_unit_test(test_store_reopen_keeps_jobs),
         cmocka_unit_test(test_store_variant_round_trip),
         cmocka_unit_test(test_store_migrates_schema_1),
+        cmocka_unit_test(test_store_migrates_schema_3),
+        cmocka_unit_test(test_job_ids_random),
         cmocka_unit_test(test_store_state_guards),
         cmocka_unit_test(test_store_gc_queries),
         cmocka_unit_test(test_scheduler_stopped_then_freed),

@@ -55,8 +55,8 @@ def _sha256_file(path):
 
 def _job_arg(job):
     if not job_id_ok(job):
-        raise InvalidArgument("%r is not a job id (1 to 128 printable characters, "
-                              "no spaces)" % (job,))
+        raise InvalidArgument("%r is not a job id (1 to 64 letters, digits, '_' "
+                              "or '-')" % (job,))
     return job
 
 

@@ -6,14 +6,16 @@ while a progress function can still use the fields.
 from . import msc_pb2 as pb
 from .errors import ProtocolError, sanitize
 
-JOB_ID_MAX = 128
+JOB_ID_MAX = 64
+JOB_ID_CHARS = frozenset("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-")
 FINAL = ("done", "failed", "cancelled")
 
 
 def job_id_ok(s):
-    """1 to 128 printable ASCII characters without spaces (proto/README.md)."""
+    """1 to 64 letters, digits, '_' or '-' (proto/README.md; the C ends use
+    msc_job_id_ok of proto/text_rules.c, the same rule)."""
     return isinstance(s, str) and 1 <= len(s) <= JOB_ID_MAX and \
-        all("!" <= ch <= "~" for ch in s)
+        all(ch in JOB_ID_CHARS for ch in s)
 
 
 def enum_name(enum, value, strip=""):
