@@ -1324,7 +1324,7 @@ static int cmd_list(const globals *g, int argc, char **argv)
     msc_client_close(c);
     if (rc)
         return report(&err);
-    printf("%-20s %-24s %6s  %-19s  %s\n", "JOB", "STATE", "SHAPES", "SUBMITTED (UTC)",
+    printf("%-27s %-24s %6s  %-19s  %s\n", "JOB", "STATE", "SHAPES", "SUBMITTED (UTC)",
            "NAME");
     for (size_t i = 0; i < l->n_jobs; i++) {
         const Msc__JobStatus *st = l->jobs[i];
@@ -1333,7 +1333,7 @@ static int cmd_list(const globals *g, int argc, char **argv)
         if (st->has_shapes)
             snprintf(shapes, sizeof shapes, "%u", st->shapes);
         msc_client_sanitize(st->name ? st->name : "", name, sizeof name);
-        printf("%-20s %-24s %6s  %-19s  %s\n", st->job_id, text, shapes,
+        printf("%-27s %-24s %6s  %-19s  %s\n", st->job_id, text, shapes,
                format_time(st->has_submitted_at, st->submitted_at, when, sizeof when),
                name);
     }

@@ -322,13 +322,18 @@ int main(int argc, char **argv)
         stop_server(&srv);
         return 1;
     }
-    mscd_log(NULL, "mscd %s listening on %s; data %s; %d workers; token %s "
-             "(%d names); max %u-byte frames, %d vertices, %d shapes, %d connections, "
+    char access[64];
+    if (srv.tokens)
+        snprintf(access, sizeof access, "token required (%d names)",
+                 auth_count(srv.tokens));
+    else
+        snprintf(access, sizeof access, "no token (everybody is %s)",
+                 AUTH_DEFAULT_NAME);
+    mscd_log(NULL, "mscd %s listening on %s; data %s; %d workers; %s; max %u-byte frames, %d vertices, %d shapes, %d connections, "
              "%d s idle, %d s to hello, frames within %d s + n / %u B/s, "
              "%llu bytes of frames in memory", MSCD_VERSION, bound,
              cfg->data_dir, cfg->workers,
-             srv.tokens ? "required" : "not required",
-             auth_count(srv.tokens), cfg->max_frame,
+             access, cfg->max_frame,
              cfg->max_vertices, cfg->max_shapes, cfg->max_connections,
              cfg->idle_timeout_s, cfg->hello_timeout_s, cfg->frame_timeout_s,
              cfg->frame_min_rate, (unsigned long long)cfg->frame_memory);

@@ -23,12 +23,12 @@ for opt in --listen --data-dir --workers --token-file --ready-file --max-frame \
     --max-vertices --max-shapes --max-connections --idle-timeout --config; do
     grep -q -- "$opt" "$T/help" || fail "--help does not mention $opt"
 done
-# a token file is read whole: text after the longest token is refused, not cut off
-{ head -c 4096 /dev/zero | tr '\0' k; printf '\nmore'; } >"$T/long_token"
+# a token one byte over the longest is refused, naming the line, not cut off
+{ printf '# tokens\n'; head -c 4097 /dev/zero | tr '\0' k; printf '\n'; } >"$T/long_token"
 timeout 10 "$B/mscd" --listen 127.0.0.1:0 --data-dir "$T/x" --token-file "$T/long_token" \
     2>"$T/lt.err"
-[ $? -eq 2 ] || fail "a token file longer than 4096 bytes not refused with status 2"
-grep -q "long_token: the token must be 1..4096 bytes" "$T/lt.err" ||
+[ $? -eq 2 ] || fail "a 4097-byte token not refused with status 2"
+grep -q "long_token:2: the token must be 1..4096 bytes" "$T/lt.err" ||
     fail "long token: $(cat "$T/lt.err")"
 [ ! -e "$T/x" ] || fail "refused start created the data dir"
 # a config line longer than the reader's buffer is refused, not split in two
