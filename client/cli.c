@@ -263,6 +263,14 @@ static int read_token(const char *path, char *token)
                 "bytes\n", path, TOKEN_MAX);
         return EXIT_USAGE;
     }
+    /* mscd's tokens never hold whitespace (its file's lines are NAME TOKEN),
+     * so such a file is mscd's or a copy of one of its lines. */
+    if (strpbrk(token, " \t\r\n")) {
+        fprintf(stderr, "msc-client: token file %s: holds more than one word; a client's "
+                "token file holds its token alone (from a line NAME TOKEN of mscd's "
+                "token file, only the TOKEN)\n", path);
+        return EXIT_USAGE;
+    }
     return EXIT_OK;
 }
 

@@ -811,7 +811,7 @@ static int job_refs(store *s, const char *tail, const sql_arg *a, size_t na,
 
 int store_job_refs(store *s, store_job_ref **jobs, int *n, msc_err *err)
 {
-    return job_refs(s, "ORDER BY seq", NULL, 0, jobs, n, err);
+    return job_refs(s, "ORDER BY id", NULL, 0, jobs, n, err);
 }
 
 int store_finished_before(store *s, double before, int limit,

@@ -116,7 +116,8 @@ int store_mesh_users(store *s, const char *sha256, int *active, int *final,
 /* Marks every queued or running job over the mesh FAILED with error. */
 int store_fail_jobs_needing(store *s, const char *sha256, const char *error,
                             double now, int *changed, msc_err *err);
-/* Every job (submission order), light; *jobs malloc'ed. */
+/* Every job in id order (strcmp's, so callers can bsearch), light; *jobs
+ * malloc'ed. */
 int store_job_refs(store *s, store_job_ref **jobs, int *n, msc_err *err);
 /* Final jobs finished before `before`, oldest first, at most limit. */
 int store_finished_before(store *s, double before, int limit,

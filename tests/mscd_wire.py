@@ -213,10 +213,10 @@ def scenario_garbage(addr, max_shapes):
     expect(c.call(request(6, field_bytes(1, "j999999"))), NOT_FOUND, "status of an unknown job")
     expect(c.call(request(6, field_bytes(1, "a b"))), BAD_REQUEST, "status of a malformed job id")
     expect(c.call(request(7, field_bytes(1, "j999999"))), NOT_FOUND, "fetch of an unknown job")
-    expect(c.call(request(7, field_bytes(1, "../../../etc/passwd"))), NOT_FOUND,
-           "fetch of a job id that is a path")
-    expect(c.call(request(7, field_bytes(1, "j" * 129))), BAD_REQUEST,
-           "fetch of a 129-character job id")
+    expect(c.call(request(7, field_bytes(1, "../../../etc/passwd"))), BAD_REQUEST,
+           "fetch of a job id that is a path", "job id")
+    expect(c.call(request(7, field_bytes(1, "j" * 65))), BAD_REQUEST,
+           "fetch of a 65-character job id")
     expect(c.call(put_mesh("empty.ply", b"")), INVALID_MESH, "empty mesh", "empty.ply")
     expect(c.call(put_mesh("bad\nname.ply", b"ply\n")), BAD_REQUEST, "mesh name with a newline")
     expect(c.call(put_mesh(b"\xed\xa0\x80.ply", b"ply\n")), BAD_REQUEST,

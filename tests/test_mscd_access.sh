@@ -47,6 +47,10 @@ synth "$T/meshes" 3 1000 5
 files=("$T"/meshes/*.ply)
 start_mscd acc --workers 2 --token-file "$T/mscd.tok"
 grep -q "token required (3 names)" "$MSCD_LOG" || fail "start-up line: $(head -1 "$MSCD_LOG")"
+# a client given mscd's file (NAME TOKEN lines) says what a client's file holds
+"$B/msc-client" --server "$SERVER" --token-file "$T/mscd.tok" ping >/dev/null 2>"$T/sf.err"
+[ $? -eq 2 ] || fail "client with mscd's token file: not exit 2"
+grep -q "holds its token alone" "$T/sf.err" || fail "client with mscd's token file: $(cat "$T/sf.err")"
 ja=$(as alice submit --wait --samples 20 --name hers "${files[@]}" 2>"$T/a.err") ||
     fail "alice's submit: $(cat "$T/a.err")"
 jb=$(as bob submit --wait --samples 20 --name his "${files[@]}" 2>"$T/b.err") ||

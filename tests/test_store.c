@@ -722,12 +722,13 @@ static void test_store_migrates_schema_3(void **state)
     assert_int_equal(store_list_jobs(s, "bob", 10, &list, &n, &err), MSC_OK);
     assert_int_equal(n, 0);
     free(list);
-    /* the light listing of the collector and --check stays in seq order */
+    /* the light listing of the collector and --check is in strcmp order,
+     * old and new ids alike: they bsearch it */
     store_job_ref *refs;
     assert_int_equal(store_job_refs(s, &refs, &n, &err), MSC_OK);
     assert_int_equal(n, 3);
-    assert_string_equal(refs[0].id, "j000001");
-    assert_string_equal(refs[2].id, mine);
+    for (int i = 1; i < n; i++)
+        assert_true(strcmp(refs[i - 1].id, refs[i].id) < 0);
     free(refs);
     store_close(s);
     /* a second open finds the current version and changes nothing */

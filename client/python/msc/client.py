@@ -39,6 +39,11 @@ def read_token(path):
     token = data.rstrip(b" \t\r\n")
     if len(token) > TOKEN_MAX:
         raise InvalidArgument("token file %s: the token is over %d bytes" % (path, TOKEN_MAX))
+    if any(c in token for c in b" \t\r\n"):
+        # mscd's tokens never hold whitespace (its file's lines are NAME TOKEN)
+        raise InvalidArgument("token file %s: holds more than one word; a client's token "
+                              "file holds its token alone (from a line NAME TOKEN of "
+                              "mscd's token file, only the TOKEN)" % path)
     try:
         return token.decode("utf-8")
     except UnicodeDecodeError:
