@@ -249,7 +249,18 @@ def scenario_deadlines(addr, hello_timeout, frame_timeout):
                 break  # no progress for 1 s: the daemon stopped reading
     w.check(sent < cap, "requests pile up unread: %d bytes sent before the "
             "daemon stopped reading" % sent)
-    time.sleep(frame_timeout + 2)
+    # wait for the daemon to close it (it then resets the connection, its
+    # receive buffer full of our unread requests); a loaded machine takes
+    # longer to get there than the deadline alone
+    end = time.time() + frame_timeout + 30
+    while time.time() < end:
+        try:
+            s.send(b"\0")
+        except (ConnectionResetError, BrokenPipeError):
+            break
+        except BlockingIOError:
+            pass
+        time.sleep(0.5)
     s.close()
 
     c = w.greeted(addr)
