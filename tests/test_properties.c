@@ -281,7 +281,10 @@ static void test_collection(void **state)
 }
 
 /* Every collection: D, D_grd, wrong and flipped maps per method. */
-static void test_summary(void **state)
+/* The table of every collection; and every one of them was run and
+ * measured (a case that stopped early, or a metric that came out NaN,
+ * would otherwise only leave a gap in the table). */
+static void test_every_collection_measured(void **state)
 {
     (void)state;
     printf("creature  kind  asym seed M | per method (dp, seq, ex, truth): "
@@ -289,6 +292,15 @@ static void test_summary(void **state)
            "not the true one)\n");
     for (int i = 0; i < NCASES; i++)
         print_row(&cases[i], &rows[i]);
+    for (int i = 0; i < NCASES; i++) {
+        if (!rows[i].done)
+            fail_msg("collection %d (seed %d) did not complete", i,
+                     (int)cases[i].seed);
+        for (int j = DP; j <= EX; j++) {
+            assert_true(isfinite(rows[i].D[j]) && rows[i].D[j] >= 0);
+            assert_true(isfinite(rows[i].grd[j]) && rows[i].grd[j] >= 0);
+        }
+    }
 }
 
 /* The sums of D_grd over the clean collections of one asymmetry: dp's must
@@ -338,7 +350,7 @@ int main(void)
             cmocka_unit_test_prestate(test_collection, (void *)&cases[i]);
         tests[i] = t;
     }
-    struct CMUnitTest summary = cmocka_unit_test(test_summary);
+    struct CMUnitTest summary = cmocka_unit_test(test_every_collection_measured);
     struct CMUnitTest a = cmocka_unit_test(test_clean_dgrd_asymmetry_010);
     struct CMUnitTest b = cmocka_unit_test(test_clean_dgrd_asymmetry_006);
     tests[NCASES] = summary;

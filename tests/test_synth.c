@@ -853,12 +853,20 @@ static void test_ply_refuses(void **state)
 }
 
 /* Time for the benchmark's collection size, printed, never asserted. */
-static void test_speed(void **state)
+/* The benchmark's size (12,500 vertices): every shape has exactly that many
+ * vertices and shape 0's triangles, in order (identity ground truth). */
+static void test_large_collection(void **state)
 {
     (void)state;
     msc_synth_params p = params(MSC_SYNTH_HUMANOID, 12, 12500);
     msc_synth_collection c = generate(&p);
-    assert_int_equal(c.shape[11].mesh.nv, 12500);
+    assert_true(c.same_connectivity);
+    for (int k = 0; k < 12; k++) {
+        assert_int_equal(c.shape[k].mesh.nv, 12500);
+        assert_int_equal(c.shape[k].mesh.nf, c.shape[0].mesh.nf);
+        assert_memory_equal(c.shape[k].mesh.tri, c.shape[0].mesh.tri,
+                            (size_t)c.shape[0].mesh.nf * 3 * sizeof(int));
+    }
     msc_synth_free(&c);
 }
 
@@ -882,7 +890,7 @@ int main(void)
         cmocka_unit_test(test_ply_round_trip),
         cmocka_unit_test(test_ply_file),
         cmocka_unit_test(test_ply_refuses),
-        cmocka_unit_test(test_speed),
+        cmocka_unit_test(test_large_collection),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
