@@ -118,8 +118,8 @@ static int exit_code(const msc_client_err *e)
     case MSC_CLIENT_EINPUT:
         return EXIT_INPUT;
     case MSC_CLIENT_ESERVER:
-        if (e->server_code == MSC__ERROR_CODE__UNAUTHENTICATED ||
-            e->server_code == MSC__ERROR_CODE__UNSUPPORTED_VERSION)
+        if (e->server_code == MSC__ERROR_CODE__ERROR_CODE_UNAUTHENTICATED ||
+            e->server_code == MSC__ERROR_CODE__ERROR_CODE_UNSUPPORTED_VERSION)
             return EXIT_CONNECT;
         return EXIT_FAILED;
     default:
@@ -222,17 +222,7 @@ static int parse_u32(const char *s, uint32_t *out)
  * the values the protocol has. */
 static int parse_enum(const ProtobufCEnumDescriptor *desc, const char *s, int *out)
 {
-    char upper[32];
-    size_t n = strlen(s);
-    if (n == 0 || n >= sizeof upper)
-        return -1;
-    for (size_t i = 0; i <= n; i++)
-        upper[i] = (char)((s[i] >= 'a' && s[i] <= 'z') ? s[i] - 'a' + 'A' : s[i]);
-    const ProtobufCEnumValue *v = protobuf_c_enum_descriptor_get_value_by_name(desc, upper);
-    if (!v)
-        return -1;
-    *out = v->value;
-    return 0;
+    return msc_client_enum_value(desc, s, out);
 }
 
 /* ---- connecting ---- */
@@ -296,7 +286,7 @@ static int open_client(const globals *g, msc_client **c, Msc__HelloResponse **he
         if (err.status != MSC_CLIENT_ESERVER)
             return report(&err);
         fprintf(stderr, "msc-client: %s%s\n", err.msg,
-                err.server_code == MSC__ERROR_CODE__UNAUTHENTICATED
+                err.server_code == MSC__ERROR_CODE__ERROR_CODE_UNAUTHENTICATED
                     ? " (check --token-file or MSC_TOKEN_FILE)" : "");
         /* Any refusal at hello (token, version, a full server) is one of
          * connecting: a pipeline retries those, not the job. */
@@ -319,7 +309,7 @@ static void describe(const Msc__JobStatus *st, char *out, size_t len)
 {
     char state[32], stage[32];
     msc_client_enum_name(&msc__job_state__descriptor, st->state, NULL, state, sizeof state);
-    if (st->state == MSC__JOB_STATE__RUNNING && st->has_stage &&
+    if (st->state == MSC__JOB_STATE__JOB_STATE_RUNNING && st->has_stage &&
         st->stage != MSC__STAGE__STAGE_NONE) {
         msc_client_enum_name(&msc__stage__descriptor, st->stage, "STAGE_", stage, sizeof stage);
         if (st->has_total && st->total > 0)
@@ -353,7 +343,7 @@ static void show_progress(void *ctx, const Msc__JobStatus *st)
     enum { WIDTH = 30 };
     char bar[WIDTH + 1];
     uint32_t shown = done < total ? done : total;
-    size_t filled = st->state == MSC__JOB_STATE__DONE ? WIDTH
+    size_t filled = st->state == MSC__JOB_STATE__JOB_STATE_DONE ? WIDTH
                     : total ? (size_t)((uint64_t)shown * WIDTH / total) : 0;
     for (size_t i = 0; i < WIDTH; i++)
         bar[i] = i < filled ? '#' : '.';
@@ -520,11 +510,11 @@ static int check_submit(const submit_opts *o, char **paths, size_t n)
     else if (p->keep < MSC_MIN_KEEP || p->keep > MSC_MAX_KEEP)
         snprintf(why, sizeof why, "--keep %u: must be %d..%d", p->keep, MSC_MIN_KEEP,
                  MSC_MAX_KEEP);
-    else if (p->has_method && p->method == MSC__METHOD__SYNC &&
-             p->variant == MSC__VARIANT__PAPER)
+    else if (p->has_method && p->method == MSC__METHOD__METHOD_SYNC &&
+             p->variant == MSC__VARIANT__VARIANT_PAPER)
         snprintf(why, sizeof why, "--method sync does not go with --variant paper (the "
                  "paper's methods are dp, sequential and exhaustive)");
-    else if (p->has_method && p->method == MSC__METHOD__EXHAUSTIVE &&
+    else if (p->has_method && p->method == MSC__METHOD__METHOD_EXHAUSTIVE &&
              n > MSC_MAX_EXHAUSTIVE_SHAPES)
         snprintf(why, sizeof why, "--method exhaustive takes at most %d MESH files, not "
                  "%zu; use dp for larger collections", MSC_MAX_EXHAUSTIVE_SHAPES, n);

@@ -66,19 +66,54 @@ int msc_client_job_id_ok(const char *s)
     return n > 0;
 }
 
+/* "METHOD_" for the enum Method, "JOB_STATE_" for JobState: the prefix
+ * msc.proto gives each value (its enum's name in upper snake case). */
+static void enum_prefix(const ProtobufCEnumDescriptor *desc, char *buf, size_t buflen)
+{
+    const char *s = desc->short_name;
+    size_t k = 0;
+    for (size_t i = 0; s[i] && k + 3 < buflen; i++) {
+        if (i > 0 && isupper((unsigned char)s[i]))
+            buf[k++] = '_';
+        buf[k++] = (char)toupper((unsigned char)s[i]);
+    }
+    buf[k++] = '_';
+    buf[k] = '\0';
+}
+
 const char *msc_client_enum_name(const ProtobufCEnumDescriptor *desc, int value,
                                  const char *strip, char *buf, size_t buflen)
 {
+    (void)strip;
     const ProtobufCEnumValue *v = protobuf_c_enum_descriptor_get_value(desc, value);
     if (!v || buflen == 0)
         return NULL;
+    char prefix[64];
+    enum_prefix(desc, prefix, sizeof prefix);
     const char *name = v->name;
-    size_t sl = strip ? strlen(strip) : 0;
-    if (sl && strncmp(name, strip, sl) == 0)
+    size_t sl = strlen(prefix);
+    if (strncmp(name, prefix, sl) == 0)
         name += sl;
     size_t i = 0;
     for (; name[i] && i + 1 < buflen; i++)
         buf[i] = (char)tolower((unsigned char)name[i]);
     buf[i] = '\0';
     return buf;
+}
+
+int msc_client_enum_value(const ProtobufCEnumDescriptor *desc, const char *name,
+                          int *out)
+{
+    char full[128];
+    enum_prefix(desc, full, sizeof full);
+    size_t k = strlen(full), n = strlen(name);
+    if (n == 0 || k + n >= sizeof full)
+        return -1;
+    for (size_t i = 0; i <= n; i++)
+        full[k + i] = (char)toupper((unsigned char)name[i]);
+    const ProtobufCEnumValue *v = protobuf_c_enum_descriptor_get_value_by_name(desc, full);
+    if (!v)
+        return -1;
+    *out = v->value;
+    return 0;
 }

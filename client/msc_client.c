@@ -259,8 +259,8 @@ static int server_fail(msc_client *c, const Msc__Error *e, msc_client_err *err)
         snprintf(code, sizeof code, "error %d", (int)e->code);
     msc_client_sanitize(e->message, text, sizeof text);
     /* The server closes after these (proto/README.md, "Hello first"). */
-    if (e->code == MSC__ERROR_CODE__UNAUTHENTICATED ||
-        e->code == MSC__ERROR_CODE__UNSUPPORTED_VERSION)
+    if (e->code == MSC__ERROR_CODE__ERROR_CODE_UNAUTHENTICATED ||
+        e->code == MSC__ERROR_CODE__ERROR_CODE_UNSUPPORTED_VERSION)
         c->broken = 1;
     msc_client_fail(err, MSC_CLIENT_ESERVER, "%s", text[0] ? text : code);
     if (err)
@@ -354,6 +354,13 @@ static int call(msc_client *c, const char *what, const ProtobufCMessage *body,
     rc = read_response(c, c->timeout_ms, what, &resp, err);
     if (rc)
         return rc;
+    if (resp->error && !resp->error->has_code) {
+        msc__response__free_unpacked(resp, NULL);
+        c->broken = 1;
+        return msc_client_fail(err, MSC_CLIENT_EPROTO,
+                               "%s answered the %s request with an error without "
+                               "a code", c->label, what);
+    }
     if (resp->error) {
         rc = server_fail(c, resp->error, err);
         msc__response__free_unpacked(resp, NULL);
@@ -387,6 +394,8 @@ static const char *job_status_problem(const Msc__JobStatus *js, const char *want
     char b[32];
     if (!msc_client_job_id_ok(js->job_id))
         return "malformed job id";
+    if (!js->has_state)
+        return "no job state";
     if (want_id && strcmp(js->job_id, want_id) != 0)
         return "status of a different job";
     if (!msc_client_enum_name(&msc__job_state__descriptor, js->state, NULL, b, sizeof b))
@@ -419,6 +428,7 @@ int msc_client_hello(msc_client *c, const char *token, const char *client_name,
                      Msc__HelloResponse **out, msc_client_err *err)
 {
     Msc__HelloRequest h = MSC__HELLO_REQUEST__INIT;
+    h.has_protocol_version = 1;
     h.protocol_version = MSC_PROTOCOL_VERSION;
     h.token = (char *)token;
     h.client = (char *)client_name;
@@ -427,6 +437,10 @@ int msc_client_hello(msc_client *c, const char *token, const char *client_name,
     if (rc)
         return rc;
     Msc__HelloResponse *hr = resp->hello;
+    if (!hr->has_protocol_version || !hr->server) {
+        msc__response__free_unpacked(resp, NULL);
+        return bad_answer(c, err, "hello", "no protocol version or server name");
+    }
     if (hr->protocol_version != MSC_PROTOCOL_VERSION) {
         char why[96];
         snprintf(why, sizeof why, "it speaks protocol %u, this client %d",
@@ -522,6 +536,7 @@ static int put_mesh_digest(msc_client *c, const char *name, Msc__MeshFormat form
     p.name = (char *)name;
     p.has_format = 1;
     p.format = format;
+    p.has_data = 1;
     p.data.len = len;
     p.data.data = (uint8_t *)data;
     Msc__Response *resp;
@@ -529,8 +544,10 @@ static int put_mesh_digest(msc_client *c, const char *name, Msc__MeshFormat form
     if (rc)
         return rc;
     const Msc__PutMeshResponse *pr = resp->put_mesh;
-    if (pr->sha256.len != MSC_SHA256_LEN ||
-        memcmp(pr->sha256.data, digest, MSC_SHA256_LEN) != 0)
+    if (!pr->has_vertices || !pr->has_faces)
+        rc = bad_answer(c, err, "put_mesh", "no vertex or face count");
+    else if (pr->sha256.len != MSC_SHA256_LEN ||
+             memcmp(pr->sha256.data, digest, MSC_SHA256_LEN) != 0)
         rc = bad_answer(c, err, "put_mesh",
                         "it stored the mesh under a different SHA-256 than its bytes have");
     if (!rc && out) {
@@ -547,20 +564,6 @@ int msc_client_put_mesh(msc_client *c, const char *name, Msc__MeshFormat format,
 {
     uint8_t digest[MSC_SHA256_LEN];
     return put_mesh_digest(c, name, format, data, len, digest, out, err);
-}
-
-Msc__MeshFormat msc_client_format_from_name(const char *path)
-{
-    const char *dot = strrchr(path, '.');
-    if (!dot || strchr(dot, '/'))
-        return MSC__MESH_FORMAT__FORMAT_AUTO;
-    if (strcasecmp(dot, ".ply") == 0)
-        return MSC__MESH_FORMAT__PLY;
-    if (strcasecmp(dot, ".off") == 0)
-        return MSC__MESH_FORMAT__OFF;
-    if (strcasecmp(dot, ".obj") == 0)
-        return MSC__MESH_FORMAT__OBJ;
-    return MSC__MESH_FORMAT__FORMAT_AUTO;
 }
 
 /* Reads a whole regular file; *data is malloc'ed. */
@@ -608,7 +611,9 @@ int msc_client_put_file(msc_client *c, const char *path, uint8_t *digest,
     int rc = read_file(path, &data, &len, err);
     const char *slash = strrchr(path, '/'), *base = slash ? slash + 1 : path;
     if (!rc) {
-        rc = put_mesh_digest(c, base, msc_client_format_from_name(path), data,
+        /* AUTO: the server tells the format by the bytes; an extension
+         * can be wrong (a PLY saved as x.obj). */
+        rc = put_mesh_digest(c, base, MSC__MESH_FORMAT__MESH_FORMAT_AUTO, data,
                              len, digest ? digest : local, out, err);
         free(data);
     }
@@ -629,16 +634,16 @@ int msc_client_err_is_connection(const msc_client_err *err)
     return err->status == MSC_CLIENT_ECONNECT ||
            err->status == MSC_CLIENT_EPROTO ||
            (err->status == MSC_CLIENT_ESERVER &&
-            (err->server_code == MSC__ERROR_CODE__SHUTTING_DOWN ||
-             err->server_code == MSC__ERROR_CODE__LIMIT_EXCEEDED));
+            (err->server_code == MSC__ERROR_CODE__ERROR_CODE_SHUTTING_DOWN ||
+             err->server_code == MSC__ERROR_CODE__ERROR_CODE_LIMIT_EXCEEDED));
 }
 
 int msc_client_err_is_file(const msc_client_err *err)
 {
     return err->status == MSC_CLIENT_EINPUT ||
            (err->status == MSC_CLIENT_ESERVER &&
-            (err->server_code == MSC__ERROR_CODE__INVALID_MESH ||
-             err->server_code == MSC__ERROR_CODE__LIMIT_EXCEEDED));
+            (err->server_code == MSC__ERROR_CODE__ERROR_CODE_INVALID_MESH ||
+             err->server_code == MSC__ERROR_CODE__ERROR_CODE_LIMIT_EXCEEDED));
 }
 
 int msc_client_submit(msc_client *c, const uint8_t *digests, size_t n,
@@ -685,7 +690,7 @@ static int job_call(msc_client *c, const char *job_id, int cancel,
     if (rc)
         return rc;
     Msc__JobStatus **slot = cancel ? &resp->cancel->job : &resp->status->job;
-    const char *why = job_status_problem(*slot, job_id);
+    const char *why = *slot ? job_status_problem(*slot, job_id) : "no job status";
     if (why) {
         rc = bad_answer(c, err, what, why);
     } else {
@@ -718,7 +723,7 @@ int msc_client_delete(msc_client *c, const char *job_id, msc_client_err *err)
     Msc__Response *resp;
     if ((rc = call(c, "delete", &q.base, &resp, err)))
         return rc;
-    if (strcmp(resp->delete_->job_id, job_id) != 0)
+    if (!resp->delete_->job_id || strcmp(resp->delete_->job_id, job_id) != 0)
         rc = bad_answer(c, err, "delete", "another job's id");
     msc__response__free_unpacked(resp, NULL);
     return rc;
@@ -739,7 +744,7 @@ int msc_client_fetch(msc_client *c, const char *job_id, Msc__Result **out,
         return rc;
     Msc__Result *r = resp->fetch->result;
     msc_client_err why;
-    if (strcmp(r->job_id, job_id) != 0)
+    if (!r || !r->job_id || strcmp(r->job_id, job_id) != 0)
         rc = bad_answer(c, err, "fetch", "the result of a different job");
     else if (msc_result_check(r, &why))
         rc = bad_answer(c, err, "fetch", why.msg);
@@ -761,6 +766,7 @@ int msc_client_vertex_map(msc_client *c, const char *job_id, uint32_t from,
         return rc;
     Msc__VertexMapRequest q = MSC__VERTEX_MAP_REQUEST__INIT;
     q.job_id = (char *)job_id;
+    q.has_from = q.has_to = 1;
     q.from = from;
     q.to = to;
     Msc__Response *resp;
@@ -794,6 +800,7 @@ int msc_client_geometry(msc_client *c, const char *job_id, uint32_t shape,
         return rc;
     Msc__GeometryRequest q = MSC__GEOMETRY_REQUEST__INIT;
     q.job_id = (char *)job_id;
+    q.has_shape = 1;
     q.shape = shape;
     Msc__Response *resp;
     if ((rc = call(c, "geometry", &q.base, &resp, err)))

@@ -101,9 +101,6 @@ int msc_client_err_is_connection(const msc_client_err *err);
  * refused it (INVALID_MESH, LIMIT_EXCEEDED). */
 int msc_client_err_is_file(const msc_client_err *err);
 
-/* PLY, OFF or OBJ from the extension (any case), else FORMAT_AUTO. */
-Msc__MeshFormat msc_client_format_from_name(const char *path);
-
 /* A job over n stored meshes in collection order. digests: n * 32 bytes.
  * names: n display names or NULL. params, job_name: may be NULL (defaults,
  * no name). *job_id: malloc'ed, caller frees. */
@@ -227,11 +224,17 @@ int msc_client_job_id_ok(const char *s);
  * cannot drive a terminal. */
 void msc_client_sanitize(const char *s, char *out, size_t outlen);
 
-/* Lowercase name of an enum value with strip (may be NULL) removed from its
- * front: ("dp", "fmm", "profile" for STAGE_PROFILE with strip "STAGE_").
- * Returns buf, or NULL when value is not one of desc's. */
+/* Lowercase name of an enum value without its enum's prefix (msc.proto
+ * prefixes every value with its enum's name: METHOD_DP is "dp",
+ * STAGE_PROFILE "profile"). strip is ignored (kept for callers that named
+ * the prefix). Returns buf, or NULL when value is not one of desc's. */
 const char *msc_client_enum_name(const ProtobufCEnumDescriptor *desc, int value,
                                  const char *strip, char *buf, size_t buflen);
+
+/* The value named `name` without its prefix, any case ("sync" for
+ * METHOD_SYNC); -1 when desc has none. */
+int msc_client_enum_value(const ProtobufCEnumDescriptor *desc, const char *name,
+                          int *out);
 
 /* The HTML viewer of `msc-client view` (view_html.c): one self-contained
  * page with every shape of a job in the colours of msc_ply_colours (shape

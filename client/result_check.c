@@ -34,6 +34,12 @@ static int check_shapes(const Msc__Result *r, size_t N, size_t NH,
 {
     for (size_t m = 0; m < r->n_shapes; m++) {
         const Msc__Shape *s = r->shapes[m];
+        /* msc.proto has no required fields; these are what a Result is */
+        if (!s->has_index || !s->name || !s->has_sha256 || !s->has_vertices ||
+            !s->has_faces)
+            return msc_client_fail(err, MSC_CLIENT_EPROTO,
+                                   "shape %zu lacks its index, name, SHA-256 or "
+                                   "counts", m);
         if (s->index != m)
             return msc_client_fail(err, MSC_CLIENT_EPROTO,
                                    "shape %zu has index %u", m, s->index);
@@ -69,6 +75,9 @@ static int check_maps(const Msc__Result *r, size_t N, size_t NH,
     for (size_t k = 0; k < M; k++)
         for (size_t l = k + 1; l < M; l++, p++) {
             const Msc__PairMap *pm = r->pairs[p];
+            if (!pm->has_from || !pm->has_to || !pm->has_distortion)
+                return msc_client_fail(err, MSC_CLIENT_EPROTO,
+                                       "pair %zu lacks its shapes or distortion", p);
             if (pm->from != k || pm->to != l)
                 return msc_client_fail(err, MSC_CLIENT_EPROTO,
                                        "pair %zu is (%u, %u), expected (%zu, %zu)",
@@ -94,6 +103,13 @@ int msc_result_check(const Msc__Result *r, msc_client_err *err)
     const Msc__Params *pa = r->params;
     if (!msc_client_job_id_ok(r->job_id))
         return msc_client_fail(err, MSC_CLIENT_EPROTO, "malformed job id");
+    if (!pa || !r->timing || !r->has_distortion || !r->has_distortion_path ||
+        !r->has_profiles_hit || !r->has_profiles_computed ||
+        !r->timing->has_profile_s || !r->timing->has_graph_s ||
+        !r->timing->has_path_s)
+        return msc_client_fail(err, MSC_CLIENT_EPROTO,
+                               "a result without its parameters, distortion, timing "
+                               "or cache counts");
     if (!msc_client_enum_name(&msc__method__descriptor, pa->method, NULL, b, sizeof b) ||
         !msc_client_enum_name(&msc__geodesic__descriptor, pa->geodesic, NULL, b, sizeof b) ||
         !msc_client_enum_name(&msc__variant__descriptor, pa->variant, NULL, b, sizeof b))

@@ -98,8 +98,8 @@ static int reconnect(msc_client **c, const char *job_id,
 
 static int job_final(Msc__JobState s)
 {
-    return s == MSC__JOB_STATE__DONE || s == MSC__JOB_STATE__FAILED ||
-           s == MSC__JOB_STATE__CANCELLED;
+    return s == MSC__JOB_STATE__JOB_STATE_DONE || s == MSC__JOB_STATE__JOB_STATE_FAILED ||
+           s == MSC__JOB_STATE__JOB_STATE_CANCELLED;
 }
 
 int msc_client_wait_job(msc_client **c, const char *job_id,
@@ -140,13 +140,13 @@ int msc_client_wait_job(msc_client **c, const char *job_id,
             return stop_fail(job_id, err);
     }
     int rc = MSC_CLIENT_OK;
-    if (st->state == MSC__JOB_STATE__FAILED) {
+    if (st->state == MSC__JOB_STATE__JOB_STATE_FAILED) {
         char why[400];
         msc_client_sanitize(st->error ? st->error : "no reason given", why,
                             sizeof why);
         rc = msc_client_fail(err, MSC_CLIENT_EJOB, "job %s failed: %s", job_id,
                              why);
-    } else if (st->state == MSC__JOB_STATE__CANCELLED) {
+    } else if (st->state == MSC__JOB_STATE__JOB_STATE_CANCELLED) {
         rc = msc_client_fail(err, MSC_CLIENT_EJOB, "job %s was cancelled",
                              job_id);
     }

@@ -5,7 +5,7 @@
 
 #include <stdint.h>
 
-#define MSC_PROTOCOL_VERSION 1
+#define MSC_PROTOCOL_VERSION 2
 #define MSC_DEFAULT_PORT 7341
 #define MSC_DEFAULT_MAX_FRAME (256u * 1024u * 1024u)
 

@@ -20,6 +20,9 @@
 #define MSCD_DEFAULT_FRAME_TIMEOUT_S 10
 #define MSCD_DEFAULT_FRAME_MIN_RATE (256u * 1024u)     /* bytes/s */
 #define MSCD_DEFAULT_FRAME_MEMORY (1024ull << 20)      /* bytes */
+/* Frames before the hello: an unauthenticated peer gets no more (fixed,
+ * announced in the hello). */
+#define MSCD_PRE_HELLO_MAX_FRAME 65536u
 
 typedef struct mscd_config {
     char listen[256];          /* HOST:PORT */

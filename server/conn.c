@@ -3,7 +3,7 @@
  * connection (or that request), nothing else. What a peer may cost is
  * bounded in time and memory (README: "Limits and deadlines"): the hello
  * must be whole within --hello-timeout of the accept, and be at most
- * PRE_HELLO_MAX_FRAME bytes; every frame has a deadline that grows with its
+ * MSCD_PRE_HELLO_MAX_FRAME bytes; every frame has a deadline that grows with its
  * size (inframe.c); frames held in memory draw on one budget shared by all
  * connections, and large ones are spooled to DATA/tmp as they arrive.
  * Answers have the same kind of deadline (outframe.c), so a client that
@@ -46,7 +46,6 @@
 
 /* Before the hello nobody is known: a hello with a 4096-byte token is far
  * below this. */
-#define PRE_HELLO_MAX_FRAME 65536u
 
 /* Frames up to this size are read into memory (when the budget allows);
  * larger ones, meshes mostly, go through a spool file. */
@@ -143,7 +142,8 @@ static int send_response(conn *c, const Msc__Response *resp)
     uint8_t *buf = n && n <= UINT32_MAX ? malloc(n) : NULL;
     if (!buf) {
         Msc__Error e = MSC__ERROR__INIT;
-        e.code = MSC__ERROR_CODE__INTERNAL;
+        e.has_code = 1;
+        e.code = MSC__ERROR_CODE__ERROR_CODE_INTERNAL;
         e.message = "the server ran out of memory for this answer";
         Msc__Response r = MSC__RESPONSE__INIT;
         r.error = &e;
@@ -159,6 +159,7 @@ static int send_response(conn *c, const Msc__Response *resp)
 static int send_error(conn *c, Msc__ErrorCode code, const char *msg)
 {
     Msc__Error e = MSC__ERROR__INIT;
+    e.has_code = 1;
     e.code = code;
     e.message = (char *)msg;
     Msc__Response r = MSC__RESPONSE__INIT;
@@ -172,18 +173,18 @@ static int answer(conn *c, const uint8_t *buf, uint32_t len, int *hello_done,
                   Msc__Response *resp)
 {
     mscd_server *srv = c->srv;
-    Msc__ErrorCode first_code = srv->token ? MSC__ERROR_CODE__UNAUTHENTICATED
-                                           : MSC__ERROR_CODE__BAD_REQUEST;
+    Msc__ErrorCode first_code = srv->token ? MSC__ERROR_CODE__ERROR_CODE_UNAUTHENTICATED
+                                           : MSC__ERROR_CODE__ERROR_CODE_BAD_REQUEST;
     Msc__Request *req;
     char why[512];
     int close_after = 0;
     int rc = request_decode(buf, len, &req, why, sizeof why);
     if (rc == REQUEST_BAD_STRING) {
         /* said plainly even before hello: it names a field, nothing more */
-        handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "%s", why);
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_BAD_REQUEST, "%s", why);
         close_after = !*hello_done;
     } else if (rc) {
-        handlers_error(resp, *hello_done ? MSC__ERROR_CODE__BAD_REQUEST
+        handlers_error(resp, *hello_done ? MSC__ERROR_CODE__ERROR_CODE_BAD_REQUEST
                                          : first_code,
                        "the %u-byte frame is not an msc.Request of protocol "
                        "version %d (proto/msc.proto)", len,
@@ -191,7 +192,7 @@ static int answer(conn *c, const uint8_t *buf, uint32_t len, int *hello_done,
         close_after = !*hello_done;
     } else if (req->body_case == MSC__REQUEST__BODY_HELLO) {
         if (*hello_done) {
-            handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "second hello "
+            handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_BAD_REQUEST, "second hello "
                            "on this connection; the first one holds");
         } else {
             close_after = handle_hello(srv, req->hello, resp, c->peer);
@@ -219,8 +220,8 @@ static void next_rules(const conn *c, int hello_done, inframe_rules *r)
     r->max_len = cfg->max_frame;
     r->cap = HUGE_VAL;
     if (!hello_done) {
-        if (r->max_len > PRE_HELLO_MAX_FRAME)
-            r->max_len = PRE_HELLO_MAX_FRAME;
+        if (r->max_len > MSCD_PRE_HELLO_MAX_FRAME)
+            r->max_len = MSCD_PRE_HELLO_MAX_FRAME;
         r->cap = c->accepted + cfg->hello_timeout_s;
     }
     r->first_byte_by = mscd_mono() + cfg->idle_timeout_s;
@@ -253,7 +254,7 @@ static void report_read_failure(conn *c, int rc, const inframe *f,
                      "send a smaller mesh or raise the limit", f->len,
                      cfg->max_frame);
         mscd_log(NULL, "%s: %s; closing", c->peer, msg);
-        send_error(c, MSC__ERROR_CODE__LIMIT_EXCEEDED, msg);
+        send_error(c, MSC__ERROR_CODE__ERROR_CODE_LIMIT_EXCEEDED, msg);
         return;
     case INFRAME_IDLE:
         mscd_log(NULL, "%s: idle for %d s; closing", c->peer,
@@ -274,7 +275,7 @@ static void report_read_failure(conn *c, int rc, const inframe *f,
         snprintf(msg, sizeof msg, "cannot keep a %u-byte request in %s: %s",
                  f->len, srv->spool_dir, strerror(f->spool_errno));
         mscd_log(NULL, "%s: %s; closing", c->peer, msg);
-        send_error(c, MSC__ERROR_CODE__INTERNAL, msg);
+        send_error(c, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, msg);
         return;
     default:
         mscd_log(NULL, "%s: %s; closing", c->peer, inframe_strerror(rc));
@@ -332,7 +333,7 @@ static void refuse_busy(conn *c)
         snprintf(msg, sizeof msg, "the server has its maximum of %d "
                  "connections open; retry in a moment",
                  c->srv->cfg.max_connections);
-        send_error(c, MSC__ERROR_CODE__LIMIT_EXCEEDED, msg);
+        send_error(c, MSC__ERROR_CODE__ERROR_CODE_LIMIT_EXCEEDED, msg);
     }
 }
 

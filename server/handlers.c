@@ -39,6 +39,7 @@ void handlers_error(Msc__Response *resp, Msc__ErrorCode code,
     if (!e)
         return;
     msc__error__init(e);
+    e->has_code = 1;
     e->code = code;
     e->message = strdup(msg);
     resp->error = e;
@@ -63,25 +64,76 @@ static Msc__ErrorCode code_for(int status, Msc__ErrorCode input_code)
 {
     switch (status) {
     case MSC_EINPUT: return input_code;
-    case MSC_ELIMIT: return MSC__ERROR_CODE__LIMIT_EXCEEDED;
-    default: return MSC__ERROR_CODE__INTERNAL;
+    case MSC_ELIMIT: return MSC__ERROR_CODE__ERROR_CODE_LIMIT_EXCEEDED;
+    default: return MSC__ERROR_CODE__ERROR_CODE_INTERNAL;
     }
+}
+
+static Msc__Range *range_new(uint32_t min, uint32_t max)
+{
+    Msc__Range *r = malloc(sizeof *r);
+    if (!r)
+        return NULL;
+    msc__range__init(r);
+    r->has_min = r->has_max = 1;
+    r->min = min;
+    r->max = max;
+    return r;
+}
+
+/* What this server takes, from the constants it checks requests against
+ * (core/profile.h and core/pipeline.h for parameters, its options for the
+ * rest), so a client can check before sending. 0 if out of memory. */
+static int announce_limits(const mscd_server *srv, Msc__HelloResponse *h)
+{
+    const mscd_config *c = &srv->cfg;
+    h->has_max_frame = h->has_max_vertices = h->has_max_shapes = 1;
+    h->max_frame = c->max_frame;
+    h->max_vertices = (uint32_t)c->max_vertices;
+    h->max_shapes = (uint32_t)c->max_shapes;
+    /* N-hat is at least N, so at least N's minimum */
+    h->extremities = range_new(MSC_MIN_EXT, MSC_MAX_EXT);
+    h->samples = range_new(MSC_MIN_EXT, MSC_MAX_SAMPLES);
+    h->keep = range_new(MSC_MIN_KEEP, MSC_MAX_KEEP);
+    h->has_max_exhaustive_shapes = h->has_max_result_entries = 1;
+    h->max_exhaustive_shapes = MSC_MAX_EXHAUSTIVE_SHAPES;
+    h->max_result_entries = (uint64_t)MSC_MAX_RESULT_ENTRIES;
+    h->has_max_hello_frame = h->has_hello_timeout_s = 1;
+    h->has_idle_timeout_s = h->has_frame_timeout_s = h->has_frame_min_rate = 1;
+    h->max_hello_frame = MSCD_PRE_HELLO_MAX_FRAME;
+    h->hello_timeout_s = (uint32_t)c->hello_timeout_s;
+    h->idle_timeout_s = (uint32_t)c->idle_timeout_s;
+    h->frame_timeout_s = (uint32_t)c->frame_timeout_s;
+    h->frame_min_rate = c->frame_min_rate;
+    return h->extremities && h->samples && h->keep;
 }
 
 int handle_hello(mscd_server *srv, const Msc__HelloRequest *req,
                  Msc__Response *resp, const char *peer)
 {
-    if (req->protocol_version != MSC_PROTOCOL_VERSION) {
-        handlers_error(resp, MSC__ERROR_CODE__UNSUPPORTED_VERSION,
-                       "protocol version %u is not spoken here; mscd %s "
-                       "speaks version %d", req->protocol_version,
-                       MSCD_VERSION, MSC_PROTOCOL_VERSION);
+    if (!req->has_protocol_version ||
+        req->protocol_version != MSC_PROTOCOL_VERSION) {
+        /* Said so that the person running an old client knows what to do;
+         * every version so far decodes this Error the same way. */
+        if (req->has_protocol_version &&
+            req->protocol_version < MSC_PROTOCOL_VERSION)
+            handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_UNSUPPORTED_VERSION,
+                           "this client speaks protocol version %u, mscd %s "
+                           "speaks version %d: upgrade the client "
+                           "(msc-client, or the Python package msc, of mscd "
+                           "%s)", req->protocol_version, MSCD_VERSION,
+                           MSC_PROTOCOL_VERSION, MSCD_VERSION);
+        else
+            handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_UNSUPPORTED_VERSION,
+                           "protocol version %u is not spoken here; mscd %s "
+                           "speaks version %d", req->protocol_version,
+                           MSCD_VERSION, MSC_PROTOCOL_VERSION);
         return 1;
     }
     if (srv->token && !auth_token_equal(srv->token, req->token)) {
         mscd_log(NULL, "%s: refused: %s token", peer,
                  req->token ? "wrong" : "no");
-        handlers_error(resp, MSC__ERROR_CODE__UNAUTHENTICATED,
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_UNAUTHENTICATED,
                        "%s: this server requires the token of its "
                        "--token-file; pass the same file with msc-client "
                        "--token-file (or MSC_TOKEN_FILE)",
@@ -90,16 +142,19 @@ int handle_hello(mscd_server *srv, const Msc__HelloRequest *req,
     }
     Msc__HelloResponse *h = malloc(sizeof *h);
     if (!h) {
-        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "out of memory");
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "out of memory");
         return 1;
     }
     msc__hello_response__init(h);
+    h->has_protocol_version = 1;
     h->protocol_version = MSC_PROTOCOL_VERSION;
     h->server = strdup("mscd " MSCD_VERSION);
-    h->has_max_frame = h->has_max_vertices = h->has_max_shapes = 1;
-    h->max_frame = srv->cfg.max_frame;
-    h->max_vertices = (uint32_t)srv->cfg.max_vertices;
-    h->max_shapes = (uint32_t)srv->cfg.max_shapes;
+    if (!h->server || !announce_limits(srv, h)) {
+        msc__hello_response__free_unpacked(h, NULL); /* what was set */
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL,
+                       "out of memory");
+        return 1;
+    }
     resp->body_case = MSC__RESPONSE__BODY_HELLO;
     resp->hello = h;
     return 0;
@@ -109,7 +164,7 @@ static void handle_ping(Msc__Response *resp)
 {
     Msc__PingResponse *p = malloc(sizeof *p);
     if (!p) {
-        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "out of memory");
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "out of memory");
         return;
     }
     msc__ping_response__init(p);
@@ -181,7 +236,7 @@ static int lookup_digests(mscd_server *srv, const ProtobufCBinaryData *d,
         int f;
         msc_err err;
         if (d[i].len != MSCD_SHA256_LEN) {
-            handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST,
+            handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_BAD_REQUEST,
                            "sha256[%zu] is %zu bytes; a SHA-256 digest is "
                            "32 raw bytes (not hex)", i, d[i].len);
             return -1;
@@ -189,7 +244,7 @@ static int lookup_digests(mscd_server *srv, const ProtobufCBinaryData *d,
         mscd_hex(d[i].data, hex);
         memset(&meshes[i], 0, sizeof meshes[i]);
         if (mesh_stored(srv, hex, &meshes[i], &f, &err)) {
-            handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "%s", err.msg);
+            handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "%s", err.msg);
             return -1;
         }
         found[i] = (unsigned char)f;
@@ -206,7 +261,7 @@ static void handle_missing(mscd_server *srv, const Msc__MissingRequest *req,
     /* A question is about one collection; more digests would only make the
      * server do database lookups for a client. */
     if (n > (size_t)srv->cfg.max_shapes) {
-        handlers_error(resp, MSC__ERROR_CODE__LIMIT_EXCEEDED, "missing: %zu "
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_LIMIT_EXCEEDED, "missing: %zu "
                        "digests; this server takes at most %d per request, "
                        "as many as shapes per job (mscd --max-shapes); split "
                        "the collection", n, srv->cfg.max_shapes);
@@ -218,7 +273,7 @@ static void handle_missing(mscd_server *srv, const Msc__MissingRequest *req,
     ProtobufCBinaryData *lack = calloc(n ? n : 1, sizeof *lack);
     int rc = !found || !meshes || !m || !lack ? -1 : 0;
     if (rc)
-        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "out of memory");
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "out of memory");
     else
         rc = lookup_digests(srv, req->sha256, n, found, meshes, resp);
     if (!rc)
@@ -227,7 +282,7 @@ static void handle_missing(mscd_server *srv, const Msc__MissingRequest *req,
         if (found[i])
             continue;
         if (!(lack[k].data = malloc(MSCD_SHA256_LEN))) {
-            handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "out of memory");
+            handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "out of memory");
             rc = -1;
             break;
         }
@@ -258,13 +313,14 @@ static void put_mesh_reply(Msc__Response *resp, const unsigned char *digest,
     if (!p || !d) {
         free(p);
         free(d);
-        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "out of memory");
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "out of memory");
         return;
     }
     msc__put_mesh_response__init(p);
     memcpy(d, digest, MSCD_SHA256_LEN);
     p->sha256.data = d;
     p->sha256.len = MSCD_SHA256_LEN;
+    p->has_sha256 = p->has_vertices = p->has_faces = 1;
     p->vertices = (uint32_t)nv;
     p->faces = (uint32_t)nf;
     resp->body_case = MSC__RESPONSE__BODY_PUT_MESH;
@@ -275,25 +331,25 @@ static void handle_put_mesh(mscd_server *srv, const Msc__PutMeshRequest *req,
                             Msc__Response *resp, const char *peer)
 {
     if (atomic_load(&srv->stopping)) {
-        handlers_error(resp, MSC__ERROR_CODE__SHUTTING_DOWN, "the server is "
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_SHUTTING_DOWN, "the server is "
                        "stopping; upload again once it is back");
         return;
     }
     if (!msc_name_ok(req->name)) {
-        handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "mesh name: must "
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_BAD_REQUEST, "mesh name: must "
                        "be 1..%d bytes of UTF-8 text without control "
                        "characters", MSC_NAME_MAX_BYTES);
         return;
     }
     const char *name = req->name;
-    if (req->format > MSC__MESH_FORMAT__OBJ) {
-        handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "%s: unknown "
+    if (req->format > MSC__MESH_FORMAT__MESH_FORMAT_OBJ) {
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_BAD_REQUEST, "%s: unknown "
                        "format %d (PLY, OFF, OBJ or FORMAT_AUTO)", name,
                        (int)req->format);
         return;
     }
     if (req->data.len == 0) {
-        handlers_error(resp, MSC__ERROR_CODE__INVALID_MESH, "%s: the file is "
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INVALID_MESH, "%s: the file is "
                        "empty", name);
         return;
     }
@@ -305,7 +361,7 @@ static void handle_put_mesh(mscd_server *srv, const Msc__PutMeshRequest *req,
     int found;
     msc_err err = {0};
     if (mesh_stored(srv, hex, &sm, &found, &err)) {
-        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "%s", err.msg);
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "%s", err.msg);
         return;
     }
     if (found) {
@@ -314,9 +370,10 @@ static void handle_put_mesh(mscd_server *srv, const Msc__PutMeshRequest *req,
         put_mesh_reply(resp, digest, sm.vertices, sm.faces);
         return;
     }
-    /* The wire enum and msc_format share their values (AUTO 0, PLY 1, ...). */
-    msc_format fmt = req->format ? (msc_format)req->format
-                                 : msc_format_from_name(name);
+    /* The wire enum and msc_format share their values (AUTO 0, PLY 1, ...).
+     * AUTO stays AUTO: the reader tells the format by the bytes, never by
+     * the name's extension, which may say otherwise (a PLY named x.obj). */
+    msc_format fmt = (msc_format)req->format;
     int nv = 0, nf = 0;
     int rc = meshcheck_run(srv->mc, req->data.data, req->data.len, fmt,
                            srv->cfg.max_vertices, &nv, &nf, &err);
@@ -327,7 +384,7 @@ static void handle_put_mesh(mscd_server *srv, const Msc__PutMeshRequest *req,
             : rc == MSC_EINPUT ? "; fix or re-export the file and upload it "
                                  "again"
             : "";
-        handlers_error(resp, code_for(rc, MSC__ERROR_CODE__INVALID_MESH),
+        handlers_error(resp, code_for(rc, MSC__ERROR_CODE__ERROR_CODE_INVALID_MESH),
                        "%s: %s%s", name, err.msg, advice);
         return;
     }
@@ -357,7 +414,7 @@ static void handle_put_mesh(mscd_server *srv, const Msc__PutMeshRequest *req,
     gc_uploads_unlock(srv->gc);
     if (rc) {
         mscd_log(NULL, "%s: cannot store mesh %s: %s", peer, name, err.msg);
-        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "%s: cannot store "
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "%s: cannot store "
                        "the mesh: %s", name, err.msg);
         return;
     }
@@ -376,14 +433,14 @@ static int submit_shapes(mscd_server *srv, const Msc__SubmitRequest *req,
     store_mesh *meshes = malloc(M * sizeof *meshes);
     int rc = !found || !meshes ? -1 : 0;
     if (rc)
-        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "out of memory");
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "out of memory");
     else
         rc = lookup_digests(srv, req->sha256, M, found, meshes, resp);
     for (size_t i = 0; !rc && i < M; i++) {
         if (!found[i] && !missing++)
             first = i;
         if (req->n_names && !msc_name_ok(req->names[i])) {
-            handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "names[%zu]: "
+            handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_BAD_REQUEST, "names[%zu]: "
                            "must be 1..%d bytes of UTF-8 text without "
                            "control characters", i, MSC_NAME_MAX_BYTES);
             rc = -1;
@@ -394,7 +451,7 @@ static int submit_shapes(mscd_server *srv, const Msc__SubmitRequest *req,
                  req->n_names ? req->names[i] : meshes[i].name);
     }
     if (!rc && missing) {
-        handlers_error(resp, MSC__ERROR_CODE__NOT_FOUND, "%zu of the %zu "
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_NOT_FOUND, "%zu of the %zu "
                        "meshes are not stored on this server (the first is "
                        "shape %zu, sha256 %s); upload them with put_mesh "
                        "before submitting", missing, M, first,
@@ -411,30 +468,30 @@ static void handle_submit(mscd_server *srv, const Msc__SubmitRequest *req,
 {
     size_t M = req->n_sha256;
     if (atomic_load(&srv->stopping)) {
-        handlers_error(resp, MSC__ERROR_CODE__SHUTTING_DOWN, "the server is "
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_SHUTTING_DOWN, "the server is "
                        "stopping; submit again once it is back");
         return;
     }
     if (M < 2) {
-        handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "a job needs at "
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_BAD_REQUEST, "a job needs at "
                        "least 2 meshes; got %zu", M);
         return;
     }
     if (M > (size_t)srv->cfg.max_shapes) {
-        handlers_error(resp, MSC__ERROR_CODE__LIMIT_EXCEEDED, "%zu shapes: "
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_LIMIT_EXCEEDED, "%zu shapes: "
                        "this server takes at most %d per job (mscd "
                        "--max-shapes); split the collection", M,
                        srv->cfg.max_shapes);
         return;
     }
     if (req->n_names && req->n_names != M) {
-        handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "%zu names for "
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_BAD_REQUEST, "%zu names for "
                        "%zu meshes: give none or one per mesh", req->n_names,
                        M);
         return;
     }
     if (req->name && !msc_name_ok(req->name)) {
-        handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "job name: must "
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_BAD_REQUEST, "job name: must "
                        "be 1..%d bytes of UTF-8 text without control "
                        "characters", MSC_NAME_MAX_BYTES);
         return;
@@ -444,13 +501,13 @@ static void handle_submit(mscd_server *srv, const Msc__SubmitRequest *req,
     pbconv_params_to_core(req->params, &p);
     int rc = msc_params_check(&p, (int)M, &err);
     if (rc) {
-        handlers_error(resp, code_for(rc, MSC__ERROR_CODE__BAD_REQUEST),
+        handlers_error(resp, code_for(rc, MSC__ERROR_CODE__ERROR_CODE_BAD_REQUEST),
                        "parameters: %s", err.msg);
         return;
     }
     store_shape *shapes = calloc(M, sizeof *shapes);
     if (!shapes) {
-        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "out of memory");
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "out of memory");
         return;
     }
     char id[MSCD_JOB_ID_MAX];
@@ -459,7 +516,7 @@ static void handle_submit(mscd_server *srv, const Msc__SubmitRequest *req,
         goto out;
     if (store_create_job(srv->st, req->name, &p, shapes, (int)M, mscd_now(),
                          id, &err)) {
-        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "%s", err.msg);
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "%s", err.msg);
         goto out;
     }
     mscd_log(id, "%s: queued %s%s%s: %zu shapes, N=%d N-hat=%d R=%d, %s, %s",
@@ -469,7 +526,7 @@ static void handle_submit(mscd_server *srv, const Msc__SubmitRequest *req,
     scheduler_notify(srv->sch);
     s = malloc(sizeof *s);
     if (!s) {
-        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "out of memory");
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "out of memory");
         goto out;
     }
     msc__submit_response__init(s);
@@ -488,12 +545,22 @@ static Msc__JobStatus *job_status(const store_job *j)
     msc__job_status__init(s);
     s->job_id = strdup(j->id);
     s->name = j->name[0] ? strdup(j->name) : NULL;
+    s->has_state = 1;
     s->state = (Msc__JobState)j->state;
     s->has_stage = s->has_done = s->has_total = s->has_shapes = 1;
     s->stage = (Msc__Stage)j->stage;
     s->done = (uint32_t)j->done;
     s->total = (uint32_t)j->total;
-    s->error = j->error[0] ? strdup(j->error) : NULL;
+    /* The text says why a job failed; a cancelled one says so by its
+     * state (its stored text, "cancelled while running", is for fetch). */
+    s->error = j->state == JOB_FAILED && j->error[0] ? strdup(j->error)
+                                                     : NULL;
+    if ((j->state == JOB_FAILED || j->state == JOB_CANCELLED) &&
+        j->error_code != JOB_ERROR_NONE) {
+        s->has_error_code = s->has_retryable = 1;
+        s->error_code = (Msc__JobError)j->error_code;
+        s->retryable = job_error_retryable(j->error_code) != 0;
+    }
     s->shapes = (uint32_t)j->shapes;
     s->params = pbconv_params_from_core(&j->params);
     s->has_submitted_at = 1;
@@ -515,17 +582,17 @@ static int find_job(mscd_server *srv, const char *id, store_job *j,
     int found = 0;
     msc_err err;
     if (!job_id_ok(id)) {
-        handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "job id: must be "
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_BAD_REQUEST, "job id: must be "
                        "1..%d printable characters without spaces",
                        JOB_ID_WIRE_MAX);
         return -1;
     }
     if (store_get_job(srv->st, id, j, &found, &err)) {
-        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "%s", err.msg);
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "%s", err.msg);
         return -1;
     }
     if (!found) {
-        handlers_error(resp, MSC__ERROR_CODE__NOT_FOUND, "no job '%s' on this "
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_NOT_FOUND, "no job '%s' on this "
                        "server; `msc-client list` shows the jobs it knows",
                        id);
         return -1;
@@ -544,7 +611,7 @@ static void handle_status(mscd_server *srv, const char *id,
         if (scheduler_cancel(srv->sch, id, &err) ||
             find_job(srv, id, &j, resp)) {
             if (!resp->error)
-                handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "%s", err.msg);
+                handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "%s", err.msg);
             return;
         }
     }
@@ -555,7 +622,7 @@ static void handle_status(mscd_server *srv, const char *id,
         if (st)
             msc__job_status__free_unpacked(st, NULL);
         free(wrap);
-        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "out of memory");
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "out of memory");
         return;
     }
     if (cancel) {
@@ -581,7 +648,7 @@ static void handle_list(mscd_server *srv, const Msc__ListRequest *req,
     int n = 0;
     msc_err err;
     if (store_list_jobs(srv->st, limit, &jobs, &n, &err)) {
-        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "%s", err.msg);
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "%s", err.msg);
         return;
     }
     Msc__ListResponse *l = malloc(sizeof *l);
@@ -590,7 +657,7 @@ static void handle_list(mscd_server *srv, const Msc__ListRequest *req,
         free(l);
         free(a);
         free(jobs);
-        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "out of memory");
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "out of memory");
         return;
     }
     msc__list_response__init(l);
@@ -618,12 +685,12 @@ static void handle_stats(mscd_server *srv, Msc__Response *resp)
     store_counts c;
     msc_err err;
     if (store_count(srv->st, &c, &err)) {
-        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "%s", err.msg);
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "%s", err.msg);
         return;
     }
     Msc__StatsResponse *s = malloc(sizeof *s);
     if (!s) {
-        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "out of memory");
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "out of memory");
         return;
     }
     msc__stats_response__init(s);
@@ -666,13 +733,13 @@ static Msc__Result *done_result(mscd_server *srv, const char *id,
     if (find_job(srv, id, j, resp))
         return NULL;
     if (j->state == JOB_QUEUED || j->state == JOB_RUNNING) {
-        handlers_error(resp, MSC__ERROR_CODE__NOT_READY, "job %s is %s; wait "
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_NOT_READY, "job %s is %s; wait "
                        "for it (msc-client wait %s)", j->id,
                        j->state == JOB_QUEUED ? "queued" : "running", j->id);
         return NULL;
     }
     if (j->state != JOB_DONE) {
-        handlers_error(resp, MSC__ERROR_CODE__JOB_FAILED, "job %s %s: %s",
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_JOB_FAILED, "job %s %s: %s",
                        j->id, j->state == JOB_FAILED ? "failed"
                                                      : "was cancelled",
                        j->error[0] ? j->error : "no reason recorded");
@@ -683,7 +750,7 @@ static Msc__Result *done_result(mscd_server *srv, const char *id,
     if (results_load(srv->cfg.data_dir, j->id, j->result_sha256, &r, NULL,
                      &err)) {
         mscd_log(j->id, "stored result unreadable: %s", err.msg);
-        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "the stored result of "
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "the stored result of "
                        "job %s is unreadable; submit the collection again "
                        "(its profiles are cached), or stop mscd and run "
                        "mscd --check --repair to recompute it", j->id);
@@ -701,7 +768,7 @@ static void handle_fetch(mscd_server *srv, const char *id,
     Msc__FetchResponse *f = malloc(sizeof *f);
     if (!f) {
         msc__result__free_unpacked(r, NULL);
-        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "out of memory");
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "out of memory");
         return;
     }
     msc__fetch_response__init(f);
@@ -741,14 +808,14 @@ static void handle_vertex_map(mscd_server *srv,
     int M = 0;
     msc_err err;
     if (store_job_shapes(srv->st, j.id, &shapes, &M, &err)) {
-        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "%s", err.msg);
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "%s", err.msg);
     } else if (!result_fits(r, M, j.params.n_samples)) {
-        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "the stored result of "
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "the stored result of "
                        "job %s does not match the job; submit the collection "
                        "again", j.id);
     } else if (req->from >= (uint32_t)M || req->to >= (uint32_t)M ||
                req->from == req->to) {
-        handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "vertex map %u -> "
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_BAD_REQUEST, "vertex map %u -> "
                        "%u: job %s has shapes 0..%d; give two different ones",
                        req->from, req->to, j.id, M - 1);
     } else {
@@ -760,7 +827,7 @@ static void handle_vertex_map(mscd_server *srv,
                    : msc_fail(&err, MSC_ENOMEM, "out of memory");
         if (rc) {
             free(v);
-            handlers_error(resp, code_for(rc, MSC__ERROR_CODE__INTERNAL),
+            handlers_error(resp, code_for(rc, MSC__ERROR_CODE__ERROR_CODE_INTERNAL),
                            "vertex map %u -> %u of job %s: %s", req->from,
                            req->to, j.id, err.msg);
         } else {
@@ -791,21 +858,21 @@ static void handle_geometry(mscd_server *srv, const Msc__GeometryRequest *req,
     msc_mesh m = {0};
     Msc__GeometryResponse *g = NULL;
     if (store_job_shapes(srv->st, j.id, &shapes, &M, &err)) {
-        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "%s", err.msg);
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "%s", err.msg);
     } else if (req->shape >= (uint32_t)M) {
-        handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "geometry: job %s "
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_BAD_REQUEST, "geometry: job %s "
                        "has shapes 0..%d, not %u", j.id, M - 1, req->shape);
     } else if (cache_load_mesh(srv->ca, shapes[req->shape].sha256,
                                (msc_format)shapes[req->shape].format,
                                srv->cfg.max_vertices, &m, &err)) {
-        handlers_error(resp, code_for(MSC_EINTERNAL, MSC__ERROR_CODE__INTERNAL),
+        handlers_error(resp, code_for(MSC_EINTERNAL, MSC__ERROR_CODE__ERROR_CODE_INTERNAL),
                        "geometry of shape %u (%s): %s", req->shape,
                        shapes[req->shape].name, err.msg);
     } else if (!(g = malloc(sizeof *g)) ||
                !(g->triangles = malloc((size_t)m.nf * 3 * sizeof *g->triangles))) {
         free(g);
         g = NULL;
-        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "out of memory");
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "out of memory");
     } else {
         uint32_t *tri = g->triangles;
         msc__geometry_response__init(g);
@@ -830,7 +897,7 @@ static void handle_delete(mscd_server *srv, const char *id,
     if (find_job(srv, id, &j, resp))
         return;
     if (j.state == JOB_QUEUED || j.state == JOB_RUNNING) {
-        handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "job %s is %s; "
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_BAD_REQUEST, "job %s is %s; "
                        "cancel it first (msc-client cancel %s)", j.id,
                        j.state == JOB_QUEUED ? "queued" : "running", j.id);
         return;
@@ -838,11 +905,11 @@ static void handle_delete(mscd_server *srv, const char *id,
     msc_err err;
     int changed = 0, maps = 0;
     if (gc_delete_job(srv, j.id, &changed, &maps, &err)) {
-        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "%s", err.msg);
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "%s", err.msg);
         return;
     }
     if (!changed) { /* it started in between */
-        handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "job %s is no "
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_BAD_REQUEST, "job %s is no "
                        "longer finished; cancel it first", j.id);
         return;
     }
@@ -853,7 +920,7 @@ static void handle_delete(mscd_server *srv, const char *id,
     if (!d || !copy) {
         free(d);
         free(copy);
-        handlers_error(resp, MSC__ERROR_CODE__INTERNAL, "out of memory");
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "out of memory");
         return;
     }
     msc__delete_response__init(d);
@@ -894,7 +961,7 @@ void handlers_dispatch(mscd_server *srv, const Msc__Request *req,
         handle_delete(srv, req->delete_->job_id, resp);
         break;
     default:
-        handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "request without "
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_BAD_REQUEST, "request without "
                        "a body this server knows (mscd %s, protocol %d)",
                        MSCD_VERSION, MSC_PROTOCOL_VERSION);
     }

@@ -9,11 +9,11 @@
 #include <string.h>
 
 /* The wire enums mirror the core's by value. */
-_Static_assert((int)MSC__METHOD__SYNC == (int)MSC_METHOD_SYNC &&
-               (int)MSC__METHOD__DP == (int)MSC_METHOD_DP,
+_Static_assert((int)MSC__METHOD__METHOD_SYNC == (int)MSC_METHOD_SYNC &&
+               (int)MSC__METHOD__METHOD_DP == (int)MSC_METHOD_DP,
                "Method mirrors msc_method");
-_Static_assert((int)MSC__VARIANT__PAPER == (int)MSC_VARIANT_PAPER &&
-               (int)MSC__VARIANT__REFINED == (int)MSC_VARIANT_REFINED,
+_Static_assert((int)MSC__VARIANT__VARIANT_PAPER == (int)MSC_VARIANT_PAPER &&
+               (int)MSC__VARIANT__VARIANT_REFINED == (int)MSC_VARIANT_REFINED,
                "Variant mirrors msc_variant");
 
 static int clamp_int(uint32_t v)
@@ -107,10 +107,13 @@ static void parts_fill(result_parts *r, const pbconv_job *j)
     for (int m = 0; m < M; m++) {
         Msc__Shape *s = &r->shapes[m];
         msc__shape__init(s);
+        s->has_index = 1;
         s->index = (uint32_t)m;
         s->name = (char *)j->names[m];
         s->sha256.data = (uint8_t *)j->sha256[m];
         s->sha256.len = 32;
+        s->has_sha256 = 1;
+        s->has_vertices = s->has_faces = 1;
         s->vertices = (uint32_t)j->P[m]->nv;
         s->faces = (uint32_t)j->P[m]->nf;
         s->samples = ids;
@@ -136,6 +139,7 @@ static void parts_fill(result_parts *r, const pbconv_job *j)
             int pi = msc_pair_index(M, k, l);
             Msc__PairMap *pm = &r->pairs[pi];
             msc__pair_map__init(pm);
+            pm->has_from = pm->has_to = pm->has_distortion = 1;
             pm->from = (uint32_t)k;
             pm->to = (uint32_t)l;
             pm->extremities = ids;
@@ -175,6 +179,7 @@ int pbconv_result_pack(const pbconv_job *j, unsigned char **buf, size_t *len,
 
     Msc__Params *params = pbconv_params_from_core(&j->params);
     Msc__Timing timing = MSC__TIMING__INIT;
+    timing.has_profile_s = timing.has_graph_s = timing.has_path_s = 1;
     timing.profile_s = j->timing.profile_s;
     timing.graph_s = j->timing.graph_s;
     timing.path_s = j->timing.path_s;
@@ -188,6 +193,8 @@ int pbconv_result_pack(const pbconv_job *j, unsigned char **buf, size_t *len,
     r.path = parts.path_ptrs;
     r.n_pairs = (size_t)msc_npairs(j->M);
     r.pairs = parts.pair_ptrs;
+    r.has_distortion = r.has_distortion_path = 1;
+    r.has_profiles_hit = r.has_profiles_computed = 1;
     r.distortion = res->D;
     r.distortion_path = res->D_tilde;
     r.timing = &timing;

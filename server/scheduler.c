@@ -94,14 +94,16 @@ static int count_hits(const job_run *r)
     return h;
 }
 
-/* The three stages; on success *res holds the result. */
-static int run_stages(job_run *r, msc_result *res, msc_timing *t,
+/* The three stages; on success *res holds the result, on failure *phase
+ * says which part failed (enum mscd_job_phase). */
+static int run_stages(job_run *r, msc_result *res, msc_timing *t, int *phase,
                       msc_err *err)
 {
     int workers = r->s->cfg.workers, M = r->M;
     const msc_params *p = &r->job->params;
     double t0 = mscd_mono();
     set_progress(r, MSC_STAGE_PROFILE, 0, M);
+    *phase = JOB_PHASE_PROFILE;
     int rc = msc_parallel_for(M, workers, profile_one, r, MSC_STAGE_PROFILE,
                               &r->prog, err);
     if (rc) {
@@ -117,6 +119,7 @@ static int run_stages(job_run *r, msc_result *res, msc_timing *t,
     mscd_log(r->job->id, "stage 1 done: %d of %d profiles from the cache",
              count_hits(r), M);
     double t1 = mscd_mono();
+    *phase = JOB_PHASE_MATCH;
     rc = msc_match(r->P, M, p, workers, &r->prog, res, t, err);
     if (rc && rc != MSC_ECANCELLED)
         msc_err_prefix(err, "stages 2-3 (%s, %s)", msc_method_name(p->method),
@@ -188,7 +191,7 @@ out:
 }
 
 /* Records how the job ended when it did not finish. */
-static void record_end(scheduler *s, const char *id, int rc,
+static void record_end(scheduler *s, const char *id, int rc, int phase,
                        const msc_err *jerr)
 {
     msc_err err;
@@ -202,9 +205,10 @@ static void record_end(scheduler *s, const char *id, int rc,
     } else if (rc == MSC_ECANCELLED) {
         mscd_log(id, "cancelled");
     } else {
-        mscd_log(id, "failed: %s", jerr->msg);
-        if (store_fail_job(s->cfg.st, id, JOB_FAILED, jerr->msg, mscd_now(),
-                           &changed, &err))
+        int code = job_error_classify(rc, phase);
+        mscd_log(id, "failed (%s): %s", job_error_name(code), jerr->msg);
+        if (store_fail_job(s->cfg.st, id, JOB_FAILED, code, jerr->msg,
+                           mscd_now(), &changed, &err))
             mscd_log(id, "cannot record the failure: %s", err.msg);
     }
 }
@@ -242,7 +246,7 @@ static void run_job(scheduler *s, const char *id)
 {
     store_job job;
     store_shape *shapes = NULL;
-    int found = 0, M = 0;
+    int found = 0, M = 0, phase = JOB_PHASE_LOAD;
     msc_err err = {0};
     int rc = store_get_job(s->cfg.st, id, &job, &found, &err);
     if (!rc && !found)
@@ -276,12 +280,14 @@ static void run_job(scheduler *s, const char *id)
         find_repeats(shapes, M, r.rep);
         for (int i = 0; i < M; i++)
             r.P[i] = &r.prof[i];
-        rc = run_stages(&r, &res, &t, &err);
+        rc = run_stages(&r, &res, &t, &phase, &err);
     }
-    if (!rc)
+    if (!rc) {
+        phase = JOB_PHASE_SAVE;
         rc = save_result(&r, &res, &t, &err);
+    }
     if (rc)
-        record_end(s, id, rc, &err);
+        record_end(s, id, rc, phase, &err);
     msc_result_free(&res);
     for (int i = 0; r.prof && i < M; i++)
         msc_profile_free(&r.prof[i]);
@@ -362,7 +368,8 @@ int scheduler_cancel(scheduler *s, const char *id, msc_err *err)
     int changed = 0, rc;
     pthread_mutex_lock(&s->mu);
     if (!strcmp(s->running, id)) {
-        rc = store_fail_job(s->cfg.st, id, JOB_CANCELLED, "cancelled while "
+        rc = store_fail_job(s->cfg.st, id, JOB_CANCELLED, JOB_ERROR_CANCELLED,
+                            "cancelled while "
                             "running, by a client request", mscd_now(),
                             &changed, err);
         if (!rc && changed)

@@ -14,7 +14,7 @@ struct store {
     pthread_mutex_t mu;
 };
 
-#define SCHEMA_VERSION 3
+#define SCHEMA_VERSION 5
 
 static const char SCHEMA[] =
     "CREATE TABLE IF NOT EXISTS meshes("
@@ -34,7 +34,7 @@ static const char SCHEMA[] =
     " profiles_computed INTEGER NOT NULL DEFAULT 0,"
     " t_profile REAL NOT NULL DEFAULT 0, t_graph REAL NOT NULL DEFAULT 0,"
     " t_path REAL NOT NULL DEFAULT 0, variant INTEGER NOT NULL DEFAULT 0,"
-    " result_sha256 TEXT);"
+    " result_sha256 TEXT, error_code INTEGER NOT NULL DEFAULT 0);"
     "CREATE INDEX IF NOT EXISTS jobs_by_state ON jobs(state, seq);"
     "CREATE TABLE IF NOT EXISTS job_shapes("
     " job TEXT NOT NULL REFERENCES jobs(id),"
@@ -47,7 +47,7 @@ static const char JOB_COLS[] =
     "id, name, state, n_ext, n_samples, keep, method, geodesic, shapes,"
     " stage, done, total, error, submitted, started, finished,"
     " profiles_hit, profiles_computed, t_profile, t_graph, t_path, variant,"
-    " result_sha256";
+    " result_sha256, error_code";
 
 /* Schema 1 had no variant: its jobs ran before variants existed, closest to
  * today's paper variant. */
@@ -63,6 +63,15 @@ static const char MIGRATE_2_3[] =
     "ALTER TABLE meshes ADD COLUMN used_at REAL NOT NULL DEFAULT 0;"
     "UPDATE meshes SET used_at = CAST(strftime('%s', 'now') AS REAL);"
     "ALTER TABLE jobs ADD COLUMN result_sha256 TEXT;";
+
+/* Schema 5 keeps why a job failed as a code (enum mscd_job_error), for
+ * JobStatus.error_code. Older failures were recorded as text only: they
+ * keep JOB_ERROR_NONE (the code is not guessed from the text), while a
+ * cancelled job is known to be cancelled. Written to run after 3->4 (job
+ * owners); it touches nothing that migration adds. */
+static const char MIGRATE_4_5[] =
+    "ALTER TABLE jobs ADD COLUMN error_code INTEGER NOT NULL DEFAULT 0;"
+    "UPDATE jobs SET error_code=4 WHERE state=4;"; /* CANCELLED, CANCELLED */
 
 static int db_fail(store *s, msc_err *err, const char *what)
 {
@@ -220,6 +229,14 @@ int store_open(const char *path, store **out, msc_err *err)
         }
         if (!rc && v == 2) {
             rc = exec(s, MIGRATE_2_3, err);
+            v = 3;
+        }
+        /* Schema 4 (job owners) is another branch's; until it is merged
+         * here, a schema 3 store goes on to 4->5 directly. */
+        if (!rc && v == 3)
+            v = 4;
+        if (!rc && v == 4) {
+            rc = exec(s, MIGRATE_4_5, err);
             v = 0; /* then stamp the current version */
         }
         if (!rc && v == 0) {
@@ -313,6 +330,7 @@ static void read_job(sqlite3_stmt *st, void *row)
     j->timing.graph_s = sqlite3_column_double(st, 19);
     j->timing.path_s = sqlite3_column_double(st, 20);
     text_col(st, 22, j->result_sha256, sizeof j->result_sha256);
+    j->error_code = sqlite3_column_int(st, 23);
 }
 
 /* The jobs of "SELECT JOB_COLS FROM jobs tail" (a bound to tail's '?');
@@ -620,18 +638,20 @@ int store_finish_job(store *s, const char *id, int profiles_hit,
                          arg_text(result_sha256), arg_text(id)};
     return write_locked(s, "UPDATE jobs SET state=2, finished=?,"
                         " profiles_hit=?, profiles_computed=?, t_profile=?,"
-                        " t_graph=?, t_path=?, error=NULL, result_sha256=?"
+                        " t_graph=?, t_path=?, error=NULL, error_code=0,"
+                        " result_sha256=?"
                         " WHERE id=? AND state=1", a, sizeof a / sizeof *a,
                         changed, err);
 }
 
-int store_fail_job(store *s, const char *id, int state, const char *error,
-                   double now, int *changed, msc_err *err)
+int store_fail_job(store *s, const char *id, int state, int code,
+                   const char *error, double now, int *changed, msc_err *err)
 {
-    const sql_arg a[] = {arg_int(state), arg_text(error), arg_real(now),
-                         arg_text(id)};
-    return write_locked(s, "UPDATE jobs SET state=?, error=?, finished=?"
-                        " WHERE id=? AND state=1", a, 4, changed, err);
+    const sql_arg a[] = {arg_int(state), arg_int(code), arg_text(error),
+                         arg_real(now), arg_text(id)};
+    return write_locked(s, "UPDATE jobs SET state=?, error_code=?, error=?,"
+                        " finished=? WHERE id=? AND state=1", a, 5, changed,
+                        err);
 }
 
 int store_requeue_job(store *s, const char *id, msc_err *err)
@@ -643,10 +663,11 @@ int store_requeue_job(store *s, const char *id, msc_err *err)
 int store_cancel_queued(store *s, const char *id, double now, int *changed,
                         msc_err *err)
 {
-    const sql_arg a[] = {arg_real(now), arg_text(id)};
-    return write_locked(s, "UPDATE jobs SET state=4, finished=?,"
+    const sql_arg a[] = {arg_real(now), arg_int(JOB_ERROR_CANCELLED),
+                         arg_text(id)};
+    return write_locked(s, "UPDATE jobs SET state=4, finished=?, error_code=?,"
                         " error='cancelled before it started'"
-                        " WHERE id=? AND state=0", a, 2, changed, err);
+                        " WHERE id=? AND state=0", a, 3, changed, err);
 }
 
 int store_mesh_verified(store *s, const char *sha256, long long mtime_ns,
@@ -747,10 +768,12 @@ int store_mesh_users(store *s, const char *sha256, int *active, int *final,
 int store_fail_jobs_needing(store *s, const char *sha256, const char *error,
                             double now, int *changed, msc_err *err)
 {
-    const sql_arg a[] = {arg_text(error), arg_real(now), arg_text(sha256)};
-    return write_locked(s, "UPDATE jobs SET state=3, error=?, finished=?"
+    const sql_arg a[] = {arg_int(JOB_ERROR_STORE), arg_text(error),
+                         arg_real(now), arg_text(sha256)};
+    return write_locked(s, "UPDATE jobs SET state=3, error_code=?, error=?,"
+                        " finished=?"
                         " WHERE state < 2 AND id IN (SELECT job FROM"
-                        " job_shapes WHERE sha256=?)", a, 3, changed, err);
+                        " job_shapes WHERE sha256=?)", a, 4, changed, err);
 }
 
 static void read_ref(sqlite3_stmt *st, void *row)

@@ -7,6 +7,7 @@
 #define MSCD_STORE_H
 
 #include "blobs.h"
+#include "job_error.h"
 #include "pipeline.h"
 #include "text_rules.h"
 
@@ -49,6 +50,7 @@ typedef struct store_job {
     int shapes;                 /* M */
     int stage, done, total;     /* stage: enum msc_stage, 0 before any */
     char error[MSCD_ERROR_MAX]; /* FAILED / CANCELLED: why */
+    int error_code;             /* enum mscd_job_error; NONE unless final */
     double submitted, started, finished; /* Unix seconds; 0 if not yet */
     int profiles_hit, profiles_computed;
     msc_timing timing;
@@ -111,7 +113,8 @@ int store_drop_unused_mesh(store *s, const char *sha256, double used_before,
 /* How many queued or running (*active) and final (*final) jobs refer to it. */
 int store_mesh_users(store *s, const char *sha256, int *active, int *final,
                      msc_err *err);
-/* Marks every queued or running job over the mesh FAILED with error. */
+/* Marks every queued or running job over the mesh FAILED with error
+ * (JOB_ERROR_STORE: its mesh is gone). */
 int store_fail_jobs_needing(store *s, const char *sha256, const char *error,
                             double now, int *changed, msc_err *err);
 /* Every job (id order), light; *jobs malloc'ed. */
@@ -161,9 +164,9 @@ int store_finish_job(store *s, const char *id, int profiles_hit,
                      int profiles_computed, const msc_timing *t,
                      const char *result_sha256, double now, int *changed,
                      msc_err *err);
-/* state: JOB_FAILED or JOB_CANCELLED. */
-int store_fail_job(store *s, const char *id, int state, const char *error,
-                   double now, int *changed, msc_err *err);
+/* state: JOB_FAILED or JOB_CANCELLED; code: enum mscd_job_error. */
+int store_fail_job(store *s, const char *id, int state, int code,
+                   const char *error, double now, int *changed, msc_err *err);
 /* RUNNING -> QUEUED, progress reset: the job was checkpointed at shutdown. */
 int store_requeue_job(store *s, const char *id, msc_err *err);
 

@@ -10,6 +10,7 @@
 #include <cmocka.h>
 
 #include "fake_mscd.h"
+#include "frame.h"
 #include "result_fixture.h"
 #include "sha256.h"
 #include "version.h"
@@ -110,6 +111,7 @@ static void reply_status(fake_mscd *f, const char *job, Msc__JobState state, int
 {
     Msc__JobStatus js = MSC__JOB_STATUS__INIT;
     js.job_id = (char *)job;
+    js.has_state = 1;
     js.state = state;
     js.has_stage = js.has_done = js.has_total = stage > 0;
     js.stage = (Msc__Stage)stage;
@@ -255,7 +257,8 @@ static void test_submit_checked_first(void **state)
 
     /* the server's own limit on shapes, from its hello: nothing after it */
     Msc__HelloResponse h = MSC__HELLO_RESPONSE__INIT;
-    h.protocol_version = 1;
+    h.has_protocol_version = 1;
+    h.protocol_version = MSC_PROTOCOL_VERSION;
     h.server = (char *)"mscd test";
     h.has_max_shapes = 1;
     h.max_shapes = 2;
@@ -342,7 +345,7 @@ static void test_submit_uploads_only_missing(void **state)
     msc_sha256_buf(ca, strlen(ca), sa);
     msc_sha256_buf(cb, strlen(cb), sb);
     fake_mscd *f = fake_mscd_new();
-    fake_mscd_hello(f, 1, 0);
+    fake_mscd_hello(f, MSC_PROTOCOL_VERSION, 0);
     fake_mscd_missing(f, sb, 1);
     fake_mscd_put(f, sb, 32, 3, 1);
     fake_mscd_submit(f, "j-1");
@@ -355,7 +358,7 @@ static void test_submit_uploads_only_missing(void **state)
 
     assert_int_equal(fake_mscd_nrequests(f), 4);
     const Msc__Request *q = fake_mscd_request(f, 0);
-    assert_int_equal(q->hello->protocol_version, 1);
+    assert_int_equal(q->hello->protocol_version, MSC_PROTOCOL_VERSION);
     assert_string_equal(q->hello->token, "s3cret");
     q = fake_mscd_request(f, 1);
     assert_int_equal(q->missing->n_sha256, 2);
@@ -363,7 +366,7 @@ static void test_submit_uploads_only_missing(void **state)
     assert_memory_equal(q->missing->sha256[1].data, sb, 32);
     q = fake_mscd_request(f, 2);
     assert_string_equal(q->put_mesh->name, "b.off");
-    assert_int_equal(q->put_mesh->format, MSC__MESH_FORMAT__OFF);
+    assert_int_equal(q->put_mesh->format, MSC__MESH_FORMAT__MESH_FORMAT_AUTO);
     assert_int_equal(q->put_mesh->data.len, strlen(cb));
     assert_memory_equal(q->put_mesh->data.data, cb, strlen(cb));
     q = fake_mscd_request(f, 3);
@@ -377,7 +380,7 @@ static void test_submit_uploads_only_missing(void **state)
     assert_string_equal(s->name, "walk");
     assert_true(s->params->has_extremities && s->params->extremities == 4);
     assert_true(s->params->has_keep && s->params->keep == 8);
-    assert_true(s->params->has_method && s->params->method == MSC__METHOD__SEQUENTIAL);
+    assert_true(s->params->has_method && s->params->method == MSC__METHOD__METHOD_SEQUENTIAL);
     assert_false(s->params->has_samples);
     assert_false(s->params->has_geodesic);
     assert_false(s->params->has_variant); /* unset: the server's default */
@@ -394,12 +397,12 @@ static void test_submit_method_and_variant(void **state)
         Msc__Method m;
         Msc__Variant v;
     } cases[] = {
-        {"sync", "refined", MSC__METHOD__SYNC, MSC__VARIANT__REFINED},
-        {"dp", "paper", MSC__METHOD__DP, MSC__VARIANT__PAPER},
+        {"sync", "refined", MSC__METHOD__METHOD_SYNC, MSC__VARIANT__VARIANT_REFINED},
+        {"dp", "paper", MSC__METHOD__METHOD_DP, MSC__VARIANT__VARIANT_PAPER},
     };
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
         fake_mscd *f = fake_mscd_new();
-        fake_mscd_hello(f, 1, 0);
+        fake_mscd_hello(f, MSC_PROTOCOL_VERSION, 0);
         fake_mscd_missing(f, NULL, 0);
         fake_mscd_submit(f, "j-3");
         run r;
@@ -423,13 +426,13 @@ static void test_submit_wait_failed(void **state)
     (void)state;
     char *a = write_file("a.ply", "A"), *b = write_file("b.ply", "B");
     fake_mscd *f = fake_mscd_new();
-    fake_mscd_hello(f, 1, 0);
+    fake_mscd_hello(f, MSC_PROTOCOL_VERSION, 0);
     fake_mscd_missing(f, NULL, 0);
     fake_mscd_submit(f, "j-2");
-    reply_status(f, "j-2", MSC__JOB_STATE__QUEUED, 0, 0, 0, NULL);
-    reply_status(f, "j-2", MSC__JOB_STATE__RUNNING, MSC__STAGE__STAGE_PROFILE, 1, 2, NULL);
-    reply_status(f, "j-2", MSC__JOB_STATE__RUNNING, MSC__STAGE__STAGE_PROFILE, 1, 2, NULL);
-    reply_status(f, "j-2", MSC__JOB_STATE__FAILED, 0, 0, 0, "shape 1 (b.ply): 2 components");
+    reply_status(f, "j-2", MSC__JOB_STATE__JOB_STATE_QUEUED, 0, 0, 0, NULL);
+    reply_status(f, "j-2", MSC__JOB_STATE__JOB_STATE_RUNNING, MSC__STAGE__STAGE_PROFILE, 1, 2, NULL);
+    reply_status(f, "j-2", MSC__JOB_STATE__JOB_STATE_RUNNING, MSC__STAGE__STAGE_PROFILE, 1, 2, NULL);
+    reply_status(f, "j-2", MSC__JOB_STATE__JOB_STATE_FAILED, 0, 0, 0, "shape 1 (b.ply): 2 components");
     run r;
     run_on(f, &r, (const char *[]){"submit", "--wait", a, b, NULL});
     assert_int_equal(r.rc, 1);
@@ -446,9 +449,9 @@ static void test_wait_done(void **state)
 {
     (void)state;
     fake_mscd *f = fake_mscd_new();
-    fake_mscd_hello(f, 1, 0);
-    reply_status(f, "j-3", MSC__JOB_STATE__RUNNING, MSC__STAGE__STAGE_GRAPH, 0, 3, NULL);
-    reply_status(f, "j-3", MSC__JOB_STATE__DONE, MSC__STAGE__STAGE_PATH, 1, 1, NULL);
+    fake_mscd_hello(f, MSC_PROTOCOL_VERSION, 0);
+    reply_status(f, "j-3", MSC__JOB_STATE__JOB_STATE_RUNNING, MSC__STAGE__STAGE_GRAPH, 0, 3, NULL);
+    reply_status(f, "j-3", MSC__JOB_STATE__JOB_STATE_DONE, MSC__STAGE__STAGE_PATH, 1, 1, NULL);
     run r;
     run_on(f, &r, (const char *[]){"wait", "j-3", NULL});
     assert_int_equal(r.rc, 0);
@@ -465,9 +468,9 @@ static void test_upload_refused(void **state)
     uint8_t sa[32];
     msc_sha256_buf(content, strlen(content), sa);
     fake_mscd *f = fake_mscd_new();
-    fake_mscd_hello(f, 1, 0);
+    fake_mscd_hello(f, MSC_PROTOCOL_VERSION, 0);
     fake_mscd_missing(f, sa, 1);
-    fake_mscd_error(f, MSC__ERROR_CODE__INVALID_MESH, "PLY header: 'property' before any 'element'");
+    fake_mscd_error(f, MSC__ERROR_CODE__ERROR_CODE_INVALID_MESH, "PLY header: 'property' before any 'element'");
     run r;
     run_on(f, &r, (const char *[]){"submit", a, b, NULL});
     assert_int_equal(r.rc, 4);
@@ -483,7 +486,7 @@ static void test_unauthenticated(void **state)
 {
     (void)state;
     fake_mscd *f = fake_mscd_new();
-    fake_mscd_error(f, MSC__ERROR_CODE__UNAUTHENTICATED, "this server needs a token");
+    fake_mscd_error(f, MSC__ERROR_CODE__ERROR_CODE_UNAUTHENTICATED, "this server needs a token");
     run r;
     run_on(f, &r, (const char *[]){"stats", NULL});
     assert_int_equal(r.rc, 3);
@@ -499,7 +502,7 @@ static void test_busy_at_hello(void **state)
 {
     (void)state;
     fake_mscd *f = fake_mscd_new();
-    fake_mscd_error(f, MSC__ERROR_CODE__LIMIT_EXCEEDED, "the server has its maximum of 64 "
+    fake_mscd_error(f, MSC__ERROR_CODE__ERROR_CODE_LIMIT_EXCEEDED, "the server has its maximum of 64 "
                     "connections open; retry in a moment");
     run r;
     run_on(f, &r, (const char *[]){"list", NULL});
@@ -519,7 +522,7 @@ static void test_token_lengths(void **state)
     strcpy(text + 4096, "\r\n");
     char *longest = write_file("token4096", text);
     fake_mscd *f = fake_mscd_new();
-    fake_mscd_hello(f, 1, 0);
+    fake_mscd_hello(f, MSC_PROTOCOL_VERSION, 0);
     fake_mscd_ping(f);
     run r;
     run_on(f, &r, (const char *[]){"--token-file", longest, "ping", NULL});
@@ -554,7 +557,7 @@ static void serve_fetch(fake_mscd *f)
 {
     result_fixture fx;
     result_fixture_init(&fx);
-    fake_mscd_hello(f, 1, 0);
+    fake_mscd_hello(f, MSC_PROTOCOL_VERSION, 0);
     fake_mscd_fetch(f, &fx.r);
 }
 
@@ -614,8 +617,8 @@ static void test_fetch_not_ready(void **state)
 {
     (void)state;
     fake_mscd *f = fake_mscd_new();
-    fake_mscd_hello(f, 1, 0);
-    fake_mscd_error(f, MSC__ERROR_CODE__NOT_READY, "job j-4 is still running (graph 1/3)");
+    fake_mscd_hello(f, MSC_PROTOCOL_VERSION, 0);
+    fake_mscd_error(f, MSC__ERROR_CODE__ERROR_CODE_NOT_READY, "job j-4 is still running (graph 1/3)");
     char out[4200];
     snprintf(out, sizeof out, "%s/never.json", workdir);
     run r;
@@ -630,7 +633,7 @@ static void test_ping_status_cancel(void **state)
 {
     (void)state;
     fake_mscd *f = fake_mscd_new();
-    fake_mscd_hello(f, 1, 0);
+    fake_mscd_hello(f, MSC_PROTOCOL_VERSION, 0);
     fake_mscd_ping(f);
     run r;
     run_on(f, &r, (const char *[]){"ping", NULL});
@@ -638,13 +641,13 @@ static void test_ping_status_cancel(void **state)
     assert_int_equal(r.rc, 0);
     double ms = -1;
     char tail[8] = "";
-    assert_int_equal(sscanf(r.out, "ok mscd 0.1 (protocol 1) %lf %7s", &ms, tail), 2);
+    assert_int_equal(sscanf(r.out, "ok mscd 0.1 (protocol 2) %lf %7s", &ms, tail), 2);
     assert_true(ms >= 0);
     assert_string_equal(tail, "ms");
 
     f = fake_mscd_new();
-    fake_mscd_hello(f, 1, 0);
-    reply_status(f, "j-5", MSC__JOB_STATE__RUNNING, MSC__STAGE__STAGE_PATH, 2, 4, NULL);
+    fake_mscd_hello(f, MSC_PROTOCOL_VERSION, 0);
+    reply_status(f, "j-5", MSC__JOB_STATE__JOB_STATE_RUNNING, MSC__STAGE__STAGE_PATH, 2, 4, NULL);
     run_on(f, &r, (const char *[]){"status", "j-5", NULL});
     fake_mscd_free(f);
     assert_int_equal(r.rc, 0);
@@ -656,10 +659,11 @@ static void test_ping_status_cancel(void **state)
     assert_null(strstr(r.out, "finished"));
 
     f = fake_mscd_new();
-    fake_mscd_hello(f, 1, 0);
+    fake_mscd_hello(f, MSC_PROTOCOL_VERSION, 0);
     Msc__JobStatus js = MSC__JOB_STATUS__INIT;
     js.job_id = (char *)"j-7";
-    js.state = MSC__JOB_STATE__RUNNING;
+    js.has_state = 1;
+    js.state = MSC__JOB_STATE__JOB_STATE_RUNNING;
     js.has_submitted_at = js.has_started_at = 1;
     js.submitted_at = 1700000000;
     js.started_at = 1700000001;
@@ -673,8 +677,8 @@ static void test_ping_status_cancel(void **state)
     assert_null(strstr(r.out, "finished"));
 
     f = fake_mscd_new();
-    fake_mscd_hello(f, 1, 0);
-    fake_mscd_error(f, MSC__ERROR_CODE__NOT_FOUND, "no job j-6");
+    fake_mscd_hello(f, MSC_PROTOCOL_VERSION, 0);
+    fake_mscd_error(f, MSC__ERROR_CODE__ERROR_CODE_NOT_FOUND, "no job j-6");
     run_on(f, &r, (const char *[]){"cancel", "j-6", NULL});
     assert_int_equal(fake_mscd_request(f, 1)->body_case, MSC__REQUEST__BODY_CANCEL);
     fake_mscd_free(f);

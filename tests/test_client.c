@@ -42,6 +42,7 @@ static Msc__JobStatus job_status(const char *id, Msc__JobState state)
 {
     Msc__JobStatus js = MSC__JOB_STATUS__INIT;
     js.job_id = (char *)id;
+    js.has_state = 1;
     js.state = state;
     return js;
 }
@@ -59,7 +60,7 @@ static void test_hello_round_trip(void **state)
 {
     (void)state;
     fake_mscd *f = fake_mscd_new();
-    fake_mscd_hello(f, 1, 1000);
+    fake_mscd_hello(f, MSC_PROTOCOL_VERSION, 1000);
     msc_client *c = client_on(f);
     Msc__HelloResponse *h = NULL;
     msc_client_err err;
@@ -70,7 +71,7 @@ static void test_hello_round_trip(void **state)
 
     /* The server's frame limit now applies to requests, before sending. */
     static uint8_t big[2000];
-    assert_int_equal(msc_client_put_mesh(c, "big.ply", MSC__MESH_FORMAT__PLY, big,
+    assert_int_equal(msc_client_put_mesh(c, "big.ply", MSC__MESH_FORMAT__MESH_FORMAT_PLY, big,
                                          sizeof big, NULL, &err), MSC_CLIENT_EINPUT);
     assert_non_null(strstr(err.msg, "frame limit"));
     finish(f, c);
@@ -78,7 +79,7 @@ static void test_hello_round_trip(void **state)
     assert_int_equal(fake_mscd_nrequests(f), 1);
     const Msc__Request *q = fake_mscd_request(f, 0);
     assert_int_equal(q->body_case, MSC__REQUEST__BODY_HELLO);
-    assert_int_equal(q->hello->protocol_version, 1);
+    assert_int_equal(q->hello->protocol_version, MSC_PROTOCOL_VERSION);
     assert_string_equal(q->hello->token, "s3cret");
     assert_string_equal(q->hello->client, "tester");
     fake_mscd_free(f);
@@ -88,7 +89,7 @@ static void test_hello_without_token(void **state)
 {
     (void)state;
     fake_mscd *f = fake_mscd_new();
-    fake_mscd_hello(f, 1, 0);
+    fake_mscd_hello(f, MSC_PROTOCOL_VERSION, 0);
     msc_client *c = client_on(f);
     msc_client_err err;
     assert_int_equal(msc_client_hello(c, NULL, NULL, NULL, &err), MSC_CLIENT_OK);
@@ -105,11 +106,11 @@ static void test_hello_refused(void **state)
 {
     (void)state;
     fake_mscd *f = fake_mscd_new();
-    fake_mscd_error(f, MSC__ERROR_CODE__UNAUTHENTICATED, "wrong token");
+    fake_mscd_error(f, MSC__ERROR_CODE__ERROR_CODE_UNAUTHENTICATED, "wrong token");
     msc_client *c = client_on(f);
     msc_client_err err;
     assert_int_equal(msc_client_hello(c, "nope", NULL, NULL, &err), MSC_CLIENT_ESERVER);
-    assert_int_equal(err.server_code, MSC__ERROR_CODE__UNAUTHENTICATED);
+    assert_int_equal(err.server_code, MSC__ERROR_CODE__ERROR_CODE_UNAUTHENTICATED);
     assert_string_equal(err.msg, "wrong token");
     assert_int_equal(msc_client_ping(c, NULL, &err), MSC_CLIENT_EPROTO);
     assert_non_null(strstr(err.msg, "connect again"));
@@ -122,12 +123,12 @@ static void test_hello_wrong_version(void **state)
 {
     (void)state;
     fake_mscd *f = fake_mscd_new();
-    fake_mscd_hello(f, 2, 0);
+    fake_mscd_hello(f, 3, 0);
     msc_client *c = client_on(f);
     msc_client_err err;
     Msc__HelloResponse *h = (Msc__HelloResponse *)&err; /* must be left alone */
     assert_int_equal(msc_client_hello(c, NULL, NULL, &h, &err), MSC_CLIENT_EPROTO);
-    assert_non_null(strstr(err.msg, "protocol 2"));
+    assert_non_null(strstr(err.msg, "protocol 3"));
     assert_ptr_equal(h, (Msc__HelloResponse *)&err);
     finish(f, c);
     fake_mscd_free(f);
@@ -223,7 +224,7 @@ static void test_put_mesh_round_trip(void **state)
     msc_client *c = client_on(f);
     Msc__PutMeshResponse *out = NULL;
     msc_client_err err;
-    assert_int_equal(msc_client_put_mesh(c, "tri.off", MSC__MESH_FORMAT__OFF, data,
+    assert_int_equal(msc_client_put_mesh(c, "tri.off", MSC__MESH_FORMAT__MESH_FORMAT_OFF, data,
                                          sizeof data - 1, &out, &err), MSC_CLIENT_OK);
     assert_int_equal(out->vertices, 502);
     assert_int_equal(out->faces, 1000);
@@ -233,7 +234,7 @@ static void test_put_mesh_round_trip(void **state)
     const Msc__Request *q = fake_mscd_request(f, 0);
     assert_int_equal(q->body_case, MSC__REQUEST__BODY_PUT_MESH);
     assert_string_equal(q->put_mesh->name, "tri.off");
-    assert_int_equal(q->put_mesh->format, MSC__MESH_FORMAT__OFF);
+    assert_int_equal(q->put_mesh->format, MSC__MESH_FORMAT__MESH_FORMAT_OFF);
     assert_int_equal(q->put_mesh->data.len, sizeof data - 1);
     assert_memory_equal(q->put_mesh->data.data, data, sizeof data - 1);
     fake_mscd_free(f);
@@ -250,7 +251,7 @@ static void test_put_mesh_wrong_digest(void **state)
         msc_client *c = client_on(f);
         msc_client_err err;
         Msc__PutMeshResponse *out = NULL;
-        assert_int_equal(msc_client_put_mesh(c, "x.ply", MSC__MESH_FORMAT__PLY,
+        assert_int_equal(msc_client_put_mesh(c, "x.ply", MSC__MESH_FORMAT__MESH_FORMAT_PLY,
                                              (const uint8_t *)"x", 1, &out, &err),
                          MSC_CLIENT_EPROTO);
         assert_null(out);
@@ -284,20 +285,20 @@ static void test_put_file(void **state)
     msc_sha256_buf(content, strlen(content), sha);
     fake_mscd *f = fake_mscd_new();
     fake_mscd_put(f, sha, 32, 502, 1000);
-    fake_mscd_error(f, MSC__ERROR_CODE__INVALID_MESH, "0 vertices; a mesh needs at least 3");
+    fake_mscd_error(f, MSC__ERROR_CODE__ERROR_CODE_INVALID_MESH, "0 vertices; a mesh needs at least 3");
     /* as mscd says it: the base name first, which the path replaces */
     char named[128];
     snprintf(named, sizeof named, "%s: 0 vertices; a mesh needs at least 3",
              strrchr(path, '/') + 1);
-    fake_mscd_error(f, MSC__ERROR_CODE__INVALID_MESH, named);
-    fake_mscd_error(f, MSC__ERROR_CODE__INTERNAL, named);
+    fake_mscd_error(f, MSC__ERROR_CODE__ERROR_CODE_INVALID_MESH, named);
+    fake_mscd_error(f, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, named);
     msc_client *c = client_on(f);
     uint8_t sent[32];
     msc_client_err err;
     assert_int_equal(msc_client_put_file(c, path, sent, NULL, &err), MSC_CLIENT_OK);
     assert_memory_equal(sent, sha, 32);
     assert_int_equal(msc_client_put_file(c, path, NULL, NULL, &err), MSC_CLIENT_ESERVER);
-    assert_int_equal(err.server_code, MSC__ERROR_CODE__INVALID_MESH);
+    assert_int_equal(err.server_code, MSC__ERROR_CODE__ERROR_CODE_INVALID_MESH);
     char want[256];
     snprintf(want, sizeof want, "%s: 0 vertices; a mesh needs at least 3", path);
     assert_string_equal(err.msg, want);
@@ -311,7 +312,8 @@ static void test_put_file(void **state)
     finish(f, c);
     const Msc__Request *q = fake_mscd_request(f, 0);
     assert_string_equal(q->put_mesh->name, strrchr(path, '/') + 1);
-    assert_int_equal(q->put_mesh->format, MSC__MESH_FORMAT__OFF);
+    /* the server reads the format from the bytes, not the extension */
+    assert_int_equal(q->put_mesh->format, MSC__MESH_FORMAT__MESH_FORMAT_AUTO);
     assert_memory_equal(q->put_mesh->data.data, content, strlen(content));
     unlink(path);
     free(path);
@@ -334,18 +336,6 @@ static void test_put_file_unreadable(void **state)
     fake_mscd_free(f);
 }
 
-static void test_format_from_name(void **state)
-{
-    (void)state;
-    assert_int_equal(msc_client_format_from_name("a.ply"), MSC__MESH_FORMAT__PLY);
-    assert_int_equal(msc_client_format_from_name("dir/A.PLY"), MSC__MESH_FORMAT__PLY);
-    assert_int_equal(msc_client_format_from_name("b.off"), MSC__MESH_FORMAT__OFF);
-    assert_int_equal(msc_client_format_from_name("c.Obj"), MSC__MESH_FORMAT__OBJ);
-    assert_int_equal(msc_client_format_from_name("d.stl"), MSC__MESH_FORMAT__FORMAT_AUTO);
-    assert_int_equal(msc_client_format_from_name("x.ply/mesh"), MSC__MESH_FORMAT__FORMAT_AUTO);
-    assert_int_equal(msc_client_format_from_name("noext"), MSC__MESH_FORMAT__FORMAT_AUTO);
-}
-
 static void test_submit_round_trip(void **state)
 {
     (void)state;
@@ -357,9 +347,9 @@ static void test_submit_round_trip(void **state)
     params.has_extremities = 1;
     params.extremities = 4;
     params.has_method = 1;
-    params.method = MSC__METHOD__EXHAUSTIVE;
+    params.method = MSC__METHOD__METHOD_EXHAUSTIVE;
     params.has_variant = 1;
-    params.variant = MSC__VARIANT__PAPER;
+    params.variant = MSC__VARIANT__VARIANT_PAPER;
     fake_mscd *f = fake_mscd_new();
     fake_mscd_submit(f, "j-000042");
     fake_mscd_submit(f, "j-000043");
@@ -387,9 +377,9 @@ static void test_submit_round_trip(void **state)
     assert_true(s->params->has_extremities);
     assert_int_equal(s->params->extremities, 4);
     assert_true(s->params->has_method);
-    assert_int_equal(s->params->method, MSC__METHOD__EXHAUSTIVE);
+    assert_int_equal(s->params->method, MSC__METHOD__METHOD_EXHAUSTIVE);
     assert_true(s->params->has_variant);
-    assert_int_equal(s->params->variant, MSC__VARIANT__PAPER);
+    assert_int_equal(s->params->variant, MSC__VARIANT__VARIANT_PAPER);
     assert_false(s->params->has_samples); /* unset: the server's default */
     assert_false(s->params->has_keep);
     assert_false(s->params->has_geodesic);
@@ -427,7 +417,7 @@ static void test_status_round_trip(void **state)
 {
     (void)state;
     Msc__Params p = MSC__PARAMS__INIT;
-    Msc__JobStatus js = job_status("j-1", MSC__JOB_STATE__RUNNING);
+    Msc__JobStatus js = job_status("j-1", MSC__JOB_STATE__JOB_STATE_RUNNING);
     js.has_stage = js.has_done = js.has_total = 1;
     js.stage = MSC__STAGE__STAGE_GRAPH;
     js.done = 2;
@@ -442,7 +432,7 @@ static void test_status_round_trip(void **state)
     msc_client_err err;
     assert_int_equal(msc_client_status(c, "j-1", &out, &err), MSC_CLIENT_OK);
     assert_string_equal(out->job_id, "j-1");
-    assert_int_equal(out->state, MSC__JOB_STATE__RUNNING);
+    assert_int_equal(out->state, MSC__JOB_STATE__JOB_STATE_RUNNING);
     assert_int_equal(out->stage, MSC__STAGE__STAGE_GRAPH);
     assert_int_equal(out->done, 2);
     assert_int_equal(out->total, 5);
@@ -452,8 +442,8 @@ static void test_status_round_trip(void **state)
     assert_false(out->params->has_samples);
     assert_int_equal(out->params->samples, 50); /* the .proto default */
     assert_int_equal(out->params->extremities, 6);
-    assert_int_equal(out->params->method, MSC__METHOD__SYNC);
-    assert_int_equal(out->params->variant, MSC__VARIANT__REFINED);
+    assert_int_equal(out->params->method, MSC__METHOD__METHOD_SYNC);
+    assert_int_equal(out->params->variant, MSC__VARIANT__VARIANT_REFINED);
     msc__job_status__free_unpacked(out, NULL);
     finish(f, c);
     const Msc__Request *q = fake_mscd_request(f, 0);
@@ -468,7 +458,7 @@ static void test_status_malicious(void **state)
     (void)state;
     for (int k = 0; k < 4; k++) {
         Msc__Params p = MSC__PARAMS__INIT;
-        Msc__JobStatus js = job_status(k == 0 ? "j-2" : "j-1", MSC__JOB_STATE__RUNNING);
+        Msc__JobStatus js = job_status(k == 0 ? "j-2" : "j-1", MSC__JOB_STATE__JOB_STATE_RUNNING);
         if (k == 1)
             js.state = (Msc__JobState)9;
         if (k == 2) {
@@ -512,7 +502,7 @@ static void test_job_id_argument_checked(void **state)
 static void test_cancel(void **state)
 {
     (void)state;
-    Msc__JobStatus js = job_status("j-9", MSC__JOB_STATE__CANCELLED);
+    Msc__JobStatus js = job_status("j-9", MSC__JOB_STATE__JOB_STATE_CANCELLED);
     Msc__CancelResponse cr = MSC__CANCEL_RESPONSE__INIT;
     cr.job = &js;
     fake_mscd *f = fake_mscd_new();
@@ -521,7 +511,7 @@ static void test_cancel(void **state)
     Msc__JobStatus *out;
     msc_client_err err;
     assert_int_equal(msc_client_cancel(c, "j-9", &out, &err), MSC_CLIENT_OK);
-    assert_int_equal(out->state, MSC__JOB_STATE__CANCELLED);
+    assert_int_equal(out->state, MSC__JOB_STATE__JOB_STATE_CANCELLED);
     msc__job_status__free_unpacked(out, NULL);
     finish(f, c);
     assert_int_equal(fake_mscd_request(f, 0)->body_case, MSC__REQUEST__BODY_CANCEL);
@@ -550,16 +540,16 @@ static void record(void *ctx, const Msc__JobStatus *st)
 static void test_wait(void **state)
 {
     (void)state;
-    const Msc__JobState final[3] = {MSC__JOB_STATE__DONE, MSC__JOB_STATE__FAILED,
-                                    MSC__JOB_STATE__CANCELLED};
+    const Msc__JobState final[3] = {MSC__JOB_STATE__JOB_STATE_DONE, MSC__JOB_STATE__JOB_STATE_FAILED,
+                                    MSC__JOB_STATE__JOB_STATE_CANCELLED};
     const int want_rc[3] = {MSC_CLIENT_OK, MSC_CLIENT_EJOB, MSC_CLIENT_EJOB};
     const char *want_msg[3] = {NULL, "job j-5 failed: shape 2 (leg.ply): 2 components",
                                "job j-5 was cancelled"};
     for (int k = 0; k < 3; k++) {
         fake_mscd *f = fake_mscd_new();
-        Msc__JobStatus q = job_status("j-5", MSC__JOB_STATE__QUEUED);
+        Msc__JobStatus q = job_status("j-5", MSC__JOB_STATE__JOB_STATE_QUEUED);
         fake_mscd_status(f, &q);
-        Msc__JobStatus r1 = job_status("j-5", MSC__JOB_STATE__RUNNING);
+        Msc__JobStatus r1 = job_status("j-5", MSC__JOB_STATE__JOB_STATE_RUNNING);
         r1.has_stage = r1.has_done = r1.has_total = 1;
         r1.stage = MSC__STAGE__STAGE_PROFILE;
         r1.done = 1;
@@ -574,8 +564,8 @@ static void test_wait(void **state)
         msc_client_err err;
         assert_int_equal(msc_client_wait(c, "j-5", 1, record, &s, &out, &err), want_rc[k]);
         assert_int_equal(s.n, 3);
-        assert_int_equal(s.state[0], MSC__JOB_STATE__QUEUED);
-        assert_int_equal(s.state[1], MSC__JOB_STATE__RUNNING);
+        assert_int_equal(s.state[0], MSC__JOB_STATE__JOB_STATE_QUEUED);
+        assert_int_equal(s.state[1], MSC__JOB_STATE__JOB_STATE_RUNNING);
         assert_int_equal(s.stage[1], MSC__STAGE__STAGE_PROFILE);
         assert_int_equal(s.done[1], 1);
         assert_int_equal(s.state[2], final[k]);
@@ -592,9 +582,9 @@ static void test_wait(void **state)
 static void test_list(void **state)
 {
     (void)state;
-    Msc__JobStatus a = job_status("j-2", MSC__JOB_STATE__DONE);
-    Msc__JobStatus b = job_status("j-1", MSC__JOB_STATE__FAILED);
-    Msc__JobStatus bad = job_status("j 3", MSC__JOB_STATE__DONE);
+    Msc__JobStatus a = job_status("j-2", MSC__JOB_STATE__JOB_STATE_DONE);
+    Msc__JobStatus b = job_status("j-1", MSC__JOB_STATE__JOB_STATE_FAILED);
+    Msc__JobStatus bad = job_status("j 3", MSC__JOB_STATE__JOB_STATE_DONE);
     Msc__JobStatus *good[2] = {&a, &b}, *evil[3] = {&a, &b, &bad};
     fake_mscd *f = fake_mscd_new();
     fake_mscd_list(f, good, 2);
@@ -605,7 +595,7 @@ static void test_list(void **state)
     assert_int_equal(msc_client_list(c, 7, &l, &err), MSC_CLIENT_OK);
     assert_int_equal(l->n_jobs, 2);
     assert_string_equal(l->jobs[0]->job_id, "j-2");
-    assert_int_equal(l->jobs[1]->state, MSC__JOB_STATE__FAILED);
+    assert_int_equal(l->jobs[1]->state, MSC__JOB_STATE__JOB_STATE_FAILED);
     msc__list_response__free_unpacked(l, NULL);
     assert_int_equal(msc_client_list(c, 0, &l, &err), MSC_CLIENT_EPROTO);
     assert_null(l);
@@ -650,7 +640,7 @@ static void test_fetch_round_trip(void **state)
     result_fixture fx;
     result_fixture_init(&fx);
     fx.params.has_variant = 1;
-    fx.params.variant = MSC__VARIANT__PAPER;
+    fx.params.variant = MSC__VARIANT__VARIANT_PAPER;
     fx.shape[1].has_oriented = 1;
     fx.shape[1].oriented = 0;
     fx.pair[0].has_orientation = 1;
@@ -670,9 +660,9 @@ static void test_fetch_round_trip(void **state)
     assert_int_equal(r->pairs[1]->samples[0], 2);
     assert_true(r->pairs[2]->distortion == 1.0 / 3.0);
     assert_true(r->timing->path_s == 0.0625);
-    assert_int_equal(r->params->method, MSC__METHOD__SEQUENTIAL);
+    assert_int_equal(r->params->method, MSC__METHOD__METHOD_SEQUENTIAL);
     assert_true(r->params->has_variant);
-    assert_int_equal(r->params->variant, MSC__VARIANT__PAPER);
+    assert_int_equal(r->params->variant, MSC__VARIANT__VARIANT_PAPER);
     assert_false(r->shapes[0]->has_oriented);
     assert_true(r->shapes[1]->has_oriented);
     assert_false(r->shapes[1]->oriented);
@@ -745,17 +735,17 @@ static void test_fetch_refused(void **state)
 {
     (void)state;
     fake_mscd *f = fake_mscd_new();
-    fake_mscd_error(f, MSC__ERROR_CODE__NOT_READY, "job j-3 is running (graph 2/5)");
-    fake_mscd_error(f, MSC__ERROR_CODE__JOB_FAILED, "job j-3 failed: shape 1: empty");
+    fake_mscd_error(f, MSC__ERROR_CODE__ERROR_CODE_NOT_READY, "job j-3 is running (graph 2/5)");
+    fake_mscd_error(f, MSC__ERROR_CODE__ERROR_CODE_JOB_FAILED, "job j-3 failed: shape 1: empty");
     msc_client *c = client_on(f);
     Msc__Result *r;
     msc_client_err err;
     assert_int_equal(msc_client_fetch(c, "j-3", &r, &err), MSC_CLIENT_ESERVER);
-    assert_int_equal(err.server_code, MSC__ERROR_CODE__NOT_READY);
+    assert_int_equal(err.server_code, MSC__ERROR_CODE__ERROR_CODE_NOT_READY);
     assert_string_equal(err.msg, "job j-3 is running (graph 2/5)");
     /* an error leaves the connection usable */
     assert_int_equal(msc_client_fetch(c, "j-3", &r, &err), MSC_CLIENT_ESERVER);
-    assert_int_equal(err.server_code, MSC__ERROR_CODE__JOB_FAILED);
+    assert_int_equal(err.server_code, MSC__ERROR_CODE__ERROR_CODE_JOB_FAILED);
     finish(f, c);
     assert_int_equal(fake_mscd_nrequests(f), 2);
     fake_mscd_free(f);
@@ -773,8 +763,8 @@ static void test_bad_frames(void **state)
     /* a Response with only field 99 (unknown), varint 1 */
     static const uint8_t unknown[] = {0, 0, 0, 3, 0x98, 0x06, 0x01};
     static const uint8_t empty[] = {0, 0, 0, 0};
-    /* Error.code set, required Error.message missing */
-    static const uint8_t missing_required[] = {0, 0, 0, 4, 0x0a, 0x02, 0x08, 0x01};
+    /* Error.message set ("x"), Error.code missing */
+    static const uint8_t missing_code[] = {0, 0, 0, 5, 0x0a, 0x03, 0x12, 0x01, 'x'};
     struct {
         const uint8_t *bytes;
         size_t len;
@@ -786,7 +776,7 @@ static void test_bad_frames(void **state)
         {garbage, sizeof garbage, "not an msc Response"},
         {unknown, sizeof unknown, "different kind of response"},
         {empty, sizeof empty, "different kind of response"},
-        {missing_required, sizeof missing_required, "not an msc Response"},
+        {missing_code, sizeof missing_code, "an error without a code"},
         {NULL, 0, "closed the connection without answering"},
     };
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
@@ -840,13 +830,13 @@ static void test_error_message_sanitized(void **state)
 {
     (void)state;
     fake_mscd *f = fake_mscd_new();
-    fake_mscd_error(f, MSC__ERROR_CODE__INTERNAL, "disk \x1b[31mfull\r\n\xc2\x9b" "2J ok \xc3\xa9");
+    fake_mscd_error(f, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "disk \x1b[31mfull\r\n\xc2\x9b" "2J ok \xc3\xa9");
     fake_mscd_error(f, (Msc__ErrorCode)99, "");
     msc_client *c = client_on(f);
     msc_client_err err;
     assert_int_equal(msc_client_ping(c, NULL, &err), MSC_CLIENT_ESERVER);
     assert_string_equal(err.msg, "disk ?[31mfull???2J ok \xc3\xa9");
-    assert_int_equal(err.server_code, MSC__ERROR_CODE__INTERNAL);
+    assert_int_equal(err.server_code, MSC__ERROR_CODE__ERROR_CODE_INTERNAL);
     assert_int_equal(msc_client_ping(c, NULL, &err), MSC_CLIENT_ESERVER);
     assert_string_equal(err.msg, "error 99");
     finish(f, c);
@@ -864,16 +854,17 @@ static void test_server_refuses_oversized_frame(void **state)
     assert_non_null(data);
     fake_mscd *f = fake_mscd_new();
     Msc__Error e = MSC__ERROR__INIT;
-    e.code = MSC__ERROR_CODE__LIMIT_EXCEEDED;
+    e.has_code = 1;
+    e.code = MSC__ERROR_CODE__ERROR_CODE_LIMIT_EXCEEDED;
     e.message = (char *)"frame of 8388621 bytes is over the limit of 1048576 (--max-frame)";
     Msc__Response r = MSC__RESPONSE__INIT;
     r.error = &e;
     fake_mscd_refuse_frame(f, &r);
     msc_client *c = client_on(f);
     msc_client_err err;
-    assert_int_equal(msc_client_put_mesh(c, "big.ply", MSC__MESH_FORMAT__PLY, data, n,
+    assert_int_equal(msc_client_put_mesh(c, "big.ply", MSC__MESH_FORMAT__MESH_FORMAT_PLY, data, n,
                                          NULL, &err), MSC_CLIENT_ESERVER);
-    assert_int_equal(err.server_code, MSC__ERROR_CODE__LIMIT_EXCEEDED);
+    assert_int_equal(err.server_code, MSC__ERROR_CODE__ERROR_CODE_LIMIT_EXCEEDED);
     assert_non_null(strstr(err.msg, "--max-frame"));
     assert_int_equal(msc_client_ping(c, NULL, &err), MSC_CLIENT_EPROTO);
     finish(f, c);
@@ -887,7 +878,7 @@ static void test_tcp_connect(void **state)
 {
     (void)state;
     fake_mscd *f = fake_mscd_new();
-    fake_mscd_hello(f, 1, 0);
+    fake_mscd_hello(f, MSC_PROTOCOL_VERSION, 0);
     fake_mscd_ping(f);
     char addr[64];
     fake_mscd_start_tcp(f, addr, sizeof addr);
@@ -1021,7 +1012,6 @@ int main(void)
         cmocka_unit_test(test_put_mesh_wrong_digest),
         cmocka_unit_test(test_put_file),
         cmocka_unit_test(test_put_file_unreadable),
-        cmocka_unit_test(test_format_from_name),
         cmocka_unit_test(test_submit_round_trip),
         cmocka_unit_test(test_submit_bad_job_id),
         cmocka_unit_test(test_status_round_trip),

@@ -12,6 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "frame.h"
 #include "request_decode.h"
 #include "text_rules.h"
 
@@ -112,7 +113,8 @@ static void test_hello_token(void **state)
 {
     (void)state;
     Msc__HelloRequest h = MSC__HELLO_REQUEST__INIT;
-    h.protocol_version = 1;
+    h.has_protocol_version = 1;
+    h.protocol_version = MSC_PROTOCOL_VERSION;
     h.token = (char *)"s3cretZjunk";
     Msc__Request r = MSC__REQUEST__INIT;
     r.body_case = MSC__REQUEST__BODY_HELLO;

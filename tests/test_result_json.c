@@ -269,7 +269,7 @@ static void test_orientation_fields(void **state)
     result_fixture fx;
     result_fixture_init(&fx);
     fx.params.has_variant = 1;
-    fx.params.variant = MSC__VARIANT__PAPER;
+    fx.params.variant = MSC__VARIANT__VARIANT_PAPER;
     fx.shape[0].has_oriented = 1;
     fx.shape[0].oriented = 1;
     fx.shape[2].has_oriented = 1;

@@ -562,10 +562,11 @@ static void exec_sql(const char *path, const char *sql)
 }
 
 /* A database of schema version 1 (jobs without a variant column, as the
- * first mscd made it) is migrated to version 3: its jobs keep their
+ * first mscd made it) is migrated to version 5: its jobs keep their
  * parameters and become variant paper, the closest to how they ran; new
- * jobs store their own variant. A version newer than this mscd's is
- * refused. */
+ * jobs store their own variant; a cancelled job gets the code CANCELLED, a
+ * job that failed keeps its text and no code (none is guessed). A version
+ * newer than this mscd's is refused. */
 static void test_store_migrates_schema_1(void **state)
 {
     (void)state;
@@ -597,6 +598,10 @@ static void test_store_migrates_schema_1(void **state)
              "INSERT INTO jobs(id, name, state, n_ext, n_samples, keep, method,"
              " geodesic, shapes, submitted) VALUES('j000001', 'old', 0, 5, 40, 8,"
              " 1, 1, 2, 123.0);"
+             "INSERT INTO jobs(id, state, n_ext, n_samples, keep, method,"
+             " geodesic, shapes, submitted, error) VALUES"
+             " ('j000002', 4, 6, 50, 16, 0, 0, 2, 124.0, 'cancelled before it started'),"
+             " ('j000003', 3, 6, 50, 16, 0, 0, 2, 125.0, 'shape 1 (a.ply): boom');"
              "PRAGMA user_version=1;");
     assert_int_equal(user_version(path), 1);
 
@@ -613,26 +618,31 @@ static void test_store_migrates_schema_1(void **state)
     assert_int_equal(j.params.geodesic, MSC_GEODESIC_DIJKSTRA);
     assert_int_equal(j.params.variant, MSC_VARIANT_PAPER);
     assert_true(j.submitted == 123.0);
+    assert_int_equal(j.error_code, JOB_ERROR_NONE);
+    assert_int_equal(get_job(s, "j000002").error_code, JOB_ERROR_CANCELLED);
+    j = get_job(s, "j000003");
+    assert_int_equal(j.error_code, JOB_ERROR_NONE);
+    assert_string_equal(j.error, "shape 1 (a.ply): boom");
     put_meshes(s, 2);
     char id[MSCD_JOB_ID_MAX];
     new_job(s, "new", 2, id);
-    assert_string_equal(id, "j000002");
+    assert_string_equal(id, "j000004");
     assert_int_equal(get_job(s, id).params.variant, MSC_VARIANT_REFINED);
     store_close(s);
-    assert_int_equal(user_version(path), 3);
+    assert_int_equal(user_version(path), 5);
 
-    /* reopening a version-3 database changes nothing */
+    /* reopening a version-5 database changes nothing */
     assert_int_equal(store_open(path, &s, &err), MSC_OK);
     assert_int_equal(get_job(s, "j000001").params.variant, MSC_VARIANT_PAPER);
-    assert_int_equal(get_job(s, "j000002").params.variant, MSC_VARIANT_REFINED);
+    assert_int_equal(get_job(s, "j000004").params.variant, MSC_VARIANT_REFINED);
     store_close(s);
-    assert_int_equal(user_version(path), 3);
+    assert_int_equal(user_version(path), 5);
 
-    exec_sql(path, "PRAGMA user_version=4;");
+    exec_sql(path, "PRAGMA user_version=6;");
     s = (store *)&err; /* must become NULL */
     assert_int_not_equal(store_open(path, &s, &err), MSC_OK);
     assert_null(s);
-    assert_non_null(strstr(err.msg, "has schema version 4; this mscd knows version 3"));
+    assert_non_null(strstr(err.msg, "has schema version 6; this mscd knows version 5"));
 }
 
 /* What the garbage collector and mscd --check ask of the store: unused
@@ -746,7 +756,7 @@ static void test_store_state_guards(void **state)
     assert_int_equal(store_claim_next(s, 2.0, claimed, &found, &err), MSC_OK);
     assert_int_equal(store_cancel_queued(s, id, 3.0, &changed, &err), MSC_OK);
     assert_false(changed); /* RUNNING, not QUEUED */
-    assert_int_equal(store_fail_job(s, id, JOB_CANCELLED, "stop", 4.0,
+    assert_int_equal(store_fail_job(s, id, JOB_CANCELLED, JOB_ERROR_CANCELLED, "stop", 4.0,
                                     &changed, &err), MSC_OK);
     assert_true(changed);
     assert_int_equal(store_finish_job(s, id, 0, 2, &t, NULL, 5.0, &changed, &err),
@@ -755,6 +765,7 @@ static void test_store_state_guards(void **state)
     store_job j = get_job(s, id);
     assert_int_equal(j.state, JOB_CANCELLED);
     assert_string_equal(j.error, "stop");
+    assert_int_equal(j.error_code, JOB_ERROR_CANCELLED);
     assert_int_equal(store_claim_next(s, 6.0, claimed, &found, &err), MSC_OK);
     assert_false(found);
     store_close(s);
@@ -785,6 +796,7 @@ static void test_scheduler_stopped_then_freed(void **state)
     store_job j = get_job(s, id);
     assert_int_equal(j.state, JOB_CANCELLED);
     assert_string_equal(j.error, "cancelled before it started");
+    assert_int_equal(j.error_code, JOB_ERROR_CANCELLED);
     cache_close(c);
     store_close(s);
 }
@@ -1024,9 +1036,9 @@ static void test_result_pack(void **state)
     assert_int_equal(u->params->extremities, N);
     assert_int_equal(u->params->samples, NH);
     assert_true(u->params->has_variant);
-    assert_int_equal(u->params->variant, MSC__VARIANT__PAPER);
+    assert_int_equal(u->params->variant, MSC__VARIANT__VARIANT_PAPER);
     assert_true(u->params->has_method);
-    assert_int_equal(u->params->method, MSC__METHOD__DP);
+    assert_int_equal(u->params->method, MSC__METHOD__METHOD_DP);
     assert_int_equal(u->n_shapes, M);
     for (int m = 0; m < M; m++) {
         Msc__Shape *s = u->shapes[m];
@@ -1102,14 +1114,14 @@ static void test_params_conversion(void **state)
      * one: as given */
     Msc__Params paper = MSC__PARAMS__INIT;
     paper.has_variant = 1;
-    paper.variant = MSC__VARIANT__PAPER;
+    paper.variant = MSC__VARIANT__VARIANT_PAPER;
     pbconv_params_to_core(&paper, &p);
     assert_int_equal(p.variant, MSC_VARIANT_PAPER);
     assert_int_equal(p.method, MSC_METHOD_DP);
     assert_int_equal(p.n_samples, 50);
     assert_int_equal(msc_params_check(&p, 3, &err), MSC_OK);
     paper.has_method = 1;
-    paper.method = MSC__METHOD__SEQUENTIAL;
+    paper.method = MSC__METHOD__METHOD_SEQUENTIAL;
     pbconv_params_to_core(&paper, &p);
     assert_int_equal(p.method, MSC_METHOD_SEQUENTIAL);
     assert_int_equal(p.n_samples, 50);
@@ -1120,7 +1132,7 @@ static void test_params_conversion(void **state)
     assert_int_equal(p.variant, MSC_VARIANT_PAPER);
     Msc__Params refined = MSC__PARAMS__INIT;
     refined.has_variant = 1;
-    refined.variant = MSC__VARIANT__REFINED;
+    refined.variant = MSC__VARIANT__VARIANT_REFINED;
     refined.has_samples = 1;
     refined.samples = 60;
     pbconv_params_to_core(&refined, &p);
@@ -1135,9 +1147,9 @@ static void test_params_conversion(void **state)
     Msc__Params *wire = pbconv_params_from_core(&p);
     assert_non_null(wire);
     assert_true(wire->has_variant);
-    assert_int_equal(wire->variant, MSC__VARIANT__PAPER);
+    assert_int_equal(wire->variant, MSC__VARIANT__VARIANT_PAPER);
     assert_true(wire->has_method);
-    assert_int_equal(wire->method, MSC__METHOD__EXHAUSTIVE);
+    assert_int_equal(wire->method, MSC__METHOD__METHOD_EXHAUSTIVE);
     msc_params again;
     pbconv_params_to_core(wire, &again);
     assert_int_equal(again.variant, p.variant);
@@ -1157,7 +1169,7 @@ static void test_params_conversion(void **state)
     p.geodesic = MSC_GEODESIC_DIJKSTRA;
     Msc__Params *back = pbconv_params_from_core(&p);
     assert_int_equal(back->samples, 33);
-    assert_int_equal(back->geodesic, MSC__GEODESIC__DIJKSTRA);
+    assert_int_equal(back->geodesic, MSC__GEODESIC__GEODESIC_DIJKSTRA);
     assert_true(back->has_samples && back->has_keep && back->has_method);
     msc__params__free_unpacked(back, NULL);
 }

@@ -146,7 +146,7 @@ def refusals(server, files, tmp):
         short = write(os.path.join(tmp, "short.off"), "OFF\n10 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n")
         for bad in (garbage, short):
             e = raises(msc.InvalidMesh, c.submit, [files[0], bad])
-            check(isinstance(e, msc.Error) and e.code == pb.INVALID_MESH and e.path == bad and
+            check(isinstance(e, msc.Error) and e.code == pb.ERROR_CODE_INVALID_MESH and e.path == bad and
                   os.path.basename(bad) in str(e), "refused %s: %r (path %s)" % (bad, str(e), e.path))
             ok("invalid mesh %s: msc.InvalidMesh naming it: %s" % (os.path.basename(bad), e))
         c.ping()
@@ -222,7 +222,7 @@ def fake_mscd(answers):
     """Address of a one-connection fake daemon that answers hello, then each
     request with the next of answers (raw bytes), then closes."""
     srv = socket.create_server(("127.0.0.1", 0))
-    hello = frame(pb.Response(hello=pb.HelloResponse(protocol_version=1, server="fake")))
+    hello = frame(pb.Response(hello=pb.HelloResponse(protocol_version=2, server="fake")))
 
     def run():
         conn, _ = srv.accept()
@@ -250,7 +250,7 @@ def hostile(r):
         ok("a vertex map %s: msc.ProtocolError: %s" % (what, e))
         c.close()
 
-    other = pb.JobStatus(job_id="j1", state=pb.DONE)
+    other = pb.JobStatus(job_id="j1", state=pb.JOB_STATE_DONE)
     bad_status = (
         ("garbage bytes", struct.pack(">I", 3) + b"\xff\xff\xff", msc.ProtocolError),
         ("a 1 GiB frame", struct.pack(">I", 1 << 30), msc.ConnectionError),

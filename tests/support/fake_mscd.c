@@ -108,6 +108,7 @@ void fake_mscd_refuse_frame(fake_mscd *f, const Msc__Response *r)
 void fake_mscd_error(fake_mscd *f, Msc__ErrorCode code, const char *message)
 {
     Msc__Error e = MSC__ERROR__INIT;
+    e.has_code = 1;
     e.code = code;
     e.message = (char *)message;
     Msc__Response r = MSC__RESPONSE__INIT;
@@ -118,6 +119,7 @@ void fake_mscd_error(fake_mscd *f, Msc__ErrorCode code, const char *message)
 void fake_mscd_hello(fake_mscd *f, uint32_t version, uint32_t max_frame)
 {
     Msc__HelloResponse h = MSC__HELLO_RESPONSE__INIT;
+    h.has_protocol_version = 1;
     h.protocol_version = version;
     h.server = (char *)"mscd 0.1";
     h.has_max_frame = max_frame > 0;
@@ -155,6 +157,7 @@ void fake_mscd_put(fake_mscd *f, const uint8_t *sha, size_t shalen, uint32_t ver
                    uint32_t faces)
 {
     Msc__PutMeshResponse p = MSC__PUT_MESH_RESPONSE__INIT;
+    p.has_sha256 = p.has_vertices = p.has_faces = 1;
     p.sha256.len = shalen;
     p.sha256.data = (uint8_t *)sha;
     p.vertices = vertices;

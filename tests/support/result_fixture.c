@@ -28,10 +28,11 @@ void result_fixture_init(result_fixture *f)
     f->params.samples = 3;
     f->params.keep = 4;
     f->params.has_method = f->params.has_geodesic = 1;
-    f->params.method = MSC__METHOD__SEQUENTIAL;
-    f->params.geodesic = MSC__GEODESIC__DIJKSTRA;
+    f->params.method = MSC__METHOD__METHOD_SEQUENTIAL;
+    f->params.geodesic = MSC__GEODESIC__GEODESIC_DIJKSTRA;
 
     msc__timing__init(&f->timing);
+    f->timing.has_profile_s = f->timing.has_graph_s = f->timing.has_path_s = 1;
     f->timing.profile_s = 1.5;
     f->timing.graph_s = 0.25;
     f->timing.path_s = 0.0625;
@@ -40,6 +41,7 @@ void result_fixture_init(result_fixture *f)
         Msc__Shape *s = &f->shape[m];
         msc__shape__init(s);
         memset(f->sha[m], 0x10 * (m + 1), 32);
+        s->has_index = s->has_sha256 = s->has_vertices = s->has_faces = 1;
         s->index = (uint32_t)m;
         s->name = (char *)names[m];
         s->sha256.len = 32;
@@ -61,6 +63,7 @@ void result_fixture_init(result_fixture *f)
     for (int p = 0; p < 3; p++) {
         Msc__PairMap *pm = &f->pair[p];
         msc__pair_map__init(pm);
+        pm->has_from = pm->has_to = pm->has_distortion = 1;
         pm->from = from[p];
         pm->to = to[p];
         pm->n_extremities = 2;
@@ -82,6 +85,8 @@ void result_fixture_init(result_fixture *f)
     r->path = f->path_ptr;
     r->n_pairs = 3;
     r->pairs = f->pair_ptr;
+    r->has_distortion = r->has_distortion_path = 1;
+    r->has_profiles_hit = r->has_profiles_computed = 1;
     r->distortion = 0.25;
     r->distortion_path = 0.2;
     r->timing = &f->timing;

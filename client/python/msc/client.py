@@ -12,15 +12,14 @@ from . import msc_pb2 as pb
 from .errors import (Error, InvalidArgument, JobFailed, LimitExceeded, ProtocolError,
                      from_server, sanitize)
 from .result import Result
-from .status import Status, job_id_ok
+from .status import Status, enum_prefix, job_id_ok
 from .wire import IO_TIMEOUT, Connection
 
 DEFAULT_SERVER = "127.0.0.1:7341"
 CLIENT_NAME = "msc-python 0.1"
-PROTOCOL_VERSION = 1
+PROTOCOL_VERSION = 2
 MAX_FRAME = 256 * 1024 * 1024  # the server's default, until hello says otherwise
 TOKEN_MAX = 4096               # mscd's longest token
-FORMATS = {".ply": pb.PLY, ".off": pb.OFF, ".obj": pb.OBJ}
 # submit's keyword arguments naming enum values, and their enums.
 ENUM_PARAMS = {"method": pb.Method, "variant": pb.Variant, "geodesic": pb.Geodesic}
 # Headroom for the protobuf fields around a put_mesh's bytes.
@@ -69,10 +68,11 @@ def _params(kwargs):
             continue
         if key in ENUM_PARAMS:
             enum = ENUM_PARAMS[key]
-            names = [n.lower() for n in enum.keys()]
+            prefix = enum_prefix(enum)
+            names = [n[len(prefix):].lower() for n in enum.keys()]
             if not isinstance(value, str) or value.lower() not in names:
                 raise InvalidArgument("%s=%r: must be one of %s" % (key, value, ", ".join(names)))
-            setattr(p, key, enum.Value(value.upper()))
+            setattr(p, key, enum.Value(prefix + value.upper()))
         else:
             if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value < 2**32:
                 raise InvalidArgument("%s=%r: must be a non-negative integer" % (key, value))
@@ -150,7 +150,8 @@ class Client:
                       "protocol %d?)" % (len(answer), PROTOCOL_VERSION))
         if resp.HasField("error"):
             # The server closes after these (proto/README.md, "Hello first").
-            if resp.error.code in (pb.UNAUTHENTICATED, pb.UNSUPPORTED_VERSION):
+            if resp.error.code in (pb.ERROR_CODE_UNAUTHENTICATED,
+                                   pb.ERROR_CODE_UNSUPPORTED_VERSION):
                 self.close()
             raise from_server(resp.error)
         if resp.WhichOneof("body") != what:
@@ -174,8 +175,8 @@ class Client:
         return set(lacking)
 
     def put_mesh(self, path, digest=None):
-        """Uploads one mesh file, named by its base name, format from its
-        extension. A refusal raises with e.path = path and the daemon's
+        """Uploads one mesh file, named by its base name; the daemon reads
+        its format from the bytes, whatever the extension says. A refusal raises with e.path = path and the daemon's
         message (which names the file)."""
         path = os.fspath(path)
         with open(path, "rb") as f:
@@ -187,9 +188,9 @@ class Client:
         sha = hashlib.sha256(data).digest()
         if digest is not None and sha != digest:
             raise InvalidArgument("%s changed while it was being uploaded" % path, path=path)
-        fmt = FORMATS.get(os.path.splitext(path)[1].lower(), pb.FORMAT_AUTO)
         try:
-            r = self._call("put_mesh", pb.PutMeshRequest(name=name, format=fmt, data=data))
+            r = self._call("put_mesh", pb.PutMeshRequest(name=name, format=pb.MESH_FORMAT_AUTO,
+                                                         data=data))
         except Error as e:
             if e.path is None:
                 e.path = path

@@ -40,46 +40,46 @@ class InvalidArgument(Error, ValueError):
 
 
 class BadRequest(Error):
-    code = pb.BAD_REQUEST
+    code = pb.ERROR_CODE_BAD_REQUEST
 
 
 class Unauthenticated(Error):
-    code = pb.UNAUTHENTICATED
+    code = pb.ERROR_CODE_UNAUTHENTICATED
 
 
 class NotFound(Error):
-    code = pb.NOT_FOUND
+    code = pb.ERROR_CODE_NOT_FOUND
 
 
 class InvalidMesh(Error):
-    code = pb.INVALID_MESH
+    code = pb.ERROR_CODE_INVALID_MESH
 
 
 class LimitExceeded(Error):
-    code = pb.LIMIT_EXCEEDED
+    code = pb.ERROR_CODE_LIMIT_EXCEEDED
 
 
 class UnsupportedVersion(Error):
-    code = pb.UNSUPPORTED_VERSION
+    code = pb.ERROR_CODE_UNSUPPORTED_VERSION
 
 
 class NotReady(Error):
-    code = pb.NOT_READY
+    code = pb.ERROR_CODE_NOT_READY
 
 
 class JobFailed(Error):
     """The job FAILED or was CANCELLED; status (from wait) is its last Status."""
 
-    code = pb.JOB_FAILED
+    code = pb.ERROR_CODE_JOB_FAILED
     status = None
 
 
 class Internal(Error):
-    code = pb.INTERNAL
+    code = pb.ERROR_CODE_INTERNAL
 
 
 class ShuttingDown(Error):
-    code = pb.SHUTTING_DOWN
+    code = pb.ERROR_CODE_SHUTTING_DOWN
 
 
 _BY_CODE = {cls.code: cls for cls in (
@@ -99,6 +99,6 @@ def from_server(error):
     cls = _BY_CODE.get(error.code, Error)
     message = sanitize(error.message)
     if not message:
-        message = pb.ErrorCode.Name(error.code) if error.code in _BY_CODE else \
+        message = pb.ErrorCode.Name(error.code)[len("ERROR_CODE_"):] if error.code in _BY_CODE else \
             "error %d" % error.code
     return cls(message, code=error.code)

@@ -16,10 +16,18 @@ def job_id_ok(s):
         all("!" <= ch <= "~" for ch in s)
 
 
-def enum_name(enum, value, strip=""):
-    """"sync" for Method SYNC; ProtocolError for a value not in the schema."""
+def enum_prefix(enum):
+    """"METHOD_" for Method, "JOB_STATE_" for JobState: msc.proto prefixes
+    every value with its enum's name in upper snake case."""
+    name = enum.DESCRIPTOR.name
+    return "".join("_" + ch if ch.isupper() and i else ch
+                   for i, ch in enumerate(name)).upper() + "_"
+
+
+def enum_name(enum, value):
+    """"sync" for Method METHOD_SYNC; ProtocolError for a value not in the schema."""
     try:
-        return enum.Name(value).lower()[len(strip):]
+        return enum.Name(value)[len(enum_prefix(enum)):].lower()
     except ValueError:
         raise ProtocolError("unknown %s value %d" % (enum.DESCRIPTOR.name, value)) from None
 
@@ -44,7 +52,7 @@ class Status:
         self.job_id = js.job_id
         self.name = sanitize(js.name) if js.HasField("name") else None
         self.state = enum_name(pb.JobState, js.state)
-        stage = enum_name(pb.Stage, js.stage, "stage_") if js.HasField("stage") else "none"
+        stage = enum_name(pb.Stage, js.stage) if js.HasField("stage") else "none"
         self.stage = None if stage == "none" else stage
         self.done = js.done
         self.total = js.total
