@@ -489,40 +489,99 @@ static int submit_option(void *ctx, int opt, const char *arg)
     }
 }
 
-/* Every submit parameter, before anything is read or sent, named as on the
- * command line, against the library's limits (unset members of o->params
- * hold the defaults of msc.proto, which the server applies too). paths: the
- * n MESH files, whose base names become the shapes' names. Returns -1 to go
- * on, else the exit code of a usage error. */
+/* The ranges a submit's parameters must keep: this build's (core/profile.h,
+ * core/pipeline.h) until a server announces its own in its hello. */
+typedef struct submit_limits {
+    uint32_t ext_min, ext_max, samples_min, samples_max, keep_min, keep_max;
+    uint32_t exhaustive_max;      /* shapes of an exhaustive job */
+    unsigned long long entries_max; /* pairs * N-hat */
+    uint32_t shapes_max;          /* 0: no limit known */
+} submit_limits;
+
+static submit_limits builtin_limits(void)
+{
+    return (submit_limits){.ext_min = MSC_MIN_EXT, .ext_max = MSC_MAX_EXT,
+                           .samples_min = MSC_MIN_EXT, .samples_max = MSC_MAX_SAMPLES,
+                           .keep_min = MSC_MIN_KEEP, .keep_max = MSC_MAX_KEEP,
+                           .exhaustive_max = MSC_MAX_EXHAUSTIVE_SHAPES,
+                           .entries_max = (unsigned long long)MSC_MAX_RESULT_ENTRIES};
+}
+
+static void take_range(const Msc__Range *r, uint32_t *min, uint32_t *max)
+{
+    if (r && r->has_min)
+        *min = r->min;
+    if (r && r->has_max)
+        *max = r->max;
+}
+
+/* The server's limits, as its hello announced them; what it left unset
+ * stays as this build has it. */
+static submit_limits server_limits(const Msc__HelloResponse *h)
+{
+    submit_limits l = builtin_limits();
+    take_range(h->extremities, &l.ext_min, &l.ext_max);
+    take_range(h->samples, &l.samples_min, &l.samples_max);
+    take_range(h->keep, &l.keep_min, &l.keep_max);
+    if (h->has_max_exhaustive_shapes)
+        l.exhaustive_max = h->max_exhaustive_shapes;
+    if (h->has_max_result_entries)
+        l.entries_max = h->max_result_entries;
+    if (h->has_max_shapes)
+        l.shapes_max = h->max_shapes;
+    return l;
+}
+
+/* The parameters of a submit of n MESH files against l, named as on the
+ * command line (unset members of p hold the defaults of msc.proto, which
+ * the server applies too); why is "" when they pass. */
+static void check_params(const submit_limits *l, const Msc__Params *p, size_t n,
+                         char *why, size_t len)
+{
+    size_t pairs = n * (n - 1) / 2;
+    uint32_t samples_min = p->extremities > l->samples_min ? p->extremities : l->samples_min;
+    why[0] = '\0';
+    if (l->shapes_max && n > l->shapes_max)
+        snprintf(why, len, "%zu MESH files: this server takes at most %u shapes per job "
+                 "(mscd --max-shapes)", n, l->shapes_max);
+    else if (p->extremities < l->ext_min || p->extremities > l->ext_max)
+        snprintf(why, len, "--extremities %u: must be %u..%u", p->extremities,
+                 l->ext_min, l->ext_max);
+    else if (p->samples < samples_min || p->samples > l->samples_max)
+        snprintf(why, len, "--samples %u: must be %u..%u (at least the %u "
+                 "extremities)", p->samples, samples_min, l->samples_max, p->extremities);
+    else if (p->keep < l->keep_min || p->keep > l->keep_max)
+        snprintf(why, len, "--keep %u: must be %u..%u", p->keep, l->keep_min,
+                 l->keep_max);
+    else if (p->has_method && p->method == MSC__METHOD__METHOD_SYNC &&
+             p->variant == MSC__VARIANT__VARIANT_PAPER)
+        snprintf(why, len, "--method sync does not go with --variant paper (the "
+                 "paper's methods are dp, sequential and exhaustive)");
+    else if (p->has_method && p->method == MSC__METHOD__METHOD_EXHAUSTIVE &&
+             n > l->exhaustive_max)
+        snprintf(why, len, "--method exhaustive takes at most %u MESH files, not "
+                 "%zu; use dp for larger collections", l->exhaustive_max, n);
+    else if ((unsigned long long)pairs * p->samples > l->entries_max)
+        snprintf(why, len, "%zu MESH files with --samples %u: the %zu pairwise maps "
+                 "would exceed %llu entries; use fewer samples or split the collection",
+                 n, p->samples, pairs, l->entries_max);
+}
+
+/* Every submit parameter, before anything is read or sent, against this
+ * build's limits (the server's are checked once its hello is in, still
+ * before any upload). paths: the n MESH files, whose base names become
+ * the shapes' names. Returns -1 to go on, else the exit code of a usage
+ * error. */
 static int check_submit(const submit_opts *o, char **paths, size_t n)
 {
     const Msc__Params *p = &o->params;
     char why[600] = "";
-    size_t pairs = n * (n - 1) / 2;
+    submit_limits builtin = builtin_limits();
     if (n < 2)
         snprintf(why, sizeof why, "expects at least 2 MESH files (a collection), not %zu", n);
-    else if (p->extremities < MSC_MIN_EXT || p->extremities > MSC_MAX_EXT)
-        snprintf(why, sizeof why, "--extremities %u: must be %d..%d", p->extremities,
-                 MSC_MIN_EXT, MSC_MAX_EXT);
-    else if (p->samples < p->extremities || p->samples > MSC_MAX_SAMPLES)
-        snprintf(why, sizeof why, "--samples %u: must be %u..%d (at least the %u "
-                 "extremities)", p->samples, p->extremities, MSC_MAX_SAMPLES, p->extremities);
-    else if (p->keep < MSC_MIN_KEEP || p->keep > MSC_MAX_KEEP)
-        snprintf(why, sizeof why, "--keep %u: must be %d..%d", p->keep, MSC_MIN_KEEP,
-                 MSC_MAX_KEEP);
-    else if (p->has_method && p->method == MSC__METHOD__METHOD_SYNC &&
-             p->variant == MSC__VARIANT__VARIANT_PAPER)
-        snprintf(why, sizeof why, "--method sync does not go with --variant paper (the "
-                 "paper's methods are dp, sequential and exhaustive)");
-    else if (p->has_method && p->method == MSC__METHOD__METHOD_EXHAUSTIVE &&
-             n > MSC_MAX_EXHAUSTIVE_SHAPES)
-        snprintf(why, sizeof why, "--method exhaustive takes at most %d MESH files, not "
-                 "%zu; use dp for larger collections", MSC_MAX_EXHAUSTIVE_SHAPES, n);
-    else if ((long long)pairs * p->samples > MSC_MAX_RESULT_ENTRIES)
-        snprintf(why, sizeof why, "%zu MESH files with --samples %u: the %zu pairwise maps "
-                 "would exceed %lld entries; use fewer samples or split the collection",
-                 n, p->samples, pairs, MSC_MAX_RESULT_ENTRIES);
-    else if (o->name && !msc_name_ok(o->name))
+    else
+        check_params(&builtin, p, n, why, sizeof why);
+    if (!why[0] && o->name && !msc_name_ok(o->name))
         snprintf(why, sizeof why, "--name: must be 1..%d bytes of UTF-8 text without "
                  "control characters", MSC_NAME_MAX_BYTES);
     for (size_t i = 0; !why[0] && i < n; i++) {
@@ -535,16 +594,15 @@ static int check_submit(const submit_opts *o, char **paths, size_t n)
     return why[0] ? usage_error("submit", "%s", why) : -1;
 }
 
-/* The collection against the server's own limit (from its hello), before
- * anything is uploaded. */
-static int check_server_limits(const Msc__HelloResponse *h, size_t n)
+/* The collection and parameters against the server's own limits (from
+ * its hello), before anything is uploaded. */
+static int check_server_limits(const Msc__HelloResponse *h, const Msc__Params *p,
+                               size_t n)
 {
-    if (!h->has_max_shapes || n <= h->max_shapes)
-        return -1;
-    char why[200];
-    snprintf(why, sizeof why, "%zu MESH files: this server takes at most %u shapes per job "
-             "(mscd --max-shapes)", n, h->max_shapes);
-    return usage_error("submit", "%s", why);
+    submit_limits l = server_limits(h);
+    char why[600];
+    check_params(&l, p, n, why, sizeof why);
+    return why[0] ? usage_error("submit", "%s", why) : -1;
 }
 
 /* Hashes every file before any network use, so an unreadable file fails
@@ -631,7 +689,7 @@ static int cmd_submit(const globals *g, int argc, char **argv)
     }
     if ((rc = hash_files(paths, n, digests)) || (rc = open_client(g, &c, &hello)))
         goto out;
-    if ((rc = check_server_limits(hello, n)) >= 0)
+    if ((rc = check_server_limits(hello, &o.params, n)) >= 0)
         goto out;
     if (msc_client_missing(c, digests, n, lacking, &err)) {
         rc = report(&err);
@@ -718,6 +776,12 @@ static void print_status(const Msc__JobStatus *st)
         msc_client_sanitize(st->error, why, sizeof why);
         printf("error      %s\n", why);
     }
+    char code[40];
+    if (st->has_error_code &&
+        msc_client_enum_name(&msc__job_error__descriptor, st->error_code, NULL, code,
+                             sizeof code))
+        printf("error_code %s\nretryable  %s\n", code,
+               st->has_retryable && st->retryable ? "yes" : "no");
 }
 
 /* status, wait and cancel: one JOB, a connection, then act. */

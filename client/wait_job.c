@@ -142,10 +142,21 @@ int msc_client_wait_job(msc_client **c, const char *job_id,
     int rc = MSC_CLIENT_OK;
     if (st->state == MSC__JOB_STATE__JOB_STATE_FAILED) {
         char why[400];
+        char code[40];
         msc_client_sanitize(st->error ? st->error : "no reason given", why,
                             sizeof why);
-        rc = msc_client_fail(err, MSC_CLIENT_EJOB, "job %s failed: %s", job_id,
-                             why);
+        /* the code and whether resubmitting helps, for a person deciding */
+        if (st->has_error_code &&
+            msc_client_enum_name(&msc__job_error__descriptor, st->error_code, NULL,
+                                 code, sizeof code))
+            rc = msc_client_fail(err, MSC_CLIENT_EJOB, "job %s failed: %s (%s; %s)",
+                                 job_id, why, code,
+                                 st->has_retryable && st->retryable
+                                     ? "submitting it again may succeed"
+                                     : "submitting it again fails the same way");
+        else
+            rc = msc_client_fail(err, MSC_CLIENT_EJOB, "job %s failed: %s", job_id,
+                                 why);
     } else if (st->state == MSC__JOB_STATE__JOB_STATE_CANCELLED) {
         rc = msc_client_fail(err, MSC_CLIENT_EJOB, "job %s was cancelled",
                              job_id);

@@ -241,9 +241,11 @@ int plan_read(const char *buf, size_t len, msc_format fmt, int max_vertices,
     case MSC_FORMAT_OFF: return msc__plan_off(buf, len, max_vertices, plan, err);
     case MSC_FORMAT_OBJ: return msc__plan_obj(buf, len, max_vertices, plan, err);
     default:
+        /* reached with MSC_FORMAT_AUTO only: the bytes decide, so no
+         * file name can help */
         return msc_fail(err, MSC_EINPUT, "unknown mesh format: the data starts with neither "
-                        "'ply', 'OFF' nor an OBJ line ('v ...', '#'); name the file .ply, "
-                        ".off or .obj");
+                        "'ply', 'OFF' nor an OBJ line ('v ...', '#'), so it is not a PLY, "
+                        "OFF or OBJ mesh");
     }
 }
 

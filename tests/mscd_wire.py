@@ -17,6 +17,13 @@ usage: mscd_wire.py SCENARIO HOST:PORT [ARGS...]   (exit status 0 = passed)
                            BAD_REQUEST naming the field (JOB: a real job id,
                            so a cut-short id would be found)
   token_nul TOKEN          hello with TOKEN + NUL + junk refused, not let in
+  hello OPTION=VALUE...    the hello of protocol 2 announces these limits
+                           (max_frame=N, ..., as mscd was started); older
+                           and newer versions get UNSUPPORTED_VERSION
+  jobs FAILED CANCELLED    the status of a failed job carries its code and
+                           retryable flag, a cancelled one no error text
+  sniff PLY_FILE           a PLY named x.obj is read by its bytes (AUTO);
+                           an explicit format is taken at its word
 """
 import hashlib
 import os
@@ -55,8 +62,12 @@ def request(body_field, body=b""):
     return field_bytes(body_field, body)
 
 
-def hello(version=1, token=None, client="mscd_wire.py"):
-    body = field_varint(1, version) + field_bytes(3, client)
+PROTOCOL_VERSION = 2
+
+
+def hello(version=PROTOCOL_VERSION, token=None, client="mscd_wire.py"):
+    body = (field_varint(1, version) if version is not None else b"") + \
+        field_bytes(3, client)
     if token is not None:
         body += field_bytes(2, token)
     return request(1, body)
@@ -65,8 +76,12 @@ def hello(version=1, token=None, client="mscd_wire.py"):
 PING = request(2)
 
 
-def put_mesh(name, data):
-    return request(4, field_bytes(1, name) + field_bytes(3, data))
+def put_mesh(name, data, fmt=None):
+    """fmt: a MeshFormat number (AUTO 0, PLY 1, OFF 2, OBJ 3), None unset."""
+    body = field_bytes(1, name) + field_bytes(3, data)
+    if fmt is not None:
+        body += field_varint(2, fmt)
+    return request(4, body)
 
 
 def decode(buf):
@@ -138,6 +153,20 @@ class Conn:
     def call(self, msg):
         self.send(msg)
         return self.recv()
+
+    def call_body(self, msg):
+        """(error code or OK, message, {field: [values]} of the body)."""
+        self.send(msg)
+        hdr = self._read(4)
+        if hdr is None:
+            return None
+        (n,) = struct.unpack(">I", hdr)
+        fields = decode(self._read(n) or b"")
+        if 1 in fields:
+            err = decode(fields[1][0])
+            return err.get(1, [0])[0], err.get(2, [b""])[0].decode(), {}
+        body = [k for k in fields if k != 1]
+        return OK, "", decode(fields[body[0]][0]) if body else {}
 
     def closed(self):
         """True if the server closed the connection (EOF within 10 s)."""
@@ -221,6 +250,12 @@ def scenario_garbage(addr, max_shapes):
     expect(c.call(put_mesh("bad\nname.ply", b"ply\n")), BAD_REQUEST, "mesh name with a newline")
     expect(c.call(put_mesh(b"\xed\xa0\x80.ply", b"ply\n")), BAD_REQUEST,
            "mesh name that is not UTF-8 (a surrogate)")
+    # no field is required in protocol 2: what a request lacks is refused here
+    expect(c.call(request(6)), BAD_REQUEST, "status without a job id", "job id")
+    expect(c.call(request(4, field_bytes(3, b"OFF\n"))), BAD_REQUEST, "put_mesh without a name",
+           "name")
+    expect(c.call(request(4, field_bytes(1, "n.off"))), INVALID_MESH, "put_mesh without data",
+           "empty")
     expect(c.call(PING), OK, "ping after all of the above")
     # an announced length over the limit: refused unread, then closed
     c.send_raw(struct.pack(">I", 0x7FFFFFF0))
@@ -239,7 +274,7 @@ def scenario_garbage(addr, max_shapes):
     c.close()
 
     c = Conn(addr)
-    expect(c.call(hello(version=2)), UNSUPPORTED_VERSION, "hello with protocol version 2")
+    expect(c.call(hello(version=3)), UNSUPPORTED_VERSION, "hello with protocol version 3")
     check(c.closed(), "connection closed after an unsupported version")
     c.close()
 
@@ -391,6 +426,91 @@ def scenario_token_nul(addr, token):
     c.close()
 
 
+def scenario_hello(addr, options):
+    """options: NAME=VALUE as mscd was started; the hello must say each."""
+    # version 1 (and none at all): told to upgrade, naming both versions
+    for version, what in ((1, "protocol version 1"), (None, "no protocol version")):
+        c = Conn(addr)
+        r = c.call(hello(version=version))
+        expect(r, UNSUPPORTED_VERSION, "hello with %s" % what)
+        if version == 1:
+            check(r is not None and "version 1" in r[1] and "version 2" in r[1] and
+                  "upgrade" in r[1], "the v1 client is told to upgrade: %r" % (r[1] if r else r,))
+        check(c.closed(), "connection closed after %s" % what)
+        c.close()
+    c = Conn(addr)
+    r = c.call_body(hello())
+    check(r is not None and r[0] == OK, "hello of protocol 2: %r" % (r,))
+    h = r[2] if r else {}
+    c.close()
+
+    def one(num):
+        return h.get(num, [None])[0]
+
+    def rng(num):
+        v = one(num)
+        if v is None:
+            return None
+        d = decode(v)
+        return d.get(1, [None])[0], d.get(2, [None])[0]
+
+    check(one(1) == PROTOCOL_VERSION and (one(2) or b"").startswith(b"mscd "),
+          "hello says protocol %r, server %r" % (one(1), one(2)))
+    # the ranges mscd checks parameters against (core/profile.h, pipeline.h)
+    want = {"extremities": (6, (2, 10)), "samples": (7, (2, 2000)), "keep": (8, (1, 256))}
+    for name, (num, expected) in want.items():
+        check(rng(num) == expected, "hello: %s range %r, expected %r" % (name, rng(num), expected))
+    fixed = {"max_exhaustive_shapes": (9, 10), "max_result_entries": (10, 1 << 27),
+             "max_hello_frame": (11, 65536)}
+    for name, (num, expected) in fixed.items():
+        check(one(num) == expected, "hello: %s = %r, expected %r" % (name, one(num), expected))
+    fields = {"max_frame": 3, "max_vertices": 4, "max_shapes": 5, "hello_timeout": 12,
+              "idle_timeout": 13, "frame_timeout": 14, "frame_min_rate": 15}
+    for opt in options:
+        name, value = opt.split("=", 1)
+        key = name.replace("-", "_")
+        check(one(fields[key]) == int(value),
+              "hello: %s = %r, mscd was started with --%s %s" % (key, one(fields[key]), name, value))
+
+
+def job_status(addr, job):
+    c = greeted(addr)
+    r = c.call_body(request(6, field_bytes(1, job)))
+    c.close()
+    check(r is not None and r[0] == OK and 1 in r[2], "status of %s: %r" % (job, r and r[:2]))
+    return decode(r[2][1][0]) if r and 1 in r[2] else {}
+
+
+def scenario_jobs(addr, failed, cancelled):
+    JOB_ERROR_INVALID_MESH, JOB_ERROR_CANCELLED = 1, 4
+    js = job_status(addr, failed)
+    check(js.get(3) == [3], "failed job: state %r, expected FAILED (3)" % js.get(3))
+    check(7 in js and js[7][0], "failed job: error text %r" % js.get(7))
+    check(js.get(15) == [JOB_ERROR_INVALID_MESH],
+          "failed job: error_code %r, expected JOB_ERROR_INVALID_MESH" % js.get(15))
+    check(js.get(16) == [0], "failed job: retryable %r, expected false" % js.get(16))
+    js = job_status(addr, cancelled)
+    check(js.get(3) == [4], "cancelled job: state %r, expected CANCELLED (4)" % js.get(3))
+    check(7 not in js, "cancelled job: no error text (got %r)" % js.get(7))
+    check(js.get(15) == [JOB_ERROR_CANCELLED],
+          "cancelled job: error_code %r, expected JOB_ERROR_CANCELLED" % js.get(15))
+    check(js.get(16) == [1], "cancelled job: retryable %r, expected true" % js.get(16))
+
+
+def scenario_sniff(addr, ply):
+    data = open(ply, "rb").read()
+    data += b"\n"  # a digest of its own, so it is checked here, not found stored
+    c = greeted(addr)
+    r = c.call_body(put_mesh("x.obj", data))
+    check(r is not None and r[0] == OK and r[2].get(1) == [hashlib.sha256(data).digest()],
+          "a PLY named x.obj, format unset (AUTO): stored by its bytes: %r" % (r and r[:2],))
+    r = c.call_body(put_mesh("x.obj", data + b"\n", fmt=0))
+    check(r is not None and r[0] == OK, "the same, format AUTO sent: %r" % (r and r[:2],))
+    expect(c.call(put_mesh("x.ply", data + b"\n\n", fmt=3)), INVALID_MESH,
+           "a PLY sent with format OBJ: read as OBJ, as asked", "x.ply")
+    c.close()
+
+
 def main(argv):
     if len(argv) < 3:
         sys.exit(__doc__)
@@ -407,6 +527,12 @@ def main(argv):
         scenario_strings(addr, rest[0])
     elif scenario == "token_nul":
         scenario_token_nul(addr, rest[0])
+    elif scenario == "hello":
+        scenario_hello(addr, rest)
+    elif scenario == "jobs":
+        scenario_jobs(addr, rest[0], rest[1])
+    elif scenario == "sniff":
+        scenario_sniff(addr, rest[0])
     else:
         sys.exit(__doc__)
     if failures:

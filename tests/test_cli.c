@@ -270,6 +270,34 @@ static void test_submit_checked_first(void **state)
                                   "(mscd --max-shapes)"));
     assert_int_equal(fake_mscd_nrequests(f), 1);
     fake_mscd_free(f);
+
+    /* and its parameter ranges: a server that takes fewer extremities or
+     * samples than this build refuses nothing it need not see */
+    Msc__Range ext = MSC__RANGE__INIT, samples = MSC__RANGE__INIT;
+    ext.has_min = ext.has_max = samples.has_min = samples.has_max = 1;
+    ext.min = 3;
+    ext.max = 8;
+    samples.min = 3;
+    samples.max = 100;
+    h.has_max_shapes = 0;
+    h.extremities = &ext;
+    h.samples = &samples;
+    const struct {
+        const char *opt, *value, *said;
+    } narrower[] = {
+        {"--extremities", "9", "--extremities 9: must be 3..8"},
+        {"--samples", "101", "--samples 101: must be 6..100"},
+    };
+    for (size_t i = 0; i < sizeof narrower / sizeof narrower[0]; i++) {
+        f = fake_mscd_new();
+        fake_mscd_body(f, "hello", &h.base);
+        run_on(f, &r, (const char *[]){"submit", narrower[i].opt, narrower[i].value, a, b,
+                                       NULL});
+        assert_int_equal(r.rc, 2);
+        assert_non_null(strstr(r.err, narrower[i].said));
+        assert_int_equal(fake_mscd_nrequests(f), 1); /* the hello, nothing more */
+        fake_mscd_free(f);
+    }
 }
 
 /* Something else on the port (a web server, ssh) is named as not mscd,

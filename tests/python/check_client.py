@@ -152,9 +152,12 @@ def refusals(server, files, tmp):
         c.ping()
         ok("the connection is still usable after a refused mesh")
 
-        e = raises(msc.BadRequest, c.submit, files[:2], samples=1)
-        check(isinstance(e, msc.Error) and "samples" in str(e), "samples=1: %s" % e)
-        ok("samples=1: msc.BadRequest: %s" % e)
+        check(c.limits == {"extremities": (2, 10), "samples": (2, 2000), "keep": (1, 256)},
+              "the hello's limits: %r" % c.limits)
+        e = raises(msc.InvalidArgument, c.submit, files[:2], samples=1)
+        check(isinstance(e, msc.Error) and "samples=1: must be 6..2000" in str(e),
+              "samples=1: %s" % e)
+        ok("samples=1: msc.InvalidArgument from the hello's limits, before any upload: %s" % e)
         e = raises(msc.BadRequest, c.submit, files[:2], variant="paper", method="sync")
         ok("variant paper with method sync: msc.BadRequest: %s" % e)
         e = raises(msc.InvalidArgument, c.submit, files[:2], method="nope")
@@ -172,6 +175,8 @@ def refusals(server, files, tmp):
         job = c.submit(tets)
         e = raises(msc.JobFailed, c.wait, job)
         check(e.status.state == "failed" and "tet0.off" in str(e), "failed job: %s" % e)
+        check(e.status.error_code == "invalid_mesh" and e.status.retryable is False,
+              "failed job's code: %r, retryable %r" % (e.status.error_code, e.status.retryable))
         raises(msc.JobFailed, c.fetch, job)
         ok("a failing job: wait and fetch raise msc.JobFailed: %s" % e)
 
@@ -182,6 +187,9 @@ def refusals(server, files, tmp):
         check(c.cancel(queued).state == "cancelled", "cancel")
         e = raises(msc.JobFailed, c.wait, queued)
         check(e.status.state == "cancelled" and "cancelled" in str(e), "cancelled: %s" % e)
+        check(e.status.error is None and e.status.error_code == "cancelled" and
+              e.status.retryable is True, "cancelled: error %r, code %r, retryable %r"
+              % (e.status.error, e.status.error_code, e.status.retryable))
         c.wait(first)
         ok("fetch of a queued job: msc.NotReady; wait of a cancelled one: msc.JobFailed")
 

@@ -111,6 +111,9 @@ class Client:
             self.max_frame = h.max_frame
         self.max_vertices = h.max_vertices if h.HasField("max_vertices") else None
         self.max_shapes = h.max_shapes if h.HasField("max_shapes") else None
+        # (min, max) of each parameter as the daemon announced it
+        self.limits = {key: (getattr(h, key).min, getattr(h, key).max)
+                       for key in ("extremities", "samples", "keep") if h.HasField(key)}
 
     def close(self):
         self._conn.close()
@@ -209,6 +212,7 @@ class Client:
         paths = [os.fspath(p) for p in paths]
         params = _params({"extremities": extremities, "samples": samples, "keep": keep,
                           "method": method, "variant": variant, "geodesic": geodesic})
+        self._check_limits(params, len(paths))
         digests = [_sha256_file(p) for p in paths]
         lacking = self.missing(list(dict.fromkeys(digests)))
         self.uploaded = []
@@ -225,6 +229,20 @@ class Client:
         if not job_id_ok(job):
             self._bad("submit", "malformed job id")
         return job
+
+    def _check_limits(self, params, n):
+        """The parameters against the daemon's announced ranges, before
+        anything is uploaded (the daemon checks again)."""
+        if self.max_shapes is not None and n > self.max_shapes:
+            raise LimitExceeded("%d meshes: %s takes at most %d shapes per job"
+                                % (n, self.address, self.max_shapes))
+        for key, (lo, hi) in self.limits.items():
+            value = getattr(params, key)  # the .proto default when unset
+            if key == "samples":
+                lo = max(lo, params.extremities)
+            if not lo <= value <= hi:
+                raise InvalidArgument("%s=%d: must be %d..%d on %s"
+                                      % (key, value, lo, hi, self.address))
 
     def _job_status(self, what, job):
         body = (pb.StatusRequest if what == "status" else pb.CancelRequest)(job_id=_job_arg(job))
@@ -248,7 +266,8 @@ class Client:
         """Polls status until the job is final; returns its last Status when
         DONE. progress (e.g. print) gets the Status each time what it shows
         changes. Raises msc.JobFailed, with the daemon's reason, if the job
-        FAILED or was CANCELLED."""
+        FAILED or was CANCELLED; e.status.error_code and e.status.retryable
+        say why and whether submitting again can help."""
         last = None
         while True:
             st = self.status(job)

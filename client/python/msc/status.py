@@ -42,7 +42,10 @@ def params_dict(p):
 class Status:
     """job_id, name, state ('queued', 'running', 'done', 'failed',
     'cancelled'), stage ('profile', 'graph', 'path' or None), done, total,
-    error (why it failed, or None), shapes, profiles_hit, profiles_computed,
+    error (why it failed, or None), error_code ('invalid_mesh',
+    'invalid_params', 'limit', 'cancelled', 'internal', 'store', 'resources',
+    or None), retryable (whether submitting the same collection again can
+    succeed, or None), shapes, profiles_hit, profiles_computed,
     submitted_at / started_at / finished_at (Unix seconds or None), params
     (a dict or None)."""
 
@@ -57,6 +60,14 @@ class Status:
         self.done = js.done
         self.total = js.total
         self.error = sanitize(js.error) if js.HasField("error") else None
+        # a code newer than this client is shown by its number
+        self.error_code = None
+        if js.HasField("error_code"):
+            try:
+                self.error_code = enum_name(pb.JobError, js.error_code)
+            except ProtocolError:
+                self.error_code = str(js.error_code)
+        self.retryable = js.retryable if js.HasField("retryable") else None
         self.shapes = js.shapes
         self.profiles_hit = js.profiles_hit
         self.profiles_computed = js.profiles_computed
