@@ -82,8 +82,8 @@ int msc_client_put_mesh(msc_client *c, const char *name, Msc__MeshFormat format,
                         const uint8_t *data, size_t len,
                         Msc__PutMeshResponse **out, msc_client_err *err);
 
-/* Reads the file at path and uploads it, named by its base name, format from
- * its extension. digest (may be NULL): the SHA-256 of the bytes sent, 32
+/* Reads the file at path and uploads it, named by its base name, format
+ * MESH_FORMAT_AUTO (the server reads it from the bytes). digest (may be NULL): the SHA-256 of the bytes sent, 32
  * bytes out. Errors about the file itself (msc_client_err_is_file) are
  * prefixed with path, which replaces the base name the server's message
  * may start with. */

@@ -179,7 +179,8 @@ class Client:
 
     def put_mesh(self, path, digest=None):
         """Uploads one mesh file, named by its base name; the daemon reads
-        its format from the bytes, whatever the extension says. A refusal raises with e.path = path and the daemon's
+        its format from the bytes, whatever the extension says. A refusal
+        raises with e.path = path and the daemon's
         message (which names the file)."""
         path = os.fspath(path)
         with open(path, "rb") as f:
