@@ -613,8 +613,9 @@ static void test_obj_guards(void **state)
 static void test_unknown_and_empty(void **state)
 {
     (void)state;
+    /* told by the bytes, so the message offers no renaming */
     expect_text_fail("solid stl\nfacet normal 0 0 1\n", MSC_FORMAT_AUTO, "unknown mesh format",
-                     ".ply");
+                     "not a PLY, OFF or OBJ mesh");
     expect_read_fail("", 0, MSC_FORMAT_AUTO, NULL, MSC_EINPUT, "empty", NULL);
     expect_read_fail(NULL, 10, MSC_FORMAT_PLY, NULL, MSC_EINPUT, "empty", NULL);
     /* A PLY buffer read as OFF names what it found. */
