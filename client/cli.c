@@ -641,7 +641,7 @@ static int upload_lacking(msc_client *c, char **paths, size_t n,
             int rc = report(&err);
             return msc_client_err_is_file(&err) ? EXIT_INPUT : rc;
         }
-        fprintf(stderr, "msc-client: uploaded %s: %u vertices, %u faces\n", paths[i],
+        fprintf(stderr, "msc-client: uploaded %s: %u vertices, %u triangles\n", paths[i],
                 pr->vertices, pr->faces);
         msc__put_mesh_response__free_unpacked(pr, NULL);
         if (memcmp(sent, d, MSC_SHA256_LEN) != 0) {
@@ -1491,12 +1491,14 @@ static const command commands[] = {
      "                       exit 1 if it fails or is cancelled (see 'wait')\n"
      "\n"
      "Each upload is reported on stderr ('msc-client: uploaded FILE: V vertices,\n"
-     "F faces'). A mesh the server refuses is reported as\n"
+     "T triangles'). A mesh the server refuses is reported as\n"
      "'msc-client: FILE: reason' (exit 4).\n"},
     {"status", cmd_status, "status JOB",
      "Prints the job's state, progress, parameters, times (UTC), cache use\n"
-     "and error; lines that do not apply yet (started, finished, cache use)\n"
-     "are left out. Exits 0 whenever the server reported the job.\n"},
+     "and, for a failed or cancelled job, why: error (failed only),\n"
+     "error_code and retryable (whether submitting it again can succeed);\n"
+     "lines that do not apply yet (started, finished, cache use) are left\n"
+     "out. Exits 0 whenever the server reported the job.\n"},
     {"wait", cmd_wait, "wait JOB",
      "Polls the job until it ends, showing its progress on stderr (a bar on a\n"
      "terminal, a line per change otherwise). Exits 0 when it is done, 1 when\n"

@@ -418,7 +418,7 @@ static void handle_put_mesh(mscd_server *srv, const Msc__PutMeshRequest *req,
                        "the mesh: %s", name, err.msg);
         return;
     }
-    mscd_log(NULL, "%s: stored mesh %s (%.12s, %d vertices, %d faces, %zu "
+    mscd_log(NULL, "%s: stored mesh %s (%.12s, %d vertices, %d triangles, %zu "
              "bytes)", peer, name, hex, nv, nf, req->data.len);
     put_mesh_reply(resp, digest, nv, nf);
 }

@@ -71,7 +71,9 @@ static const char MIGRATE_2_3[] =
  * owners); it touches nothing that migration adds. */
 static const char MIGRATE_4_5[] =
     "ALTER TABLE jobs ADD COLUMN error_code INTEGER NOT NULL DEFAULT 0;"
-    "UPDATE jobs SET error_code=4 WHERE state=4;"; /* CANCELLED, CANCELLED */
+    /* state 4 is JOB_CANCELLED, code 4 JOB_ERROR_CANCELLED: a migration
+     * keeps the numbers of its schema, whatever the enums become */
+    "UPDATE jobs SET error_code=4 WHERE state=4;";
 
 static int db_fail(store *s, msc_err *err, const char *what)
 {
