@@ -118,8 +118,8 @@ static int exit_code(const msc_client_err *e)
     case MSC_CLIENT_EINPUT:
         return EXIT_INPUT;
     case MSC_CLIENT_ESERVER:
-        if (e->server_code == MSC__ERROR_CODE__UNAUTHENTICATED ||
-            e->server_code == MSC__ERROR_CODE__UNSUPPORTED_VERSION)
+        if (e->server_code == MSC__ERROR_CODE__ERROR_CODE_UNAUTHENTICATED ||
+            e->server_code == MSC__ERROR_CODE__ERROR_CODE_UNSUPPORTED_VERSION)
             return EXIT_CONNECT;
         return EXIT_FAILED;
     default:
@@ -222,17 +222,7 @@ static int parse_u32(const char *s, uint32_t *out)
  * the values the protocol has. */
 static int parse_enum(const ProtobufCEnumDescriptor *desc, const char *s, int *out)
 {
-    char upper[32];
-    size_t n = strlen(s);
-    if (n == 0 || n >= sizeof upper)
-        return -1;
-    for (size_t i = 0; i <= n; i++)
-        upper[i] = (char)((s[i] >= 'a' && s[i] <= 'z') ? s[i] - 'a' + 'A' : s[i]);
-    const ProtobufCEnumValue *v = protobuf_c_enum_descriptor_get_value_by_name(desc, upper);
-    if (!v)
-        return -1;
-    *out = v->value;
-    return 0;
+    return msc_client_enum_value(desc, s, out);
 }
 
 /* ---- connecting ---- */
@@ -304,7 +294,7 @@ static int open_client(const globals *g, msc_client **c, Msc__HelloResponse **he
         if (err.status != MSC_CLIENT_ESERVER)
             return report(&err);
         fprintf(stderr, "msc-client: %s%s\n", err.msg,
-                err.server_code == MSC__ERROR_CODE__UNAUTHENTICATED
+                err.server_code == MSC__ERROR_CODE__ERROR_CODE_UNAUTHENTICATED
                     ? " (check --token-file or MSC_TOKEN_FILE)" : "");
         /* Any refusal at hello (token, version, a full server) is one of
          * connecting: a pipeline retries those, not the job. */
@@ -327,7 +317,7 @@ static void describe(const Msc__JobStatus *st, char *out, size_t len)
 {
     char state[32], stage[32];
     msc_client_enum_name(&msc__job_state__descriptor, st->state, NULL, state, sizeof state);
-    if (st->state == MSC__JOB_STATE__RUNNING && st->has_stage &&
+    if (st->state == MSC__JOB_STATE__JOB_STATE_RUNNING && st->has_stage &&
         st->stage != MSC__STAGE__STAGE_NONE) {
         msc_client_enum_name(&msc__stage__descriptor, st->stage, "STAGE_", stage, sizeof stage);
         if (st->has_total && st->total > 0)
@@ -361,7 +351,7 @@ static void show_progress(void *ctx, const Msc__JobStatus *st)
     enum { WIDTH = 30 };
     char bar[WIDTH + 1];
     uint32_t shown = done < total ? done : total;
-    size_t filled = st->state == MSC__JOB_STATE__DONE ? WIDTH
+    size_t filled = st->state == MSC__JOB_STATE__JOB_STATE_DONE ? WIDTH
                     : total ? (size_t)((uint64_t)shown * WIDTH / total) : 0;
     for (size_t i = 0; i < WIDTH; i++)
         bar[i] = i < filled ? '#' : '.';
@@ -507,40 +497,99 @@ static int submit_option(void *ctx, int opt, const char *arg)
     }
 }
 
-/* Every submit parameter, before anything is read or sent, named as on the
- * command line, against the library's limits (unset members of o->params
- * hold the defaults of msc.proto, which the server applies too). paths: the
- * n MESH files, whose base names become the shapes' names. Returns -1 to go
- * on, else the exit code of a usage error. */
+/* The ranges a submit's parameters must keep: this build's (core/profile.h,
+ * core/pipeline.h) until a server announces its own in its hello. */
+typedef struct submit_limits {
+    uint32_t ext_min, ext_max, samples_min, samples_max, keep_min, keep_max;
+    uint32_t exhaustive_max;      /* shapes of an exhaustive job */
+    unsigned long long entries_max; /* pairs * N-hat */
+    uint32_t shapes_max;          /* 0: no limit known */
+} submit_limits;
+
+static submit_limits builtin_limits(void)
+{
+    return (submit_limits){.ext_min = MSC_MIN_EXT, .ext_max = MSC_MAX_EXT,
+                           .samples_min = MSC_MIN_EXT, .samples_max = MSC_MAX_SAMPLES,
+                           .keep_min = MSC_MIN_KEEP, .keep_max = MSC_MAX_KEEP,
+                           .exhaustive_max = MSC_MAX_EXHAUSTIVE_SHAPES,
+                           .entries_max = (unsigned long long)MSC_MAX_RESULT_ENTRIES};
+}
+
+static void take_range(const Msc__Range *r, uint32_t *min, uint32_t *max)
+{
+    if (r && r->has_min)
+        *min = r->min;
+    if (r && r->has_max)
+        *max = r->max;
+}
+
+/* The server's limits, as its hello announced them; what it left unset
+ * stays as this build has it. */
+static submit_limits server_limits(const Msc__HelloResponse *h)
+{
+    submit_limits l = builtin_limits();
+    take_range(h->extremities, &l.ext_min, &l.ext_max);
+    take_range(h->samples, &l.samples_min, &l.samples_max);
+    take_range(h->keep, &l.keep_min, &l.keep_max);
+    if (h->has_max_exhaustive_shapes)
+        l.exhaustive_max = h->max_exhaustive_shapes;
+    if (h->has_max_result_entries)
+        l.entries_max = h->max_result_entries;
+    if (h->has_max_shapes)
+        l.shapes_max = h->max_shapes;
+    return l;
+}
+
+/* The parameters of a submit of n MESH files against l, named as on the
+ * command line (unset members of p hold the defaults of msc.proto, which
+ * the server applies too); why is "" when they pass. */
+static void check_params(const submit_limits *l, const Msc__Params *p, size_t n,
+                         char *why, size_t len)
+{
+    size_t pairs = n * (n - 1) / 2;
+    uint32_t samples_min = p->extremities > l->samples_min ? p->extremities : l->samples_min;
+    why[0] = '\0';
+    if (l->shapes_max && n > l->shapes_max)
+        snprintf(why, len, "%zu MESH files: this server takes at most %u shapes per job "
+                 "(mscd --max-shapes)", n, l->shapes_max);
+    else if (p->extremities < l->ext_min || p->extremities > l->ext_max)
+        snprintf(why, len, "--extremities %u: must be %u..%u", p->extremities,
+                 l->ext_min, l->ext_max);
+    else if (p->samples < samples_min || p->samples > l->samples_max)
+        snprintf(why, len, "--samples %u: must be %u..%u (at least the %u "
+                 "extremities)", p->samples, samples_min, l->samples_max, p->extremities);
+    else if (p->keep < l->keep_min || p->keep > l->keep_max)
+        snprintf(why, len, "--keep %u: must be %u..%u", p->keep, l->keep_min,
+                 l->keep_max);
+    else if (p->has_method && p->method == MSC__METHOD__METHOD_SYNC &&
+             p->variant == MSC__VARIANT__VARIANT_PAPER)
+        snprintf(why, len, "--method sync does not go with --variant paper (the "
+                 "paper's methods are dp, sequential and exhaustive)");
+    else if (p->has_method && p->method == MSC__METHOD__METHOD_EXHAUSTIVE &&
+             n > l->exhaustive_max)
+        snprintf(why, len, "--method exhaustive takes at most %u MESH files, not "
+                 "%zu; use dp for larger collections", l->exhaustive_max, n);
+    else if ((unsigned long long)pairs * p->samples > l->entries_max)
+        snprintf(why, len, "%zu MESH files with --samples %u: the %zu pairwise maps "
+                 "would exceed %llu entries; use fewer samples or split the collection",
+                 n, p->samples, pairs, l->entries_max);
+}
+
+/* Every submit parameter, before anything is read or sent, against this
+ * build's limits (the server's are checked once its hello is in, still
+ * before any upload). paths: the n MESH files, whose base names become
+ * the shapes' names. Returns -1 to go on, else the exit code of a usage
+ * error. */
 static int check_submit(const submit_opts *o, char **paths, size_t n)
 {
     const Msc__Params *p = &o->params;
     char why[600] = "";
-    size_t pairs = n * (n - 1) / 2;
+    submit_limits builtin = builtin_limits();
     if (n < 2)
         snprintf(why, sizeof why, "expects at least 2 MESH files (a collection), not %zu", n);
-    else if (p->extremities < MSC_MIN_EXT || p->extremities > MSC_MAX_EXT)
-        snprintf(why, sizeof why, "--extremities %u: must be %d..%d", p->extremities,
-                 MSC_MIN_EXT, MSC_MAX_EXT);
-    else if (p->samples < p->extremities || p->samples > MSC_MAX_SAMPLES)
-        snprintf(why, sizeof why, "--samples %u: must be %u..%d (at least the %u "
-                 "extremities)", p->samples, p->extremities, MSC_MAX_SAMPLES, p->extremities);
-    else if (p->keep < MSC_MIN_KEEP || p->keep > MSC_MAX_KEEP)
-        snprintf(why, sizeof why, "--keep %u: must be %d..%d", p->keep, MSC_MIN_KEEP,
-                 MSC_MAX_KEEP);
-    else if (p->has_method && p->method == MSC__METHOD__SYNC &&
-             p->variant == MSC__VARIANT__PAPER)
-        snprintf(why, sizeof why, "--method sync does not go with --variant paper (the "
-                 "paper's methods are dp, sequential and exhaustive)");
-    else if (p->has_method && p->method == MSC__METHOD__EXHAUSTIVE &&
-             n > MSC_MAX_EXHAUSTIVE_SHAPES)
-        snprintf(why, sizeof why, "--method exhaustive takes at most %d MESH files, not "
-                 "%zu; use dp for larger collections", MSC_MAX_EXHAUSTIVE_SHAPES, n);
-    else if ((long long)pairs * p->samples > MSC_MAX_RESULT_ENTRIES)
-        snprintf(why, sizeof why, "%zu MESH files with --samples %u: the %zu pairwise maps "
-                 "would exceed %lld entries; use fewer samples or split the collection",
-                 n, p->samples, pairs, MSC_MAX_RESULT_ENTRIES);
-    else if (o->name && !msc_name_ok(o->name))
+    else
+        check_params(&builtin, p, n, why, sizeof why);
+    if (!why[0] && o->name && !msc_name_ok(o->name))
         snprintf(why, sizeof why, "--name: must be 1..%d bytes of UTF-8 text without "
                  "control characters", MSC_NAME_MAX_BYTES);
     for (size_t i = 0; !why[0] && i < n; i++) {
@@ -553,16 +602,15 @@ static int check_submit(const submit_opts *o, char **paths, size_t n)
     return why[0] ? usage_error("submit", "%s", why) : -1;
 }
 
-/* The collection against the server's own limit (from its hello), before
- * anything is uploaded. */
-static int check_server_limits(const Msc__HelloResponse *h, size_t n)
+/* The collection and parameters against the server's own limits (from
+ * its hello), before anything is uploaded. */
+static int check_server_limits(const Msc__HelloResponse *h, const Msc__Params *p,
+                               size_t n)
 {
-    if (!h->has_max_shapes || n <= h->max_shapes)
-        return -1;
-    char why[200];
-    snprintf(why, sizeof why, "%zu MESH files: this server takes at most %u shapes per job "
-             "(mscd --max-shapes)", n, h->max_shapes);
-    return usage_error("submit", "%s", why);
+    submit_limits l = server_limits(h);
+    char why[600];
+    check_params(&l, p, n, why, sizeof why);
+    return why[0] ? usage_error("submit", "%s", why) : -1;
 }
 
 /* Hashes every file before any network use, so an unreadable file fails
@@ -601,7 +649,7 @@ static int upload_lacking(msc_client *c, char **paths, size_t n,
             int rc = report(&err);
             return msc_client_err_is_file(&err) ? EXIT_INPUT : rc;
         }
-        fprintf(stderr, "msc-client: uploaded %s: %u vertices, %u faces\n", paths[i],
+        fprintf(stderr, "msc-client: uploaded %s: %u vertices, %u triangles\n", paths[i],
                 pr->vertices, pr->faces);
         msc__put_mesh_response__free_unpacked(pr, NULL);
         if (memcmp(sent, d, MSC_SHA256_LEN) != 0) {
@@ -649,7 +697,7 @@ static int cmd_submit(const globals *g, int argc, char **argv)
     }
     if ((rc = hash_files(paths, n, digests)) || (rc = open_client(g, &c, &hello)))
         goto out;
-    if ((rc = check_server_limits(hello, n)) >= 0)
+    if ((rc = check_server_limits(hello, &o.params, n)) >= 0)
         goto out;
     if (msc_client_missing(c, digests, n, lacking, &err)) {
         rc = report(&err);
@@ -736,6 +784,12 @@ static void print_status(const Msc__JobStatus *st)
         msc_client_sanitize(st->error, why, sizeof why);
         printf("error      %s\n", why);
     }
+    char code[40];
+    if (st->has_error_code &&
+        msc_client_enum_name(&msc__job_error__descriptor, st->error_code, NULL, code,
+                             sizeof code))
+        printf("error_code %s\nretryable  %s\n", code,
+               st->has_retryable && st->retryable ? "yes" : "no");
 }
 
 /* status, wait and cancel: one JOB, a connection, then act. */
@@ -1423,7 +1477,7 @@ static int cmd_stats(const globals *g, int argc, char **argv)
 static const command commands[] = {
     {"submit", cmd_submit, "submit [options] MESH...",
      "Hashes each MESH file (SHA-256), asks the server which it lacks, uploads\n"
-     "only those (format from the extension: .ply, .off, .obj), submits the\n"
+     "only those (PLY, OFF or OBJ, told apart by their bytes), submits the\n"
      "collection in the order given, named by the files' base names, and\n"
      "prints the job id alone on stdout.\n"
      "\n"
@@ -1447,12 +1501,14 @@ static const command commands[] = {
      "                       exit 1 if it fails or is cancelled (see 'wait')\n"
      "\n"
      "Each upload is reported on stderr ('msc-client: uploaded FILE: V vertices,\n"
-     "F faces'). A mesh the server refuses is reported as\n"
+     "T triangles'). A mesh the server refuses is reported as\n"
      "'msc-client: FILE: reason' (exit 4).\n"},
     {"status", cmd_status, "status JOB",
      "Prints the job's state, progress, parameters, times (UTC), cache use\n"
-     "and error; lines that do not apply yet (started, finished, cache use)\n"
-     "are left out. Exits 0 whenever the server reported the job.\n"},
+     "and, for a failed or cancelled job, why: error (failed only),\n"
+     "error_code and retryable (whether submitting it again can succeed);\n"
+     "lines that do not apply yet (started, finished, cache use) are left\n"
+     "out. Exits 0 whenever the server reported the job.\n"},
     {"wait", cmd_wait, "wait JOB",
      "Polls the job until it ends, showing its progress on stderr (a bar on a\n"
      "terminal, a line per change otherwise). Exits 0 when it is done, 1 when\n"

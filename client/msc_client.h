@@ -81,8 +81,8 @@ int msc_client_put_mesh(msc_client *c, const char *name, Msc__MeshFormat format,
                         const uint8_t *data, size_t len,
                         Msc__PutMeshResponse **out, msc_client_err *err);
 
-/* Reads the file at path and uploads it, named by its base name, format from
- * its extension. digest (may be NULL): the SHA-256 of the bytes sent, 32
+/* Reads the file at path and uploads it, named by its base name, format
+ * MESH_FORMAT_AUTO (the server reads it from the bytes). digest (may be NULL): the SHA-256 of the bytes sent, 32
  * bytes out. Errors about the file itself (msc_client_err_is_file) are
  * prefixed with path, which replaces the base name the server's message
  * may start with. */
@@ -99,9 +99,6 @@ int msc_client_err_is_connection(const msc_client_err *err);
  * is unreadable or over the frame limit (MSC_CLIENT_EINPUT), or the server
  * refused it (INVALID_MESH, LIMIT_EXCEEDED). */
 int msc_client_err_is_file(const msc_client_err *err);
-
-/* PLY, OFF or OBJ from the extension (any case), else FORMAT_AUTO. */
-Msc__MeshFormat msc_client_format_from_name(const char *path);
 
 /* A job over n stored meshes in collection order. digests: n * 32 bytes.
  * names: n display names or NULL. params, job_name: may be NULL (defaults,
@@ -222,11 +219,17 @@ void msc_client_err_prefix(msc_client_err *err, const char *fmt, ...)
  * cannot drive a terminal. */
 void msc_client_sanitize(const char *s, char *out, size_t outlen);
 
-/* Lowercase name of an enum value with strip (may be NULL) removed from its
- * front: ("dp", "fmm", "profile" for STAGE_PROFILE with strip "STAGE_").
- * Returns buf, or NULL when value is not one of desc's. */
+/* Lowercase name of an enum value without its enum's prefix (msc.proto
+ * prefixes every value with its enum's name: METHOD_DP is "dp",
+ * STAGE_PROFILE "profile"). strip is ignored (kept for callers that named
+ * the prefix). Returns buf, or NULL when value is not one of desc's. */
 const char *msc_client_enum_name(const ProtobufCEnumDescriptor *desc, int value,
                                  const char *strip, char *buf, size_t buflen);
+
+/* The value named `name` without its prefix, any case ("sync" for
+ * METHOD_SYNC); -1 when desc has none. */
+int msc_client_enum_value(const ProtobufCEnumDescriptor *desc, const char *name,
+                          int *out);
 
 /* The HTML viewer of `msc-client view` (view_html.c): one self-contained
  * page with every shape of a job in the colours of msc_ply_colours (shape

@@ -18,10 +18,18 @@ def job_id_ok(s):
         all(ch in JOB_ID_CHARS for ch in s)
 
 
-def enum_name(enum, value, strip=""):
-    """"sync" for Method SYNC; ProtocolError for a value not in the schema."""
+def enum_prefix(enum):
+    """"METHOD_" for Method, "JOB_STATE_" for JobState: msc.proto prefixes
+    every value with its enum's name in upper snake case."""
+    name = enum.DESCRIPTOR.name
+    return "".join("_" + ch if ch.isupper() and i else ch
+                   for i, ch in enumerate(name)).upper() + "_"
+
+
+def enum_name(enum, value):
+    """"sync" for Method METHOD_SYNC; ProtocolError for a value not in the schema."""
     try:
-        return enum.Name(value).lower()[len(strip):]
+        return enum.Name(value)[len(enum_prefix(enum)):].lower()
     except ValueError:
         raise ProtocolError("unknown %s value %d" % (enum.DESCRIPTOR.name, value)) from None
 
@@ -36,7 +44,10 @@ def params_dict(p):
 class Status:
     """job_id, name, state ('queued', 'running', 'done', 'failed',
     'cancelled'), stage ('profile', 'graph', 'path' or None), done, total,
-    error (why it failed, or None), shapes, profiles_hit, profiles_computed,
+    error (why it failed, or None), error_code ('invalid_mesh',
+    'invalid_params', 'limit', 'cancelled', 'internal', 'store', 'resources',
+    or None), retryable (whether submitting the same collection again can
+    succeed, or None), shapes, profiles_hit, profiles_computed,
     submitted_at / started_at / finished_at (Unix seconds or None), params
     (a dict or None)."""
 
@@ -46,11 +57,19 @@ class Status:
         self.job_id = js.job_id
         self.name = sanitize(js.name) if js.HasField("name") else None
         self.state = enum_name(pb.JobState, js.state)
-        stage = enum_name(pb.Stage, js.stage, "stage_") if js.HasField("stage") else "none"
+        stage = enum_name(pb.Stage, js.stage) if js.HasField("stage") else "none"
         self.stage = None if stage == "none" else stage
         self.done = js.done
         self.total = js.total
         self.error = sanitize(js.error) if js.HasField("error") else None
+        # a code newer than this client is shown by its number
+        self.error_code = None
+        if js.HasField("error_code"):
+            try:
+                self.error_code = enum_name(pb.JobError, js.error_code)
+            except ProtocolError:
+                self.error_code = str(js.error_code)
+        self.retryable = js.retryable if js.HasField("retryable") else None
         self.shapes = js.shapes
         self.profiles_hit = js.profiles_hit
         self.profiles_computed = js.profiles_computed
