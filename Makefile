@@ -9,11 +9,11 @@
 #   tests/test_*.c       -> build/tests/test_*    (run by make test, with tests/test_*.sh)
 #   tests/bench_*.c      -> build/bench/bench_*   (run by make bench, with tests/bench_*.sh)
 
-DEPS_PKGS := openmesh libprotobuf-c sqlite3 jansson nettle cmocka arpack blas
+DEPS_PKGS := openmesh libprotobuf-c sqlite3 libpq jansson nettle cmocka arpack blas
 # The Python client needs protoc to build, and Debian's python3 with protobuf
 # and numpy to import (find_spec: checked without importing them).
 PY_DEPS_OK = command -v protoc >/dev/null && /usr/bin/python3 -c 'import importlib.util as u, sys; sys.exit(not (u.find_spec("google.protobuf") and u.find_spec("numpy")))' 2>/dev/null
-DEPS_OK := $(shell pkg-config --exists $(DEPS_PKGS) 2>/dev/null && test -f /usr/include/suitesparse/cholmod.h && command -v protoc-c >/dev/null && command -v chromium >/dev/null && command -v g++ >/dev/null && $(PY_DEPS_OK) && echo yes)
+DEPS_OK := $(shell pkg-config --exists $(DEPS_PKGS) 2>/dev/null && test -f /usr/include/suitesparse/cholmod.h && test -x /usr/lib/postgresql/15/bin/initdb && command -v protoc-c >/dev/null && command -v chromium >/dev/null && command -v g++ >/dev/null && $(PY_DEPS_OK) && echo yes)
 ifneq ($(DEPS_OK),yes)
   $(info msc: installing build dependencies (deploy/install-deps.sh))
   DEPS_RC := $(shell bash deploy/install-deps.sh >&2; echo $$?)
@@ -26,10 +26,10 @@ CC := gcc
 CXX := g++
 OPT ?= -O2
 B := build
-CPPFLAGS := -Icore -Iproto -I$(B)/gen -Iclient -Iserver -Itests/support -D_GNU_SOURCE
+CPPFLAGS := -Icore -Iproto -I$(B)/gen -Iclient -Iserver -Itests/support -D_GNU_SOURCE $(shell pkg-config --cflags libpq)
 CFLAGS := -std=c11 $(OPT) -g -Wall -Wextra -pthread -MMD -MP
 CXXFLAGS := -std=c++17 $(OPT) -g -Wall -Wextra -pthread -MMD -MP $(shell pkg-config --cflags openmesh)
-LDLIBS := $(shell pkg-config --libs libprotobuf-c sqlite3 jansson nettle arpack blas) -lcholmod -lOpenMeshCore -lstdc++ -lm -pthread
+LDLIBS := $(shell pkg-config --libs libprotobuf-c sqlite3 libpq jansson nettle arpack blas) -lcholmod -lOpenMeshCore -lstdc++ -lm -pthread
 TEST_LDLIBS := $(shell pkg-config --libs cmocka)
 
 obj = $(patsubst %.c,$(B)/obj/%.o,$(patsubst %.cpp,$(B)/obj/%.o,$(1)))

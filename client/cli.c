@@ -1408,6 +1408,16 @@ static int cmd_stats(const globals *g, int argc, char **argv)
                (unsigned long long)(s->bytes_meshes + s->bytes_profiles +
                                     s->bytes_results + s->bytes_vertex_maps +
                                     s->bytes_spectra));
+    /* a cluster's workers: one line each, what it ran */
+    for (size_t i = 0; i < s->n_worker_stats; i++) {
+        const Msc__WorkerStats *w = s->worker_stats[i];
+        char name[128];
+        msc_client_sanitize(w->name, name, sizeof name);
+        printf("worker             %s profile_tasks=%u profile_hits=%u "
+               "match_tasks=%u busy_s=%.1f\n", name, w->profile_tasks,
+               w->profile_hits, w->match_tasks,
+               isfinite(w->busy_s) ? w->busy_s : 0.0);
+    }
     msc__stats_response__free_unpacked(s, NULL);
     return EXIT_OK;
 }

@@ -11,6 +11,7 @@
 #include <string.h>
 #include <sys/file.h>
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
 
 static const char *const AREAS[] = {"blobs", "profiles", "results",
@@ -103,36 +104,56 @@ int blobs_lock(const char *data_dir, int *lock_fd, msc_err *err)
     return lock_dir(data_dir, lock_fd, err);
 }
 
-int blobs_init(const char *data_dir, int *lock_fd, msc_err *err)
+/* Creates the areas and empties DATA/tmp of temporaries older than
+ * min_age seconds (0: all). */
+static int init_areas(const char *data_dir, double min_age, msc_err *err)
 {
     char path[PATH_MAX];
-    *lock_fd = -1;
-    int rc = mkdir_p(data_dir, err);
-    if (!rc)
-        rc = lock_dir(data_dir, lock_fd, err);
+    int rc = MSC_OK;
     for (size_t i = 0; !rc && i < sizeof AREAS / sizeof *AREAS; i++) {
         snprintf(path, sizeof path, "%s/%s", data_dir, AREAS[i]);
         rc = mkdir_p(path, err);
     }
-    DIR *d = NULL;
-    if (!rc) {
-        snprintf(path, sizeof path, "%s/tmp", data_dir);
-        if (!(d = opendir(path)))
-            rc = msc_fail(err, MSC_EINPUT, "cannot read %s: %s", path,
-                          strerror(errno));
-    }
+    if (rc)
+        return rc;
+    snprintf(path, sizeof path, "%s/tmp", data_dir);
+    DIR *d = opendir(path);
+    if (!d)
+        return msc_fail(err, MSC_EINPUT, "cannot read %s: %s", path,
+                        strerror(errno));
+    time_t now = time(NULL);
+    struct dirent *e;
+    struct stat st;
+    while ((e = readdir(d)))
+        if (e->d_name[0] != '.' &&
+            (min_age <= 0 ||
+             (!fstatat(dirfd(d), e->d_name, &st, AT_SYMLINK_NOFOLLOW) &&
+              difftime(now, st.st_mtime) > min_age)))
+            unlinkat(dirfd(d), e->d_name, 0);
+    closedir(d);
+    return MSC_OK;
+}
+
+int blobs_init(const char *data_dir, int *lock_fd, msc_err *err)
+{
+    *lock_fd = -1;
+    int rc = mkdir_p(data_dir, err);
+    if (!rc)
+        rc = lock_dir(data_dir, lock_fd, err);
+    if (!rc)
+        rc = init_areas(data_dir, 0, err);
     if (rc) {
         if (*lock_fd >= 0)
             close(*lock_fd);
         *lock_fd = -1;
-        return rc;
     }
-    struct dirent *e;
-    while ((e = readdir(d)))
-        if (e->d_name[0] != '.')
-            unlinkat(dirfd(d), e->d_name, 0);
-    closedir(d);
-    return MSC_OK;
+    return rc;
+}
+
+int blobs_init_shared(const char *data_dir, msc_err *err)
+{
+    int rc = mkdir_p(data_dir, err);
+    return rc ? rc : init_areas(data_dir, 86400, err);
 }
 
 static int name_ok(const char *name)

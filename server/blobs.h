@@ -35,6 +35,11 @@ int mscd_unhex(const char *hex, unsigned char digest[MSCD_SHA256_LEN]);
  * files. *lock_fd stays open for the daemon's lifetime. */
 int blobs_init(const char *data_dir, int *lock_fd, msc_err *err);
 
+/* blobs_init for a data directory several daemons share (a cluster on one
+ * database): no lock, and only temporaries over a day old are removed
+ * (younger ones may be another daemon's writes in progress). */
+int blobs_init_shared(const char *data_dir, msc_err *err);
+
 /* Only takes DATA/lock (which must be in an existing directory), for tools
  * that work on a stopped daemon's directory (mscd --check): fails, naming
  * the directory, while a daemon holds it. */

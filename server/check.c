@@ -430,18 +430,20 @@ static int run(checker *c)
     return 0;
 }
 
-int check_main(const char *data_dir, int repair)
+int check_main(const char *data_dir, const char *database, int repair)
 {
     char db[PATH_MAX];
     int lock_fd = -1;
     msc_err err;
-    if (snprintf(db, sizeof db, "%s/mscd.db", data_dir) >= (int)sizeof db ||
-        !blobs_exists(db)) {
+    if (database[0]) {
+        snprintf(db, sizeof db, "%s", database);
+    } else if (snprintf(db, sizeof db, "%s/mscd.db", data_dir) >=
+               (int)sizeof db || !blobs_exists(db)) {
         fprintf(stderr, "mscd --check: %s is not an mscd data directory (no "
                 "mscd.db)\n", data_dir);
         return 2;
     }
-    if (blobs_lock(data_dir, &lock_fd, &err)) {
+    if (!database[0] && blobs_lock(data_dir, &lock_fd, &err)) {
         fprintf(stderr, "mscd --check: %s (--check works on a stopped "
                 "daemon's directory)\n", err.msg);
         return 2;
@@ -449,7 +451,8 @@ int check_main(const char *data_dir, int repair)
     checker c = {.dir = data_dir, .repair = repair};
     if (store_open(db, &c.st, &err)) {
         fprintf(stderr, "mscd --check: %s\n", err.msg);
-        close(lock_fd);
+        if (lock_fd >= 0)
+            close(lock_fd);
         return 2;
     }
     run(&c);
@@ -461,6 +464,7 @@ int check_main(const char *data_dir, int repair)
     free(c.jobs);
     free(c.rows);
     store_close(c.st);
-    close(lock_fd);
+    if (lock_fd >= 0)
+        close(lock_fd);
     return c.problems ? 1 : 0;
 }

@@ -4,9 +4,11 @@
 #define MSCD_CHECK_H
 
 /* Checks data_dir (which must exist and hold mscd.db; refused while a
- * daemon holds its lock), printing one line per problem on stdout and a
+ * daemon holds its lock) or, when database is not "", data_dir against that
+ * shared PostgreSQL database (stop the cluster's daemons first: nothing
+ * locks a shared directory), printing one line per problem on stdout and a
  * summary. Returns the exit status: 0 nothing wrong, 1 problems found
  * (repaired or not), 2 the check could not run. */
-int check_main(const char *data_dir, int repair);
+int check_main(const char *data_dir, const char *database, int repair);
 
 #endif

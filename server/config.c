@@ -25,6 +25,7 @@ void mscd_config_default(mscd_config *c)
     c->frame_timeout_s = MSCD_DEFAULT_FRAME_TIMEOUT_S;
     c->frame_min_rate = MSCD_DEFAULT_FRAME_MIN_RATE;
     c->frame_memory = MSCD_DEFAULT_FRAME_MEMORY;
+    c->lease_s = MSCD_DEFAULT_LEASE_S;
 }
 
 static int set_int(long long *out, const char *key, const char *value,
@@ -63,6 +64,16 @@ int mscd_config_set(mscd_config *c, const char *key, const char *value,
         return set_path(c->token_file, sizeof c->token_file, key, value, err);
     if (!strcmp(key, "ready-file"))
         return set_path(c->ready_file, sizeof c->ready_file, key, value, err);
+    if (!strcmp(key, "database"))
+        return set_path(c->database, sizeof c->database, key, value, err);
+    if (!strcmp(key, "worker-name"))
+        return set_path(c->worker_name, sizeof c->worker_name, key, value,
+                        err);
+    if (!strcmp(key, "lease")) {
+        if (!(rc = set_int(&v, key, value, 1, 3600, err)))
+            c->lease_s = (int)v;
+        return rc;
+    }
     if (!strcmp(key, "workers")) {
         if (!(rc = set_int(&v, key, value, 1, 256, err)))
             c->workers = (int)v;

@@ -20,6 +20,9 @@
 #define MSCD_DEFAULT_FRAME_TIMEOUT_S 10
 #define MSCD_DEFAULT_FRAME_MIN_RATE (256u * 1024u)     /* bytes/s */
 #define MSCD_DEFAULT_FRAME_MEMORY (1024ull << 20)      /* bytes */
+/* A cluster worker's hold on a task: renewed every third of it, so a
+ * worker killed mid-task holds it up at most this long. */
+#define MSCD_DEFAULT_LEASE_S 30
 
 typedef struct mscd_config {
     char listen[256];          /* HOST:PORT */
@@ -39,6 +42,11 @@ typedef struct mscd_config {
     int keep_days;             /* 0: finished jobs are kept until deleted */
     long long max_store_bytes; /* 0: no limit */
     int gc_grace_s;
+    /* "" : SQLite in data_dir; else a libpq connection string or URI, the
+     * database several daemons share (data_dir then shared too). */
+    char database[1024];
+    int lease_s;               /* cluster: task lease */
+    char worker_name[96];      /* cluster: "" : HOST:PID */
 } mscd_config;
 
 void mscd_config_default(mscd_config *c);

@@ -613,6 +613,39 @@ static int count_connections(mscd_server *srv)
     return n;
 }
 
+/* A cluster's per-worker counts; left out (and logged) if unreadable:
+ * the rest of the answer is still worth having. Freed with the response
+ * (protobuf-c's free_unpacked frees what malloc gave). */
+static void add_worker_stats(mscd_server *srv, Msc__StatsResponse *s)
+{
+    store_worker_stat *ws = NULL;
+    int n = 0;
+    msc_err err;
+    if (store_worker_stats(srv->st, &ws, &n, &err)) {
+        mscd_log(NULL, "stats: %s", err.msg);
+        return;
+    }
+    s->worker_stats = calloc((size_t)(n ? n : 1), sizeof *s->worker_stats);
+    for (int i = 0; s->worker_stats && i < n; i++) {
+        Msc__WorkerStats *w = malloc(sizeof *w);
+        if (w)
+            msc__worker_stats__init(w);
+        if (!w || !(w->name = strdup(ws[i].worker))) {
+            free(w);
+            break;
+        }
+        w->has_profile_tasks = w->has_profile_hits = w->has_match_tasks = 1;
+        w->has_busy_s = w->has_last_at = 1;
+        w->profile_tasks = (uint32_t)ws[i].profile_tasks;
+        w->profile_hits = (uint32_t)ws[i].profile_hits;
+        w->match_tasks = (uint32_t)ws[i].match_tasks;
+        w->busy_s = ws[i].busy_s;
+        w->last_at = ws[i].last_at;
+        s->worker_stats[s->n_worker_stats++] = w;
+    }
+    free(ws);
+}
+
 static void handle_stats(mscd_server *srv, Msc__Response *resp)
 {
     store_counts c;
@@ -656,6 +689,8 @@ static void handle_stats(mscd_server *srv, Msc__Response *resp)
     s->bytes_results = (uint64_t)u.bytes[GC_RESULTS];
     s->bytes_vertex_maps = (uint64_t)u.bytes[GC_VERTEX_MAPS];
     s->bytes_spectra = (uint64_t)u.bytes[GC_SPECTRA];
+    if (store_is_shared(srv->st))
+        add_worker_stats(srv, s);
     resp->body_case = MSC__RESPONSE__BODY_STATS;
     resp->stats = s;
 }

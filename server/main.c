@@ -15,6 +15,7 @@
 #include "blobs.h"
 #include "check.h"
 #include "conn.h"
+#include "db.h"
 #include "listener.h"
 #include "log.h"
 #include "mscd.h"
@@ -35,6 +36,16 @@ static const char USAGE[] =
     "                         address needs --token-file.\n"
     "  --data-dir DIR         database, meshes, profile cache, results (required;\n"
     "                         created if missing; one daemon per DIR)\n"
+    "  --database CONNINFO    keep jobs in PostgreSQL (a libpq connection string\n"
+    "                         or postgresql:// URI) instead of DIR/mscd.db:\n"
+    "                         several mscd on one database and one shared DIR\n"
+    "                         run the jobs' tasks together (README, \"Running\n"
+    "                         a cluster\")\n"
+    "  --lease S              cluster: a task's lease, renewed every S/3 s; a\n"
+    "                         killed worker's task is taken over after it\n"
+    "                         (default 30)\n"
+    "  --worker-name NAME     cluster: this daemon's name in stats (default\n"
+    "                         HOST:PID)\n"
     "  --workers N            threads per job stage, 1..256 (default: cores)\n"
     "  --token-file F         clients must send this file's contents (trailing\n"
     "                         whitespace dropped) in their hello\n"
@@ -70,7 +81,7 @@ static const char USAGE[] =
     "  --help                 this text\n"
     "  --version              print 'mscd VERSION' and exit\n"
     "\n"
-    "  mscd --check --data-dir DIR [--repair]\n"
+    "  mscd --check --data-dir DIR [--database CONNINFO] [--repair]\n"
     "                         verify a stopped daemon's DIR: every mesh,\n"
     "                         profile, result and vertex map against its\n"
     "                         digest and the database; one line per problem;\n"
@@ -215,15 +226,28 @@ static void job_ended(void *ctx)
     gc_wake(srv->gc);
 }
 
-/* Opens everything under the data directory and starts the scheduler. */
+/* The database: --database, or the SQLite file in the data directory. */
+static void database_of(const mscd_config *cfg, char *out, size_t n)
+{
+    if (cfg->database[0])
+        snprintf(out, n, "%s", cfg->database);
+    else
+        snprintf(out, n, "%s/mscd.db", cfg->data_dir);
+}
+
+/* Opens everything under the data directory and starts the scheduler. A
+ * data directory is one daemon's (locked), unless the database is shared:
+ * then the cluster's daemons share the directory too. */
 static int open_server(mscd_server *srv, msc_err *err)
 {
     const mscd_config *cfg = &srv->cfg;
-    char db[PATH_MAX + 16];
+    char db[sizeof cfg->database + PATH_MAX];
     int lock_fd; /* held until exit */
-    int rc = blobs_init(cfg->data_dir, &lock_fd, err);
-    snprintf(db, sizeof db, "%s/mscd.db", cfg->data_dir);
-    if (!rc && (rc = store_open(db, &srv->st, err)))
+    database_of(cfg, db, sizeof db);
+    int shared = db_is_pg_target(db);
+    int rc = shared ? blobs_init_shared(cfg->data_dir, err)
+                    : blobs_init(cfg->data_dir, &lock_fd, err);
+    if (!rc && (rc = store_open(db, &srv->st, err)) && !shared)
         msc_err_prefix(err, "database %s", db);
     store_job *requeued = NULL;
     int n = 0;
@@ -247,6 +271,8 @@ static int open_server(mscd_server *srv, msc_err *err)
     scheduler_config sc = {.st = srv->st, .ca = srv->ca,
                            .data_dir = cfg->data_dir, .workers = cfg->workers,
                            .max_vertices = cfg->max_vertices,
+                           .lease_s = cfg->lease_s,
+                           .worker_name = cfg->worker_name,
                            .job_ended = job_ended, .job_ended_ctx = srv};
     if (!rc)
         rc = scheduler_start(&sc, &srv->sch, err);
@@ -288,7 +314,7 @@ int main(int argc, char **argv)
     }
     int pr = parse_args(argc, argv, &srv.cfg);
     if (!pr && check)
-        return check_main(srv.cfg.data_dir, repair);
+        return check_main(srv.cfg.data_dir, srv.cfg.database, repair);
     if (pr == 2)
         printf("mscd %s\n", MSCD_VERSION);
     if (pr == 1)

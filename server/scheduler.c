@@ -13,11 +13,9 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "jobrun.h"
 #include "log.h"
-#include "parallel.h"
-#include "pbconv.h"
-
-#define PROGRESS_INTERVAL_S 0.25
+#include "worker.h"
 
 enum interrupt { INT_NONE = 0, INT_CANCEL = 1, INT_SHUTDOWN = 2 };
 
@@ -30,160 +28,24 @@ struct scheduler {
     int wake, stopping;
     char running[MSCD_JOB_ID_MAX]; /* "" when idle */
     atomic_int interrupt;          /* enum interrupt, for the running job */
+    jobrun_env env;
+    worker *w;                     /* a cluster's: then the rest is unused */
 };
-
-/* One running job. */
-typedef struct job_run {
-    scheduler *s;
-    const store_job *job;
-    const store_shape *shapes;
-    int M;
-    msc_profile_params pp;
-    msc_profile *prof;         /* M */
-    const msc_profile **P;     /* M pointers into prof */
-    int *rep;                  /* M: first shape with the same mesh */
-    int *hit;                  /* M: 1 if from the cache (or a repeat) */
-    msc_progress prog;
-    int last_stage;
-    double last_write;
-} job_run;
-
-static void set_progress(job_run *r, int stage, int done, int total)
-{
-    msc_err err;
-    if (store_set_progress(r->s->cfg.st, r->job->id, stage, done, total,
-                           &err))
-        mscd_log(r->job->id, "progress not recorded: %s", err.msg);
-    r->last_stage = stage;
-    r->last_write = mscd_mono();
-}
-
-/* Serialized by the core (msc_progress); a nonzero return cancels. */
-static int on_progress(void *ctx, int stage, int done, int total)
-{
-    job_run *r = ctx;
-    if (atomic_load(&r->s->interrupt))
-        return 1;
-    if (stage != r->last_stage || done >= total ||
-        mscd_mono() - r->last_write >= PROGRESS_INTERVAL_S)
-        set_progress(r, stage, done, total);
-    return 0;
-}
-
-static int profile_one(void *ctx, int i, msc_err *err)
-{
-    job_run *r = ctx;
-    if (atomic_load(&r->s->interrupt))
-        return msc_fail(err, MSC_ECANCELLED, "cancelled");
-    if (r->rep[i] != i)
-        return MSC_OK; /* a repeated mesh shares its first profile */
-    const store_shape *sh = &r->shapes[i];
-    int rc = cache_obtain(r->s->cfg.ca, r->job->id, sh->sha256,
-                          (msc_format)sh->format, r->s->cfg.max_vertices,
-                          &r->pp, &r->prof[i], &r->hit[i], err);
-    if (rc)
-        msc_err_prefix(err, "shape %d (%s)", i, sh->name);
-    return rc;
-}
-
-static int count_hits(const job_run *r)
-{
-    int h = 0;
-    for (int i = 0; i < r->M; i++)
-        h += r->hit[i];
-    return h;
-}
 
 /* The three stages; on success *res holds the result. */
 static int run_stages(job_run *r, msc_result *res, msc_timing *t,
                       msc_err *err)
 {
-    int workers = r->s->cfg.workers, M = r->M;
-    const msc_params *p = &r->job->params;
     double t0 = mscd_mono();
-    set_progress(r, MSC_STAGE_PROFILE, 0, M);
-    int rc = msc_parallel_for(M, workers, profile_one, r, MSC_STAGE_PROFILE,
-                              &r->prog, err);
-    if (rc) {
-        if (rc != MSC_ECANCELLED)
-            msc_err_prefix(err, "stage 1 (profiles)");
+    jobrun_set_progress(r, MSC_STAGE_PROFILE, 0, r->M);
+    int rc = jobrun_profiles(r, err);
+    if (rc)
         return rc;
-    }
-    for (int i = 0; i < M; i++)
-        if (r->rep[i] != i) {
-            r->P[i] = &r->prof[r->rep[i]];
-            r->hit[i] = 1;
-        }
-    mscd_log(r->job->id, "stage 1 done: %d of %d profiles from the cache",
-             count_hits(r), M);
+    mscd_log(r->job.id, "stage 1 done: %d of %d profiles from the cache",
+             jobrun_hits(r), r->M);
     double t1 = mscd_mono();
-    rc = msc_match(r->P, M, p, workers, &r->prog, res, t, err);
-    if (rc && rc != MSC_ECANCELLED)
-        msc_err_prefix(err, "stages 2-3 (%s, %s)", msc_method_name(p->method),
-                       msc_variant_name(p->variant));
+    rc = jobrun_match(r, res, t, err);
     t->profile_s = t1 - t0;
-    return rc;
-}
-
-/* Packs and stores the result, then marks the job DONE. */
-static int save_result(job_run *r, const msc_result *res, const msc_timing *t,
-                       msc_err *err)
-{
-    int M = r->M, rc;
-    const char **names = calloc((size_t)M, sizeof *names);
-    const unsigned char **sha = calloc((size_t)M, sizeof *sha);
-    unsigned char *digests = malloc((size_t)M * MSCD_SHA256_LEN);
-    if (!names || !sha || !digests) {
-        rc = msc_fail(err, MSC_ENOMEM, "no memory to pack the result");
-        goto out;
-    }
-    for (int i = 0; i < M; i++) {
-        names[i] = r->shapes[i].name;
-        sha[i] = digests + (size_t)i * MSCD_SHA256_LEN;
-        /* checked by shapes_check when the job started */
-        (void)mscd_unhex(r->shapes[i].sha256,
-                         digests + (size_t)i * MSCD_SHA256_LEN);
-    }
-    int hits = count_hits(r);
-    pbconv_job pj = {.id = r->job->id, .name = r->job->name,
-                     .params = r->job->params, .M = M, .names = names,
-                     .sha256 = sha, .P = r->P, .result = res, .timing = *t,
-                     .profiles_hit = hits, .profiles_computed = M - hits};
-    unsigned char *buf = NULL;
-    size_t len = 0;
-    char path[PATH_MAX];
-    rc = pbconv_result_pack(&pj, &buf, &len, err);
-    if (!rc)
-        rc = blobs_result_path(r->s->data_dir, r->job->id, path, sizeof path,
-                               err);
-    if (!rc)
-        rc = blobs_write(r->s->data_dir, path, buf, len, err);
-    /* The digest lets fetch and mscd --check tell a damaged result file
-     * from a whole one. */
-    unsigned char digest[MSCD_SHA256_LEN];
-    char hex[MSCD_HEX_LEN + 1];
-    if (!rc) {
-        mscd_sha256(buf, len, digest);
-        mscd_hex(digest, hex);
-    }
-    free(buf);
-    int changed = 0;
-    if (!rc)
-        rc = store_finish_job(r->s->cfg.st, r->job->id, hits, M - hits, t,
-                              hex, mscd_now(), &changed, err);
-    if (!rc && !changed) {
-        unlink(path); /* cancelled while the last stage ran */
-        mscd_log(r->job->id, "finished after it was cancelled; result "
-                 "discarded");
-    } else if (!rc) {
-        mscd_log(r->job->id, "done: D=%.6g D_path=%.6g, profiles %d hit %d "
-                 "computed, %.2f+%.2f+%.2f s", res->D, res->D_tilde, hits,
-                 M - hits, t->profile_s, t->graph_s, t->path_s);
-    }
-out:
-    free(names);
-    free(sha);
-    free(digests);
     return rc;
 }
 
@@ -209,87 +71,27 @@ static void record_end(scheduler *s, const char *id, int rc,
     }
 }
 
-/* The shapes as the database gave them: M of the job's count, each a
- * SHA-256 in hex (the name of its blob, and 32 bytes of the result). */
-static int shapes_check(const store_job *job, const store_shape *shapes,
-                        int M, msc_err *err)
-{
-    if (M != job->shapes || M < 2)
-        return msc_fail(err, MSC_EINTERNAL, "job has %d of its %d shapes "
-                        "recorded in the database", M, job->shapes);
-    unsigned char digest[MSCD_SHA256_LEN];
-    for (int i = 0; i < M; i++)
-        if (mscd_unhex(shapes[i].sha256, digest))
-            return msc_fail(err, MSC_EINTERNAL, "shape %d (%s): the database "
-                            "holds '%s' as its SHA-256; the database is "
-                            "damaged", i, shapes[i].name, shapes[i].sha256);
-    return MSC_OK;
-}
-
-/* rep[i]: the first shape with shape i's mesh. O(M^2) string compares,
- * nothing next to one profile. */
-static void find_repeats(const store_shape *shapes, int M, int *rep)
-{
-    for (int i = 0; i < M; i++) {
-        rep[i] = i;
-        for (int j = 0; j < i && rep[i] == i; j++)
-            if (!strcmp(shapes[i].sha256, shapes[j].sha256))
-                rep[i] = j;
-    }
-}
-
 static void run_job(scheduler *s, const char *id)
 {
-    store_job job;
-    store_shape *shapes = NULL;
-    int found = 0, M = 0;
+    job_run r;
     msc_err err = {0};
-    int rc = store_get_job(s->cfg.st, id, &job, &found, &err);
-    if (!rc && !found)
-        rc = msc_fail(&err, MSC_EINTERNAL, "job not in the database");
-    if (!rc)
-        rc = store_job_shapes(s->cfg.st, id, &shapes, &M, &err);
-    if (!rc)
-        rc = shapes_check(&job, shapes, M, &err);
-    job_run r = {.s = s, .job = &job, .shapes = shapes, .M = M,
-                 .prog = {.fn = on_progress}};
-    r.prog.ctx = &r;
     msc_result res = {0};
     msc_timing t = {0};
+    int rc = jobrun_open(&r, &s->env, id, &err);
     if (!rc) {
+        const msc_params *p = &r.job.params;
         mscd_log(id, "running: %d shapes, N=%d N-hat=%d R=%d, %s, %s, %s, "
-                 "%d workers", M, job.params.n_ext, job.params.n_samples,
-                 job.params.keep, msc_method_name(job.params.method),
-                 msc_variant_name(job.params.variant),
-                 msc_geodesic_name(job.params.geodesic), s->cfg.workers);
-        r.pp = (msc_profile_params){.n_ext = job.params.n_ext,
-                                    .n_samples = job.params.n_samples,
-                                    .geodesic = job.params.geodesic};
-        r.prof = calloc((size_t)M, sizeof *r.prof);
-        r.P = calloc((size_t)M, sizeof *r.P);
-        r.hit = calloc((size_t)M, sizeof *r.hit);
-        r.rep = calloc((size_t)M, sizeof *r.rep);
-        if (!r.prof || !r.P || !r.hit || !r.rep)
-            rc = msc_fail(&err, MSC_ENOMEM, "no memory for %d shapes", M);
-    }
-    if (!rc) {
-        find_repeats(shapes, M, r.rep);
-        for (int i = 0; i < M; i++)
-            r.P[i] = &r.prof[i];
+                 "%d workers", r.M, p->n_ext, p->n_samples, p->keep,
+                 msc_method_name(p->method), msc_variant_name(p->variant),
+                 msc_geodesic_name(p->geodesic), s->cfg.workers);
         rc = run_stages(&r, &res, &t, &err);
     }
     if (!rc)
-        rc = save_result(&r, &res, &t, &err);
+        rc = jobrun_save(&r, jobrun_hits(&r), &res, &t, &err);
     if (rc)
         record_end(s, id, rc, &err);
     msc_result_free(&res);
-    for (int i = 0; r.prof && i < M; i++)
-        msc_profile_free(&r.prof[i]);
-    free(r.prof);
-    free(r.P);
-    free(r.hit);
-    free(r.rep);
-    free(shapes);
+    jobrun_close(&r);
 }
 
 static void *scheduler_main(void *arg)
@@ -336,6 +138,19 @@ int scheduler_start(const scheduler_config *cfg, scheduler **out,
     s->cfg = *cfg;
     snprintf(s->data_dir, sizeof s->data_dir, "%s", cfg->data_dir);
     s->cfg.data_dir = s->data_dir;
+    s->env = (jobrun_env){.st = cfg->st, .ca = cfg->ca,
+                          .data_dir = s->data_dir, .workers = cfg->workers,
+                          .max_vertices = cfg->max_vertices,
+                          .interrupt = &s->interrupt};
+    if (store_is_shared(cfg->st)) {
+        int rc = worker_start(&s->cfg, &s->w, err);
+        if (rc) {
+            free(s);
+            return rc;
+        }
+        *out = s;
+        return MSC_OK;
+    }
     pthread_mutex_init(&s->mu, NULL);
     pthread_cond_init(&s->cv, NULL);
     if (pthread_create(&s->thread, NULL, scheduler_main, s)) {
@@ -351,6 +166,10 @@ int scheduler_start(const scheduler_config *cfg, scheduler **out,
 
 void scheduler_notify(scheduler *s)
 {
+    if (s->w) {
+        worker_notify(s->w);
+        return;
+    }
     pthread_mutex_lock(&s->mu);
     s->wake = 1;
     pthread_cond_signal(&s->cv);
@@ -360,6 +179,8 @@ void scheduler_notify(scheduler *s)
 int scheduler_cancel(scheduler *s, const char *id, msc_err *err)
 {
     int changed = 0, rc;
+    if (s->w)
+        return worker_cancel(s->w, id, err);
     pthread_mutex_lock(&s->mu);
     if (!strcmp(s->running, id)) {
         rc = store_fail_job(s->cfg.st, id, JOB_CANCELLED, "cancelled while "
@@ -378,6 +199,10 @@ int scheduler_cancel(scheduler *s, const char *id, msc_err *err)
 
 void scheduler_stop(scheduler *s)
 {
+    if (s->w) {
+        worker_stop(s->w);
+        return;
+    }
     pthread_mutex_lock(&s->mu);
     int joined = s->stopping;
     s->stopping = 1;
@@ -394,6 +219,11 @@ void scheduler_free(scheduler *s)
     if (!s)
         return;
     scheduler_stop(s);
+    if (s->w) {
+        worker_free(s->w);
+        free(s);
+        return;
+    }
     pthread_mutex_destroy(&s->mu);
     pthread_cond_destroy(&s->cv);
     free(s);

@@ -3,7 +3,11 @@
  * that drives a pool of `workers` threads through the three stages:
  * stage 1 across shapes (through the profile cache), stage 2 across
  * consecutive pairs, stage 3 the path. Progress goes to the database,
- * throttled; cancellation is checked between units of work. */
+ * throttled; cancellation is checked between units of work.
+ *
+ * On a shared store (a cluster on PostgreSQL) the same calls drive a
+ * cluster worker instead (worker.h): jobs run as tasks claimed from the
+ * database, by whichever daemon is free. */
 #ifndef MSCD_SCHEDULER_H
 #define MSCD_SCHEDULER_H
 
@@ -19,6 +23,8 @@ typedef struct scheduler_config {
     const char *data_dir;
     int workers;      /* >= 1 */
     int max_vertices; /* for reading stored meshes */
+    int lease_s;      /* cluster: task lease */
+    const char *worker_name; /* cluster: "" or NULL: HOST:PID */
     /* Called (may be NULL) on the scheduler thread after each job ends,
      * with the scheduler's lock held: must not block (the garbage
      * collector only wakes its thread). */

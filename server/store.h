@@ -1,8 +1,14 @@
-/* The daemon's database: jobs, meshes and the shapes of each job, in SQLite
- * (DATA/mscd.db, WAL mode, synchronous=FULL, so a committed change survives
- * kill -9 and power loss). One connection shared by all threads behind one
- * mutex: every call is a short transaction, and the heavy data (meshes,
- * profiles, results) lives in files (blobs.h), not in the database. */
+/* The daemon's database: jobs, meshes and the shapes of each job; in a
+ * cluster also the tasks jobs are cut into. Two engines behind this one
+ * interface (store.c over db.h):
+ *  - SQLite, DATA/mscd.db (WAL mode, synchronous=FULL, so a committed
+ *    change survives kill -9 and power loss), the default: one daemon per
+ *    data directory;
+ *  - PostgreSQL (mscd --database CONNINFO): several daemons share the
+ *    database and one data directory, and claim tasks under leases.
+ * One connection shared by all threads behind one mutex: every call is a
+ * short transaction, and the heavy data (meshes, profiles, results) lives
+ * in files (blobs.h), not in the database. */
 #ifndef MSCD_STORE_H
 #define MSCD_STORE_H
 
@@ -74,9 +80,14 @@ typedef struct store_counts {
     int meshes;
 } store_counts;
 
-/* Opens (creating if needed) the database file. */
-int store_open(const char *path, store **out, msc_err *err);
+/* Opens (creating or migrating the schema if needed) the database: target
+ * is a file path (SQLite) or a libpq connection string or postgresql://
+ * URI (PostgreSQL; db_is_pg_target says which). */
+int store_open(const char *target, store **out, msc_err *err);
 void store_close(store *s);
+/* 1 when several daemons may share the store (PostgreSQL): jobs then run
+ * as tasks (below), not one at a time from store_claim_next. */
+int store_is_shared(const store *s);
 
 /* At start: jobs a killed daemon left RUNNING go back to QUEUED (they keep
  * their submission order). *jobs: those jobs as they were left (stage and
@@ -175,5 +186,64 @@ int store_delete_job(store *s, const char *id, int *changed, msc_err *err);
 
 int store_cancel_queued(store *s, const char *id, double now, int *changed,
                         msc_err *err);
+
+/* ---- A cluster's work queue (store_tasks.c; shared stores only) ----
+ * A job is cut into tasks when it is created: one profile task per
+ * distinct mesh (stage 1 of that shape, through the shared profile cache)
+ * and one match task (stages 2 and 3 from the cached profiles), which
+ * becomes claimable once every profile task of its job is done. Any daemon
+ * claims tasks (SELECT ... FOR UPDATE SKIP LOCKED, so two never take the
+ * same row) under a lease it renews; a task whose lease ran out is claimed
+ * again. Results do not depend on who ran what: profiles are a function of
+ * the mesh and parameters, and the match task reads them all. */
+enum store_task_kind { TASK_PROFILE = 1, TASK_MATCH = 2 };
+
+#define MSCD_WORKER_MAX 96
+
+typedef struct store_task {
+    char job[MSCD_JOB_ID_MAX];
+    int idx;  /* TASK_PROFILE: the shape; TASK_MATCH: M */
+    int kind; /* enum store_task_kind */
+} store_task;
+
+/* Claims up to max tasks (all profile tasks, or one match task) for worker,
+ * leased until now + lease_s; their jobs become RUNNING. Order: jobs with
+ * the fewest tasks running first (so a large job does not hold back a
+ * small one submitted after it), then by submission, then by shape. *n:
+ * how many were claimed (0: nothing to do). */
+int store_claim_tasks(store *s, const char *worker, double now,
+                      double lease_s, int max, store_task *out, int *n,
+                      msc_err *err);
+/* Extends every lease worker holds to now + lease_s. *stale: how many of
+ * its tasks belong to jobs that are no longer running (cancelled or failed
+ * meanwhile, by any daemon): their work can stop. */
+int store_renew_leases(store *s, const char *worker, double now,
+                       double lease_s, int *stale, msc_err *err);
+/* The task is done (hit: its profile came from the cache); the job's
+ * stage-1 progress follows. A task another worker finished first (after
+ * this one's lease ran out) is left as that worker recorded it. */
+int store_task_done(store *s, const store_task *t, const char *worker,
+                    int hit, double seconds, double now, msc_err *err);
+/* Just before a task's result is written: extends the lease if worker
+ * still holds it (*held = 1), else (*held = 0) the lease ran out and the
+ * task may be another worker's now, so this one's result is dropped. */
+int store_task_hold(store *s, const store_task *t, const char *worker,
+                    double now, double lease_s, int *held, msc_err *err);
+/* Gives the lease up (shutdown): the task is claimable at once. */
+int store_task_release(store *s, const store_task *t, const char *worker,
+                       msc_err *err);
+/* How many of the job's shapes took their profile from the cache (profile
+ * tasks that were hits, and shapes repeating an earlier shape's mesh). */
+int store_task_hits(store *s, const char *job, int *hits, msc_err *err);
+
+/* What each worker ran (done tasks of the jobs still stored). */
+typedef struct store_worker_stat {
+    char worker[MSCD_WORKER_MAX];
+    int profile_tasks, profile_hits, match_tasks;
+    double busy_s;   /* seconds spent in its tasks */
+    double last_at;  /* Unix seconds: its last finished task */
+} store_worker_stat;
+int store_worker_stats(store *s, store_worker_stat **stats, int *n,
+                       msc_err *err);
 
 #endif

@@ -1,0 +1,226 @@
+/* One job's computation (jobrun.h). Progress goes to the database,
+ * throttled; the interrupt flag is checked between units of work. */
+#include "jobrun.h"
+
+#include <limits.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "log.h"
+#include "parallel.h"
+#include "pbconv.h"
+
+#define PROGRESS_INTERVAL_S 0.25
+
+void jobrun_set_progress(job_run *r, int stage, int done, int total)
+{
+    msc_err err;
+    if (store_set_progress(r->env->st, r->job.id, stage, done, total, &err))
+        mscd_log(r->job.id, "progress not recorded: %s", err.msg);
+    r->last_stage = stage;
+    r->last_write = mscd_mono();
+}
+
+/* Serialized by the core (msc_progress); a nonzero return cancels. */
+static int on_progress(void *ctx, int stage, int done, int total)
+{
+    job_run *r = ctx;
+    if (atomic_load(r->env->interrupt))
+        return 1;
+    if (stage != r->last_stage || done >= total ||
+        mscd_mono() - r->last_write >= PROGRESS_INTERVAL_S)
+        jobrun_set_progress(r, stage, done, total);
+    return 0;
+}
+
+/* The shapes as the database gave them: M of the job's count, each a
+ * SHA-256 in hex (the name of its blob, and 32 bytes of the result). */
+static int shapes_check(const store_job *job, const store_shape *shapes,
+                        int M, msc_err *err)
+{
+    if (M != job->shapes || M < 2)
+        return msc_fail(err, MSC_EINTERNAL, "job has %d of its %d shapes "
+                        "recorded in the database", M, job->shapes);
+    unsigned char digest[MSCD_SHA256_LEN];
+    for (int i = 0; i < M; i++)
+        if (mscd_unhex(shapes[i].sha256, digest))
+            return msc_fail(err, MSC_EINTERNAL, "shape %d (%s): the database "
+                            "holds '%s' as its SHA-256; the database is "
+                            "damaged", i, shapes[i].name, shapes[i].sha256);
+    return MSC_OK;
+}
+
+/* rep[i]: the first shape with shape i's mesh. O(M^2) string compares,
+ * nothing next to one profile. */
+static void find_repeats(const store_shape *shapes, int M, int *rep)
+{
+    for (int i = 0; i < M; i++) {
+        rep[i] = i;
+        for (int j = 0; j < i && rep[i] == i; j++)
+            if (!strcmp(shapes[i].sha256, shapes[j].sha256))
+                rep[i] = j;
+    }
+}
+
+int jobrun_open(job_run *r, const jobrun_env *env, const char *id,
+                msc_err *err)
+{
+    memset(r, 0, sizeof *r);
+    r->env = env;
+    r->prog = (msc_progress){.fn = on_progress, .ctx = r};
+    int found = 0;
+    int rc = store_get_job(env->st, id, &r->job, &found, err);
+    if (!rc && !found)
+        rc = msc_fail(err, MSC_EINTERNAL, "job not in the database");
+    if (!rc)
+        rc = store_job_shapes(env->st, id, &r->shapes, &r->M, err);
+    if (!rc)
+        rc = shapes_check(&r->job, r->shapes, r->M, err);
+    if (rc)
+        return rc;
+    int M = r->M;
+    r->pp = (msc_profile_params){.n_ext = r->job.params.n_ext,
+                                 .n_samples = r->job.params.n_samples,
+                                 .geodesic = r->job.params.geodesic};
+    r->prof = calloc((size_t)M, sizeof *r->prof);
+    r->P = calloc((size_t)M, sizeof *r->P);
+    r->hit = calloc((size_t)M, sizeof *r->hit);
+    r->rep = calloc((size_t)M, sizeof *r->rep);
+    if (!r->prof || !r->P || !r->hit || !r->rep)
+        return msc_fail(err, MSC_ENOMEM, "no memory for %d shapes", M);
+    find_repeats(r->shapes, M, r->rep);
+    for (int i = 0; i < M; i++)
+        r->P[i] = &r->prof[i];
+    return MSC_OK;
+}
+
+void jobrun_close(job_run *r)
+{
+    for (int i = 0; r->prof && i < r->M; i++)
+        msc_profile_free(&r->prof[i]);
+    free(r->prof);
+    free(r->P);
+    free(r->hit);
+    free(r->rep);
+    free(r->shapes);
+    memset(r, 0, sizeof *r);
+}
+
+int jobrun_profile(job_run *r, int i, msc_err *err)
+{
+    if (atomic_load(r->env->interrupt))
+        return msc_fail(err, MSC_ECANCELLED, "cancelled");
+    if (i < 0 || i >= r->M)
+        return msc_fail(err, MSC_EINTERNAL, "shape %d of a job of %d", i,
+                        r->M);
+    if (r->rep[i] != i)
+        return MSC_OK; /* a repeated mesh shares its first profile */
+    const store_shape *sh = &r->shapes[i];
+    int rc = cache_obtain(r->env->ca, r->job.id, sh->sha256,
+                          (msc_format)sh->format, r->env->max_vertices,
+                          &r->pp, &r->prof[i], &r->hit[i], err);
+    if (rc)
+        msc_err_prefix(err, "shape %d (%s)", i, sh->name);
+    return rc;
+}
+
+static int profile_one(void *ctx, int i, msc_err *err)
+{
+    return jobrun_profile(ctx, i, err);
+}
+
+int jobrun_profiles(job_run *r, msc_err *err)
+{
+    int rc = msc_parallel_for(r->M, r->env->workers, profile_one, r,
+                              MSC_STAGE_PROFILE, &r->prog, err);
+    if (rc) {
+        if (rc != MSC_ECANCELLED)
+            msc_err_prefix(err, "stage 1 (profiles)");
+        return rc;
+    }
+    for (int i = 0; i < r->M; i++)
+        if (r->rep[i] != i) {
+            r->P[i] = &r->prof[r->rep[i]];
+            r->hit[i] = 1;
+        }
+    return MSC_OK;
+}
+
+int jobrun_hits(const job_run *r)
+{
+    int h = 0;
+    for (int i = 0; i < r->M; i++)
+        h += r->hit[i];
+    return h;
+}
+
+int jobrun_match(job_run *r, msc_result *res, msc_timing *t, msc_err *err)
+{
+    const msc_params *p = &r->job.params;
+    int rc = msc_match(r->P, r->M, p, r->env->workers, &r->prog, res, t, err);
+    if (rc && rc != MSC_ECANCELLED)
+        msc_err_prefix(err, "stages 2-3 (%s, %s)", msc_method_name(p->method),
+                       msc_variant_name(p->variant));
+    return rc;
+}
+
+int jobrun_save(job_run *r, int hits, const msc_result *res,
+                const msc_timing *t, msc_err *err)
+{
+    int M = r->M, rc;
+    const char *data_dir = r->env->data_dir, *id = r->job.id;
+    const char **names = calloc((size_t)M, sizeof *names);
+    const unsigned char **sha = calloc((size_t)M, sizeof *sha);
+    unsigned char *digests = malloc((size_t)M * MSCD_SHA256_LEN);
+    if (!names || !sha || !digests) {
+        rc = msc_fail(err, MSC_ENOMEM, "no memory to pack the result");
+        goto out;
+    }
+    for (int i = 0; i < M; i++) {
+        names[i] = r->shapes[i].name;
+        sha[i] = digests + (size_t)i * MSCD_SHA256_LEN;
+        /* checked by shapes_check when the job was loaded */
+        (void)mscd_unhex(r->shapes[i].sha256,
+                         digests + (size_t)i * MSCD_SHA256_LEN);
+    }
+    pbconv_job pj = {.id = id, .name = r->job.name,
+                     .params = r->job.params, .M = M, .names = names,
+                     .sha256 = sha, .P = r->P, .result = res, .timing = *t,
+                     .profiles_hit = hits, .profiles_computed = M - hits};
+    unsigned char *buf = NULL;
+    size_t len = 0;
+    char path[PATH_MAX];
+    rc = pbconv_result_pack(&pj, &buf, &len, err);
+    if (!rc)
+        rc = blobs_result_path(data_dir, id, path, sizeof path, err);
+    if (!rc)
+        rc = blobs_write(data_dir, path, buf, len, err);
+    /* The digest lets fetch and mscd --check tell a damaged result file
+     * from a whole one. */
+    unsigned char digest[MSCD_SHA256_LEN];
+    char hex[MSCD_HEX_LEN + 1];
+    if (!rc) {
+        mscd_sha256(buf, len, digest);
+        mscd_hex(digest, hex);
+    }
+    free(buf);
+    int changed = 0;
+    if (!rc)
+        rc = store_finish_job(r->env->st, id, hits, M - hits, t, hex,
+                              mscd_now(), &changed, err);
+    if (!rc && !changed) {
+        unlink(path); /* cancelled while the last stage ran */
+        mscd_log(id, "finished after it was cancelled; result discarded");
+    } else if (!rc) {
+        mscd_log(id, "done: D=%.6g D_path=%.6g, profiles %d hit %d "
+                 "computed, %.2f+%.2f+%.2f s", res->D, res->D_tilde, hits,
+                 M - hits, t->profile_s, t->graph_s, t->path_s);
+    }
+out:
+    free(names);
+    free(sha);
+    free(digests);
+    return rc;
+}

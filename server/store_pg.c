@@ -1,0 +1,89 @@
+/* PostgreSQL's schema for the store: the columns of SQLite's schema 3
+ * (store.c) in PostgreSQL's types (64-bit integers where SQLite's INTEGER
+ * holds sizes and times in nanoseconds, DOUBLE PRECISION for REAL), plus
+ * the cluster's tasks. Versioned in its own table, schema_version: each
+ * daemon creates or migrates the schema at start, one at a time under an
+ * advisory lock, since a cluster's daemons often start together. */
+#include "store_impl.h"
+
+#include <stdio.h>
+
+/* Version 1: SQLite's schema 3 and the tasks. */
+#define PG_SCHEMA_VERSION 1
+
+/* Any 64-bit number the daemons agree on: the advisory lock of schema
+ * changes ("msc" and the port). */
+#define SCHEMA_LOCK_KEY 7341001
+
+static const char PG_SCHEMA[] =
+    "CREATE TABLE IF NOT EXISTS schema_version(version INTEGER NOT NULL);"
+    "CREATE TABLE IF NOT EXISTS meshes("
+    " sha256 TEXT PRIMARY KEY, name TEXT NOT NULL, format INTEGER NOT NULL,"
+    " vertices INTEGER NOT NULL, faces INTEGER NOT NULL,"
+    " bytes BIGINT NOT NULL, mtime_ns BIGINT NOT NULL DEFAULT 0,"
+    " used_at DOUBLE PRECISION NOT NULL DEFAULT 0);"
+    "CREATE TABLE IF NOT EXISTS jobs("
+    " seq BIGSERIAL PRIMARY KEY, id TEXT UNIQUE, name TEXT,"
+    " state INTEGER NOT NULL, n_ext INTEGER NOT NULL,"
+    " n_samples INTEGER NOT NULL, keep INTEGER NOT NULL,"
+    " method INTEGER NOT NULL, geodesic INTEGER NOT NULL,"
+    " shapes INTEGER NOT NULL, stage INTEGER NOT NULL DEFAULT 0,"
+    " done INTEGER NOT NULL DEFAULT 0, total INTEGER NOT NULL DEFAULT 0,"
+    " error TEXT, submitted DOUBLE PRECISION NOT NULL,"
+    " started DOUBLE PRECISION, finished DOUBLE PRECISION,"
+    " profiles_hit INTEGER NOT NULL DEFAULT 0,"
+    " profiles_computed INTEGER NOT NULL DEFAULT 0,"
+    " t_profile DOUBLE PRECISION NOT NULL DEFAULT 0,"
+    " t_graph DOUBLE PRECISION NOT NULL DEFAULT 0,"
+    " t_path DOUBLE PRECISION NOT NULL DEFAULT 0,"
+    " variant INTEGER NOT NULL DEFAULT 0, result_sha256 TEXT);"
+    "CREATE INDEX IF NOT EXISTS jobs_by_state ON jobs(state, seq);"
+    "CREATE TABLE IF NOT EXISTS job_shapes("
+    " job TEXT NOT NULL REFERENCES jobs(id),"
+    " idx INTEGER NOT NULL,"
+    " sha256 TEXT NOT NULL REFERENCES meshes(sha256),"
+    " name TEXT NOT NULL, PRIMARY KEY(job, idx));"
+    "CREATE INDEX IF NOT EXISTS job_shapes_by_mesh ON job_shapes(sha256);"
+    /* state: 0 to do, 1 done. A task to do is free when leased_by is NULL
+     * or lease_until has passed. ran_by: the worker that finished it. */
+    "CREATE TABLE IF NOT EXISTS tasks("
+    " job TEXT NOT NULL REFERENCES jobs(id) ON DELETE CASCADE,"
+    " idx INTEGER NOT NULL, kind INTEGER NOT NULL,"
+    " state INTEGER NOT NULL DEFAULT 0, leased_by TEXT,"
+    " lease_until DOUBLE PRECISION, claims INTEGER NOT NULL DEFAULT 0,"
+    " ran_by TEXT, hit INTEGER NOT NULL DEFAULT 0,"
+    " seconds DOUBLE PRECISION, finished DOUBLE PRECISION,"
+    " PRIMARY KEY(job, idx));"
+    "CREATE INDEX IF NOT EXISTS tasks_to_do ON tasks(state, job)"
+    " WHERE state = 0;";
+
+int store_pg_schema(db *d, msc_err *err)
+{
+    char lock[96];
+    snprintf(lock, sizeof lock, "SELECT pg_advisory_xact_lock(%d)",
+             SCHEMA_LOCK_KEY);
+    int rc = db_begin(d, err);
+    if (rc)
+        return rc;
+    rc = db_exec(d, lock, err);
+    if (!rc)
+        rc = db_exec(d, PG_SCHEMA, err);
+    db_rows r = {0};
+    if (!rc)
+        rc = db_query(d, "SELECT MAX(version) FROM schema_version", NULL, 0,
+                      &r, NULL, "read schema version", err);
+    int fresh = !rc && db_is_null(&r, 0, 0);
+    int v = rc || fresh ? 0 : (int)db_get_int(&r, 0, 0);
+    db_rows_free(&r);
+    /* Migrations from older versions go here, each from v to v + 1. */
+    if (!rc && fresh) {
+        const db_arg a[] = {db_int(PG_SCHEMA_VERSION)};
+        rc = db_query(d, "INSERT INTO schema_version(version) VALUES(?)", a,
+                      1, NULL, NULL, "stamp schema version", err);
+    } else if (!rc && v != PG_SCHEMA_VERSION) {
+        rc = msc_fail(err, MSC_EINPUT, "the PostgreSQL database has schema "
+                      "version %d; this mscd knows version %d", v,
+                      PG_SCHEMA_VERSION);
+    }
+    return db_end(d, rc, err);
+}

@@ -1,0 +1,120 @@
+#!/usr/bin/env bash
+# Three mscd on one PostgreSQL and one data directory (a private server
+# started here, on a Unix socket only): a 12-shape job submitted through
+# the first and fetched through the third equals the same job on a single
+# SQLite mscd; its profile tasks ran on at least two workers; list, status
+# and stats are cluster-wide; kill -9 of the worker holding the match task
+# mid-job still ends with the same result once the lease runs out; two
+# clients submitting at once to different daemons get single-node results;
+# mscd --check works on the shared store. Skipped only without PostgreSQL.
+. "$(dirname "$0")/mscd_lib.sh"
+. "$(dirname "$0")/pg_lib.sh"
+
+if ! pg_available; then
+    echo "skip: PostgreSQL 15 is not installed ($PG_BIN/initdb, user postgres;" \
+        "deploy/install-deps.sh installs it)"
+    exit 0
+fi
+pg_start
+
+synth "$T/c12" 12 2500 31
+synth "$T/c8" 8 1500 32
+synth "$T/c6" 6 1500 33
+
+# The single-node references, on SQLite.
+start_mscd single --workers 2
+for spec in "c12 r12" "c12 r12s --samples 60" "c8 r8" "c6 r6"; do
+    set -- $spec
+    dir=$1 ref=$2
+    shift 2
+    j=$(client submit --wait "$@" "$T/$dir"/*.ply 2>/dev/null) || fail "single node: $ref"
+    client fetch "$j" -o "$T/$ref.json" || fail "single node: fetch $ref"
+done
+stop_mscd
+pass "single-node references"
+
+declare -A PID SRV
+for n in 1 2 3; do
+    start_mscd "node$n" --database "$PG_DB" --data-dir "$T/shared" --workers 1 \
+        --lease 3 --worker-name "w$n"
+    PID[$n]=$MSCD_PID
+    SRV[$n]=$SERVER
+done
+on() { local n=$1; shift; "$B/msc-client" --server "${SRV[$n]}" "$@"; }
+
+# 1. Submit through the first, wait and fetch through the third.
+job=$(on 1 submit --name big "$T"/c12/*.ply 2>/dev/null) || fail "submit through node 1"
+on 3 wait "$job" 2>/dev/null || fail "wait through node 3: $(on 3 status "$job")"
+on 3 fetch "$job" -o "$T/big.json" || fail "fetch through node 3"
+same_maps "$T/big.json" "$T/r12.json" || fail "cluster result differs from single node"
+pass "12-shape job through node 1, fetched through node 3, equals the single node's"
+
+# 2. Its profile tasks ran on at least two workers.
+spread=$(psql_q "SELECT COUNT(DISTINCT ran_by) FROM tasks WHERE job='$job' AND kind=1")
+[ "$spread" -ge 2 ] || fail "profile tasks ran on $spread worker(s): \
+$(psql_q "SELECT idx, ran_by FROM tasks WHERE job='$job'")"
+pass "profile tasks spread over $spread workers"
+
+# 3. Cluster-wide list, status, stats.
+on 2 list | grep -q "$job" || fail "node 2's list lacks $job"
+on 2 status "$job" | grep -q "done" || fail "node 2's status of $job: $(on 2 status "$job")"
+on 3 stats >"$T/stats.txt" || fail "stats"
+[ "$(awk '$1 == "jobs_done" {print $2}' "$T/stats.txt")" -ge 1 ] || fail "stats: no job done"
+for w in w1 w2 w3; do
+    ran=$(psql_q "SELECT COUNT(*) FROM tasks WHERE ran_by='$w'")
+    [ "$ran" -eq 0 ] || grep -q "^worker *$w " "$T/stats.txt" ||
+        fail "stats does not show worker $w: $(cat "$T/stats.txt")"
+done
+pass "list, status and stats are cluster-wide; stats names each worker"
+
+# 4. kill -9 of the worker holding the match task, mid-job.
+job2=$(on 2 submit --samples 60 "$T"/c12/*.ply) || fail "submit through node 2"
+holder=""
+for i in $(seq 600); do
+    holder=$(psql_q "SELECT leased_by FROM tasks WHERE job='$job2' AND kind=2 AND state=0 AND leased_by IS NOT NULL")
+    [ -n "$holder" ] && break
+    st=$(psql_q "SELECT state FROM jobs WHERE id='$job2'")
+    [ "$st" -ge 2 ] && fail "job $job2 ended (state $st) before its match was seen leased"
+    sleep 0.05
+done
+[ -n "$holder" ] || fail "the match task of $job2 was never claimed"
+k=${holder#w}
+kill -9 "${PID[$k]}"
+wait "${PID[$k]}" 2>/dev/null
+survivor=$(( k % 3 + 1 ))
+t0=$(date +%s%N)
+on $survivor wait "$job2" 2>/dev/null || fail "after kill -9 of $holder: $(on $survivor status "$job2")"
+on $survivor fetch "$job2" -o "$T/killed.json" || fail "fetch after the kill"
+same_maps "$T/killed.json" "$T/r12s.json" || fail "result after kill -9 differs from single node"
+ran=$(psql_q "SELECT ran_by || ' after ' || claims || ' claims' FROM tasks WHERE job='$job2' AND kind=2")
+case "$ran" in "$holder "*) fail "the killed worker is recorded as finishing: $ran" ;; esac
+pass "kill -9 of $holder mid-match: taken over ($ran), done $(( ($(date +%s%N) - t0) / 1000000 )) ms later, same result"
+
+# 5. Two clients at once, to the two live daemons.
+live=()
+for n in 1 2 3; do [ "$n" -ne "$k" ] && live+=("$n"); done
+(
+    j=$(on "${live[0]}" submit --wait "$T"/c8/*.ply 2>/dev/null) &&
+        on "${live[1]}" fetch "$j" -o "$T/con8.json"
+) &
+pa=$!
+(
+    j=$(on "${live[1]}" submit --wait "$T"/c6/*.ply 2>/dev/null) &&
+        on "${live[0]}" fetch "$j" -o "$T/con6.json"
+) &
+pb=$!
+wait $pa || fail "concurrent client A"
+wait $pb || fail "concurrent client B"
+same_maps "$T/con8.json" "$T/r8.json" || fail "concurrent 8-shape job differs"
+same_maps "$T/con6.json" "$T/r6.json" || fail "concurrent 6-shape job differs"
+pass "two clients at once on nodes ${live[0]} and ${live[1]}: single-node results"
+
+# 6. The survivors stop cleanly; mscd --check on the shared store.
+for n in "${live[@]}"; do
+    MSCD_PID=${PID[$n]}
+    stop_mscd
+done
+"$B/mscd" --check --database "$PG_DB" --data-dir "$T/shared" >"$T/check.txt" 2>&1 ||
+    fail "mscd --check on the cluster's store: $(cat "$T/check.txt")"
+grep -q "0 problem(s)" "$T/check.txt" || fail "check: $(cat "$T/check.txt")"
+pass "mscd --check --database: $(tail -n 1 "$T/check.txt")"
