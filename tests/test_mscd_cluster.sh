@@ -6,6 +6,7 @@
 # and stats are cluster-wide; kill -9 of the worker holding the match task
 # mid-job still ends with the same result once the lease runs out; two
 # clients submitting at once to different daemons get single-node results;
+# a cancel through one daemon stops the job's tasks on the others;
 # mscd --check works on the shared store. Skipped only without PostgreSQL.
 . "$(dirname "$0")/mscd_lib.sh"
 . "$(dirname "$0")/pg_lib.sh"
@@ -109,7 +110,23 @@ same_maps "$T/con8.json" "$T/r8.json" || fail "concurrent 8-shape job differs"
 same_maps "$T/con6.json" "$T/r6.json" || fail "concurrent 6-shape job differs"
 pass "two clients at once on nodes ${live[0]} and ${live[1]}: single-node results"
 
-# 6. The survivors stop cleanly; mscd --check on the shared store.
+# 6. Cancel through one daemon stops the job's tasks on the others.
+job3=$(on "${live[0]}" submit --samples 70 "$T"/c12/*.ply 2>/dev/null) || fail "submit job 3"
+for i in $(seq 400); do
+    [ "$(psql_q "SELECT state FROM jobs WHERE id='$job3'")" = 1 ] && break
+    sleep 0.05
+done
+on "${live[1]}" cancel "$job3" >/dev/null || fail "cancel through node ${live[1]}"
+on "${live[0]}" status "$job3" | grep -qi cancel || fail "not cancelled: $(on "${live[0]}" status "$job3")"
+for i in $(seq 100); do
+    held=$(psql_q "SELECT COUNT(*) FROM tasks WHERE job='$job3' AND state=0 AND leased_by IS NOT NULL AND lease_until > EXTRACT(EPOCH FROM now())")
+    [ "$held" -eq 0 ] && break
+    sleep 0.1
+done
+[ "$held" -eq 0 ] || fail "$held task(s) of the cancelled job still held"
+pass "cancel through node ${live[1]}: every worker let go of the job's tasks"
+
+# 7. The survivors stop cleanly; mscd --check on the shared store.
 for n in "${live[@]}"; do
     MSCD_PID=${PID[$n]}
     stop_mscd

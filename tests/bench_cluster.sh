@@ -1,0 +1,110 @@
+#!/usr/bin/env bash
+# Benchmark (printed, not asserted): one job on a synthetic collection
+# (BENCH_SHAPES shapes of BENCH_VERTICES vertices, cold cache) on a single
+# SQLite mscd, then on clusters of 1, 2 and 3 mscd on one private
+# PostgreSQL (each cluster its own database and data directory); time per
+# stage and wall time from submit to done, and the overhead against the
+# single node. Then queue latency: BENCH_JOBS small jobs submitted at once
+# to a 3-node cluster, submit to first task claimed (jobs.started -
+# jobs.submitted) and the time to drain them. Every daemon gets
+# --workers BENCH_THREADS (default 2: this machine's cores), so a cluster
+# on one machine shows the cost of coordination, not a speed-up.
+. "$(dirname "$0")/mscd_lib.sh"
+. "$(dirname "$0")/pg_lib.sh"
+
+SHAPES=${BENCH_SHAPES:-71}
+VERTS=${BENCH_VERTICES:-1500}
+JOBS=${BENCH_JOBS:-100}
+THREADS=${BENCH_THREADS:-2}
+
+if ! pg_available; then
+    echo "skip: PostgreSQL 15 is not installed ($PG_BIN/initdb)"
+    exit 0
+fi
+pg_start
+synth "$T/c" "$SHAPES" "$VERTS" 41
+synth "$T/small" 2 1000 42
+
+ms() { date +%s%3N; }
+
+# run_job LABEL: submits $T/c through $SERVER, waits, prints a table row.
+run_job() {
+    local t0 t1 j
+    t0=$(ms)
+    j=$(client submit "$T"/c/*.ply 2>/dev/null) || fail "$1: submit"
+    client wait "$j" 2>/dev/null || fail "$1: $(client status "$j")"
+    t1=$(ms)
+    client fetch "$j" -o "$T/$1.json" || fail "$1: fetch"
+    python3 - "$T/$1.json" "$1" "$((t1 - t0))" "${BASE_MS:-0}" <<'EOF'
+import json, sys
+r = json.load(open(sys.argv[1]))
+t = r["timing_s"]
+wall, base = int(sys.argv[3]) / 1000, int(sys.argv[4]) / 1000
+over = "%+.1f%%" % (100 * (wall - base) / base) if base else "-"
+print("%-16s %9.2f %9.2f %9.2f %9.2f %9s" % (sys.argv[2], t["profile"],
+      t["graph"], t["path"], wall, over))
+EOF
+    echo "$((t1 - t0))" >"$T/$1.ms"
+}
+
+echo "one job: $SHAPES shapes x $VERTS vertices, cold cache, --workers $THREADS per mscd"
+printf '%-16s %9s %9s %9s %9s %9s\n' setup profile_s graph_s path_s wall_s overhead
+start_mscd single --workers "$THREADS"
+run_job sqlite
+stop_mscd
+BASE_MS=$(cat "$T/sqlite.ms")
+
+for nodes in 1 2 3; do
+    psql "$PG_DB" -X -q -c "CREATE DATABASE msc$nodes" || fail "create database"
+    db="${PG_DB/dbname=msc/dbname=msc$nodes}"
+    pids=""
+    first=""
+    for n in $(seq "$nodes"); do
+        start_mscd "n${nodes}_$n" --database "$db" --data-dir "$T/shared$nodes" \
+            --workers "$THREADS" --worker-name "w$n"
+        pids="$pids $MSCD_PID"
+        [ -z "$first" ] && first=$SERVER
+    done
+    SERVER=$first
+    run_job "cluster_$nodes"
+    same_maps "$T/cluster_$nodes.json" "$T/sqlite.json" ||
+        echo "note: cluster of $nodes gave other maps than the single node"
+    for p in $pids; do MSCD_PID=$p; stop_mscd; done
+done
+
+# Queue latency: JOBS small jobs at once to a 3-node cluster.
+psql "$PG_DB" -X -q -c "CREATE DATABASE mscq" || fail "create database"
+db="${PG_DB/dbname=msc/dbname=mscq}"
+pids=""
+for n in 1 2 3; do
+    start_mscd "q$n" --database "$db" --data-dir "$T/sharedq" \
+        --workers "$THREADS" --worker-name "q$n"
+    pids="$pids $MSCD_PID"
+done
+# submits go round the three daemons, as a load balancer would send them
+servers=()
+for n in 1 2 3; do servers+=("$(cat "$T/q$n.ready")"); done
+client submit --wait "$T"/small/*.ply >/dev/null 2>&1 || fail "warm-up job"
+t0=$(ms)
+for i in $(seq "$JOBS"); do
+    "$B/msc-client" --server "${servers[$((i % 3))]}" submit --keep $((i % 16 + 1)) \
+        "$T"/small/*.ply >/dev/null 2>&1 ||
+        fail "queue job $i"
+done
+t1=$(ms)
+for i in $(seq 1200); do
+    left=$(psql "$db" -X -A -t -q -c "SELECT COUNT(*) FROM jobs WHERE state < 2")
+    [ "$left" -eq 0 ] && break
+    sleep 0.1
+done
+t2=$(ms)
+psql "$db" -X -A -t -q -F ' ' -c "SELECT
+  percentile_cont(0.5) WITHIN GROUP (ORDER BY started - submitted),
+  percentile_cont(0.9) WITHIN GROUP (ORDER BY started - submitted),
+  MAX(started - submitted), MIN(started - submitted)
+  FROM jobs WHERE seq > 1" | awk -v n="$JOBS" -v took=$((t1 - t0)) -v drain=$((t2 - t0)) '{
+  printf "queue: %d jobs (2 shapes each) submitted in %.2f s to 3 nodes, all done %.2f s after the first submit\n", n, took / 1000, drain / 1000
+  printf "queue latency (submit to first task claimed): min %.3f s, median %.3f s, p90 %.3f s, max %.3f s\n", $4, $1, $2, $3 }'
+psql "$db" -X -A -t -q -F ' ' -c "SELECT ran_by, COUNT(*) FROM tasks GROUP BY ran_by ORDER BY ran_by" |
+    awk '{printf "  %s ran %d tasks\n", $1, $2}'
+for p in $pids; do MSCD_PID=$p; stop_mscd; done
