@@ -435,10 +435,9 @@ int check_main(const char *data_dir, const char *database, int repair)
     char db[PATH_MAX];
     int lock_fd = -1;
     msc_err err;
-    if (database[0]) {
-        snprintf(db, sizeof db, "%s", database);
-    } else if (snprintf(db, sizeof db, "%s/mscd.db", data_dir) >=
-               (int)sizeof db || !blobs_exists(db)) {
+    if (!database[0] &&
+        (snprintf(db, sizeof db, "%s/mscd.db", data_dir) >= (int)sizeof db ||
+         !blobs_exists(db))) {
         fprintf(stderr, "mscd --check: %s is not an mscd data directory (no "
                 "mscd.db)\n", data_dir);
         return 2;
@@ -449,7 +448,8 @@ int check_main(const char *data_dir, const char *database, int repair)
         return 2;
     }
     checker c = {.dir = data_dir, .repair = repair};
-    if (store_open(db, &c.st, &err)) {
+    if (database[0] ? store_open_pg(database, &c.st, &err)
+                    : store_open(db, &c.st, &err)) {
         fprintf(stderr, "mscd --check: %s\n", err.msg);
         if (lock_fd >= 0)
             close(lock_fd);

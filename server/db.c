@@ -83,12 +83,6 @@ void db_rows_free(db_rows *r)
     memset(r, 0, sizeof *r);
 }
 
-int db_is_pg_target(const char *target)
-{
-    return !strncmp(target, "postgresql://", 13) ||
-           !strncmp(target, "postgres://", 11) || strchr(target, '=') != NULL;
-}
-
 void db_close(db *d)
 {
     if (d)

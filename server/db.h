@@ -57,9 +57,6 @@ int db_open_sqlite(const char *path, db **out, msc_err *err);
 /* Opens PostgreSQL: a libpq connection string or postgresql:// URI. The
  * message names the server's complaint, never the password. */
 int db_open_pg(const char *conninfo, db **out, msc_err *err);
-/* Does target name PostgreSQL (a URI or a key=value conninfo) rather than
- * a file? */
-int db_is_pg_target(const char *target);
 void db_close(db *d);
 
 db_kind db_kind_of(const db *d);

@@ -15,7 +15,6 @@
 #include "blobs.h"
 #include "check.h"
 #include "conn.h"
-#include "db.h"
 #include "listener.h"
 #include "log.h"
 #include "mscd.h"
@@ -226,29 +225,25 @@ static void job_ended(void *ctx)
     gc_wake(srv->gc);
 }
 
-/* The database: --database, or the SQLite file in the data directory. */
-static void database_of(const mscd_config *cfg, char *out, size_t n)
-{
-    if (cfg->database[0])
-        snprintf(out, n, "%s", cfg->database);
-    else
-        snprintf(out, n, "%s/mscd.db", cfg->data_dir);
-}
-
 /* Opens everything under the data directory and starts the scheduler. A
- * data directory is one daemon's (locked), unless the database is shared:
- * then the cluster's daemons share the directory too. */
+ * data directory is one daemon's (locked), unless the database is shared
+ * (--database): then the cluster's daemons share the directory too. */
 static int open_server(mscd_server *srv, msc_err *err)
 {
     const mscd_config *cfg = &srv->cfg;
-    char db[sizeof cfg->database + PATH_MAX];
+    char db[PATH_MAX + 16];
     int lock_fd; /* held until exit */
-    database_of(cfg, db, sizeof db);
-    int shared = db_is_pg_target(db);
-    int rc = shared ? blobs_init_shared(cfg->data_dir, err)
-                    : blobs_init(cfg->data_dir, &lock_fd, err);
-    if (!rc && (rc = store_open(db, &srv->st, err)) && !shared)
-        msc_err_prefix(err, "database %s", db);
+    int rc;
+    if (cfg->database[0]) {
+        rc = blobs_init_shared(cfg->data_dir, err);
+        if (!rc)
+            rc = store_open_pg(cfg->database, &srv->st, err);
+    } else {
+        rc = blobs_init(cfg->data_dir, &lock_fd, err);
+        snprintf(db, sizeof db, "%s/mscd.db", cfg->data_dir);
+        if (!rc && (rc = store_open(db, &srv->st, err)))
+            msc_err_prefix(err, "database %s", db);
+    }
     store_job *requeued = NULL;
     int n = 0;
     if (!rc)

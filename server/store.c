@@ -118,24 +118,35 @@ static int sqlite_schema(store *s, const char *path, msc_err *err)
     return rc;
 }
 
-int store_open(const char *path, store **out, msc_err *err)
+/* Opens the store on one engine: pg selects PostgreSQL (target a conninfo)
+ * over SQLite (target a file path). */
+static int open_store(const char *target, int pg, store **out, msc_err *err)
 {
     *out = NULL;
     store *s = calloc(1, sizeof *s);
     if (!s)
         return msc_fail(err, MSC_ENOMEM, "no memory for the store");
     pthread_mutex_init(&s->mu, NULL);
-    int pg = db_is_pg_target(path);
-    int rc = pg ? db_open_pg(path, &s->db, err)
-                : db_open_sqlite(path, &s->db, err);
+    int rc = pg ? db_open_pg(target, &s->db, err)
+                : db_open_sqlite(target, &s->db, err);
     if (!rc)
-        rc = pg ? store_pg_schema(s->db, err) : sqlite_schema(s, path, err);
+        rc = pg ? store_pg_schema(s->db, err) : sqlite_schema(s, target, err);
     if (rc) {
         store_close(s);
         return rc;
     }
     *out = s;
     return MSC_OK;
+}
+
+int store_open(const char *path, store **out, msc_err *err)
+{
+    return open_store(path, 0, out, err);
+}
+
+int store_open_pg(const char *conninfo, store **out, msc_err *err)
+{
+    return open_store(conninfo, 1, out, err);
 }
 
 void store_close(store *s)

@@ -80,10 +80,12 @@ typedef struct store_counts {
     int meshes;
 } store_counts;
 
-/* Opens (creating or migrating the schema if needed) the database: target
- * is a file path (SQLite) or a libpq connection string or postgresql://
- * URI (PostgreSQL; db_is_pg_target says which). */
-int store_open(const char *target, store **out, msc_err *err);
+/* Opens (creating or migrating the schema if needed) the SQLite database
+ * file at path. */
+int store_open(const char *path, store **out, msc_err *err);
+/* The same on PostgreSQL: conninfo is a libpq connection string or a
+ * postgresql:// URI. */
+int store_open_pg(const char *conninfo, store **out, msc_err *err);
 void store_close(store *s);
 /* 1 when several daemons may share the store (PostgreSQL): jobs then run
  * as tasks (below), not one at a time from store_claim_next. */

@@ -1,7 +1,10 @@
 /* PostgreSQL's schema for the store: the columns of SQLite's schema 3
  * (store.c) in PostgreSQL's types (64-bit integers where SQLite's INTEGER
  * holds sizes and times in nanoseconds, DOUBLE PRECISION for REAL), plus
- * the cluster's tasks. Versioned in its own table, schema_version: each
+ * the cluster's tasks. Keys compare as bytes (COLLATE "C"), so ORDER BY
+ * sorts them as strcmp does, as the garbage collector's and mscd --check's
+ * binary searches expect, whatever the database's locale. Versioned in
+ * its own table, schema_version: each
  * daemon creates or migrates the schema at start, one at a time under an
  * advisory lock, since a cluster's daemons often start together. */
 #include "store_impl.h"
@@ -18,12 +21,13 @@
 static const char PG_SCHEMA[] =
     "CREATE TABLE IF NOT EXISTS schema_version(version INTEGER NOT NULL);"
     "CREATE TABLE IF NOT EXISTS meshes("
-    " sha256 TEXT PRIMARY KEY, name TEXT NOT NULL, format INTEGER NOT NULL,"
+    " sha256 TEXT COLLATE \"C\" PRIMARY KEY, name TEXT NOT NULL,"
+    " format INTEGER NOT NULL,"
     " vertices INTEGER NOT NULL, faces INTEGER NOT NULL,"
     " bytes BIGINT NOT NULL, mtime_ns BIGINT NOT NULL DEFAULT 0,"
     " used_at DOUBLE PRECISION NOT NULL DEFAULT 0);"
     "CREATE TABLE IF NOT EXISTS jobs("
-    " seq BIGSERIAL PRIMARY KEY, id TEXT UNIQUE, name TEXT,"
+    " seq BIGSERIAL PRIMARY KEY, id TEXT COLLATE \"C\" UNIQUE, name TEXT,"
     " state INTEGER NOT NULL, n_ext INTEGER NOT NULL,"
     " n_samples INTEGER NOT NULL, keep INTEGER NOT NULL,"
     " method INTEGER NOT NULL, geodesic INTEGER NOT NULL,"
@@ -39,15 +43,16 @@ static const char PG_SCHEMA[] =
     " variant INTEGER NOT NULL DEFAULT 0, result_sha256 TEXT);"
     "CREATE INDEX IF NOT EXISTS jobs_by_state ON jobs(state, seq);"
     "CREATE TABLE IF NOT EXISTS job_shapes("
-    " job TEXT NOT NULL REFERENCES jobs(id),"
+    " job TEXT COLLATE \"C\" NOT NULL REFERENCES jobs(id),"
     " idx INTEGER NOT NULL,"
-    " sha256 TEXT NOT NULL REFERENCES meshes(sha256),"
+    " sha256 TEXT COLLATE \"C\" NOT NULL REFERENCES meshes(sha256),"
     " name TEXT NOT NULL, PRIMARY KEY(job, idx));"
     "CREATE INDEX IF NOT EXISTS job_shapes_by_mesh ON job_shapes(sha256);"
     /* state: 0 to do, 1 done. A task to do is free when leased_by is NULL
      * or lease_until has passed. ran_by: the worker that finished it. */
     "CREATE TABLE IF NOT EXISTS tasks("
-    " job TEXT NOT NULL REFERENCES jobs(id) ON DELETE CASCADE,"
+    " job TEXT COLLATE \"C\" NOT NULL REFERENCES jobs(id)"
+    "  ON DELETE CASCADE,"
     " idx INTEGER NOT NULL, kind INTEGER NOT NULL,"
     " state INTEGER NOT NULL DEFAULT 0, leased_by TEXT,"
     " lease_until DOUBLE PRECISION, claims INTEGER NOT NULL DEFAULT 0,"
