@@ -27,32 +27,49 @@ synth "$T/small" 2 1000 42
 
 ms() { date +%s%3N; }
 
-# run_job LABEL: submits $T/c through $SERVER, waits, prints a table row.
+# job_s JOB: seconds from its submit to its end, as the database has them
+# (no upload, no client polling): PostgreSQL when $JOB_DB is set, else the
+# single node's SQLite file.
+job_s() {
+    local q="SELECT finished - submitted FROM jobs WHERE id='$1'"
+    if [ -n "${JOB_DB:-}" ]; then
+        psql "$JOB_DB" -X -A -t -q -c "$q"
+    else
+        python3 -c "import sqlite3,sys; print(sqlite3.connect(sys.argv[1]).execute(sys.argv[2]).fetchone()[0])" \
+            "$T/single/mscd.db" "$q"
+    fi
+}
+
+# run_job LABEL: submits $T/c through $SERVER, waits, prints a table row:
+# the stages' times as the result has them, the job's time in the
+# database, the client's wall time (upload and polling included), and the
+# job time's difference from the single node's.
 run_job() {
-    local t0 t1 j
+    local t0 t1 j js
     t0=$(ms)
     j=$(client submit "$T"/c/*.ply 2>/dev/null) || fail "$1: submit"
     client wait "$j" 2>/dev/null || fail "$1: $(client status "$j")"
     t1=$(ms)
     client fetch "$j" -o "$T/$1.json" || fail "$1: fetch"
-    python3 - "$T/$1.json" "$1" "$((t1 - t0))" "${BASE_MS:-0}" <<'EOF'
+    js=$(job_s "$j")
+    python3 - "$T/$1.json" "$1" "$((t1 - t0))" "$js" "${BASE_S:-0}" <<'EOF'
 import json, sys
 r = json.load(open(sys.argv[1]))
 t = r["timing_s"]
-wall, base = int(sys.argv[3]) / 1000, int(sys.argv[4]) / 1000
-over = "%+.1f%%" % (100 * (wall - base) / base) if base else "-"
-print("%-16s %9.2f %9.2f %9.2f %9.2f %9s" % (sys.argv[2], t["profile"],
-      t["graph"], t["path"], wall, over))
+wall, js, base = int(sys.argv[3]) / 1000, float(sys.argv[4]), float(sys.argv[5])
+over = "%+.1f%%" % (100 * (js - base) / base) if base else "-"
+print("%-12s %9.2f %9.2f %9.2f %9.2f %9.2f %9s" % (sys.argv[2], t["profile"],
+      t["graph"], t["path"], js, wall, over))
 EOF
-    echo "$((t1 - t0))" >"$T/$1.ms"
+    echo "$js" >"$T/$1.s"
 }
 
 echo "one job: $SHAPES shapes x $VERTS vertices, cold cache, --workers $THREADS per mscd"
-printf '%-16s %9s %9s %9s %9s %9s\n' setup profile_s graph_s path_s wall_s overhead
+printf '%-12s %9s %9s %9s %9s %9s %9s\n' setup profile_s graph_s path_s job_s wall_s overhead
 start_mscd single --workers "$THREADS"
 run_job sqlite
 stop_mscd
-BASE_MS=$(cat "$T/sqlite.ms")
+BASE_S=$(cat "$T/sqlite.s")
 
 for nodes in 1 2 3; do
     psql "$PG_DB" -X -q -c "CREATE DATABASE msc$nodes" || fail "create database"
@@ -66,7 +83,7 @@ for nodes in 1 2 3; do
         [ -z "$first" ] && first=$SERVER
     done
     SERVER=$first
-    run_job "cluster_$nodes"
+    JOB_DB=$db run_job "cluster_$nodes"
     same_maps "$T/cluster_$nodes.json" "$T/sqlite.json" ||
         echo "note: cluster of $nodes gave other maps than the single node"
     for p in $pids; do MSCD_PID=$p; stop_mscd; done
