@@ -192,7 +192,7 @@ static int parse_job_arg(const command *cmd, int argc, char **argv, const char *
     if (argc - optind != 1)
         return usage_error(cmd->name, "%s", "expects exactly one JOB");
     *job = argv[optind];
-    if (!msc_client_job_id_ok(*job))
+    if (!msc_job_id_ok(*job))
         return usage_error(cmd->name, "'%s' is not a job id", *job);
     return -1;
 }
@@ -261,6 +261,14 @@ static int read_token(const char *path, char *token)
     if (bad || n > TOKEN_MAX) {
         fprintf(stderr, "msc-client: token file %s: unreadable, or the token is over %d "
                 "bytes\n", path, TOKEN_MAX);
+        return EXIT_USAGE;
+    }
+    /* mscd's tokens never hold whitespace (its file's lines are NAME TOKEN),
+     * so such a file is mscd's or a copy of one of its lines. */
+    if (strpbrk(token, " \t\r\n")) {
+        fprintf(stderr, "msc-client: token file %s: holds more than one word; a client's "
+                "token file holds its token alone (from a line NAME TOKEN of mscd's "
+                "token file, only the TOKEN)\n", path);
         return EXIT_USAGE;
     }
     return EXIT_OK;
@@ -1324,7 +1332,7 @@ static int cmd_list(const globals *g, int argc, char **argv)
     msc_client_close(c);
     if (rc)
         return report(&err);
-    printf("%-20s %-24s %6s  %-19s  %s\n", "JOB", "STATE", "SHAPES", "SUBMITTED (UTC)",
+    printf("%-27s %-24s %6s  %-19s  %s\n", "JOB", "STATE", "SHAPES", "SUBMITTED (UTC)",
            "NAME");
     for (size_t i = 0; i < l->n_jobs; i++) {
         const Msc__JobStatus *st = l->jobs[i];
@@ -1333,7 +1341,7 @@ static int cmd_list(const globals *g, int argc, char **argv)
         if (st->has_shapes)
             snprintf(shapes, sizeof shapes, "%u", st->shapes);
         msc_client_sanitize(st->name ? st->name : "", name, sizeof name);
-        printf("%-20s %-24s %6s  %-19s  %s\n", st->job_id, text, shapes,
+        printf("%-27s %-24s %6s  %-19s  %s\n", st->job_id, text, shapes,
                format_time(st->has_submitted_at, st->submitted_at, when, sizeof when),
                name);
     }

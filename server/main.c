@@ -46,8 +46,10 @@ static const char USAGE[] =
     "  --worker-name NAME     cluster: this daemon's name in stats (default\n"
     "                         HOST:PID)\n"
     "  --workers N            threads per job stage, 1..256 (default: cores)\n"
-    "  --token-file F         clients must send this file's contents (trailing\n"
-    "                         whitespace dropped) in their hello\n"
+    "  --token-file F         clients must send one of this file's tokens in\n"
+    "                         their hello; a line per token, NAME TOKEN (a\n"
+    "                         bare TOKEN is named default), # comments; a job\n"
+    "                         is seen only by the name that submitted it\n"
     "  --ready-file F         once accepting connections, write \"HOST:PORT\\n\"\n"
     "                         (the bound address) to F; removed at exit\n"
     "  --max-frame BYTES      largest request frame (default 268435456)\n"
@@ -218,11 +220,13 @@ static int install_signals(msc_err *err)
     return MSC_OK;
 }
 
-/* After each job: results grow the store, and the budget may be spent. */
-static void job_ended(void *ctx)
+/* After each job: results grow the store, and the budget may be spent; a
+ * done job's shapes may soon want per-vertex maps. */
+static void job_ended(void *ctx, const char *job)
 {
     mscd_server *srv = ctx;
     gc_wake(srv->gc);
+    spectra_warmer_add(srv->warm, job);
 }
 
 /* Opens everything under the data directory and starts the scheduler. A
@@ -263,6 +267,8 @@ static int open_server(mscd_server *srv, msc_err *err)
         rc = conn_init(srv, err);
     if (!rc)
         rc = gc_start(srv, &srv->gc, err);
+    if (!rc)
+        rc = spectra_warmer_start(srv, &srv->warm, err);
     scheduler_config sc = {.st = srv->st, .ca = srv->ca,
                            .data_dir = cfg->data_dir, .workers = cfg->workers,
                            .max_vertices = cfg->max_vertices,
@@ -287,6 +293,7 @@ static void stop_server(mscd_server *srv)
         return;
     }
     scheduler_free(srv->sch);
+    spectra_warmer_free(srv->warm);
     gc_free(srv->gc);
     conn_fini(srv);
     store_close(srv->st);
@@ -319,13 +326,13 @@ int main(int argc, char **argv)
     mscd_config *cfg = &srv.cfg;
     msc_err err = {0};
     if (cfg->token_file[0] &&
-        auth_load_token(cfg->token_file, &srv.token, &err)) {
+        auth_load(cfg->token_file, &srv.tokens, &err)) {
         fprintf(stderr, "mscd: %s\n", err.msg);
         return 2;
     }
     int lfd;
     char bound[300];
-    int rc = listener_open(cfg->listen, srv.token != NULL, &lfd, bound,
+    int rc = listener_open(cfg->listen, srv.tokens != NULL, &lfd, bound,
                            sizeof bound, &err);
     if (rc) {
         fprintf(stderr, "mscd: %s\n", err.msg);
@@ -341,12 +348,18 @@ int main(int argc, char **argv)
         stop_server(&srv);
         return 1;
     }
-    mscd_log(NULL, "mscd %s listening on %s; data %s; %d workers; token %s; "
-             "max %u-byte frames, %d vertices, %d shapes, %d connections, "
+    char access[64];
+    if (srv.tokens)
+        snprintf(access, sizeof access, "token required (%d names)",
+                 auth_count(srv.tokens));
+    else
+        snprintf(access, sizeof access, "no token (everybody is %s)",
+                 AUTH_DEFAULT_NAME);
+    mscd_log(NULL, "mscd %s listening on %s; data %s; %d workers; %s; max %u-byte frames, %d vertices, %d shapes, %d connections, "
              "%d s idle, %d s to hello, frames within %d s + n / %u B/s, "
              "%llu bytes of frames in memory", MSCD_VERSION, bound,
              cfg->data_dir, cfg->workers,
-             srv.token ? "required" : "not required", cfg->max_frame,
+             access, cfg->max_frame,
              cfg->max_vertices, cfg->max_shapes, cfg->max_connections,
              cfg->idle_timeout_s, cfg->hello_timeout_s, cfg->frame_timeout_s,
              cfg->frame_min_rate, (unsigned long long)cfg->frame_memory);
@@ -358,7 +371,7 @@ int main(int argc, char **argv)
     if (cfg->ready_file[0])
         unlink(cfg->ready_file);
     stop_server(&srv);
-    free(srv.token);
+    auth_free(srv.tokens);
     mscd_log(NULL, "stopped");
     return 0;
 }

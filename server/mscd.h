@@ -7,12 +7,14 @@
 #include <pthread.h>
 #include <stdatomic.h>
 
+#include "auth.h"
 #include "budget.h"
 #include "cache.h"
 #include "config.h"
 #include "gc.h"
 #include "meshcheck.h"
 #include "scheduler.h"
+#include "spectra_warm.h"
 #include "store.h"
 #include "version.h"
 
@@ -20,12 +22,13 @@
 
 typedef struct mscd_server {
     mscd_config cfg;    /* workers resolved (never 0) */
-    char *token;        /* NULL: no token required */
+    auth_tokens *tokens; /* NULL: no token required, everybody "default" */
     store *st;
     cache *ca;
     meshcheck *mc;
     scheduler *sch;
     gc *gc;
+    spectra_warmer *warm;
     double started_at;  /* Unix seconds */
     atomic_int stopping; /* set at SIGTERM: no new uploads or jobs */
 

@@ -26,9 +26,11 @@ typedef struct scheduler_config {
     int lease_s;      /* cluster: task lease */
     const char *worker_name; /* cluster: "" or NULL: HOST:PID */
     /* Called (may be NULL) on the scheduler thread after each job ends,
-     * with the scheduler's lock held: must not block (the garbage
-     * collector only wakes its thread). */
-    void (*job_ended)(void *ctx);
+     * with its id, with the scheduler's lock held (a cluster's: on the
+     * worker's thread after each match task, with the worker's lock held):
+     * must not block (the garbage collector and the spectra warmer only
+     * wake their threads). */
+    void (*job_ended)(void *ctx, const char *job);
     void *job_ended_ctx;
 } scheduler_config;
 

@@ -4,12 +4,13 @@
  * schemas differ (SQLite's below, PostgreSQL's in store_pg.c) and so do a
  * few statements that only a cluster needs (store_tasks.c). */
 #include "store_impl.h"
+#include "jobid.h"
 
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#define SCHEMA_VERSION 3
+#define SCHEMA_VERSION 4
 
 static const char SCHEMA[] =
     "CREATE TABLE IF NOT EXISTS meshes("
@@ -29,7 +30,7 @@ static const char SCHEMA[] =
     " profiles_computed INTEGER NOT NULL DEFAULT 0,"
     " t_profile REAL NOT NULL DEFAULT 0, t_graph REAL NOT NULL DEFAULT 0,"
     " t_path REAL NOT NULL DEFAULT 0, variant INTEGER NOT NULL DEFAULT 0,"
-    " result_sha256 TEXT);"
+    " result_sha256 TEXT, owner TEXT NOT NULL DEFAULT 'default');"
     "CREATE INDEX IF NOT EXISTS jobs_by_state ON jobs(state, seq);"
     "CREATE TABLE IF NOT EXISTS job_shapes("
     " job TEXT NOT NULL REFERENCES jobs(id),"
@@ -42,7 +43,7 @@ static const char JOB_COLS[] =
     "id, name, state, n_ext, n_samples, keep, method, geodesic, shapes,"
     " stage, done, total, error, submitted, started, finished,"
     " profiles_hit, profiles_computed, t_profile, t_graph, t_path, variant,"
-    " result_sha256";
+    " result_sha256, owner";
 
 /* Schema 1 had no variant: its jobs ran before variants existed, closest to
  * today's paper variant. */
@@ -58,6 +59,17 @@ static const char MIGRATE_2_3[] =
     "ALTER TABLE meshes ADD COLUMN used_at REAL NOT NULL DEFAULT 0;"
     "UPDATE meshes SET used_at = CAST(strftime('%s', 'now') AS REAL);"
     "ALTER TABLE jobs ADD COLUMN result_sha256 TEXT;";
+
+/* Schema 4: a job belongs to the token name that submitted it. Jobs of an
+ * older store were submitted with the one token there was, or none: both
+ * are now the name "default" (auth.h). */
+static const char MIGRATE_3_4[] =
+    "ALTER TABLE jobs ADD COLUMN owner TEXT NOT NULL DEFAULT 'default';";
+
+/* After the migrations, so that the column exists in every store: `list`
+ * reads one owner's jobs newest first. */
+static const char OWNER_INDEX[] =
+    "CREATE INDEX IF NOT EXISTS jobs_by_owner ON jobs(owner, seq);";
 
 int store_write(store *s, const char *sql, const db_arg *a, size_t n,
                 int *changes, msc_err *err)
@@ -99,22 +111,36 @@ static int sqlite_schema(store *s, const char *path, msc_err *err)
     int v = !rc && r.n ? (int)db_get_int(&r, 0, 0) : -1;
     if (!rc)
         db_rows_free(&r);
-    if (!rc && v == 1) {
+    if (rc || v == SCHEMA_VERSION)
+        return rc ? rc : db_exec(s->db, OWNER_INDEX, err);
+    /* One transaction from the first migration to the new version number,
+     * so a daemon killed in between finds the store as it was. */
+    rc = db_begin(s->db, err);
+    if (rc)
+        return rc;
+    if (v == 1) {
         rc = db_exec(s->db, MIGRATE_1_2, err);
         v = 2;
     }
     if (!rc && v == 2) {
         rc = db_exec(s->db, MIGRATE_2_3, err);
+        v = 3;
+    }
+    if (!rc && v == 3) {
+        rc = db_exec(s->db, MIGRATE_3_4, err);
         v = 0; /* then stamp the current version */
     }
     if (!rc && v == 0) {
         char sql[64];
         snprintf(sql, sizeof sql, "PRAGMA user_version=%d", SCHEMA_VERSION);
         rc = db_exec(s->db, sql, err);
-    } else if (!rc && v != SCHEMA_VERSION) {
+    } else if (!rc) {
         rc = msc_fail(err, MSC_EINPUT, "database %s has schema version %d; "
                       "this mscd knows version %d", path, v, SCHEMA_VERSION);
     }
+    rc = db_end(s->db, rc, err);
+    if (!rc)
+        rc = db_exec(s->db, OWNER_INDEX, err);
     return rc;
 }
 
@@ -223,6 +249,7 @@ static void read_job(const db_rows *r, int i, void *row)
     j->timing.graph_s = db_get_real(r, i, 19);
     j->timing.path_s = db_get_real(r, i, 20);
     text_col(r, i, 22, j->result_sha256, sizeof j->result_sha256);
+    text_col(r, i, 23, j->owner, sizeof j->owner);
 }
 
 /* The jobs of "SELECT JOB_COLS FROM jobs tail" (a bound to tail's '?');
@@ -323,30 +350,28 @@ int store_put_mesh(store *s, const store_mesh *m, msc_err *err)
                               sizeof a / sizeof *a, NULL, err);
 }
 
-static int create_job_locked(store *s, const char *name, const msc_params *p,
-                             const store_shape *shapes, int M, double now,
-                             char id[MSCD_JOB_ID_MAX], msc_err *err)
+static int create_job_locked(store *s, const char *owner, const char *name,
+                             const msc_params *p, const store_shape *shapes,
+                             int M, double now, char id[MSCD_JOB_ID_MAX],
+                             msc_err *err)
 {
-    const db_arg job[] = {db_text(name && *name ? name : NULL),
+    /* 130 random bits: a clash with any id ever made is not to be expected,
+     * and the UNIQUE column would refuse one rather than mix two jobs. seq
+     * (an AUTOINCREMENT or a BIGSERIAL) still orders the queue, the
+     * listing and a cluster's claims. */
+    int rc = jobid_new(id, err);
+    if (rc)
+        return rc;
+    const db_arg job[] = {db_text(id), db_text(owner),
+                          db_text(name && *name ? name : NULL),
                           db_int(p->n_ext), db_int(p->n_samples),
                           db_int(p->keep), db_int(p->method),
                           db_int(p->geodesic), db_int(M), db_real(now),
                           db_int(p->variant)};
-    db_rows r;
-    int rc = query(s, "INSERT INTO jobs(name, state, n_ext, n_samples,"
-                   " keep, method, geodesic, shapes, submitted, variant)"
-                   " VALUES(?,0,?,?,?,?,?,?,?,?) RETURNING seq", job,
-                   sizeof job / sizeof *job, &r, "insert job", err);
-    long long seq = !rc && r.n ? db_get_int(&r, 0, 0) : 0;
-    db_rows_free(&r);
-    if (!rc && seq <= 0)
-        rc = msc_fail(err, MSC_EINTERNAL, "database: insert job: no id");
-    if (rc)
-        return rc;
-    snprintf(id, MSCD_JOB_ID_MAX, "j%06lld", seq);
-    const db_arg named[] = {db_text(id), db_int(seq)};
-    rc = store_write(s, "UPDATE jobs SET id=? WHERE seq=?", named, 2, NULL,
-                     err);
+    rc = store_write(s, "INSERT INTO jobs(id, owner, name, state, n_ext,"
+                     " n_samples, keep, method, geodesic, shapes, submitted,"
+                     " variant) VALUES(?,?,?,0,?,?,?,?,?,?,?,?)", job,
+                     sizeof job / sizeof *job, NULL, err);
     /* One statement per shape: M is at most a thousand, and the whole
      * insert is one transaction, so it is one fsync either way. */
     for (int i = 0; !rc && i < M; i++) {
@@ -362,15 +387,15 @@ static int create_job_locked(store *s, const char *name, const msc_params *p,
     return rc;
 }
 
-int store_create_job(store *s, const char *name, const msc_params *p,
-                     const store_shape *shapes, int M, double now,
-                     char id[MSCD_JOB_ID_MAX], msc_err *err)
+int store_create_job(store *s, const char *owner, const char *name,
+                     const msc_params *p, const store_shape *shapes, int M,
+                     double now, char id[MSCD_JOB_ID_MAX], msc_err *err)
 {
     pthread_mutex_lock(&s->mu);
     int rc = db_begin(s->db, err);
     if (!rc)
-        rc = db_end(s->db, create_job_locked(s, name, p, shapes, M, now, id,
-                                             err), err);
+        rc = db_end(s->db, create_job_locked(s, owner, name, p, shapes, M,
+                                             now, id, err), err);
     pthread_mutex_unlock(&s->mu);
     return rc;
 }
@@ -447,16 +472,17 @@ int store_job_shapes(store *s, const char *id, store_shape **shapes, int *M,
     return rc;
 }
 
-int store_list_jobs(store *s, int limit, store_job **jobs, int *n,
-                    msc_err *err)
+int store_list_jobs(store *s, const char *owner, int limit, store_job **jobs,
+                    int *n, msc_err *err)
 {
     *jobs = NULL;
     *n = 0;
     if (limit <= 0)
         return MSC_OK; /* SQLite reads a negative LIMIT as none */
-    const db_arg a[] = {db_int(limit)};
+    const db_arg a[] = {db_text(owner), db_int(limit)};
     pthread_mutex_lock(&s->mu);
-    int rc = select_jobs(s, "ORDER BY seq DESC LIMIT ?", a, 1, jobs, n, err);
+    int rc = select_jobs(s, "WHERE owner=? ORDER BY seq DESC LIMIT ?", a, 2,
+                         jobs, n, err);
     pthread_mutex_unlock(&s->mu);
     return rc;
 }

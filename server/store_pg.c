@@ -1,4 +1,4 @@
-/* PostgreSQL's schema for the store: the columns of SQLite's schema 3
+/* PostgreSQL's schema for the store: the columns of SQLite's schema 4
  * (store.c) in PostgreSQL's types (64-bit integers where SQLite's INTEGER
  * holds sizes and times in nanoseconds, DOUBLE PRECISION for REAL), plus
  * the cluster's tasks. Keys compare as bytes (COLLATE "C"), so ORDER BY
@@ -11,8 +11,9 @@
 
 #include <stdio.h>
 
-/* Version 1: SQLite's schema 3 and the tasks. */
-#define PG_SCHEMA_VERSION 1
+/* Version 1: SQLite's schema 3 and the tasks. Version 2: jobs.owner, as
+ * SQLite's schema 4. */
+#define PG_SCHEMA_VERSION 2
 
 /* Any 64-bit number the daemons agree on: the advisory lock of schema
  * changes ("msc" and the port). */
@@ -40,7 +41,8 @@ static const char PG_SCHEMA[] =
     " t_profile DOUBLE PRECISION NOT NULL DEFAULT 0,"
     " t_graph DOUBLE PRECISION NOT NULL DEFAULT 0,"
     " t_path DOUBLE PRECISION NOT NULL DEFAULT 0,"
-    " variant INTEGER NOT NULL DEFAULT 0, result_sha256 TEXT);"
+    " variant INTEGER NOT NULL DEFAULT 0, result_sha256 TEXT,"
+    " owner TEXT NOT NULL DEFAULT 'default');"
     "CREATE INDEX IF NOT EXISTS jobs_by_state ON jobs(state, seq);"
     "CREATE TABLE IF NOT EXISTS job_shapes("
     " job TEXT COLLATE \"C\" NOT NULL REFERENCES jobs(id),"
@@ -62,6 +64,17 @@ static const char PG_SCHEMA[] =
     "CREATE INDEX IF NOT EXISTS tasks_to_do ON tasks(state, job)"
     " WHERE state = 0;";
 
+/* Version 2: a job belongs to the token name that submitted it; a version 1
+ * cluster's jobs were submitted with the one token there was, or none, and
+ * are now the name "default" (auth.h), as in SQLite's migration 3 -> 4. */
+static const char PG_MIGRATE_1_2[] =
+    "ALTER TABLE jobs ADD COLUMN owner TEXT NOT NULL DEFAULT 'default';";
+
+/* After the migrations, so that the column exists in every database: `list`
+ * reads one owner's jobs newest first. */
+static const char PG_OWNER_INDEX[] =
+    "CREATE INDEX IF NOT EXISTS jobs_by_owner ON jobs(owner, seq);";
+
 int store_pg_schema(db *d, msc_err *err)
 {
     char lock[96];
@@ -80,8 +93,15 @@ int store_pg_schema(db *d, msc_err *err)
     int fresh = !rc && db_is_null(&r, 0, 0);
     int v = rc || fresh ? 0 : (int)db_get_int(&r, 0, 0);
     db_rows_free(&r);
-    /* Migrations from older versions go here, each from v to v + 1. */
-    if (!rc && fresh) {
+    /* Migrations from older versions, each from v to v + 1, all in the
+     * transaction that stamps the new version. */
+    int migrated = 0;
+    if (!rc && v == 1) {
+        rc = db_exec(d, PG_MIGRATE_1_2, err);
+        v = 2;
+        migrated = 1;
+    }
+    if (!rc && (fresh || migrated)) {
         const db_arg a[] = {db_int(PG_SCHEMA_VERSION)};
         rc = db_query(d, "INSERT INTO schema_version(version) VALUES(?)", a,
                       1, NULL, NULL, "stamp schema version", err);
@@ -90,5 +110,7 @@ int store_pg_schema(db *d, msc_err *err)
                       "version %d; this mscd knows version %d", v,
                       PG_SCHEMA_VERSION);
     }
+    if (!rc)
+        rc = db_exec(d, PG_OWNER_INDEX, err);
     return db_end(d, rc, err);
 }

@@ -47,7 +47,11 @@ int store_tasks_requeue(store *s, const char *job, msc_err *err)
                        " lease_until=NULL WHERE job=?", a, 1, NULL, err);
 }
 
-/* Free tasks of live jobs, fairest first; a match task only once its
+/* Free tasks of live jobs, fairest first: those of the owner (token name)
+ * with the fewest tasks running, so one name's big or many jobs do not
+ * hold back another name's; among one owner's, those of the job with the
+ * fewest running, so a 70-shape job does not hold back a 3-shape one
+ * submitted after it; then by submission. A match task only once its
  * job's profiles are all done. The locks are taken on the task rows alone
  * (OF t) and skipped where another daemon holds one, so concurrent claims
  * never wait for each other nor take the same task. */
@@ -57,7 +61,9 @@ static const char CLAIM[] =
     " AND (t.leased_by IS NULL OR t.lease_until < ?1)"
     " AND (t.kind = 1 OR NOT EXISTS (SELECT 1 FROM tasks p"
     "  WHERE p.job = t.job AND p.kind = 1 AND p.state = 0))"
-    " ORDER BY (SELECT COUNT(*) FROM tasks b WHERE b.job = t.job"
+    " ORDER BY (SELECT COUNT(*) FROM tasks b JOIN jobs o ON o.id = b.job"
+    "  WHERE o.owner = j.owner AND b.state = 0 AND b.lease_until >= ?1),"
+    " (SELECT COUNT(*) FROM tasks b WHERE b.job = t.job"
     "  AND b.state = 0 AND b.lease_until >= ?1), j.seq, t.idx"
     " LIMIT ?2 FOR UPDATE OF t SKIP LOCKED";
 

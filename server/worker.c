@@ -203,8 +203,11 @@ static void *worker_main(void *arg)
         run_batch(w, got, n);
         pthread_mutex_lock(&w->mu);
         w->nbatch = 0;
+        /* A job's result is recorded by its match task (a failed profile
+         * task adds nothing to collect or warm): the hook gets the job, the
+         * warmer checks it is DONE. */
         if (got[0].kind == TASK_MATCH && w->cfg.job_ended)
-            w->cfg.job_ended(w->cfg.job_ended_ctx);
+            w->cfg.job_ended(w->cfg.job_ended_ctx, got[0].job);
     }
     pthread_mutex_unlock(&w->mu);
     return NULL;

@@ -39,6 +39,11 @@ def read_token(path):
     token = data.rstrip(b" \t\r\n")
     if len(token) > TOKEN_MAX:
         raise InvalidArgument("token file %s: the token is over %d bytes" % (path, TOKEN_MAX))
+    if any(c in token for c in b" \t\r\n"):
+        # mscd's tokens never hold whitespace (its file's lines are NAME TOKEN)
+        raise InvalidArgument("token file %s: holds more than one word; a client's token "
+                              "file holds its token alone (from a line NAME TOKEN of "
+                              "mscd's token file, only the TOKEN)" % path)
     try:
         return token.decode("utf-8")
     except UnicodeDecodeError:
@@ -55,8 +60,8 @@ def _sha256_file(path):
 
 def _job_arg(job):
     if not job_id_ok(job):
-        raise InvalidArgument("%r is not a job id (1 to 128 printable characters, "
-                              "no spaces)" % (job,))
+        raise InvalidArgument("%r is not a job id (1 to 64 letters, digits, '_' "
+                              "or '-')" % (job,))
     return job
 
 
