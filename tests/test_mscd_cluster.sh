@@ -6,7 +6,9 @@
 # and stats are cluster-wide; kill -9 of the worker holding the match task
 # mid-job still ends with the same result once the lease runs out; two
 # clients submitting at once to different daemons get single-node results;
-# a cancel through one daemon stops the job's tasks on the others;
+# two named tokens reach their own jobs through any daemon and each other's
+# through none (NOT_FOUND as for an unknown id, own-only list); a cancel
+# through one daemon stops the job's tasks on the others;
 # mscd --check works on the shared store. Skipped only without PostgreSQL.
 . "$(dirname "$0")/mscd_lib.sh"
 . "$(dirname "$0")/pg_lib.sh"
@@ -34,14 +36,31 @@ done
 stop_mscd
 pass "single-node references"
 
+# Every daemon reads the same token file: two names and a bare token
+# (default), which the steps before 6 use.
+cat >"$T/cluster.tok" <<'TOK'
+alice  alice-c1uster
+bob    bob-c1uster
+shared-c1uster
+TOK
+printf 'alice-c1uster\n' >"$T/alice"
+printf 'bob-c1uster\n' >"$T/bob"
+printf 'shared-c1uster\n' >"$T/default"
+chmod 600 "$T"/cluster.tok "$T"/alice "$T"/bob "$T"/default
+
 declare -A PID SRV
 for n in 1 2 3; do
     start_mscd "node$n" --database "$PG_DB" --data-dir "$T/shared" --workers 1 \
-        --lease 3 --worker-name "w$n"
+        --lease 3 --worker-name "w$n" --token-file "$T/cluster.tok"
     PID[$n]=$MSCD_PID
     SRV[$n]=$SERVER
 done
-on() { local n=$1; shift; "$B/msc-client" --server "${SRV[$n]}" "$@"; }
+as() { # as WHO NODE msc-client arguments...
+    local who=$1 n=$2
+    shift 2
+    "$B/msc-client" --server "${SRV[$n]}" --token-file "$T/$who" "$@"
+}
+on() { local n=$1; shift; as default "$n" "$@"; }
 
 # 1. Submit through the first, wait and fetch through the third.
 job=$(on 1 submit --name big "$T"/c12/*.ply 2>/dev/null) || fail "submit through node 1"
@@ -110,7 +129,46 @@ same_maps "$T/con8.json" "$T/r8.json" || fail "concurrent 8-shape job differs"
 same_maps "$T/con6.json" "$T/r6.json" || fail "concurrent 6-shape job differs"
 pass "two clients at once on nodes ${live[0]} and ${live[1]}: single-node results"
 
-# 6. Cancel through one daemon stops the job's tasks on the others.
+# 6. Two names, each submitting through another daemon: each reaches its
+# own job through both, the other's through neither.
+ja=$(as alice "${live[0]}" submit --wait --samples 20 "$T"/c6/*.ply 2>"$T/a.err") ||
+    fail "alice's submit through node ${live[0]}: $(cat "$T/a.err")"
+jb=$(as bob "${live[1]}" submit --wait --samples 20 "$T"/c6/*.ply 2>"$T/b.err") ||
+    fail "bob's submit through node ${live[1]}: $(cat "$T/b.err")"
+[ "$(psql_q "SELECT owner FROM jobs WHERE id IN ('$ja', '$jb') ORDER BY owner")" = \
+  "$(printf 'alice\nbob')" ] || fail "owners in the database: $(psql_q "SELECT id, owner FROM jobs")"
+ghost=jaaaaaaaaaaaaaaaaaaaaaaaaaa
+nf() { # nf WHO NODE JOB CMD: the command fails as for a job that does not exist
+    local who=$1 n=$2 job=$3 cmd=$4 rc want got
+    as "$who" "$n" "$cmd" "$job" >/dev/null 2>"$T/nf.err"
+    rc=$?
+    as "$who" "$n" "$cmd" "$ghost" >/dev/null 2>"$T/ghost.err"
+    want=$(sed "s/$ghost/JOB/g" "$T/ghost.err")
+    got=$(sed "s/$job/JOB/g" "$T/nf.err")
+    [ $rc -eq 1 ] || fail "$who $cmd $job on node $n: exit $rc, not 1: $(cat "$T/nf.err")"
+    grep -qi "no job" "$T/nf.err" || fail "$who $cmd $job on node $n: $(cat "$T/nf.err")"
+    [ "$got" = "$want" ] || fail "$who $cmd $job on node $n: '$got', not '$want'"
+}
+for n in "${live[@]}"; do
+    as alice "$n" fetch "$ja" -o "$T/a$n.json" || fail "alice: fetch of her job on node $n"
+    as bob "$n" status "$jb" >/dev/null || fail "bob: status of his job on node $n"
+    for cmd in status wait fetch cancel delete; do
+        nf bob "$n" "$ja" "$cmd"
+        nf alice "$n" "$jb" "$cmd"
+    done
+    as alice "$n" list >"$T/la.txt" || fail "alice's list on node $n"
+    as bob "$n" list >"$T/lb.txt" || fail "bob's list on node $n"
+    grep -q "$ja" "$T/la.txt" && ! grep -q "$jb" "$T/la.txt" ||
+        fail "alice's list on node $n: $(cat "$T/la.txt")"
+    grep -q "$jb" "$T/lb.txt" && ! grep -q "$ja" "$T/lb.txt" ||
+        fail "bob's list on node $n: $(cat "$T/lb.txt")"
+    on "$n" list | grep -q "$ja\|$jb" && fail "default's list on node $n shows alice's or bob's job"
+done
+[ "$(psql_q "SELECT state FROM jobs WHERE id IN ('$ja', '$jb')")" = "$(printf '2\n2')" ] ||
+    fail "a refused cancel or delete changed a job: $(psql_q "SELECT id, state FROM jobs WHERE id IN ('$ja', '$jb')")"
+pass "alice (node ${live[0]}) and bob (node ${live[1]}): own jobs through both daemons, the other's NOT_FOUND through both"
+
+# 7. Cancel through one daemon stops the job's tasks on the others.
 job3=$(on "${live[0]}" submit --samples 70 "$T"/c12/*.ply 2>/dev/null) || fail "submit job 3"
 for i in $(seq 400); do
     [ "$(psql_q "SELECT state FROM jobs WHERE id='$job3'")" = 1 ] && break
@@ -126,7 +184,7 @@ done
 [ "$held" -eq 0 ] || fail "$held task(s) of the cancelled job still held"
 pass "cancel through node ${live[1]}: every worker let go of the job's tasks"
 
-# 7. The survivors stop cleanly; mscd --check on the shared store.
+# 8. The survivors stop cleanly; mscd --check on the shared store.
 for n in "${live[@]}"; do
     MSCD_PID=${PID[$n]}
     stop_mscd
