@@ -99,23 +99,13 @@ static void text_col(const db_rows *r, int row, int col, char *out, size_t n)
     snprintf(out, n, "%s", db_get_text(r, row, col));
 }
 
-/* SQLite's schema: created, or migrated from an older version, and stamped
- * in PRAGMA user_version. */
-static int sqlite_schema(store *s, const char *path, msc_err *err)
+/* Migrates SQLite's schema from version v (0: a new store) to this build's
+ * and stamps it in PRAGMA user_version, in one transaction from the first
+ * migration to the new version number, so a daemon killed in between finds
+ * the store as it was. */
+static int sqlite_migrate(store *s, const char *path, int v, msc_err *err)
 {
-    db_rows r;
-    int rc = db_exec(s->db, SCHEMA, err);
-    if (!rc)
-        rc = query(s, "PRAGMA user_version", NULL, 0, &r,
-                   "read schema version", err);
-    int v = !rc && r.n ? (int)db_get_int(&r, 0, 0) : -1;
-    if (!rc)
-        db_rows_free(&r);
-    if (rc || v == SCHEMA_VERSION)
-        return rc ? rc : db_exec(s->db, OWNER_INDEX, err);
-    /* One transaction from the first migration to the new version number,
-     * so a daemon killed in between finds the store as it was. */
-    rc = db_begin(s->db, err);
+    int rc = db_begin(s->db, err);
     if (rc)
         return rc;
     if (v == 1) {
@@ -138,7 +128,22 @@ static int sqlite_schema(store *s, const char *path, msc_err *err)
         rc = msc_fail(err, MSC_EINPUT, "database %s has schema version %d; "
                       "this mscd knows version %d", path, v, SCHEMA_VERSION);
     }
-    rc = db_end(s->db, rc, err);
+    return db_end(s->db, rc, err);
+}
+
+/* SQLite's schema: created, or migrated from an older version. */
+static int sqlite_schema(store *s, const char *path, msc_err *err)
+{
+    db_rows r;
+    int rc = db_exec(s->db, SCHEMA, err);
+    if (!rc)
+        rc = query(s, "PRAGMA user_version", NULL, 0, &r,
+                   "read schema version", err);
+    int v = !rc && r.n ? (int)db_get_int(&r, 0, 0) : -1;
+    if (!rc)
+        db_rows_free(&r);
+    if (!rc && v != SCHEMA_VERSION)
+        rc = sqlite_migrate(s, path, v, err);
     if (!rc)
         rc = db_exec(s->db, OWNER_INDEX, err);
     return rc;
