@@ -1,0 +1,195 @@
+#!/usr/bin/env bash
+# Three mscd on one PostgreSQL and one data directory (a private server
+# started here, on a Unix socket only): a 12-shape job submitted through
+# the first and fetched through the third equals the same job on a single
+# SQLite mscd; its profile tasks ran on at least two workers; list, status
+# and stats are cluster-wide; kill -9 of the worker holding the match task
+# mid-job still ends with the same result once the lease runs out; two
+# clients submitting at once to different daemons get single-node results;
+# two named tokens reach their own jobs through any daemon and each other's
+# through none (NOT_FOUND as for an unknown id, own-only list); a cancel
+# through one daemon stops the job's tasks on the others;
+# mscd --check works on the shared store. Skipped only without PostgreSQL.
+. "$(dirname "$0")/mscd_lib.sh"
+. "$(dirname "$0")/pg_lib.sh"
+
+if ! pg_available; then
+    echo "skip: PostgreSQL 15 is not installed ($PG_BIN/initdb, user postgres;" \
+        "deploy/install-deps.sh installs it)"
+    exit 0
+fi
+pg_start
+
+synth "$T/c12" 12 2500 31
+synth "$T/c8" 8 1500 32
+synth "$T/c6" 6 1500 33
+
+# The single-node references, on SQLite.
+start_mscd single --workers 2
+for spec in "c12 r12" "c12 r12s --samples 60" "c8 r8" "c6 r6"; do
+    set -- $spec
+    dir=$1 ref=$2
+    shift 2
+    j=$(client submit --wait "$@" "$T/$dir"/*.ply 2>/dev/null) || fail "single node: $ref"
+    client fetch "$j" -o "$T/$ref.json" || fail "single node: fetch $ref"
+done
+stop_mscd
+pass "single-node references"
+
+# Every daemon reads the same token file: two names and a bare token
+# (default), which the steps before 6 use.
+cat >"$T/cluster.tok" <<'TOK'
+alice  alice-c1uster
+bob    bob-c1uster
+shared-c1uster
+TOK
+printf 'alice-c1uster\n' >"$T/alice"
+printf 'bob-c1uster\n' >"$T/bob"
+printf 'shared-c1uster\n' >"$T/default"
+chmod 600 "$T"/cluster.tok "$T"/alice "$T"/bob "$T"/default
+
+declare -A PID SRV
+for n in 1 2 3; do
+    start_mscd "node$n" --database "$PG_DB" --data-dir "$T/shared" --workers 1 \
+        --lease 3 --worker-name "w$n" --token-file "$T/cluster.tok"
+    PID[$n]=$MSCD_PID
+    SRV[$n]=$SERVER
+done
+as() { # as WHO NODE msc-client arguments...
+    local who=$1 n=$2
+    shift 2
+    "$B/msc-client" --server "${SRV[$n]}" --token-file "$T/$who" "$@"
+}
+on() { local n=$1; shift; as default "$n" "$@"; }
+
+# 1. Submit through the first, wait and fetch through the third.
+job=$(on 1 submit --name big "$T"/c12/*.ply 2>/dev/null) || fail "submit through node 1"
+on 3 wait "$job" 2>/dev/null || fail "wait through node 3: $(on 3 status "$job")"
+on 3 fetch "$job" -o "$T/big.json" || fail "fetch through node 3"
+same_maps "$T/big.json" "$T/r12.json" || fail "cluster result differs from single node"
+pass "12-shape job through node 1, fetched through node 3, equals the single node's"
+
+# 2. Its profile tasks ran on at least two workers.
+spread=$(psql_q "SELECT COUNT(DISTINCT ran_by) FROM tasks WHERE job='$job' AND kind=1")
+[ "$spread" -ge 2 ] || fail "profile tasks ran on $spread worker(s): \
+$(psql_q "SELECT idx, ran_by FROM tasks WHERE job='$job'")"
+pass "profile tasks spread over $spread workers"
+
+# 3. Cluster-wide list, status, stats.
+on 2 list | grep -q "$job" || fail "node 2's list lacks $job"
+on 2 status "$job" | grep -q "done" || fail "node 2's status of $job: $(on 2 status "$job")"
+on 3 stats >"$T/stats.txt" || fail "stats"
+[ "$(awk '$1 == "jobs_done" {print $2}' "$T/stats.txt")" -ge 1 ] || fail "stats: no job done"
+for w in w1 w2 w3; do
+    ran=$(psql_q "SELECT COUNT(*) FROM tasks WHERE ran_by='$w'")
+    [ "$ran" -eq 0 ] || grep -q "^worker *$w " "$T/stats.txt" ||
+        fail "stats does not show worker $w: $(cat "$T/stats.txt")"
+done
+pass "list, status and stats are cluster-wide; stats names each worker"
+
+# 4. kill -9 of the worker holding the match task, mid-job.
+job2=$(on 2 submit --samples 60 "$T"/c12/*.ply) || fail "submit through node 2"
+holder=""
+for i in $(seq 600); do
+    holder=$(psql_q "SELECT leased_by FROM tasks WHERE job='$job2' AND kind=2 AND state=0 AND leased_by IS NOT NULL")
+    [ -n "$holder" ] && break
+    st=$(psql_q "SELECT state FROM jobs WHERE id='$job2'")
+    [ "$st" -ge 2 ] && fail "job $job2 ended (state $st) before its match was seen leased"
+    sleep 0.05
+done
+[ -n "$holder" ] || fail "the match task of $job2 was never claimed"
+k=${holder#w}
+kill -9 "${PID[$k]}"
+wait "${PID[$k]}" 2>/dev/null
+survivor=$(( k % 3 + 1 ))
+t0=$(date +%s%N)
+on $survivor wait "$job2" 2>/dev/null || fail "after kill -9 of $holder: $(on $survivor status "$job2")"
+on $survivor fetch "$job2" -o "$T/killed.json" || fail "fetch after the kill"
+same_maps "$T/killed.json" "$T/r12s.json" || fail "result after kill -9 differs from single node"
+ran=$(psql_q "SELECT ran_by || ' after ' || claims || ' claims' FROM tasks WHERE job='$job2' AND kind=2")
+case "$ran" in "$holder "*) fail "the killed worker is recorded as finishing: $ran" ;; esac
+pass "kill -9 of $holder mid-match: taken over ($ran), done $(( ($(date +%s%N) - t0) / 1000000 )) ms later, same result"
+
+# 5. Two clients at once, to the two live daemons.
+live=()
+for n in 1 2 3; do [ "$n" -ne "$k" ] && live+=("$n"); done
+(
+    j=$(on "${live[0]}" submit --wait "$T"/c8/*.ply 2>/dev/null) &&
+        on "${live[1]}" fetch "$j" -o "$T/con8.json"
+) &
+pa=$!
+(
+    j=$(on "${live[1]}" submit --wait "$T"/c6/*.ply 2>/dev/null) &&
+        on "${live[0]}" fetch "$j" -o "$T/con6.json"
+) &
+pb=$!
+wait $pa || fail "concurrent client A"
+wait $pb || fail "concurrent client B"
+same_maps "$T/con8.json" "$T/r8.json" || fail "concurrent 8-shape job differs"
+same_maps "$T/con6.json" "$T/r6.json" || fail "concurrent 6-shape job differs"
+pass "two clients at once on nodes ${live[0]} and ${live[1]}: single-node results"
+
+# 6. Two names, each submitting through another daemon: each reaches its
+# own job through both, the other's through neither.
+ja=$(as alice "${live[0]}" submit --wait --samples 20 "$T"/c6/*.ply 2>"$T/a.err") ||
+    fail "alice's submit through node ${live[0]}: $(cat "$T/a.err")"
+jb=$(as bob "${live[1]}" submit --wait --samples 20 "$T"/c6/*.ply 2>"$T/b.err") ||
+    fail "bob's submit through node ${live[1]}: $(cat "$T/b.err")"
+[ "$(psql_q "SELECT owner FROM jobs WHERE id IN ('$ja', '$jb') ORDER BY owner")" = \
+  "$(printf 'alice\nbob')" ] || fail "owners in the database: $(psql_q "SELECT id, owner FROM jobs")"
+ghost=jaaaaaaaaaaaaaaaaaaaaaaaaaa
+nf() { # nf WHO NODE JOB CMD: the command fails as for a job that does not exist
+    local who=$1 n=$2 job=$3 cmd=$4 rc want got
+    as "$who" "$n" "$cmd" "$job" >/dev/null 2>"$T/nf.err"
+    rc=$?
+    as "$who" "$n" "$cmd" "$ghost" >/dev/null 2>"$T/ghost.err"
+    want=$(sed "s/$ghost/JOB/g" "$T/ghost.err")
+    got=$(sed "s/$job/JOB/g" "$T/nf.err")
+    [ $rc -eq 1 ] || fail "$who $cmd $job on node $n: exit $rc, not 1: $(cat "$T/nf.err")"
+    grep -qi "no job" "$T/nf.err" || fail "$who $cmd $job on node $n: $(cat "$T/nf.err")"
+    [ "$got" = "$want" ] || fail "$who $cmd $job on node $n: '$got', not '$want'"
+}
+for n in "${live[@]}"; do
+    as alice "$n" fetch "$ja" -o "$T/a$n.json" || fail "alice: fetch of her job on node $n"
+    as bob "$n" status "$jb" >/dev/null || fail "bob: status of his job on node $n"
+    for cmd in status wait fetch cancel delete; do
+        nf bob "$n" "$ja" "$cmd"
+        nf alice "$n" "$jb" "$cmd"
+    done
+    as alice "$n" list >"$T/la.txt" || fail "alice's list on node $n"
+    as bob "$n" list >"$T/lb.txt" || fail "bob's list on node $n"
+    grep -q "$ja" "$T/la.txt" && ! grep -q "$jb" "$T/la.txt" ||
+        fail "alice's list on node $n: $(cat "$T/la.txt")"
+    grep -q "$jb" "$T/lb.txt" && ! grep -q "$ja" "$T/lb.txt" ||
+        fail "bob's list on node $n: $(cat "$T/lb.txt")"
+    on "$n" list | grep -q "$ja\|$jb" && fail "default's list on node $n shows alice's or bob's job"
+done
+[ "$(psql_q "SELECT state FROM jobs WHERE id IN ('$ja', '$jb')")" = "$(printf '2\n2')" ] ||
+    fail "a refused cancel or delete changed a job: $(psql_q "SELECT id, state FROM jobs WHERE id IN ('$ja', '$jb')")"
+pass "alice (node ${live[0]}) and bob (node ${live[1]}): own jobs through both daemons, the other's NOT_FOUND through both"
+
+# 7. Cancel through one daemon stops the job's tasks on the others.
+job3=$(on "${live[0]}" submit --samples 70 "$T"/c12/*.ply 2>/dev/null) || fail "submit job 3"
+for i in $(seq 400); do
+    [ "$(psql_q "SELECT state FROM jobs WHERE id='$job3'")" = 1 ] && break
+    sleep 0.05
+done
+on "${live[1]}" cancel "$job3" >/dev/null || fail "cancel through node ${live[1]}"
+on "${live[0]}" status "$job3" | grep -qi cancel || fail "not cancelled: $(on "${live[0]}" status "$job3")"
+for i in $(seq 100); do
+    held=$(psql_q "SELECT COUNT(*) FROM tasks WHERE job='$job3' AND state=0 AND leased_by IS NOT NULL AND lease_until > EXTRACT(EPOCH FROM now())")
+    [ "$held" -eq 0 ] && break
+    sleep 0.1
+done
+[ "$held" -eq 0 ] || fail "$held task(s) of the cancelled job still held"
+pass "cancel through node ${live[1]}: every worker let go of the job's tasks"
+
+# 8. The survivors stop cleanly; mscd --check on the shared store.
+for n in "${live[@]}"; do
+    MSCD_PID=${PID[$n]}
+    stop_mscd
+done
+"$B/mscd" --check --database "$PG_DB" --data-dir "$T/shared" >"$T/check.txt" 2>&1 ||
+    fail "mscd --check on the cluster's store: $(cat "$T/check.txt")"
+grep -q "0 problem(s)" "$T/check.txt" || fail "check: $(cat "$T/check.txt")"
+pass "mscd --check --database: $(tail -n 1 "$T/check.txt")"
