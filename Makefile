@@ -8,6 +8,8 @@
 #   tests/tools/NAME.c   -> build/NAME            (msc-synth, msc-eval, ...)
 #   tests/test_*.c       -> build/tests/test_*    (run by make test, with tests/test_*.sh)
 #   tests/bench_*.c      -> build/bench/bench_*   (run by make bench, with tests/bench_*.sh)
+#   tests/fuzz/fuzz_*.c  -> build/fuzz/fuzz_*     (libFuzzer, clang-instrumented objects of
+#                                                  their own in build/fuzz/obj; make fuzz)
 
 DEPS_PKGS := openmesh libprotobuf-c sqlite3 jansson nettle cmocka arpack blas
 # The Python client needs protoc to build, and Debian's python3 with protobuf
@@ -61,7 +63,7 @@ BENCHES := $(patsubst tests/%.c,$(B)/bench/%,$(BENCH_SRC))
 PY_SRC := $(wildcard client/python/pyproject.toml client/python/msc/*.py)
 PYTHON_PKG := $(if $(PY_SRC),$(patsubst client/python/%,$(B)/python/%,$(PY_SRC)) $(B)/python/msc/msc_pb2.py)
 
-.PHONY: all test bench demo clean
+.PHONY: all test bench demo fuzz clean
 .SECONDARY:
 
 all: $(ALL_LIBS) $(MSCD) $(CLIENT) $(TOOLS) $(PYTHON_PKG)
@@ -119,7 +121,40 @@ $(B)/bench/%: $(B)/obj/tests/%.o $(ALL_LIBS)
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) -o $@ $< $(ALL_LIBS) $(TEST_LDLIBS) $(LDLIBS)
 
-test: all $(TESTS)
+# Fuzzing: the library and daemon sources again, built by clang with
+# libFuzzer's coverage and ASan/UBSan (any UB aborts), apart from the gcc
+# objects the product is made of. Everything links with clang++ (OpenMesh).
+FUZZ_CC := clang
+FUZZ_CXX := clang++
+FUZZ_SAN := -fsanitize=address,undefined -fno-sanitize-recover=all
+FUZZ_CFLAGS := -std=c11 -g -O1 $(FUZZ_SAN) -fsanitize=fuzzer-no-link -pthread -MMD -MP
+FUZZ_CXXFLAGS := -std=c++17 -g -O1 $(FUZZ_SAN) -fsanitize=fuzzer-no-link -pthread -MMD -MP \
+  $(shell pkg-config --cflags openmesh)
+FUZZ_SRC := $(wildcard tests/fuzz/fuzz_*.c)
+FUZZ := $(patsubst tests/fuzz/%.c,$(B)/fuzz/%,$(FUZZ_SRC))
+FUZZ_LIB := $(B)/fuzz/libmsc-fuzz.a
+fuzzobj = $(patsubst %.c,$(B)/fuzz/obj/%.o,$(patsubst %.cpp,$(B)/fuzz/obj/%.o,$(1)))
+FUZZ_SECONDS ?= 60
+
+$(B)/fuzz/obj/%.o: %.c | $(GEN_HDR)
+	@mkdir -p $(dir $@)
+	$(FUZZ_CC) $(CPPFLAGS) $(FUZZ_CFLAGS) -c $< -o $@
+
+$(B)/fuzz/obj/%.o: %.cpp
+	@mkdir -p $(dir $@)
+	$(FUZZ_CXX) $(CPPFLAGS) $(FUZZ_CXXFLAGS) -c $< -o $@
+
+$(FUZZ_LIB): $(call fuzzobj,$(SERVER_SRC) $(PROTO_SRC) $(CORE_SRC))
+	rm -f $@ && ar rcs $@ $^
+
+$(B)/fuzz/%: $(B)/fuzz/obj/tests/fuzz/%.o $(FUZZ_LIB)
+	$(FUZZ_CXX) $(FUZZ_SAN) -fsanitize=fuzzer -o $@ $< $(FUZZ_LIB) $(LDLIBS)
+
+# build/mscd: the handlers harness checks uploads with it, as mscd does.
+fuzz: all $(FUZZ)
+	@bash tests/fuzz/run.sh $(FUZZ_SECONDS) $(FUZZ)
+
+test: all $(TESTS) $(FUZZ)
 	@bash tests/run-tests.sh $(TESTS) $(wildcard tests/test_*.sh)
 
 bench: all $(BENCHES)
@@ -132,4 +167,4 @@ demo: all
 clean:
 	rm -rf $(B)
 
--include $(shell find $(B)/obj -name '*.d' 2>/dev/null)
+-include $(shell find $(B)/obj $(B)/fuzz/obj -name '*.d' 2>/dev/null)

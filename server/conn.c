@@ -166,12 +166,9 @@ static int send_error(conn *c, Msc__ErrorCode code, const char *msg)
     return send_response(c, &r);
 }
 
-/* Builds the answer to one frame. Returns 1 when the connection must be
- * closed after it. */
-static int answer(conn *c, const uint8_t *buf, uint32_t len, int *hello_done,
-                  Msc__Response *resp)
+int conn_answer(mscd_server *srv, const char *peer, const uint8_t *buf,
+                uint32_t len, int *hello_done, Msc__Response *resp)
 {
-    mscd_server *srv = c->srv;
     Msc__ErrorCode first_code = srv->token ? MSC__ERROR_CODE__UNAUTHENTICATED
                                            : MSC__ERROR_CODE__BAD_REQUEST;
     Msc__Request *req;
@@ -194,7 +191,7 @@ static int answer(conn *c, const uint8_t *buf, uint32_t len, int *hello_done,
             handlers_error(resp, MSC__ERROR_CODE__BAD_REQUEST, "second hello "
                            "on this connection; the first one holds");
         } else {
-            close_after = handle_hello(srv, req->hello, resp, c->peer);
+            close_after = handle_hello(srv, req->hello, resp, peer);
             *hello_done = !close_after;
         }
     } else if (!*hello_done) {
@@ -202,7 +199,7 @@ static int answer(conn *c, const uint8_t *buf, uint32_t len, int *hello_done,
                        "must be hello%s", srv->token ? " with the token" : "");
         close_after = 1;
     } else {
-        handlers_dispatch(srv, req, resp, c->peer);
+        handlers_dispatch(srv, req, resp, peer);
     }
     if (req)
         msc__request__free_unpacked(req, NULL);
@@ -299,7 +296,8 @@ static void serve(conn *c)
         int close_after = 1;
         if (resp) {
             msc__response__init(resp);
-            close_after = answer(c, f.buf, f.len, &hello_done, resp);
+            close_after = conn_answer(c->srv, c->peer, f.buf, f.len,
+                                      &hello_done, resp);
         }
         /* The request and its decoded copy are gone: give the budget back
          * before a possibly slow send. */

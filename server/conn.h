@@ -3,6 +3,9 @@
 #ifndef MSCD_CONN_H
 #define MSCD_CONN_H
 
+#include <stdint.h>
+
+#include "msc.pb-c.h"
 #include "mscd.h"
 
 /* Prepares srv's connection registry for cfg.max_connections. */
@@ -18,5 +21,12 @@ void conn_start(mscd_server *srv, int fd, const char *peer);
  * the request they are in) and waits up to wait_s for them. Returns how many
  * are still open. */
 int conn_close_all(mscd_server *srv, int wait_s);
+
+/* Builds the answer to one request frame of a connection whose hello state
+ * is *hello_done (updated): decoding, the hello rules, then the handlers.
+ * Returns 1 when the connection must be closed after it. Exposed for
+ * tests/fuzz/fuzz_handlers.c, which feeds it frames without a socket. */
+int conn_answer(mscd_server *srv, const char *peer, const uint8_t *buf,
+                uint32_t len, int *hello_done, Msc__Response *resp);
 
 #endif

@@ -1,19 +1,11 @@
-/* libFuzzer harness for msc_mesh_read: any input, read as every format, must
- * come back as a valid mesh or an input error, quickly and without a memory
- * error; MSC_EINTERNAL (the C guards and OpenMesh read the data differently)
- * counts as a crash. Not built by the Makefile. From the repository root:
- *
- *   clang++ -g -O1 -fsanitize=fuzzer,address -std=c++17 -Icore \
- *       -c core/mesh_read.cpp -o /tmp/mesh_read.o
- *   clang -g -O1 -fsanitize=fuzzer,address -std=c11 -D_GNU_SOURCE -Icore \
- *       tests/fuzz_mesh_read.c core/mesh.c core/mesh_plan.c core/mesh_validate.c \
- *       core/ply_header.c core/ply_scan.c core/off_scan.c core/obj_scan.c \
- *       core/text_scan.c core/error.c /tmp/mesh_read.o \
- *       -lOpenMeshCore -lstdc++ -lm -o /tmp/fuzz_mesh_read
- *   mkdir -p /tmp/fuzz_corpus && /tmp/fuzz_mesh_read -max_total_time=60 \
- *       -timeout=5 -rss_limit_mb=2048 /tmp/fuzz_corpus
- *
- * Seed the corpus with a few small PLY (ascii and binary), OFF and OBJ files. */
+/* libFuzzer harness for msc_mesh_read, OpenMesh included: any input, read as
+ * every format, must come back as a valid mesh or an input error, quickly
+ * and without a memory error; MSC_EINTERNAL (the C guards and OpenMesh read
+ * the data differently) counts as a crash. The fuzzer process is the
+ * containment mscd gets from its meshcheck child: a hang is a libFuzzer
+ * timeout, a runaway allocation its -rss_limit_mb. Built by `make fuzz`
+ * (build/fuzz/fuzz_mesh_read, linked with clang++ and -lOpenMeshCore);
+ * seeds in tests/fuzz/corpus/fuzz_mesh_read. */
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>

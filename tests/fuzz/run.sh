@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Runs each libFuzzer harness given for SECONDS on its seed corpus
+# (tests/fuzz/corpus/NAME, read only) plus a working corpus of what it finds
+# (build/fuzz/work/NAME, kept between runs). A crash, leak, timeout or
+# memory blow-up leaves its input in build/fuzz/artifacts/ and fails the run.
+#   tests/fuzz/run.sh SECONDS build/fuzz/fuzz_NAME...
+set -u
+secs=$1; shift
+root=$(cd "$(dirname "$0")/../.." && pwd)
+fail=0
+for h in "$@"; do
+    name=$(basename "$h")
+    work="$root/build/fuzz/work/$name" arts="$root/build/fuzz/artifacts"
+    mkdir -p "$work" "$arts"
+    log="$root/build/fuzz/$name.log"
+    "$h" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+        -artifact_prefix="$arts/$name-" "$work" "$root/tests/fuzz/corpus/$name" >"$log" 2>&1
+    rc=$?
+    runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$')
+    if [ $rc -eq 0 ]; then
+        echo "fuzz: $name: ${secs} s, ${runs:-?} inputs, nothing found"
+    else
+        fail=1
+        echo "fuzz: $name FAILED (exit $rc); log $log:"
+        grep -E '^(==[0-9]+==ERROR|SUMMARY|.*: runtime error|artifact_prefix|Test unit written)' "$log" | head -8
+    fi
+done
+exit $fail
