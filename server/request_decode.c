@@ -79,6 +79,11 @@ static int walk(walker *w, const ProtobufCMessageDescriptor *desc,
         if (read_varint(p + i, n - i, &key, &used))
             return REQUEST_MALFORMED;
         i += used;
+        /* Field 0 does not exist; protobuf-c keeps it as an unknown field
+         * (and packs it again as one it refuses), other implementations
+         * refuse the message: refuse it here too (found by fuzzing). */
+        if (key >> 3 == 0)
+            return REQUEST_MALFORMED;
         switch (key & 7) {
         case 0: /* varint */
             if (read_varint(p + i, n - i, &len, &used))

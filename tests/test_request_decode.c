@@ -146,15 +146,24 @@ static void test_malformed(void **state)
     static const uint8_t past_end[] = {0x32, 0x05, 0x0a, 0x01, 'j'};
     static const uint8_t cut_varint[] = {0x30, 0xff};
     static const uint8_t group[] = {0x33, 0x34};
+    /* Field number 0, with a minimal and an overlong key (fuzz_request_decode
+     * found the second one unpacked by protobuf-c). */
+    static const uint8_t field0[] = {0x05, 'R', 0, 'R', 0};
+    static const uint8_t field0_long[] = {0x85, 0x00, 'R', 0, 'R', 0};
     const struct {
         const uint8_t *b;
         size_t n;
     } bad[] = {{past_end, sizeof past_end}, {cut_varint, sizeof cut_varint},
-               {group, sizeof group}};
+               {group, sizeof group}, {field0, sizeof field0},
+               {field0_long, sizeof field0_long}};
     for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++)
         assert_int_equal(request_strings_check(&msc__request__descriptor, bad[k].b, bad[k].n,
                                                why, sizeof why),
                          REQUEST_MALFORMED);
+    Msc__Request *req = (Msc__Request *)1;
+    assert_int_equal(request_decode(field0_long, sizeof field0_long, &req, why, sizeof why),
+                     REQUEST_MALFORMED);
+    assert_null(req);
     /* msc.proto has no recursive message, so the depth guard is checked on
      * a hand-made one: message Self { optional Self next = 1; }. */
     static ProtobufCFieldDescriptor self_field;

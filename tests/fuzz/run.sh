@@ -1,18 +1,19 @@
 #!/usr/bin/env bash
 # Runs each libFuzzer harness given for SECONDS on its seed corpus
 # (tests/fuzz/corpus/NAME, read only) plus a working corpus of what it finds
-# (build/fuzz/work/NAME, kept between runs). A crash, leak, timeout or
-# memory blow-up leaves its input in build/fuzz/artifacts/ and fails the run.
+# (OUT/work/NAME, kept between runs). A crash, leak, timeout or memory
+# blow-up leaves its input in OUT/artifacts/ and fails the run. OUT is
+# $FUZZ_OUT, by default build/fuzz.
 #   tests/fuzz/run.sh SECONDS build/fuzz/fuzz_NAME...
 set -u
 secs=$1; shift
 root=$(cd "$(dirname "$0")/../.." && pwd)
+out=${FUZZ_OUT:-$root/build/fuzz}
 fail=0
 for h in "$@"; do
     name=$(basename "$h")
-    work="$root/build/fuzz/work/$name" arts="$root/build/fuzz/artifacts"
+    work="$out/work/$name" arts="$out/artifacts" log="$out/$name.log"
     mkdir -p "$work" "$arts"
-    log="$root/build/fuzz/$name.log"
     "$h" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
         -artifact_prefix="$arts/$name-" "$work" "$root/tests/fuzz/corpus/$name" >"$log" 2>&1
     rc=$?
