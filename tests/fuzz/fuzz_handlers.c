@@ -28,7 +28,8 @@ int LLVMFuzzerInitialize(int *argc, char ***argv);
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
 static mscd_server srv;
-static char data_dir[] = "/tmp/fuzz_handlers.XXXXXX";
+/* In memory when there is /dev/shm: the store syncs every change to disk. */
+static char data_dir[64];
 
 static int remove_entry(const char *path, const struct stat *st, int flag,
                         struct FTW *ftw)
@@ -64,6 +65,8 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
         fprintf(stderr, "fuzz_handlers: %s missing (make builds it)\n", mscd);
         exit(1);
     }
+    snprintf(data_dir, sizeof data_dir, "%s/fuzz_handlers.XXXXXX",
+             access("/dev/shm", W_OK) ? "/tmp" : "/dev/shm");
     if (!mkdtemp(data_dir))
         abort();
     atexit(remove_data_dir);
