@@ -14,12 +14,15 @@ for h in "$@"; do
     name=$(basename "$h")
     work="$out/work/$name" arts="$out/artifacts" log="$out/$name.log"
     mkdir -p "$work" "$arts"
-    "$h" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+    TIMEFORMAT='%U %S' # CPU seconds, the harness and its children (meshcheck)
+    { time "$h" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
         -artifact_prefix="$arts/$name-" "$work" "$root/tests/fuzz/corpus/$name" >"$log" 2>&1
+    } 2>"$log.cpu"
     rc=$?
     runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$')
+    cpu=$(awk '{printf "%.0f", $1 + $2}' "$log.cpu")
     if [ $rc -eq 0 ]; then
-        echo "fuzz: $name: ${secs} s, ${runs:-?} inputs, nothing found"
+        echo "fuzz: $name: ${secs} s, $cpu s CPU, ${runs:-?} inputs, nothing found"
     else
         fail=1
         echo "fuzz: $name FAILED (exit $rc); log $log:"
