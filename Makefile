@@ -15,7 +15,7 @@ DEPS_PKGS := openmesh libprotobuf-c sqlite3 libpq jansson nettle cmocka arpack b
 # The Python client needs protoc to build, and Debian's python3 with protobuf
 # and numpy to import (find_spec: checked without importing them).
 PY_DEPS_OK = command -v protoc >/dev/null && /usr/bin/python3 -c 'import importlib.util as u, sys; sys.exit(not (u.find_spec("google.protobuf") and u.find_spec("numpy")))' 2>/dev/null
-DEPS_OK := $(shell pkg-config --exists $(DEPS_PKGS) 2>/dev/null && test -f /usr/include/suitesparse/cholmod.h && test -x /usr/lib/postgresql/15/bin/initdb && command -v protoc-c >/dev/null && command -v chromium >/dev/null && command -v g++ >/dev/null && $(PY_DEPS_OK) && echo yes)
+DEPS_OK := $(shell pkg-config --exists $(DEPS_PKGS) 2>/dev/null && test -f /usr/include/suitesparse/cholmod.h && test -x /usr/lib/postgresql/15/bin/initdb && command -v protoc-c >/dev/null && command -v chromium >/dev/null && command -v clang >/dev/null && command -v g++ >/dev/null && $(PY_DEPS_OK) && echo yes)
 ifneq ($(DEPS_OK),yes)
   $(info msc: installing build dependencies (deploy/install-deps.sh))
   DEPS_RC := $(shell bash deploy/install-deps.sh >&2; echo $$?)

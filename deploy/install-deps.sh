@@ -4,13 +4,14 @@
 # compiler, python3-protobuf, python3-numpy: the Python client, build/python;
 # chromium: tests/test_view.sh opens `msc-client view` pages in it, headless;
 # libpq-dev: mscd --database, a cluster's PostgreSQL store; postgresql: the
-# server tests/test_mscd_cluster.sh starts for itself).
+# server tests/test_mscd_cluster.sh starts for itself; clang and
+# libclang-rt-14-dev: the libFuzzer harnesses of tests/fuzz).
 # Idempotent: when everything is present it only checks and exits.
 set -eu
 pkgs="build-essential g++ make pkg-config libopenmesh-dev libprotobuf-c-dev
 protobuf-c-compiler libsqlite3-dev libpq-dev postgresql libjansson-dev nettle-dev libcmocka-dev
 python3 libarpack2-dev libsuitesparse-dev libopenblas-dev protobuf-compiler python3-protobuf python3-numpy
-chromium"
+chromium clang libclang-rt-14-dev"
 missing=""
 for p in $pkgs; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"
