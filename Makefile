@@ -31,7 +31,11 @@ B := build
 CPPFLAGS := -Icore -Iproto -I$(B)/gen -Iclient -Iserver -Itests/support -D_GNU_SOURCE $(shell pkg-config --cflags libpq)
 CFLAGS := -std=c11 $(OPT) -g -Wall -Wextra -pthread -MMD -MP
 CXXFLAGS := -std=c++17 $(OPT) -g -Wall -Wextra -pthread -MMD -MP $(shell pkg-config --cflags openmesh)
-LDLIBS := $(shell pkg-config --libs libprotobuf-c sqlite3 libpq jansson nettle arpack blas) -lcholmod -lOpenMeshCore -lstdc++ -lm -pthread
+# What libmsc itself links against: also the Requires.private and
+# Libs.private of the installed msc.pc, so both stay the same list.
+CORE_PKGS := openmesh arpack blas
+CORE_LIBS := -lcholmod -lstdc++ -lm -pthread
+LDLIBS := $(shell pkg-config --libs libprotobuf-c sqlite3 libpq jansson nettle $(CORE_PKGS)) $(CORE_LIBS)
 TEST_LDLIBS := $(shell pkg-config --libs cmocka)
 
 obj = $(patsubst %.c,$(B)/obj/%.o,$(patsubst %.cpp,$(B)/obj/%.o,$(1)))
@@ -63,7 +67,7 @@ BENCHES := $(patsubst tests/%.c,$(B)/bench/%,$(BENCH_SRC))
 PY_SRC := $(wildcard client/python/pyproject.toml client/python/msc/*.py)
 PYTHON_PKG := $(if $(PY_SRC),$(patsubst client/python/%,$(B)/python/%,$(PY_SRC)) $(B)/python/msc/msc_pb2.py)
 
-.PHONY: all test bench demo fuzz clean
+.PHONY: all test bench demo fuzz clean install
 .SECONDARY:
 
 all: $(ALL_LIBS) $(MSCD) $(CLIENT) $(TOOLS) $(PYTHON_PKG)
@@ -163,6 +167,27 @@ bench: all $(BENCHES)
 
 demo: all
 	@bash tests/demo.sh
+
+# make install PREFIX=/usr/local DESTDIR=: the two programs, libmsc.a, the
+# public headers (those core/msc.h includes, so <msc/msc.h> works) and
+# msc.pc, filled in from core/msc.pc.in with the prefix, the version of
+# core/msc_version.h and what libmsc links against.
+PREFIX ?= /usr/local
+DESTDIR ?=
+MSC_PUBLIC_HDR := $(addprefix core/,msc.h msc_version.h error.h progress.h mesh.h \
+  geodesic.h profile.h dense.h orientation.h graph.h path.h result.h pipeline.h \
+  metrics.h spectrum.h vertex_map.h)
+msc_version_part = $(shell sed -n 's/^\#define MSC_VERSION_$(1) \([0-9]*\)$$/\1/p' core/msc_version.h)
+MSC_VERSION_NUM := $(call msc_version_part,MAJOR).$(call msc_version_part,MINOR).$(call msc_version_part,PATCH)
+
+install: $(MSCD) $(CLIENT) $(LIB_CORE)
+	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/include/msc
+	install -m 755 $(MSCD) $(CLIENT) $(DESTDIR)$(PREFIX)/bin/
+	install -m 644 $(LIB_CORE) $(DESTDIR)$(PREFIX)/lib/
+	install -m 644 $(MSC_PUBLIC_HDR) $(DESTDIR)$(PREFIX)/include/msc/
+	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@VERSION@|$(MSC_VERSION_NUM)|' \
+	  -e 's|@REQUIRES@|$(CORE_PKGS)|' -e 's|@LIBS@|$(CORE_LIBS)|' \
+	  core/msc.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/msc.pc
 
 clean:
 	rm -rf $(B)

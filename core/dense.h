@@ -5,6 +5,10 @@
 #include "error.h"
 #include "profile.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /* The outlier cut of Sec. 4.2 on n individual distortions (inner sums of
  * Eq. 2): sorted ascending, the first jump between consecutive values larger
  * than the sum of the first two differences marks the cut; pairs with a value
@@ -54,5 +58,9 @@ int msc_dense_refine(const msc_profile *a, const msc_profile *b,
  * caller in the message. Shared by msc_dense_map and msc_graph_pair. */
 int msc_dense_check_profiles(const msc_profile *a, const msc_profile *b,
                              const char *what, msc_err *err);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

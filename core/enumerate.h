@@ -4,12 +4,7 @@
 #define MSC_ENUMERATE_H
 
 #include "error.h"
-#include "profile.h"
-
-typedef struct msc_ext_map {
-    int perm[MSC_MAX_EXT]; /* extremity i of shape a -> extremity perm[i] of b */
-    double d_iso;          /* Eq. 2 over the n extremity pairs */
-} msc_ext_map;
+#include "graph.h" /* msc_ext_map, the public type of a ranked map */
 
 /* min(cap, n!) for n >= 0, cap >= 1: how many maps msc_enumerate_top
  * writes for R = cap, i.e. the size its out array needs. */

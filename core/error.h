@@ -2,6 +2,10 @@
 #ifndef MSC_ERROR_H
 #define MSC_ERROR_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 enum msc_status {
     MSC_OK = 0,
     MSC_EINPUT = 1,     /* the input (mesh, parameters, buffer) is invalid */
@@ -25,5 +29,9 @@ void msc_err_prefix(msc_err *err, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
 
 const char *msc_status_name(int code);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

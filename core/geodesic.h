@@ -12,6 +12,10 @@
 #include "error.h"
 #include "mesh.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef enum msc_geodesic_method {
     MSC_GEODESIC_FMM = 0,
     MSC_GEODESIC_DIJKSTRA = 1
@@ -35,5 +39,9 @@ void msc_geodesic_free(msc_geodesic *g);
  * (including vertices referenced by no triangle). */
 int msc_geodesic_distances(msc_geodesic *g, const int *src, int nsrc,
                            double *dist, msc_err *err);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "enumerate.h"
 #include "orientation.h"
 
 #define GRAPH_REFINE 2

@@ -4,9 +4,19 @@
 #define MSC_GRAPH_H
 
 #include "dense.h"
-#include "enumerate.h"
 #include "error.h"
 #include "profile.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* One of the N! extremity maps a -> b, ranked by map enumeration (Sec. 5.2,
+ * enumerate.h, internal to the library). */
+typedef struct msc_ext_map {
+    int perm[MSC_MAX_EXT]; /* extremity i of shape a -> extremity perm[i] of b */
+    double d_iso;          /* Eq. 2 over the n extremity pairs */
+} msc_ext_map;
 
 typedef struct msc_candidate {
     msc_ext_map map; /* extremity map a -> b and its D_iso (Eq. 2) */
@@ -37,5 +47,9 @@ int msc_graph_pair(const msc_profile *a, const msc_profile *b, int R,
 /* The index of the minimum-D candidate (ties: the smallest index). */
 int msc_graph_best(const msc_pair_graph *g);
 void msc_pair_graph_free(msc_pair_graph *g);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

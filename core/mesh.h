@@ -10,6 +10,10 @@
 
 #include "error.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #define MSC_DEFAULT_MAX_VERTICES 2000000
 
 typedef struct msc_mesh {
@@ -61,5 +65,9 @@ double msc_mesh_area(const msc_mesh *m);
 double msc_mesh_mean_edge(const msc_mesh *m);
 
 void msc_mesh_free(msc_mesh *m);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

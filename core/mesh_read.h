@@ -14,13 +14,12 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "error.h"
+#include "mesh.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
-
-/* Inside the block: the public headers have no C++ guards of their own. */
-#include "error.h"
-#include "mesh.h"
 
 #define MSC_PLY_MAX_HEADER (1 << 20) /* bytes searched for end_header */
 #define MSC_PLY_MAX_ELEMENTS 16

@@ -7,6 +7,10 @@
 #include "profile.h"
 #include "result.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /* Ground truth of one shape against a common reference (the template the
  * poses were made from): to_ref[v] is the reference point of vertex v (nv
  * ints), from_ref[r] a vertex of this shape at reference point r (nref ints).
@@ -37,5 +41,9 @@ int msc_metric_dgrd(const msc_result *r, const msc_profile *const *P,
 int msc_metric_dgrd_floor(const msc_profile *const *P, int M,
                           const msc_ground_truth *gt, double *floor_dgrd,
                           msc_err *err);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -1,32 +1,28 @@
 /* libmsc: multiple shape correspondence by dynamic programming
  * [Sahillioglu & Yemez, "Multiple Shape Correspondence by Dynamic
- * Programming"]. Buffers in, structs out; no sockets, no files, no SQL. */
+ * Programming"]. Buffers in, structs out; no sockets, no files, no SQL.
+ *
+ * The public API, installed as <msc/msc.h>: every header included here, and
+ * only those, is installed (the Makefile's MSC_PUBLIC_HDR lists the same
+ * set; tests/test_install.sh checks they agree). The other headers in core/
+ * are the library's internals. */
 #ifndef MSC_H
 #define MSC_H
 
-#include "assignment.h"
-#include "dense.h"
-#include "distortion.h"
-#include "enumerate.h"
-#include "error.h"
-#include "geodesic.h"
-#include "graph.h"
-#include "mesh_adjacency.h"
-#include "mesh_orient.h"
-#include "mesh_spikes.h"
-#include "mesh.h"
-#include "method_sync.h"
-#include "metrics.h"
-#include "orientation.h"
-#include "parallel.h"
-#include "path.h"
-#include "pipeline.h"
-#include "profile.h"
-#include "progress.h"
-#include "result.h"
-#include "spectrum.h"
-#include "sync.h"
-#include "vertex_map.h"
-#include "zoomout.h"
+#include "msc_version.h" /* MSC_VERSION_*, msc_version() */
+#include "error.h"       /* msc_err, status codes */
+#include "progress.h"    /* progress callback, cancellation */
+#include "mesh.h"        /* msc_mesh_read: meshes from buffers */
+#include "geodesic.h"    /* geodesic distances (fmm, dijkstra) */
+#include "profile.h"     /* stage 1: per-shape samples and distances */
+#include "dense.h"       /* dense matching of two shapes' samples */
+#include "orientation.h" /* the orientation score behind flip_suspect */
+#include "graph.h"       /* stage 2: candidate maps per consecutive pair */
+#include "path.h"        /* stage 3: methods dp, sequential, exhaustive */
+#include "result.h"      /* msc_result: the consistent pairwise maps */
+#include "pipeline.h"    /* msc_correspond: all stages, parameters */
+#include "metrics.h"     /* ground-truth error of a result */
+#include "spectrum.h"    /* Laplace-Beltrami eigenbasis of a mesh */
+#include "vertex_map.h"  /* a pair's map extended to every vertex */
 
 #endif

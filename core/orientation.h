@@ -19,6 +19,10 @@
 #include "mesh.h"
 #include "profile.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /* Landmarks of the score and of the matching's orientation term: the first
  * MSC_ORIENT_LANDMARKS samples (farthest-point spread, extremities first). */
 #define MSC_ORIENT_LANDMARKS 20
@@ -57,5 +61,9 @@ double msc_orientation_score(const msc_profile *a, const msc_profile *b,
  * swap): the graph drops such candidates when it has others, and a result
  * flags the pair. */
 #define MSC_ORIENT_FLIP_BELOW 0.5
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -20,6 +20,10 @@
 #include "progress.h"
 #include "result.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef enum msc_method {
     MSC_METHOD_DP = 0,
     MSC_METHOD_SEQUENTIAL = 1,
@@ -47,5 +51,9 @@ int msc_path_choose(msc_method method, int composed_pricing,
 int msc_path_solve(msc_method method, const msc_profile *const *P,
                    const msc_pair_graph *G, int M, int nthreads,
                    const msc_progress *prog, msc_result *out, msc_err *err);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -14,6 +14,10 @@
 #include "progress.h"
 #include "result.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /* How closely to follow the paper.
  *  refined  (default) dense maps matched with an orientation term and
  *           refined with their own matches as anchors, orientation-
@@ -87,5 +91,9 @@ int msc_correspond(const msc_mesh *meshes, int M, const msc_params *params,
                    int keep_fields, int nthreads, const msc_progress *prog,
                    msc_profile *profiles, msc_result *out, msc_timing *timing,
                    msc_err *err);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -12,6 +12,10 @@
 #include "geodesic.h"
 #include "mesh.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /* Bump whenever profile contents for the same inputs would change. */
 #define MSC_ALGO_VERSION 3
 #define MSC_MIN_EXT 2
@@ -70,5 +74,9 @@ int msc_profile_serialize(const msc_profile *p, unsigned char **buf,
  * with len. */
 int msc_profile_deserialize(const unsigned char *buf, size_t len,
                             msc_profile *out, msc_err *err);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -9,6 +9,10 @@
 #include "graph.h"
 #include "profile.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /* The maps in ext and dense are consistent (k -> l -> m equals k -> m):
  * compositions of the path's consecutive maps, or maps through one
  * synchronized universe (sync.h).
@@ -53,5 +57,9 @@ int msc_result_alloc(msc_result *out, int M, int n_ext, int n_samples,
 void msc_result_score(const msc_profile *const *P, msc_result *out);
 
 void msc_result_free(msc_result *r);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -16,6 +16,10 @@
 #include "error.h"
 #include "mesh.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef struct msc_spectrum {
     int nv, k;
     double *phi;    /* nv x k, row-major: phi[v * k + i] is eigenfunction i
@@ -36,5 +40,9 @@ int msc_spectrum_compute(const msc_mesh *m, int k, msc_spectrum *out,
                          msc_err *err);
 
 void msc_spectrum_free(msc_spectrum *s);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

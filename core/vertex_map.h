@@ -24,6 +24,10 @@
 #include "profile.h"
 #include "spectrum.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #define MSC_VMAP_ANCHORS 32
 /* Eigenfunctions per shape for the ZoomOut refinement: on the Sumner sets
  * 100 gained .003 of sqrt(area) over 60 for three times the time. */
@@ -44,5 +48,9 @@ int msc_vertex_map(const msc_mesh *ma, const msc_profile *pa,
                    const msc_mesh *mb, const msc_profile *pb, const int *dense,
                    const msc_spectrum *sa, const msc_spectrum *sb,
                    int nthreads, int *out, msc_err *err);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

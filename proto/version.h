@@ -1,8 +1,9 @@
-/* The msc release: the one version string of mscd and msc-client (their
- * --version, hello's `server` and the client's hello `client`). */
+/* The msc release as mscd and msc-client announce it (their --version,
+ * hello's `server` and the client's hello `client`): libmsc's, defined once
+ * in core/msc_version.h. */
 #ifndef MSC_VERSION_H
 #define MSC_VERSION_H
 
-#define MSC_VERSION "0.1.0"
+#include "msc_version.h"
 
 #endif

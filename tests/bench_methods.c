@@ -10,6 +10,7 @@
 
 #include "bench_env.h"
 #include "msc.h"
+#include "parallel.h"
 #include "synth.h"
 
 typedef struct variant {

@@ -13,6 +13,7 @@
 
 #include "bench_env.h"
 #include "msc.h"
+#include "parallel.h"
 #include "synth.h"
 
 static long peak_rss_mib(void)

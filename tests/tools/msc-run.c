@@ -13,6 +13,7 @@
 #include "blobs.h"
 #include "msc.h"
 #include "msc_client.h"
+#include "parallel.h"
 #include "pbconv.h"
 
 static const char USAGE[] =
