@@ -623,7 +623,7 @@ static int hash_files(char **paths, size_t n, uint8_t *digests)
             fprintf(stderr, "msc-client: %s: not a regular file\n", paths[i]);
             return EXIT_INPUT;
         }
-        if (msc_sha256_file(paths[i], digests + i * MSC_SHA256_LEN)) {
+        if (msc_sha256_file(paths[i], digests + i * MSC_SHA256_LEN, NULL)) {
             fprintf(stderr, "msc-client: %s: %s\n", paths[i], strerror(errno));
             return EXIT_INPUT;
         }

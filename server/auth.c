@@ -5,7 +5,6 @@
 #include "auth.h"
 
 #include <errno.h>
-#include <nettle/sha2.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -13,6 +12,7 @@
 #include <sys/stat.h>
 
 #include "log.h"
+#include "sha256.h"
 #include "text_rules.h"
 
 /* Whitespace a line may have besides its two fields (indentation, the gap,
@@ -22,7 +22,7 @@
 
 typedef struct auth_entry {
     char name[AUTH_NAME_MAX + 1];
-    uint8_t digest[SHA256_DIGEST_SIZE];
+    uint8_t digest[MSC_SHA256_LEN];
     int line; /* where it was, for the duplicate messages */
 } auth_entry;
 
@@ -30,14 +30,6 @@ struct auth_tokens {
     auth_entry *e;
     int n, cap;
 };
-
-static void digest(const char *s, uint8_t out[SHA256_DIGEST_SIZE])
-{
-    struct sha256_ctx c;
-    sha256_init(&c);
-    sha256_update(&c, strlen(s), (const uint8_t *)s);
-    sha256_digest(&c, SHA256_DIGEST_SIZE, out);
-}
 
 static int is_blank(char c)
 {
@@ -123,8 +115,8 @@ static void split(char *line, char *f[2], int *nf)
 static int add(auth_tokens *t, const char *name, const char *token, int line,
                const char *path, msc_err *err)
 {
-    uint8_t d[SHA256_DIGEST_SIZE];
-    digest(token, d);
+    uint8_t d[MSC_SHA256_LEN];
+    msc_sha256_buf(token, strlen(token), d);
     for (int i = 0; i < t->n; i++) {
         if (!strcmp(t->e[i].name, name))
             return msc_fail(err, MSC_EINPUT, "token file %s:%d: the name "
@@ -236,14 +228,15 @@ int auth_count(const auth_tokens *t)
 
 const char *auth_match(const auth_tokens *t, const char *given)
 {
-    uint8_t d[SHA256_DIGEST_SIZE];
-    digest(given ? given : "", d);
+    uint8_t d[MSC_SHA256_LEN];
+    const char *g = given ? given : "";
+    msc_sha256_buf(g, strlen(g), d);
     /* hit: the matching entry, or t->n; picked by masks, not branches.
      * Tokens are distinct, so at most one entry matches. */
     size_t hit = (size_t)t->n;
     for (size_t i = 0; i < (size_t)t->n; i++) {
         unsigned diff = 0;
-        for (int k = 0; k < SHA256_DIGEST_SIZE; k++)
+        for (int k = 0; k < MSC_SHA256_LEN; k++)
             diff |= (unsigned)(t->e[i].digest[k] ^ d[k]);
         /* diff is 0..255: diff - 1 wraps, setting bit 8, only for 0 */
         size_t mask = (size_t)0 - (size_t)(((diff - 1u) >> 8) & 1u);

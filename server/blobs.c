@@ -5,7 +5,6 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <limits.h>
-#include <nettle/sha2.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -16,47 +15,6 @@
 
 static const char *const AREAS[] = {"blobs", "profiles", "results",
                                     "vertexmaps", "spectra", "tmp"};
-
-void mscd_sha256(const void *data, size_t len,
-                 unsigned char digest[MSCD_SHA256_LEN])
-{
-    struct sha256_ctx c;
-    sha256_init(&c);
-    sha256_update(&c, len, data);
-    sha256_digest(&c, MSCD_SHA256_LEN, digest);
-}
-
-void mscd_hex(const unsigned char digest[MSCD_SHA256_LEN], char *hex)
-{
-    static const char d[] = "0123456789abcdef";
-    for (int i = 0; i < MSCD_SHA256_LEN; i++) {
-        hex[2 * i] = d[digest[i] >> 4];
-        hex[2 * i + 1] = d[digest[i] & 15];
-    }
-    hex[MSCD_HEX_LEN] = 0;
-}
-
-static int nibble(char c)
-{
-    if (c >= '0' && c <= '9')
-        return c - '0';
-    if (c >= 'a' && c <= 'f')
-        return c - 'a' + 10;
-    return -1;
-}
-
-int mscd_unhex(const char *hex, unsigned char digest[MSCD_SHA256_LEN])
-{
-    if (strlen(hex) != MSCD_HEX_LEN)
-        return -1;
-    for (int i = 0; i < MSCD_SHA256_LEN; i++) {
-        int hi = nibble(hex[2 * i]), lo = nibble(hex[2 * i + 1]);
-        if (hi < 0 || lo < 0)
-            return -1;
-        digest[i] = (unsigned char)(hi << 4 | lo);
-    }
-    return 0;
-}
 
 static int mkdir_p(const char *path, msc_err *err)
 {
@@ -340,49 +298,13 @@ int blobs_result_path(const char *data_dir, const char *job, char *out,
     return blobs_path(data_dir, "results", file, 0, out, outlen, err);
 }
 
-int blobs_sha256_file(const char *path, unsigned char digest[MSCD_SHA256_LEN],
-                      long long *size, int *missing, msc_err *err)
-{
-    *size = 0;
-    if (missing)
-        *missing = 0;
-    int fd = open(path, O_RDONLY | O_CLOEXEC);
-    if (fd < 0) {
-        if (missing)
-            *missing = errno == ENOENT;
-        return msc_fail(err, MSC_EINPUT, "cannot open %s: %s", path,
-                        strerror(errno));
-    }
-    struct sha256_ctx c;
-    sha256_init(&c);
-    unsigned char buf[1 << 16]; /* threads here have 8 MiB stacks */
-    long long n = 0;
-    ssize_t r;
-    while ((r = read(fd, buf, sizeof buf)) != 0) {
-        if (r < 0 && errno == EINTR)
-            continue;
-        if (r < 0) {
-            int saved = errno;
-            close(fd);
-            return msc_fail(err, MSC_EINPUT, "cannot read %s: %s", path,
-                            strerror(saved));
-        }
-        sha256_update(&c, (size_t)r, buf);
-        n += r;
-    }
-    close(fd);
-    sha256_digest(&c, MSCD_SHA256_LEN, digest);
-    *size = n;
-    return MSC_OK;
-}
-
 long long blobs_mtime_ns(const struct stat *st)
 {
     return (long long)st->st_mtim.tv_sec * 1000000000LL + st->st_mtim.tv_nsec;
 }
 
 blob_state blobs_verify(const char *path,
-                        const unsigned char digest[MSCD_SHA256_LEN],
+                        const unsigned char digest[MSC_SHA256_LEN],
                         long long size, long long known_mtime_ns,
                         long long *mtime_ns, char *why, size_t whylen)
 {
@@ -406,17 +328,15 @@ blob_state blobs_verify(const char *path,
     *mtime_ns = blobs_mtime_ns(&st);
     if (known_mtime_ns && *mtime_ns == known_mtime_ns)
         return BLOB_OK;
-    unsigned char got[MSCD_SHA256_LEN];
-    long long n;
-    int missing;
-    msc_err err;
-    if (blobs_sha256_file(path, got, &n, &missing, &err)) {
-        snprintf(why, whylen, "%s", err.msg);
+    unsigned char got[MSC_SHA256_LEN];
+    if (msc_sha256_file(path, got, NULL)) {
+        int missing = errno == ENOENT;
+        snprintf(why, whylen, "cannot read %s: %s", path, strerror(errno));
         return missing ? BLOB_MISSING : BLOB_DAMAGED;
     }
-    if (memcmp(got, digest, MSCD_SHA256_LEN)) {
-        char hex[MSCD_HEX_LEN + 1];
-        mscd_hex(got, hex);
+    if (memcmp(got, digest, MSC_SHA256_LEN)) {
+        char hex[MSC_SHA256_HEX_LEN + 1];
+        msc_sha256_hex(got, hex);
         snprintf(why, whylen, "its bytes hash to %.16s..., not to its name",
                  hex);
         return BLOB_DAMAGED;

@@ -16,16 +16,7 @@
 #include <sys/stat.h>
 
 #include "error.h"
-
-#define MSCD_SHA256_LEN 32
-#define MSCD_HEX_LEN 64
-
-void mscd_sha256(const void *data, size_t len,
-                 unsigned char digest[MSCD_SHA256_LEN]);
-/* hex: MSCD_HEX_LEN + 1 chars out, lowercase. */
-void mscd_hex(const unsigned char digest[MSCD_SHA256_LEN], char *hex);
-/* 0 if hex is 64 lowercase hex digits (digest filled), else -1. */
-int mscd_unhex(const char *hex, unsigned char digest[MSCD_SHA256_LEN]);
+#include "sha256.h"
 
 /* Creates the data directory (and its parents), takes DATA/lock (flock, so
  * two daemons never share a data directory; the kernel drops it when the
@@ -76,12 +67,6 @@ int blobs_read(const char *path, size_t max_len, unsigned char **buf,
 
 int blobs_exists(const char *path);
 
-/* SHA-256 of a file's bytes, read in pieces (a mesh may be larger than is
- * worth holding twice); *size gets its length. A missing file is
- * MSC_EINPUT with *missing set (may be NULL). */
-int blobs_sha256_file(const char *path, unsigned char digest[MSCD_SHA256_LEN],
-                      long long *size, int *missing, msc_err *err);
-
 /* st_mtim in nanoseconds: what a blob's verification is remembered by. */
 long long blobs_mtime_ns(const struct stat *st);
 
@@ -94,7 +79,7 @@ typedef enum blob_state { BLOB_OK, BLOB_MISSING, BLOB_DAMAGED } blob_state;
  * cost more than the request. *mtime_ns: the file's mtime, to record after
  * a hash that matched. why: what is wrong, for a damaged or missing file. */
 blob_state blobs_verify(const char *path,
-                        const unsigned char digest[MSCD_SHA256_LEN],
+                        const unsigned char digest[MSC_SHA256_LEN],
                         long long size, long long known_mtime_ns,
                         long long *mtime_ns, char *why, size_t whylen);
 

@@ -59,11 +59,11 @@ int cache_verify_file(const char *name, const char *path, int *stale,
                       msc_err *err)
 {
     *stale = 0;
-    char sha[MSCD_HEX_LEN + 1], want[CACHE_PROFILE_NAME_MAX];
-    unsigned char digest[MSCD_SHA256_LEN];
+    char sha[MSC_SHA256_HEX_LEN + 1], want[CACHE_PROFILE_NAME_MAX];
+    unsigned char digest[MSC_SHA256_LEN];
     snprintf(sha, sizeof sha, "%s", name);
-    if (strlen(name) <= MSCD_HEX_LEN || name[MSCD_HEX_LEN] != '-' ||
-        mscd_unhex(sha, digest))
+    if (strlen(name) <= MSC_SHA256_HEX_LEN || name[MSC_SHA256_HEX_LEN] != '-' ||
+        msc_sha256_unhex(sha, digest))
         return msc_fail(err, MSC_EINPUT, "not a profile file name");
     char tail[32];
     snprintf(tail, sizeof tail, "-v%d.prof", MSC_ALGO_VERSION);
@@ -158,10 +158,10 @@ int cache_load_mesh(cache *c, const char *sha256, msc_format fmt,
     /* Blobs are written atomically, but disks rot: a blob that no longer
      * matches its name is removed, so that the next submit uploads it
      * again, and never computed on. */
-    unsigned char digest[MSCD_SHA256_LEN];
-    char hex[MSCD_HEX_LEN + 1];
-    mscd_sha256(buf, len, digest);
-    mscd_hex(digest, hex);
+    unsigned char digest[MSC_SHA256_LEN];
+    char hex[MSC_SHA256_HEX_LEN + 1];
+    msc_sha256_buf(buf, len, digest);
+    msc_sha256_hex(digest, hex);
     if (strcmp(hex, sha256)) {
         free(buf);
         unlink(path);

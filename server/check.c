@@ -149,10 +149,10 @@ static void repair_mesh(checker *c, const store_mesh *m, int active,
 static void check_mesh(checker *c, const store_mesh *m)
 {
     char path[PATH_MAX], why[256];
-    unsigned char digest[MSCD_SHA256_LEN];
+    unsigned char digest[MSC_SHA256_LEN];
     long long mtime;
     msc_err err;
-    if (mscd_unhex(m->sha256, digest) ||
+    if (msc_sha256_unhex(m->sha256, digest) ||
         blobs_path(c->dir, "blobs", m->sha256, 1, path, sizeof path, &err)) {
         problem(c, "mscd.db", "a mesh row has the malformed digest '%s'",
                 m->sha256);
@@ -194,8 +194,8 @@ static int check_blob_file(void *ctx, const char *name, const char *path,
 {
     (void)st;
     checker *c = ctx;
-    unsigned char digest[MSCD_SHA256_LEN];
-    if (mscd_unhex(name, digest) || !well_placed(c, "blobs", 1, name, path)) {
+    unsigned char digest[MSC_SHA256_LEN];
+    if (msc_sha256_unhex(name, digest) || !well_placed(c, "blobs", 1, name, path)) {
         problem(c, rel(c, path), "not a mesh blob (its name is not its "
                 "SHA-256, or it is in the wrong directory)");
         drop_file(c, path, "nothing referred to it");
@@ -242,7 +242,7 @@ static int check_spectrum(void *ctx, const char *name, const char *path,
 {
     (void)st;
     checker *c = ctx;
-    char sha[MSCD_HEX_LEN + 1], want[SPECTRA_NAME_MAX];
+    char sha[MSC_SHA256_HEX_LEN + 1], want[SPECTRA_NAME_MAX];
     msc_err err;
     snprintf(sha, sizeof sha, "%s", name);
     spectra_name(sha, MSC_VMAP_SPECTRUM, want, sizeof want);

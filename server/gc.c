@@ -237,11 +237,11 @@ static int sweep_spectrum(void *ctx, const char *name, const char *path,
                           const struct stat *st)
 {
     sweep *w = ctx;
-    char sha[MSCD_HEX_LEN + 1], want[SPECTRA_NAME_MAX];
-    if (mtime_s(st) >= w->cutoff || strlen(name) < MSCD_HEX_LEN)
+    char sha[MSC_SHA256_HEX_LEN + 1], want[SPECTRA_NAME_MAX];
+    if (mtime_s(st) >= w->cutoff || strlen(name) < MSC_SHA256_HEX_LEN)
         return 0;
-    memcpy(sha, name, MSCD_HEX_LEN);
-    sha[MSCD_HEX_LEN] = 0;
+    memcpy(sha, name, MSC_SHA256_HEX_LEN);
+    sha[MSC_SHA256_HEX_LEN] = 0;
     spectra_name(sha, MSC_VMAP_SPECTRUM, want, sizeof want);
     if (strcmp(name, want) ||
         !bsearch(sha, w->meshes, (size_t)w->nmeshes, sizeof *w->meshes,

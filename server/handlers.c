@@ -173,13 +173,13 @@ static int mesh_stored(mscd_server *srv, const char *hex, store_mesh *m,
                        int *found, msc_err *err)
 {
     char path[PATH_MAX], why[256];
-    unsigned char digest[MSCD_SHA256_LEN];
+    unsigned char digest[MSC_SHA256_LEN];
     long long mtime;
     int rc = store_get_mesh(srv->st, hex, m, found, err);
     if (rc || !*found)
         return rc;
     if (blobs_path(srv->cfg.data_dir, "blobs", hex, 1, path, sizeof path,
-                   err) || mscd_unhex(hex, digest)) {
+                   err) || msc_sha256_unhex(hex, digest)) {
         *found = 0;
         return MSC_OK;
     }
@@ -224,16 +224,16 @@ static int lookup_digests(mscd_server *srv, const ProtobufCBinaryData *d,
                           Msc__Response *resp)
 {
     for (size_t i = 0; i < n; i++) {
-        char hex[MSCD_HEX_LEN + 1];
+        char hex[MSC_SHA256_HEX_LEN + 1];
         int f;
         msc_err err;
-        if (d[i].len != MSCD_SHA256_LEN) {
+        if (d[i].len != MSC_SHA256_LEN) {
             handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_BAD_REQUEST,
                            "sha256[%zu] is %zu bytes; a SHA-256 digest is "
                            "32 raw bytes (not hex)", i, d[i].len);
             return -1;
         }
-        mscd_hex(d[i].data, hex);
+        msc_sha256_hex(d[i].data, hex);
         memset(&meshes[i], 0, sizeof meshes[i]);
         if (mesh_stored(srv, hex, &meshes[i], &f, &err)) {
             handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "%s", err.msg);
@@ -273,13 +273,13 @@ static void handle_missing(mscd_server *srv, const Msc__MissingRequest *req,
     for (size_t i = 0; !rc && i < n; i++) {
         if (found[i])
             continue;
-        if (!(lack[k].data = malloc(MSCD_SHA256_LEN))) {
+        if (!(lack[k].data = malloc(MSC_SHA256_LEN))) {
             handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "out of memory");
             rc = -1;
             break;
         }
-        memcpy(lack[k].data, req->sha256[i].data, MSCD_SHA256_LEN);
-        lack[k++].len = MSCD_SHA256_LEN;
+        memcpy(lack[k].data, req->sha256[i].data, MSC_SHA256_LEN);
+        lack[k++].len = MSC_SHA256_LEN;
     }
     free(found);
     free(meshes);
@@ -301,7 +301,7 @@ static void put_mesh_reply(Msc__Response *resp, const unsigned char *digest,
                            int nv, int nf)
 {
     Msc__PutMeshResponse *p = malloc(sizeof *p);
-    uint8_t *d = malloc(MSCD_SHA256_LEN);
+    uint8_t *d = malloc(MSC_SHA256_LEN);
     if (!p || !d) {
         free(p);
         free(d);
@@ -309,9 +309,9 @@ static void put_mesh_reply(Msc__Response *resp, const unsigned char *digest,
         return;
     }
     msc__put_mesh_response__init(p);
-    memcpy(d, digest, MSCD_SHA256_LEN);
+    memcpy(d, digest, MSC_SHA256_LEN);
     p->sha256.data = d;
-    p->sha256.len = MSCD_SHA256_LEN;
+    p->sha256.len = MSC_SHA256_LEN;
     p->has_sha256 = p->has_vertices = p->has_faces = 1;
     p->vertices = (uint32_t)nv;
     p->faces = (uint32_t)nf;
@@ -345,10 +345,10 @@ static void handle_put_mesh(mscd_server *srv, const Msc__PutMeshRequest *req,
                        "empty", name);
         return;
     }
-    unsigned char digest[MSCD_SHA256_LEN];
-    char hex[MSCD_HEX_LEN + 1];
-    mscd_sha256(req->data.data, req->data.len, digest);
-    mscd_hex(digest, hex);
+    unsigned char digest[MSC_SHA256_LEN];
+    char hex[MSC_SHA256_HEX_LEN + 1];
+    msc_sha256_buf(req->data.data, req->data.len, digest);
+    msc_sha256_hex(digest, hex);
     store_mesh sm = {0};
     int found;
     msc_err err = {0};

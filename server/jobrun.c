@@ -43,9 +43,9 @@ static int shapes_check(const store_job *job, const store_shape *shapes,
     if (M != job->shapes || M < 2)
         return msc_fail(err, MSC_EINTERNAL, "job has %d of its %d shapes "
                         "recorded in the database", M, job->shapes);
-    unsigned char digest[MSCD_SHA256_LEN];
+    unsigned char digest[MSC_SHA256_LEN];
     for (int i = 0; i < M; i++)
-        if (mscd_unhex(shapes[i].sha256, digest))
+        if (msc_sha256_unhex(shapes[i].sha256, digest))
             return msc_fail(err, MSC_EINTERNAL, "shape %d (%s): the database "
                             "holds '%s' as its SHA-256; the database is "
                             "damaged", i, shapes[i].name, shapes[i].sha256);
@@ -173,17 +173,17 @@ int jobrun_save(job_run *r, int hits, const msc_result *res,
     const char *data_dir = r->env->data_dir, *id = r->job.id;
     const char **names = calloc((size_t)M, sizeof *names);
     const unsigned char **sha = calloc((size_t)M, sizeof *sha);
-    unsigned char *digests = malloc((size_t)M * MSCD_SHA256_LEN);
+    unsigned char *digests = malloc((size_t)M * MSC_SHA256_LEN);
     if (!names || !sha || !digests) {
         rc = msc_fail(err, MSC_ENOMEM, "no memory to pack the result");
         goto out;
     }
     for (int i = 0; i < M; i++) {
         names[i] = r->shapes[i].name;
-        sha[i] = digests + (size_t)i * MSCD_SHA256_LEN;
+        sha[i] = digests + (size_t)i * MSC_SHA256_LEN;
         /* checked by shapes_check when the job was loaded */
-        (void)mscd_unhex(r->shapes[i].sha256,
-                         digests + (size_t)i * MSCD_SHA256_LEN);
+        (void)msc_sha256_unhex(r->shapes[i].sha256,
+                         digests + (size_t)i * MSC_SHA256_LEN);
     }
     pbconv_job pj = {.id = id, .name = r->job.name,
                      .params = r->job.params, .M = M, .names = names,
@@ -199,11 +199,11 @@ int jobrun_save(job_run *r, int hits, const msc_result *res,
         rc = blobs_write(data_dir, path, buf, len, err);
     /* The digest lets fetch and mscd --check tell a damaged result file
      * from a whole one. */
-    unsigned char digest[MSCD_SHA256_LEN];
-    char hex[MSCD_HEX_LEN + 1];
+    unsigned char digest[MSC_SHA256_LEN];
+    char hex[MSC_SHA256_HEX_LEN + 1];
     if (!rc) {
-        mscd_sha256(buf, len, digest);
-        mscd_hex(digest, hex);
+        msc_sha256_buf(buf, len, digest);
+        msc_sha256_hex(digest, hex);
     }
     free(buf);
     int changed = 0;

@@ -20,10 +20,10 @@ int results_load(const char *data_dir, const char *id, const char *sha256,
         rc = blobs_read(path, UINT32_MAX, &buf, &len, missing, err);
     if (rc)
         return rc;
-    unsigned char want[MSCD_SHA256_LEN], got[MSCD_SHA256_LEN];
-    if (!mscd_unhex(sha256, want)) {
-        mscd_sha256(buf, len, got);
-        if (memcmp(want, got, MSCD_SHA256_LEN)) {
+    unsigned char want[MSC_SHA256_LEN], got[MSC_SHA256_LEN];
+    if (!msc_sha256_unhex(sha256, want)) {
+        msc_sha256_buf(buf, len, got);
+        if (memcmp(want, got, MSC_SHA256_LEN)) {
             free(buf);
             return msc_fail(err, MSC_EINPUT, "its bytes are not the ones "
                             "stored when the job finished (SHA-256 differs)");

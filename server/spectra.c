@@ -65,7 +65,7 @@ void spectra_name(const char *sha256, int k, char *out, size_t len)
 
 static size_t file_size(size_t nv, size_t k)
 {
-    return HEADER + 4 * (k + nv + nv * k) + MSCD_SHA256_LEN;
+    return HEADER + 4 * (k + nv + nv * k) + MSC_SHA256_LEN;
 }
 
 static void put_u32(unsigned char *b, uint32_t v)
@@ -111,8 +111,8 @@ static void round_to_float(msc_spectrum *s)
 static int parse(const unsigned char *buf, size_t len, uint32_t *nv,
                  uint32_t *k, msc_err *err)
 {
-    unsigned char digest[MSCD_SHA256_LEN];
-    if (len < HEADER + MSCD_SHA256_LEN || memcmp(buf, MAGIC, 8))
+    unsigned char digest[MSC_SHA256_LEN];
+    if (len < HEADER + MSC_SHA256_LEN || memcmp(buf, MAGIC, 8))
         return msc_fail(err, MSC_EINPUT, "not a spectrum file (%zu bytes, no "
                         "%s header)", len, MAGIC);
     *nv = get_u32(buf + 8);
@@ -121,8 +121,8 @@ static int parse(const unsigned char *buf, size_t len, uint32_t *nv,
         file_size(*nv, *k) != len)
         return msc_fail(err, MSC_EINPUT, "spectrum of %u vertices x %u "
                         "eigenfunctions cannot be %zu bytes", *nv, *k, len);
-    mscd_sha256(buf, len - MSCD_SHA256_LEN, digest);
-    if (memcmp(digest, buf + len - MSCD_SHA256_LEN, MSCD_SHA256_LEN))
+    msc_sha256_buf(buf, len - MSC_SHA256_LEN, digest);
+    if (memcmp(digest, buf + len - MSC_SHA256_LEN, MSC_SHA256_LEN))
         return msc_fail(err, MSC_EINPUT, "spectrum digest mismatch (the file "
                         "is damaged)");
     const unsigned char *p = buf + HEADER;
@@ -186,7 +186,7 @@ static int write_kept(const char *data_dir, const char *path,
         put_float(p, s->mass[v]);
     for (size_t i = 0; i < (size_t)s->nv * s->k; i++, p += 4)
         put_float(p, s->phi[i]);
-    mscd_sha256(buf, len - MSCD_SHA256_LEN, p);
+    msc_sha256_buf(buf, len - MSC_SHA256_LEN, p);
     int rc = blobs_write(data_dir, path, buf, len, err);
     free(buf);
     return rc;

@@ -34,7 +34,7 @@ enum mscd_job_state {
 typedef struct store store;
 
 typedef struct store_mesh {
-    char sha256[MSCD_HEX_LEN + 1];
+    char sha256[MSC_SHA256_HEX_LEN + 1];
     char name[MSCD_NAME_MAX];   /* the name it was first uploaded with */
     int format;                 /* msc_format it was checked with */
     int vertices, faces;
@@ -44,7 +44,7 @@ typedef struct store_mesh {
 } store_mesh;
 
 typedef struct store_shape {
-    char sha256[MSCD_HEX_LEN + 1];
+    char sha256[MSC_SHA256_HEX_LEN + 1];
     char name[MSCD_NAME_MAX];   /* display name in this job */
     int format, vertices, faces;
 } store_shape;
@@ -62,7 +62,7 @@ typedef struct store_job {
     double submitted, started, finished; /* Unix seconds; 0 if not yet */
     int profiles_hit, profiles_computed;
     msc_timing timing;
-    char result_sha256[MSCD_HEX_LEN + 1]; /* DONE: of the result file; "" if unknown */
+    char result_sha256[MSC_SHA256_HEX_LEN + 1]; /* DONE: of the result file; "" if unknown */
 } store_job;
 
 /* What the garbage collector and mscd --check need of a job. */
@@ -70,12 +70,12 @@ typedef struct store_job_ref {
     char id[MSCD_JOB_ID_MAX];
     int state;
     double finished;
-    char result_sha256[MSCD_HEX_LEN + 1];
+    char result_sha256[MSC_SHA256_HEX_LEN + 1];
 } store_job_ref;
 
 /* The parameters a cached profile is made for (cache.h names its file). */
 typedef struct store_profile_key {
-    char sha256[MSCD_HEX_LEN + 1];
+    char sha256[MSC_SHA256_HEX_LEN + 1];
     int n_ext, n_samples, geodesic;
 } store_profile_key;
 

@@ -949,11 +949,11 @@ static void test_sha256(void **state)
     char *path = temp_file(".bin", big);
     uint8_t want[32];
     msc_sha256_buf(big, n, want);
-    assert_int_equal(msc_sha256_file(path, d), 0);
+    assert_int_equal(msc_sha256_file(path, d, NULL), 0);
     assert_memory_equal(d, want, 32);
     unlink(path);
-    assert_int_equal(msc_sha256_file(path, d), -1);
-    assert_int_equal(msc_sha256_file("/tmp", d), -1);
+    assert_int_equal(msc_sha256_file(path, d, NULL), -1);
+    assert_int_equal(msc_sha256_file("/tmp", d, NULL), -1);
     free(path);
     free(big);
 }

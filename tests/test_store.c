@@ -100,15 +100,15 @@ static void test_sha256_and_hex(void **state)
     (void)state;
     unsigned char d[32], back[32];
     char hex[65];
-    mscd_sha256("abc", 3, d);
-    mscd_hex(d, hex);
+    msc_sha256_buf("abc", 3, d);
+    msc_sha256_hex(d, hex);
     assert_string_equal(hex, "ba7816bf8f01cfea414140de5dae2223"
                              "b00361a396177a9cb410ff61f20015ad");
-    assert_int_equal(mscd_unhex(hex, back), 0);
+    assert_int_equal(msc_sha256_unhex(hex, back), 0);
     assert_memory_equal(d, back, 32);
     hex[5] = 'A';
-    assert_int_equal(mscd_unhex(hex, back), -1);
-    assert_int_equal(mscd_unhex("abcd", back), -1);
+    assert_int_equal(msc_sha256_unhex(hex, back), -1);
+    assert_int_equal(msc_sha256_unhex("abcd", back), -1);
 }
 
 /* blobs_verify: whole, truncated, same size but other bytes (found by the
@@ -118,11 +118,11 @@ static void test_blobs_verify(void **state)
 {
     (void)state;
     const char body[] = "ply\nsome mesh bytes\n";
-    unsigned char d[MSCD_SHA256_LEN];
-    char hex[MSCD_HEX_LEN + 1], p[512], why[256];
+    unsigned char d[MSC_SHA256_LEN];
+    char hex[MSC_SHA256_HEX_LEN + 1], p[512], why[256];
     msc_err err;
-    mscd_sha256(body, sizeof body - 1, d);
-    mscd_hex(d, hex);
+    msc_sha256_buf(body, sizeof body - 1, d);
+    msc_sha256_hex(d, hex);
     assert_int_equal(blobs_path(data_dir, "blobs", hex, 1, p, sizeof p, &err), MSC_OK);
     assert_int_equal(blobs_write(data_dir, p, body, sizeof body - 1, &err), MSC_OK);
     long long size = (long long)sizeof body - 1, mt = 0, mt2 = 0;
@@ -142,11 +142,11 @@ static void test_blobs_verify(void **state)
     /* unknown mtime (or a changed one): hashed, found */
     assert_int_equal(blobs_verify(p, d, size, 0, &mt2, why, sizeof why), BLOB_DAMAGED);
     assert_non_null(strstr(why, "hash"));
-    unsigned char d2[MSCD_SHA256_LEN];
+    unsigned char d2[MSC_SHA256_LEN];
     long long n2;
-    assert_int_equal(blobs_sha256_file(p, d2, &n2, NULL, &err), MSC_OK);
+    assert_int_equal(msc_sha256_file(p, d2, &n2), 0);
     assert_int_equal(n2, size);
-    assert_memory_not_equal(d, d2, MSCD_SHA256_LEN);
+    assert_memory_not_equal(d, d2, MSC_SHA256_LEN);
     unlink(p);
     assert_int_equal(blobs_verify(p, d, size, mt, &mt2, why, sizeof why), BLOB_MISSING);
 }
@@ -311,8 +311,8 @@ static void fake_hex(int i, char *hex)
     unsigned char d[32];
     char txt[16];
     snprintf(txt, sizeof txt, "mesh%d", i);
-    mscd_sha256(txt, strlen(txt), d);
-    mscd_hex(d, hex);
+    msc_sha256_buf(txt, strlen(txt), d);
+    msc_sha256_hex(d, hex);
 }
 
 static void put_meshes(store *s, int n)
@@ -973,8 +973,8 @@ static void store_sphere_blob(int freq, char *hex)
                               m.tri[3 * i + 1], m.tri[3 * i + 2]);
     msc_mesh_free(&m);
     unsigned char d[32];
-    mscd_sha256(buf, n, d);
-    mscd_hex(d, hex);
+    msc_sha256_buf(buf, n, d);
+    msc_sha256_hex(d, hex);
     char p[512];
     msc_err err;
     data_path("blobs", hex, 1, p);
@@ -1166,7 +1166,7 @@ static void test_result_pack(void **state)
     unsigned char digests[M][32];
     const unsigned char *sha[M];
     for (int m = 0; m < M; m++) {
-        mscd_sha256(names[m], strlen(names[m]), digests[m]);
+        msc_sha256_buf(names[m], strlen(names[m]), digests[m]);
         sha[m] = digests[m];
     }
     pbconv_job pj = {.id = "j000009", .name = "packed", .M = M,

@@ -120,7 +120,7 @@ static int load(const run_opts *o, msc_mesh *meshes, const char **names,
             fprintf(stderr, "msc-run: %s\n", err.msg);
             return -1;
         }
-        mscd_sha256(buf, len, digests + 32 * (size_t)i);
+        msc_sha256_buf(buf, len, digests + 32 * (size_t)i);
         names[i] = base_name(o->files[i]);
         msc_read_options opt = {0};
         int rc = msc_mesh_read(buf, len, msc_format_from_name(names[i]), &opt,
