@@ -6,6 +6,8 @@
  * called) so a bad one is refused before anything is uploaded. */
 #include "msc_client.h"
 
+#include "file_read.h"
+#include "file_replace.h"
 #include "frame.h"
 #include "pipeline.h"
 #include "sha256.h"
@@ -904,60 +906,37 @@ static int write_output(FILE *f, const output *o, msc_client_err *err)
     return MSC_CLIENT_OK;
 }
 
-/* fsync of the directory holding path, so a rename into it survives a
- * power cut. 0, or -1 with errno set. */
-static int sync_parent(const char *path)
+typedef struct output_fill {
+    const output *out;
+    msc_client_err err;
+} output_fill;
+
+static int fill_output(FILE *f, void *ctx)
 {
-    char *copy = strdup(path);
-    if (!copy)
-        return -1;
-    int fd = open(dirname(copy), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-    int rc = fd < 0 ? -1 : fsync(fd);
-    int saved = errno;
-    if (fd >= 0)
-        close(fd);
-    free(copy);
-    errno = saved;
-    return rc;
+    output_fill *o = ctx;
+    return write_output(f, o->out, &o->err);
 }
 
-/* Writes to a temporary file next to path, fsyncs it, renames it over path
- * and fsyncs the directory, so a reader never sees a half-written result,
- * even after a crash. */
+/* Through a temporary next to path (proto/file_replace.h), so a reader
+ * never sees a half-written result, even after a crash; the file gets the
+ * mode a new file would (0666 less the umask). */
 static int write_atomic(const char *path, const output *out)
 {
-    size_t len = strlen(path) + 16;
-    char *tmp = malloc(len);
-    if (!tmp) {
-        fprintf(stderr, "msc-client: out of memory\n");
+    output_fill o = {.out = out};
+    msc_replace_err e;
+    switch (msc_replace_file(path, NULL, 0666, fill_output, &o, &e)) {
+    case MSC_REPLACE_OK:
+        return EXIT_OK;
+    case MSC_REPLACE_TEMP:
+        fprintf(stderr, "msc-client: cannot create %s: %s\n", e.where, strerror(e.errnum));
+        return EXIT_FAILED;
+    case MSC_REPLACE_FILL:
+        fprintf(stderr, "msc-client: cannot write %s: %s\n", path, o.err.msg);
+        return EXIT_FAILED;
+    default:
+        fprintf(stderr, "msc-client: cannot write %s: %s\n", path, strerror(e.errnum));
         return EXIT_FAILED;
     }
-    snprintf(tmp, len, "%s.tmp.XXXXXX", path);
-    int fd = mkstemp(tmp);
-    if (fd < 0) {
-        fprintf(stderr, "msc-client: cannot create %s: %s\n", tmp, strerror(errno));
-        free(tmp);
-        return EXIT_FAILED;
-    }
-    mode_t mask = umask(0);
-    umask(mask);
-    fchmod(fd, 0666 & ~mask);
-    FILE *f = fdopen(fd, "w");
-    msc_client_err err;
-    int rc = f ? write_output(f, out, &err) : msc_client_fail(&err, MSC_CLIENT_EINPUT, "%s", strerror(errno));
-    if (!rc && (fflush(f) != 0 || fsync(fd) != 0))
-        rc = msc_client_fail(&err, MSC_CLIENT_EINPUT, "%s", strerror(errno));
-    if (f ? fclose(f) != 0 : close(fd) != 0)
-        rc = rc ? rc : msc_client_fail(&err, MSC_CLIENT_EINPUT, "%s", strerror(errno));
-    if (!rc && (rename(tmp, path) != 0 || sync_parent(path) != 0))
-        rc = msc_client_fail(&err, MSC_CLIENT_EINPUT, "%s", strerror(errno));
-    if (rc) {
-        unlink(tmp);
-        fprintf(stderr, "msc-client: cannot write %s: %s\n", path, err.msg);
-        rc = EXIT_FAILED;
-    }
-    free(tmp);
-    return rc;
 }
 
 /* out to path (atomically) or stdout. */
@@ -1154,32 +1133,24 @@ static int transfer_option(void *ctx, int opt, const char *arg)
  * them; *text owns the storage. */
 static int read_lines(const char *path, char **text, char ***lines, size_t *n)
 {
-    FILE *f = fopen(path, "rb");
-    if (!f) {
+    uint8_t *buf;
+    size_t len;
+    /* streams too: --values may be a pipe or a shell's <(...) */
+    switch (msc_read_file(path, SIZE_MAX - 1, MSC_READ_STREAMS, &buf, &len)) {
+    case MSC_READ_OK:
+        break;
+    case MSC_READ_NOMEM:
+        fprintf(stderr, "msc-client: out of memory reading %s\n", path);
+        return EXIT_FAILED;
+    case MSC_READ_OPEN:
+    case MSC_READ_IO:
         fprintf(stderr, "msc-client: cannot open %s: %s\n", path, strerror(errno));
         return EXIT_INPUT;
+    default:
+        fprintf(stderr, "msc-client: cannot read %s: it changed while being read\n", path);
+        return EXIT_INPUT;
     }
-    size_t cap = 0, len = 0;
-    *text = NULL;
-    for (;;) {
-        if (len + 4096 + 1 > cap) {
-            cap = cap ? 2 * cap : 65536;
-            char *t = realloc(*text, cap);
-            if (!t) {
-                free(*text);
-                fclose(f);
-                fprintf(stderr, "msc-client: out of memory reading %s\n", path);
-                return EXIT_FAILED;
-            }
-            *text = t;
-        }
-        size_t got = fread(*text + len, 1, 4096, f);
-        len += got;
-        if (got < 4096)
-            break;
-    }
-    fclose(f);
-    (*text)[len] = 0;
+    *text = (char *)buf; /* NUL-terminated by msc_read_file */
     size_t count = 0;
     for (size_t i = 0; i < len; i++)
         count += (*text)[i] == '\n';

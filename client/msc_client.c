@@ -5,6 +5,7 @@
  * connection refuses further calls instead of misreading later frames. */
 #include "msc_client.h"
 
+#include "file_read.h"
 #include "frame.h"
 #include "sha256.h"
 #include "text_rules.h"
@@ -567,41 +568,33 @@ int msc_client_put_mesh(msc_client *c, const char *name, Msc__MeshFormat format,
     return put_mesh_digest(c, name, format, data, len, digest, out, err);
 }
 
-/* Reads a whole regular file; *data is malloc'ed. */
+/* Reads a whole regular file of at most one frame's worth; *data is
+ * malloc'ed. */
 static int read_file(const char *path, uint8_t **data, size_t *len,
                      msc_client_err *err)
 {
     char why[128];
-    *data = NULL;
-    FILE *f = fopen(path, "rb");
-    if (!f)
+    switch (msc_read_file(path, UINT32_MAX, 0, data, len)) {
+    case MSC_READ_OK:
+        return MSC_CLIENT_OK;
+    case MSC_READ_OPEN:
         return msc_client_fail(err, MSC_CLIENT_EINPUT, "%s",
                                reason(errno, why, sizeof why));
-    struct stat st;
-    int rc = MSC_CLIENT_OK;
-    if (fstat(fileno(f), &st) < 0)
-        rc = msc_client_fail(err, MSC_CLIENT_EINPUT, "%s", reason(errno, why, sizeof why));
-    else if (!S_ISREG(st.st_mode))
-        rc = msc_client_fail(err, MSC_CLIENT_EINPUT, "not a regular file");
-    else if ((uint64_t)st.st_size > UINT32_MAX)
-        rc = msc_client_fail(err, MSC_CLIENT_EINPUT,
-                             "%lld bytes is too large for one frame",
-                             (long long)st.st_size);
-    size_t n = rc ? 0 : (size_t)st.st_size;
-    uint8_t *b = rc ? NULL : malloc(n ? n : 1);
-    if (!rc && !b)
-        rc = msc_client_fail(err, MSC_CLIENT_ENOMEM, "out of memory for %zu bytes", n);
-    if (!rc && fread(b, 1, n, f) != n)
-        rc = msc_client_fail(err, MSC_CLIENT_EINPUT,
-                             ferror(f) ? "read error" : "file shrank while being read");
-    fclose(f);
-    if (rc) {
-        free(b);
-        return rc;
+    case MSC_READ_NOT_REGULAR:
+        return msc_client_fail(err, MSC_CLIENT_EINPUT, "not a regular file");
+    case MSC_READ_TOO_LARGE:
+        return msc_client_fail(err, MSC_CLIENT_EINPUT,
+                               "%lld bytes is too large for one frame",
+                               (long long)*len);
+    case MSC_READ_NOMEM:
+        return msc_client_fail(err, MSC_CLIENT_ENOMEM,
+                               "out of memory for %zu bytes", *len);
+    case MSC_READ_IO:
+        return msc_client_fail(err, MSC_CLIENT_EINPUT, "read error");
+    default:
+        return msc_client_fail(err, MSC_CLIENT_EINPUT,
+                               "file shrank while being read");
     }
-    *data = b;
-    *len = n;
-    return MSC_CLIENT_OK;
 }
 
 int msc_client_put_file(msc_client *c, const char *path, uint8_t *digest,

@@ -1,4 +1,8 @@
-/* Content-addressed files and atomic writes under the data directory. */
+/* Content-addressed files under the data directory: their names, the
+ * areas, the lock, verification and walks. The atomic write and the
+ * whole-file read are proto/file_replace.c and proto/file_read.c, shared
+ * with msc-client; here they get the data directory's rules and mscd's
+ * messages. */
 #include "blobs.h"
 
 #include <dirent.h>
@@ -12,6 +16,9 @@
 #include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
+
+#include "file_read.h"
+#include "file_replace.h"
 
 static const char *const AREAS[] = {"blobs", "profiles", "results",
                                     "vertexmaps", "spectra", "tmp"};
@@ -142,69 +149,27 @@ int blobs_path(const char *data_dir, const char *area, const char *name,
     return MSC_OK;
 }
 
-static int fsync_dir(const char *dir)
-{
-    int fd = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-    if (fd < 0)
-        return -1;
-    int rc = fsync(fd);
-    close(fd);
-    return rc;
-}
-
-static int write_all(int fd, const unsigned char *p, size_t n)
-{
-    while (n > 0) {
-        ssize_t w = write(fd, p, n);
-        if (w < 0 && errno == EINTR)
-            continue;
-        if (w <= 0)
-            return -1;
-        p += w;
-        n -= (size_t)w;
-    }
-    return 0;
-}
-
 int blobs_replace(const char *path, const char *tmp_dir, const void *data,
                   size_t len, msc_err *err)
 {
-    char dir[PATH_MAX], tmp[PATH_MAX];
-    if (snprintf(dir, sizeof dir, "%s", path) >= (int)sizeof dir)
+    /* mode 0: the data directory's files stay 0600, and the umask is not
+     * read (that would race with the other threads' file creation). */
+    msc_replace_err e;
+    switch (msc_replace_buf(path, tmp_dir, 0, data, len, &e)) {
+    case MSC_REPLACE_OK:
+        return MSC_OK;
+    case MSC_REPLACE_NAME:
         return msc_fail(err, MSC_EINPUT, "path too long: %s", path);
-    char *slash = strrchr(dir, '/');
-    if (!slash)
-        snprintf(dir, sizeof dir, ".");
-    else if (slash == dir)
-        dir[1] = 0; /* "/f" is in "/" */
-    else
-        *slash = 0;
-    if (snprintf(tmp, sizeof tmp, "%s/w.XXXXXX", tmp_dir ? tmp_dir : dir) >=
-        (int)sizeof tmp)
-        return msc_fail(err, MSC_EINPUT, "path too long: %s", path);
-    int fd = mkostemp(tmp, O_CLOEXEC);
-    if (fd < 0)
+    case MSC_REPLACE_TEMP:
         return msc_fail(err, MSC_EINTERNAL, "cannot create a temporary file "
-                        "%s: %s", tmp, strerror(errno));
-    int bad = write_all(fd, data, len) || fsync(fd);
-    int saved = errno;
-    if (close(fd) && !bad) {
-        bad = 1;
-        saved = errno;
-    }
-    if (!bad && rename(tmp, path)) {
-        bad = 1;
-        saved = errno;
-    }
-    if (bad) {
-        unlink(tmp);
-        return msc_fail(err, MSC_EINTERNAL, "cannot write %s: %s", path,
-                        strerror(saved));
-    }
-    if (fsync_dir(dir))
+                        "%s: %s", e.where, strerror(e.errnum));
+    case MSC_REPLACE_SYNC_DIR:
         return msc_fail(err, MSC_EINTERNAL, "cannot sync directory %s: %s",
-                        dir, strerror(errno));
-    return MSC_OK;
+                        e.where, strerror(e.errnum));
+    default:
+        return msc_fail(err, MSC_EINTERNAL, "cannot write %s: %s", path,
+                        strerror(e.errnum));
+    }
 }
 
 int blobs_write(const char *data_dir, const char *path, const void *data,
@@ -223,7 +188,7 @@ int blobs_write(const char *data_dir, const char *path, const void *data,
         char parent[PATH_MAX];
         snprintf(parent, sizeof parent, "%s", dir);
         *strrchr(parent, '/') = 0;
-        fsync_dir(parent);
+        msc_fsync_dir(parent);
     } else if (errno != EEXIST) {
         return msc_fail(err, MSC_EINTERNAL, "cannot create %s: %s", dir,
                         strerror(errno));
@@ -237,48 +202,30 @@ int blobs_write(const char *data_dir, const char *path, const void *data,
 int blobs_read(const char *path, size_t max_len, unsigned char **buf,
                size_t *len, int *missing, msc_err *err)
 {
-    *buf = NULL;
-    *len = 0;
     if (missing)
         *missing = 0;
-    int fd = open(path, O_RDONLY | O_CLOEXEC);
-    if (fd < 0) {
+    switch (msc_read_file(path, max_len, 0, buf, len)) {
+    case MSC_READ_OK:
+        return MSC_OK;
+    case MSC_READ_OPEN:
         if (missing)
             *missing = errno == ENOENT;
         return msc_fail(err, MSC_EINPUT, "cannot open %s: %s", path,
                         strerror(errno));
-    }
-    struct stat st;
-    if (fstat(fd, &st) || !S_ISREG(st.st_mode) ||
-        (unsigned long long)st.st_size > max_len) {
-        close(fd);
+    case MSC_READ_NOT_REGULAR:
+    case MSC_READ_TOO_LARGE:
+        *len = 0;
         return msc_fail(err, MSC_EINPUT, "%s is not a regular file of at "
                         "most %zu bytes", path, max_len);
-    }
-    size_t n = (size_t)st.st_size;
-    unsigned char *b = malloc(n ? n : 1);
-    if (!b) {
-        close(fd);
+    case MSC_READ_NOMEM: {
+        size_t n = *len;
+        *len = 0;
         return msc_fail(err, MSC_ENOMEM, "no memory to read %s (%zu bytes)",
                         path, n);
     }
-    size_t got = 0;
-    while (got < n) {
-        ssize_t r = read(fd, b + got, n - got);
-        if (r < 0 && errno == EINTR)
-            continue;
-        if (r <= 0)
-            break;
-        got += (size_t)r;
-    }
-    close(fd);
-    if (got != n) {
-        free(b);
+    default:
         return msc_fail(err, MSC_EINPUT, "short read of %s", path);
     }
-    *buf = b;
-    *len = n;
-    return MSC_OK;
 }
 
 int blobs_exists(const char *path)

@@ -47,7 +47,7 @@ static int count_entries(const char *dir)
     return n;
 }
 
-/* Files in dir named like blobs_replace's temporaries. */
+/* Files in dir named like blobs_replace's temporaries (NAME.tmp.XXXXXX). */
 static int count_temporaries(const char *dir)
 {
     DIR *d = opendir(dir);
@@ -55,7 +55,7 @@ static int count_temporaries(const char *dir)
     int n = 0;
     struct dirent *e;
     while ((e = readdir(d)))
-        n += !strncmp(e->d_name, "w.", 2);
+        n += strstr(e->d_name, ".tmp.") != NULL;
     closedir(d);
     return n;
 }
