@@ -8,10 +8,10 @@
 #include <setjmp.h>
 #include <cmocka.h>
 
+#include "dir_entries.h"
 #include "file_read.h"
 #include "file_replace.h"
 
-#include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <pthread.h>
@@ -47,17 +47,6 @@ static void put(const char *path, const char *text)
     assert_int_equal(fclose(f), 0);
 }
 
-static int entries(void)
-{
-    DIR *d = opendir(dir);
-    assert_non_null(d);
-    int n = 0;
-    struct dirent *e;
-    while ((e = readdir(d)))
-        n += e->d_name[0] != '.';
-    closedir(d);
-    return n;
-}
 
 static void test_read_regular_and_limits(void **state)
 {
@@ -121,10 +110,8 @@ static msc_read_status read_fifo(size_t n, size_t max_len, int flags,
     pthread_t t;
     assert_int_equal(pthread_create(&t, NULL, feed_fifo, &f), 0);
     msc_read_status rc = msc_read_file(p, max_len, flags, b, len);
-    if (rc == MSC_READ_NOT_REGULAR) {
-        int fd = open(p, O_RDONLY); /* let the writer's open return */
-        close(fd);
-    }
+    /* msc_read_file opened it even when it refused it, so the writer's open
+     * returned; what it writes past a closed reader fails with EPIPE */
     pthread_join(t, NULL);
     unlink(p);
     return rc;
@@ -187,7 +174,7 @@ static void test_replace(void **state)
     assert_int_equal(msc_read_file(p, 100, 0, &b, &n), MSC_READ_OK);
     assert_string_equal((char *)b, "two\n");
     free(b);
-    assert_int_equal(entries(), 1);
+    assert_int_equal(dir_entries(dir), 1);
     /* the temporary in another directory, then renamed over p */
     snprintf(sub, sizeof sub, "%s/tmp", dir);
     assert_int_equal(mkdir(sub, 0700), 0);

@@ -8,6 +8,7 @@
 #include <setjmp.h>
 #include <cmocka.h>
 
+#include "dir_entries.h"
 #include "budget.h"
 #include "inframe.h"
 #include "log.h"
@@ -44,13 +45,8 @@ static void put_frame(int fd, const uint8_t *body, uint32_t n)
 
 static int spool_files(void)
 {
-    DIR *d = opendir(spool_dir);
-    assert_non_null(d);
-    int n = 0;
-    struct dirent *e;
-    while ((e = readdir(d)))
-        n += e->d_name[0] != '.';
-    closedir(d);
+    int n = dir_entries(spool_dir);
+    assert_true(n >= 0);
     return n;
 }
 

@@ -20,6 +20,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include "dir_entries.h"
 #include "blobs.h"
 #include "cache.h"
 #include "fake_profile.h"
@@ -33,19 +34,6 @@
 
 static char dir_template[] = "/tmp/test_store.XXXXXX";
 static const char *data_dir;
-
-static int count_entries(const char *dir)
-{
-    DIR *d = opendir(dir);
-    if (!d)
-        return -1;
-    int n = 0;
-    struct dirent *e;
-    while ((e = readdir(d)))
-        n += e->d_name[0] != '.';
-    closedir(d);
-    return n;
-}
 
 /* Files in dir named like blobs_replace's temporaries (NAME.tmp.XXXXXX). */
 static int count_temporaries(const char *dir)
@@ -64,7 +52,7 @@ static int tmp_entries(void)
 {
     char p[512];
     snprintf(p, sizeof p, "%s/tmp", data_dir);
-    return count_entries(p);
+    return dir_entries(p);
 }
 
 /* p (512 bytes): the path of name in area, which must be accepted. */
