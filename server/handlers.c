@@ -531,6 +531,36 @@ out:
     free(shapes);
 }
 
+/* An upload's format comes in as a cast to msc_format. */
+_Static_assert((int)MSC__MESH_FORMAT__MESH_FORMAT_AUTO == (int)MSC_FORMAT_AUTO &&
+               (int)MSC__MESH_FORMAT__MESH_FORMAT_PLY == (int)MSC_FORMAT_PLY &&
+               (int)MSC__MESH_FORMAT__MESH_FORMAT_OFF == (int)MSC_FORMAT_OFF &&
+               (int)MSC__MESH_FORMAT__MESH_FORMAT_OBJ == (int)MSC_FORMAT_OBJ,
+               "MeshFormat mirrors msc_format");
+
+/* A stored job's state, stage and error code go out as casts: the store's
+ * enums are the wire's values. */
+_Static_assert((int)MSC__JOB_STATE__JOB_STATE_QUEUED == JOB_QUEUED &&
+               (int)MSC__JOB_STATE__JOB_STATE_RUNNING == JOB_RUNNING &&
+               (int)MSC__JOB_STATE__JOB_STATE_DONE == JOB_DONE &&
+               (int)MSC__JOB_STATE__JOB_STATE_FAILED == JOB_FAILED &&
+               (int)MSC__JOB_STATE__JOB_STATE_CANCELLED == JOB_CANCELLED,
+               "JobState mirrors mscd_job_state");
+_Static_assert((int)MSC__STAGE__STAGE_NONE == 0 &&
+               (int)MSC__STAGE__STAGE_PROFILE == MSC_STAGE_PROFILE &&
+               (int)MSC__STAGE__STAGE_GRAPH == MSC_STAGE_GRAPH &&
+               (int)MSC__STAGE__STAGE_PATH == MSC_STAGE_PATH,
+               "Stage mirrors msc_stage (0: none yet)");
+_Static_assert((int)MSC__JOB_ERROR__JOB_ERROR_NONE == JOB_ERROR_NONE &&
+               (int)MSC__JOB_ERROR__JOB_ERROR_INVALID_MESH == JOB_ERROR_INVALID_MESH &&
+               (int)MSC__JOB_ERROR__JOB_ERROR_INVALID_PARAMS == JOB_ERROR_INVALID_PARAMS &&
+               (int)MSC__JOB_ERROR__JOB_ERROR_LIMIT == JOB_ERROR_LIMIT &&
+               (int)MSC__JOB_ERROR__JOB_ERROR_CANCELLED == JOB_ERROR_CANCELLED &&
+               (int)MSC__JOB_ERROR__JOB_ERROR_INTERNAL == JOB_ERROR_INTERNAL &&
+               (int)MSC__JOB_ERROR__JOB_ERROR_STORE == JOB_ERROR_STORE &&
+               (int)MSC__JOB_ERROR__JOB_ERROR_RESOURCES == JOB_ERROR_RESOURCES,
+               "JobError mirrors mscd_job_error");
+
 static Msc__JobStatus *job_status(const store_job *j)
 {
     Msc__JobStatus *s = malloc(sizeof *s);

@@ -8,13 +8,20 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* The wire enums mirror the core's by value. */
-_Static_assert((int)MSC__METHOD__METHOD_SYNC == (int)MSC_METHOD_SYNC &&
-               (int)MSC__METHOD__METHOD_DP == (int)MSC_METHOD_DP,
+/* The wire enums mirror the core's by value: the conversions below are
+ * casts, so every value must agree, or a job runs another method than the
+ * one asked for. */
+_Static_assert((int)MSC__METHOD__METHOD_DP == (int)MSC_METHOD_DP &&
+               (int)MSC__METHOD__METHOD_SEQUENTIAL == (int)MSC_METHOD_SEQUENTIAL &&
+               (int)MSC__METHOD__METHOD_EXHAUSTIVE == (int)MSC_METHOD_EXHAUSTIVE &&
+               (int)MSC__METHOD__METHOD_SYNC == (int)MSC_METHOD_SYNC,
                "Method mirrors msc_method");
 _Static_assert((int)MSC__VARIANT__VARIANT_PAPER == (int)MSC_VARIANT_PAPER &&
                (int)MSC__VARIANT__VARIANT_REFINED == (int)MSC_VARIANT_REFINED,
                "Variant mirrors msc_variant");
+_Static_assert((int)MSC__GEODESIC__GEODESIC_FMM == (int)MSC_GEODESIC_FMM &&
+               (int)MSC__GEODESIC__GEODESIC_DIJKSTRA == (int)MSC_GEODESIC_DIJKSTRA,
+               "Geodesic mirrors msc_geodesic_method");
 
 static int clamp_int(uint32_t v)
 {
