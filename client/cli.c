@@ -239,14 +239,21 @@ static int parse_enum(const ProtobufCEnumDescriptor *desc, const char *s, int *o
  * TOKEN_BUF bytes. */
 static int read_token(const char *path, char *token)
 {
-    FILE *f = fopen(path, "r");
-    if (!f) {
+    uint8_t *buf;
+    size_t n;
+    /* streams too (a <(...) of a secret store); at most TOKEN_BUF - 2
+     * bytes, so /dev/zero or a mesh given by mistake is not read whole */
+    msc_read_status st = msc_read_file(path, TOKEN_BUF - 2, MSC_READ_STREAMS, &buf, &n);
+    if (st == MSC_READ_OPEN) {
         fprintf(stderr, "msc-client: token file %s: %s\n", path, strerror(errno));
         return EXIT_USAGE;
     }
-    size_t cap = TOKEN_BUF - 1, n = fread(token, 1, cap, f);
-    int bad = ferror(f) || n == cap;
-    fclose(f);
+    int bad = st != MSC_READ_OK;
+    if (bad)
+        n = 0;
+    else
+        memcpy(token, buf, n);
+    free(buf);
     while (n > 0 && strchr(" \t\r\n", token[n - 1]))
         n--;
     token[n] = '\0';
