@@ -1,11 +1,14 @@
-/* Content-addressed files and atomic writes under the data directory. */
+/* Content-addressed files under the data directory: their names, the
+ * areas, the lock, verification and walks. The atomic write and the
+ * whole-file read are proto/file_replace.c and proto/file_read.c, shared
+ * with msc-client; here they get the data directory's rules and mscd's
+ * messages. */
 #include "blobs.h"
 
 #include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <limits.h>
-#include <nettle/sha2.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -14,49 +17,11 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "file_read.h"
+#include "file_replace.h"
+
 static const char *const AREAS[] = {"blobs", "profiles", "results",
                                     "vertexmaps", "spectra", "tmp"};
-
-void mscd_sha256(const void *data, size_t len,
-                 unsigned char digest[MSCD_SHA256_LEN])
-{
-    struct sha256_ctx c;
-    sha256_init(&c);
-    sha256_update(&c, len, data);
-    sha256_digest(&c, MSCD_SHA256_LEN, digest);
-}
-
-void mscd_hex(const unsigned char digest[MSCD_SHA256_LEN], char *hex)
-{
-    static const char d[] = "0123456789abcdef";
-    for (int i = 0; i < MSCD_SHA256_LEN; i++) {
-        hex[2 * i] = d[digest[i] >> 4];
-        hex[2 * i + 1] = d[digest[i] & 15];
-    }
-    hex[MSCD_HEX_LEN] = 0;
-}
-
-static int nibble(char c)
-{
-    if (c >= '0' && c <= '9')
-        return c - '0';
-    if (c >= 'a' && c <= 'f')
-        return c - 'a' + 10;
-    return -1;
-}
-
-int mscd_unhex(const char *hex, unsigned char digest[MSCD_SHA256_LEN])
-{
-    if (strlen(hex) != MSCD_HEX_LEN)
-        return -1;
-    for (int i = 0; i < MSCD_SHA256_LEN; i++) {
-        int hi = nibble(hex[2 * i]), lo = nibble(hex[2 * i + 1]);
-        if (hi < 0 || lo < 0)
-            return -1;
-        digest[i] = (unsigned char)(hi << 4 | lo);
-    }
-    return 0;
-}
 
 static int mkdir_p(const char *path, msc_err *err)
 {
@@ -184,69 +149,27 @@ int blobs_path(const char *data_dir, const char *area, const char *name,
     return MSC_OK;
 }
 
-static int fsync_dir(const char *dir)
-{
-    int fd = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-    if (fd < 0)
-        return -1;
-    int rc = fsync(fd);
-    close(fd);
-    return rc;
-}
-
-static int write_all(int fd, const unsigned char *p, size_t n)
-{
-    while (n > 0) {
-        ssize_t w = write(fd, p, n);
-        if (w < 0 && errno == EINTR)
-            continue;
-        if (w <= 0)
-            return -1;
-        p += w;
-        n -= (size_t)w;
-    }
-    return 0;
-}
-
 int blobs_replace(const char *path, const char *tmp_dir, const void *data,
                   size_t len, msc_err *err)
 {
-    char dir[PATH_MAX], tmp[PATH_MAX];
-    if (snprintf(dir, sizeof dir, "%s", path) >= (int)sizeof dir)
+    /* mode 0: the data directory's files stay 0600, and the umask is not
+     * read (that would race with the other threads' file creation). */
+    msc_replace_err e;
+    switch (msc_replace_buf(path, tmp_dir, 0, data, len, &e)) {
+    case MSC_REPLACE_OK:
+        return MSC_OK;
+    case MSC_REPLACE_NAME:
         return msc_fail(err, MSC_EINPUT, "path too long: %s", path);
-    char *slash = strrchr(dir, '/');
-    if (!slash)
-        snprintf(dir, sizeof dir, ".");
-    else if (slash == dir)
-        dir[1] = 0; /* "/f" is in "/" */
-    else
-        *slash = 0;
-    if (snprintf(tmp, sizeof tmp, "%s/w.XXXXXX", tmp_dir ? tmp_dir : dir) >=
-        (int)sizeof tmp)
-        return msc_fail(err, MSC_EINPUT, "path too long: %s", path);
-    int fd = mkostemp(tmp, O_CLOEXEC);
-    if (fd < 0)
+    case MSC_REPLACE_TEMP:
         return msc_fail(err, MSC_EINTERNAL, "cannot create a temporary file "
-                        "%s: %s", tmp, strerror(errno));
-    int bad = write_all(fd, data, len) || fsync(fd);
-    int saved = errno;
-    if (close(fd) && !bad) {
-        bad = 1;
-        saved = errno;
-    }
-    if (!bad && rename(tmp, path)) {
-        bad = 1;
-        saved = errno;
-    }
-    if (bad) {
-        unlink(tmp);
-        return msc_fail(err, MSC_EINTERNAL, "cannot write %s: %s", path,
-                        strerror(saved));
-    }
-    if (fsync_dir(dir))
+                        "%s: %s", e.where, strerror(e.errnum));
+    case MSC_REPLACE_SYNC_DIR:
         return msc_fail(err, MSC_EINTERNAL, "cannot sync directory %s: %s",
-                        dir, strerror(errno));
-    return MSC_OK;
+                        e.where, strerror(e.errnum));
+    default:
+        return msc_fail(err, MSC_EINTERNAL, "cannot write %s: %s", path,
+                        strerror(e.errnum));
+    }
 }
 
 int blobs_write(const char *data_dir, const char *path, const void *data,
@@ -265,7 +188,7 @@ int blobs_write(const char *data_dir, const char *path, const void *data,
         char parent[PATH_MAX];
         snprintf(parent, sizeof parent, "%s", dir);
         *strrchr(parent, '/') = 0;
-        fsync_dir(parent);
+        msc_fsync_dir(parent);
     } else if (errno != EEXIST) {
         return msc_fail(err, MSC_EINTERNAL, "cannot create %s: %s", dir,
                         strerror(errno));
@@ -279,48 +202,30 @@ int blobs_write(const char *data_dir, const char *path, const void *data,
 int blobs_read(const char *path, size_t max_len, unsigned char **buf,
                size_t *len, int *missing, msc_err *err)
 {
-    *buf = NULL;
-    *len = 0;
     if (missing)
         *missing = 0;
-    int fd = open(path, O_RDONLY | O_CLOEXEC);
-    if (fd < 0) {
+    switch (msc_read_file(path, max_len, 0, buf, len)) {
+    case MSC_READ_OK:
+        return MSC_OK;
+    case MSC_READ_OPEN:
         if (missing)
             *missing = errno == ENOENT;
         return msc_fail(err, MSC_EINPUT, "cannot open %s: %s", path,
                         strerror(errno));
-    }
-    struct stat st;
-    if (fstat(fd, &st) || !S_ISREG(st.st_mode) ||
-        (unsigned long long)st.st_size > max_len) {
-        close(fd);
+    case MSC_READ_NOT_REGULAR:
+    case MSC_READ_TOO_LARGE:
+        *len = 0;
         return msc_fail(err, MSC_EINPUT, "%s is not a regular file of at "
                         "most %zu bytes", path, max_len);
-    }
-    size_t n = (size_t)st.st_size;
-    unsigned char *b = malloc(n ? n : 1);
-    if (!b) {
-        close(fd);
+    case MSC_READ_NOMEM: {
+        size_t n = *len;
+        *len = 0;
         return msc_fail(err, MSC_ENOMEM, "no memory to read %s (%zu bytes)",
                         path, n);
     }
-    size_t got = 0;
-    while (got < n) {
-        ssize_t r = read(fd, b + got, n - got);
-        if (r < 0 && errno == EINTR)
-            continue;
-        if (r <= 0)
-            break;
-        got += (size_t)r;
-    }
-    close(fd);
-    if (got != n) {
-        free(b);
+    default:
         return msc_fail(err, MSC_EINPUT, "short read of %s", path);
     }
-    *buf = b;
-    *len = n;
-    return MSC_OK;
 }
 
 int blobs_exists(const char *path)
@@ -340,49 +245,13 @@ int blobs_result_path(const char *data_dir, const char *job, char *out,
     return blobs_path(data_dir, "results", file, 0, out, outlen, err);
 }
 
-int blobs_sha256_file(const char *path, unsigned char digest[MSCD_SHA256_LEN],
-                      long long *size, int *missing, msc_err *err)
-{
-    *size = 0;
-    if (missing)
-        *missing = 0;
-    int fd = open(path, O_RDONLY | O_CLOEXEC);
-    if (fd < 0) {
-        if (missing)
-            *missing = errno == ENOENT;
-        return msc_fail(err, MSC_EINPUT, "cannot open %s: %s", path,
-                        strerror(errno));
-    }
-    struct sha256_ctx c;
-    sha256_init(&c);
-    unsigned char buf[1 << 16]; /* threads here have 8 MiB stacks */
-    long long n = 0;
-    ssize_t r;
-    while ((r = read(fd, buf, sizeof buf)) != 0) {
-        if (r < 0 && errno == EINTR)
-            continue;
-        if (r < 0) {
-            int saved = errno;
-            close(fd);
-            return msc_fail(err, MSC_EINPUT, "cannot read %s: %s", path,
-                            strerror(saved));
-        }
-        sha256_update(&c, (size_t)r, buf);
-        n += r;
-    }
-    close(fd);
-    sha256_digest(&c, MSCD_SHA256_LEN, digest);
-    *size = n;
-    return MSC_OK;
-}
-
 long long blobs_mtime_ns(const struct stat *st)
 {
     return (long long)st->st_mtim.tv_sec * 1000000000LL + st->st_mtim.tv_nsec;
 }
 
 blob_state blobs_verify(const char *path,
-                        const unsigned char digest[MSCD_SHA256_LEN],
+                        const unsigned char digest[MSC_SHA256_LEN],
                         long long size, long long known_mtime_ns,
                         long long *mtime_ns, char *why, size_t whylen)
 {
@@ -406,17 +275,15 @@ blob_state blobs_verify(const char *path,
     *mtime_ns = blobs_mtime_ns(&st);
     if (known_mtime_ns && *mtime_ns == known_mtime_ns)
         return BLOB_OK;
-    unsigned char got[MSCD_SHA256_LEN];
-    long long n;
-    int missing;
-    msc_err err;
-    if (blobs_sha256_file(path, got, &n, &missing, &err)) {
-        snprintf(why, whylen, "%s", err.msg);
+    unsigned char got[MSC_SHA256_LEN];
+    if (msc_sha256_file(path, got, NULL)) {
+        int missing = errno == ENOENT;
+        snprintf(why, whylen, "cannot read %s: %s", path, strerror(errno));
         return missing ? BLOB_MISSING : BLOB_DAMAGED;
     }
-    if (memcmp(got, digest, MSCD_SHA256_LEN)) {
-        char hex[MSCD_HEX_LEN + 1];
-        mscd_hex(got, hex);
+    if (memcmp(got, digest, MSC_SHA256_LEN)) {
+        char hex[MSC_SHA256_HEX_LEN + 1];
+        msc_sha256_hex(got, hex);
         snprintf(why, whylen, "its bytes hash to %.16s..., not to its name",
                  hex);
         return BLOB_DAMAGED;
