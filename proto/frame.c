@@ -63,12 +63,35 @@ int msc_frame_read(int fd, uint32_t max_len, int timeout_ms, uint8_t **buf,
 
 /* Header and body leave in one writev, so a peer without TCP_NODELAY does
  * not wait on Nagle's algorithm between them. */
+void msc_frame_iov(uint8_t hdr[4], const uint8_t *buf, uint32_t len,
+                   struct iovec iov[2])
+{
+    hdr[0] = (uint8_t)(len >> 24);
+    hdr[1] = (uint8_t)(len >> 16);
+    hdr[2] = (uint8_t)(len >> 8);
+    hdr[3] = (uint8_t)len;
+    iov[0] = (struct iovec){.iov_base = hdr, .iov_len = 4};
+    iov[1] = (struct iovec){.iov_base = (void *)buf, .iov_len = len};
+}
+
+void msc_iov_advance(struct iovec **v, int *nv, size_t done)
+{
+    while (*nv > 0 && done >= (*v)->iov_len) {
+        done -= (*v)->iov_len;
+        (*v)++;
+        (*nv)--;
+    }
+    if (*nv > 0) {
+        (*v)->iov_base = (uint8_t *)(*v)->iov_base + done;
+        (*v)->iov_len -= done;
+    }
+}
+
 int msc_frame_write(int fd, const uint8_t *buf, uint32_t len)
 {
-    uint8_t hdr[4] = {(uint8_t)(len >> 24), (uint8_t)(len >> 16),
-                      (uint8_t)(len >> 8), (uint8_t)len};
-    struct iovec iov[2] = {{.iov_base = hdr, .iov_len = 4},
-                           {.iov_base = (void *)buf, .iov_len = len}};
+    uint8_t hdr[4];
+    struct iovec iov[2];
+    msc_frame_iov(hdr, buf, len, iov);
     struct iovec *v = iov;
     int nv = 2;
     while (nv > 0) {
@@ -80,16 +103,7 @@ int msc_frame_write(int fd, const uint8_t *buf, uint32_t len)
             w = writev(fd, v, nv); /* pipes and files, in tests */
         if (w <= 0)
             return MSC_FRAME_IO;
-        size_t done = (size_t)w;
-        while (nv > 0 && done >= v->iov_len) {
-            done -= v->iov_len;
-            v++;
-            nv--;
-        }
-        if (nv > 0) {
-            v->iov_base = (uint8_t *)v->iov_base + done;
-            v->iov_len -= done;
-        }
+        msc_iov_advance(&v, &nv, (size_t)w);
     }
     return MSC_FRAME_OK;
 }

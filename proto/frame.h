@@ -3,7 +3,9 @@
 #ifndef MSC_FRAME_H
 #define MSC_FRAME_H
 
+#include <stddef.h>
 #include <stdint.h>
+#include <sys/uio.h>
 
 #define MSC_PROTOCOL_VERSION 2
 #define MSC_DEFAULT_PORT 7341
@@ -27,6 +29,14 @@ int msc_frame_read(int fd, uint32_t max_len, int timeout_ms, uint8_t **buf,
 /* Writes one frame; retries short writes and EINTR. On a socket it never
  * raises SIGPIPE (a pipe, as tests use, may). */
 int msc_frame_write(int fd, const uint8_t *buf, uint32_t len);
+
+/* What both frame writers (this one and mscd's, server/outframe.c, which
+ * adds a deadline) share: the header and body as two iovecs (hdr is the
+ * caller's 4 bytes), and the step past a send that took done bytes of the
+ * *nv iovecs at *v. */
+void msc_frame_iov(uint8_t hdr[4], const uint8_t *buf, uint32_t len,
+                   struct iovec iov[2]);
+void msc_iov_advance(struct iovec **v, int *nv, size_t done);
 
 const char *msc_frame_strerror(int status);
 

@@ -8,6 +8,7 @@
 #include <sys/socket.h>
 #include <sys/uio.h>
 
+#include "frame.h"
 #include "log.h"
 
 /* Waits until fd can take more bytes. Returns 0, or OUTFRAME_LATE. */
@@ -27,10 +28,9 @@ static int wait_writable(int fd, double deadline)
 
 int outframe_write(int fd, const uint8_t *buf, uint32_t len, double deadline)
 {
-    uint8_t hdr[4] = {(uint8_t)(len >> 24), (uint8_t)(len >> 16),
-                      (uint8_t)(len >> 8), (uint8_t)len};
-    struct iovec iov[2] = {{.iov_base = hdr, .iov_len = 4},
-                           {.iov_base = (void *)buf, .iov_len = len}};
+    uint8_t hdr[4];
+    struct iovec iov[2];
+    msc_frame_iov(hdr, buf, len, iov);
     struct iovec *v = iov;
     int nv = 2;
     while (nv > 0) {
@@ -45,16 +45,7 @@ int outframe_write(int fd, const uint8_t *buf, uint32_t len, double deadline)
         }
         if (w <= 0)
             return OUTFRAME_IO;
-        size_t done = (size_t)w;
-        while (nv > 0 && done >= v->iov_len) {
-            done -= v->iov_len;
-            v++;
-            nv--;
-        }
-        if (nv > 0) {
-            v->iov_base = (uint8_t *)v->iov_base + done;
-            v->iov_len -= done;
-        }
+        msc_iov_advance(&v, &nv, (size_t)w);
     }
     return OUTFRAME_OK;
 }
