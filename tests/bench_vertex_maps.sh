@@ -5,7 +5,9 @@
 # independent evaluator (../shared/eval/evaluate_vertex_map.py: mean error
 # over all vertices / sqrt(area)) beside the error of the same pair's sample
 # map at its samples, the target vertices hit, consistency through a third
-# shape (0 -> l -> l+1 against 0 -> l+1) and the time of a first fetch.
+# shape (0 -> l -> l+1 against 0 -> l+1), the map's distortion beside the
+# true map's (tests/vertex_distortion.py: pairs where ours is the lower are
+# at the limit of the isometry assumption) and the time of a first fetch.
 # Prints the table; asserts nothing. Skipped, saying why, without the data
 # or python3-scipy.
 set -u
@@ -27,8 +29,8 @@ build/mscd --listen 127.0.0.1:0 --data-dir "$tmp/data" --ready-file "$tmp/ready"
 for _ in $(seq 100); do [ -s "$tmp/ready" ] && break; sleep 0.1; done
 client() { build/msc-client --server "$(cat "$tmp/ready")" "$@"; }
 echo "Per-vertex maps, Sumner sets, maps 0 -> l (error / sqrt(area)):"
-printf '| set | vertices | pairs | error over all vertices (mean, worst) | error at the samples | pairs <= .03 | worst ratio to the samples | target vertices hit | 0->l->l+1 = 0->l+1 (exact / one ring) | first fetch s |\n'
-printf '|---|---|---|---|---|---|---|---|---|---|\n'
+printf '| set | vertices | pairs | error over all vertices (mean, worst) | error at the samples | pairs <= .03 | worst ratio to the samples | target vertices hit | 0->l->l+1 = 0->l+1 (exact / one ring) | distortion, ours / true map (mean) | pairs over .03 less distorted than the truth | first fetch s |\n'
+printf '|---|---|---|---|---|---|---|---|---|---|---|---|\n'
 for c in horse cat lion; do
     files=($(ls "$data/$c-poses/$c"-[0-9]*.obj | sort -V))
     M=${#files[@]}
@@ -42,7 +44,8 @@ for c in horse cat lion; do
         t1=$(date +%s.%N)
         v=$($py "$eval_dir/evaluate_vertex_map.py" "$tmp/m0$l.txt" "${files[0]}" "${files[$l]}" | sed -n 's/^SUMMARY //p')
         s=$(awk -v l=$l '$1 == "pair" && $2 == "0-" && $3 == l { for (i = 4; i <= NF; i++) if ($i ~ /^DgrdA=/) { sub("DgrdA=", "", $i); print $i } }' "$tmp/$c.eval")
-        echo "$l $(echo "$t1 - $t0" | bc) $s $v" >>"$tmp/$c.rows"
+        dist=$(PYTHONPATH="$eval_dir" $py tests/vertex_distortion.py "$tmp/m0$l.txt" "${files[0]}" "${files[$l]}")
+        echo "$l $(echo "$t1 - $t0" | bc) $s $dist $v" >>"$tmp/$c.rows"
     done
     cons=""
     for l in $(seq 1 $((M - 2))); do
@@ -56,16 +59,20 @@ c, mesh, rows, cons = sys.argv[1:5]
 nv = sum(1 for line in open(mesh) if line.startswith('v '))
 R = []
 for line in open(rows):
-    l, t, s, v = line.split(' ', 3)
-    R.append((float(t), float(s), json.loads(v)))
+    l, t, s, rest = line.split(' ', 3)
+    d, v = rest.split('} ', 1)
+    R.append((float(t), float(s), json.loads(v), json.loads(d + '}')))
 err = [r[2]['errA'] for r in R]
 ratio = [r[2]['errA'] / r[1] for r in R]
 cov = [r[2]['coverage'] for r in R]
 C = [json.loads(x) for x in cons.replace('} {', '}\n{').split('\n') if x.strip()]
-print('| %s | %d | %d | %.3f, %.3f | %.3f | %d / %d | %.2f | %.0f%% | %.0f%% / %.0f%% | %.2f |' % (
+over = [r for r in R if r[2]['errA'] > 0.03]
+print('| %s | %d | %d | %.3f, %.3f | %.3f | %d / %d | %.2f | %.0f%% | %.0f%% / %.0f%% | %.4f / %.4f | %d / %d | %.2f |' % (
     c, nv, len(R), sum(err) / len(err), max(err), sum(r[1] for r in R) / len(R),
     sum(e <= 0.03 for e in err), len(err), max(ratio), 100 * sum(cov) / len(cov),
     100 * sum(x['exact'] for x in C) / len(C), 100 * sum(x['one_ring'] for x in C) / len(C),
+    sum(r[3]['ours'] for r in R) / len(R), sum(r[3]['true'] for r in R) / len(R),
+    sum(r[3]['ours'] <= r[3]['true'] for r in over), len(over),
     max(r[0] for r in R)))
 PY
 done
