@@ -1,6 +1,7 @@
-/* The ARPACK lock and start vector (arpack_shared.h). */
+/* The ARPACK lock, start vector and BLAS threading (arpack_shared.h). */
 #include "arpack_shared.h"
 
+#include <dlfcn.h>
 #include <pthread.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -16,6 +17,15 @@ void msc_arpack_lock(void)
 void msc_arpack_unlock(void)
 {
     pthread_mutex_unlock(&arpack_lock);
+}
+
+void msc_blas_single_thread(void)
+{
+    void (*set)(int);
+    /* dlsym returns an object pointer; POSIX promises it converts. */
+    *(void **)&set = dlsym(RTLD_DEFAULT, "openblas_set_num_threads");
+    if (set)
+        set(1);
 }
 
 int msc_arpack_work_alloc(msc_arpack_work *w, int n, int ncv,

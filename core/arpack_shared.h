@@ -1,7 +1,8 @@
 /* What every ARPACK caller in libmsc shares: the process-wide lock (ARPACK
  * keeps its Lanczos state between reverse-communication calls in Fortran
- * SAVE variables, so one solve at a time per process) and the fixed start
- * vector that makes its results the same on every run. */
+ * SAVE variables, so one solve at a time per process), the fixed start
+ * vector that makes its results the same on every run, and the BLAS's own
+ * threading. */
 #ifndef MSC_ARPACK_SHARED_H
 #define MSC_ARPACK_SHARED_H
 
@@ -33,5 +34,14 @@ void msc_arpack_unlock(void);
  * all-ones, which is itself an eigenvector of many of the operators solved
  * and would end the Lanczos process at once. */
 void msc_arpack_start_vector(double *v, int N);
+
+/* Asks an OpenBLAS, if that is the BLAS the process was linked with, to run
+ * each call on the calling thread. A program that runs libmsc on threads of
+ * its own (mscd does) should call it once at start: OpenBLAS's pthread
+ * build otherwise wakes its own threads for every dgemm and dgemv of ZoomOut
+ * and ARPACK, and on a machine whose cores are already busy they spin in
+ * sched_yield (measured: ZoomOut about 25% slower). Any other BLAS: no
+ * effect. Looked up at run time, so libmsc links with any BLAS. */
+void msc_blas_single_thread(void);
 
 #endif

@@ -11,6 +11,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "arpack_shared.h"
 #include "auth.h"
 #include "blobs.h"
 #include "check.h"
@@ -325,6 +326,7 @@ int main(int argc, char **argv)
         return pr > 0 ? 0 : 2;
     mscd_config *cfg = &srv.cfg;
     msc_err err = {0};
+    msc_blas_single_thread(); /* mscd's workers are the parallelism */
     if (cfg->token_file[0] &&
         auth_load(cfg->token_file, &srv.tokens, &err)) {
         fprintf(stderr, "mscd: %s\n", err.msg);

@@ -6,10 +6,12 @@
  * vertices against the samples' (synthetic quadrupeds, same connectivity).
  * Prints figures; asserts nothing about time.
  *
- * Environment: BENCH_VERTICES (20000), BENCH_THREADS (2, as mscd uses). */
+ * Environment: BENCH_VERTICES (20000), BENCH_THREADS (2, as mscd uses).
+ * The BLAS runs single-threaded, as in mscd (msc_blas_single_thread). */
 #include <stdio.h>
 #include <stdlib.h>
 
+#include "arpack_shared.h"
 #include "bench_env.h"
 #include "geodesic.h"
 #include "msc.h"
@@ -42,6 +44,7 @@ int main(void)
 {
     int nv = bench_env_int("BENCH_VERTICES", 20000);
     int threads = bench_env_int("BENCH_THREADS", 2);
+    msc_blas_single_thread(); /* as mscd does */
     msc_synth_params sp;
     msc_synth_params_default(&sp);
     sp.creature = MSC_SYNTH_QUADRUPED;
