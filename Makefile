@@ -121,6 +121,9 @@ $(B)/tests/%: $(B)/obj/tests/%.o $(ALL_LIBS)
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) -o $@ $< $(ALL_LIBS) $(TEST_LDLIBS) $(LDLIBS)
 
+# Fails one chosen allocation of libmsc's code at a time (see the test).
+$(B)/tests/test_out_of_memory: TEST_LDLIBS += -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc
+
 $(B)/bench/%: $(B)/obj/tests/%.o $(ALL_LIBS)
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) -o $@ $< $(ALL_LIBS) $(TEST_LDLIBS) $(LDLIBS)
