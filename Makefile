@@ -28,7 +28,7 @@ CC := gcc
 CXX := g++
 OPT ?= -O2
 B := build
-CPPFLAGS := -Icore -Iproto -I$(B)/gen -Iclient -Iserver -Itests/support -D_GNU_SOURCE $(shell pkg-config --cflags libpq)
+CPPFLAGS := -Icore/include -Icore -Iproto -I$(B)/gen -Iclient -Iserver -Itests/support -D_GNU_SOURCE $(shell pkg-config --cflags libpq)
 CFLAGS := -std=c11 $(OPT) -g -Wall -Wextra -pthread -MMD -MP
 CXXFLAGS := -std=c++17 $(OPT) -g -Wall -Wextra -pthread -MMD -MP $(shell pkg-config --cflags openmesh)
 # What libmsc itself links against: also the Requires.private and
@@ -169,15 +169,13 @@ demo: all
 	@bash tests/demo.sh
 
 # make install PREFIX=/usr/local DESTDIR=: the two programs, libmsc.a, the
-# public headers (those core/msc.h includes, so <msc/msc.h> works) and
-# msc.pc, filled in from core/msc.pc.in with the prefix, the version of
-# core/msc_version.h and what libmsc links against.
+# public headers (core/include/msc/, all of which msc.h includes, so
+# <msc/msc.h> works) and msc.pc, filled in from core/msc.pc.in with the
+# prefix, the version of msc_version.h and what libmsc links against.
 PREFIX ?= /usr/local
 DESTDIR ?=
-MSC_PUBLIC_HDR := $(addprefix core/,msc.h msc_version.h error.h progress.h mesh.h \
-  geodesic.h profile.h dense.h orientation.h graph.h path.h result.h pipeline.h \
-  metrics.h spectrum.h vertex_map.h)
-msc_version_part = $(shell sed -n 's/^\#define MSC_VERSION_$(1) \([0-9]*\)$$/\1/p' core/msc_version.h)
+MSC_PUBLIC_HDR := $(wildcard core/include/msc/*.h)
+msc_version_part = $(shell sed -n 's/^\#define MSC_VERSION_$(1) \([0-9]*\)$$/\1/p' core/include/msc/msc_version.h)
 MSC_VERSION_NUM := $(call msc_version_part,MAJOR).$(call msc_version_part,MINOR).$(call msc_version_part,PATCH)
 
 install: $(MSCD) $(CLIENT) $(LIB_CORE)

@@ -2,14 +2,14 @@
  * Job ids and results go to stdout, everything else (progress, errors) to
  * stderr; exit codes say what kind of failure happened (see usage()).
  * submit checks its parameters against the library's own limits
- * (core/profile.h, core/pipeline.h: constants only, nothing of core is
+ * (msc/profile.h, msc/pipeline.h: constants only, nothing of core is
  * called) so a bad one is refused before anything is uploaded. */
 #include "msc_client.h"
 
 #include "file_read.h"
 #include "file_replace.h"
 #include "frame.h"
-#include "pipeline.h"
+#include "msc/pipeline.h"
 #include "sha256.h"
 #include "text_rules.h"
 #include "version.h"
@@ -506,8 +506,8 @@ static int submit_option(void *ctx, int opt, const char *arg)
     }
 }
 
-/* The ranges a submit's parameters must keep: this build's (core/profile.h,
- * core/pipeline.h) until a server announces its own in its hello. */
+/* The ranges a submit's parameters must keep: this build's (msc/profile.h,
+ * msc/pipeline.h) until a server announces its own in its hello. */
 typedef struct submit_limits {
     uint32_t ext_min, ext_max, samples_min, samples_max, keep_min, keep_max;
     uint32_t exhaustive_max;      /* shapes of an exhaustive job */

@@ -7,7 +7,7 @@
 
 #include <arpack/arpack.h>
 
-#include "error.h"
+#include "msc/error.h"
 
 /* dsaupd/dseupd's workspace for an n x n problem with ncv Lanczos
  * vectors, resid filled with the start vector. */

@@ -4,7 +4,7 @@
 #ifndef MSC_ASSIGNMENT_H
 #define MSC_ASSIGNMENT_H
 
-#include "error.h"
+#include "msc/error.h"
 
 /* cost: n*n row-major, finite. assign: n ints, row i -> column assign[i]
  * (a permutation). *total (may be NULL) gets the summed cost. Deterministic

@@ -1,6 +1,6 @@
 /* Dense evaluation of an extremity map (Sec. 4.2, Eq. 3): outlier cut, cost
  * matrix over the dense samples, assignment, D_iso of the dense map. */
-#include "dense.h"
+#include "msc/dense.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -8,7 +8,7 @@
 
 #include "assignment.h"
 #include "distortion.h"
-#include "orientation.h"
+#include "msc/orientation.h"
 
 /* The three smallest of the multiset, ascending (n >= 3). */
 static void three_smallest(const double *x, int n, double s[3])

@@ -3,8 +3,8 @@
 #ifndef MSC_ENUMERATE_H
 #define MSC_ENUMERATE_H
 
-#include "error.h"
-#include "graph.h" /* msc_ext_map, the public type of a ranked map */
+#include "msc/error.h"
+#include "msc/graph.h" /* msc_ext_map, the public type of a ranked map */
 
 /* min(cap, n!) for n >= 0, cap >= 1: how many maps msc_enumerate_top
  * writes for R = cap, i.e. the size its out array needs. */

@@ -1,5 +1,5 @@
 /* Error reporting for libmsc: filling and prefixing msc_err messages. */
-#include "error.h"
+#include "msc/error.h"
 
 #include <stdarg.h>
 #include <stdio.h>

@@ -3,7 +3,7 @@
 #ifndef MSC_GEODESIC_IMPL_H
 #define MSC_GEODESIC_IMPL_H
 
-#include "geodesic.h"
+#include "msc/geodesic.h"
 
 /* Min-heap of vertices keyed by tentative distance, with a position index so
  * that a vertex already queued has its key lowered in place (decrease-key)

@@ -1,13 +1,13 @@
 /* Stage 2 for one consecutive pair (Sec. 5.1-5.2): the top R extremity maps
  * by D_iso, each evaluated by its dense map (Sec. 4.2). */
-#include "graph.h"
+#include "msc/graph.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "enumerate.h"
-#include "orientation.h"
+#include "msc/orientation.h"
 
 #define GRAPH_REFINE 2
 

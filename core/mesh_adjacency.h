@@ -4,8 +4,8 @@
 #ifndef MSC_MESH_ADJACENCY_H
 #define MSC_MESH_ADJACENCY_H
 
-#include "error.h"
-#include "mesh.h"
+#include "msc/error.h"
+#include "msc/mesh.h"
 
 typedef struct msc_adjacency {
     int nv;

@@ -5,8 +5,8 @@
 #ifndef MSC_MESH_ORIENT_H
 #define MSC_MESH_ORIENT_H
 
-#include "error.h"
-#include "mesh.h"
+#include "msc/error.h"
+#include "msc/mesh.h"
 
 /* Consistent winding: tri_out (nf*3 ints) gets the mesh's triangles, some
  * reversed (vertex order (a,b,c) -> (a,c,b)), so that every manifold edge

@@ -14,8 +14,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "error.h"
-#include "mesh.h"
+#include "msc/error.h"
+#include "msc/mesh.h"
 
 #ifdef __cplusplus
 extern "C" {

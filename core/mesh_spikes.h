@@ -6,8 +6,8 @@
 #ifndef MSC_MESH_SPIKES_H
 #define MSC_MESH_SPIKES_H
 
-#include "error.h"
-#include "mesh.h"
+#include "msc/error.h"
+#include "msc/mesh.h"
 
 /* A vertex lies farther than this many mean rim edges from the centroid of
  * its one-ring: a sharp needle, not a limb tip (a cone of that height over

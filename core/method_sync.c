@@ -14,8 +14,8 @@
 #include <string.h>
 #include <time.h>
 
-#include "graph.h"
-#include "orientation.h"
+#include "msc/graph.h"
+#include "msc/orientation.h"
 #include "parallel.h"
 #include "sync.h"
 

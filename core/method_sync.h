@@ -10,11 +10,11 @@
 #ifndef MSC_METHOD_SYNC_H
 #define MSC_METHOD_SYNC_H
 
-#include "dense.h"
-#include "error.h"
-#include "profile.h"
-#include "progress.h"
-#include "result.h"
+#include "msc/dense.h"
+#include "msc/error.h"
+#include "msc/profile.h"
+#include "msc/progress.h"
+#include "msc/result.h"
 
 #define MSC_SYNC_ALL_PAIRS_UP_TO 16
 #define MSC_SYNC_NEIGHBOURS 10

@@ -1,5 +1,5 @@
 /* Ground-truth error of a multiple correspondence, D_grd (Eqs. 7-8). */
-#include "metrics.h"
+#include "msc/metrics.h"
 
 #include "assignment.h"
 

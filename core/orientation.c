@@ -1,6 +1,6 @@
 /* Gradient directions of the sample distance fields at the samples, and the
  * orientation score of a dense map built on them (orientation.h). */
-#include "orientation.h"
+#include "msc/orientation.h"
 
 #include <math.h>
 #include <stdlib.h>

@@ -8,9 +8,9 @@
 #include <stdint.h>
 #include <stdlib.h>
 
-#include "dense.h"
+#include "msc/dense.h"
 #include "parallel.h"
-#include "result.h"
+#include "msc/result.h"
 
 typedef struct price_slot {
     double D;     /* NAN while queued */

@@ -14,8 +14,8 @@
 #ifndef MSC_PAIR_PRICE_H
 #define MSC_PAIR_PRICE_H
 
-#include "error.h"
-#include "profile.h"
+#include "msc/error.h"
+#include "msc/profile.h"
 
 typedef struct msc_prices msc_prices;
 

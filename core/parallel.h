@@ -2,8 +2,8 @@
 #ifndef MSC_PARALLEL_H
 #define MSC_PARALLEL_H
 
-#include "error.h"
-#include "progress.h"
+#include "msc/error.h"
+#include "msc/progress.h"
 
 /* Runs fn(ctx, i, err_i) for i in [0, n) on up to nthreads threads. Work is
  * handed out in index order; each call must write only its own outputs, so

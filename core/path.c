@@ -1,7 +1,7 @@
 /* Stage 3 entry point: method names, the checks every solver relies on, and
  * dispatch to dp (Eq. 3 or composed pricing), sequential or exhaustive,
  * which share one memo of Eq. 3 prices. */
-#include "path.h"
+#include "msc/path.h"
 
 #include <math.h>
 #include <stdlib.h>

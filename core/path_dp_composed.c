@@ -32,7 +32,7 @@
 
 #include "distortion.h"
 #include "parallel.h"
-#include "result.h"
+#include "msc/result.h"
 
 typedef struct cp_paths {
     int *choice; /* cap*(M-1): path r's choices at [r*(M-1)] */

@@ -16,10 +16,10 @@
 #ifndef MSC_PATH_DP_COMPOSED_H
 #define MSC_PATH_DP_COMPOSED_H
 
-#include "error.h"
-#include "graph.h"
-#include "profile.h"
-#include "progress.h"
+#include "msc/error.h"
+#include "msc/graph.h"
+#include "msc/profile.h"
+#include "msc/progress.h"
 
 /* Fig. 3 (Eqs. 4-6), composed pricing. choice: M-1 ints, index into G[m]'s
  * candidates. Eq. 6 ties go to the smallest r; the final path is the kept

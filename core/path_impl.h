@@ -4,12 +4,12 @@
 #ifndef MSC_PATH_IMPL_H
 #define MSC_PATH_IMPL_H
 
-#include "error.h"
-#include "graph.h"
+#include "msc/error.h"
+#include "msc/graph.h"
 #include "pair_price.h"
-#include "profile.h"
-#include "progress.h"
-#include "result.h"
+#include "msc/profile.h"
+#include "msc/progress.h"
+#include "msc/result.h"
 
 /* Bound on M so that pair counts and array sizes stay far from int overflow;
  * the pairwise maps alone are M(M-1)/2 * N-hat ints. */

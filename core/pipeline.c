@@ -1,6 +1,6 @@
 /* The in-process pipeline: parameter defaults and checks, and the three
  * stages run one after the other with per-stage timings. */
-#include "pipeline.h"
+#include "msc/pipeline.h"
 
 #include <stdlib.h>
 #include <string.h>

@@ -10,7 +10,7 @@
  * FNV-1a maps each byte through a bijection of its state, so any change of
  * a single byte is always caught; the checksum guards against torn or
  * corrupted cache files, not against an adversary. */
-#include "profile.h"
+#include "msc/profile.h"
 
 #include <math.h>
 #include <stdint.h>

@@ -2,13 +2,13 @@
  * chosen maps into all M(M-1)/2 pairwise maps (Sec. 5.1), and the scores of
  * whatever maps it holds (D_iso, Eqs. 1 and 9; orientation). Composition
  * makes the maps consistent by construction. Cost: O(M^2 N-hat^2). */
-#include "result.h"
+#include "msc/result.h"
 
 #include <stdlib.h>
 #include <string.h>
 
 #include "distortion.h"
-#include "orientation.h"
+#include "msc/orientation.h"
 #include "path_impl.h"
 
 int msc_npairs(int M)

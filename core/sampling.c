@@ -11,7 +11,7 @@
  * any field computed here (start search and samples). The extremities' fields
  * reach the far ends of the shape, so this is the diameter up to where the
  * samples fall; computing the exact diameter would need all-pairs fields. */
-#include "profile.h"
+#include "msc/profile.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -19,7 +19,7 @@
 
 #include "mesh_orient.h"
 #include "mesh_spikes.h"
-#include "orientation.h"
+#include "msc/orientation.h"
 
 /* Sources used to approximate the average geodesic distance function. */
 #define START_SOURCES 16

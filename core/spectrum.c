@@ -1,6 +1,6 @@
 /* Laplace-Beltrami eigenbasis by ARPACK shift-invert Lanczos over a
  * CHOLMOD factor (spectrum.h). */
-#include "spectrum.h"
+#include "msc/spectrum.h"
 
 #include "arpack_shared.h"
 

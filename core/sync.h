@@ -19,7 +19,7 @@
 #ifndef MSC_SYNC_H
 #define MSC_SYNC_H
 
-#include "error.h"
+#include "msc/error.h"
 
 typedef struct msc_sync_pair {
     int k, l;          /* shapes, 0 <= k < l < M */

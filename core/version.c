@@ -1,6 +1,6 @@
 /* The release of the library linked (msc_version.h): compiled into libmsc, so
  * a program can tell it apart from the headers it was built with. */
-#include "msc_version.h"
+#include "msc/msc_version.h"
 
 const char *msc_version(void)
 {

@@ -1,6 +1,6 @@
 /* Geodesic-coordinate extension of a sample map to every vertex, then its
  * ZoomOut refinement (vertex_map.h). */
-#include "vertex_map.h"
+#include "msc/vertex_map.h"
 
 #include "mesh_adjacency.h"
 #include "parallel.h"

@@ -5,7 +5,7 @@
  * vertex map that functional map induces, k growing from MSC_ZOOMOUT_K0 to
  * the spectra's size in steps of MSC_ZOOMOUT_STEP.
  *
- * With T the map and Phi the eigenfunctions (core/spectrum.h), step k is
+ * With T the map and Phi the eigenfunctions (msc/spectrum.h), step k is
  *   C = Phi_a[:, :k]^T M_a Phi_b[T, :k]       (k x k, b's coefficients to a's)
  *   T(v) = argmin_u || Phi_b[u, :k] C^T - Phi_a[v, :k] ||
  * The argmin is a descent over b's vertex graph from T(v) instead of the
@@ -16,9 +16,9 @@
 #ifndef MSC_ZOOMOUT_H
 #define MSC_ZOOMOUT_H
 
-#include "error.h"
+#include "msc/error.h"
 #include "mesh_adjacency.h"
-#include "spectrum.h"
+#include "msc/spectrum.h"
 
 #define MSC_ZOOMOUT_K0 10
 #define MSC_ZOOMOUT_STEP 2

@@ -5,7 +5,7 @@
 #ifndef MSCD_AUTH_H
 #define MSCD_AUTH_H
 
-#include "error.h"
+#include "msc/error.h"
 
 #define MSCD_TOKEN_MAX 4096
 #define AUTH_NAME_MAX 64 /* 1..64 characters of [A-Za-z0-9._-] */

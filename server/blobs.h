@@ -15,7 +15,7 @@
 #include <stddef.h>
 #include <sys/stat.h>
 
-#include "error.h"
+#include "msc/error.h"
 #include "sha256.h"
 
 /* Creates the data directory (and its parents), takes DATA/lock (flock, so

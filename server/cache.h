@@ -9,9 +9,9 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "error.h"
-#include "mesh.h"
-#include "profile.h"
+#include "msc/error.h"
+#include "msc/mesh.h"
+#include "msc/profile.h"
 
 typedef struct cache cache;
 

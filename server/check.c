@@ -28,7 +28,7 @@
 #include "results.h"
 #include "store.h"
 #include "spectra.h"
-#include "vertex_map.h"
+#include "msc/vertex_map.h"
 #include "vertexmaps.h"
 
 typedef struct checker {

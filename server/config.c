@@ -9,7 +9,7 @@
 #include <string.h>
 
 #include "frame.h"
-#include "mesh.h"
+#include "msc/mesh.h"
 
 void mscd_config_default(mscd_config *c)
 {

@@ -6,7 +6,7 @@
 #include <limits.h>
 #include <stdint.h>
 
-#include "error.h"
+#include "msc/error.h"
 
 #define MSCD_DEFAULT_LISTEN "127.0.0.1:7341" /* MSC_DEFAULT_PORT */
 #define MSCD_DEFAULT_MAX_SHAPES 1000

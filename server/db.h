@@ -11,7 +11,7 @@
 
 #include <stddef.h>
 
-#include "error.h"
+#include "msc/error.h"
 
 typedef enum db_kind { DB_SQLITE = 0, DB_PG = 1 } db_kind;
 

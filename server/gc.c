@@ -21,7 +21,7 @@
 #include "mscd.h"
 #include "store.h"
 #include "spectra.h"
-#include "vertex_map.h"
+#include "msc/vertex_map.h"
 #include "vertexmaps.h"
 
 #define GC_INTERVAL_S 600

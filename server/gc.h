@@ -12,7 +12,7 @@
 
 #include <pthread.h>
 
-#include "error.h"
+#include "msc/error.h"
 
 struct mscd_server;
 typedef struct gc gc;

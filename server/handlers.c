@@ -70,7 +70,7 @@ static Msc__Range *range_new(uint32_t min, uint32_t max)
 }
 
 /* What this server takes, from the constants it checks requests against
- * (core/profile.h and core/pipeline.h for parameters, its options for the
+ * (msc/profile.h and msc/pipeline.h for parameters, its options for the
  * rest), so a client can check before sending. 0 if out of memory. */
 static int announce_limits(const mscd_server *srv, Msc__HelloResponse *h)
 {

@@ -1,7 +1,7 @@
 /* Job failure codes (see job_error.h). */
 #include "job_error.h"
 
-#include "error.h"
+#include "msc/error.h"
 
 int job_error_classify(int status, int phase)
 {

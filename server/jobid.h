@@ -3,7 +3,7 @@
 #ifndef MSCD_JOBID_H
 #define MSCD_JOBID_H
 
-#include "error.h"
+#include "msc/error.h"
 #include "store.h"
 
 #define JOBID_LEN 27 /* "j" + 26 characters */

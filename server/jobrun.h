@@ -9,7 +9,7 @@
 #include <stdatomic.h>
 
 #include "cache.h"
-#include "error.h"
+#include "msc/error.h"
 #include "store.h"
 
 /* What a run needs of the daemon. */

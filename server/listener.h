@@ -4,7 +4,7 @@
 
 #include <stddef.h>
 
-#include "error.h"
+#include "msc/error.h"
 #include "mscd.h"
 
 /* Binds and listens on addr ("HOST:PORT", "[IPV6]:PORT"; port 0 picks a

@@ -12,8 +12,8 @@
 
 #include <stddef.h>
 
-#include "error.h"
-#include "mesh.h"
+#include "msc/error.h"
+#include "msc/mesh.h"
 
 typedef struct meshcheck meshcheck;
 

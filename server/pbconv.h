@@ -8,7 +8,7 @@
 #include <stddef.h>
 
 #include "msc.pb-c.h"
-#include "pipeline.h"
+#include "msc/pipeline.h"
 
 /* in may be NULL (all defaults). Unset fields already hold the .proto
  * defaults after unpacking; values beyond int range become INT_MAX so that

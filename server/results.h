@@ -4,7 +4,7 @@
 #ifndef MSCD_RESULTS_H
 #define MSCD_RESULTS_H
 
-#include "error.h"
+#include "msc/error.h"
 #include "msc.pb-c.h"
 
 /* Reads, checks and unpacks the result of job id: sha256 (hex; "" for

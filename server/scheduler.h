@@ -12,7 +12,7 @@
 #define MSCD_SCHEDULER_H
 
 #include "cache.h"
-#include "error.h"
+#include "msc/error.h"
 #include "store.h"
 
 typedef struct scheduler scheduler;

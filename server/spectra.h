@@ -1,4 +1,4 @@
-/* The Laplace-Beltrami spectra of stored meshes (core/spectrum.h), kept as
+/* The Laplace-Beltrami spectra of stored meshes (msc/spectrum.h), kept as
  * DATA/spectra/ab/<mesh sha256>-k<K>-v<version>.lbs so that each shape's
  * eigenbasis, the costliest part of a first vertex map, is computed once
  * for every vertex map it takes part in, in any job.
@@ -13,9 +13,9 @@
 
 #include <stddef.h>
 
-#include "error.h"
-#include "mesh.h"
-#include "spectrum.h"
+#include "msc/error.h"
+#include "msc/mesh.h"
+#include "msc/spectrum.h"
 
 #define SPECTRA_AREA "spectra"
 #define SPECTRA_NAME_MAX 96

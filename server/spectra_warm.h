@@ -9,7 +9,7 @@
 #ifndef MSCD_SPECTRA_WARM_H
 #define MSCD_SPECTRA_WARM_H
 
-#include "error.h"
+#include "msc/error.h"
 
 struct mscd_server;
 typedef struct spectra_warmer spectra_warmer;

@@ -14,7 +14,7 @@
 
 #include "blobs.h"
 #include "job_error.h"
-#include "pipeline.h"
+#include "msc/pipeline.h"
 #include "text_rules.h"
 
 #define MSCD_JOB_ID_MAX (MSC_JOB_ID_MAX_BYTES + 1) /* any well-formed id */

@@ -11,9 +11,9 @@
 #include "log.h"
 #include "text_rules.h"
 #include "parallel.h"
-#include "result.h"
+#include "msc/result.h"
 #include "spectra.h"
-#include "vertex_map.h"
+#include "msc/vertex_map.h"
 
 /* The maps' method version is in the name: maps an older mscd kept (made
  * by an older method) are not served, and the collector drops them. */

@@ -1,4 +1,4 @@
-/* Per-vertex maps of finished jobs (core/vertex_map.h), computed on the
+/* Per-vertex maps of finished jobs (msc/vertex_map.h), computed on the
  * first request for a pair and kept beside the job's result as
  * DATA/vertexmaps/JOB-FROM-TO.u32: one little-endian uint32 per vertex of
  * shape FROM, its image on shape TO. A kept file is checked (length, every

@@ -8,7 +8,7 @@
 #ifndef MSCD_WORKER_H
 #define MSCD_WORKER_H
 
-#include "error.h"
+#include "msc/error.h"
 #include "scheduler.h"
 
 typedef struct worker worker;

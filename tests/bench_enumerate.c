@@ -7,10 +7,10 @@
 #include <string.h>
 #include <time.h>
 
-#include "dense.h"
+#include "msc/dense.h"
 #include "enumerate.h"
 #include "fake_profile.h"
-#include "graph.h"
+#include "msc/graph.h"
 
 enum { R = 16, REPS = 8 };
 

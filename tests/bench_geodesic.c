@@ -9,9 +9,9 @@
 #include <stdlib.h>
 #include <time.h>
 
-#include "geodesic.h"
+#include "msc/geodesic.h"
 #include "geodesic_impl.h"
-#include "mesh.h"
+#include "msc/mesh.h"
 #include "shapes.h"
 #include "synth.h"
 

@@ -9,7 +9,7 @@
 #include <stdlib.h>
 
 #include "bench_env.h"
-#include "msc.h"
+#include "msc/msc.h"
 #include "parallel.h"
 #include "synth.h"
 

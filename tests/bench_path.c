@@ -14,7 +14,7 @@
 #include <stdlib.h>
 
 #include "bench_env.h"
-#include "path.h"
+#include "msc/path.h"
 #include "path_fixture.h"
 #include "path_impl.h"
 #include "synth_stages.h"

@@ -12,7 +12,7 @@
 #include <sys/resource.h>
 
 #include "bench_env.h"
-#include "msc.h"
+#include "msc/msc.h"
 #include "parallel.h"
 #include "synth.h"
 

@@ -1,5 +1,5 @@
 /* The cost of a first per-vertex map of two 20K-vertex shapes, in process
- * (core/vertex_map.h): the sample distance fields of both profiles, each
+ * (msc/vertex_map.h): the sample distance fields of both profiles, each
  * shape's Laplace-Beltrami spectrum (kept by mscd per mesh, so paid once
  * per shape; its warmer computes them after a job), the geodesic-
  * coordinate extension and the ZoomOut refinement; and the error over all
@@ -11,11 +11,11 @@
 #include <stdlib.h>
 
 #include "bench_env.h"
-#include "geodesic.h"
-#include "msc.h"
-#include "spectrum.h"
+#include "msc/geodesic.h"
+#include "msc/msc.h"
+#include "msc/spectrum.h"
 #include "synth.h"
-#include "vertex_map.h"
+#include "msc/vertex_map.h"
 
 #define SOURCES 200
 

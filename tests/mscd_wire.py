@@ -456,7 +456,7 @@ def scenario_hello(addr, options):
 
     check(one(1) == PROTOCOL_VERSION and (one(2) or b"").startswith(b"mscd "),
           "hello says protocol %r, server %r" % (one(1), one(2)))
-    # the ranges mscd checks parameters against (core/profile.h, pipeline.h)
+    # the ranges mscd checks parameters against (msc/profile.h, pipeline.h)
     want = {"extremities": (6, (2, 10)), "samples": (7, (2, 2000)), "keep": (8, (1, 256))}
     for name, (num, expected) in want.items():
         check(rng(num) == expected, "hello: %s range %r, expected %r" % (name, rng(num), expected))

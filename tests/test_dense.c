@@ -11,7 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "dense.h"
+#include "msc/dense.h"
 #include "distortion.h"
 #include "brute_assignment.h"
 #include "fake_profile.h"

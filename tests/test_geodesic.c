@@ -15,9 +15,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "geodesic.h"
+#include "msc/geodesic.h"
 #include "geodesic_impl.h"
-#include "mesh.h"
+#include "msc/mesh.h"
 #include "shapes.h"
 #include "synth_rng.h"
 

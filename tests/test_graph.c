@@ -11,10 +11,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "dense.h"
+#include "msc/dense.h"
 #include "enumerate.h"
 #include "fake_profile.h"
-#include "graph.h"
+#include "msc/graph.h"
 
 /* a and a relabelled noisy copy b; inv (ns ints) gets the true map a -> b. */
 static void make_pair(unsigned long long *rng, int ne, int ns, msc_profile *a,

@@ -17,7 +17,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "mesh.h"
+#include "msc/mesh.h"
 
 /* ---- known meshes ---- */
 

@@ -11,7 +11,7 @@
 #include <string.h>
 
 #include "mesh_spikes.h"
-#include "profile.h"
+#include "msc/profile.h"
 #include "shapes.h"
 
 static int count(const unsigned char *f, int n)

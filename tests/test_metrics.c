@@ -13,7 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "metrics.h"
+#include "msc/metrics.h"
 
 #define NV 4
 #define NS 3

@@ -1,4 +1,4 @@
-/* The orientation check (core/orientation.h) on real profiles: a creature
+/* The orientation check (msc/orientation.h) on real profiles: a creature
  * against itself and against its exact mirror image, a copy with some faces'
  * winding reversed, and a surface that cannot be oriented. */
 #include <stdarg.h>
@@ -11,8 +11,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "orientation.h"
-#include "pipeline.h"
+#include "msc/orientation.h"
+#include "msc/pipeline.h"
 #include "synth.h"
 
 /* Dense enough that the nearest-sample stand-in for the true map (sample

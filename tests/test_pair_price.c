@@ -10,7 +10,7 @@
 #include <math.h>
 #include <string.h>
 
-#include "dense.h"
+#include "msc/dense.h"
 #include "pair_price.h"
 #include "parallel.h"
 #include "path_fixture.h"

@@ -14,7 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "path.h"
+#include "msc/path.h"
 #include "path_fixture.h"
 #include "path_impl.h"
 

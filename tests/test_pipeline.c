@@ -14,8 +14,8 @@
 #include <string.h>
 
 #include "fake_profile.h"
-#include "metrics.h"
-#include "pipeline.h"
+#include "msc/metrics.h"
+#include "msc/pipeline.h"
 #include "synth.h"
 
 static void test_defaults(void **state)

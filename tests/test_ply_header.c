@@ -10,7 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "mesh.h"
+#include "msc/mesh.h"
 
 static const char good_head[] =
     "ply\n"

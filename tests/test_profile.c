@@ -11,7 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "profile.h"
+#include "msc/profile.h"
 
 /* A hand-made profile: n distinct samples among nv vertices, a symmetric
  * geodesic matrix with a zero diagonal, and (if fields) fields with one

@@ -36,8 +36,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "metrics.h"
-#include "path.h"
+#include "msc/metrics.h"
+#include "msc/path.h"
 #include "path_dp_composed.h"
 #include "path_fixture.h"
 #include "synth_stages.h"

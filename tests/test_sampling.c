@@ -14,9 +14,9 @@
 #include <string.h>
 #include <time.h>
 
-#include "geodesic.h"
-#include "mesh.h"
-#include "profile.h"
+#include "msc/geodesic.h"
+#include "msc/mesh.h"
+#include "msc/profile.h"
 #include "shapes.h"
 
 /* An nx x ny grid of spacing h in the plane z = 0, its vertices jittered in

@@ -1,4 +1,4 @@
-/* The Laplace-Beltrami eigenbasis (core/spectrum.h) against the sphere's
+/* The Laplace-Beltrami eigenbasis (msc/spectrum.h) against the sphere's
  * known spectrum: on a unit-area sphere (r^2 = 1 / 4 pi) the eigenvalues
  * are 4 pi l (l + 1) with multiplicity 2 l + 1 (0; 8 pi x 3; 24 pi x 5;
  * 48 pi x 7), the eigenfunctions M-orthonormal. Also: vertices no triangle
@@ -14,7 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "spectrum.h"
+#include "msc/spectrum.h"
 
 #define K 16
 

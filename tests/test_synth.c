@@ -21,8 +21,8 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "geodesic.h"
-#include "mesh.h"
+#include "msc/geodesic.h"
+#include "msc/mesh.h"
 #include "ply_write.h"
 #include "synth.h"
 

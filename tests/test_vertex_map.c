@@ -1,4 +1,4 @@
-/* Per-vertex maps (core/vertex_map.h) on a synthetic collection with
+/* Per-vertex maps (msc/vertex_map.h) on a synthetic collection with
  * ground truth (same connectivity: vertex v corresponds to vertex v), both
  * directions of every pair: every entry is in range; the geodesic-coordinate
  * extension alone maps the samples as the sample map says and stays below
@@ -14,10 +14,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "geodesic.h"
-#include "pipeline.h"
+#include "msc/geodesic.h"
+#include "msc/pipeline.h"
 #include "synth.h"
-#include "vertex_map.h"
+#include "msc/vertex_map.h"
 
 #define M 4
 #define SOURCES 150

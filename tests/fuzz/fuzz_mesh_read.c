@@ -10,7 +10,7 @@
 #include <stdint.h>
 #include <stdlib.h>
 
-#include "mesh.h"
+#include "msc/mesh.h"
 
 static int mesh_is_valid(const msc_mesh *m)
 {

@@ -4,7 +4,7 @@
 #ifndef MSC_FAKE_PROFILE_H
 #define MSC_FAKE_PROFILE_H
 
-#include "profile.h"
+#include "msc/profile.h"
 
 /* Deterministic pseudo-random numbers for tests: uniform in [0, 1). */
 double msc_fake_uniform(unsigned long long *state);

@@ -7,7 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "dense.h"
+#include "msc/dense.h"
 #include "distortion.h"
 #include "fake_profile.h"
 #include "path_impl.h"

@@ -4,8 +4,8 @@
 #ifndef MSC_PATH_FIXTURE_H
 #define MSC_PATH_FIXTURE_H
 
-#include "graph.h"
-#include "profile.h"
+#include "msc/graph.h"
+#include "msc/profile.h"
 
 typedef struct pfx_collection {
     int M, n_ext, n_samples;

@@ -5,8 +5,8 @@
 
 #include <stddef.h>
 
-#include "error.h"
-#include "mesh.h"
+#include "msc/error.h"
+#include "msc/mesh.h"
 
 typedef enum msc_ply_write_encoding {
     MSC_PLY_WRITE_BINARY_LE = 0, /* "format binary_little_endian 1.0", whatever the host */

@@ -4,7 +4,7 @@
 #ifndef MSC_TEST_SHAPES_H
 #define MSC_TEST_SHAPES_H
 
-#include "mesh.h"
+#include "msc/mesh.h"
 
 /* Geodesic sphere of radius r: an icosahedron whose faces are split into
  * freq^2 triangles, projected onto the sphere. 10 freq^2 + 2 vertices,

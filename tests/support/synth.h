@@ -28,7 +28,7 @@
  * v in the rest pose (v's own template vertex if the retriangulation kept
  * it); from_ref[r] is the vertex of shape k nearest to template vertex r
  * (for one a collapse removed, the nearest remaining, within about an
- * edge). These are exactly core/metrics.h msc_ground_truth's arrays.
+ * edge). These are exactly msc/metrics.h msc_ground_truth's arrays.
  *
  * Ground-truth file (msc_synth_gt_write/parse, msc-synth's DIR/shape_K.gt):
  * text, one header line "msc-gt 1 NV NREF", then NV lines with to_ref[0..NV-1],
@@ -45,9 +45,9 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "error.h"
-#include "mesh.h"
-#include "metrics.h"
+#include "msc/error.h"
+#include "msc/mesh.h"
+#include "msc/metrics.h"
 
 /* Coordinates in metres, z up, feet on z = 0 (a shortened leg's a little
  * above). The asymmetry pattern, for asymmetry a (every bone of a limb,

@@ -5,7 +5,7 @@
 #include <string.h>
 
 #include "parallel.h"
-#include "pipeline.h"
+#include "msc/pipeline.h"
 
 typedef struct profile_job {
     synth_stages *s;

@@ -3,10 +3,10 @@
 #ifndef MSC_SYNTH_STAGES_H
 #define MSC_SYNTH_STAGES_H
 
-#include "error.h"
-#include "graph.h"
-#include "metrics.h"
-#include "profile.h"
+#include "msc/error.h"
+#include "msc/graph.h"
+#include "msc/metrics.h"
+#include "msc/profile.h"
 #include "synth.h"
 
 typedef struct synth_stages {

@@ -11,7 +11,7 @@
 
 #include "blobs.h"
 #include "distortion.h"
-#include "msc.h"
+#include "msc/msc.h"
 #include "synth.h"
 
 /* Files are read whole, as the daemon reads an upload. */

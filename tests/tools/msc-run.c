@@ -11,7 +11,7 @@
 #include <string.h>
 
 #include "blobs.h"
-#include "msc.h"
+#include "msc/msc.h"
 #include "msc_client.h"
 #include "parallel.h"
 #include "pbconv.h"

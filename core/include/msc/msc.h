@@ -2,10 +2,10 @@
  * [Sahillioglu & Yemez, "Multiple Shape Correspondence by Dynamic
  * Programming"]. Buffers in, structs out; no sockets, no files, no SQL.
  *
- * The public API, installed as <msc/msc.h>: every header included here, and
- * only those, is installed (the Makefile's MSC_PUBLIC_HDR lists the same
- * set; tests/test_install.sh checks they agree). The other headers in core/
- * are the library's internals. */
+ * The public API, installed as <msc/msc.h>: the headers of core/include/msc/,
+ * every one of which is included here (make install copies the folder;
+ * tests/test_install.sh checks that it is exactly this list). The headers in
+ * core/ itself and its subfolders are the library's internals. */
 #ifndef MSC_H
 #define MSC_H
 
