@@ -1,5 +1,5 @@
 # msc build. Sources are found by directory, so adding a file needs no edit here:
-#   core/*.c core/*.cpp  -> build/libmsc.a        (the computation)
+#   core/*.c core/meshio/*.c,cpp -> build/libmsc.a (the computation; mesh input in meshio/)
 #   proto/*.c + msc.proto -> build/libmscproto.a  (schema and framing)
 #   client/*.c but cli.c -> build/libmscclient.a; client/cli.c -> build/msc-client
 #   client/python/** + msc.proto -> build/python  (the Python package msc)
@@ -40,7 +40,7 @@ TEST_LDLIBS := $(shell pkg-config --libs cmocka)
 
 obj = $(patsubst %.c,$(B)/obj/%.o,$(patsubst %.cpp,$(B)/obj/%.o,$(1)))
 
-CORE_SRC := $(wildcard core/*.c core/*.cpp)
+CORE_SRC := $(wildcard core/*.c core/*.cpp core/meshio/*.c core/meshio/*.cpp)
 PROTO_GEN := $(B)/gen/msc.pb-c.c
 PROTO_SRC := $(wildcard proto/*.c) $(if $(wildcard proto/msc.proto),$(PROTO_GEN))
 CLIENT_SRC := $(filter-out client/cli.c,$(wildcard client/*.c))

@@ -1,5 +1,5 @@
 /* Contained validation of uploaded meshes. OpenMesh loops forever or
- * crashes on some hostile headers (the guards in core/ply_header.c and the
+ * crashes on some hostile headers (the guards in core/meshio/ply_header.c and the
  * scanners name the cases found), so every upload is
  * parsed in a separate process: the daemon's own executable re-run in a
  * hidden `--check-mesh FORMAT MAX_VERTICES` mode, the bytes on its stdin,

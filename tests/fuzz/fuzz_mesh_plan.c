@@ -1,5 +1,5 @@
 /* libFuzzer harness for the C guards that walk a mesh buffer before
- * OpenMesh does (core/ply_scan.c, off_scan.c, obj_scan.c and text_scan.c
+ * OpenMesh does (core/meshio/ply_scan.c, off_scan.c, obj_scan.c and text_scan.c
  * under them): any input, planned as PLY, OFF and OBJ, must give a plan or
  * an input or limit error with a reason. A plan's counts must be sane and
  * every byte it hands OpenMesh readable (each is touched, so ASan sees a
@@ -8,7 +8,7 @@
 #include <stdint.h>
 #include <stdlib.h>
 
-#include "mesh_read.h"
+#include "meshio/mesh_read.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 

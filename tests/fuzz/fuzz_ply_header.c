@@ -1,4 +1,4 @@
-/* libFuzzer harness for the PLY header guard (core/ply_header.c): any input
+/* libFuzzer harness for the PLY header guard (core/meshio/ply_header.c): any input
  * is parsed; one that passes must come back the same from the canonical
  * header OpenMesh is shown instead (msc__ply_header_write) followed by the
  * same body: same encoding, element kinds and counts, property roles and
@@ -8,7 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "mesh_read.h"
+#include "meshio/mesh_read.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 

@@ -5,7 +5,7 @@
  * Without it OpenMesh loops up to 2^32 times per face on a huge list count,
  * drops faces with out-of-range indices without a word, and reads ascii
  * "nan" as a failed stream that zeroes everything after it. */
-#include "mesh_read.h"
+#include "meshio/mesh_read.h"
 
 #include <stdio.h>
 #include <stdlib.h>

@@ -22,7 +22,7 @@
 // faces of fewer than three vertices give none (the guards refuse faces of
 // more than MSC_MAX_POLYGON). Collinear triangles are kept. Coordinates pass
 // through OpenMesh's single-precision points.
-#include "mesh_read.h"
+#include "meshio/mesh_read.h"
 
 // OpenMesh's VectorT leaves its default-constructed members uninitialized,
 // which GCC 12 reports from inside OpenMesh's own headers.

@@ -6,7 +6,7 @@
  * every later index), drops faces with bad indices, and opens any file an
  * mtllib line names, relative to the working directory; "mtllib /dev/zero"
  * reads forever. Materials are not needed here, so those lines are cut. */
-#include "mesh_read.h"
+#include "meshio/mesh_read.h"
 
 #include <stdlib.h>
 #include <string.h>

@@ -7,7 +7,7 @@
  * vertex is three numbers and the rest of its line is skipped, which is what
  * is checked here. Counts on the header line itself ("OFF 8 6 0", or
  * ModelNet's "OFF8 6 0") are accepted by showing OpenMesh "OFF\n" first. */
-#include "mesh_read.h"
+#include "meshio/mesh_read.h"
 
 #include <stdlib.h>
 #include <string.h>

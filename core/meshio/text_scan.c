@@ -1,7 +1,7 @@
 /* Lines, tokens and numbers of the text mesh formats, read exactly as
  * OpenMesh's C++ streams read them, so the guards accept only what OpenMesh
  * will parse the same way. */
-#include "mesh_read.h"
+#include "meshio/mesh_read.h"
 
 #include <math.h>
 #include <stdio.h>

@@ -156,7 +156,7 @@ int msc__text_face_size(const char *tok, size_t n, long line, long face, long *k
 int msc__text_index(const char *tok, size_t n, long line, long face, long nv,
                     long *idx, msc_err *err);
 
-/* ---- shared messages (mesh_validate.c) and sniffing (mesh.c) ---- */
+/* ---- shared messages (mesh_validate.c) and sniffing (format.c) ---- */
 
 int msc__fail_no_vertices(msc_err *err);
 int msc__fail_no_faces(msc_err *err, long nv);

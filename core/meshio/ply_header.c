@@ -6,7 +6,7 @@
  * end_header makes it start the binary body one byte late. So the header is
  * parsed here line by line, strictly, and OpenMesh only ever sees a header
  * written by msc__ply_header_write. */
-#include "mesh_read.h"
+#include "meshio/mesh_read.h"
 
 #include <stdio.h>
 #include <stdlib.h>

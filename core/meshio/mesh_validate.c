@@ -1,6 +1,6 @@
 /* Mesh validation: what later stages need of a triangle mesh, with messages
  * that say what is wrong and what to do. */
-#include "mesh_read.h"
+#include "meshio/mesh_read.h"
 
 #include <math.h>
 #include <stdlib.h>

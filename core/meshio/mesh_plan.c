@@ -1,6 +1,6 @@
 /* The read plan: the bytes OpenMesh is shown and the faces it must hand back,
  * as the guards found them. */
-#include "mesh_read.h"
+#include "meshio/mesh_read.h"
 
 #include <limits.h>
 #include <stdlib.h>
