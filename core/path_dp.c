@@ -6,7 +6,7 @@
  * every earlier shape to its last shape (N ints each), so appending
  * candidate p to path r induces the maps psi^{r,p}_{k,m+1} = phi_p o
  * comp_k^r, each priced by Eq. 3: D_iso of the dense map its own Sec. 4.2
- * matching gives (pair_price.h). Composing dense maps instead would be
+ * matching gives (path_price.h). Composing dense maps instead would be
  * cheaper, but the composition drifts along the chain (the dense samples of
  * two shapes are not corresponding points), and paths that swap symmetric
  * limbs drift less, so they would win on D.

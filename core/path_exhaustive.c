@@ -2,7 +2,7 @@
  * Eq. 1 over all prod(n_m) paths, by depth-first branch and bound, with the
  * prices every method uses: a consecutive pair costs its candidate's D, any
  * other pair (k, l) the price of its composed extremity map (Eq. 3,
- * pair_price.h).
+ * path_price.h).
  *
  * A node at level L fixes the maps among shapes 0..L; the prices of their
  * pairs sum to S. Prices are >= 0, so S plus a lower bound for every pair not

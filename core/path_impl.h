@@ -1,4 +1,4 @@
-/* Internals of stage 3 shared by result.c, path.c and the three solvers
+/* Internals of stage 3 shared by path.c, path_compose.c and the three solvers
  * (path_dp.c, path_sequential.c, path_exhaustive.c). Not part of the public
  * API. */
 #ifndef MSC_PATH_IMPL_H
@@ -6,7 +6,7 @@
 
 #include "msc/error.h"
 #include "msc/graph.h"
-#include "pair_price.h"
+#include "path_price.h"
 #include "msc/profile.h"
 #include "msc/progress.h"
 #include "msc/result.h"
@@ -22,7 +22,7 @@
 int msc_path_check(const msc_profile *const *P, const msc_pair_graph *G,
                    int M, msc_err *err);
 
-/* ---- Pricing a path (result.c) -------------------------------------------
+/* ---- Pricing a path (path_compose.c) -------------------------------------
  * Every method's D is computed by these two, the same way. */
 
 /* The composed extremity maps of the path choice (M-1 entries): ext gets

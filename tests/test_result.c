@@ -1,8 +1,8 @@
-/* Tests of core/result.c: pair indexing, composition of a path into all
- * pairwise maps (against ground truth and hand composition), their prices
- * (Eq. 3 by a fresh matching of the composed extremity map, against
- * msc_dense_map by hand; Eqs. 1, 9), consistency over every triple, and the
- * input guards. */
+/* Tests of core/result.c and core/path_compose.c: pair indexing,
+ * composition of a path into all pairwise maps (against ground truth and
+ * hand composition), their prices (Eq. 3 by a fresh matching of the composed
+ * extremity map, against msc_dense_map by hand; Eqs. 1, 9), consistency over
+ * every triple, and the input guards. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>

@@ -56,7 +56,7 @@ double pfx_path_pair_D(const pfx_collection *c, const int *choice, int k,
 double pfx_path_pair_price(const pfx_collection *c, const int *choice, int k,
                            int l, int *perm);
 
-/* Eq. 1 with Eq. 3 prices (pair_price.h) of the path choice over P and G:
+/* Eq. 1 with Eq. 3 prices (path_price.h) of the path choice over P and G:
  * the objective dp and exhaustive minimize (a result reports D_iso of the
  * maps it returns instead). Aborts on error. */
 double pfx_eq3_D(const msc_profile *const *P, const msc_pair_graph *G, int M,

@@ -1,7 +1,7 @@
 /* The memo of induced-map prices (Eq. 3): one open-addressing table per pair
  * of shapes, behind one mutex, and a queue for pricing in batches. The
  * matchings themselves run outside the lock. */
-#include "pair_price.h"
+#include "path_price.h"
 
 #include <math.h>
 #include <pthread.h>

@@ -1,4 +1,4 @@
-/* Tests of core/pair_price.c, the memo of induced-map prices (Eq. 3): ranks
+/* Tests of core/path_price.c, the memo of induced-map prices (Eq. 3): ranks
  * of permutations, prices against msc_dense_map, the batch interface and its
  * independence from the thread count, concurrent use, and errors. */
 #include <stdarg.h>
@@ -11,7 +11,7 @@
 #include <string.h>
 
 #include "msc/dense.h"
-#include "pair_price.h"
+#include "path_price.h"
 #include "parallel.h"
 #include "path_fixture.h"
 

@@ -1,5 +1,5 @@
-/* Tests of stage 1 sampling (core/sampling.c): farthest-point sampling checked
- * step by step against brute force with the same geodesic solver, the start
+/* Tests of stage 1, the profile's computation (core/profile_compute.c):
+ * farthest-point sampling checked step by step against brute force with the same geodesic solver, the start
  * vertex against the exact average geodesic distance, the geodesic matrix and
  * fields against independent solves, and every refused input. */
 #include <stdarg.h>

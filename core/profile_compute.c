@@ -1,6 +1,7 @@
-/* Stage 1 sampling (Sec. 3, 4.1): the start vertex, farthest-point sampling
- * of extremities and dense samples, and the normalized geodesic matrix among
- * them that make up a shape's profile.
+/* Stage 1, a shape's profile computed (msc_profile_compute, Sec. 3, 4.1):
+ * the start vertex, farthest-point sampling of extremities and dense
+ * samples, and the normalized geodesic matrix among them; profile.c holds
+ * the profile's ownership and byte image.
  *
  * One farthest-point run gives both sample sets: its first n_ext samples are
  * the extremities, and continuing it to n_samples gives the dense samples

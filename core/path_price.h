@@ -11,8 +11,8 @@
  * use, keyed by the map's rank among the N! bijections, so memory is bounded
  * by the distinct maps actually priced (16 bytes each, in tables at most
  * half full) whatever M is. Not part of the public API. */
-#ifndef MSC_PAIR_PRICE_H
-#define MSC_PAIR_PRICE_H
+#ifndef MSC_PATH_PRICE_H
+#define MSC_PATH_PRICE_H
 
 #include "msc/error.h"
 #include "msc/profile.h"
