@@ -4,7 +4,9 @@
 #   client/*.c but cli.c -> build/libmscclient.a; client/cli.c -> build/msc-client
 #   client/python/** + msc.proto -> build/python  (the Python package msc)
 #   server/*.c but main.c -> build/libmscd.a;     server/main.c -> build/mscd
-#   tests/support/*.c    -> build/libmsctest.a    (synthetic data, test helpers)
+#   core/synth/*.c       -> build/libmsc_synth.a  (the synthetic generator: demo, tools and tests;
+#                                                  mscd, msc-client and libmsc do not link it)
+#   tests/support/*.c    -> build/libmsctest.a    (test helpers)
 #   tests/tools/NAME.c   -> build/NAME            (msc-synth, msc-eval, ...)
 #   tests/test_*.c       -> build/tests/test_*    (run by make test, with tests/test_*.sh)
 #   tests/bench_*.c      -> build/bench/bench_*   (run by make bench, with tests/bench_*.sh)
@@ -45,6 +47,7 @@ PROTO_GEN := $(B)/gen/msc.pb-c.c
 PROTO_SRC := $(wildcard proto/*.c) $(if $(wildcard proto/msc.proto),$(PROTO_GEN))
 CLIENT_SRC := $(filter-out client/cli.c,$(wildcard client/*.c))
 SERVER_SRC := $(filter-out server/main.c,$(wildcard server/*.c))
+SYNTH_SRC := $(wildcard core/synth/*.c)
 SUPPORT_SRC := $(wildcard tests/support/*.c)
 TOOL_SRC := $(wildcard tests/tools/*.c)
 TEST_SRC := $(wildcard tests/test_*.c)
@@ -54,9 +57,12 @@ LIB_CORE := $(B)/libmsc.a
 LIB_PROTO := $(if $(PROTO_SRC),$(B)/libmscproto.a)
 LIB_CLIENT := $(if $(CLIENT_SRC),$(B)/libmscclient.a)
 LIB_SERVER := $(if $(SERVER_SRC),$(B)/libmscd.a)
+LIB_SYNTH := $(if $(SYNTH_SRC),$(B)/libmsc_synth.a)
 LIB_SUPPORT := $(if $(SUPPORT_SRC),$(B)/libmsctest.a)
-# Link order: users before what they use.
-ALL_LIBS := $(LIB_SUPPORT) $(LIB_SERVER) $(LIB_CLIENT) $(LIB_PROTO) $(LIB_CORE)
+# Link order: users before what they use. The programs shipped link the
+# product's libraries only; tools, tests and benchmarks all of them.
+PRODUCT_LIBS := $(LIB_SERVER) $(LIB_CLIENT) $(LIB_PROTO) $(LIB_CORE)
+ALL_LIBS := $(LIB_SUPPORT) $(LIB_SYNTH) $(PRODUCT_LIBS)
 
 MSCD := $(if $(wildcard server/main.c),$(B)/mscd)
 CLIENT := $(if $(wildcard client/cli.c),$(B)/msc-client)
@@ -103,16 +109,17 @@ $(LIB_CORE): $(call obj,$(CORE_SRC))
 $(B)/libmscproto.a: $(call obj,$(PROTO_SRC))
 $(B)/libmscclient.a: $(call obj,$(CLIENT_SRC))
 $(B)/libmscd.a: $(call obj,$(SERVER_SRC))
+$(B)/libmsc_synth.a: $(call obj,$(SYNTH_SRC))
 $(B)/libmsctest.a: $(call obj,$(SUPPORT_SRC))
 $(B)/%.a:
 	@mkdir -p $(dir $@)
 	rm -f $@ && ar rcs $@ $^
 
-$(B)/mscd: $(call obj,server/main.c) $(ALL_LIBS)
-	$(CC) $(CFLAGS) -o $@ $< $(ALL_LIBS) $(LDLIBS)
+$(B)/mscd: $(call obj,server/main.c) $(PRODUCT_LIBS)
+	$(CC) $(CFLAGS) -o $@ $< $(PRODUCT_LIBS) $(LDLIBS)
 
-$(B)/msc-client: $(call obj,client/cli.c) $(ALL_LIBS)
-	$(CC) $(CFLAGS) -o $@ $< $(ALL_LIBS) $(LDLIBS)
+$(B)/msc-client: $(call obj,client/cli.c) $(PRODUCT_LIBS)
+	$(CC) $(CFLAGS) -o $@ $< $(PRODUCT_LIBS) $(LDLIBS)
 
 $(B)/%: $(B)/obj/tests/tools/%.o $(ALL_LIBS)
 	$(CC) $(CFLAGS) -o $@ $< $(ALL_LIBS) $(LDLIBS)

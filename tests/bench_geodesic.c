@@ -12,8 +12,8 @@
 #include "msc/geodesic.h"
 #include "geodesic_impl.h"
 #include "msc/mesh.h"
-#include "shapes.h"
-#include "synth.h"
+#include "synth/shapes.h"
+#include "synth/synth.h"
 
 #define NSRC 20
 #define FREQ 35 /* 12252 vertices */

@@ -11,7 +11,7 @@
 #include "bench_env.h"
 #include "msc/msc.h"
 #include "parallel.h"
-#include "synth.h"
+#include "synth/synth.h"
 
 typedef struct variant {
     const char *name;

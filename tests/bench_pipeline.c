@@ -14,7 +14,7 @@
 #include "bench_env.h"
 #include "msc/msc.h"
 #include "parallel.h"
-#include "synth.h"
+#include "synth/synth.h"
 
 static long peak_rss_mib(void)
 {

@@ -14,7 +14,7 @@
 #include "msc/geodesic.h"
 #include "msc/msc.h"
 #include "msc/spectrum.h"
-#include "synth.h"
+#include "synth/synth.h"
 #include "msc/vertex_map.h"
 
 #define SOURCES 200

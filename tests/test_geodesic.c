@@ -18,8 +18,8 @@
 #include "msc/geodesic.h"
 #include "geodesic_impl.h"
 #include "msc/mesh.h"
-#include "shapes.h"
-#include "synth_rng.h"
+#include "synth/shapes.h"
+#include "synth/synth_rng.h"
 
 #define NSRC 5
 

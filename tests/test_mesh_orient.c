@@ -17,8 +17,8 @@
 #include <unistd.h>
 
 #include "mesh_orient.h"
-#include "shapes.h"
-#include "synth_rng.h"
+#include "synth/shapes.h"
+#include "synth/synth_rng.h"
 
 /* Outward octahedron (the one of test_mesh.c). */
 static const double octa_v[] = {1.5, 0, 0, -1.25, 0, 0, 0, 0.75, 0,

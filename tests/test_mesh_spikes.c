@@ -12,7 +12,7 @@
 
 #include "mesh_spikes.h"
 #include "msc/profile.h"
-#include "shapes.h"
+#include "synth/shapes.h"
 
 static int count(const unsigned char *f, int n)
 {

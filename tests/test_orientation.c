@@ -13,7 +13,7 @@
 
 #include "msc/orientation.h"
 #include "msc/pipeline.h"
-#include "synth.h"
+#include "synth/synth.h"
 
 /* Dense enough that the nearest-sample stand-in for the true map (sample
  * spacing about 0.05 of the diameter) keeps its error small. */

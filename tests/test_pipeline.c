@@ -16,7 +16,7 @@
 #include "fake_profile.h"
 #include "msc/metrics.h"
 #include "msc/pipeline.h"
-#include "synth.h"
+#include "synth/synth.h"
 
 static void test_defaults(void **state)
 {

@@ -17,7 +17,7 @@
 #include "msc/geodesic.h"
 #include "msc/mesh.h"
 #include "msc/profile.h"
-#include "shapes.h"
+#include "synth/shapes.h"
 
 /* An nx x ny grid of spacing h in the plane z = 0, its vertices jittered in
  * the plane by up to jitter*h (fixed seed) so that distances have no ties;

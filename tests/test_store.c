@@ -25,7 +25,7 @@
 #include "cache.h"
 #include "fake_profile.h"
 #include "pbconv.h"
-#include "shapes.h"
+#include "synth/shapes.h"
 #include "scheduler.h"
 #include "store.h"
 #include "jobid.h"

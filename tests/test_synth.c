@@ -1,4 +1,4 @@
-/* Tests of the synthetic collections (tests/support/synth.h) and the PLY
+/* Tests of the synthetic collections (core/synth/synth.h) and the PLY
  * writer: every surface is one closed genus-0 manifold of the requested
  * size, poses keep the connectivity and are nearly isometric (edge lengths
  * and geodesic distances), the extremities are where the skeleton puts
@@ -23,8 +23,8 @@
 
 #include "msc/geodesic.h"
 #include "msc/mesh.h"
-#include "ply_write.h"
-#include "synth.h"
+#include "synth/ply_write.h"
+#include "synth/synth.h"
 
 #define SEED 7
 #define NSHAPES 4

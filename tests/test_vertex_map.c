@@ -16,7 +16,7 @@
 
 #include "msc/geodesic.h"
 #include "msc/pipeline.h"
-#include "synth.h"
+#include "synth/synth.h"
 #include "msc/vertex_map.h"
 
 #define M 4

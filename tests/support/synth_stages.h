@@ -7,7 +7,7 @@
 #include "msc/graph.h"
 #include "msc/metrics.h"
 #include "msc/profile.h"
-#include "synth.h"
+#include "synth/synth.h"
 
 typedef struct synth_stages {
     msc_synth_collection c;

@@ -12,7 +12,7 @@
 #include "blobs.h"
 #include "distortion.h"
 #include "msc/msc.h"
-#include "synth.h"
+#include "synth/synth.h"
 
 /* Files are read whole, as the daemon reads an upload. */
 #define MAX_FILE_BYTES ((size_t)1 << 32)

@@ -1,4 +1,4 @@
-/* msc-synth: writes a synthetic collection (tests/support/synth.h) as PLY
+/* msc-synth: writes a synthetic collection (core/synth/synth.h) as PLY
  * files, with ground-truth files when the shapes do not share the
  * template's connectivity. */
 #include <errno.h>
@@ -8,8 +8,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "ply_write.h"
-#include "synth.h"
+#include "synth/ply_write.h"
+#include "synth/synth.h"
 
 static const char usage_text[] =
     "usage: msc-synth [options] -o DIR\n"

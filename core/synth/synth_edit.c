@@ -10,14 +10,14 @@
  * vertex wait for the next batch. This keeps every edit O(valence) without
  * a half-edge structure, at the price of rebuilding the incidence (O(n)) per
  * batch; a remesh takes a few dozen batches. */
-#include "synth_edit.h"
+#include "synth/synth_edit.h"
 
 #include <limits.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "synth_rng.h"
+#include "synth/synth_rng.h"
 
 #define PI 3.14159265358979323846
 

@@ -1,16 +1,16 @@
 /* Synthetic collections (synth.h): the template surface of a creature, its
  * random poses by linear blend skinning, per-shape retriangulation, noise
  * and ground truth. */
-#include "synth.h"
+#include "synth/synth.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "synth_creature.h"
-#include "synth_edit.h"
-#include "synth_polygonize.h"
-#include "synth_rng.h"
+#include "synth/synth_creature.h"
+#include "synth/synth_edit.h"
+#include "synth/synth_polygonize.h"
+#include "synth/synth_rng.h"
 
 #define NBUMPS 8
 #define PI 3.14159265358979323846

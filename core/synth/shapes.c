@@ -1,12 +1,12 @@
 /* Test meshes with analytic geodesics: geodesic spheres (uniform and warped)
  * and flat sheets (jittered grids, obtuse brick rows), built in memory. */
-#include "shapes.h"
+#include "synth/shapes.h"
 
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
 
-#include "synth_rng.h"
+#include "synth/synth_rng.h"
 
 static int alloc_mesh(msc_mesh *m, int nv, int nf)
 {

@@ -1,8 +1,8 @@
 /* Test meshes with known geodesics, built in memory as msc_mesh (free them
  * with msc_mesh_free): spheres (great-circle distances) and flat sheets
  * (Euclidean distances), uniformly and non-uniformly triangulated. */
-#ifndef MSC_TEST_SHAPES_H
-#define MSC_TEST_SHAPES_H
+#ifndef MSC_SYNTH_SHAPES_H
+#define MSC_SYNTH_SHAPES_H
 
 #include "msc/mesh.h"
 

@@ -1,6 +1,6 @@
 /* The ground-truth text file of synthetic collections (format in synth.h):
  * writing it, and parsing it without trusting any count or index in it. */
-#include "synth.h"
+#include "synth/synth.h"
 
 #include <stdio.h>
 #include <stdlib.h>

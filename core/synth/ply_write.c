@@ -1,6 +1,6 @@
 /* PLY output of meshes (ply_write.h). Bytes are laid out by hand, so the
  * binary file is little endian on any host. */
-#include "ply_write.h"
+#include "synth/ply_write.h"
 
 #include <errno.h>
 #include <stdint.h>

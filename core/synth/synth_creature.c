@@ -1,12 +1,12 @@
 /* Creature skeletons for the synthetic generator: the capsule tables, the
  * implicit rest surface, skinning weights and random poses. */
-#include "synth_creature.h"
+#include "synth/synth_creature.h"
 
 #include <math.h>
 #include <string.h>
 
-#include "synth.h"
-#include "synth_rng.h"
+#include "synth/synth.h"
+#include "synth/synth_rng.h"
 
 #define PI 3.14159265358979323846
 

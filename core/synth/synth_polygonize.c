@@ -3,7 +3,7 @@
  * lines and has no ambiguous faces, so the output is manifold by
  * construction; its triangles are poor (slivers near grid points), which
  * the remeshing that follows (synth_edit.c) does not mind. */
-#include "synth_polygonize.h"
+#include "synth/synth_polygonize.h"
 
 #include <math.h>
 #include <stdint.h>
