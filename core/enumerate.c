@@ -1,10 +1,11 @@
 /* Map enumeration (Sec. 5.2): the top R of the n! extremity bijections by
- * D_iso (Eq. 2), exactly, by branch and bound over partial permutations, and
- * by brute force as the reference.
+ * D_iso (Eq. 2), exactly, by branch and bound over partial permutations.
  *
- * Both keep the R best maps seen in a max-heap stored in the caller's output
- * array, ordered by (d_iso, perm lexicographically), and score every complete
- * map with msc_diso itself, so the two agree bit for bit, order included. */
+ * The R best maps seen are kept in a max-heap stored in the caller's output
+ * array, ordered by (d_iso, perm lexicographically), and every complete map
+ * is scored with msc_diso itself, so the result agrees bit for bit, order
+ * included, with scoring all n! maps (the tests' reference,
+ * tests/support/brute.c). */
 #include "enumerate.h"
 
 #include <math.h>
@@ -140,43 +141,6 @@ static void topr_init(topr *t, msc_ext_map *out, int n, int R)
     t->size = 0;
     t->n = n;
     t->cap = msc_enumerate_count(n, R);
-}
-
-int msc_enumerate_brute(const double *ga, int lda, const double *gb, int ldb,
-                        int n, int R, msc_ext_map *out, int *nout,
-                        msc_err *err)
-{
-    int rc = check_args(ga, lda, gb, ldb, n, R, out, nout, err);
-    if (rc)
-        return rc;
-    topr t;
-    topr_init(&t, out, n, R);
-    int perm[MSC_MAX_EXT];
-    for (int i = 0; i < n; i++)
-        perm[i] = i;
-    /* Lexicographic next-permutation walk over all n! maps. */
-    for (;;) {
-        score_and_offer(&t, ga, lda, gb, ldb, perm);
-        int i = n - 2;
-        while (i >= 0 && perm[i] > perm[i + 1])
-            i--;
-        if (i < 0)
-            break;
-        int j = n - 1;
-        while (perm[j] < perm[i])
-            j--;
-        int tmp = perm[i];
-        perm[i] = perm[j];
-        perm[j] = tmp;
-        for (int l = i + 1, r = n - 1; l < r; l++, r--) {
-            tmp = perm[l];
-            perm[l] = perm[r];
-            perm[r] = tmp;
-        }
-    }
-    finish(&t);
-    *nout = t.size;
-    return MSC_OK;
 }
 
 /* Branch and bound. Rows (extremities of a) are assigned in order 0..n-1.

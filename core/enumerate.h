@@ -14,15 +14,11 @@ int msc_enumerate_count(int n, int cap);
  * extremities (strides lda, ldb). Writes the min(R, n!) best maps to out,
  * ascending by d_iso, ties broken by lexicographically smaller perm; *nout
  * gets their count; out must hold msc_enumerate_count(n, R) maps. Uses
- * branch and bound, exact: the result equals msc_enumerate_brute's bit for
- * bit. 1 <= n <= MSC_MAX_EXT, R >= 1, strides >= n; only the n x n blocks are
+ * branch and bound, exact: the result equals, bit for bit, that of scoring
+ * all n! maps with msc_diso and sorting them (tests/support/brute.h).
+ * 1 <= n <= MSC_MAX_EXT, R >= 1, strides >= n; only the n x n blocks are
  * read, and they must be finite (need not be symmetric). */
 int msc_enumerate_top(const double *ga, int lda, const double *gb, int ldb,
                       int n, int R, msc_ext_map *out, int *nout, msc_err *err);
-
-/* Same result by scoring all n! maps; the reference for tests and benchmarks. */
-int msc_enumerate_brute(const double *ga, int lda, const double *gb, int ldb,
-                        int n, int R, msc_ext_map *out, int *nout,
-                        msc_err *err);
 
 #endif

@@ -19,8 +19,9 @@
  * XY, gives T(C) = |SC| when the segment SC crosses XY (the same causality
  * condition). It is exact on developable surfaces and about 8 times more
  * accurate on spheres (0.1% vs 0.8% mean error at 10K vertices, see
- * tests/bench_geodesic.c) at the same cost; the planar update is kept as
- * GEO_UPDATE_PLANAR for comparison.
+ * tests/bench_geodesic.c) at the same cost; the planar update is kept for
+ * comparison in the tests (tests/support/fmm_planar.c, through
+ * geo_fmm_set_update).
  *
  * Everything geometric -- edge lengths, each wedge's triangle laid out in
  * the plane, unfoldings -- is computed once per mesh and stored per vertex
@@ -38,19 +39,11 @@
 /* sin^2 of a corner angle below this makes its triangle degenerate. */
 #define DEGENERATE_SIN2 1e-12
 
-/* Update of C when X becomes final, from triangle X, Y, C laid out with C at
- * the origin, X at (lx, 0) and Y at (y0, y1), y1 > 0. ic = 1/|XY|, or 0 when
- * the triangle is degenerate and only the edge XC can be used. */
-typedef struct geo_wedge {
-    int c, y;
-    double lx, y0, y1, ic;
-} geo_wedge;
-
 struct geo_fmm {
     int *w_off;   /* nv+1: wedges of vertex X (CSR) */
     geo_wedge *w; /* wedges, grouped by X */
     int nobtuse, nunfolded;
-    geo_update update;
+    geo_update update; /* NULL: circle_update */
 };
 
 /* ---- building ---- */
@@ -380,7 +373,6 @@ int geo_fmm_build(msc_geodesic *g, msc_err *err)
     g->fmm = f;
     int ok = f != NULL;
     if (ok) {
-        f->update = GEO_UPDATE_CIRCLE;
         ok = unfold_all(g, f, &u) == 0 && build_wedges(g, f, &u) == 0 &&
              sort_fans(g, f) == 0;
     }
@@ -434,31 +426,10 @@ static double circle_update(const geo_wedge *w, double tx, double ty)
     return sqrt(s0 * s0 + s1 * s1);
 }
 
-/* K&S planar front: gradient g with |g| = 1 and g.(X-C) = tx - T,
- * g.(Y-C) = ty - T. With Q the inverse Gram matrix of CX, CY and
- * s = T - tx, t = (0, ty - tx): (1'Q1) s^2 - 2 (1'Qt) s + t'Qt - 1 = 0; the
- * front comes from inside the angle iff Q (s1 - t) >= 0. */
-static double planar_update(const geo_wedge *w, double tx, double ty)
-{
-    double idet = 1.0 / (w->lx * w->lx * w->y1 * w->y1);
-    double q11 = (w->y0 * w->y0 + w->y1 * w->y1) * idet; /* |CY|^2 */
-    double q12 = -w->lx * w->y0 * idet;
-    double q22 = w->lx * w->lx * idet;
-    double u = ty - tx;
-    double a = q11 + 2.0 * q12 + q22, b = u * (q12 + q22);
-    double disc = b * b - a * (q22 * u * u - 1.0);
-    if (!(disc >= 0.0))
-        return INFINITY;
-    double s = (b + sqrt(disc)) / a;
-    if (q11 * s + q12 * (s - u) < 0.0 || q12 * s + q22 * (s - u) < 0.0)
-        return INFINITY;
-    return tx + s;
-}
-
 void geo_fmm_run(msc_geodesic *g, const int *src, int nsrc, double *dist)
 {
     const geo_fmm *f = g->fmm;
-    int planar = f->update == GEO_UPDATE_PLANAR;
+    geo_update alt = f->update;
     geo_march_begin(g, src, nsrc, dist);
     while (g->heap.n > 0) {
         int x = geo_heap_pop(&g->heap);
@@ -480,8 +451,8 @@ void geo_fmm_run(msc_geodesic *g, const int *src, int nsrc, double *dist)
             /* the edge; a front, where there is one, is never longer */
             double d = tx + w->lx;
             if (w->ic > 0.0 && g->done[w->y]) {
-                double e = planar ? planar_update(w, tx, dist[w->y])
-                                  : circle_update(w, tx, dist[w->y]);
+                double e = alt ? alt(w, tx, dist[w->y])
+                               : circle_update(w, tx, dist[w->y]);
                 d = e < d ? e : d;
             }
             if (d < dist[w->c]) {

@@ -70,13 +70,21 @@ void geo_fmm_run(msc_geodesic *g, const int *src, int nsrc, double *dist);
  * and benchmarks); both 0 for Dijkstra. */
 void geo_fmm_stats(const msc_geodesic *g, int *obtuse, int *unfolded);
 
-/* The in-triangle solve of the march (see geodesic_fmm.c): a circular front
- * from a virtual point source (the default) or K&S's planar front (kept to
- * compare against). No effect on Dijkstra. */
-typedef enum geo_update {
-    GEO_UPDATE_CIRCLE = 0,
-    GEO_UPDATE_PLANAR = 1
-} geo_update;
+/* Update of C when X becomes final, from triangle X, Y, C laid out with C at
+ * the origin, X at (lx, 0) and Y at (y0, y1), y1 > 0. ic = 1/|XY|, or 0 when
+ * the triangle is degenerate and only the edge XC can be used. */
+typedef struct geo_wedge {
+    int c, y;
+    double lx, y0, y1, ic;
+} geo_wedge;
+
+/* The in-triangle solve of the march (see geodesic_fmm.c): T(C) from T(X) =
+ * tx and T(Y) = ty, or +INFINITY when the front does not reach C from inside
+ * the triangle. The march's own is a circular front from a virtual point
+ * source; another (K&S's planar front, tests/support/fmm_planar.h) can be
+ * set to compare against: NULL sets the march's own back. No effect on
+ * Dijkstra. */
+typedef double (*geo_update)(const geo_wedge *w, double tx, double ty);
 void geo_fmm_set_update(msc_geodesic *g, geo_update u);
 
 /* Dijkstra on edges (geodesic_dijkstra.c). */

@@ -8,6 +8,7 @@
 #include <time.h>
 
 #include "msc/dense.h"
+#include "brute.h"
 #include "enumerate.h"
 #include "fake_profile.h"
 #include "msc/graph.h"
@@ -64,7 +65,7 @@ static void bench_enumeration(int n, const char *label, int symmetric,
         double t0 = now();
         msc_enumerate_top(a.geo, n, b.geo, n, n, R, x, &nx, &err);
         double t1 = now();
-        msc_enumerate_brute(a.geo, n, b.geo, n, n, R, y, &ny, &err);
+        msc_brute_enumerate(a.geo, n, b.geo, n, n, R, y, &ny, &err);
         double t2 = now();
         t_top += t1 - t0;
         t_brute += t2 - t1;

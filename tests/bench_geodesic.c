@@ -10,6 +10,7 @@
 #include <time.h>
 
 #include "msc/geodesic.h"
+#include "fmm_planar.h"
 #include "geodesic_impl.h"
 #include "msc/mesh.h"
 #include "synth/shapes.h"
@@ -53,9 +54,9 @@ static void bench(const char *shape, const msc_mesh *m, double r)
         msc_geodesic_method method;
         geo_update update;
     } cases[] = {
-        {"fmm", MSC_GEODESIC_FMM, GEO_UPDATE_CIRCLE},
-        {"fmm-planar (K&S)", MSC_GEODESIC_FMM, GEO_UPDATE_PLANAR},
-        {"dijkstra", MSC_GEODESIC_DIJKSTRA, GEO_UPDATE_CIRCLE},
+        {"fmm", MSC_GEODESIC_FMM, NULL},
+        {"fmm-planar (K&S)", MSC_GEODESIC_FMM, geo_planar_update},
+        {"dijkstra", MSC_GEODESIC_DIJKSTRA, NULL},
     };
     double *d = malloc((size_t)m->nv * sizeof *d);
     if (!d)

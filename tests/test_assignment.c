@@ -13,7 +13,7 @@
 #include <string.h>
 
 #include "assignment.h"
-#include "brute_assignment.h"
+#include "brute.h"
 #include "fake_profile.h"
 
 enum kind { RANDOM, TIED, CONSTANT, NEGATIVE, NKINDS };

@@ -13,7 +13,7 @@
 
 #include "msc/dense.h"
 #include "distortion.h"
-#include "brute_assignment.h"
+#include "brute.h"
 #include "fake_profile.h"
 
 /* Expects the cut of v[0..n) to keep exactly the flags in want. */

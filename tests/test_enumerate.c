@@ -14,6 +14,7 @@
 #include <string.h>
 
 #include "distortion.h"
+#include "brute.h"
 #include "enumerate.h"
 #include "fake_profile.h"
 
@@ -85,7 +86,7 @@ static void compare_on(const double *ga, const double *gb, int n,
 {
     msc_err err;
     int nall = 0, ntop = 0, nf = factorial(n);
-    assert_int_equal(msc_enumerate_brute(ga, n, gb, n, n, nf, all, &nall, &err),
+    assert_int_equal(msc_brute_enumerate(ga, n, gb, n, n, nf, all, &nall, &err),
                      MSC_OK);
     check_full_ranking(ga, gb, n, all, nall);
     const int Rs[] = {1, 2, 5, 16, nf, nf + 3};
@@ -97,7 +98,7 @@ static void compare_on(const double *ga, const double *gb, int n,
         assert_same_maps(top, all, ntop, n);
         if (R <= 16) {
             int nb = 0;
-            assert_int_equal(msc_enumerate_brute(ga, n, gb, n, n, R, top, &nb,
+            assert_int_equal(msc_brute_enumerate(ga, n, gb, n, n, R, top, &nb,
                                                  &err), MSC_OK);
             assert_int_equal(nb, ntop);
             assert_same_maps(top, all, nb, n);
@@ -145,7 +146,7 @@ static void test_top_equals_brute_n9(void **state)
         int nt = 0, nr = 0;
         assert_int_equal(msc_enumerate_top(ga, N, gb, N, N, R, top, &nt, &err),
                          MSC_OK);
-        assert_int_equal(msc_enumerate_brute(ga, N, gb, N, N, R, ref, &nr, &err),
+        assert_int_equal(msc_brute_enumerate(ga, N, gb, N, N, R, ref, &nr, &err),
                          MSC_OK);
         assert_int_equal(nt, R);
         assert_int_equal(nr, R);
@@ -176,7 +177,7 @@ static void test_near_isometric(void **state)
             for (int j = 0; j < n; j++)
                 assert_int_equal(top[0].perm[q[j]], j);
             assert_true(top[0].d_iso < 1e-4);
-            assert_int_equal(msc_enumerate_brute(a.geo, n, b.geo, n, n, 16, ref,
+            assert_int_equal(msc_brute_enumerate(a.geo, n, b.geo, n, n, 16, ref,
                                                  &nr, &err), MSC_OK);
             assert_int_equal(nt, nr);
             assert_same_maps(top, ref, nt, n);
@@ -228,7 +229,7 @@ static void test_n1_and_errors(void **state)
     assert_int_equal(msc_enumerate_top(g, 2, g, 2, 11, 1, out, &nout, &err),
                      MSC_EINPUT);
     assert_non_null(strstr(err.msg, "11 extremities"));
-    assert_int_equal(msc_enumerate_brute(g, 1, g, 2, 2, 1, out, &nout, &err),
+    assert_int_equal(msc_enumerate_top(g, 1, g, 2, 2, 1, out, &nout, &err),
                      MSC_EINPUT);
     assert_non_null(strstr(err.msg, "stride"));
     g[1] = NAN;

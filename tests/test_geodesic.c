@@ -16,6 +16,7 @@
 #include <string.h>
 
 #include "msc/geodesic.h"
+#include "fmm_planar.h"
 #include "geodesic_impl.h"
 #include "msc/mesh.h"
 #include "synth/shapes.h"
@@ -63,9 +64,9 @@ typedef struct method_case {
 } method_case;
 
 static const method_case methods[3] = {
-    {"fmm", MSC_GEODESIC_FMM, GEO_UPDATE_CIRCLE},
-    {"fmm-planar (K&S)", MSC_GEODESIC_FMM, GEO_UPDATE_PLANAR},
-    {"dijkstra", MSC_GEODESIC_DIJKSTRA, GEO_UPDATE_CIRCLE},
+    {"fmm", MSC_GEODESIC_FMM, NULL},
+    {"fmm-planar (K&S)", MSC_GEODESIC_FMM, geo_planar_update},
+    {"dijkstra", MSC_GEODESIC_DIJKSTRA, NULL},
 };
 
 static msc_geodesic *solver(const msc_mesh *m, const method_case *mc)

@@ -4,7 +4,7 @@
  * with the unfolding step for obtuse triangles. The triangle update models
  * the front as a circle around a virtual point source (exact on flat
  * regions, 6-8x more accurate than the planar quadratic on curved ones, at
- * the same cost; the planar update stays in geodesic_fmm.c for comparison).
+ * the same cost; the tests keep the planar update to compare against).
  * Option: Dijkstra on edges (faster, about 5% too long). */
 #ifndef MSC_GEODESIC_H
 #define MSC_GEODESIC_H
