@@ -28,6 +28,8 @@ int msc_fail(msc_err *err, int code, const char *fmt, ...)
 void msc_err_prefix(msc_err *err, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
 
+/* A status code in words ("invalid input", "out of memory", ...): a static
+ * string, "internal error" for codes not listed above. */
 const char *msc_status_name(int code);
 
 #ifdef __cplusplus

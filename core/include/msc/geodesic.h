@@ -21,22 +21,26 @@ typedef enum msc_geodesic_method {
     MSC_GEODESIC_DIJKSTRA = 1
 } msc_geodesic_method;
 
+/* "fmm" / "dijkstra": a static string. */
 const char *msc_geodesic_name(msc_geodesic_method m);
 /* "fmm" / "dijkstra" -> method; returns 0 on success, -1 if unknown. */
 int msc_geodesic_parse(const char *name, msc_geodesic_method *out);
 
 /* A solver bound to one mesh (which must outlive it): topology and scratch
  * space are built once, so one object serves many sources. Not thread-safe:
- * use one per thread. */
+ * use one per thread. msc_geodesic_new returns NULL (err says why) on a
+ * mesh it cannot use or out of memory; free it with msc_geodesic_free. */
 typedef struct msc_geodesic msc_geodesic;
 
 msc_geodesic *msc_geodesic_new(const msc_mesh *m, msc_geodesic_method method,
                                msc_err *err);
 void msc_geodesic_free(msc_geodesic *g);
 
-/* dist: m->nv doubles, in mesh units: distance from the nearest of the nsrc
- * source vertices; +INFINITY for vertices not connected to any source
- * (including vertices referenced by no triangle). */
+/* The geodesic distances g of Sec. 4.1 (before normalization). src: nsrc
+ * vertex ids (>= 1 of them, each < m->nv). dist: m->nv doubles, filled, in
+ * mesh units: distance from the nearest source; +INFINITY for vertices not
+ * connected to any source (including vertices referenced by no triangle).
+ * O(nv log nv) per call. */
 int msc_geodesic_distances(msc_geodesic *g, const int *src, int nsrc,
                            double *dist, msc_err *err);
 

@@ -44,8 +44,10 @@ int msc_graph_pair(const msc_profile *a, const msc_profile *b, int R,
                    const msc_dense_opts *opt, msc_pair_graph *out,
                    msc_err *err);
 
-/* The index of the minimum-D candidate (ties: the smallest index). */
+/* The index into g->c of the minimum-D candidate (Eq. 3; ties: the smallest
+ * index): the sequential baseline's choice for the pair. */
 int msc_graph_best(const msc_pair_graph *g);
+/* Frees the candidates' dense maps and zeroes g. */
 void msc_pair_graph_free(msc_pair_graph *g);
 
 #ifdef __cplusplus

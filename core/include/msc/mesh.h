@@ -39,14 +39,23 @@ typedef struct msc_read_options {
 /* Format from a file name's extension (".ply", ".off", ".obj", any case);
  * MSC_FORMAT_AUTO if unknown. */
 msc_format msc_format_from_name(const char *name);
+/* "auto", "ply", "off", "obj": a static string ("unknown" for others). */
 const char *msc_format_name(msc_format f);
 
 /* C check of a PLY header before any parser sees it: end_header present,
  * element counts numeric and bounded by what len bytes can hold, property only
- * after an element, known types. */
+ * after an element, known types. buf: the file's first len bytes (the whole
+ * file, or at least its header). */
 int msc_ply_header_check(const void *buf, size_t len, msc_err *err);
 
-/* Parse, then validate (msc_mesh_validate). On failure *out is empty. */
+/* A mesh from the bytes of a file: buf, len bytes of PLY (ascii or binary),
+ * ASCII OFF or OBJ; fmt MSC_FORMAT_AUTO tells them apart by their first
+ * bytes, another format is taken as given. Every byte is checked in C before
+ * OpenMesh parses it, then the mesh is validated (msc_mesh_validate); opt may
+ * be NULL (defaults). out: nv vertices in the file's order and nf triangles
+ * (polygons fan-triangulated), owned by the caller (msc_mesh_free). On
+ * failure *out is empty and err says what is wrong and where. Safe to call
+ * from several threads (OpenMesh itself runs under a lock). */
 int msc_mesh_read(const void *buf, size_t len, msc_format fmt,
                   const msc_read_options *opt, msc_mesh *out, msc_err *err);
 
@@ -61,9 +70,13 @@ int msc_mesh_validate(msc_mesh *m, const msc_read_options *opt, msc_err *err);
  * -1 for unreferenced vertices. */
 int msc_mesh_components(const msc_mesh *m, int *comp);
 
+/* Surface area, the sum of the nf triangles' areas, in mesh units squared. */
 double msc_mesh_area(const msc_mesh *m);
+/* Mean length of the triangles' edges (each edge once per triangle it is
+ * on), in mesh units; 0 without triangles. */
 double msc_mesh_mean_edge(const msc_mesh *m);
 
+/* Frees xyz and tri and zeroes *m; harmless on a zeroed mesh or NULL. */
 void msc_mesh_free(msc_mesh *m);
 
 #ifdef __cplusplus

@@ -32,6 +32,8 @@ typedef enum msc_method {
                            (method_sync.h) */
 } msc_method;
 
+/* "dp", "sequential", "exhaustive", "sync": a static string ("unknown" for
+ * others); msc_method_parse reads the same names. */
 const char *msc_method_name(msc_method m);
 int msc_method_parse(const char *name, msc_method *out); /* 0 ok, -1 unknown */
 

@@ -85,8 +85,14 @@ int msc_match(const msc_profile *const *P, int M, const msc_params *params,
               int nthreads, const msc_progress *prog, msc_result *out,
               msc_timing *timing, msc_err *err);
 
-/* meshes: M meshes. profiles: M profiles, filled (keep_fields selects whether
- * distance fields are kept). On error the message names the failing shape. */
+/* The whole method (Eq. 1 minimized as params say): stage 1 on meshes (M
+ * validated meshes, msc_mesh_read), then msc_match. profiles: room for M,
+ * filled (keep_fields selects whether distance fields are kept; the metrics
+ * need them), each owned by the caller (msc_profile_free), as is out
+ * (msc_result_free); out's maps hold sample indices, profiles[k].samples
+ * their vertex ids. nthreads: worker threads (below 1: one); the result is
+ * the same for any number. timing may be NULL. On error the message names
+ * the failing shape and nothing is left allocated. */
 int msc_correspond(const msc_mesh *meshes, int M, const msc_params *params,
                    int keep_fields, int nthreads, const msc_progress *prog,
                    msc_profile *profiles, msc_result *out, msc_timing *timing,

@@ -53,9 +53,12 @@ typedef struct msc_profile {
 
 /* Sec. 3: start at the vertex of maximum average geodesic distance, farthest-
  * point sampling to n_ext extremities, continued to n_samples dense samples;
- * geodesic matrix among them, normalized by the maximum geodesic distance;
- * the mesh wound consistently outward and the gradient directions of the
- * sample fields at the samples (orientation.h). */
+ * geodesic matrix among them, normalized by the maximum geodesic distance
+ * (Sec. 4.1); the mesh wound consistently outward and the gradient
+ * directions of the sample fields at the samples (orientation.h). m: a
+ * validated mesh (msc_mesh_read); p: the parameters, checked. out: filled,
+ * owned by the caller (msc_profile_free); left empty on failure. About
+ * n_samples + 16 single-source geodesic fields, O(n_samples nv log nv). */
 int msc_profile_compute(const msc_mesh *m, const msc_profile_params *p,
                         msc_profile *out, msc_err *err);
 
@@ -65,13 +68,16 @@ int msc_profile_compute(const msc_mesh *m, const msc_profile_params *p,
  * msc_profile_compute keeps, at a sixth less work (no start search). */
 int msc_profile_add_fields(const msc_mesh *m, msc_profile *p, msc_err *err);
 
+/* Frees a profile's arrays and zeroes it; harmless on a zeroed one or NULL. */
 void msc_profile_free(msc_profile *p);
 
-/* Versioned (MSC_ALGO_VERSION), checksummed byte image; *buf is malloc'ed. */
+/* Versioned (MSC_ALGO_VERSION), checksummed byte image of p, little-endian
+ * whatever the host: *buf (malloc'ed, the caller frees it) of *len bytes. */
 int msc_profile_serialize(const msc_profile *p, unsigned char **buf,
                           size_t *len, msc_err *err);
-/* Refuses a wrong magic, version or checksum, and any count inconsistent
- * with len. */
+/* The profile of a byte image (buf, len bytes) into out, owned by the
+ * caller (msc_profile_free). Refuses a wrong magic, version or checksum,
+ * and any count inconsistent with len. */
 int msc_profile_deserialize(const unsigned char *buf, size_t len,
                             msc_profile *out, msc_err *err);
 

@@ -42,20 +42,26 @@ typedef struct msc_result {
 int msc_npairs(int M);
 int msc_pair_index(int M, int k, int l);
 
-/* Fills out from a path (choice, M-1 entries): composes the chosen maps into
- * all M(M-1)/2 pairwise maps and scores them (msc_result_score). */
+/* Fills out from a path (choice, M-1 entries, choice[m] an index into
+ * G[m].c): composes the chosen maps into all M(M-1)/2 pairwise maps (Sec.
+ * 5.1) and scores them (msc_result_score). P: M profiles; G: M-1 pair
+ * graphs, G[m] between shapes m and m+1. out: owned by the caller
+ * (msc_result_free). */
 int msc_result_from_path(const msc_profile *const *P,
                          const msc_pair_graph *G, int M, const int *choice,
                          msc_result *out, msc_err *err);
 
-/* Allocates out for M shapes (choice too if with_choice), zeroed. */
+/* Allocates out for M shapes (choice too if with_choice), zeroed: the arrays
+ * of msc_result at their sizes above. */
 int msc_result_alloc(msc_result *out, int M, int n_ext, int n_samples,
                      int with_choice, msc_err *err);
 
-/* pair_D, pair_orient, flip_suspect, D and D_tilde from the maps in out.
+/* pair_D (Eq. 2 of each pair's dense map), pair_orient, flip_suspect, D
+ * (Eq. 1) and D_tilde (Eq. 9) from the maps in out; P: M profiles.
  * O(M^2 N-hat^2). */
 void msc_result_score(const msc_profile *const *P, msc_result *out);
 
+/* Frees the arrays and zeroes r; harmless on a zeroed result or NULL. */
 void msc_result_free(msc_result *r);
 
 #ifdef __cplusplus
