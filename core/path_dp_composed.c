@@ -31,8 +31,8 @@
 #include <string.h>
 
 #include "distortion.h"
-#include "parallel.h"
 #include "msc/result.h"
+#include "parallel.h"
 
 typedef struct cp_paths {
     int *choice; /* cap*(M-1): path r's choices at [r*(M-1)] */

@@ -6,10 +6,10 @@
 
 #include "msc/error.h"
 #include "msc/graph.h"
-#include "path_price.h"
 #include "msc/profile.h"
 #include "msc/progress.h"
 #include "msc/result.h"
+#include "path_price.h"
 
 /* Bound on M so that pair counts and array sizes stay far from int overflow;
  * the pairwise maps alone are M(M-1)/2 * N-hat ints. */

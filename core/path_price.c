@@ -9,8 +9,8 @@
 #include <stdlib.h>
 
 #include "msc/dense.h"
-#include "parallel.h"
 #include "msc/result.h"
+#include "parallel.h"
 
 typedef struct price_slot {
     double D;     /* NAN while queued */

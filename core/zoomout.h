@@ -16,8 +16,8 @@
 #ifndef MSC_ZOOMOUT_H
 #define MSC_ZOOMOUT_H
 
-#include "msc/error.h"
 #include "mesh_adjacency.h"
+#include "msc/error.h"
 #include "msc/spectrum.h"
 
 #define MSC_ZOOMOUT_K0 10

@@ -4,8 +4,8 @@
 #ifndef MSCD_RESULTS_H
 #define MSCD_RESULTS_H
 
-#include "msc/error.h"
 #include "msc.pb-c.h"
+#include "msc/error.h"
 
 /* Reads, checks and unpacks the result of job id: sha256 (hex; "" for
  * results stored before digests were recorded, then unchecked) must match

@@ -7,9 +7,9 @@
 #include <string.h>
 
 #include "log.h"
+#include "msc/vertex_map.h"
 #include "mscd.h"
 #include "spectra.h"
-#include "msc/vertex_map.h"
 
 /* Jobs waiting to be warmed; a burst of more drops the oldest. */
 #define QUEUE 32

@@ -7,10 +7,10 @@
 #include <string.h>
 #include <time.h>
 
-#include "msc/dense.h"
 #include "brute.h"
 #include "enumerate.h"
 #include "fake_profile.h"
+#include "msc/dense.h"
 #include "msc/graph.h"
 
 enum { R = 16, REPS = 8 };

@@ -9,9 +9,9 @@
 #include <stdlib.h>
 #include <time.h>
 
-#include "msc/geodesic.h"
 #include "fmm_planar.h"
 #include "geodesic_impl.h"
+#include "msc/geodesic.h"
 #include "msc/mesh.h"
 #include "synth/shapes.h"
 #include "synth/synth.h"

@@ -14,8 +14,8 @@
 #include "msc/geodesic.h"
 #include "msc/msc.h"
 #include "msc/spectrum.h"
-#include "synth/synth.h"
 #include "msc/vertex_map.h"
+#include "synth/synth.h"
 
 #define SOURCES 200
 

@@ -13,8 +13,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "distortion.h"
 #include "brute.h"
+#include "distortion.h"
 #include "enumerate.h"
 #include "fake_profile.h"
 

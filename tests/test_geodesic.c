@@ -15,9 +15,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "msc/geodesic.h"
 #include "fmm_planar.h"
 #include "geodesic_impl.h"
+#include "msc/geodesic.h"
 #include "msc/mesh.h"
 #include "synth/shapes.h"
 #include "synth/synth_rng.h"

@@ -11,9 +11,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "msc/dense.h"
 #include "enumerate.h"
 #include "fake_profile.h"
+#include "msc/dense.h"
 #include "msc/graph.h"
 
 /* a and a relabelled noisy copy b; inv (ns ints) gets the true map a -> b. */

@@ -11,9 +11,9 @@
 #include <string.h>
 
 #include "msc/dense.h"
-#include "path_price.h"
 #include "parallel.h"
 #include "path_fixture.h"
+#include "path_price.h"
 
 /* The idx-th permutation of 0..n-1 in lexicographic order (factorial
  * number system). */

@@ -13,11 +13,11 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "msc/dense.h"
 #include "distortion.h"
 #include "fake_profile.h"
-#include "path_fixture.h"
+#include "msc/dense.h"
 #include "msc/result.h"
+#include "path_fixture.h"
 
 static void test_pair_index(void **state)
 {

@@ -16,8 +16,8 @@
 
 #include "msc/geodesic.h"
 #include "msc/pipeline.h"
-#include "synth/synth.h"
 #include "msc/vertex_map.h"
+#include "synth/synth.h"
 
 #define M 4
 #define SOURCES 150

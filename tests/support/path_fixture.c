@@ -7,9 +7,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "msc/dense.h"
 #include "distortion.h"
 #include "fake_profile.h"
+#include "msc/dense.h"
 #include "path_impl.h"
 
 /* Random permutation keeping 0..ne-1 among themselves. */

@@ -4,8 +4,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "parallel.h"
 #include "msc/pipeline.h"
+#include "parallel.h"
 
 typedef struct profile_job {
     synth_stages *s;
