@@ -1,10 +1,12 @@
 # msc build. Sources are found by directory, so adding a file needs no edit here:
-#   core/*.c core/*.cpp  -> build/libmsc.a        (the computation)
+#   core/*.c core/meshio/*.c,cpp -> build/libmsc.a (the computation; mesh input in meshio/)
 #   proto/*.c + msc.proto -> build/libmscproto.a  (schema and framing)
 #   client/*.c but cli.c -> build/libmscclient.a; client/cli.c -> build/msc-client
 #   client/python/** + msc.proto -> build/python  (the Python package msc)
 #   server/*.c but main.c -> build/libmscd.a;     server/main.c -> build/mscd
-#   tests/support/*.c    -> build/libmsctest.a    (synthetic data, test helpers)
+#   core/synth/*.c       -> build/libmsc_synth.a  (the synthetic generator: demo, tools and tests;
+#                                                  mscd, msc-client and libmsc do not link it)
+#   tests/support/*.c    -> build/libmsctest.a    (test helpers)
 #   tests/tools/NAME.c   -> build/NAME            (msc-synth, msc-eval, ...)
 #   tests/test_*.c       -> build/tests/test_*    (run by make test, with tests/test_*.sh)
 #   tests/bench_*.c      -> build/bench/bench_*   (run by make bench, with tests/bench_*.sh)
@@ -28,7 +30,7 @@ CC := gcc
 CXX := g++
 OPT ?= -O2
 B := build
-CPPFLAGS := -Icore -Iproto -I$(B)/gen -Iclient -Iserver -Itests/support -D_GNU_SOURCE $(shell pkg-config --cflags libpq)
+CPPFLAGS := -Icore/include -Icore -Iproto -I$(B)/gen -Iclient -Iserver -Itests/support -D_GNU_SOURCE $(shell pkg-config --cflags libpq)
 CFLAGS := -std=c11 $(OPT) -g -Wall -Wextra -pthread -MMD -MP
 CXXFLAGS := -std=c++17 $(OPT) -g -Wall -Wextra -pthread -MMD -MP $(shell pkg-config --cflags openmesh)
 # What libmsc itself links against: also the Requires.private and
@@ -40,11 +42,12 @@ TEST_LDLIBS := $(shell pkg-config --libs cmocka)
 
 obj = $(patsubst %.c,$(B)/obj/%.o,$(patsubst %.cpp,$(B)/obj/%.o,$(1)))
 
-CORE_SRC := $(wildcard core/*.c core/*.cpp)
+CORE_SRC := $(wildcard core/*.c core/*.cpp core/meshio/*.c core/meshio/*.cpp)
 PROTO_GEN := $(B)/gen/msc.pb-c.c
 PROTO_SRC := $(wildcard proto/*.c) $(if $(wildcard proto/msc.proto),$(PROTO_GEN))
 CLIENT_SRC := $(filter-out client/cli.c,$(wildcard client/*.c))
 SERVER_SRC := $(filter-out server/main.c,$(wildcard server/*.c))
+SYNTH_SRC := $(wildcard core/synth/*.c)
 SUPPORT_SRC := $(wildcard tests/support/*.c)
 TOOL_SRC := $(wildcard tests/tools/*.c)
 TEST_SRC := $(wildcard tests/test_*.c)
@@ -54,9 +57,12 @@ LIB_CORE := $(B)/libmsc.a
 LIB_PROTO := $(if $(PROTO_SRC),$(B)/libmscproto.a)
 LIB_CLIENT := $(if $(CLIENT_SRC),$(B)/libmscclient.a)
 LIB_SERVER := $(if $(SERVER_SRC),$(B)/libmscd.a)
+LIB_SYNTH := $(if $(SYNTH_SRC),$(B)/libmsc_synth.a)
 LIB_SUPPORT := $(if $(SUPPORT_SRC),$(B)/libmsctest.a)
-# Link order: users before what they use.
-ALL_LIBS := $(LIB_SUPPORT) $(LIB_SERVER) $(LIB_CLIENT) $(LIB_PROTO) $(LIB_CORE)
+# Link order: users before what they use. The programs shipped link the
+# product's libraries only; tools, tests and benchmarks all of them.
+PRODUCT_LIBS := $(LIB_SERVER) $(LIB_CLIENT) $(LIB_PROTO) $(LIB_CORE)
+ALL_LIBS := $(LIB_SUPPORT) $(LIB_SYNTH) $(PRODUCT_LIBS)
 
 MSCD := $(if $(wildcard server/main.c),$(B)/mscd)
 CLIENT := $(if $(wildcard client/cli.c),$(B)/msc-client)
@@ -103,16 +109,17 @@ $(LIB_CORE): $(call obj,$(CORE_SRC))
 $(B)/libmscproto.a: $(call obj,$(PROTO_SRC))
 $(B)/libmscclient.a: $(call obj,$(CLIENT_SRC))
 $(B)/libmscd.a: $(call obj,$(SERVER_SRC))
+$(B)/libmsc_synth.a: $(call obj,$(SYNTH_SRC))
 $(B)/libmsctest.a: $(call obj,$(SUPPORT_SRC))
 $(B)/%.a:
 	@mkdir -p $(dir $@)
 	rm -f $@ && ar rcs $@ $^
 
-$(B)/mscd: $(call obj,server/main.c) $(ALL_LIBS)
-	$(CC) $(CFLAGS) -o $@ $< $(ALL_LIBS) $(LDLIBS)
+$(B)/mscd: $(call obj,server/main.c) $(PRODUCT_LIBS)
+	$(CC) $(CFLAGS) -o $@ $< $(PRODUCT_LIBS) $(LDLIBS)
 
-$(B)/msc-client: $(call obj,client/cli.c) $(ALL_LIBS)
-	$(CC) $(CFLAGS) -o $@ $< $(ALL_LIBS) $(LDLIBS)
+$(B)/msc-client: $(call obj,client/cli.c) $(PRODUCT_LIBS)
+	$(CC) $(CFLAGS) -o $@ $< $(PRODUCT_LIBS) $(LDLIBS)
 
 $(B)/%: $(B)/obj/tests/tools/%.o $(ALL_LIBS)
 	$(CC) $(CFLAGS) -o $@ $< $(ALL_LIBS) $(LDLIBS)
@@ -172,15 +179,13 @@ demo: all
 	@bash tests/demo.sh
 
 # make install PREFIX=/usr/local DESTDIR=: the two programs, libmsc.a, the
-# public headers (those core/msc.h includes, so <msc/msc.h> works) and
-# msc.pc, filled in from core/msc.pc.in with the prefix, the version of
-# core/msc_version.h and what libmsc links against.
+# public headers (core/include/msc/, all of which msc.h includes, so
+# <msc/msc.h> works) and msc.pc, filled in from core/msc.pc.in with the
+# prefix, the version of msc_version.h and what libmsc links against.
 PREFIX ?= /usr/local
 DESTDIR ?=
-MSC_PUBLIC_HDR := $(addprefix core/,msc.h msc_version.h error.h progress.h mesh.h \
-  geodesic.h profile.h dense.h orientation.h graph.h path.h result.h pipeline.h \
-  metrics.h spectrum.h vertex_map.h)
-msc_version_part = $(shell sed -n 's/^\#define MSC_VERSION_$(1) \([0-9]*\)$$/\1/p' core/msc_version.h)
+MSC_PUBLIC_HDR := $(wildcard core/include/msc/*.h)
+msc_version_part = $(shell sed -n 's/^\#define MSC_VERSION_$(1) \([0-9]*\)$$/\1/p' core/include/msc/msc_version.h)
 MSC_VERSION_NUM := $(call msc_version_part,MAJOR).$(call msc_version_part,MINOR).$(call msc_version_part,PATCH)
 
 install: $(MSCD) $(CLIENT) $(LIB_CORE)

@@ -3,8 +3,8 @@
 #ifndef MSC_ENUMERATE_H
 #define MSC_ENUMERATE_H
 
-#include "error.h"
-#include "graph.h" /* msc_ext_map, the public type of a ranked map */
+#include "msc/error.h"
+#include "msc/graph.h" /* msc_ext_map, the public type of a ranked map */
 
 /* min(cap, n!) for n >= 0, cap >= 1: how many maps msc_enumerate_top
  * writes for R = cap, i.e. the size its out array needs. */
@@ -14,15 +14,11 @@ int msc_enumerate_count(int n, int cap);
  * extremities (strides lda, ldb). Writes the min(R, n!) best maps to out,
  * ascending by d_iso, ties broken by lexicographically smaller perm; *nout
  * gets their count; out must hold msc_enumerate_count(n, R) maps. Uses
- * branch and bound, exact: the result equals msc_enumerate_brute's bit for
- * bit. 1 <= n <= MSC_MAX_EXT, R >= 1, strides >= n; only the n x n blocks are
+ * branch and bound, exact: the result equals, bit for bit, that of scoring
+ * all n! maps with msc_diso and sorting them (tests/support/brute.h).
+ * 1 <= n <= MSC_MAX_EXT, R >= 1, strides >= n; only the n x n blocks are
  * read, and they must be finite (need not be symmetric). */
 int msc_enumerate_top(const double *ga, int lda, const double *gb, int ldb,
                       int n, int R, msc_ext_map *out, int *nout, msc_err *err);
-
-/* Same result by scoring all n! maps; the reference for tests and benchmarks. */
-int msc_enumerate_brute(const double *ga, int lda, const double *gb, int ldb,
-                        int n, int R, msc_ext_map *out, int *nout,
-                        msc_err *err);
 
 #endif

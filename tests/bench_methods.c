@@ -9,9 +9,9 @@
 #include <stdlib.h>
 
 #include "bench_env.h"
-#include "msc.h"
+#include "msc/msc.h"
 #include "parallel.h"
-#include "synth.h"
+#include "synth/synth.h"
 
 typedef struct variant {
     const char *name;

@@ -12,9 +12,9 @@
 #include <sys/resource.h>
 
 #include "bench_env.h"
-#include "msc.h"
+#include "msc/msc.h"
 #include "parallel.h"
-#include "synth.h"
+#include "synth/synth.h"
 
 static long peak_rss_mib(void)
 {

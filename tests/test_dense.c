@@ -11,9 +11,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "dense.h"
+#include "msc/dense.h"
 #include "distortion.h"
-#include "brute_assignment.h"
+#include "brute.h"
 #include "fake_profile.h"
 
 /* Expects the cut of v[0..n) to keep exactly the flags in want. */

@@ -11,8 +11,8 @@
 #include <string.h>
 
 #include "mesh_spikes.h"
-#include "profile.h"
-#include "shapes.h"
+#include "msc/profile.h"
+#include "synth/shapes.h"
 
 static int count(const unsigned char *f, int n)
 {

@@ -14,9 +14,9 @@
 #include <string.h>
 
 #include "fake_profile.h"
-#include "metrics.h"
-#include "pipeline.h"
-#include "synth.h"
+#include "msc/metrics.h"
+#include "msc/pipeline.h"
+#include "synth/synth.h"
 
 static void test_defaults(void **state)
 {

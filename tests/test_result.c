@@ -1,8 +1,8 @@
-/* Tests of core/result.c: pair indexing, composition of a path into all
- * pairwise maps (against ground truth and hand composition), their prices
- * (Eq. 3 by a fresh matching of the composed extremity map, against
- * msc_dense_map by hand; Eqs. 1, 9), consistency over every triple, and the
- * input guards. */
+/* Tests of core/result.c and core/path_compose.c: pair indexing,
+ * composition of a path into all pairwise maps (against ground truth and
+ * hand composition), their prices (Eq. 3 by a fresh matching of the composed
+ * extremity map, against msc_dense_map by hand; Eqs. 1, 9), consistency over
+ * every triple, and the input guards. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -13,11 +13,11 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "dense.h"
 #include "distortion.h"
 #include "fake_profile.h"
+#include "msc/dense.h"
+#include "msc/result.h"
 #include "path_fixture.h"
-#include "result.h"
 
 static void test_pair_index(void **state)
 {

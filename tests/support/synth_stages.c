@@ -4,8 +4,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "msc/pipeline.h"
 #include "parallel.h"
-#include "pipeline.h"
 
 typedef struct profile_job {
     synth_stages *s;

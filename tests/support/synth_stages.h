@@ -3,11 +3,11 @@
 #ifndef MSC_SYNTH_STAGES_H
 #define MSC_SYNTH_STAGES_H
 
-#include "error.h"
-#include "graph.h"
-#include "metrics.h"
-#include "profile.h"
-#include "synth.h"
+#include "msc/error.h"
+#include "msc/graph.h"
+#include "msc/metrics.h"
+#include "msc/profile.h"
+#include "synth/synth.h"
 
 typedef struct synth_stages {
     msc_synth_collection c;

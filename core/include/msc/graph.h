@@ -1,0 +1,57 @@
+/* Stage 2, one consecutive pair: the vertices of the graph G of Sec. 5.1
+ * between shapes a and b, pruned to R (Sec. 5.2), each with its dense map. */
+#ifndef MSC_GRAPH_H
+#define MSC_GRAPH_H
+
+#include "dense.h"
+#include "error.h"
+#include "profile.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* One of the N! extremity maps a -> b, ranked by map enumeration (Sec. 5.2,
+ * enumerate.h, internal to the library). */
+typedef struct msc_ext_map {
+    int perm[MSC_MAX_EXT]; /* extremity i of shape a -> extremity perm[i] of b */
+    double d_iso;          /* Eq. 2 over the n extremity pairs */
+} msc_ext_map;
+
+typedef struct msc_candidate {
+    msc_ext_map map; /* extremity map a -> b and its D_iso (Eq. 2) */
+    double D;        /* Eq. 3: D_iso of the dense map */
+    double orient;   /* msc_orientation_score of the dense map; NAN when the
+                        check is off for the pair */
+    int *dense;      /* n_samples: sample i of a -> sample dense[i] of b */
+} msc_candidate;
+
+typedef struct msc_pair_graph {
+    int n;                 /* candidates kept: min(R, N!) */
+    int n_ext, n_samples;
+    msc_candidate *c;      /* n, in the order of map enumeration (by D_iso) */
+} msc_pair_graph;
+
+/* The top min(R, n_ext!) extremity maps a -> b by D_iso (msc_enumerate_top),
+ * each with its dense map and D (msc_dense_match with opt; NULL = the
+ * paper's msc_dense_map) and its orientation score. When opt is given and
+ * the orientation check applies, candidates scoring below
+ * MSC_ORIENT_FLIP_BELOW are dropped unless every candidate does (then all
+ * stay: a graph is never empty). a and b must share n_ext and n_samples;
+ * R >= 1. out is zeroed first and left zeroed on failure; release it with
+ * msc_pair_graph_free (harmless on a zeroed graph). */
+int msc_graph_pair(const msc_profile *a, const msc_profile *b, int R,
+                   const msc_dense_opts *opt, msc_pair_graph *out,
+                   msc_err *err);
+
+/* The index into g->c of the minimum-D candidate (Eq. 3; ties: the smallest
+ * index): the sequential baseline's choice for the pair. */
+int msc_graph_best(const msc_pair_graph *g);
+/* Frees the candidates' dense maps and zeroes g. */
+void msc_pair_graph_free(msc_pair_graph *g);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

@@ -1,0 +1,105 @@
+/* The whole computation for one collection, in process: stage 1 (profiles,
+ * parallel across shapes), stage 2 (pair graphs, parallel across pairs),
+ * stage 3 (path). The daemon runs the same stage functions with its cache
+ * in between; this is the reference it must agree with. */
+#ifndef MSC_PIPELINE_H
+#define MSC_PIPELINE_H
+
+#include "error.h"
+#include "geodesic.h"
+#include "dense.h"
+#include "mesh.h"
+#include "path.h"
+#include "profile.h"
+#include "progress.h"
+#include "result.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* How closely to follow the paper.
+ *  refined  (default) dense maps matched with an orientation term and
+ *           refined with their own matches as anchors, orientation-
+ *           reversing candidates dropped, the output synchronized.
+ *  paper    the paper as written: Sec. 4.2 matching, dp with composed
+ *           pricing, composed output, N-hat 50. */
+typedef enum msc_variant {
+    MSC_VARIANT_REFINED = 0,
+    MSC_VARIANT_PAPER = 1
+} msc_variant;
+
+const char *msc_variant_name(msc_variant v);
+int msc_variant_parse(const char *name, msc_variant *out); /* 0 ok, -1 unknown */
+/* The method when none is given: sync for refined, dp for paper. */
+msc_method msc_variant_default_method(msc_variant v);
+/* The dense matching of the variant: NULL for paper. */
+const msc_dense_opts *msc_variant_dense_opts(msc_variant v);
+
+typedef struct msc_params {
+    int n_ext;                    /* N, default 6 */
+    int n_samples;                /* N-hat, default 50 */
+    int keep;                     /* R, default 16 */
+    msc_method method;            /* default msc_variant_default_method */
+    msc_geodesic_method geodesic; /* default fmm */
+    msc_variant variant;          /* default refined */
+} msc_params;
+
+/* The ranges msc_params_check enforces beyond those of profile.h (N, N-hat),
+ * for anyone who checks parameters before they get here (msc-client). */
+#define MSC_MIN_KEEP 1
+/* Stage 3 keeps R paths and prices each append at O(M R^2 N-hat^2) work. */
+#define MSC_MAX_KEEP 256
+/* exhaustive visits up to R^(M-1) paths; branch and bound cuts most, but
+ * beyond this the worst case is out of reach. */
+#define MSC_MAX_EXHAUSTIVE_SHAPES 10
+/* Every pairwise dense map is kept in the result: npairs * n_samples ints. */
+#define MSC_MAX_RESULT_ENTRIES ((long long)1 << 27)
+
+void msc_params_default(msc_params *p);
+/* Checks ranges; the message names the bad parameter and its allowed range. */
+int msc_params_check(const msc_params *p, int M, msc_err *err);
+
+typedef struct msc_timing {
+    double profile_s, graph_s, path_s;
+} msc_timing;
+
+/* Stage 1 for all shapes, in parallel: profiles must hold M. On failure the
+ * message names the shape and nothing is left allocated. */
+int msc_profile_all(const msc_mesh *meshes, int M,
+                    const msc_profile_params *params, int nthreads,
+                    const msc_progress *prog, msc_profile *profiles,
+                    msc_err *err);
+
+/* Stage 2 for all consecutive pairs: G must hold M-1 graphs; opt as in
+ * msc_graph_pair. */
+int msc_graph_all(const msc_profile *const *P, int M, int keep,
+                  const msc_dense_opts *opt, int nthreads,
+                  const msc_progress *prog, msc_pair_graph *G, msc_err *err);
+
+/* Stages 2 and 3 on M profiles, as params say (checked first): the pair
+ * graphs and the path, or the pairwise maps and their synchronization;
+ * timing (may be NULL) gets graph_s and path_s. The daemon calls this after
+ * its own stage 1, so both compute the same thing. */
+int msc_match(const msc_profile *const *P, int M, const msc_params *params,
+              int nthreads, const msc_progress *prog, msc_result *out,
+              msc_timing *timing, msc_err *err);
+
+/* The whole method (Eq. 1 minimized as params say): stage 1 on meshes (M
+ * validated meshes, msc_mesh_read), then msc_match. profiles: room for M,
+ * filled (keep_fields selects whether distance fields are kept; the metrics
+ * need them), each owned by the caller (msc_profile_free), as is out
+ * (msc_result_free); out's maps hold sample indices, profiles[k].samples
+ * their vertex ids. nthreads: worker threads (below 1: one); the result is
+ * the same for any number. timing may be NULL. On error the message names
+ * the failing shape and nothing is left allocated. */
+int msc_correspond(const msc_mesh *meshes, int M, const msc_params *params,
+                   int keep_fields, int nthreads, const msc_progress *prog,
+                   msc_profile *profiles, msc_result *out, msc_timing *timing,
+                   msc_err *err);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif
