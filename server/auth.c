@@ -11,6 +11,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "line_read.h"
 #include "log.h"
 #include "sha256.h"
 #include "text_rules.h"
@@ -64,31 +65,6 @@ static const char *token_problem(const char *s)
         if ((unsigned char)s[i] < 0x20 || s[i] == 0x7f)
             return "the token holds a control character";
     return NULL;
-}
-
-/* Reads one line (without its newline) into buf, of LINE_CAP + 1 bytes.
- * Returns 1 for a line, 0 at the end of the file, -1 for a line that is
- * too long or holds a NUL byte (*why says which). */
-static int read_line(FILE *f, char *buf, const char **why)
-{
-    size_t n = 0;
-    int c, any = 0;
-    while ((c = getc(f)) != EOF) {
-        any = 1;
-        if (c == '\n')
-            break;
-        if (c == 0) {
-            *why = "a NUL byte";
-            return -1;
-        }
-        if (n == LINE_CAP) {
-            *why = "the line is too long (a token is 1..4096 bytes)";
-            return -1;
-        }
-        buf[n++] = (char)c;
-    }
-    buf[n] = '\0';
-    return any;
 }
 
 /* Splits the line in place into its fields: *nf of them (at most 3 are
@@ -187,12 +163,15 @@ int auth_load(const char *path, auth_tokens **out, msc_err *err)
                                     "tokens") : MSC_OK;
     int lineno = 0, r = 1;
     while (!rc && r > 0) {
-        const char *why = NULL;
         lineno++;
-        r = read_line(f, line, &why);
-        if (r < 0)
-            rc = msc_fail(err, MSC_EINPUT, "token file %s:%d: %s", path,
-                          lineno, why);
+        r = line_read(f, line, LINE_CAP);
+        if (r == LINE_NUL)
+            rc = msc_fail(err, MSC_EINPUT, "token file %s:%d: a NUL byte",
+                          path, lineno);
+        else if (r == LINE_LONG)
+            rc = msc_fail(err, MSC_EINPUT, "token file %s:%d: the line is too "
+                          "long (a token is 1..%d bytes)", path, lineno,
+                          MSCD_TOKEN_MAX);
         else if (r > 0)
             rc = parse_line(t, line, lineno, path, err);
     }

@@ -9,7 +9,11 @@
 #include <string.h>
 
 #include "frame.h"
+#include "line_read.h"
 #include "mesh.h"
+
+/* Room for any option and value (paths, connection strings) on one line. */
+#define CONFIG_LINE_CAP 4096
 
 void mscd_config_default(mscd_config *c)
 {
@@ -159,13 +163,15 @@ int mscd_config_load(mscd_config *c, const char *path, msc_err *err)
     if (!f)
         return msc_fail(err, MSC_EINPUT, "config file %s: %s", path,
                         strerror(errno));
-    char line[4096];
-    int lineno = 0, rc = MSC_OK;
-    while (!rc && fgets(line, sizeof line, f)) {
+    char line[CONFIG_LINE_CAP + 1];
+    int lineno = 0, rc = MSC_OK, r;
+    while (!rc && (r = line_read(f, line, CONFIG_LINE_CAP)) != LINE_END) {
         lineno++;
-        if (!strchr(line, '\n') && !feof(f)) {
-            rc = msc_fail(err, MSC_EINPUT, "line longer than %zu characters",
-                          sizeof line - 2);
+        if (r == LINE_NUL || r == LINE_LONG) {
+            rc = r == LINE_NUL
+                     ? msc_fail(err, MSC_EINPUT, "a NUL byte")
+                     : msc_fail(err, MSC_EINPUT, "line longer than %d "
+                                "characters", CONFIG_LINE_CAP);
             msc_err_prefix(err, "%s:%d", path, lineno);
             break;
         }

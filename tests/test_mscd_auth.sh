@@ -36,6 +36,11 @@ grep -q "long_token:2: the token must be 1..4096 bytes" "$T/lt.err" ||
 "$B/mscd" --data-dir "$T/x" --config "$T/long.conf" 2>"$T/lc.err"
 [ $? -eq 2 ] || fail "a config line of 5000 characters not refused with status 2"
 grep -q "long.conf:1: line longer than" "$T/lc.err" || fail "long line: $(cat "$T/lc.err")"
+# a NUL byte in a config line is refused with its line number, not read as the line's end
+printf 'idle-timeout = 5\nmax-shapes = 1\0000\n' >"$T/nul.conf"
+"$B/mscd" --data-dir "$T/x" --config "$T/nul.conf" 2>"$T/nc.err"
+[ $? -eq 2 ] || fail "a config line with a NUL byte not refused with status 2"
+grep -q "nul.conf:2: a NUL byte" "$T/nc.err" || fail "NUL byte: $(cat "$T/nc.err")"
 pass "start-up refusals and --help"
 
 # the token file's trailing newline is not part of the token
