@@ -21,10 +21,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "pipeline.h"
-#include "spectrum.h"
-#include "synth.h"
-#include "vertex_map.h"
+#include "msc/pipeline.h"
+#include "msc/spectrum.h"
+#include "synth/synth.h"
+#include "msc/vertex_map.h"
 
 #define NSHAPES 3
 /* Runs per computation: every allocation fails in turn, or, beyond this
