@@ -23,8 +23,8 @@
 
 #include "msc/pipeline.h"
 #include "msc/spectrum.h"
-#include "synth/synth.h"
 #include "msc/vertex_map.h"
+#include "synth/synth.h"
 
 #define NSHAPES 3
 /* Runs per computation: every allocation fails in turn, or, beyond this
