@@ -9,6 +9,7 @@
 #include "assignment.h"
 #include "distortion.h"
 #include "msc/orientation.h"
+#include "perm.h"
 
 /* The three smallest of the multiset, ascending (n >= 3). */
 static void three_smallest(const double *x, int n, double s[3])
@@ -81,14 +82,12 @@ int msc_dense_check_profiles(const msc_profile *a, const msc_profile *b,
 
 static int check_perm(const int *perm, int n, msc_err *err)
 {
-    unsigned seen = 0;
-    for (int i = 0; i < n; i++) {
-        if (perm[i] < 0 || perm[i] >= n || (seen & (1u << perm[i])))
-            return msc_fail(err, MSC_EINPUT, "dense map: the extremity map is "
-                            "not a bijection of 0..%d (entry %d is %d)", n - 1,
-                            i, perm[i]);
-        seen |= 1u << perm[i];
-    }
+    unsigned char seen[MSC_MAX_EXT];
+    int i = msc_perm_first_bad(perm, n, seen);
+    if (i < n)
+        return msc_fail(err, MSC_EINPUT, "dense map: the extremity map is "
+                        "not a bijection of 0..%d (entry %d is %d)", n - 1,
+                        i, perm[i]);
     return MSC_OK;
 }
 

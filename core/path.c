@@ -9,6 +9,7 @@
 
 #include "path_dp_composed.h"
 #include "path_impl.h"
+#include "perm.h"
 
 static const char *const method_names[] = {"dp", "sequential", "exhaustive",
                                            "sync"};
@@ -28,18 +29,6 @@ int msc_method_parse(const char *name, msc_method *out)
             return 0;
         }
     return -1;
-}
-
-/* 1 if map (n entries) is a permutation of 0..n-1; seen: n bytes scratch. */
-static int is_permutation(const int *map, int n, unsigned char *seen)
-{
-    memset(seen, 0, (size_t)n);
-    for (int i = 0; i < n; i++) {
-        if (map[i] < 0 || map[i] >= n || seen[map[i]])
-            return 0;
-        seen[map[i]] = 1;
-    }
-    return 1;
 }
 
 static int check_profiles(const msc_profile *const *P, int M, msc_err *err)
@@ -78,11 +67,11 @@ static int check_graph(const msc_pair_graph *g, int m, int ne, int ns,
                         m, m + 1, g->n_ext, g->n_samples, ne, ns);
     for (int j = 0; j < g->n; j++) {
         const msc_candidate *c = &g->c[j];
-        if (!is_permutation(c->map.perm, ne, seen))
+        if (msc_perm_first_bad(c->map.perm, ne, seen) < ne)
             return msc_fail(err, MSC_EINPUT, "path: candidate %d of pair "
                             "graph %d-%d: extremity map is not a bijection",
                             j, m, m + 1);
-        if (!c->dense || !is_permutation(c->dense, ns, seen))
+        if (!c->dense || msc_perm_first_bad(c->dense, ns, seen) < ns)
             return msc_fail(err, MSC_EINPUT, "path: candidate %d of pair "
                             "graph %d-%d: dense map is missing or not a "
                             "bijection", j, m, m + 1);

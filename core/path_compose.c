@@ -6,6 +6,8 @@
 
 #include <string.h>
 
+#include "perm.h"
+
 /* All rows (k, l) of a pairwise-map array (n ints per row, pair order):
  * row (k, l) is row (k, l-1) (the identity when l = k+1) followed by the map
  * step(l-1) of the chosen candidate of pair graph l-1. */
@@ -19,8 +21,10 @@ static void compose_rows(const msc_pair_graph *G, int M, const int *choice,
             int p = msc_pair_index(M, k, l);
             const int *prev = l == k + 1 ? NULL : rows + (size_t)(p - 1) * n;
             int *out = rows + (size_t)p * n;
-            for (int i = 0; i < n; i++)
-                out[i] = step[prev ? prev[i] : i];
+            if (prev)
+                msc_perm_compose(step, prev, n, out);
+            else
+                memcpy(out, step, (size_t)n * sizeof *out);
         }
 }
 

@@ -24,6 +24,7 @@
 #include <string.h>
 
 #include "parallel.h"
+#include "perm.h"
 
 typedef struct dp_paths {
     int *choice;  /* cap*(M-1): choices of path r at [r*(M-1)] */
@@ -51,10 +52,8 @@ static int *path_ext(const dp_paths *d, const dp_ctx *x, int r, int k)
 /* perm = psi^{r,p}_{k,m+1}: path r's map k -> m, then candidate p. */
 static void induced(const dp_ctx *x, int r, int p, int k, int *perm)
 {
-    const int *from = path_ext(x->cur, x, r, k);
-    const int *step = x->G[x->m].c[p].map.perm;
-    for (int i = 0; i < x->ne; i++)
-        perm[i] = step[from[i]];
+    msc_perm_compose(x->G[x->m].c[p].map.perm, path_ext(x->cur, x, r, k),
+                     x->ne, perm);
 }
 
 /* Eq. 6 for candidate p of G[m]: the best fit q among the paths r (ties to

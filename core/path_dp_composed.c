@@ -33,6 +33,7 @@
 #include "distortion.h"
 #include "msc/result.h"
 #include "parallel.h"
+#include "perm.h"
 
 typedef struct cp_paths {
     int *choice; /* cap*(M-1): path r's choices at [r*(M-1)] */
@@ -63,12 +64,6 @@ static int *comp_map(const cp_paths *d, const cp_ctx *x, int r, int k)
     return d->comp + ((size_t)r * (x->M - 1) + k) * x->ns;
 }
 
-static void compose(const int *step, const int *from, int ns, int *out)
-{
-    for (int i = 0; i < ns; i++)
-        out[i] = step[from[i]];
-}
-
 /* Eq. 6 for candidate p of G[m], then Eq. 5 into next's path p. */
 static int fit_and_extend(void *ctx, int p, msc_err *err)
 {
@@ -86,7 +81,7 @@ static int fit_and_extend(void *ctx, int p, msc_err *err)
         for (; k < m; k++) {
             if (q >= 0 && (t > best || (t == best && r > q)))
                 break;
-            compose(cand->dense, comp_map(x->cur, x, r, k), ns, map);
+            msc_perm_compose(cand->dense, comp_map(x->cur, x, r, k), ns, map);
             t += msc_diso(x->P[k]->geo, ns, gl, ns, x->ident, map, ns);
         }
         if (k < m)
@@ -101,7 +96,7 @@ static int fit_and_extend(void *ctx, int p, msc_err *err)
     memcpy(ch, x->cur->choice + (size_t)q * (M - 1), (size_t)m * sizeof *ch);
     ch[m] = p;
     for (int k = 0; k < m; k++)
-        compose(cand->dense, comp_map(x->cur, x, q, k), ns,
+        msc_perm_compose(cand->dense, comp_map(x->cur, x, q, k), ns,
                 comp_map(x->next, x, p, k));
     memcpy(comp_map(x->next, x, p, m), cand->dense, (size_t)ns * sizeof(int));
     x->next->D[p] = best;
@@ -251,9 +246,7 @@ int msc_path_price_composed(const msc_profile *const *P,
         pair_D[msc_pair_index(M, k, k + 1)] = c->D;
         for (int l = k + 2; l < M; l++) {
             /* Extended in place: map k -> l-1 becomes k -> l. */
-            const int *step = G[l - 1].c[choice[l - 1]].dense;
-            for (int i = 0; i < ns; i++)
-                map[i] = step[map[i]];
+            msc_perm_compose(G[l - 1].c[choice[l - 1]].dense, map, ns, map);
             pair_D[msc_pair_index(M, k, l)] =
                 msc_diso(P[k]->geo, ns, P[l]->geo, ns, ident, map, ns);
         }

@@ -33,6 +33,7 @@
 #include <string.h>
 
 #include "parallel.h"
+#include "perm.h"
 
 #define EX_MAX_SHAPES 12
 #define EX_SLACK 1e-9
@@ -80,12 +81,6 @@ static int *ex_ext(const ex_search *s, int L, int k)
     return s->ext + ((size_t)L * (L - 1) / 2 + k) * s->x->ne;
 }
 
-static void compose(const int *step, const int *from, int n, int *out)
-{
-    for (int i = 0; i < n; i++)
-        out[i] = step[from[i]];
-}
-
 static int cmp_child(const void *a, const void *b)
 {
     const ex_child *p = a, *q = b;
@@ -111,7 +106,8 @@ static int reach_step(const ex_problem *x, int m, const ex_reach *cur,
     next->n = 0;
     for (int i = 0; i < cur->n; i++)
         for (int j = 0; j < x->G[m].n; j++) {
-            compose(x->G[m].c[j].map.perm, cur->perm + (size_t)i * ne, ne, q);
+            msc_perm_compose(x->G[m].c[j].map.perm, cur->perm + (size_t)i * ne,
+                             ne, q);
             int r = msc_perm_rank(q, ne);
             if (seen[r >> 3] & (1u << (r & 7)))
                 continue;
@@ -301,7 +297,7 @@ static int price_child(const ex_search *s, int L, int j, double S,
             return MSC_OK;
         if (k == L)
             break;
-        compose(pj, ex_ext(s, L, k), x->ne, perm);
+        msc_perm_compose(pj, ex_ext(s, L, k), x->ne, perm);
         int rc = msc_prices_get(x->pm, k, L + 1, perm, &d, err);
         if (rc)
             return rc;
@@ -325,7 +321,7 @@ static int ex_visit(ex_search *s, int L, int j, double S, msc_err *err)
     if (L + 1 == x->M - 1)
         return ex_leaf(s, err);
     for (int k = 0; k < L; k++)
-        compose(pj, ex_ext(s, L, k), x->ne, ex_ext(s, L + 1, k));
+        msc_perm_compose(pj, ex_ext(s, L, k), x->ne, ex_ext(s, L + 1, k));
     memcpy(ex_ext(s, L + 1, L), pj, (size_t)x->ne * sizeof *pj);
     return ex_expand(s, L + 1, S, err);
 }

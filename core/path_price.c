@@ -11,6 +11,7 @@
 #include "msc/dense.h"
 #include "msc/result.h"
 #include "parallel.h"
+#include "perm.h"
 
 typedef struct price_slot {
     double D;     /* NAN while queued */
@@ -37,18 +38,6 @@ struct msc_prices {
     long matchings;
     pthread_mutex_t mu; /* guards t and matchings */
 };
-
-int msc_perm_rank(const int *perm, int n)
-{
-    int r = 0;
-    for (int i = 0; i < n; i++) {
-        int smaller = 0;
-        for (int j = i + 1; j < n; j++)
-            smaller += perm[j] < perm[i];
-        r = r * (n - i) + smaller;
-    }
-    return r;
-}
 
 static price_slot *table_find(const price_table *t, uint32_t key)
 {

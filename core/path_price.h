@@ -44,8 +44,4 @@ int msc_prices_settle(msc_prices *pm, int nthreads, msc_err *err);
  * once unless two threads raced on it); for benchmarks. */
 long msc_prices_matchings(msc_prices *pm);
 
-/* The rank of perm (n ints, a bijection of 0..n-1, n <= MSC_MAX_EXT) among
- * the n! bijections in lexicographic order (its Lehmer code): 0..n!-1. */
-int msc_perm_rank(const int *perm, int n);
-
 #endif

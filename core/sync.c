@@ -6,6 +6,7 @@
 
 #include "arpack_shared.h"
 #include "assignment.h"
+#include "perm.h"
 
 #include <limits.h>
 #include <math.h>
@@ -87,17 +88,15 @@ static int check_input(int M, int n, const msc_sync_pair *pairs, int npairs,
     if ((long long)M * n > INT_MAX)
         return msc_fail(err, MSC_ELIMIT, "sync: M * n = %lld exceeds the "
                         "eigensolver's int index range", (long long)M * n);
-    int *stamp = malloc((size_t)n * sizeof *stamp);
+    unsigned char *seen = malloc((size_t)n);
     int *parent = malloc((size_t)M * sizeof *parent);
-    if (!stamp || !parent) {
-        free(stamp);
+    if (!seen || !parent) {
+        free(seen);
         free(parent);
         return msc_fail(err, MSC_ENOMEM, "sync: out of memory for M = %d, "
                         "n = %d", M, n);
     }
     int rc = MSC_OK;
-    for (int i = 0; i < n; i++)
-        stamp[i] = -1;
     for (int s = 0; s < M; s++)
         parent[s] = s;
     for (int p = 0; p < npairs && rc == MSC_OK; p++) {
@@ -118,21 +117,19 @@ static int check_input(int M, int n, const msc_sync_pair *pairs, int npairs,
                           q->l, q->w);
             break;
         }
-        for (int i = 0; i < n; i++) {
-            int j = q->map[i];
-            if (j < 0 || j >= n) {
-                rc = msc_fail(err, MSC_EINPUT, "sync: pair %d (%d -> %d) "
-                              "maps sample %d to %d, outside 0..%d", p, q->k,
-                              q->l, i, j, n - 1);
-                break;
-            }
-            if (stamp[j] == p) {
-                rc = msc_fail(err, MSC_EINPUT, "sync: pair %d (%d -> %d) is "
-                              "not a bijection: sample %d of shape %d is hit "
-                              "twice", p, q->k, q->l, j, q->l);
-                break;
-            }
-            stamp[j] = p;
+        int i = msc_perm_first_bad(q->map, n, seen);
+        int j = i < n ? q->map[i] : 0;
+        if (i < n && (j < 0 || j >= n)) {
+            rc = msc_fail(err, MSC_EINPUT, "sync: pair %d (%d -> %d) maps "
+                          "sample %d to %d, outside 0..%d", p, q->k, q->l, i,
+                          j, n - 1);
+            break;
+        }
+        if (i < n) {
+            rc = msc_fail(err, MSC_EINPUT, "sync: pair %d (%d -> %d) is not a "
+                          "bijection: sample %d of shape %d is hit twice", p,
+                          q->k, q->l, j, q->l);
+            break;
         }
         parent[find_root(parent, q->k)] = find_root(parent, q->l);
     }
@@ -141,7 +138,7 @@ static int check_input(int M, int n, const msc_sync_pair *pairs, int npairs,
             rc = msc_fail(err, MSC_EINPUT, "sync: shape %d is not connected "
                           "to shape 0 by the pairs given; the pair graph must "
                           "connect all %d shapes", s, M);
-    free(stamp);
+    free(seen);
     free(parent);
     return rc;
 }

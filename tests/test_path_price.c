@@ -14,6 +14,7 @@
 #include "parallel.h"
 #include "path_fixture.h"
 #include "path_price.h"
+#include "perm.h"
 
 /* The idx-th permutation of 0..n-1 in lexicographic order (factorial
  * number system). */
