@@ -57,7 +57,7 @@ done
 pass "tests/examples built as C with: pkg-config --cflags --libs --static msc"
 
 # 3. correspond on a synthetic collection: one line per pair, the same D and
-#    first extremity match as msc-run's result for the same files.
+#    first sample match as msc-run's result for the same files.
 M=3
 "$B/msc-synth" --shapes $M --vertices 1500 --seed 5 -o "$T/meshes" >/dev/null ||
     fail "msc-synth failed"
@@ -72,7 +72,7 @@ print("libmsc %s, method %s: %s shapes, D %.6f" % (sys.argv[2], r["params"]["met
 for p in r["pairs"]:
     print("pair %d %d: D %.6f, %d extremities, %d samples, vertex %d -> vertex %d" % (
         p["from"], p["to"], p["distortion"], len(p["extremities"]), len(p["samples"]),
-        p["extremities"][0][0], p["extremities"][0][1]))
+        p["samples"][0][0], p["samples"][0][1]))
 PY
 diff "$T/want" "$T/out" >"$T/diff" || fail "correspond's summary is not msc-run's result: $(cat "$T/diff")"
 [ "$(grep -c '^pair ' "$T/out")" -eq $((M * (M - 1) / 2)) ] || fail "not one line per pair: $(cat "$T/out")"

@@ -230,6 +230,49 @@ static void test_consistency_every_triple(void **state)
     pfx_free(&c);
 }
 
+/* A result names its samples' vertices itself: after the profiles are gone,
+ * msc_result_vertex_pairs gives pair (k, l) in either order, vk in shape
+ * k's sample order and vl their images, the inverse map for k > l. */
+static void test_vertex_pairs_outlive_profiles(void **state)
+{
+    (void)state;
+    enum { M = 4, NE = 6, NS = 20 };
+    pfx_collection c;
+    assert_int_equal(pfx_make(&c, M, NE, NS, 0.01, 0, 41), 0);
+    assert_int_equal(pfx_graphs_random(&c, 3, 5, 0, 42), 0);
+    for (int m = 0; m < M; m++)
+        for (int i = 0; i < NS; i++)
+            c.prof[m].samples[i] = 1000 * m + 7 * i + 3; /* distinct ids */
+    int choice[M - 1] = {2, 0, 1};
+    msc_result r;
+    msc_err err = {0};
+    assert_int_equal(msc_result_from_path(c.P, c.G, M, choice, &r, &err),
+                     MSC_OK);
+    pfx_free(&c);
+    int vk[NS], vl[NS], wk[NS], wl[NS];
+    for (int k = 0; k < M; k++)
+        for (int l = k + 1; l < M; l++) {
+            const int *map = r.dense + msc_pair_index(M, k, l) * NS;
+            assert_int_equal(msc_result_vertex_pairs(&r, k, l, vk, vl, &err),
+                             MSC_OK);
+            assert_int_equal(msc_result_vertex_pairs(&r, l, k, wk, wl, &err),
+                             MSC_OK);
+            for (int i = 0; i < NS; i++) {
+                assert_int_equal(vk[i], 1000 * k + 7 * i + 3);
+                assert_int_equal(vl[i], 1000 * l + 7 * map[i] + 3);
+                /* the reverse pair: sample map[i] of l goes back to i */
+                assert_int_equal(wk[map[i]], vl[i]);
+                assert_int_equal(wl[map[i]], vk[i]);
+            }
+        }
+    assert_int_equal(msc_result_vertex_pairs(&r, 1, 1, vk, vl, &err),
+                     MSC_EINPUT);
+    assert_non_null(strstr(err.msg, "two different shapes in 0..3"));
+    assert_int_equal(msc_result_vertex_pairs(&r, 0, M, vk, vl, &err),
+                     MSC_EINPUT);
+    msc_result_free(&r);
+}
+
 static void expect_input_error(pfx_collection *c, int M, const int *choice,
                                const char *needle)
 {
@@ -301,6 +344,7 @@ int main(void)
         cmocka_unit_test(test_consecutive_price_is_candidate_D),
         cmocka_unit_test(test_m3_by_hand),
         cmocka_unit_test(test_consistency_every_triple),
+        cmocka_unit_test(test_vertex_pairs_outlive_profiles),
         cmocka_unit_test(test_input_guards),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -2,7 +2,7 @@
  * line, maps every pair with the default method in process (msc_correspond:
  * refined variant, method sync) and prints a summary: the collection's D
  * (Eq. 1) and, per pair, its D_iso and the sizes of its maps, with the
- * vertex ids of the first extremity's match.
+ * vertex ids of its first sample's match, read from the result alone.
  *
  * It uses only the installed library: built in make test from a staged
  * `make install` with `pkg-config --cflags --libs --static msc` and nothing
@@ -53,6 +53,7 @@ int main(int argc, char **argv)
     msc_mesh *meshes = calloc((size_t)M, sizeof *meshes);
     msc_profile *profiles = calloc((size_t)M, sizeof *profiles);
     msc_result r = {0};
+    int *vk = NULL, *vl = NULL;
     msc_err err;
     int rc = 1, nread = 0;
     if (!meshes || !profiles)
@@ -82,20 +83,29 @@ int main(int argc, char **argv)
         goto out;
     }
 
+    /* The result names its samples' vertices: the profiles can go now. */
+    for (int i = 0; i < M; i++)
+        msc_profile_free(&profiles[i]);
+    vk = malloc((size_t)r.n_samples * sizeof *vk);
+    vl = malloc((size_t)r.n_samples * sizeof *vl);
+    if (!vk || !vl) {
+        fprintf(stderr, "correspond: out of memory\n");
+        goto out;
+    }
     printf("libmsc %s, method %s: %d shapes, D %.6f\n", msc_version(),
            msc_method_name(params.method), M, r.D);
     for (int k = 0; k < M; k++)
         for (int l = k + 1; l < M; l++) {
             int p = msc_pair_index(M, k, l);
-            /* Maps hold sample indices; a profile's samples are vertex ids. */
-            int to = r.ext[p * r.n_ext];
+            msc_result_vertex_pairs(&r, k, l, vk, vl, &err);
             printf("pair %d %d: D %.6f, %d extremities, %d samples, "
                    "vertex %d -> vertex %d\n",
-                   k, l, r.pair_D[p], r.n_ext, r.n_samples,
-                   profiles[k].samples[0], profiles[l].samples[to]);
+                   k, l, r.pair_D[p], r.n_ext, r.n_samples, vk[0], vl[0]);
         }
     rc = 0;
 out:
+    free(vk);
+    free(vl);
     msc_result_free(&r);
     for (int i = 0; i < M && profiles; i++)
         msc_profile_free(&profiles[i]);

@@ -14,6 +14,9 @@ extern "C" {
 #endif
 
 /* The maps in ext and dense are consistent (k -> l -> m equals k -> m):
+ * sample indices, which samples names as vertex ids, so a result needs no
+ * profile alive to be read (msc_result_vertex_pairs).
+ *
  * compositions of the path's consecutive maps, or maps through one
  * synchronized universe (sync.h).
  *
@@ -28,6 +31,9 @@ typedef struct msc_result {
     int *ext;       /* npairs*n_ext: for pair p = (k, l), k < l, extremity i of
                        shape k -> extremity ext[p*n_ext + i] of shape l */
     int *dense;     /* npairs*n_samples: likewise for dense samples */
+    int *samples;   /* M*n_samples: sample i of shape m is vertex
+                       samples[m*n_samples + i] of its mesh, in file order
+                       (the first n_ext are the extremities) */
     double *pair_D; /* npairs: D_iso of the pair's dense map */
     double *pair_orient;        /* npairs: msc_orientation_score of the dense
                                    map; NAN where the check is off */
@@ -56,10 +62,17 @@ int msc_result_from_path(const msc_profile *const *P,
 int msc_result_alloc(msc_result *out, int M, int n_ext, int n_samples,
                      int with_choice, msc_err *err);
 
-/* pair_D (Eq. 2 of each pair's dense map), pair_orient, flip_suspect, D
- * (Eq. 1) and D_tilde (Eq. 9) from the maps in out; P: M profiles.
- * O(M^2 N-hat^2). */
+/* samples (copied from P), pair_D (Eq. 2 of each pair's dense map),
+ * pair_orient, flip_suspect, D (Eq. 1) and D_tilde (Eq. 9) from the maps in
+ * out; P: M profiles. O(M^2 N-hat^2). */
 void msc_result_score(const msc_profile *const *P, msc_result *out);
+
+/* Pair (k, l)'s map as vertex ids, either order (k != l, both < M):
+ * vk[i] on shape k corresponds to vl[i] on shape l, i < n_samples, with vk
+ * in shape k's sample order. vk, vl: n_samples ints each, the caller's.
+ * MSC_EINPUT for shapes out of range. */
+int msc_result_vertex_pairs(const msc_result *r, int k, int l, int *vk,
+                            int *vl, msc_err *err);
 
 /* Frees the arrays and zeroes r; harmless on a zeroed result or NULL. */
 void msc_result_free(msc_result *r);
