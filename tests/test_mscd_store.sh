@@ -21,6 +21,11 @@ uploads() { grep -c 'uploaded' "$1" || true; }
 start_mscd data --workers 2
 job=$(client submit --wait "${files[@]}" 2>"$T/s1.err") || fail "submit: $(cat "$T/s1.err")"
 client fetch "$job" -o "$T/ref.json" || fail "fetch $job"
+# The spectra warmer reads every blob of a done job; damaging one before it
+# is through would have it find the damage first (and drop the blob), not
+# the upload check this test is about.
+for _ in $(seq 600); do grep -q "$job.*warmed the spectra" "$MSCD_LOG" && break; sleep 0.1; done
+grep -q "$job.*warmed the spectra" "$MSCD_LOG" || fail "the warmer did not finish job $job's spectra in 60 s"
 
 # 1. a truncated blob: reported missing, re-uploaded, the next job succeeds
 b1=$(blob_of "${files[1]}")
