@@ -48,6 +48,24 @@ int msc_graph_pair(const msc_profile *a, const msc_profile *b, int R,
 int msc_graph_best(const msc_pair_graph *g);
 void msc_pair_graph_free(msc_pair_graph *g);
 
+/* Pair graphs as bytes, for one process to write and another to read
+ * (graph_image.c): pair i joins shapes k[i] < l[i] by graph G[i]; G NULL
+ * writes the pairs alone (graphs of no candidates). Versioned
+ * (MSC_ALGO_VERSION) and checksummed; doubles kept to the bit, so what is
+ * read back prices exactly as what was written. *buf is malloc'ed. */
+int msc_pair_graphs_serialize(const int *k, const int *l,
+                              const msc_pair_graph *G, int n,
+                              unsigned char **buf, size_t *len, msc_err *err);
+/* Refuses a wrong magic, version or checksum, counts inconsistent with len,
+ * and maps that do not index their pair's extremities and samples. *k, *l
+ * and *G (n entries each) are malloc'ed: free k and l, and G with
+ * msc_pair_graphs_free. */
+int msc_pair_graphs_deserialize(const unsigned char *buf, size_t len,
+                                int **k, int **l, msc_pair_graph **G, int *n,
+                                msc_err *err);
+/* Frees n graphs and the array (either may be NULL / 0). */
+void msc_pair_graphs_free(msc_pair_graph *G, int n);
+
 #ifdef __cplusplus
 }
 #endif

@@ -12,7 +12,6 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "graph.h"
 #include "orientation.h"
@@ -22,13 +21,6 @@
 #define DESC_BINS 32
 /* Ways round tried per pair: on the Sumner sets, 2 do as well as all. */
 #define TWO_HOP_VIA 2
-
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
-}
 
 /* Histogram of the normalized geodesics among the samples (each in [0, 1]),
  * as fractions: nearly the same for two poses of one body. */
@@ -137,7 +129,7 @@ int msc_sync_pair_set(const msc_profile *const *P, int M, int **k, int **l,
  * for pair (k[i], l[i]). */
 typedef struct pair_maps {
     const msc_profile *const *P;
-    int M, npairs, R;
+    int M, npairs;
     const msc_dense_opts *opt;
     int *k, *l;
     int *dense, *ext;
@@ -159,17 +151,19 @@ static void pair_maps_free(pair_maps *pm)
     free(pm->better);
 }
 
-static int pair_maps_new(const msc_profile *const *P, int M,
-                         const msc_dense_opts *opt, pair_maps *pm,
-                         msc_err *err)
+/* pm for the npairs pairs (k[i], l[i]) (pm takes k and l, which must be
+ * malloc'ed; on failure they are freed). */
+static int pair_maps_init(const msc_profile *const *P, int M,
+                          const msc_dense_opts *opt, int *k, int *l,
+                          int npairs, pair_maps *pm, msc_err *err)
 {
     memset(pm, 0, sizeof *pm);
     pm->P = P;
     pm->M = M;
     pm->opt = opt;
-    int rc = msc_sync_pair_set(P, M, &pm->k, &pm->l, &pm->npairs, err);
-    if (rc)
-        return rc;
+    pm->k = k;
+    pm->l = l;
+    pm->npairs = npairs;
     size_t n = (size_t)pm->npairs;
     pm->dense = malloc(n * P[0]->n_samples * sizeof *pm->dense);
     pm->better = malloc(n * P[0]->n_samples * sizeof *pm->better);
@@ -190,24 +184,25 @@ static int pair_maps_new(const msc_profile *const *P, int M,
     return MSC_OK;
 }
 
-/* The best orientation-preserving candidate of pair i. */
-static int direct_one(void *ctx, int i, msc_err *err)
+static int pair_maps_new(const msc_profile *const *P, int M,
+                         const msc_dense_opts *opt, pair_maps *pm,
+                         msc_err *err)
 {
-    pair_maps *pm = ctx;
-    int k = pm->k[i], l = pm->l[i], ns = pm->P[0]->n_samples,
-        ne = pm->P[0]->n_ext;
-    msc_pair_graph g;
-    int rc = msc_graph_pair(pm->P[k], pm->P[l], pm->R, pm->opt, &g, err);
-    if (rc) {
-        msc_err_prefix(err, "shapes %d and %d", k, l);
+    int *k, *l, n;
+    int rc = msc_sync_pair_set(P, M, &k, &l, &n, err);
+    if (rc)
         return rc;
-    }
-    const msc_candidate *c = &g.c[msc_graph_best(&g)];
+    return pair_maps_init(P, M, opt, k, l, n, pm, err);
+}
+
+/* Pair i's least-D candidate of its graph: the first pass's map. */
+static void direct_one(pair_maps *pm, int i, const msc_pair_graph *g)
+{
+    int ns = pm->P[0]->n_samples, ne = pm->P[0]->n_ext;
+    const msc_candidate *c = &g->c[msc_graph_best(g)];
     memcpy(pm->dense + (size_t)i * ns, c->dense, (size_t)ns * sizeof(int));
     pm->D[i] = c->D;
     memcpy(pm->ext + (size_t)i * ne, c->map.perm, (size_t)ne * sizeof(int));
-    msc_pair_graph_free(&g);
-    return MSC_OK;
 }
 
 /* The first pass's map a -> b (either order), into map (n_samples). 0 if the
@@ -338,21 +333,34 @@ static int synchronize(const pair_maps *pm, const int *maps, int n, int *rows,
     return rc;
 }
 
-int msc_sync_correspond(const msc_profile *const *P, int M, int R,
-                        const msc_dense_opts *opt, int nthreads,
-                        const msc_progress *prog, msc_result *out,
-                        double *graph_s, double *path_s, msc_err *err)
+int msc_sync_from_graphs(const msc_profile *const *P, int M,
+                         const int *k, const int *l, int npairs,
+                         const msc_pair_graph *G, const msc_dense_opts *opt,
+                         int nthreads, const msc_progress *prog,
+                         msc_result *out, msc_err *err)
 {
     memset(out, 0, sizeof *out);
-    double t0 = now_s();
+    size_t n = (size_t)(npairs > 0 ? npairs : 1);
+    int *kk = malloc(n * sizeof *kk), *ll = malloc(n * sizeof *ll);
+    if (!kk || !ll) {
+        free(kk);
+        free(ll);
+        return msc_fail(err, MSC_ENOMEM, "sync: no memory for %d pairs",
+                        npairs);
+    }
+    memcpy(kk, k, (size_t)npairs * sizeof *kk);
+    memcpy(ll, l, (size_t)npairs * sizeof *ll);
     pair_maps pm;
-    int rc = pair_maps_new(P, M, opt, &pm, err);
+    int rc = pair_maps_init(P, M, opt, kk, ll, npairs, &pm, err);
     if (rc)
         return rc;
-    pm.R = R;
-    rc = msc_parallel_for(pm.npairs, nthreads, direct_one, &pm,
-                          MSC_STAGE_GRAPH, prog, err);
-    double t1 = now_s();
+    for (int i = 0; !rc && i < npairs; i++) {
+        if (G[i].n < 1)
+            rc = msc_fail(err, MSC_EINPUT, "sync: pair (%d, %d) has an empty "
+                          "graph", k[i], l[i]);
+        else
+            direct_one(&pm, i, &G[i]);
+    }
     if (!rc) {
         pm.first = pm.dense;
         rc = msc_parallel_for(pm.npairs, nthreads, two_hop_one, &pm,
@@ -373,10 +381,6 @@ int msc_sync_correspond(const msc_profile *const *P, int M, int R,
         return rc;
     }
     msc_result_score(P, out);
-    if (graph_s)
-        *graph_s = t1 - t0;
-    if (path_s)
-        *path_s = now_s() - t1;
     return MSC_OK;
 }
 

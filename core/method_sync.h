@@ -12,6 +12,7 @@
 
 #include "dense.h"
 #include "error.h"
+#include "graph.h"
 #include "profile.h"
 #include "progress.h"
 #include "result.h"
@@ -24,16 +25,18 @@
 int msc_sync_pair_set(const msc_profile *const *P, int M, int **k, int **l,
                       int *n, msc_err *err);
 
-/* --method sync: for every pair of msc_sync_pair_set, the top R extremity
- * maps, each densely matched with opt (orientation term, refinement), the
- * orientation-reversing ones dropped (msc_graph_pair), the least-D one
- * kept; then the dense maps and the extremity maps synchronized, and out
- * (choice NULL) filled and scored (msc_result_score). graph_s and path_s
- * (may be NULL) get the seconds of the pairwise maps and of the rest. */
-int msc_sync_correspond(const msc_profile *const *P, int M, int R,
-                        const msc_dense_opts *opt, int nthreads,
-                        const msc_progress *prog, msc_result *out,
-                        double *graph_s, double *path_s, msc_err *err);
+/* --method sync, after stage 2: pair i is (k[i], l[i]) of
+ * msc_sync_pair_set with its graph G[i] (msc_graph_pair: the top R
+ * extremity maps densely matched, the orientation-reversing ones dropped;
+ * any graph holding the least-D candidate will do). The least-D candidate
+ * of each pair, improved through two-hop ways round, then the dense maps
+ * and the extremity maps synchronized, and out (choice NULL) filled and
+ * scored (msc_result_score). */
+int msc_sync_from_graphs(const msc_profile *const *P, int M,
+                         const int *k, const int *l, int npairs,
+                         const msc_pair_graph *G, const msc_dense_opts *opt,
+                         int nthreads, const msc_progress *prog,
+                         msc_result *out, msc_err *err);
 
 /* The refined variant's output of a path method: out holds composed maps
  * (msc_result_compose). Each pair of msc_sync_pair_set has its composed

@@ -110,18 +110,33 @@ static double now_s(void)
 
 typedef struct graph_ctx {
     const msc_profile *const *P;
-    int keep;
+    const int *k, *l;
+    int keep, best_only;
     const msc_dense_opts *opt;
     msc_pair_graph *G;
 } graph_ctx;
 
+/* Keeps the least-D candidate alone, as the first: all that sync reads of
+ * a graph. */
+static void keep_best(msc_pair_graph *g)
+{
+    int b = msc_graph_best(g);
+    for (int i = 0; i < g->n; i++)
+        if (i != b)
+            free(g->c[i].dense);
+    g->c[0] = g->c[b];
+    g->n = 1;
+}
+
 static int graph_one(void *ctx, int i, msc_err *err)
 {
     graph_ctx *c = ctx;
-    int rc = msc_graph_pair(c->P[i], c->P[i + 1], c->keep, c->opt, &c->G[i],
-                            err);
+    int rc = msc_graph_pair(c->P[c->k[i]], c->P[c->l[i]], c->keep, c->opt,
+                            &c->G[i], err);
     if (rc)
-        msc_err_prefix(err, "shapes %d and %d", i, i + 1);
+        msc_err_prefix(err, "shapes %d and %d", c->k[i], c->l[i]);
+    else if (c->best_only)
+        keep_best(&c->G[i]);
     return rc;
 }
 
@@ -131,6 +146,40 @@ static void free_graphs(msc_pair_graph *G, int n)
         msc_pair_graph_free(&G[i]);
 }
 
+/* msc_graph_pair for each pair (k[i], l[i]), in parallel. */
+static int graphs(const msc_profile *const *P, const int *k, const int *l,
+                  int n, int keep, int best_only, const msc_dense_opts *opt,
+                  int nthreads, const msc_progress *prog, msc_pair_graph *G,
+                  msc_err *err)
+{
+    memset(G, 0, (size_t)n * sizeof *G);
+    graph_ctx c = {.P = P, .k = k, .l = l, .keep = keep,
+                   .best_only = best_only, .opt = opt, .G = G};
+    int rc = msc_parallel_for(n, nthreads, graph_one, &c, MSC_STAGE_GRAPH,
+                              prog, err);
+    if (rc)
+        free_graphs(G, n);
+    return rc;
+}
+
+/* The consecutive pairs (m, m+1) of M shapes. */
+static int chain(int M, int **k, int **l, msc_err *err)
+{
+    *k = malloc((size_t)(M - 1) * sizeof **k);
+    *l = malloc((size_t)(M - 1) * sizeof **l);
+    if (!*k || !*l) {
+        free(*k);
+        free(*l);
+        *k = *l = NULL;
+        return msc_fail(err, MSC_ENOMEM, "no memory for %d pairs", M - 1);
+    }
+    for (int m = 0; m + 1 < M; m++) {
+        (*k)[m] = m;
+        (*l)[m] = m + 1;
+    }
+    return MSC_OK;
+}
+
 int msc_graph_all(const msc_profile *const *P, int M, int keep,
                   const msc_dense_opts *opt, int nthreads,
                   const msc_progress *prog, msc_pair_graph *G, msc_err *err)
@@ -138,12 +187,12 @@ int msc_graph_all(const msc_profile *const *P, int M, int keep,
     if (M < 2)
         return msc_fail(err, MSC_EINPUT, "%d shapes: a collection needs at "
                         "least 2", M);
-    memset(G, 0, (size_t)(M - 1) * sizeof *G);
-    graph_ctx c = {.P = P, .keep = keep, .opt = opt, .G = G};
-    int rc = msc_parallel_for(M - 1, nthreads, graph_one, &c, MSC_STAGE_GRAPH,
-                              prog, err);
-    if (rc)
-        free_graphs(G, M - 1);
+    int *k, *l;
+    int rc = chain(M, &k, &l, err);
+    if (!rc)
+        rc = graphs(P, k, l, M - 1, keep, 0, opt, nthreads, prog, G, err);
+    free(k);
+    free(l);
     return rc;
 }
 
@@ -182,47 +231,108 @@ int msc_profile_all(const msc_mesh *meshes, int M,
     return rc;
 }
 
-/* A path method: graphs, path, composed maps; in the refined variant the
- * maps are then refined and synchronized. */
-static int match_path(const msc_profile *const *P, int M,
-                      const msc_params *params, int nthreads,
-                      const msc_progress *prog, msc_result *out,
-                      msc_timing *t, msc_err *err)
+int msc_match_pairs_read_profiles(int M, const msc_params *params)
+{
+    return params->method == MSC_METHOD_SYNC && M > MSC_SYNC_ALL_PAIRS_UP_TO;
+}
+
+int msc_match_pairs_bound(int M, const msc_params *params)
+{
+    if (M < 2)
+        return 0;
+    if (params->method != MSC_METHOD_SYNC)
+        return M - 1;
+    long long all = (long long)M * (M - 1) / 2;
+    if (M <= MSC_SYNC_ALL_PAIRS_UP_TO)
+        return (int)all;
+    long long near = (long long)(M - 1) + (long long)M * MSC_SYNC_NEIGHBOURS;
+    return (int)(near < all ? near : all);
+}
+
+int msc_match_pairs(const msc_profile *const *P, int M,
+                    const msc_params *params, int **k, int **l, int *n,
+                    msc_err *err)
+{
+    *k = *l = NULL;
+    *n = 0;
+    int rc = msc_params_check(params, M, err);
+    if (rc)
+        return rc;
+    if (params->method == MSC_METHOD_SYNC)
+        return msc_sync_pair_set(P, M, k, l, n, err);
+    rc = chain(M, k, l, err);
+    if (!rc)
+        *n = M - 1;
+    return rc;
+}
+
+int msc_match_graphs(const msc_profile *const *P, const msc_params *params,
+                     const int *k, const int *l, int n, int nthreads,
+                     const msc_progress *prog, msc_pair_graph *G,
+                     msc_err *err)
+{
+    return graphs(P, k, l, n, params->keep,
+                  params->method == MSC_METHOD_SYNC,
+                  msc_variant_dense_opts(params->variant),
+                  nthreads < 1 ? 1 : nthreads, prog, G, err);
+}
+
+/* A path method from the graphs of the consecutive pairs: path, composed
+ * maps; in the refined variant the maps are then refined and
+ * synchronized. */
+static int finish_path(const msc_profile *const *P, int M,
+                       const msc_params *params, const msc_pair_graph *G,
+                       int nthreads, const msc_progress *prog,
+                       msc_result *out, msc_err *err)
 {
     const msc_dense_opts *opt = msc_variant_dense_opts(params->variant);
-    msc_pair_graph *G = calloc((size_t)M - 1, sizeof *G);
     int *choice = malloc((size_t)(M - 1) * sizeof *choice);
-    if (!G || !choice) {
-        free(G);
-        free(choice);
-        return msc_fail(err, MSC_ENOMEM, "no memory for %d pair graphs",
-                        M - 1);
-    }
-    double t0 = now_s();
-    int rc = msc_graph_all(P, M, params->keep, opt, nthreads, prog, G, err);
-    double t1 = now_s();
-    if (!rc) {
-        rc = msc_path_choose(params->method,
+    if (!choice)
+        return msc_fail(err, MSC_ENOMEM, "no memory for a path of %d shapes",
+                        M);
+    int rc = msc_path_choose(params->method,
                              params->variant == MSC_VARIANT_PAPER, P, G, M,
                              nthreads, prog, choice, err);
-        if (!rc)
-            rc = msc_result_alloc(out, M, P[0]->n_ext, P[0]->n_samples, 1,
-                                  err);
-        if (!rc)
-            msc_result_compose(G, M, choice, out);
-        free_graphs(G, M - 1);
-    }
+    if (!rc)
+        rc = msc_result_alloc(out, M, P[0]->n_ext, P[0]->n_samples, 1, err);
+    if (!rc)
+        msc_result_compose(G, M, choice, out);
     if (!rc && opt)
         rc = msc_sync_refine_result(P, M, opt, nthreads, prog, out, err);
     if (!rc)
         msc_result_score(P, out);
     else
         msc_result_free(out);
-    free(G);
     free(choice);
-    t->graph_s = t1 - t0;
-    t->path_s = now_s() - t1;
     return rc;
+}
+
+int msc_match_finish(const msc_profile *const *P, int M,
+                     const msc_params *params, const int *k, const int *l,
+                     int npairs, const msc_pair_graph *G, int nthreads,
+                     const msc_progress *prog, msc_result *out, msc_err *err)
+{
+    memset(out, 0, sizeof *out);
+    int rc = msc_params_check(params, M, err);
+    if (rc)
+        return rc;
+    if (nthreads < 1)
+        nthreads = 1;
+    int path = params->method != MSC_METHOD_SYNC;
+    if (path && npairs != M - 1)
+        return msc_fail(err, MSC_EINPUT, "%d pair graphs for a path over %d "
+                        "shapes: need %d", npairs, M, M - 1);
+    for (int i = 0; i < npairs; i++)
+        if (path ? k[i] != i || l[i] != i + 1
+                 : k[i] < 0 || k[i] >= l[i] || l[i] >= M || G[i].n < 1)
+            return msc_fail(err, MSC_EINPUT, "pair graph %d: shapes (%d, %d)"
+                            " with %d candidates is not a pair stage 3 reads"
+                            " here", i, k[i], l[i], G[i].n);
+    if (!path)
+        return msc_sync_from_graphs(P, M, k, l, npairs, G,
+                                    msc_variant_dense_opts(params->variant),
+                                    nthreads, prog, out, err);
+    return finish_path(P, M, params, G, nthreads, prog, out, err);
 }
 
 int msc_match(const msc_profile *const *P, int M, const msc_params *params,
@@ -230,23 +340,31 @@ int msc_match(const msc_profile *const *P, int M, const msc_params *params,
               msc_timing *timing, msc_err *err)
 {
     memset(out, 0, sizeof *out);
-    msc_timing t = {0};
-    int rc = msc_params_check(params, M, err);
+    if (timing)
+        timing->graph_s = timing->path_s = 0;
+    int *k = NULL, *l = NULL, n = 0;
+    double t0 = now_s();
+    int rc = msc_match_pairs(P, M, params, &k, &l, &n, err);
     if (rc)
         return rc;
-    if (nthreads < 1)
-        nthreads = 1;
-    if (params->method == MSC_METHOD_SYNC)
-        rc = msc_sync_correspond(P, M, params->keep,
-                                 msc_variant_dense_opts(params->variant),
-                                 nthreads, prog, out, &t.graph_s, &t.path_s,
-                                 err);
-    else
-        rc = match_path(P, M, params, nthreads, prog, out, &t, err);
-    if (timing) {
-        timing->graph_s = t.graph_s;
-        timing->path_s = t.path_s;
+    msc_pair_graph *G = calloc((size_t)n, sizeof *G);
+    if (!G)
+        rc = msc_fail(err, MSC_ENOMEM, "no memory for %d pair graphs", n);
+    if (!rc)
+        rc = msc_match_graphs(P, params, k, l, n, nthreads, prog, G, err);
+    double t1 = now_s();
+    if (!rc) {
+        rc = msc_match_finish(P, M, params, k, l, n, G, nthreads, prog, out,
+                              err);
+        free_graphs(G, n);
     }
+    if (!rc && timing) {
+        timing->graph_s = t1 - t0;
+        timing->path_s = now_s() - t1;
+    }
+    free(G);
+    free(k);
+    free(l);
     return rc;
 }
 

@@ -85,6 +85,44 @@ int msc_match(const msc_profile *const *P, int M, const msc_params *params,
               int nthreads, const msc_progress *prog, msc_result *out,
               msc_timing *timing, msc_err *err);
 
+/* ---- Stages 2 and 3 in pieces, for a caller that spreads stage 2 over
+ * processes (mscd's cluster). msc_match is exactly msc_match_pairs, then
+ * msc_match_graphs over all the pairs, then msc_match_finish; the pairs
+ * may be cut into blocks computed anywhere, in any order, on any number of
+ * threads (graphs travel as msc_pair_graphs_serialize images): the result
+ * is the same bytes. ---- */
+
+/* The pairs of stage 2, k[i] < l[i], in the order stage 3 reads them: the
+ * M-1 consecutive pairs (m, m+1) for the path methods; for sync every pair
+ * up to MSC_SYNC_ALL_PAIRS_UP_TO (16) shapes, beyond that the chain and
+ * each shape's nearest shapes by a descriptor of its profile. Checks
+ * params. *k, *l malloc'ed, *n entries. */
+int msc_match_pairs(const msc_profile *const *P, int M,
+                    const msc_params *params, int **k, int **l, int *n,
+                    msc_err *err);
+/* 1 if msc_match_pairs reads the profiles for these parameters (sync over
+ * more than 16 shapes); 0 if M alone decides (P is then not read). */
+int msc_match_pairs_read_profiles(int M, const msc_params *params);
+/* The most pairs msc_match_pairs can give for M shapes (exact when it does
+ * not read the profiles). It always gives at least the M-1 of the chain. */
+int msc_match_pairs_bound(int M, const msc_params *params);
+/* Stage 2 for n pairs (k[i], l[i]), on nthreads threads: G[i] (n of them)
+ * the pair's graph as stage 3 reads it, all kept candidates for the path
+ * methods, the least-D one alone for sync. Only the profiles of the pairs
+ * are read. On failure G holds nothing. */
+int msc_match_graphs(const msc_profile *const *P, const msc_params *params,
+                     const int *k, const int *l, int n, int nthreads,
+                     const msc_progress *prog, msc_pair_graph *G,
+                     msc_err *err);
+/* Stage 3 from the graphs of all npairs pairs of msc_match_pairs, in its
+ * order: the path (and in the refined variant the refined, synchronized
+ * maps), or sync; *out filled and scored. Checks params and that the
+ * pairs are what stage 3 reads. */
+int msc_match_finish(const msc_profile *const *P, int M,
+                     const msc_params *params, const int *k, const int *l,
+                     int npairs, const msc_pair_graph *G, int nthreads,
+                     const msc_progress *prog, msc_result *out, msc_err *err);
+
 /* meshes: M meshes. profiles: M profiles, filled (keep_fields selects whether
  * distance fields are kept). On error the message names the failing shape. */
 int msc_correspond(const msc_mesh *meshes, int M, const msc_params *params,

@@ -7,15 +7,15 @@
  *   u32 samples[n_samples]  f64 geo[n_samples^2]  f32 grad[2 n_samples^2]
  *   f32 fields[n_samples*nv]                       (only if has_fields)
  *   u64 FNV-1a of every byte before it
- * FNV-1a maps each byte through a bijection of its state, so any change of
- * a single byte is always caught; the checksum guards against torn or
- * corrupted cache files, not against an adversary. */
+ * (FNV-1a and the field helpers: image_bytes.h.) */
 #include "profile.h"
 
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+
+#include "image_bytes.h"
 
 #define FORMAT_VERSION 2
 #define HEADER_LEN (4 + 4 * 9 + 8 * 2)
@@ -32,69 +32,14 @@ void msc_profile_free(msc_profile *p)
     memset(p, 0, sizeof *p);
 }
 
-static uint64_t fnv1a(const unsigned char *b, size_t n)
-{
-    uint64_t h = 14695981039346656037ull;
-    for (size_t i = 0; i < n; i++) {
-        h ^= b[i];
-        h *= 1099511628211ull;
-    }
-    return h;
-}
-
-static unsigned char *put_u32(unsigned char *o, uint32_t v)
-{
-    for (int i = 0; i < 4; i++)
-        o[i] = (unsigned char)(v >> (8 * i));
-    return o + 4;
-}
-
-static unsigned char *put_u64(unsigned char *o, uint64_t v)
-{
-    for (int i = 0; i < 8; i++)
-        o[i] = (unsigned char)(v >> (8 * i));
-    return o + 8;
-}
-
-static unsigned char *put_f64(unsigned char *o, double d)
-{
-    uint64_t v;
-    memcpy(&v, &d, sizeof v);
-    return put_u64(o, v);
-}
-
 static unsigned char *put_f32s(unsigned char *o, const float *f, size_t n)
 {
     for (size_t i = 0; i < n; i++) {
         uint32_t v;
         memcpy(&v, &f[i], sizeof v);
-        o = put_u32(o, v);
+        o = msc_put_u32(o, v);
     }
     return o;
-}
-
-static uint32_t get_u32(const unsigned char *b)
-{
-    uint32_t v = 0;
-    for (int i = 0; i < 4; i++)
-        v |= (uint32_t)b[i] << (8 * i);
-    return v;
-}
-
-static uint64_t get_u64(const unsigned char *b)
-{
-    uint64_t v = 0;
-    for (int i = 0; i < 8; i++)
-        v |= (uint64_t)b[i] << (8 * i);
-    return v;
-}
-
-static double get_f64(const unsigned char *b)
-{
-    uint64_t v = get_u64(b);
-    double d;
-    memcpy(&d, &v, sizeof d);
-    return d;
 }
 
 /* Bytes of the image for these counts, 0 if it would not fit in size_t. */
@@ -129,31 +74,31 @@ int msc_profile_serialize(const msc_profile *p, unsigned char **buf,
     unsigned char *w = o;
     memcpy(w, "MSCP", 4);
     w += 4;
-    w = put_u32(w, FORMAT_VERSION);
-    w = put_u32(w, MSC_ALGO_VERSION);
-    w = put_u32(w, (uint32_t)p->n_ext);
-    w = put_u32(w, (uint32_t)n);
-    w = put_u32(w, (uint32_t)p->geodesic);
-    w = put_u32(w, (uint32_t)p->nv);
-    w = put_u32(w, (uint32_t)p->nf);
-    w = put_u32(w, p->fields != NULL);
-    w = put_u32(w, p->oriented && p->grad);
-    w = put_f64(w, p->max_geodesic);
-    w = put_f64(w, p->area);
+    w = msc_put_u32(w, FORMAT_VERSION);
+    w = msc_put_u32(w, MSC_ALGO_VERSION);
+    w = msc_put_u32(w, (uint32_t)p->n_ext);
+    w = msc_put_u32(w, (uint32_t)n);
+    w = msc_put_u32(w, (uint32_t)p->geodesic);
+    w = msc_put_u32(w, (uint32_t)p->nv);
+    w = msc_put_u32(w, (uint32_t)p->nf);
+    w = msc_put_u32(w, p->fields != NULL);
+    w = msc_put_u32(w, p->oriented && p->grad);
+    w = msc_put_f64(w, p->max_geodesic);
+    w = msc_put_f64(w, p->area);
     for (int i = 0; i < n; i++)
-        w = put_u32(w, (uint32_t)p->samples[i]);
+        w = msc_put_u32(w, (uint32_t)p->samples[i]);
     for (size_t i = 0; i < (size_t)n * n; i++)
-        w = put_f64(w, p->geo[i]);
+        w = msc_put_f64(w, p->geo[i]);
     /* A profile made without gradients is stored with all of them undefined
      * (zero), which the orientation check reads as "no sign". */
     if (p->grad)
         w = put_f32s(w, p->grad, (size_t)n * n * 2);
     else
         for (size_t i = 0; i < (size_t)n * n * 2; i++)
-            w = put_u32(w, 0);
+            w = msc_put_u32(w, 0);
     if (p->fields)
         w = put_f32s(w, p->fields, (size_t)n * p->nv);
-    put_u64(w, fnv1a(o, (size_t)(w - o)));
+    msc_put_u64(w, msc_fnv1a(o, (size_t)(w - o)));
     *buf = o;
     *len = total;
     return MSC_OK;
@@ -170,7 +115,7 @@ static int read_header(const unsigned char *b, size_t len, msc_profile *out,
     if (memcmp(b, "MSCP", 4))
         return msc_fail(err, MSC_EINPUT, "profile image: bad magic (not an "
                         "msc profile)");
-    uint32_t fmt = get_u32(b + 4), algo = get_u32(b + 8);
+    uint32_t fmt = msc_get_u32(b + 4), algo = msc_get_u32(b + 8);
     if (fmt != FORMAT_VERSION)
         return msc_fail(err, MSC_EINPUT, "profile image: format version %u, "
                         "this build reads %d", fmt, FORMAT_VERSION);
@@ -178,9 +123,9 @@ static int read_header(const unsigned char *b, size_t len, msc_profile *out,
         return msc_fail(err, MSC_EINPUT, "profile image: algorithm version "
                         "%u, this build is %d; recompute the profile", algo,
                         MSC_ALGO_VERSION);
-    uint32_t n_ext = get_u32(b + 12), n = get_u32(b + 16);
-    uint32_t geod = get_u32(b + 20), nv = get_u32(b + 24), nf = get_u32(b + 28);
-    uint32_t hf = get_u32(b + 32), oriented = get_u32(b + 36);
+    uint32_t n_ext = msc_get_u32(b + 12), n = msc_get_u32(b + 16);
+    uint32_t geod = msc_get_u32(b + 20), nv = msc_get_u32(b + 24), nf = msc_get_u32(b + 28);
+    uint32_t hf = msc_get_u32(b + 32), oriented = msc_get_u32(b + 36);
     if (n_ext < MSC_MIN_EXT || n_ext > MSC_MAX_EXT)
         return msc_fail(err, MSC_EINPUT, "profile image: n_ext %u not in "
                         "%d..%d", n_ext, MSC_MIN_EXT, MSC_MAX_EXT);
@@ -207,8 +152,8 @@ static int read_header(const unsigned char *b, size_t len, msc_profile *out,
     out->nv = (int)nv;
     out->nf = (int)nf;
     out->oriented = (int)oriented;
-    out->max_geodesic = get_f64(b + 40);
-    out->area = get_f64(b + 48);
+    out->max_geodesic = msc_get_f64(b + 40);
+    out->area = msc_get_f64(b + 48);
     *has_fields = (int)hf;
     if (!(isfinite(out->max_geodesic) && out->max_geodesic > 0) ||
         !(isfinite(out->area) && out->area > 0))
@@ -222,7 +167,7 @@ static const unsigned char *get_f32s(const unsigned char *r, float *f,
                                      size_t n)
 {
     for (size_t i = 0; i < n; i++, r += 4) {
-        uint32_t v = get_u32(r);
+        uint32_t v = msc_get_u32(r);
         memcpy(&f[i], &v, sizeof v);
     }
     return r;
@@ -287,14 +232,14 @@ static int read_arrays(const unsigned char *b, msc_profile *out,
                         "samples", n);
     const unsigned char *r = b + HEADER_LEN;
     for (int i = 0; i < n; i++, r += 4) {
-        uint32_t s = get_u32(r);
+        uint32_t s = msc_get_u32(r);
         if (s >= (uint32_t)out->nv)
             return msc_fail(err, MSC_EINPUT, "profile image: sample %d is "
                             "vertex %u of a %d-vertex mesh", i, s, out->nv);
         out->samples[i] = (int)s;
     }
     for (size_t i = 0; i < (size_t)n * n; i++, r += 8)
-        out->geo[i] = get_f64(r);
+        out->geo[i] = msc_get_f64(r);
     r = get_f32s(r, out->grad, (size_t)n * n * 2);
     get_f32s(r, out->fields, nf);
     return check_contents(out, err);
@@ -308,7 +253,7 @@ int msc_profile_deserialize(const unsigned char *buf, size_t len,
         return msc_fail(err, MSC_EINPUT, "profile image: no buffer");
     int has_fields = 0;
     int rc = read_header(buf, len, out, &has_fields, err);
-    if (!rc && get_u64(buf + len - CHECKSUM_LEN) != fnv1a(buf, len - CHECKSUM_LEN))
+    if (!rc && msc_get_u64(buf + len - CHECKSUM_LEN) != msc_fnv1a(buf, len - CHECKSUM_LEN))
         rc = msc_fail(err, MSC_EINPUT, "profile image: checksum mismatch "
                       "(corrupted or truncated)");
     if (!rc)

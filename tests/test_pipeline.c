@@ -339,6 +339,103 @@ static void test_end_to_end(void **state)
     msc_synth_free(&c);
 }
 
+/* Stage 2 through images: the pairs cut in blocks of `block`, computed
+ * last block first on one thread, each written with
+ * msc_pair_graphs_serialize and read back, then stage 3. */
+static void match_in_pieces(const run *ref, const msc_params *p, int block,
+                            msc_result *out)
+{
+    int *k, *l, n;
+    msc_err err = {0};
+    assert_int_equal(msc_match_pairs(ref->P, NSHAPES, p, &k, &l, &n, &err), 0);
+    assert_int_equal(n, p->method == MSC_METHOD_SYNC ? msc_npairs(NSHAPES)
+                                                     : NSHAPES - 1);
+    assert_int_equal(msc_match_pairs_bound(NSHAPES, p), n);
+    assert_int_equal(msc_match_pairs_read_profiles(NSHAPES, p), 0);
+    msc_pair_graph *G = calloc((size_t)n, sizeof *G);
+    for (int lo = (n - 1) / block * block; lo >= 0; lo -= block) {
+        int m = n - lo < block ? n - lo : block;
+        msc_pair_graph g[NSHAPES * NSHAPES];
+        unsigned char *buf;
+        size_t len;
+        assert_int_equal(msc_match_graphs(ref->P, p, k + lo, l + lo, m, 1,
+                                          NULL, g, &err), 0);
+        assert_int_equal(msc_pair_graphs_serialize(k + lo, l + lo, g, m, &buf,
+                                                   &len, &err), 0);
+        for (int i = 0; i < m; i++)
+            msc_pair_graph_free(&g[i]);
+        int *rk, *rl, rn;
+        msc_pair_graph *rg;
+        assert_int_equal(msc_pair_graphs_deserialize(buf, len, &rk, &rl, &rg,
+                                                     &rn, &err), 0);
+        assert_int_equal(rn, m);
+        assert_memory_equal(rk, k + lo, (size_t)m * sizeof *rk);
+        assert_memory_equal(rl, l + lo, (size_t)m * sizeof *rl);
+        memcpy(G + lo, rg, (size_t)m * sizeof *G);
+        /* one flipped bit anywhere is refused */
+        buf[len / 2] ^= 4;
+        free(rk);
+        free(rl);
+        free(rg);
+        assert_int_not_equal(msc_pair_graphs_deserialize(buf, len, &rk, &rl,
+                                                         &rg, &rn, &err), 0);
+        assert_non_null(strstr(err.msg, "checksum"));
+        free(buf);
+    }
+    assert_int_equal(msc_match_finish(ref->P, NSHAPES, p, k, l, n, G, 2, NULL,
+                                      out, &err), 0);
+    msc_pair_graphs_free(G, n);
+    free(k);
+    free(l);
+}
+
+/* msc_match and its pieces give the same bytes, whatever the blocks. */
+static void test_pieces(void **state)
+{
+    (void)state;
+    msc_synth_collection c = collection();
+    run ref;
+    correspond(&c, 2, NULL, &ref);
+    msc_method methods[] = {MSC_METHOD_SYNC, MSC_METHOD_DP};
+    for (int v = 0; v < 2; v++) {
+        msc_params p;
+        msc_params_default(&p);
+        p.method = methods[v];
+        run whole = ref, pieces = ref;
+        msc_err err = {0};
+        assert_int_equal(msc_match(ref.P, NSHAPES, &p, 2, NULL, &whole.r,
+                                   NULL, &err), 0);
+        for (int block = 1; block <= 4; block += 3) {
+            match_in_pieces(&ref, &p, block, &pieces.r);
+            assert_same_bytes(&whole, &pieces);
+            msc_result_free(&pieces.r);
+        }
+        msc_result_free(&whole.r);
+    }
+    /* a block image of the pairs alone reads back with empty graphs */
+    int k[2] = {0, 3}, l[2] = {1, 7}, *rk, *rl, rn;
+    unsigned char *buf;
+    size_t len;
+    msc_pair_graph *rg;
+    msc_err err = {0};
+    assert_int_equal(msc_pair_graphs_serialize(k, l, NULL, 2, &buf, &len,
+                                               &err), 0);
+    assert_int_equal(msc_pair_graphs_deserialize(buf, len, &rk, &rl, &rg, &rn,
+                                                 &err), 0);
+    assert_int_equal(rn, 2);
+    assert_int_equal(rk[1], 3);
+    assert_int_equal(rl[1], 7);
+    assert_int_equal(rg[1].n, 0);
+    free(rk);
+    free(rl);
+    msc_pair_graphs_free(rg, 2);
+    assert_int_not_equal(msc_pair_graphs_deserialize(buf, len - 1, &rk, &rl,
+                                                     &rg, &rn, &err), 0);
+    free(buf);
+    free_run(&ref);
+    msc_synth_free(&c);
+}
+
 static int cancel_at_first(void *ctx, int stage, int done, int total)
 {
     (void)ctx, (void)stage, (void)done, (void)total;
@@ -384,6 +481,7 @@ int main(void)
         cmocka_unit_test(test_check),
         cmocka_unit_test(test_graph_all),
         cmocka_unit_test(test_end_to_end),
+        cmocka_unit_test(test_pieces),
         cmocka_unit_test(test_failures),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
