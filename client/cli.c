@@ -1454,8 +1454,9 @@ static int cmd_stats(const globals *g, int argc, char **argv)
         char name[128];
         msc_client_sanitize(w->name, name, sizeof name);
         printf("worker             %s profile_tasks=%u profile_hits=%u "
-               "match_tasks=%u busy_s=%.1f\n", name, w->profile_tasks,
-               w->profile_hits, w->match_tasks,
+               "graph_tasks=%u path_tasks=%u busy_s=%.1f\n", name,
+               w->profile_tasks, w->profile_hits, w->graph_tasks,
+               w->match_tasks,
                isfinite(w->busy_s) ? w->busy_s : 0.0);
     }
     msc__stats_response__free_unpacked(s, NULL);

@@ -8,6 +8,7 @@
  *          DATA/profiles/ab/KEY    cached stage-1 profiles (cache.c)
  *          DATA/results/JOB.pb     packed Msc__Result of a DONE job
  *          DATA/vertexmaps/JOB-K-L.u32  kept per-vertex maps (vertexmaps.c)
+ *          DATA/graphs/JOB-B.graph  a cluster job's stage-2 blocks (graphs.c)
  *          DATA/tmp/               temporaries, emptied at start */
 #ifndef MSCD_BLOBS_H
 #define MSCD_BLOBS_H

@@ -24,6 +24,7 @@
 
 #include "blobs.h"
 #include "cache.h"
+#include "graphs.h"
 #include "log.h"
 #include "results.h"
 #include "store.h"
@@ -235,6 +236,27 @@ static int check_profile(void *ctx, const char *name, const char *path,
     return 0;
 }
 
+/* ---- a cluster's stage-2 blocks (graphs.h) ---- */
+
+/* Transient: a damaged block is computed again by its job's path task,
+ * and the collector removes those of jobs no longer running, so what is
+ * found here is a note, never a problem. */
+static int check_graph_file(void *ctx, const char *name, const char *path,
+                            const struct stat *st)
+{
+    (void)st;
+    checker *c = ctx;
+    char id[MSCD_JOB_ID_MAX];
+    const store_job_ref *j = graphs_parse_name(name, id, sizeof id)
+                                 ? NULL : find_job(c, id);
+    if (!j || j->state >= JOB_DONE) {
+        note(c, rel(c, path), "stage-2 graphs of a job that is not running; "
+             "the collector removes them");
+        drop_file(c, path, "nothing reads it");
+    }
+    return 0;
+}
+
 /* ---- spectra ---- */
 
 static int check_spectrum(void *ctx, const char *name, const char *path,
@@ -422,6 +444,7 @@ static int run(checker *c)
     blobs_walk(c->dir, "profiles", 1, check_profile, c);
     blobs_walk(c->dir, "vertexmaps", 0, check_vertex_map, c);
     blobs_walk(c->dir, SPECTRA_AREA, 1, check_spectrum, c);
+    blobs_walk(c->dir, GRAPHS_AREA, 0, check_graph_file, c);
     int tmp = 0;
     blobs_walk(c->dir, "tmp", 0, count_tmp, &tmp);
     if (tmp)

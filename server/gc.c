@@ -17,6 +17,7 @@
 
 #include "blobs.h"
 #include "cache.h"
+#include "graphs.h"
 #include "log.h"
 #include "mscd.h"
 #include "store.h"
@@ -231,6 +232,26 @@ static int sweep_vertex_map(void *ctx, const char *name, const char *path,
     return 0;
 }
 
+/* A cluster job's stage-2 blocks (graphs.h) last while it is queued or
+ * running: its path task removes them; those of a job that failed, was
+ * cancelled or deleted, or whose path task's daemon died after the result,
+ * go here. */
+static int sweep_graphs(void *ctx, const char *name, const char *path,
+                        const struct stat *st)
+{
+    sweep *w = ctx;
+    char id[MSCD_JOB_ID_MAX];
+    int state;
+    if (graphs_parse_name(name, id, sizeof id))
+        return 0;
+    const store_job_ref *r = find_ref(w, id);
+    if (r ? r->state >= JOB_DONE
+          : !job_exists_now(w, id, &state) || state >= JOB_DONE)
+        unlink(path);
+    (void)st;
+    return 0;
+}
+
 /* A spectrum goes with its mesh's row, or when it is not the file this
  * build would read (another version or size). */
 static int sweep_spectrum(void *ctx, const char *name, const char *path,
@@ -315,6 +336,7 @@ static void collect(gc *g, double cutoff)
         blobs_walk(dir, "results", 0, sweep_result, &w);
         blobs_walk(dir, "vertexmaps", 0, sweep_vertex_map, &w);
         blobs_walk(dir, SPECTRA_AREA, 1, sweep_spectrum, &w);
+        blobs_walk(dir, GRAPHS_AREA, 0, sweep_graphs, &w);
     }
     long long freed = 0;
     int any = 0;

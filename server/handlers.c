@@ -728,7 +728,8 @@ static void add_worker_stats(mscd_server *srv, Msc__StatsResponse *s)
             break;
         }
         w->has_profile_tasks = w->has_profile_hits = w->has_match_tasks = 1;
-        w->has_busy_s = w->has_last_at = 1;
+        w->has_busy_s = w->has_last_at = w->has_graph_tasks = 1;
+        w->graph_tasks = (uint32_t)ws[i].graph_tasks;
         w->profile_tasks = (uint32_t)ws[i].profile_tasks;
         w->profile_hits = (uint32_t)ws[i].profile_hits;
         w->match_tasks = (uint32_t)ws[i].match_tasks;

@@ -8,6 +8,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "graphs.h"
 #include "log.h"
 #include "parallel.h"
 #include "pbconv.h"
@@ -29,6 +30,8 @@ static int on_progress(void *ctx, int stage, int done, int total)
     job_run *r = ctx;
     if (atomic_load(r->env->interrupt))
         return 1;
+    if (r->quiet)
+        return 0;
     if (stage != r->last_stage || done >= total ||
         mscd_mono() - r->last_write >= PROGRESS_INTERVAL_S)
         jobrun_set_progress(r, stage, done, total);
@@ -163,6 +166,146 @@ int jobrun_match(job_run *r, msc_result *res, msc_timing *t, msc_err *err)
     if (rc && rc != MSC_ECANCELLED)
         msc_err_prefix(err, "stages 2-3 (%s, %s)", msc_method_name(p->method),
                        msc_variant_name(p->variant));
+    return rc;
+}
+
+/* Shape i's profile, through its first shape's (read once). */
+static int need_profile(job_run *r, int i, msc_err *err)
+{
+    int j = r->rep[i], rc = MSC_OK;
+    if (!r->prof[j].samples)
+        rc = jobrun_profile(r, j, err);
+    r->P[i] = &r->prof[j];
+    return rc;
+}
+
+/* The job's pairs (msc_match_pairs). Where they depend on the profiles, a
+ * graph task (use_file) takes them from the job's pairs file, or reads
+ * every profile and writes it; the path task reads every profile anyway
+ * and trusts no file. */
+static int job_pairs(job_run *r, int use_file, int **k, int **l, int *n,
+                     msc_err *err)
+{
+    const msc_params *p = &r->job.params;
+    const char *dir = r->env->data_dir, *id = r->job.id;
+    int rc = MSC_OK;
+    if (msc_match_pairs_read_profiles(r->M, p)) {
+        if (use_file && graphs_read_pairs(dir, id, k, l, n)) {
+            int ok = *n >= r->M - 1;
+            for (int i = 0; ok && i < *n; i++)
+                ok = (*l)[i] < r->M;
+            if (ok)
+                return MSC_OK;
+            free(*k);
+            free(*l);
+        }
+        for (int i = 0; !rc && i < r->M; i++)
+            rc = need_profile(r, i, err);
+    }
+    if (!rc)
+        rc = msc_match_pairs(r->P, r->M, p, k, l, n, err);
+    msc_err werr;
+    if (!rc && use_file && msc_match_pairs_read_profiles(r->M, p) &&
+        graphs_write(dir, id, -1, *k, *l, NULL, *n, &werr))
+        mscd_log(id, "pairs not written (each graph task reads every "
+                 "profile instead): %s", werr.msg);
+    return rc;
+}
+
+int jobrun_graph_block(job_run *r, int b, int nb, msc_err *err)
+{
+    if (atomic_load(r->env->interrupt))
+        return msc_fail(err, MSC_ECANCELLED, "cancelled");
+    int *k = NULL, *l = NULL, n = 0, lo = 0, hi = 0;
+    r->quiet = 1; /* the job's stage-2 progress counts blocks */
+    int rc = job_pairs(r, 1, &k, &l, &n, err);
+    if (!rc && (b < 0 || b >= nb))
+        rc = msc_fail(err, MSC_EINTERNAL, "graph block %d of %d", b, nb);
+    if (!rc)
+        store_graph_block_range(n, b, nb, &lo, &hi);
+    for (int i = lo; !rc && i < hi; i++) {
+        rc = need_profile(r, k[i], err);
+        if (!rc)
+            rc = need_profile(r, l[i], err);
+    }
+    msc_pair_graph *G = calloc((size_t)(hi > lo ? hi - lo : 1), sizeof *G);
+    if (!rc && !G)
+        rc = msc_fail(err, MSC_ENOMEM, "no memory for %d pair graphs",
+                      hi - lo);
+    if (!rc)
+        rc = msc_match_graphs(r->P, &r->job.params, k + lo, l + lo, hi - lo,
+                              1, &r->prog, G, err);
+    if (!rc) {
+        rc = graphs_write(r->env->data_dir, r->job.id, b, k + lo, l + lo, G,
+                          hi - lo, err);
+        msc_pair_graphs_free(G, hi - lo);
+    } else {
+        free(G);
+    }
+    if (rc && rc != MSC_ECANCELLED)
+        msc_err_prefix(err, "stage 2, pairs %d..%d of %d", lo, hi - 1, n);
+    free(k);
+    free(l);
+    return rc;
+}
+
+/* Block b's graphs into G + lo (hi - lo entries): from its file, or
+ * computed here (b < 0: there is no file). */
+static int path_block(job_run *r, int b, const int *k, const int *l, int lo,
+                      int hi, msc_pair_graph *G, double *computed_s,
+                      msc_err *err)
+{
+    char why[256];
+    if (b >= 0 && graphs_read(r->env->data_dir, r->job.id, b, k + lo, l + lo,
+                              hi - lo, G + lo, why, sizeof why))
+        return MSC_OK;
+    if (b >= 0)
+        mscd_log(r->job.id, "graph block %d (pairs %d..%d): %s; computing it "
+                 "here", b, lo, hi - 1, why);
+    double t0 = mscd_mono();
+    int rc = msc_match_graphs(r->P, &r->job.params, k + lo, l + lo, hi - lo,
+                              r->env->workers, &r->prog, G + lo, err);
+    *computed_s += mscd_mono() - t0;
+    return rc;
+}
+
+int jobrun_path(job_run *r, int nb, msc_result *res, msc_timing *t,
+                msc_err *err)
+{
+    memset(res, 0, sizeof *res);
+    r->quiet = 1;
+    int rc = jobrun_profiles(r, err);
+    r->quiet = 0;
+    int *k = NULL, *l = NULL, n = 0;
+    if (!rc)
+        rc = job_pairs(r, 0, &k, &l, &n, err);
+    msc_pair_graph *G = rc ? NULL : calloc((size_t)n, sizeof *G);
+    if (!rc && !G)
+        rc = msc_fail(err, MSC_ENOMEM, "no memory for %d pair graphs", n);
+    double computed = 0;
+    /* a job queued before its stage 2 was cut in blocks has none: then
+     * all its pairs are computed here, as one block */
+    int blocks = nb > 0 ? nb : 1;
+    for (int b = 0; !rc && b < blocks; b++) {
+        int lo, hi;
+        store_graph_block_range(n, b, blocks, &lo, &hi);
+        rc = path_block(r, nb > 0 ? b : -1, k, l, lo, hi, G, &computed,
+                        err);
+    }
+    double t0 = mscd_mono();
+    if (!rc)
+        rc = msc_match_finish(r->P, r->M, &r->job.params, k, l, n, G,
+                              r->env->workers, &r->prog, res, err);
+    t->graph_s = computed;
+    t->path_s = mscd_mono() - t0;
+    if (G)
+        msc_pair_graphs_free(G, n);
+    free(k);
+    free(l);
+    if (rc && rc != MSC_ECANCELLED)
+        msc_err_prefix(err, "stages 2-3 (%s, %s)",
+                       msc_method_name(r->job.params.method),
+                       msc_variant_name(r->job.params.variant));
     return rc;
 }
 

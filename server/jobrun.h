@@ -1,8 +1,9 @@
 /* One job's computation in this process, in the pieces both ways of
  * running jobs share: the single daemon's scheduler (scheduler.c: the whole
- * job at once) and a cluster worker (worker.c: one task, a shape's profile
- * or the match, at a time). Loading the job, stage 1 through the profile
- * cache, stages 2-3, packing and storing the result. */
+ * job at once) and a cluster worker (worker.c: one task at a time, a
+ * shape's profile, a block of pairs' graphs or the path). Loading the job,
+ * stage 1 through the profile cache, stages 2-3 (whole, or in the pieces
+ * of msc_match), packing and storing the result. */
 #ifndef MSCD_JOBRUN_H
 #define MSCD_JOBRUN_H
 
@@ -35,6 +36,7 @@ typedef struct job_run {
     msc_progress prog;         /* to the database, throttled */
     int last_stage;
     double last_write;
+    int quiet;                 /* progress only checks the interrupt */
 } job_run;
 
 /* Loads job id, its shapes (checked) and its parameters; *r is then
@@ -53,6 +55,20 @@ int jobrun_profiles(job_run *r, msc_err *err);
 int jobrun_hits(const job_run *r);
 /* Stages 2-3 on the profiles; *res and t's graph and path times. */
 int jobrun_match(job_run *r, msc_result *res, msc_timing *t, msc_err *err);
+/* A cluster's graph task: stage 2 for block b of nb of the job's pairs
+ * (store_graph_block_range over msc_match_pairs) on one thread, written to
+ * DATA/graphs (graphs.h). Reads the profiles of its pairs alone, but every
+ * profile where the pairs depend on them and their file is not written
+ * yet (it writes it then). */
+int jobrun_graph_block(job_run *r, int b, int nb, msc_err *err);
+/* A cluster's path task: every profile, the pairs, the nb blocks from
+ * DATA/graphs (one missing, damaged or holding other pairs is computed
+ * here instead, on env->workers threads, and logged), then stage 3
+ * (msc_match_finish). t->graph_s: the seconds of blocks computed here;
+ * t->path_s: stage 3's. */
+int jobrun_path(job_run *r, int nb, msc_result *res, msc_timing *t,
+                msc_err *err);
+
 /* Packs and stores the result, then marks the job DONE (hits: profiles
  * from the cache, for the result and the job's row). */
 int jobrun_save(job_run *r, int hits, const msc_result *res,

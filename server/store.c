@@ -404,7 +404,7 @@ static int create_job_locked(store *s, const char *owner, const char *name,
                          NULL, err);
     }
     if (!rc && store_is_shared(s))
-        rc = store_tasks_create(s, id, shapes, M, err);
+        rc = store_tasks_create(s, id, p, shapes, M, err);
     return rc;
 }
 

@@ -199,24 +199,37 @@ int store_cancel_queued(store *s, const char *id, double now, int *changed,
 
 /* ---- A cluster's work queue (store_tasks.c; shared stores only) ----
  * A job is cut into tasks when it is created: one profile task per
- * distinct mesh (stage 1 of that shape, through the shared profile cache)
- * and one match task (stages 2 and 3 from the cached profiles), which
- * becomes claimable once every profile task of its job is done. Any daemon
- * claims tasks (SELECT ... FOR UPDATE SKIP LOCKED, so two never take the
- * same row) under a lease it renews; a task whose lease ran out is claimed
- * again. Results do not depend on who ran what: profiles are a function of
- * the mesh and parameters, and the match task reads them all. */
-enum store_task_kind { TASK_PROFILE = 1, TASK_MATCH = 2 };
+ * distinct mesh (stage 1 of that shape, through the shared profile cache),
+ * store_graph_blocks graph tasks (stage 2 for a block of the job's pairs,
+ * msc_match_pairs cut into equal runs, into DATA/graphs: graphs.h),
+ * claimable once every profile task of the job is done, and one path task
+ * (TASK_MATCH: stage 3 from the profiles and the blocks), claimable once
+ * the graph tasks are done too. Any daemon claims tasks (SELECT ... FOR
+ * UPDATE SKIP LOCKED, so two never take the same row) under a lease it
+ * renews; a task whose lease ran out is claimed again. Results do not
+ * depend on who ran what: profiles are a function of the mesh and
+ * parameters, a block of the profiles, and the path task reads them all
+ * (computing itself any block whose file is missing or damaged). */
+enum store_task_kind { TASK_PROFILE = 1, TASK_MATCH = 2, TASK_GRAPH = 3 };
+
+/* How many graph tasks a job of M shapes gets: its pairs (at most
+ * msc_match_pairs_bound) in blocks of about STORE_GRAPH_BLOCK_PAIRS, and
+ * at most M-1 blocks, so that none is empty. */
+#define STORE_GRAPH_BLOCK_PAIRS 16
+int store_graph_blocks(int M, const msc_params *p);
+/* The pairs [*lo, *hi) of npairs that block b of nb holds. */
+void store_graph_block_range(int npairs, int b, int nb, int *lo, int *hi);
 
 #define MSCD_WORKER_MAX 96
 
 typedef struct store_task {
     char job[MSCD_JOB_ID_MAX];
-    int idx;  /* TASK_PROFILE: the shape; TASK_MATCH: M */
+    int idx;  /* TASK_PROFILE: the shape; TASK_MATCH: M; TASK_GRAPH:
+                 M + 1 + its block */
     int kind; /* enum store_task_kind */
 } store_task;
 
-/* Claims up to max tasks (all profile tasks, or one match task) for worker,
+/* Claims up to max tasks (a worker thread asks for one) for worker,
  * leased until now + lease_s; their jobs become RUNNING. Order: the jobs
  * of the owner with the fewest tasks running first (so one name does not
  * hold back another), then the job's own running tasks (so a large job
@@ -247,11 +260,15 @@ int store_task_release(store *s, const store_task *t, const char *worker,
 /* How many of the job's shapes took their profile from the cache (profile
  * tasks that were hits, and shapes repeating an earlier shape's mesh). */
 int store_task_hits(store *s, const char *job, int *hits, msc_err *err);
+/* The job's graph tasks (*nb) and when (Unix seconds, 0 if none) its
+ * last profile and last graph task finished. */
+int store_task_stages(store *s, const char *job, int *nb, double *profiles_at,
+                      double *graphs_at, msc_err *err);
 
 /* What each worker ran (done tasks of the jobs still stored). */
 typedef struct store_worker_stat {
     char worker[MSCD_WORKER_MAX];
-    int profile_tasks, profile_hits, match_tasks;
+    int profile_tasks, profile_hits, graph_tasks, match_tasks;
     double busy_s;   /* seconds spent in its tasks */
     double last_at;  /* Unix seconds: its last finished task */
 } store_worker_stat;

@@ -27,8 +27,8 @@ int store_write_locked(store *s, const char *sql, const db_arg *a, size_t n,
 int store_pg_schema(db *d, msc_err *err);
 
 /* In the transaction of store_create_job: the tasks of a new job. */
-int store_tasks_create(store *s, const char *job, const store_shape *shapes,
-                       int M, msc_err *err);
+int store_tasks_create(store *s, const char *job, const msc_params *p,
+                       const store_shape *shapes, int M, msc_err *err);
 /* In the transaction of store_requeue_done: its tasks to do again. */
 int store_tasks_requeue(store *s, const char *job, msc_err *err);
 

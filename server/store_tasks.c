@@ -16,8 +16,32 @@ static int need_shared(store *s, msc_err *err)
     return MSC_OK;
 }
 
-int store_tasks_create(store *s, const char *job, const store_shape *shapes,
-                       int M, msc_err *err)
+int store_graph_blocks(int M, const msc_params *p)
+{
+    long long pairs = msc_match_pairs_bound(M, p);
+    long long nb = (pairs + STORE_GRAPH_BLOCK_PAIRS - 1) /
+                   STORE_GRAPH_BLOCK_PAIRS;
+    if (nb > M - 1)
+        nb = M - 1;
+    return nb < 1 ? 1 : (int)nb;
+}
+
+void store_graph_block_range(int npairs, int b, int nb, int *lo, int *hi)
+{
+    *lo = (int)((long long)npairs * b / nb);
+    *hi = (int)((long long)npairs * (b + 1) / nb);
+}
+
+static int insert_task(store *s, const char *job, int idx, int kind,
+                       msc_err *err)
+{
+    const db_arg a[] = {db_text(job), db_int(idx), db_int(kind)};
+    return store_write(s, "INSERT INTO tasks(job, idx, kind) VALUES(?,?,?)",
+                       a, 3, NULL, err);
+}
+
+int store_tasks_create(store *s, const char *job, const msc_params *p,
+                       const store_shape *shapes, int M, msc_err *err)
 {
     int rc = MSC_OK;
     /* A mesh repeated in the collection shares its first shape's profile:
@@ -26,17 +50,14 @@ int store_tasks_create(store *s, const char *job, const store_shape *shapes,
         int first = 1;
         for (int j = 0; j < i && first; j++)
             first = strcmp(shapes[i].sha256, shapes[j].sha256) != 0;
-        if (!first)
-            continue;
-        const db_arg a[] = {db_text(job), db_int(i), db_int(TASK_PROFILE)};
-        rc = store_write(s, "INSERT INTO tasks(job, idx, kind)"
-                         " VALUES(?,?,?)", a, 3, NULL, err);
+        if (first)
+            rc = insert_task(s, job, i, TASK_PROFILE, err);
     }
-    if (!rc) {
-        const db_arg a[] = {db_text(job), db_int(M), db_int(TASK_MATCH)};
-        rc = store_write(s, "INSERT INTO tasks(job, idx, kind)"
-                         " VALUES(?,?,?)", a, 3, NULL, err);
-    }
+    int nb = store_graph_blocks(M, p);
+    for (int b = 0; !rc && b < nb; b++)
+        rc = insert_task(s, job, M + 1 + b, TASK_GRAPH, err);
+    if (!rc)
+        rc = insert_task(s, job, M, TASK_MATCH, err);
     return rc;
 }
 
@@ -51,8 +72,8 @@ int store_tasks_requeue(store *s, const char *job, msc_err *err)
  * with the fewest tasks running, so one name's big or many jobs do not
  * hold back another name's; among one owner's, those of the job with the
  * fewest running, so a 70-shape job does not hold back a 3-shape one
- * submitted after it; then by submission. A match task only once its
- * job's profiles are all done. The locks are taken on the task rows alone
+ * submitted after it; then by submission. A graph task only once its
+ * job's profiles are all done, the path task once its graphs are too. The locks are taken on the task rows alone
  * (OF t) and skipped where another daemon holds one, so concurrent claims
  * never wait for each other nor take the same task. */
 static const char CLAIM[] =
@@ -60,15 +81,15 @@ static const char CLAIM[] =
     " WHERE t.state = 0 AND j.state < 2"
     " AND (t.leased_by IS NULL OR t.lease_until < ?1)"
     " AND (t.kind = 1 OR NOT EXISTS (SELECT 1 FROM tasks p"
-    "  WHERE p.job = t.job AND p.kind = 1 AND p.state = 0))"
+    "  WHERE p.job = t.job AND p.state = 0"
+    "  AND (p.kind = 1 OR (t.kind = 2 AND p.kind = 3))))"
     " ORDER BY (SELECT COUNT(*) FROM tasks b JOIN jobs o ON o.id = b.job"
     "  WHERE o.owner = j.owner AND b.state = 0 AND b.lease_until >= ?1),"
     " (SELECT COUNT(*) FROM tasks b WHERE b.job = t.job"
     "  AND b.state = 0 AND b.lease_until >= ?1), j.seq, t.idx"
     " LIMIT ?2 FOR UPDATE OF t SKIP LOCKED";
 
-/* Leases the first *n claimed rows of r that go together: profile tasks,
- * or one match task alone (it runs on all the daemon's threads). */
+/* Leases the claimed rows of r. */
 static int lease_rows(store *s, const db_rows *r, const char *worker,
                       double now, double lease_s, store_task *out, int *n,
                       msc_err *err)
@@ -79,9 +100,8 @@ static int lease_rows(store *s, const db_rows *r, const char *worker,
         snprintf(t.job, sizeof t.job, "%s", db_get_text(r, i, 0));
         t.idx = (int)db_get_int(r, i, 1);
         t.kind = (int)db_get_int(r, i, 2);
-        if (t.kind == TASK_MATCH && k > 0)
-            break;
-        if (t.kind != TASK_PROFILE && t.kind != TASK_MATCH)
+        if (t.kind != TASK_PROFILE && t.kind != TASK_MATCH &&
+            t.kind != TASK_GRAPH)
             continue;
         const db_arg a[] = {db_text(worker), db_real(now + lease_s),
                             db_text(t.job), db_int(t.idx)};
@@ -90,15 +110,13 @@ static int lease_rows(store *s, const db_rows *r, const char *worker,
                          NULL, err);
         /* The first claim starts the job: stage 1, its profile tasks. */
         const db_arg b[] = {db_real(now), db_text(t.job)};
-        if (!rc)
+        if (!rc && t.kind == TASK_PROFILE)
             rc = store_write(s, "UPDATE jobs SET state=1, started=?,"
                              " stage=1, done=0, total=(SELECT COUNT(*)"
                              " FROM tasks WHERE job=jobs.id AND kind=1)"
                              " WHERE id=? AND state=0", b, 2, NULL, err);
         if (!rc)
             out[k++] = t;
-        if (t.kind == TASK_MATCH)
-            break;
     }
     *n = rc ? 0 : k;
     return rc;
@@ -175,6 +193,13 @@ int store_task_done(store *s, const store_task *t, const char *worker,
                          " tasks WHERE job=jobs.id AND kind=1 AND state=1)"
                          " WHERE id=? AND state=1 AND stage=1", b, 1, NULL,
                          err);
+    if (!rc && t->kind == TASK_GRAPH)
+        rc = store_write(s, "UPDATE jobs SET stage=2, done=(SELECT COUNT(*)"
+                         " FROM tasks WHERE job=jobs.id AND kind=3 AND"
+                         " state=1), total=(SELECT COUNT(*) FROM tasks"
+                         " WHERE job=jobs.id AND kind=3)"
+                         " WHERE id=? AND state=1 AND stage<=2", b, 1, NULL,
+                         err);
     rc = db_end(s->db, rc, err);
     pthread_mutex_unlock(&s->mu);
     return rc;
@@ -228,6 +253,32 @@ int store_task_hits(store *s, const char *job, int *hits, msc_err *err)
     return rc;
 }
 
+int store_task_stages(store *s, const char *job, int *nb, double *profiles_at,
+                      double *graphs_at, msc_err *err)
+{
+    *nb = 0;
+    *profiles_at = *graphs_at = 0;
+    int rc = need_shared(s, err);
+    if (rc)
+        return rc;
+    const db_arg a[] = {db_text(job)};
+    db_rows r = {0};
+    pthread_mutex_lock(&s->mu);
+    rc = db_query(s->db, "SELECT SUM(CASE WHEN kind=3 THEN 1 ELSE 0 END),"
+                  " COALESCE(MAX(CASE WHEN kind=1 THEN finished END), 0),"
+                  " COALESCE(MAX(CASE WHEN kind=3 THEN finished END), 0)"
+                  " FROM tasks WHERE job=?", a, 1, &r, NULL,
+                  "read the job's stages", err);
+    if (!rc && r.n) {
+        *nb = (int)db_get_int(&r, 0, 0);
+        *profiles_at = db_get_real(&r, 0, 1);
+        *graphs_at = db_get_real(&r, 0, 2);
+    }
+    db_rows_free(&r);
+    pthread_mutex_unlock(&s->mu);
+    return rc;
+}
+
 static void read_stat(const db_rows *r, int i, store_worker_stat *w)
 {
     memset(w, 0, sizeof *w);
@@ -237,6 +288,7 @@ static void read_stat(const db_rows *r, int i, store_worker_stat *w)
     w->match_tasks = (int)db_get_int(r, i, 3);
     w->busy_s = db_get_real(r, i, 4);
     w->last_at = db_get_real(r, i, 5);
+    w->graph_tasks = (int)db_get_int(r, i, 6);
 }
 
 int store_worker_stats(store *s, store_worker_stat **stats, int *n,
@@ -253,7 +305,8 @@ int store_worker_stats(store *s, store_worker_stat **stats, int *n,
                   " SUM(CASE WHEN kind=1 THEN 1 ELSE 0 END),"
                   " SUM(CASE WHEN kind=1 THEN hit ELSE 0 END),"
                   " SUM(CASE WHEN kind=2 THEN 1 ELSE 0 END),"
-                  " SUM(seconds), MAX(finished) FROM tasks"
+                  " SUM(seconds), MAX(finished),"
+                  " SUM(CASE WHEN kind=3 THEN 1 ELSE 0 END) FROM tasks"
                   " WHERE state=1 AND ran_by IS NOT NULL"
                   " GROUP BY ran_by ORDER BY ran_by", NULL, 0, &r, NULL,
                   "read worker stats", err);

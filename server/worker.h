@@ -1,10 +1,11 @@
 /* A cluster daemon's share of the work: on a shared store (PostgreSQL)
- * every mscd runs one of these instead of the single-daemon job loop. One
- * thread claims tasks (store.h, "A cluster's work queue") as soon as it is
- * free: up to `workers` profile tasks at once, run in parallel, or one
- * match task, run on `workers` threads; another renews the leases of what
- * it holds every third of a lease and notices jobs cancelled on other
- * daemons. The calls mirror scheduler.h's, which forwards to them. */
+ * every mscd runs one of these instead of the single-daemon job loop. Each
+ * of `workers` threads claims one task at a time (store.h, "A cluster's
+ * work queue") as soon as it is free and runs it: a profile or a graph
+ * task on that thread, a path task's stage 3 on `workers` threads; another
+ * thread renews the leases of what it holds every third of a lease and
+ * notices jobs cancelled on other daemons. The calls mirror scheduler.h's,
+ * which forwards to them. */
 #ifndef MSCD_WORKER_H
 #define MSCD_WORKER_H
 

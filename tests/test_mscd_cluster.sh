@@ -2,9 +2,11 @@
 # Three mscd on one PostgreSQL and one data directory (a private server
 # started here, on a Unix socket only): a 12-shape job submitted through
 # the first and fetched through the third equals the same job on a single
-# SQLite mscd; its profile tasks ran on at least two workers; list, status
-# and stats are cluster-wide; kill -9 of the worker holding the match task
-# mid-job still ends with the same result once the lease runs out; two
+# SQLite mscd; its profile tasks and its graph tasks (stage 2 in blocks of
+# pairs) each ran on at least two workers; list, status and stats are
+# cluster-wide; kill -9 of a worker holding a graph task, and of the one
+# holding the path task, mid-job, still ends with the same result once the
+# lease runs out; two
 # clients submitting at once to different daemons get single-node results;
 # two named tokens reach their own jobs through any daemon and each other's
 # through none (NOT_FOUND as for an unknown id, own-only list); a cancel
@@ -69,11 +71,20 @@ on 3 fetch "$job" -o "$T/big.json" || fail "fetch through node 3"
 same_maps "$T/big.json" "$T/r12.json" || fail "cluster result differs from single node"
 pass "12-shape job through node 1, fetched through node 3, equals the single node's"
 
-# 2. Its profile tasks ran on at least two workers.
+# 2. Its profile tasks and its graph tasks (stage 2, a block of pairs each:
+# sync maps all 66 pairs of 12 shapes, in blocks of 16, so 5) each ran on
+# at least two workers, and the blocks' files went with the job.
 spread=$(psql_q "SELECT COUNT(DISTINCT ran_by) FROM tasks WHERE job='$job' AND kind=1")
 [ "$spread" -ge 2 ] || fail "profile tasks ran on $spread worker(s): \
 $(psql_q "SELECT idx, ran_by FROM tasks WHERE job='$job'")"
-pass "profile tasks spread over $spread workers"
+blocks=$(psql_q "SELECT COUNT(*) FROM tasks WHERE job='$job' AND kind=3 AND state=1")
+[ "$blocks" -eq 5 ] || fail "$blocks graph tasks done, not 5: \
+$(psql_q "SELECT idx, kind, state, ran_by FROM tasks WHERE job='$job'")"
+gspread=$(psql_q "SELECT COUNT(DISTINCT ran_by) FROM tasks WHERE job='$job' AND kind=3")
+[ "$gspread" -ge 2 ] || fail "graph tasks ran on $gspread worker(s): \
+$(psql_q "SELECT idx, ran_by FROM tasks WHERE job='$job' AND kind=3")"
+ls "$T/shared/graphs" | grep -q "^$job" && fail "graph files of $job left: $(ls "$T/shared/graphs")"
+pass "profile tasks spread over $spread workers, its $blocks graph tasks over $gspread"
 
 # 3. Cluster-wide list, status, stats.
 on 2 list | grep -q "$job" || fail "node 2's list lacks $job"
@@ -87,7 +98,38 @@ for w in w1 w2 w3; do
 done
 pass "list, status and stats are cluster-wide; stats names each worker"
 
-# 4. kill -9 of the worker holding the match task, mid-job.
+# 4. kill -9 of a worker holding a graph task, mid-stage-2: the block is
+# claimed again once its lease runs out; the daemon is then started again.
+jobg=$(on 1 submit --samples 60 --keep 12 "$T"/c12/*.ply) || fail "submit through node 1"
+holder=""
+for i in $(seq 600); do
+    holder=$(psql_q "SELECT leased_by FROM tasks WHERE job='$jobg' AND kind=3 AND state=0 AND leased_by IS NOT NULL LIMIT 1")
+    [ -n "$holder" ] && break
+    st=$(psql_q "SELECT state FROM jobs WHERE id='$jobg'")
+    [ "$st" -ge 2 ] && fail "job $jobg ended (state $st) before a graph task was seen leased"
+    sleep 0.05
+done
+[ -n "$holder" ] || fail "no graph task of $jobg was ever claimed"
+k=${holder#w}
+kill -9 "${PID[$k]}"
+wait "${PID[$k]}" 2>/dev/null
+survivor=$(( k % 3 + 1 ))
+on $survivor wait "$jobg" 2>/dev/null || fail "after kill -9 of $holder: $(on $survivor status "$jobg")"
+on $survivor fetch "$jobg" -o "$T/killedg.json" || fail "fetch after the kill"
+start_mscd single --workers 2
+client submit --wait --samples 60 --keep 12 "$T"/c12/*.ply >"$T/rg.id" 2>/dev/null || fail "single node: the graph-kill reference"
+client fetch "$(cat "$T/rg.id")" -o "$T/rg.json" || fail "single node: fetch"
+stop_mscd
+same_maps "$T/killedg.json" "$T/rg.json" || fail "result after kill -9 in stage 2 differs from single node"
+again=$(psql_q "SELECT COUNT(*) FROM tasks WHERE job='$jobg' AND kind=3 AND claims > 1 AND ran_by <> '$holder'")
+[ "$again" -ge 1 ] || fail "no graph task was claimed again: $(psql_q "SELECT idx, kind, claims, ran_by FROM tasks WHERE job='$jobg'")"
+start_mscd "node$k" --database "$PG_DB" --data-dir "$T/shared" --workers 1 \
+    --lease 3 --worker-name "w$k" --token-file "$T/cluster.tok"
+PID[$k]=$MSCD_PID
+SRV[$k]=$SERVER
+pass "kill -9 of $holder mid-stage-2: $again block(s) claimed again, same result; w$k started again"
+
+# 5. kill -9 of the worker holding the path task, mid-job.
 job2=$(on 2 submit --samples 60 "$T"/c12/*.ply) || fail "submit through node 2"
 holder=""
 for i in $(seq 600); do
@@ -108,9 +150,9 @@ on $survivor fetch "$job2" -o "$T/killed.json" || fail "fetch after the kill"
 same_maps "$T/killed.json" "$T/r12s.json" || fail "result after kill -9 differs from single node"
 ran=$(psql_q "SELECT ran_by || ' after ' || claims || ' claims' FROM tasks WHERE job='$job2' AND kind=2")
 case "$ran" in "$holder "*) fail "the killed worker is recorded as finishing: $ran" ;; esac
-pass "kill -9 of $holder mid-match: taken over ($ran), done $(( ($(date +%s%N) - t0) / 1000000 )) ms later, same result"
+pass "kill -9 of $holder mid-path: taken over ($ran), done $(( ($(date +%s%N) - t0) / 1000000 )) ms later, same result"
 
-# 5. Two clients at once, to the two live daemons.
+# 6. Two clients at once, to the two live daemons.
 live=()
 for n in 1 2 3; do [ "$n" -ne "$k" ] && live+=("$n"); done
 (
@@ -129,7 +171,7 @@ same_maps "$T/con8.json" "$T/r8.json" || fail "concurrent 8-shape job differs"
 same_maps "$T/con6.json" "$T/r6.json" || fail "concurrent 6-shape job differs"
 pass "two clients at once on nodes ${live[0]} and ${live[1]}: single-node results"
 
-# 6. Two names, each submitting through another daemon: each reaches its
+# 7. Two names, each submitting through another daemon: each reaches its
 # own job through both, the other's through neither.
 ja=$(as alice "${live[0]}" submit --wait --samples 20 "$T"/c6/*.ply 2>"$T/a.err") ||
     fail "alice's submit through node ${live[0]}: $(cat "$T/a.err")"
@@ -168,7 +210,7 @@ done
     fail "a refused cancel or delete changed a job: $(psql_q "SELECT id, state FROM jobs WHERE id IN ('$ja', '$jb')")"
 pass "alice (node ${live[0]}) and bob (node ${live[1]}): own jobs through both daemons, the other's NOT_FOUND through both"
 
-# 7. Cancel through one daemon stops the job's tasks on the others.
+# 8. Cancel through one daemon stops the job's tasks on the others.
 job3=$(on "${live[0]}" submit --samples 70 "$T"/c12/*.ply 2>/dev/null) || fail "submit job 3"
 for i in $(seq 400); do
     [ "$(psql_q "SELECT state FROM jobs WHERE id='$job3'")" = 1 ] && break
@@ -184,7 +226,7 @@ done
 [ "$held" -eq 0 ] || fail "$held task(s) of the cancelled job still held"
 pass "cancel through node ${live[1]}: every worker let go of the job's tasks"
 
-# 8. The survivors stop cleanly; mscd --check on the shared store.
+# 9. The survivors stop cleanly; mscd --check on the shared store.
 for n in "${live[@]}"; do
     MSCD_PID=${PID[$n]}
     stop_mscd
