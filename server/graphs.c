@@ -1,6 +1,7 @@
 /* A cluster job's stage-2 blocks in the shared data directory (graphs.h). */
 #include "graphs.h"
 
+#include <errno.h>
 #include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -23,6 +24,41 @@ int graphs_path(const char *data_dir, const char *job, int b, char *out,
     return blobs_path(data_dir, GRAPHS_AREA, name, 0, out, n, err);
 }
 
+/* Temporary in DATA/tmp, then rename: atomic, but not synced. A block is
+ * scratch between two tasks of one job: after a power cut a torn file
+ * fails its checksum and the path task computes the block itself, so the
+ * two fsyncs of blobs_write (8 ms here, for a task of about 100 ms) would
+ * buy nothing. */
+static int write_scratch(const char *data_dir, const char *path,
+                         const unsigned char *buf, size_t len, msc_err *err)
+{
+    char tmp[PATH_MAX];
+    if (snprintf(tmp, sizeof tmp, "%s/tmp/graph.XXXXXX", data_dir) >=
+        (int)sizeof tmp)
+        return msc_fail(err, MSC_EINPUT, "path too long under %s", data_dir);
+    int fd = mkstemp(tmp);
+    if (fd < 0)
+        return msc_fail(err, MSC_EINTERNAL, "cannot create a temporary file "
+                        "%s: %s", tmp, strerror(errno));
+    size_t done = 0;
+    while (done < len) {
+        ssize_t w = write(fd, buf + done, len - done);
+        if (w < 0 && errno == EINTR)
+            continue;
+        if (w <= 0)
+            break;
+        done += (size_t)w;
+    }
+    int saved = errno;
+    if (close(fd) || done < len || rename(tmp, path)) {
+        saved = done < len ? saved : errno;
+        unlink(tmp);
+        return msc_fail(err, MSC_EINTERNAL, "cannot write %s: %s", path,
+                        strerror(saved));
+    }
+    return MSC_OK;
+}
+
 int graphs_write(const char *data_dir, const char *job, int b, const int *k,
                  const int *l, const msc_pair_graph *G, int n, msc_err *err)
 {
@@ -33,7 +69,7 @@ int graphs_write(const char *data_dir, const char *job, int b, const int *k,
     if (!rc)
         rc = msc_pair_graphs_serialize(k, l, G, n, &buf, &len, err);
     if (!rc)
-        rc = blobs_write(data_dir, path, buf, len, err);
+        rc = write_scratch(data_dir, path, buf, len, err);
     free(buf);
     return rc;
 }

@@ -6,8 +6,10 @@
  *                             depend on the profiles: sync beyond 16
  *                             shapes), so each graph task need not read
  *                             every profile to know its own pairs
- * Written atomically (blobs_write); a block computed twice (a lease that
- * ran out) is the same bytes, so concurrent writers are harmless. They
+ * Written atomically (a rename) but not synced: they are scratch, and one
+ * torn by a power cut fails its checksum and is computed again. A block
+ * computed twice (a lease that ran out) is the same bytes, so concurrent
+ * writers are harmless. They
  * last while the job runs: its path task removes them, the collector
  * removes those of jobs that ended otherwise. */
 #ifndef MSCD_GRAPHS_H

@@ -86,6 +86,10 @@ for nodes in 1 2 3; do
     JOB_DB=$db run_job "cluster_$nodes"
     same_maps "$T/cluster_$nodes.json" "$T/sqlite.json" ||
         echo "note: cluster of $nodes gave other maps than the single node"
+    psql "$db" -X -A -t -q -F ' ' -c "SELECT ran_by,
+      SUM(CASE WHEN kind=1 THEN 1 ELSE 0 END), SUM(CASE WHEN kind=3 THEN 1 ELSE 0 END),
+      SUM(CASE WHEN kind=2 THEN 1 ELSE 0 END) FROM tasks GROUP BY ran_by ORDER BY ran_by" |
+        awk '{printf "  %s ran %d profile, %d graph, %d path tasks\n", $1, $2, $3, $4}'
     for p in $pids; do MSCD_PID=$p; stop_mscd; done
 done
 

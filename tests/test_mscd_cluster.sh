@@ -100,7 +100,10 @@ pass "list, status and stats are cluster-wide; stats names each worker"
 
 # 4. kill -9 of a worker holding a graph task, mid-stage-2: the block is
 # claimed again once its lease runs out; the daemon is then started again.
-jobg=$(on 1 submit --samples 60 --keep 12 "$T"/c12/*.ply) || fail "submit through node 1"
+# 26 shapes: sync beyond 16 shapes, whose pairs depend on the profiles
+# (the pairs file), in 18 blocks, so stage 2 lasts long enough to be seen.
+mix=("$T"/c12/*.ply "$T"/c8/*.ply "$T"/c6/*.ply)
+jobg=$(on 1 submit --samples 40 "${mix[@]}") || fail "submit through node 1"
 holder=""
 for i in $(seq 600); do
     holder=$(psql_q "SELECT leased_by FROM tasks WHERE job='$jobg' AND kind=3 AND state=0 AND leased_by IS NOT NULL LIMIT 1")
@@ -117,7 +120,7 @@ survivor=$(( k % 3 + 1 ))
 on $survivor wait "$jobg" 2>/dev/null || fail "after kill -9 of $holder: $(on $survivor status "$jobg")"
 on $survivor fetch "$jobg" -o "$T/killedg.json" || fail "fetch after the kill"
 start_mscd single --workers 2
-client submit --wait --samples 60 --keep 12 "$T"/c12/*.ply >"$T/rg.id" 2>/dev/null || fail "single node: the graph-kill reference"
+client submit --wait --samples 40 "${mix[@]}" >"$T/rg.id" 2>/dev/null || fail "single node: the graph-kill reference"
 client fetch "$(cat "$T/rg.id")" -o "$T/rg.json" || fail "single node: fetch"
 stop_mscd
 same_maps "$T/killedg.json" "$T/rg.json" || fail "result after kill -9 in stage 2 differs from single node"
