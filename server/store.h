@@ -257,13 +257,12 @@ int store_task_hold(store *s, const store_task *t, const char *worker,
 /* Gives the lease up (shutdown): the task is claimable at once. */
 int store_task_release(store *s, const store_task *t, const char *worker,
                        msc_err *err);
-/* How many of the job's shapes took their profile from the cache (profile
- * tasks that were hits, and shapes repeating an earlier shape's mesh). */
-int store_task_hits(store *s, const char *job, int *hits, msc_err *err);
-/* The job's graph tasks (*nb) and when (Unix seconds, 0 if none) its
+/* How many of the job's shapes took their profile from the cache (*hits:
+ * profile tasks that were hits, and shapes repeating an earlier shape's
+ * mesh), its graph tasks (*nb), and when (Unix seconds, 0 if none) its
  * last profile and last graph task finished. */
-int store_task_stages(store *s, const char *job, int *nb, double *profiles_at,
-                      double *graphs_at, msc_err *err);
+int store_task_stages(store *s, const char *job, int *hits, int *nb,
+                      double *profiles_at, double *graphs_at, msc_err *err);
 
 /* What each worker ran (done tasks of the jobs still stored). */
 typedef struct store_worker_stat {

@@ -231,32 +231,10 @@ int store_task_release(store *s, const store_task *t, const char *worker,
                               " leased_by=? AND state=0", a, 3, NULL, err);
 }
 
-int store_task_hits(store *s, const char *job, int *hits, msc_err *err)
+int store_task_stages(store *s, const char *job, int *hits, int *nb,
+                      double *profiles_at, double *graphs_at, msc_err *err)
 {
-    *hits = 0;
-    int rc = need_shared(s, err);
-    if (rc)
-        return rc;
-    /* shapes - profile tasks: the repeats, which cost nothing */
-    const db_arg a[] = {db_text(job)};
-    db_rows r = {0};
-    pthread_mutex_lock(&s->mu);
-    rc = db_query(s->db, "SELECT j.shapes - (SELECT COUNT(*) FROM tasks"
-                  " WHERE job=j.id AND kind=1) + (SELECT COUNT(*) FROM tasks"
-                  " WHERE job=j.id AND kind=1 AND hit=1) FROM jobs j"
-                  " WHERE j.id=?", a, 1, &r, NULL, "count profile hits",
-                  err);
-    if (!rc)
-        *hits = (int)db_get_int(&r, 0, 0);
-    db_rows_free(&r);
-    pthread_mutex_unlock(&s->mu);
-    return rc;
-}
-
-int store_task_stages(store *s, const char *job, int *nb, double *profiles_at,
-                      double *graphs_at, msc_err *err)
-{
-    *nb = 0;
+    *hits = *nb = 0;
     *profiles_at = *graphs_at = 0;
     int rc = need_shared(s, err);
     if (rc)
@@ -264,15 +242,21 @@ int store_task_stages(store *s, const char *job, int *nb, double *profiles_at,
     const db_arg a[] = {db_text(job)};
     db_rows r = {0};
     pthread_mutex_lock(&s->mu);
-    rc = db_query(s->db, "SELECT SUM(CASE WHEN kind=3 THEN 1 ELSE 0 END),"
-                  " COALESCE(MAX(CASE WHEN kind=1 THEN finished END), 0),"
-                  " COALESCE(MAX(CASE WHEN kind=3 THEN finished END), 0)"
-                  " FROM tasks WHERE job=?", a, 1, &r, NULL,
+    /* hits: shapes - profile tasks (the repeats, which cost nothing) +
+     * profile tasks that were hits */
+    rc = db_query(s->db, "SELECT SUM(CASE WHEN t.kind=3 THEN 1 ELSE 0 END),"
+                  " COALESCE(MAX(CASE WHEN t.kind=1 THEN t.finished END), 0),"
+                  " COALESCE(MAX(CASE WHEN t.kind=3 THEN t.finished END), 0),"
+                  " MAX(j.shapes) - SUM(CASE WHEN t.kind=1 THEN 1 ELSE 0 END)"
+                  " + SUM(CASE WHEN t.kind=1 THEN t.hit ELSE 0 END)"
+                  " FROM tasks t JOIN jobs j ON j.id = t.job"
+                  " WHERE t.job=?", a, 1, &r, NULL,
                   "read the job's stages", err);
     if (!rc && r.n) {
         *nb = (int)db_get_int(&r, 0, 0);
         *profiles_at = db_get_real(&r, 0, 1);
         *graphs_at = db_get_real(&r, 0, 2);
+        *hits = (int)db_get_int(&r, 0, 3);
     }
     db_rows_free(&r);
     pthread_mutex_unlock(&s->mu);

@@ -120,8 +120,9 @@ static void run_unit(slot *sl)
                      hit ? "from the cache" : "computed", mscd_mono() - t0);
     } else if (!rc) {
         b = t->idx - r.M - 1;
-        rc = store_task_stages(sl->w->cfg.st, t->job, &nb, &p_at, &g_at,
-                               &err);
+        rc = store_task_stages(sl->w->cfg.st, t->job, &hit, &nb, &p_at,
+                               &g_at, &err);
+        hit = 0;
         if (!rc)
             rc = jobrun_graph_block(&r, b, nb, &err);
         if (!rc)
@@ -155,10 +156,10 @@ static void run_path(slot *sl)
                  "%d workers", r.M, p->n_ext, p->n_samples, p->keep,
                  msc_method_name(p->method), msc_variant_name(p->variant),
                  msc_geodesic_name(p->geodesic), w->cfg.workers);
-        rc = store_task_hits(w->cfg.st, t->job, &hits, &err);
     }
     if (!rc)
-        rc = store_task_stages(w->cfg.st, t->job, &nb, &p_at, &g_at, &err);
+        rc = store_task_stages(w->cfg.st, t->job, &hits, &nb, &p_at, &g_at,
+                               &err);
     if (!rc)
         rc = jobrun_path(&r, nb, &res, &tm, &err);
     if (!rc) {

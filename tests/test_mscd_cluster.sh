@@ -98,24 +98,31 @@ for w in w1 w2 w3; do
 done
 pass "list, status and stats are cluster-wide; stats names each worker"
 
+# kill_holder JOB KIND WHAT: waits until a task of KIND of JOB is leased,
+# kill -9's the daemon holding it; sets holder (its name) and k (its node).
+kill_holder() {
+    local job=$1 kind=$2 what=$3 i st
+    holder=""
+    for i in $(seq 600); do
+        holder=$(psql_q "SELECT leased_by FROM tasks WHERE job='$job' AND kind=$kind AND state=0 AND leased_by IS NOT NULL LIMIT 1")
+        [ -n "$holder" ] && break
+        st=$(psql_q "SELECT state FROM jobs WHERE id='$job'")
+        [ "$st" -ge 2 ] && fail "job $job ended (state $st) before its $what was seen leased"
+        sleep 0.05
+    done
+    [ -n "$holder" ] || fail "no $what of $job was ever claimed"
+    k=${holder#w}
+    kill -9 "${PID[$k]}"
+    wait "${PID[$k]}" 2>/dev/null
+}
+
 # 4. kill -9 of a worker holding a graph task, mid-stage-2: the block is
 # claimed again once its lease runs out; the daemon is then started again.
 # 26 shapes: sync beyond 16 shapes, whose pairs depend on the profiles
 # (the pairs file), in 18 blocks, so stage 2 lasts long enough to be seen.
 mix=("$T"/c12/*.ply "$T"/c8/*.ply "$T"/c6/*.ply)
 jobg=$(on 1 submit --samples 40 "${mix[@]}") || fail "submit through node 1"
-holder=""
-for i in $(seq 600); do
-    holder=$(psql_q "SELECT leased_by FROM tasks WHERE job='$jobg' AND kind=3 AND state=0 AND leased_by IS NOT NULL LIMIT 1")
-    [ -n "$holder" ] && break
-    st=$(psql_q "SELECT state FROM jobs WHERE id='$jobg'")
-    [ "$st" -ge 2 ] && fail "job $jobg ended (state $st) before a graph task was seen leased"
-    sleep 0.05
-done
-[ -n "$holder" ] || fail "no graph task of $jobg was ever claimed"
-k=${holder#w}
-kill -9 "${PID[$k]}"
-wait "${PID[$k]}" 2>/dev/null
+kill_holder "$jobg" 3 "graph task"
 survivor=$(( k % 3 + 1 ))
 on $survivor wait "$jobg" 2>/dev/null || fail "after kill -9 of $holder: $(on $survivor status "$jobg")"
 on $survivor fetch "$jobg" -o "$T/killedg.json" || fail "fetch after the kill"
@@ -134,18 +141,7 @@ pass "kill -9 of $holder mid-stage-2: $again block(s) claimed again, same result
 
 # 5. kill -9 of the worker holding the path task, mid-job.
 job2=$(on 2 submit --samples 60 "$T"/c12/*.ply) || fail "submit through node 2"
-holder=""
-for i in $(seq 600); do
-    holder=$(psql_q "SELECT leased_by FROM tasks WHERE job='$job2' AND kind=2 AND state=0 AND leased_by IS NOT NULL")
-    [ -n "$holder" ] && break
-    st=$(psql_q "SELECT state FROM jobs WHERE id='$job2'")
-    [ "$st" -ge 2 ] && fail "job $job2 ended (state $st) before its match was seen leased"
-    sleep 0.05
-done
-[ -n "$holder" ] || fail "the match task of $job2 was never claimed"
-k=${holder#w}
-kill -9 "${PID[$k]}"
-wait "${PID[$k]}" 2>/dev/null
+kill_holder "$job2" 2 "path task"
 survivor=$(( k % 3 + 1 ))
 t0=$(date +%s%N)
 on $survivor wait "$job2" 2>/dev/null || fail "after kill -9 of $holder: $(on $survivor status "$job2")"
