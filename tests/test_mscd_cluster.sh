@@ -28,7 +28,7 @@ synth "$T/c6" 6 1500 33
 
 # The single-node references, on SQLite.
 start_mscd single --workers 2
-for spec in "c12 r12" "c12 r12s --samples 60" "c8 r8" "c6 r6"; do
+for spec in "c12 r12" "c8 r8" "c6 r6"; do
     set -- $spec
     dir=$1 ref=$2
     shift 2
@@ -71,20 +71,18 @@ on 3 fetch "$job" -o "$T/big.json" || fail "fetch through node 3"
 same_maps "$T/big.json" "$T/r12.json" || fail "cluster result differs from single node"
 pass "12-shape job through node 1, fetched through node 3, equals the single node's"
 
-# 2. Its profile tasks and its graph tasks (stage 2, a block of pairs each:
-# sync maps all 66 pairs of 12 shapes, in blocks of 16, so 5) each ran on
-# at least two workers, and the blocks' files went with the job.
+# 2. Its profile tasks ran on at least two workers; it had 5 graph tasks
+# (stage 2, a block of pairs each: sync maps all 66 pairs of 12 shapes, in
+# blocks of 16), and the blocks' files went with the job. (Whether 5 short
+# blocks spread depends on timing; the 18 of step 5 are checked.)
 spread=$(psql_q "SELECT COUNT(DISTINCT ran_by) FROM tasks WHERE job='$job' AND kind=1")
 [ "$spread" -ge 2 ] || fail "profile tasks ran on $spread worker(s): \
 $(psql_q "SELECT idx, ran_by FROM tasks WHERE job='$job'")"
 blocks=$(psql_q "SELECT COUNT(*) FROM tasks WHERE job='$job' AND kind=3 AND state=1")
 [ "$blocks" -eq 5 ] || fail "$blocks graph tasks done, not 5: \
 $(psql_q "SELECT idx, kind, state, ran_by FROM tasks WHERE job='$job'")"
-gspread=$(psql_q "SELECT COUNT(DISTINCT ran_by) FROM tasks WHERE job='$job' AND kind=3")
-[ "$gspread" -ge 2 ] || fail "graph tasks ran on $gspread worker(s): \
-$(psql_q "SELECT idx, ran_by FROM tasks WHERE job='$job' AND kind=3")"
 ls "$T/shared/graphs" | grep -q "^$job" && fail "graph files of $job left: $(ls "$T/shared/graphs")"
-pass "profile tasks spread over $spread workers, its $blocks graph tasks over $gspread"
+pass "profile tasks spread over $spread workers; $blocks graph tasks, their files removed"
 
 # 3. Cluster-wide list, status, stats.
 on 2 list | grep -q "$job" || fail "node 2's list lacks $job"
@@ -121,13 +119,13 @@ kill_holder() {
 # 26 shapes: sync beyond 16 shapes, whose pairs depend on the profiles
 # (the pairs file), in 18 blocks, so stage 2 lasts long enough to be seen.
 mix=("$T"/c12/*.ply "$T"/c8/*.ply "$T"/c6/*.ply)
-jobg=$(on 1 submit --samples 40 "${mix[@]}") || fail "submit through node 1"
+jobg=$(on 1 submit --samples 60 "${mix[@]}") || fail "submit through node 1"
 kill_holder "$jobg" 3 "graph task"
 survivor=$(( k % 3 + 1 ))
 on $survivor wait "$jobg" 2>/dev/null || fail "after kill -9 of $holder: $(on $survivor status "$jobg")"
 on $survivor fetch "$jobg" -o "$T/killedg.json" || fail "fetch after the kill"
 start_mscd single --workers 2
-client submit --wait --samples 40 "${mix[@]}" >"$T/rg.id" 2>/dev/null || fail "single node: the graph-kill reference"
+client submit --wait --samples 60 "${mix[@]}" >"$T/rg.id" 2>/dev/null || fail "single node: the reference of steps 4 and 5"
 client fetch "$(cat "$T/rg.id")" -o "$T/rg.json" || fail "single node: fetch"
 stop_mscd
 same_maps "$T/killedg.json" "$T/rg.json" || fail "result after kill -9 in stage 2 differs from single node"
@@ -139,17 +137,21 @@ PID[$k]=$MSCD_PID
 SRV[$k]=$SERVER
 pass "kill -9 of $holder mid-stage-2: $again block(s) claimed again, same result; w$k started again"
 
-# 5. kill -9 of the worker holding the path task, mid-job.
-job2=$(on 2 submit --samples 60 "$T"/c12/*.ply) || fail "submit through node 2"
+# 5. kill -9 of the worker holding the path task, mid-job (the same 26
+# shapes: stage 3 of sync over 26 shapes lasts long enough to be seen).
+job2=$(on 2 submit --samples 60 "${mix[@]}") || fail "submit through node 2"
 kill_holder "$job2" 2 "path task"
 survivor=$(( k % 3 + 1 ))
 t0=$(date +%s%N)
 on $survivor wait "$job2" 2>/dev/null || fail "after kill -9 of $holder: $(on $survivor status "$job2")"
 on $survivor fetch "$job2" -o "$T/killed.json" || fail "fetch after the kill"
-same_maps "$T/killed.json" "$T/r12s.json" || fail "result after kill -9 differs from single node"
+same_maps "$T/killed.json" "$T/rg.json" || fail "result after kill -9 differs from single node"
 ran=$(psql_q "SELECT ran_by || ' after ' || claims || ' claims' FROM tasks WHERE job='$job2' AND kind=2")
 case "$ran" in "$holder "*) fail "the killed worker is recorded as finishing: $ran" ;; esac
-pass "kill -9 of $holder mid-path: taken over ($ran), done $(( ($(date +%s%N) - t0) / 1000000 )) ms later, same result"
+gspread=$(psql_q "SELECT COUNT(DISTINCT ran_by) FROM tasks WHERE job='$job2' AND kind=3")
+[ "$gspread" -ge 2 ] || fail "graph tasks ran on $gspread worker(s): \
+$(psql_q "SELECT idx, ran_by FROM tasks WHERE job='$job2' AND kind=3")"
+pass "its 18 graph tasks ran on $gspread workers; kill -9 of $holder mid-path: taken over ($ran), done $(( ($(date +%s%N) - t0) / 1000000 )) ms later, same result"
 
 # 6. Two clients at once, to the two live daemons.
 live=()
