@@ -73,20 +73,26 @@ int store_tasks_requeue(store *s, const char *job, msc_err *err)
  * hold back another name's; among one owner's, those of the job with the
  * fewest running, so a 70-shape job does not hold back a 3-shape one
  * submitted after it; then by submission. A graph task only once its
- * job's profiles are all done, the path task once its graphs are too. The locks are taken on the task rows alone
- * (OF t) and skipped where another daemon holds one, so concurrent claims
- * never wait for each other nor take the same task. */
+ * job's profiles are all done, the path task once its graphs are too.
+ * The running counts are taken once per claim (the CTEs), not once per
+ * candidate row: per row they made every claim O(tasks^2), most of the
+ * database's CPU in a cluster's job. The locks are taken on the task rows
+ * alone (OF t) and skipped where another daemon holds one, so concurrent
+ * claims never wait for each other nor take the same task. */
 static const char CLAIM[] =
-    "SELECT t.job, t.idx, t.kind FROM tasks t JOIN jobs j ON j.id = t.job"
+    "WITH running AS (SELECT b.job, COUNT(*) AS n FROM tasks b"
+    "  WHERE b.state = 0 AND b.lease_until >= ?1 GROUP BY b.job),"
+    " owner_running AS (SELECT o.owner, SUM(r.n) AS n FROM running r"
+    "  JOIN jobs o ON o.id = r.job GROUP BY o.owner)"
+    " SELECT t.job, t.idx, t.kind FROM tasks t JOIN jobs j ON j.id = t.job"
+    " LEFT JOIN running r ON r.job = t.job"
+    " LEFT JOIN owner_running w ON w.owner = j.owner"
     " WHERE t.state = 0 AND j.state < 2"
     " AND (t.leased_by IS NULL OR t.lease_until < ?1)"
     " AND (t.kind = 1 OR NOT EXISTS (SELECT 1 FROM tasks p"
     "  WHERE p.job = t.job AND p.state = 0"
     "  AND (p.kind = 1 OR (t.kind = 2 AND p.kind = 3))))"
-    " ORDER BY (SELECT COUNT(*) FROM tasks b JOIN jobs o ON o.id = b.job"
-    "  WHERE o.owner = j.owner AND b.state = 0 AND b.lease_until >= ?1),"
-    " (SELECT COUNT(*) FROM tasks b WHERE b.job = t.job"
-    "  AND b.state = 0 AND b.lease_until >= ?1), j.seq, t.idx"
+    " ORDER BY COALESCE(w.n, 0), COALESCE(r.n, 0), j.seq, t.idx"
     " LIMIT ?2 FOR UPDATE OF t SKIP LOCKED";
 
 /* Leases the claimed rows of r. */

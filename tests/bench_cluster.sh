@@ -8,7 +8,11 @@
 # to a 3-node cluster, submit to first task claimed (jobs.started -
 # jobs.submitted) and the time to drain them. Every daemon gets
 # --workers BENCH_THREADS (default 2: this machine's cores), so a cluster
-# on one machine shows the cost of coordination, not a speed-up.
+# on one machine shows the cost of coordination, not a speed-up. Beside
+# the wall times, the CPU seconds the job cost every mscd and (for a
+# cluster) the PostgreSQL server: on a shared machine wall time swings
+# with other load, CPU time far less, and a cluster's extra CPU is what
+# coordination costs.
 . "$(dirname "$0")/mscd_lib.sh"
 . "$(dirname "$0")/pg_lib.sh"
 
@@ -27,6 +31,26 @@ synth "$T/small" 2 1000 42
 
 ms() { date +%s%3N; }
 
+# cpu_ticks PID...: user + system clock ticks of these processes so far.
+cpu_ticks() {
+    local p
+    for p in "$@"; do awk '{print $14 + $15}' "/proc/$p/stat" 2>/dev/null; done |
+        awk '{s += $1} END {print s + 0}'
+}
+# pg_ticks: the same for the PostgreSQL server: the postmaster with the
+# backends it has reaped, and the ones still running.
+pg_ticks() {
+    local pm
+    pm=$(head -n 1 "$T/pg/postmaster.pid")
+    { awk '{print $14 + $15 + $16 + $17}' "/proc/$pm/stat"
+      cpu_ticks $(pgrep -P "$pm"); } | awk '{s += $1} END {print s + 0}'
+}
+# pg_or_0: pg_ticks when $JOB_DB is set (a cluster), else 0.
+pg_or_0() {
+    if [ -n "${JOB_DB:-}" ]; then pg_ticks; else echo 0; fi
+}
+HZ=$(getconf CLK_TCK)
+
 # job_s JOB: seconds from its submit to its end, as the database has them
 # (no upload, no client polling): PostgreSQL when $JOB_DB is set, else the
 # single node's SQLite file.
@@ -40,36 +64,49 @@ job_s() {
     fi
 }
 
-# run_job LABEL: submits $T/c through $SERVER, waits, prints a table row:
-# the stages' times as the result has them, the job's time in the
-# database, the client's wall time (upload and polling included), and the
-# job time's difference from the single node's.
+# run_job LABEL PID...: submits $T/c through $SERVER, waits, prints a table
+# row: the stages' times as the result has them, the job's time in the
+# database, the client's wall time (upload and polling included), the job
+# time's difference from the single node's, and the CPU seconds of the
+# daemons PID... (and PostgreSQL when $JOB_DB is set) with their
+# difference from the single node's.
 run_job() {
-    local t0 t1 j js
+    local t0 t1 j js c0 c1 p0 p1 label=$1
+    shift
+    c0=$(cpu_ticks "$@")
+    p0=$(pg_or_0)
     t0=$(ms)
-    j=$(client submit "$T"/c/*.ply 2>/dev/null) || fail "$1: submit"
-    client wait "$j" 2>/dev/null || fail "$1: $(client status "$j")"
+    j=$(client submit "$T"/c/*.ply 2>/dev/null) || fail "$label: submit"
+    client wait "$j" 2>/dev/null || fail "$label: $(client status "$j")"
     t1=$(ms)
-    client fetch "$j" -o "$T/$1.json" || fail "$1: fetch"
+    c1=$(cpu_ticks "$@")
+    p1=$(pg_or_0)
+    client fetch "$j" -o "$T/$label.json" || fail "$label: fetch"
     js=$(job_s "$j")
-    python3 - "$T/$1.json" "$1" "$((t1 - t0))" "$js" "${BASE_S:-0}" <<'EOF'
+    python3 - "$T/$label.json" "$label" "$((t1 - t0))" "$js" "${BASE_S:-0}" \
+        "$((c1 - c0 + p1 - p0))" "$HZ" "${BASE_CPU:-0}" "$((p1 - p0))" <<'EOF'
 import json, sys
 r = json.load(open(sys.argv[1]))
 t = r["timing_s"]
 wall, js, base = int(sys.argv[3]) / 1000, float(sys.argv[4]), float(sys.argv[5])
+cpu, cbase = int(sys.argv[6]) / int(sys.argv[7]), float(sys.argv[8])
 over = "%+.1f%%" % (100 * (js - base) / base) if base else "-"
-print("%-12s %9.2f %9.2f %9.2f %9.2f %9.2f %9s" % (sys.argv[2], t["profile"],
-      t["graph"], t["path"], js, wall, over))
+pg = int(sys.argv[9]) / int(sys.argv[7])
+cover = "%+.1f%%" % (100 * (cpu - cbase) / cbase) if cbase else "-"
+print("%-12s %9.2f %9.2f %9.2f %9.2f %9.2f %9s %9.2f %9.2f %9s" % (sys.argv[2],
+      t["profile"], t["graph"], t["path"], js, wall, over, cpu, pg, cover))
 EOF
-    echo "$js" >"$T/$1.s"
+    echo "$js" >"$T/$label.s"
+    echo "$(((c1 - c0 + p1 - p0) * 1000 / HZ))" | awk '{print $1 / 1000}' >"$T/$label.cpu"
 }
 
 echo "one job: $SHAPES shapes x $VERTS vertices, cold cache, --workers $THREADS per mscd"
-printf '%-12s %9s %9s %9s %9s %9s %9s\n' setup profile_s graph_s path_s job_s wall_s overhead
+printf '%-12s %9s %9s %9s %9s %9s %9s %9s %9s %9s\n' setup profile_s graph_s path_s job_s wall_s overhead cpu_s of_it_pg cpu_over
 start_mscd single --workers "$THREADS"
-run_job sqlite
+run_job sqlite "$MSCD_PID"
 stop_mscd
 BASE_S=$(cat "$T/sqlite.s")
+BASE_CPU=$(cat "$T/sqlite.cpu")
 
 for nodes in 1 2 3; do
     psql "$PG_DB" -X -q -c "CREATE DATABASE msc$nodes" || fail "create database"
@@ -83,7 +120,7 @@ for nodes in 1 2 3; do
         [ -z "$first" ] && first=$SERVER
     done
     SERVER=$first
-    JOB_DB=$db run_job "cluster_$nodes"
+    JOB_DB=$db run_job "cluster_$nodes" $pids
     same_maps "$T/cluster_$nodes.json" "$T/sqlite.json" ||
         echo "note: cluster of $nodes gave other maps than the single node"
     psql "$db" -X -A -t -q -F ' ' -c "SELECT ran_by,
