@@ -211,6 +211,18 @@ done
     fail "a refused cancel or delete changed a job: $(psql_q "SELECT id, state FROM jobs WHERE id IN ('$ja', '$jb')")"
 pass "alice (node ${live[0]}) and bob (node ${live[1]}): own jobs through both daemons, the other's NOT_FOUND through both"
 
+# 7b. The fair order: bob's small job, submitted just after alice's big
+# one, is claimed between her tasks instead of after all of them (by
+# submission alone, every one of her profile tasks would be claimed first).
+jbig=$(as alice "${live[0]}" submit --samples 300 "$T"/c12/*.ply 2>"$T/fa.err") ||
+    fail "alice's big submit: $(cat "$T/fa.err")"
+jsmall=$(as bob "${live[1]}" submit --wait --samples 20 "$T"/c8/*.ply 2>"$T/fb.err") ||
+    fail "bob's small submit: $(cat "$T/fb.err")"
+left=$(psql_q "SELECT COUNT(*) FROM tasks WHERE job='$jbig' AND kind=1 AND state=0 AND leased_by IS NULL")
+[ "$left" -gt 0 ] || fail "bob's job waited for alice's: when it was done, none of her 12 profile tasks was left unclaimed ($(psql_q "SELECT state, stage FROM jobs WHERE id='$jbig'"))"
+as alice "${live[0]}" cancel "$jbig" >/dev/null || fail "cancel alice's big job"
+pass "fair order: bob's small job done while $left of alice's 12 profile tasks were still unclaimed"
+
 # 8. Cancel through one daemon stops the job's tasks on the others.
 job3=$(on "${live[0]}" submit --samples 70 "$T"/c12/*.ply 2>/dev/null) || fail "submit job 3"
 for i in $(seq 400); do
