@@ -3,7 +3,10 @@
  * one's type from where it is used); doubles are printed with 17
  * significant digits and PostgreSQL 12+ prints them back shortest-exact,
  * so a REAL makes the round trip with all its bits. A connection the
- * server dropped is re-opened once before a statement fails. */
+ * server dropped is re-opened once before a statement fails. Each
+ * statement text is prepared once per connection (the first
+ * MAX_PREPARED of them) and then only executed: planning the task claim
+ * every time was a large part of the database's CPU in a cluster. */
 #include "db.h"
 
 #include <libpq-fe.h>
@@ -13,10 +16,14 @@
 
 /* A placeholder number is at most this many digits ($9999). */
 #define MAX_ARGS 4096
+/* mscd has about 60 distinct statements; any beyond go unprepared. */
+#define MAX_PREPARED 128
 
 typedef struct db_pg {
     db base; /* first: a db_pg is a db */
     PGconn *c;
+    char *prepared[MAX_PREPARED]; /* translated texts; statement k is "sk" */
+    int n_prepared;
 } db_pg;
 
 static PGconn *conn(db *d)
@@ -34,12 +41,52 @@ static const char *pg_msg(PGconn *c, char *buf, size_t n)
     return buf;
 }
 
+static void forget_prepared(db_pg *p)
+{
+    for (int k = 0; k < p->n_prepared; k++)
+        free(p->prepared[k]);
+    p->n_prepared = 0;
+}
+
 /* A dropped connection (the server restarted) is re-opened; statements
- * are not retried, the caller's next call finds it whole. */
+ * are not retried, the caller's next call finds it whole. A new session
+ * has none of the old one's prepared statements. */
 static void revive(db *d)
 {
-    if (PQstatus(conn(d)) == CONNECTION_BAD)
+    if (PQstatus(conn(d)) == CONNECTION_BAD) {
         PQreset(conn(d));
+        forget_prepared((db_pg *)d);
+    }
+}
+
+/* q's prepared statement into name (cap bytes), preparing it on first use:
+ * 1, or 0 when the table is full (q then runs unprepared), or -1 when the
+ * server refused it (its message in err). */
+static int prepared_name(db_pg *p, const char *q, int n, char *name,
+                         size_t cap, msc_err *err)
+{
+    int k = 0;
+    while (k < p->n_prepared && strcmp(p->prepared[k], q))
+        k++;
+    snprintf(name, cap, "s%d", k);
+    if (k < p->n_prepared)
+        return 1;
+    if (k == MAX_PREPARED)
+        return 0;
+    char *copy = strdup(q);
+    if (!copy)
+        return 0;
+    PGresult *r = PQprepare(p->c, name, q, n, NULL);
+    int ok = PQresultStatus(r) == PGRES_COMMAND_OK;
+    PQclear(r);
+    if (!ok) {
+        char m[400];
+        free(copy);
+        msc_fail(err, MSC_EINTERNAL, "%s", pg_msg(p->c, m, sizeof m));
+        return -1;
+    }
+    p->prepared[p->n_prepared++] = copy;
+    return 1;
 }
 
 /* sql with each '?' (outside quotes) turned into $k, k counting up, and
@@ -145,9 +192,20 @@ static int pg_query(db *d, const char *sql, const db_arg *a, size_t n,
     }
     values_of(a, n, vals, num);
     revive(d);
-    PGresult *r = PQexecParams(conn(d), q, (int)n, NULL, vals, NULL, NULL, 0);
+    char name[16], m[400];
+    int prep = prepared_name((db_pg *)d, q, (int)n, name, sizeof name, err);
+    if (prep < 0) {
+        msc_err_prefix(err, "database: %s", what);
+        free(q);
+        free(vals);
+        free(num);
+        return MSC_EINTERNAL;
+    }
+    PGresult *r = prep ? PQexecPrepared(conn(d), name, (int)n, vals, NULL,
+                                        NULL, 0)
+                       : PQexecParams(conn(d), q, (int)n, NULL, vals, NULL,
+                                      NULL, 0);
     ExecStatusType s = PQresultStatus(r);
-    char m[400];
     if (s != PGRES_COMMAND_OK && s != PGRES_TUPLES_OK)
         rc = msc_fail(err, MSC_EINTERNAL, "database: %s: %s", what,
                       pg_msg(conn(d), m, sizeof m));
@@ -168,6 +226,7 @@ static void pg_close(db *d)
 {
     if (conn(d))
         PQfinish(conn(d));
+    forget_prepared((db_pg *)d);
     free(d);
 }
 

@@ -239,6 +239,24 @@ done
 [ "$held" -eq 0 ] || fail "$held task(s) of the cancelled job still held"
 pass "cancel through node ${live[1]}: every worker let go of the job's tasks"
 
+# 8b. PostgreSQL restarted under running daemons: each re-opens its
+# connection (and prepares its statements anew in the new session); a job
+# submitted afterwards completes with the single node's result.
+pg_run "$PG_BIN/pg_ctl" -D "$T/pg" -m fast -w stop >/dev/null 2>&1 || fail "stop PostgreSQL"
+pg_run "$PG_BIN/pg_ctl" -D "$T/pg" -l "$T/pg.log" -w \
+    -o "-k $T/pgsock -c listen_addresses='' -p 5433 -c fsync=off" start \
+    >/dev/null 2>&1 || fail "PostgreSQL did not start again"
+jr=""
+for attempt in 1 2 3; do
+    jr=$(on "${live[0]}" submit --wait "$T"/c6/*.ply 2>"$T/pr.err") && break
+    jr=""
+    sleep 1
+done
+[ -n "$jr" ] || fail "no job completed after PostgreSQL's restart: $(cat "$T/pr.err")"
+on "${live[1]}" fetch "$jr" -o "$T/pr.json" || fail "fetch after PostgreSQL's restart"
+same_maps "$T/pr.json" "$T/r6.json" || fail "the job after PostgreSQL's restart differs"
+pass "PostgreSQL restarted: daemons reconnected, job $jr (attempt $attempt) equals the single node's"
+
 # 9. The survivors stop cleanly; mscd --check on the shared store.
 for n in "${live[@]}"; do
     MSCD_PID=${PID[$n]}
