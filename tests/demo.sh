@@ -58,7 +58,7 @@ suspects=$(python3 -c 'import json,sys; r=json.load(open(sys.argv[1])); print(su
 verdict=$(awk -v g="$grd" -v f="$floor" 'BEGIN { if (g <= 2 * f) print "good: within twice the sampling floor"; else if (g <= 0.1) print "fair: above twice the floor, but no map is a flip on average"; else print "poor: look for flipped pairs" }')
 echo
 echo "demo: D_grd $grd of the max geodesic against a sampling floor of $floor"
-echo "      (the paper reports 0.19-0.30 on real collections): $verdict;"
+echo "      (the paper's Table 1 reports 0.13-0.23 for its method on its collections): $verdict;"
 echo "      suspected flips: ${suspects% *} of ${suspects#* } pairs"
 echo "demo: kept in $OUT: result.json, vertices-0-1.txt (every vertex of shape 0 -> shape 1),"
 echo "      ply/ (open in MeshLab: corresponding points share a colour)$([ -f "$OUT/view.html" ] && echo ", view.html")"
