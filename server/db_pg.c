@@ -22,7 +22,7 @@
 typedef struct db_pg {
     db base; /* first: a db_pg is a db */
     PGconn *c;
-    char *prepared[MAX_PREPARED]; /* translated texts; statement k is "sk" */
+    char *prepared[MAX_PREPARED]; /* mscd's texts; statement k is "sk" */
     int n_prepared;
 } db_pg;
 
@@ -59,36 +59,6 @@ static void revive(db *d)
     }
 }
 
-/* q's prepared statement into name (cap bytes), preparing it on first use:
- * 1, or 0 when the table is full (q then runs unprepared), or -1 when the
- * server refused it (its message in err). */
-static int prepared_name(db_pg *p, const char *q, int n, char *name,
-                         size_t cap, msc_err *err)
-{
-    int k = 0;
-    while (k < p->n_prepared && strcmp(p->prepared[k], q))
-        k++;
-    snprintf(name, cap, "s%d", k);
-    if (k < p->n_prepared)
-        return 1;
-    if (k == MAX_PREPARED)
-        return 0;
-    char *copy = strdup(q);
-    if (!copy)
-        return 0;
-    PGresult *r = PQprepare(p->c, name, q, n, NULL);
-    int ok = PQresultStatus(r) == PGRES_COMMAND_OK;
-    PQclear(r);
-    if (!ok) {
-        char m[400];
-        free(copy);
-        msc_fail(err, MSC_EINTERNAL, "%s", pg_msg(p->c, m, sizeof m));
-        return -1;
-    }
-    p->prepared[p->n_prepared++] = copy;
-    return 1;
-}
-
 /* sql with each '?' (outside quotes) turned into $k, k counting up, and
  * '?N' into $N. *out malloc'ed. */
 static int translate(const char *sql, char **out, msc_err *err)
@@ -121,6 +91,42 @@ static int translate(const char *sql, char **out, msc_err *err)
     o[k] = 0;
     *out = o;
     return MSC_OK;
+}
+
+/* The statement for sql: *prepared = 1 and its name in name (cap bytes)
+ * when it is prepared on this connection (on first use, if the table has
+ * room), so it needs no translation; else *prepared = 0 and *q its
+ * translated text (malloc'ed), to run unprepared. Keyed by mscd's own text,
+ * so a prepared statement costs one lookup. A statement the server refuses
+ * to prepare fails here with the server's message. */
+static int prepare(db_pg *p, const char *sql, int n, char *name, size_t cap,
+                   int *prepared, char **q, msc_err *err)
+{
+    *prepared = 0;
+    *q = NULL;
+    int k = 0;
+    while (k < p->n_prepared && strcmp(p->prepared[k], sql))
+        k++;
+    snprintf(name, cap, "s%d", k);
+    if (k < p->n_prepared) {
+        *prepared = 1;
+        return MSC_OK;
+    }
+    int rc = translate(sql, q, err);
+    char *copy = rc || k == MAX_PREPARED ? NULL : strdup(sql);
+    if (!copy)
+        return rc;
+    PGresult *r = PQprepare(p->c, name, *q, n, NULL);
+    if (PQresultStatus(r) == PGRES_COMMAND_OK) {
+        p->prepared[p->n_prepared++] = copy;
+        *prepared = 1;
+    } else {
+        char m[400];
+        free(copy);
+        rc = msc_fail(err, MSC_EINTERNAL, "%s", pg_msg(p->c, m, sizeof m));
+    }
+    PQclear(r);
+    return rc;
 }
 
 static int pg_exec(db *d, const char *sql, msc_err *err)
@@ -178,37 +184,32 @@ static int pg_query(db *d, const char *sql, const db_arg *a, size_t n,
 {
     if (n > MAX_ARGS)
         return msc_fail(err, MSC_EINTERNAL, "%s: %zu values", what, n);
-    char *q = NULL;
-    int rc = translate(sql, &q, err);
-    if (rc)
-        return rc;
     const char **vals = calloc(n ? n : 1, sizeof *vals);
     char (*num)[32] = calloc(n ? n : 1, sizeof *num);
-    if (!vals || !num) {
-        free(q);
-        free(vals);
-        free(num);
-        return msc_fail(err, MSC_ENOMEM, "no memory for a statement");
+    char *q = NULL, name[16], m[400];
+    int prepared = 0;
+    PGresult *r = NULL;
+    int rc = !vals || !num ? msc_fail(err, MSC_ENOMEM, "no memory for a "
+                                      "statement")
+                           : MSC_OK;
+    if (!rc) {
+        values_of(a, n, vals, num);
+        revive(d);
+        rc = prepare((db_pg *)d, sql, (int)n, name, sizeof name, &prepared,
+                     &q, err);
+        if (rc)
+            msc_err_prefix(err, "database: %s", what);
     }
-    values_of(a, n, vals, num);
-    revive(d);
-    char name[16], m[400];
-    int prep = prepared_name((db_pg *)d, q, (int)n, name, sizeof name, err);
-    if (prep < 0) {
-        msc_err_prefix(err, "database: %s", what);
-        free(q);
-        free(vals);
-        free(num);
-        return MSC_EINTERNAL;
+    if (!rc) {
+        r = prepared ? PQexecPrepared(conn(d), name, (int)n, vals, NULL, NULL,
+                                      0)
+                     : PQexecParams(conn(d), q, (int)n, NULL, vals, NULL, NULL,
+                                    0);
+        ExecStatusType s = PQresultStatus(r);
+        if (s != PGRES_COMMAND_OK && s != PGRES_TUPLES_OK)
+            rc = msc_fail(err, MSC_EINTERNAL, "database: %s: %s", what,
+                          pg_msg(conn(d), m, sizeof m));
     }
-    PGresult *r = prep ? PQexecPrepared(conn(d), name, (int)n, vals, NULL,
-                                        NULL, 0)
-                       : PQexecParams(conn(d), q, (int)n, NULL, vals, NULL,
-                                      NULL, 0);
-    ExecStatusType s = PQresultStatus(r);
-    if (s != PGRES_COMMAND_OK && s != PGRES_TUPLES_OK)
-        rc = msc_fail(err, MSC_EINTERNAL, "database: %s: %s", what,
-                      pg_msg(conn(d), m, sizeof m));
     if (!rc && rows)
         rc = read_rows(r, rows, err);
     if (!rc && changes) {
