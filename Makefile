@@ -13,11 +13,11 @@
 #   tests/fuzz/fuzz_*.c  -> build/fuzz/fuzz_*     (libFuzzer, clang-instrumented objects of
 #                                                  their own in build/fuzz/obj; make fuzz)
 
-DEPS_PKGS := openmesh libprotobuf-c sqlite3 libpq jansson nettle cmocka arpack blas
+DEPS_PKGS := openmesh libprotobuf-c sqlite3 libpq jansson nettle cmocka arpack blas lapack
 # The Python client needs protoc to build, and Debian's python3 with protobuf
 # and numpy to import (find_spec: checked without importing them).
 PY_DEPS_OK = command -v protoc >/dev/null && /usr/bin/python3 -c 'import importlib.util as u, sys; sys.exit(not (u.find_spec("google.protobuf") and u.find_spec("numpy")))' 2>/dev/null
-DEPS_OK := $(shell pkg-config --exists $(DEPS_PKGS) 2>/dev/null && test -f /usr/include/suitesparse/cholmod.h && test -x /usr/lib/postgresql/15/bin/initdb && command -v protoc-c >/dev/null && command -v chromium >/dev/null && command -v clang >/dev/null && command -v g++ >/dev/null && $(PY_DEPS_OK) && echo yes)
+DEPS_OK := $(shell pkg-config --exists $(DEPS_PKGS) 2>/dev/null && test -f /usr/include/suitesparse/cholmod.h && test -f /usr/include/lapack.h && test -x /usr/lib/postgresql/15/bin/initdb && command -v protoc-c >/dev/null && command -v chromium >/dev/null && command -v clang >/dev/null && command -v g++ >/dev/null && $(PY_DEPS_OK) && echo yes)
 ifneq ($(DEPS_OK),yes)
   $(info msc: installing build dependencies (deploy/install-deps.sh))
   DEPS_RC := $(shell bash deploy/install-deps.sh >&2; echo $$?)
@@ -35,7 +35,7 @@ CFLAGS := -std=c11 $(OPT) -g -Wall -Wextra -pthread -MMD -MP
 CXXFLAGS := -std=c++17 $(OPT) -g -Wall -Wextra -pthread -MMD -MP $(shell pkg-config --cflags openmesh)
 # What libmsc itself links against: also the Requires.private and
 # Libs.private of the installed msc.pc, so both stay the same list.
-CORE_PKGS := openmesh arpack blas
+CORE_PKGS := openmesh arpack blas lapack
 CORE_LIBS := -lcholmod -lstdc++ -lm -pthread
 LDLIBS := $(shell pkg-config --libs libprotobuf-c sqlite3 libpq jansson nettle $(CORE_PKGS)) $(CORE_LIBS)
 TEST_LDLIBS := $(shell pkg-config --libs cmocka)

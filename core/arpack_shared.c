@@ -1,9 +1,10 @@
-/* The ARPACK lock, start vector and BLAS threading (arpack_shared.h). */
+/* The ARPACK lock, workspace and BLAS threading (arpack_shared.h). */
 #include "arpack_shared.h"
+
+#include "lanczos.h"
 
 #include <dlfcn.h>
 #include <pthread.h>
-#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -43,7 +44,7 @@ int msc_arpack_work_alloc(msc_arpack_work *w, int n, int ncv,
     if (!w->v || !w->workd || !w->resid || !w->workl || !w->select)
         return msc_fail(err, MSC_ENOMEM, "%s: out of memory for the Lanczos "
                         "basis (%d x %d doubles)", who, n, ncv);
-    msc_arpack_start_vector(w->resid, n);
+    msc_lanczos_start_vector(w->resid, n);
     return MSC_OK;
 }
 
@@ -55,16 +56,4 @@ void msc_arpack_work_free(msc_arpack_work *w)
     free(w->workl);
     free(w->select);
     memset(w, 0, sizeof *w);
-}
-
-void msc_arpack_start_vector(double *v, int N)
-{
-    uint64_t s = 0x9e3779b97f4a7c15u;
-    for (int i = 0; i < N; i++) {
-        uint64_t z = (s += 0x9e3779b97f4a7c15u);
-        z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9u;
-        z = (z ^ (z >> 27)) * 0x94d049bb133111ebu;
-        z ^= z >> 31;
-        v[i] = (double)(z >> 11) * 0x1.0p-53 - 0.5;
-    }
 }

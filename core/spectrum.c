@@ -1,8 +1,8 @@
-/* Laplace-Beltrami eigenbasis by ARPACK shift-invert Lanczos over a
+/* Laplace-Beltrami eigenbasis by shift-invert Lanczos (lanczos.h) over a
  * CHOLMOD factor (spectrum.h). */
 #include "msc/spectrum.h"
 
-#include "arpack_shared.h"
+#include "lanczos.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -17,11 +17,16 @@
 /* Triangles smaller than this fraction of the total area have no reliable
  * angles (cot blows up); they carry no area worth keeping either. */
 #define DEGENERATE 1e-14
-/* Lanczos accuracy: eigenvectors good to about 1e-9 relative, far below
- * what moves a nearest neighbour in a vertex map; tol 0 (machine precision)
- * took twice the restarts. */
+/* Lanczos accuracy (ARPACK's criterion, and the value this file gave it):
+ * residuals below 1e-9 of each eigenvalue of the inverse, eigenvectors good
+ * to about 1e-9 relative, far below what moves a nearest neighbour in a
+ * vertex map. */
 #define TOL 1e-9
 enum { MAX_RESTARTS = 300 };
+/* Lanczos vectors kept for k eigenpairs: for k = 60 on a 20K-vertex mesh
+ * about 160 solves (three restarts); 2 k + 20 (ARPACK's usual) took 180
+ * solves and 40% more memory traffic per step (measured). */
+#define KRYLOV(k) ((k) + 40)
 
 /* The system L - sigma M on the used vertices, numbered 0..n-1. */
 typedef struct lb_system {
@@ -141,7 +146,7 @@ done:
     return rc;
 }
 
-/* The Lanczos loop: y = (L - sigma M)^-1 M x on ARPACK's request. */
+/* The operator (L - sigma M)^-1 M, self-adjoint in the M inner product. */
 typedef struct lb_solver {
     int n;
     const double *mass_c; /* n: masses by compact index */
@@ -150,107 +155,37 @@ typedef struct lb_solver {
     cholmod_common *c;
 } lb_solver;
 
-static int solve(lb_solver *sv, const double *rhs, double *y)
+static int apply(void *ctx, const double *x, double *y, msc_err *err)
 {
-    memcpy(sv->B->x, rhs, (size_t)sv->n * sizeof *y);
+    lb_solver *sv = ctx;
+    double *b = sv->B->x;
+    for (int i = 0; i < sv->n; i++)
+        b[i] = sv->mass_c[i] * x[i];
     if (!cholmod_solve2(CHOLMOD_A, sv->L, sv->B, NULL, &sv->X, NULL, &sv->Y,
                         &sv->E, sv->c))
-        return -1;
+        return msc_fail(err, MSC_ENOMEM, "spectrum: the sparse solve failed "
+                        "(CHOLMOD status %d)", sv->c->status);
     memcpy(y, sv->X->x, (size_t)sv->n * sizeof *y);
-    return 0;
+    return MSC_OK;
 }
 
-static int lanczos(lb_solver *sv, int k, double *lambda, double *z,
-                   msc_err *err)
+/* The eigenpairs (theta = 1 / (lambda - sigma), descending, so lambda
+ * ascends) into out's row-major layout at the original vertex numbers. */
+static int store(const lb_system *s, int nv, int k, const double *theta,
+                 const double *z, msc_spectrum *out, msc_err *err)
 {
-    const int n = sv->n, nev = k;
-    const int ncv = n < 2 * k + 20 ? n : 2 * k + 20;
-    msc_arpack_work w;
-    double *mx = malloc((size_t)n * sizeof *mx);
-    int rc = msc_arpack_work_alloc(&w, n, ncv, "spectrum", err);
-    if (!rc && !mx)
-        rc = msc_fail(err, MSC_ENOMEM, "spectrum: out of memory");
-    if (rc)
-        goto done;
-    a_int iparam[11] = {0}, ipntr[11] = {0};
-    iparam[0] = 1; /* exact shifts */
-    iparam[2] = MAX_RESTARTS;
-    iparam[6] = 3; /* shift-invert, generalized: B = M */
-    a_int ido = 0, info = 1;
-    msc_arpack_lock();
-    for (;;) {
-        dsaupd_c(&ido, "G", n, "LM", nev, TOL, w.resid, ncv, w.v, n, iparam,
-                 ipntr, w.workd, w.workl, w.lworkl, &info);
-        double *x = w.workd + ipntr[0] - 1, *y = w.workd + ipntr[1] - 1;
-        if (ido == -1) {
-            for (int i = 0; i < n; i++)
-                mx[i] = sv->mass_c[i] * x[i];
-            if (solve(sv, mx, y))
-                break;
-        } else if (ido == 1) {
-            if (solve(sv, w.workd + ipntr[2] - 1, y))
-                break;
-        } else if (ido == 2) {
-            for (int i = 0; i < n; i++)
-                y[i] = sv->mass_c[i] * x[i];
-        } else {
-            break;
-        }
-    }
-    if (ido == -1 || ido == 1)
-        rc = msc_fail(err, MSC_ENOMEM, "spectrum: the sparse solve failed "
-                      "(CHOLMOD status %d)", sv->c->status);
-    else if (info != 0)
-        rc = msc_fail(err, MSC_EINTERNAL, "spectrum: ARPACK dsaupd failed "
-                      "with info %d (n = %d, k = %d, ncv = %d, %d converged)",
-                      (int)info, n, k, ncv, (int)iparam[4]);
-    else if (iparam[4] < nev)
-        rc = msc_fail(err, MSC_EINTERNAL, "spectrum: ARPACK converged on %d "
-                      "of %d eigenpairs", (int)iparam[4], nev);
-    if (!rc) {
-        dseupd_c(1, "A", w.select, lambda, z, n, SHIFT, "G", n, "LM", nev,
-                 TOL, w.resid, ncv, w.v, n, iparam, ipntr, w.workd, w.workl,
-                 w.lworkl, &info);
-        if (info != 0)
-            rc = msc_fail(err, MSC_EINTERNAL, "spectrum: ARPACK dseupd "
-                          "failed with info %d", (int)info);
-    }
-    msc_arpack_unlock();
-done:
-    msc_arpack_work_free(&w);
-    free(mx);
-    return rc;
-}
-
-/* Eigenpairs ascending (dseupd's order is not promised for mode 3), into
- * out's row-major layout at the original vertex numbers. */
-static int store_sorted(const lb_system *s, int nv, int k, const double *d,
-                        const double *z, msc_spectrum *out, msc_err *err)
-{
-    int *order = malloc((size_t)k * sizeof *order);
     out->phi = calloc((size_t)nv * k, sizeof *out->phi);
     out->lambda = malloc((size_t)k * sizeof *out->lambda);
-    if (!order || !out->phi || !out->lambda) {
-        free(order);
+    if (!out->phi || !out->lambda)
         return msc_fail(err, MSC_ENOMEM, "spectrum: out of memory for %d x "
                         "%d eigenfunctions", nv, k);
-    }
     for (int i = 0; i < k; i++) {
-        int j = i;
-        while (j > 0 && d[order[j - 1]] > d[i]) {
-            order[j] = order[j - 1];
-            j--;
-        }
-        order[j] = i;
-    }
-    for (int i = 0; i < k; i++) {
-        out->lambda[i] = d[order[i]];
-        const double *col = z + (size_t)order[i] * s->n;
+        out->lambda[i] = SHIFT + 1 / theta[i];
+        const double *col = z + (size_t)i * s->n;
         for (int v = 0; v < nv; v++)
             if (s->compact[v] >= 0)
                 out->phi[(size_t)v * k + i] = col[s->compact[v]];
     }
-    free(order);
     return MSC_OK;
 }
 
@@ -299,9 +234,10 @@ int msc_spectrum_compute(const msc_mesh *m, int k, msc_spectrum *out,
                             c.status);
         goto done;
     }
-    rc = lanczos(&sv, k, d, z, err);
+    rc = msc_lanczos(s.n, mass_c, k, s.n < KRYLOV(k) ? s.n : KRYLOV(k), TOL,
+                     MAX_RESTARTS, apply, &sv, d, z, err);
     if (!rc)
-        rc = store_sorted(&s, m->nv, k, d, z, out, err);
+        rc = store(&s, m->nv, k, d, z, out, err);
     if (!rc) {
         out->nv = m->nv;
         out->k = k;

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Installs the Debian packages msc needs to build, test and run (suitesparse
-# and openblas: the Laplace-Beltrami eigenbases of per-vertex maps; protobuf-
-# compiler, python3-protobuf, python3-numpy: the Python client, build/python;
+# Installs the Debian packages msc needs to build, test and run (suitesparse,
+# openblas and liblapacke-dev's lapack.h: the Laplace-Beltrami eigenbases of
+# per-vertex maps; protobuf-compiler, python3-protobuf, python3-numpy: the
+# Python client, build/python;
 # chromium: tests/test_view.sh opens `msc-client view` pages in it, headless;
 # libpq-dev: mscd --database, a cluster's PostgreSQL store; postgresql: the
 # server tests/test_mscd_cluster.sh starts for itself; clang and
@@ -10,7 +11,7 @@
 set -eu
 pkgs="build-essential g++ make pkg-config libopenmesh-dev libprotobuf-c-dev
 protobuf-c-compiler libsqlite3-dev libpq-dev postgresql libjansson-dev nettle-dev libcmocka-dev
-python3 libarpack2-dev libsuitesparse-dev libopenblas-dev protobuf-compiler python3-protobuf python3-numpy
+python3 libarpack2-dev libsuitesparse-dev libopenblas-dev liblapacke-dev protobuf-compiler python3-protobuf python3-numpy
 chromium clang libclang-rt-14-dev"
 missing=""
 for p in $pkgs; do

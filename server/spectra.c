@@ -14,7 +14,7 @@
 
 /* Bumped when the spectrum computed for a mesh changes (core/spectrum.c),
  * so that old files are not read for new ones (the collector drops them). */
-#define SPECTRA_VERSION 1
+#define SPECTRA_VERSION 2
 #define MAGIC "MSCSPEC1"
 #define HEADER 16
 

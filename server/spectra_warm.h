@@ -4,7 +4,7 @@
  * most of a first map's time). A fetch that needs a spectrum the warmer is
  * computing waits for it rather than computing it twice. It runs at the
  * daemon's priority: a lower one made such a fetch wait for the warmer's
- * slowed computation (and ARPACK's lock) under load. One thread, so it
+ * slowed computation under load. One thread, so it
  * takes at most one core from the next job. */
 #ifndef MSCD_SPECTRA_WARM_H
 #define MSCD_SPECTRA_WARM_H

@@ -108,8 +108,8 @@ static int load_shape(mscd_server *srv, const store_job *j,
     return MSC_OK;
 }
 
-/* Both shapes of a pair, loaded on two threads: their sample fields are
- * most of a map's cost. */
+/* Both shapes of a pair, each with its spectrum, loaded on two threads:
+ * their sample fields and spectra are most of a map's cost. */
 typedef struct load_job {
     mscd_server *srv;
     const store_job *j;
@@ -117,13 +117,17 @@ typedef struct load_job {
     const Msc__Shape *rs[2];
     msc_mesh *m[2];
     msc_profile *p[2];
+    msc_spectrum *s[2];
 } load_job;
 
 static int load_one(void *ctx, int i, msc_err *err)
 {
     load_job *lj = ctx;
-    return load_shape(lj->srv, lj->j, lj->sh[i], lj->rs[i], lj->m[i], lj->p[i],
-                      err);
+    int rc = load_shape(lj->srv, lj->j, lj->sh[i], lj->rs[i], lj->m[i],
+                        lj->p[i], err);
+    return rc ? rc
+              : spectra_get(lj->srv->cfg.data_dir, lj->sh[i]->sha256, lj->m[i],
+                            MSC_VMAP_SPECTRUM, lj->s[i], err);
 }
 
 /* The result's sample map from -> to (either order), as indices. */
@@ -146,6 +150,7 @@ static int compute(mscd_server *srv, const store_job *j,
 {
     msc_mesh ma = {0}, mb = {0};
     msc_profile pa = {0}, pb = {0};
+    msc_spectrum sa = {0}, sb = {0};
     int ns = j->params.n_samples;
     int *dense = malloc((size_t)ns * sizeof *dense);
     int *vm = malloc((size_t)r->shapes[from]->vertices * sizeof *vm + 1);
@@ -154,17 +159,9 @@ static int compute(mscd_server *srv, const store_job *j,
                                     "map");
     load_job lj = {.srv = srv, .j = j, .sh = {&shapes[from], &shapes[to]},
                    .rs = {r->shapes[from], r->shapes[to]}, .m = {&ma, &mb},
-                   .p = {&pa, &pb}};
+                   .p = {&pa, &pb}, .s = {&sa, &sb}};
     if (!rc)
         rc = msc_parallel_for(2, 2, load_one, &lj, 0, NULL, err);
-    /* one after the other: ARPACK solves one problem at a time anyway */
-    msc_spectrum sa = {0}, sb = {0};
-    if (!rc)
-        rc = spectra_get(srv->cfg.data_dir, shapes[from].sha256, &ma,
-                         MSC_VMAP_SPECTRUM, &sa, err);
-    if (!rc)
-        rc = spectra_get(srv->cfg.data_dir, shapes[to].sha256, &mb,
-                         MSC_VMAP_SPECTRUM, &sb, err);
     if (!rc) {
         sample_map(r, M, from, to, dense);
         rc = msc_vertex_map(&ma, &pa, &mb, &pb, dense, &sa, &sb, 2, vm, err);

@@ -4,6 +4,8 @@
  * per shape; its warmer computes them after a job), the geodesic-
  * coordinate extension and the ZoomOut refinement; and the error over all
  * vertices against the samples' (synthetic quadrupeds, same connectivity).
+ * The spectra are timed one after the other and both at once, on two
+ * threads, as mscd computes a pair's missing ones.
  * Prints figures; asserts nothing about time.
  *
  * Environment: BENCH_VERTICES (20000), BENCH_THREADS (2, as mscd uses).
@@ -17,6 +19,7 @@
 #include "msc/msc.h"
 #include "msc/spectrum.h"
 #include "msc/vertex_map.h"
+#include "parallel.h"
 #include "synth/synth.h"
 
 #define SOURCES 200
@@ -38,6 +41,18 @@ static double error_of(const msc_mesh *mb, const msc_profile *pb,
     free(d);
     msc_geodesic_free(g);
     return sum / SOURCES / pb->max_geodesic;
+}
+
+/* Both shapes' spectra, computed as mscd does: each on its own thread. */
+typedef struct spectra {
+    const msc_mesh *m;
+    msc_spectrum s[2];
+} spectra;
+
+static int spectrum_one(void *ctx, int k, msc_err *err)
+{
+    spectra *sp = ctx;
+    return msc_spectrum_compute(&sp->m[k], MSC_VMAP_SPECTRUM, &sp->s[k], err);
 }
 
 int main(void)
@@ -75,16 +90,23 @@ int main(void)
         }
     }
     double t_fields = bench_now_s() - t0;
-    msc_spectrum s[2];
-    double t_spec[2];
-    for (int k = 0; k < 2; k++) {
-        t0 = bench_now_s();
-        if (msc_spectrum_compute(&meshes[k], MSC_VMAP_SPECTRUM, &s[k], &err)) {
+    spectra sp2 = {meshes, {{0}}};
+    t0 = bench_now_s();
+    for (int k = 0; k < 2; k++)
+        if (spectrum_one(&sp2, k, &err)) {
             fprintf(stderr, "bench_vertex_map: %s\n", err.msg);
             return 1;
         }
-        t_spec[k] = bench_now_s() - t0;
+    double t_spec = bench_now_s() - t0;
+    msc_spectrum *s = sp2.s;
+    for (int k = 0; k < 2; k++)
+        msc_spectrum_free(&s[k]);
+    t0 = bench_now_s();
+    if (msc_parallel_for(2, threads, spectrum_one, &sp2, 0, NULL, &err)) {
+        fprintf(stderr, "bench_vertex_map: %s\n", err.msg);
+        return 1;
     }
+    double t_both = bench_now_s() - t0;
     int *out = malloc((size_t)meshes[0].nv * sizeof *out);
     int *ext = malloc((size_t)meshes[0].nv * sizeof *ext);
     if (!out || !ext)
@@ -104,11 +126,11 @@ int main(void)
     }
     double t_all = bench_now_s() - t0;
     printf("vertex map 0 -> 1, %d and %d vertices, %d threads: sample fields %.2f s, "
-           "spectra %.2f + %.2f s (once per shape), extension %.2f s, ZoomOut %.2f s; "
-           "first map with kept spectra %.2f s, with none %.2f s; error / max geodesic: "
-           "refined %.4f, extension %.4f\n",
-           meshes[0].nv, meshes[1].nv, threads, t_fields, t_spec[0], t_spec[1], t_ext,
-           t_all - t_ext, t_fields + t_all, t_fields + t_all + t_spec[0] + t_spec[1],
+           "spectra %.2f s one after the other, %.2f s at once (once per shape), "
+           "extension %.2f s, ZoomOut %.2f s; first map with kept spectra %.2f s, with "
+           "none %.2f s; error / max geodesic: refined %.4f, extension %.4f\n",
+           meshes[0].nv, meshes[1].nv, threads, t_fields, t_spec, t_both, t_ext,
+           t_all - t_ext, t_fields + t_all, t_fields + t_all + t_both,
            error_of(&meshes[1], &prof[1], out), error_of(&meshes[1], &prof[1], ext));
     free(out);
     free(ext);
