@@ -7,7 +7,7 @@
  *   "MSCG"  u32 format  u32 MSC_ALGO_VERSION  u32 count
  *   count times:  u32 k  u32 l  u32 n  u32 n_ext  u32 n_samples
  *     n times:    u32 perm[n_ext]  f64 d_iso  f64 D  f64 orient
- *                 u32 dense[n_samples]
+ *                 u32 setting  u32 dense[n_samples]
  *   u64 FNV-1a of every byte before it (image_bytes.h)
  * Doubles are stored as their bits, so a graph read back is the graph
  * written, to the last bit, and stage 3 gives the same bytes from it. */
@@ -19,14 +19,14 @@
 
 #include "image_bytes.h"
 
-#define FORMAT_VERSION 1
+#define FORMAT_VERSION 2
 #define HEADER_LEN 16
 #define PAIR_LEN 20
 #define CHECKSUM_LEN 8
 
 static uint64_t candidate_len(uint64_t n_ext, uint64_t n_samples)
 {
-    return 4 * n_ext + 24 + 4 * n_samples;
+    return 4 * n_ext + 28 + 4 * n_samples;
 }
 
 void msc_pair_graphs_free(msc_pair_graph *G, int n)
@@ -71,6 +71,7 @@ int msc_pair_graphs_serialize(const int *k, const int *l,
             w = msc_put_f64(w, cd->map.d_iso);
             w = msc_put_f64(w, cd->D);
             w = msc_put_f64(w, cd->orient);
+            w = msc_put_u32(w, (uint32_t)cd->setting);
             for (int s = 0; s < g->n_samples; s++)
                 w = msc_put_u32(w, (uint32_t)cd->dense[s]);
         }
@@ -98,7 +99,12 @@ static int read_candidate(const unsigned char *r, int ne, int ns,
     c->map.d_iso = msc_get_f64(r);
     c->D = msc_get_f64(r + 8);
     c->orient = msc_get_f64(r + 16);
-    r += 24;
+    uint32_t setting = msc_get_u32(r + 24);
+    if (setting >= MSC_MAX_DENSE_SETTINGS)
+        return msc_fail(err, MSC_EINPUT, "pair graphs image: dense setting "
+                        "%u of at most %d", setting, MSC_MAX_DENSE_SETTINGS);
+    c->setting = (int)setting;
+    r += 28;
     c->dense = malloc((size_t)ns * sizeof *c->dense);
     if (!c->dense)
         return msc_fail(err, MSC_ENOMEM, "pair graphs image: no memory");

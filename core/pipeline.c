@@ -6,6 +6,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "dense_settings.h"
 #include "method_sync.h"
 #include "parallel.h"
 #include "path_impl.h"
@@ -13,12 +14,6 @@
 #define MAX_SHAPES 1000
 
 static const char *const variant_names[] = {"refined", "paper"};
-
-/* The orientation term's weight is the one that fixed front-to-back
- * mirrored torsos in an independent prototype; two rounds of refinement do
- * as well as three on the Sumner sets, in two thirds of the time. */
-static const msc_dense_opts refined_opts = {.orient_weight = 0.1,
-                                            .refine_rounds = 2};
 
 const char *msc_variant_name(msc_variant v)
 {
@@ -39,11 +34,6 @@ int msc_variant_parse(const char *name, msc_variant *out)
 msc_method msc_variant_default_method(msc_variant v)
 {
     return v == MSC_VARIANT_PAPER ? MSC_METHOD_DP : MSC_METHOD_SYNC;
-}
-
-const msc_dense_opts *msc_variant_dense_opts(msc_variant v)
-{
-    return v == MSC_VARIANT_PAPER ? NULL : &refined_opts;
 }
 
 void msc_params_default(msc_params *p)
@@ -112,7 +102,8 @@ typedef struct graph_ctx {
     const msc_profile *const *P;
     const int *k, *l;
     int keep, best_only;
-    const msc_dense_opts *opt;
+    int nset; /* each pair matched with each of opt[0..nset-1] */
+    const msc_dense_opts *opt[MSC_MAX_DENSE_SETTINGS];
     msc_pair_graph *G;
 } graph_ctx;
 
@@ -131,12 +122,20 @@ static void keep_best(msc_pair_graph *g)
 static int graph_one(void *ctx, int i, msc_err *err)
 {
     graph_ctx *c = ctx;
-    int rc = msc_graph_pair(c->P[c->k[i]], c->P[c->l[i]], c->keep, c->opt,
-                            &c->G[i], err);
-    if (rc)
+    int rc = MSC_OK;
+    for (int s = 0; !rc && s < c->nset; s++) {
+        msc_pair_graph g;
+        rc = msc_graph_pair(c->P[c->k[i]], c->P[c->l[i]], c->keep, c->opt[s],
+                            &g, err);
+        if (!rc && c->best_only)
+            keep_best(&g);
+        if (!rc)
+            rc = msc_dense_settings_append(&c->G[i], &g, s, err);
+    }
+    if (rc) {
+        msc_pair_graph_free(&c->G[i]);
         msc_err_prefix(err, "shapes %d and %d", c->k[i], c->l[i]);
-    else if (c->best_only)
-        keep_best(&c->G[i]);
+    }
     return rc;
 }
 
@@ -146,15 +145,19 @@ static void free_graphs(msc_pair_graph *G, int n)
         msc_pair_graph_free(&G[i]);
 }
 
-/* msc_graph_pair for each pair (k[i], l[i]), in parallel. */
+/* msc_graph_pair for each pair (k[i], l[i]) and each of c's settings, in
+ * parallel; c holds the settings. */
 static int graphs(const msc_profile *const *P, const int *k, const int *l,
-                  int n, int keep, int best_only, const msc_dense_opts *opt,
-                  int nthreads, const msc_progress *prog, msc_pair_graph *G,
-                  msc_err *err)
+                  int n, int keep, int best_only, graph_ctx c, int nthreads,
+                  const msc_progress *prog, msc_pair_graph *G, msc_err *err)
 {
     memset(G, 0, (size_t)n * sizeof *G);
-    graph_ctx c = {.P = P, .k = k, .l = l, .keep = keep,
-                   .best_only = best_only, .opt = opt, .G = G};
+    c.P = P;
+    c.k = k;
+    c.l = l;
+    c.keep = keep;
+    c.best_only = best_only;
+    c.G = G;
     int rc = msc_parallel_for(n, nthreads, graph_one, &c, MSC_STAGE_GRAPH,
                               prog, err);
     if (rc)
@@ -190,7 +193,9 @@ int msc_graph_all(const msc_profile *const *P, int M, int keep,
     int *k, *l;
     int rc = chain(M, &k, &l, err);
     if (!rc)
-        rc = graphs(P, k, l, M - 1, keep, 0, opt, nthreads, prog, G, err);
+        rc = graphs(P, k, l, M - 1, keep, 0,
+                    (graph_ctx){.nset = 1, .opt = {opt}}, nthreads, prog, G,
+                    err);
     free(k);
     free(l);
     return rc;
@@ -271,9 +276,11 @@ int msc_match_graphs(const msc_profile *const *P, const msc_params *params,
                      const msc_progress *prog, msc_pair_graph *G,
                      msc_err *err)
 {
+    graph_ctx c = {.nset = msc_variant_dense_count(params->variant)};
+    for (int s = 0; s < c.nset; s++)
+        c.opt[s] = msc_variant_dense_opts(params->variant, s);
     return graphs(P, k, l, n, params->keep,
-                  params->method == MSC_METHOD_SYNC,
-                  msc_variant_dense_opts(params->variant),
+                  params->method == MSC_METHOD_SYNC, c,
                   nthreads < 1 ? 1 : nthreads, prog, G, err);
 }
 
@@ -282,10 +289,10 @@ int msc_match_graphs(const msc_profile *const *P, const msc_params *params,
  * synchronized. */
 static int finish_path(const msc_profile *const *P, int M,
                        const msc_params *params, const msc_pair_graph *G,
-                       int nthreads, const msc_progress *prog,
-                       msc_result *out, msc_err *err)
+                       const msc_dense_opts *opt, int nthreads,
+                       const msc_progress *prog, msc_result *out,
+                       msc_err *err)
 {
-    const msc_dense_opts *opt = msc_variant_dense_opts(params->variant);
     int *choice = malloc((size_t)(M - 1) * sizeof *choice);
     if (!choice)
         return msc_fail(err, MSC_ENOMEM, "no memory for a path of %d shapes",
@@ -305,6 +312,27 @@ static int finish_path(const msc_profile *const *P, int M,
         msc_result_free(out);
     free(choice);
     return rc;
+}
+
+typedef struct finish_ctx {
+    const msc_profile *const *P;
+    int M;
+    const msc_params *params;
+    const int *k, *l;
+    int npairs, nthreads;
+} finish_ctx;
+
+/* Stage 3 on one dense setting's graphs. */
+static int finish_one(void *ctx, const msc_pair_graph *G,
+                      const msc_dense_opts *opt, const msc_progress *prog,
+                      msc_result *out, msc_err *err)
+{
+    finish_ctx *c = ctx;
+    if (c->params->method == MSC_METHOD_SYNC)
+        return msc_sync_from_graphs(c->P, c->M, c->k, c->l, c->npairs, G,
+                                    opt, c->nthreads, prog, out, err);
+    return finish_path(c->P, c->M, c->params, G, opt, c->nthreads, prog, out,
+                       err);
 }
 
 int msc_match_finish(const msc_profile *const *P, int M,
@@ -328,11 +356,9 @@ int msc_match_finish(const msc_profile *const *P, int M,
             return msc_fail(err, MSC_EINPUT, "pair graph %d: shapes (%d, %d)"
                             " with %d candidates is not a pair stage 3 reads"
                             " here", i, k[i], l[i], G[i].n);
-    if (!path)
-        return msc_sync_from_graphs(P, M, k, l, npairs, G,
-                                    msc_variant_dense_opts(params->variant),
-                                    nthreads, prog, out, err);
-    return finish_path(P, M, params, G, nthreads, prog, out, err);
+    finish_ctx c = {P, M, params, k, l, npairs, nthreads};
+    return msc_dense_settings_finish(params->variant, G, npairs, finish_one,
+                                     &c, prog, out, err);
 }
 
 int msc_match(const msc_profile *const *P, int M, const msc_params *params,

@@ -14,6 +14,7 @@
 #include <string.h>
 
 #include "fake_profile.h"
+#include "method_sync.h"
 #include "msc/metrics.h"
 #include "msc/pipeline.h"
 #include "synth/synth.h"
@@ -436,6 +437,59 @@ static void test_pieces(void **state)
     msc_synth_free(&c);
 }
 
+/* The refined variant matches each pair once per orientation weight and
+ * keeps the synchronized result of least D: the same bytes as sync run on
+ * each weight's candidates alone, the least-D one taken. */
+static void test_setting_choice(void **state)
+{
+    (void)state;
+    msc_synth_collection c = collection();
+    run ref;
+    correspond(&c, 2, NULL, &ref);
+    msc_params p;
+    msc_params_default(&p);
+    int ns = msc_variant_dense_count(p.variant);
+    assert_int_equal(ns, 2);
+    assert_int_equal(msc_variant_dense_count(MSC_VARIANT_PAPER), 1);
+    assert_null(msc_variant_dense_opts(MSC_VARIANT_PAPER, 0));
+    assert_null(msc_variant_dense_opts(p.variant, ns));
+    int *k, *l, n;
+    msc_err err = {0};
+    assert_int_equal(msc_match_pairs(ref.P, NSHAPES, &p, &k, &l, &n, &err), 0);
+    msc_pair_graph *G = calloc((size_t)n, sizeof *G);
+    assert_int_equal(msc_match_graphs(ref.P, &p, k, l, n, 2, NULL, G, &err),
+                     0);
+    run each[2] = {ref, ref};
+    for (int s = 0; s < ns; s++) {
+        msc_pair_graph view[NSHAPES * NSHAPES];
+        for (int i = 0; i < n; i++) {
+            /* sync keeps each weight's least-D candidate, in weight order */
+            assert_int_equal(G[i].n, ns);
+            assert_int_equal(G[i].c[s].setting, s);
+            view[i] = G[i];
+            view[i].c = &G[i].c[s];
+            view[i].n = 1;
+        }
+        assert_int_equal(msc_sync_from_graphs(ref.P, NSHAPES, k, l, n, view,
+                                              msc_variant_dense_opts(p.variant,
+                                                                     s),
+                                              2, NULL, &each[s].r, &err), 0);
+        printf("orientation weight %g: D %.5f\n",
+               msc_variant_dense_opts(p.variant, s)->orient_weight,
+               each[s].r.D);
+    }
+    /* the two weights give different maps here, so the choice is seen */
+    assert_true(each[0].r.D != each[1].r.D);
+    assert_same_bytes(&ref, &each[each[1].r.D < each[0].r.D]);
+    for (int s = 0; s < ns; s++)
+        msc_result_free(&each[s].r);
+    msc_pair_graphs_free(G, n);
+    free(k);
+    free(l);
+    free_run(&ref);
+    msc_synth_free(&c);
+}
+
 static int cancel_at_first(void *ctx, int stage, int done, int total)
 {
     (void)ctx, (void)stage, (void)done, (void)total;
@@ -482,6 +536,7 @@ int main(void)
         cmocka_unit_test(test_graph_all),
         cmocka_unit_test(test_end_to_end),
         cmocka_unit_test(test_pieces),
+        cmocka_unit_test(test_setting_choice),
         cmocka_unit_test(test_failures),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

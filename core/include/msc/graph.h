@@ -24,7 +24,12 @@ typedef struct msc_candidate {
     double orient;   /* msc_orientation_score of the dense map; NAN when the
                         check is off for the pair */
     int *dense;      /* n_samples: sample i of a -> sample dense[i] of b */
+    int setting;     /* which of the variant's dense matchings gave it
+                        (msc_variant_dense_opts); 0 from msc_graph_pair */
 } msc_candidate;
+
+/* The most dense matchings a graph's candidates may come from. */
+#define MSC_MAX_DENSE_SETTINGS 8
 
 typedef struct msc_pair_graph {
     int n;                 /* candidates kept: min(R, N!) */
