@@ -43,7 +43,7 @@ void msc_params_default(msc_params *p)
     /* Accuracy per second: on the Sumner sets N-hat 50 / 100 / 200 give
      * D_grd .072 / .068 / .059 at 1 / 2.2 / 5 times the time, and at 50 a
      * 71-shape collection of 12.5K-vertex humanoids takes under 10 s cold
-     * and 1.5 s cached on 2 cores (README). */
+     * and under 3 s cached on 2 cores (README). */
     p->n_samples = 50;
     p->keep = 16;
     p->method = msc_variant_default_method(p->variant);
