@@ -96,12 +96,15 @@ static int check_perm(const int *perm, int n, msc_err *err)
 #define MAX_ORIENT_ANCHORS \
     (MSC_ORIENT_LANDMARKS > MSC_MAX_EXT ? MSC_ORIENT_LANDMARKS : MSC_MAX_EXT)
 
-/* Workspace of one call, in one allocation: the cost matrix, the anchors'
- * gradient directions on b gathered by anchor (so the cost loops run along
+/* Workspace of one call, in one allocation: the cost matrix, its geodesic
+ * part and its orientation determinants (kept apart for matchings that
+ * differ only in the orientation term's weight), the anchors' gradient
+ * directions on b gathered by anchor (so the cost loops run along
  * contiguous rows of j), the 2 x 2 sums of the orientation term, and the
  * identity sample list. */
 typedef struct dense_ws {
     double *cost; /* ns * ns */
+    double *geo_cost, *det; /* ns * ns each */
     double *vx, *vy; /* MAX_ORIENT_ANCHORS * ns: gradient of anchor k at j */
     double *m;    /* 4 * ns: the orientation sums of one row */
     int *ident;   /* ns */
@@ -110,12 +113,14 @@ typedef struct dense_ws {
 
 static void *ws_alloc(dense_ws *w, size_t ns)
 {
-    size_t nd = ns * ns + 2 * MAX_ORIENT_ANCHORS * ns + 4 * ns;
+    size_t nd = 3 * ns * ns + 2 * MAX_ORIENT_ANCHORS * ns + 4 * ns;
     double *p = malloc(nd * sizeof(double) + 2 * ns * sizeof(int));
     if (!p)
         return NULL;
     w->cost = p;
-    w->vx = p + ns * ns;
+    w->geo_cost = p + ns * ns;
+    w->det = w->geo_cost + ns * ns;
+    w->vx = w->det + ns * ns;
     w->vy = w->vx + MAX_ORIENT_ANCHORS * ns;
     w->m = w->vy + MAX_ORIENT_ANCHORS * ns;
     w->ident = (int *)(p + nd);
@@ -149,22 +154,22 @@ static void geodesic_cost(const msc_profile *a, const msc_profile *b,
     }
 }
 
-/* Adds weight * mean over anchor pairs (k < k') of -sin_a * sin_b to every
- * cost: sin_a the sine of the angle between the gradients of the fields of
- * anchors ca_k and ca_k' at sample i of a, sin_b the same at sample j of b
- * for cb_k, cb_k'. Pairs that keep orientation agree in sign and cost less.
- * The sum over pairs is det(sum_k u_k v_k^T) for the 2-D unit gradients u_k
- * at i and v_k at j (Cauchy-Binet), so a cost takes O(na), not O(na^2).
- * na <= MAX_ORIENT_ANCHORS. */
-static void orientation_cost(const msc_profile *a, const msc_profile *b,
-                             const int *ca, const int *cb, int na,
-                             double weight, dense_ws *w)
+/* The orientation term's sums into w->det: det[i][j] is the sum over
+ * anchor pairs (k < k') of sin_a * sin_b, sin_a the sine of the angle
+ * between the gradients of the fields of anchors ca_k and ca_k' at sample
+ * i of a, sin_b the same at sample j of b for cb_k, cb_k'. Pairs that keep
+ * orientation agree in sign. The sum over pairs is det(sum_k u_k v_k^T)
+ * for the 2-D unit gradients u_k at i and v_k at j (Cauchy-Binet), so an
+ * entry takes O(na), not O(na^2). na <= MAX_ORIENT_ANCHORS. Returns the
+ * number of anchor pairs (nothing is filled when it is 0). */
+static double orientation_sums(const msc_profile *a, const msc_profile *b,
+                               const int *ca, const int *cb, int na,
+                               dense_ws *w)
 {
     const int ns = a->n_samples;
     double npairs = na * (na - 1) / 2.0;
     if (npairs <= 0)
-        return;
-    double scale = weight / npairs;
+        return 0;
     for (int k = 0; k < na; k++)
         for (int j = 0; j < ns; j++) {
             const float *v = b->grad + ((size_t)j * ns + cb[k]) * 2;
@@ -174,7 +179,7 @@ static void orientation_cost(const msc_profile *a, const msc_profile *b,
     double *m00 = w->m, *m01 = m00 + ns, *m10 = m01 + ns, *m11 = m10 + ns;
     for (int i = 0; i < ns; i++) {
         const float *ga = a->grad + (size_t)i * ns * 2;
-        double *ci = w->cost + (size_t)i * ns;
+        double *di = w->det + (size_t)i * ns;
         for (int j = 0; j < ns; j++)
             m00[j] = m01[j] = m10[j] = m11[j] = 0;
         for (int k = 0; k < na; k++) {
@@ -188,8 +193,20 @@ static void orientation_cost(const msc_profile *a, const msc_profile *b,
             }
         }
         for (int j = 0; j < ns; j++)
-            ci[j] -= scale * (m00[j] * m11[j] - m01[j] * m10[j]);
+            di[j] = m00[j] * m11[j] - m01[j] * m10[j];
     }
+    return npairs;
+}
+
+/* w->cost = geo - weight * (the mean of w->det over its npairs anchor
+ * pairs): the orientation term added to the geodesic cost geo (ns * ns;
+ * may be w->cost itself). */
+static void add_orientation(const double *geo, double weight, double npairs,
+                            int ns, dense_ws *w)
+{
+    double scale = weight / npairs;
+    for (size_t i = 0; i < (size_t)ns * ns; i++)
+        w->cost[i] = geo[i] - scale * w->det[i];
 }
 
 /* One matching: the cost over the geodesic anchors (and, when weight > 0,
@@ -199,8 +216,9 @@ static int solve_anchored(const msc_profile *a, const msc_profile *b,
                           double weight, dense_ws *w, int *dense, msc_err *err)
 {
     geodesic_cost(a, b, ca, cb, na, w);
-    if (weight > 0)
-        orientation_cost(a, b, ca, cb, no, weight, w);
+    double npairs = weight > 0 ? orientation_sums(a, b, ca, cb, no, w) : 0;
+    if (npairs > 0)
+        add_orientation(w->cost, weight, npairs, a->n_samples, w);
     int rc = msc_assignment_solve(w->cost, a->n_samples, dense, NULL, err);
     if (rc)
         msc_err_prefix(err, "dense map");
@@ -286,6 +304,38 @@ static double weight_for(const msc_profile *a, const msc_profile *b,
     return opt && msc_orientation_usable(a, b) ? opt->orient_weight : 0;
 }
 
+/* The first matching, over the extremity pairs the outlier cut keeps, for
+ * each of n settings: the geodesic cost and the orientation sums once,
+ * each setting's weight applied to them (as solve_anchored would, to the
+ * bit). */
+static int first_matchings(const msc_profile *a, const msc_profile *b,
+                           const int *perm, const msc_dense_opts *const *opt,
+                           int n, int *const *dense, dense_ws *w,
+                           msc_err *err)
+{
+    const int ns = a->n_samples;
+    int anchors[2 * MSC_MAX_EXT];
+    int *ca = anchors, *cb = anchors + MSC_MAX_EXT;
+    int nk = kept_extremities(a, b, perm, w->ident, ca, cb);
+    geodesic_cost(a, b, ca, cb, nk, w);
+    memcpy(w->geo_cost, w->cost, (size_t)ns * ns * sizeof *w->cost);
+    double npairs = -1; /* not summed yet */
+    int rc = MSC_OK;
+    for (int s = 0; !rc && s < n; s++) {
+        double weight = weight_for(a, b, opt[s]);
+        if (weight > 0 && npairs < 0)
+            npairs = orientation_sums(a, b, ca, cb, nk, w);
+        if (weight > 0 && npairs > 0)
+            add_orientation(w->geo_cost, weight, npairs, ns, w);
+        else
+            memcpy(w->cost, w->geo_cost, (size_t)ns * ns * sizeof *w->cost);
+        rc = msc_assignment_solve(w->cost, ns, dense[s], NULL, err);
+        if (rc)
+            msc_err_prefix(err, "dense map");
+    }
+    return rc;
+}
+
 int msc_dense_match(const msc_profile *a, const msc_profile *b,
                     const int *perm, const msc_dense_opts *opt, int *dense,
                     double *D, msc_err *err)
@@ -293,22 +343,37 @@ int msc_dense_match(const msc_profile *a, const msc_profile *b,
     int rc = check_args(a, b, perm, dense, err);
     if (rc)
         return rc;
-    const int ns = a->n_samples;
-    double weight = weight_for(a, b, opt);
-    int rounds = opt ? opt->refine_rounds : 0;
     dense_ws w;
-    int anchors[2 * MSC_MAX_EXT];
-    void *block = ws_alloc(&w, (size_t)ns);
+    void *block = ws_alloc(&w, (size_t)a->n_samples);
     if (!block)
         return msc_fail(err, MSC_ENOMEM, "dense map: out of memory for %d "
-                        "samples", ns);
-    int *ca = anchors, *cb = anchors + MSC_MAX_EXT;
-    int nk = kept_extremities(a, b, perm, w.ident, ca, cb);
-    rc = solve_anchored(a, b, ca, cb, nk, nk, weight, &w, dense, err);
+                        "samples", a->n_samples);
+    rc = first_matchings(a, b, perm, &opt, 1, &dense, &w, err);
     if (!rc)
-        rc = refine(a, b, weight, rounds, &w, dense, err);
+        rc = refine(a, b, weight_for(a, b, opt),
+                    opt ? opt->refine_rounds : 0, &w, dense, err);
     if (!rc)
         rc = finish(a, b, dense, D, err);
+    free(block);
+    return rc;
+}
+
+int msc_dense_first_matchings(const msc_profile *a, const msc_profile *b,
+                              const int *perm,
+                              const msc_dense_opts *const *opt, int n,
+                              int *const *dense, double *D, msc_err *err)
+{
+    int rc = check_args(a, b, perm, n > 0 ? dense[0] : NULL, err);
+    if (rc)
+        return rc;
+    dense_ws w;
+    void *block = ws_alloc(&w, (size_t)a->n_samples);
+    if (!block)
+        return msc_fail(err, MSC_ENOMEM, "dense map: out of memory for %d "
+                        "samples", a->n_samples);
+    rc = first_matchings(a, b, perm, opt, n, dense, &w, err);
+    for (int s = 0; !rc && s < n; s++)
+        rc = finish(a, b, dense[s], D ? &D[s] : NULL, err);
     free(block);
     return rc;
 }

@@ -85,13 +85,33 @@ int msc_graph_best(const msc_pair_graph *g)
     return best;
 }
 
-int msc_graph_pair(const msc_profile *a, const msc_profile *b, int R,
-                   const msc_dense_opts *opt, msc_pair_graph *out,
-                   msc_err *err)
+/* The score of dense (ns ints) on setting s's candidate i: an earlier
+ * setting's when that one matched the same, else computed. */
+static double score(const msc_profile *a, const msc_profile *b,
+                    const msc_pair_graph *out, int s, int i)
 {
-    if (!out)
-        return msc_fail(err, MSC_EINPUT, "pair graph: NULL output");
-    memset(out, 0, sizeof *out);
+    const int *dense = out[s].c[i].dense;
+    for (int t = 0; t < s; t++)
+        if (!memcmp(out[t].c[i].dense, dense,
+                    (size_t)a->n_samples * sizeof *dense))
+            return out[t].c[i].orient;
+    return msc_orientation_score(a, b, dense);
+}
+
+static void free_graphs(msc_pair_graph *out, int nset)
+{
+    for (int s = 0; s < nset; s++)
+        msc_pair_graph_free(&out[s]);
+}
+
+int msc_graph_pair_settings(const msc_profile *a, const msc_profile *b, int R,
+                            const msc_dense_opts *const *opt, int nset,
+                            msc_pair_graph *out, msc_err *err)
+{
+    if (!out || !opt || nset < 1 || nset > MSC_MAX_DENSE_SETTINGS)
+        return msc_fail(err, MSC_EINPUT, "pair graph: NULL output or %d "
+                        "settings (1..%d)", nset, MSC_MAX_DENSE_SETTINGS);
+    memset(out, 0, (size_t)nset * sizeof *out);
     int rc = msc_dense_check_profiles(a, b, "pair graph", err);
     if (rc)
         return rc;
@@ -109,49 +129,71 @@ int msc_graph_pair(const msc_profile *a, const msc_profile *b, int R,
     rc = msc_enumerate_top(a->geo, ns, b->geo, ns, ne, R, maps, &n, err);
     if (rc)
         goto fail;
-    out->c = calloc((size_t)n, sizeof *out->c);
-    if (!out->c) {
-        rc = msc_fail(err, MSC_ENOMEM, "pair graph: out of memory for %d "
-                      "candidates", n);
-        goto fail;
-    }
-    out->n_ext = ne;
-    out->n_samples = ns;
     /* Every candidate gets the first matching; only the best few are
      * refined (refine_best), since refinement costs O(N-hat^3) a round. */
-    msc_dense_opts first = {0};
-    if (opt) {
-        first = *opt;
-        first.refine_rounds = 0;
-    }
-    for (int i = 0; i < n; i++) {
-        msc_candidate *c = &out->c[i];
-        out->n = i + 1; /* so a failure frees what exists */
-        c->map = maps[i];
-        c->dense = malloc((size_t)ns * sizeof *c->dense);
-        if (!c->dense) {
-            rc = msc_fail(err, MSC_ENOMEM, "pair graph: out of memory for a "
-                          "dense map of %d samples", ns);
+    msc_dense_opts first[MSC_MAX_DENSE_SETTINGS];
+    const msc_dense_opts *first_of[MSC_MAX_DENSE_SETTINGS];
+    for (int s = 0; s < nset; s++) {
+        out[s].c = calloc((size_t)n, sizeof *out[s].c);
+        if (!out[s].c) {
+            rc = msc_fail(err, MSC_ENOMEM, "pair graph: out of memory for %d "
+                          "candidates", n);
             goto fail;
         }
-        rc = msc_dense_match(a, b, c->map.perm, opt ? &first : NULL, c->dense,
-                             &c->D, err);
+        out[s].n_ext = ne;
+        out[s].n_samples = ns;
+        first_of[s] = NULL;
+        if (opt[s]) {
+            first[s] = *opt[s];
+            first[s].refine_rounds = 0;
+            first_of[s] = &first[s];
+        }
+    }
+    for (int i = 0; i < n; i++) {
+        int *dense[MSC_MAX_DENSE_SETTINGS];
+        double D[MSC_MAX_DENSE_SETTINGS];
+        for (int s = 0; s < nset; s++) {
+            msc_candidate *c = &out[s].c[i];
+            out[s].n = i + 1; /* so a failure frees what exists */
+            c->map = maps[i];
+            c->dense = dense[s] = malloc((size_t)ns * sizeof *c->dense);
+            if (!c->dense) {
+                rc = msc_fail(err, MSC_ENOMEM, "pair graph: out of memory for "
+                              "a dense map of %d samples", ns);
+                goto fail;
+            }
+        }
+        rc = msc_dense_first_matchings(a, b, maps[i].perm, first_of, nset,
+                                       dense, D, err);
         if (rc) {
             msc_err_prefix(err, "pair graph, candidate %d", i);
             goto fail;
         }
-        c->orient = msc_orientation_score(a, b, c->dense);
+        for (int s = 0; s < nset; s++) {
+            out[s].c[i].D = D[s];
+            out[s].c[i].orient = score(a, b, out, s, i);
+        }
     }
-    if (opt) {
-        drop_flipped(out);
-        rc = refine_best(a, b, opt, out, err);
-        if (rc)
-            goto fail;
-    }
+    for (int s = 0; s < nset; s++)
+        if (opt[s]) {
+            drop_flipped(&out[s]);
+            rc = refine_best(a, b, opt[s], &out[s], err);
+            if (rc)
+                goto fail;
+        }
     free(maps);
     return MSC_OK;
 fail:
     free(maps);
-    msc_pair_graph_free(out);
+    free_graphs(out, nset);
     return rc;
+}
+
+int msc_graph_pair(const msc_profile *a, const msc_profile *b, int R,
+                   const msc_dense_opts *opt, msc_pair_graph *out,
+                   msc_err *err)
+{
+    if (!out)
+        return msc_fail(err, MSC_EINPUT, "pair graph: NULL output");
+    return msc_graph_pair_settings(a, b, R, &opt, 1, out, err);
 }

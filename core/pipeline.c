@@ -122,15 +122,16 @@ static void keep_best(msc_pair_graph *g)
 static int graph_one(void *ctx, int i, msc_err *err)
 {
     graph_ctx *c = ctx;
-    int rc = MSC_OK;
-    for (int s = 0; !rc && s < c->nset; s++) {
-        msc_pair_graph g;
-        rc = msc_graph_pair(c->P[c->k[i]], c->P[c->l[i]], c->keep, c->opt[s],
-                            &g, err);
+    msc_pair_graph g[MSC_MAX_DENSE_SETTINGS];
+    int rc = msc_graph_pair_settings(c->P[c->k[i]], c->P[c->l[i]], c->keep,
+                                     c->opt, c->nset, g, err);
+    for (int s = 0; s < c->nset; s++) {
         if (!rc && c->best_only)
-            keep_best(&g);
+            keep_best(&g[s]);
         if (!rc)
-            rc = msc_dense_settings_append(&c->G[i], &g, s, err);
+            rc = msc_dense_settings_append(&c->G[i], &g[s], s, err);
+        else
+            msc_pair_graph_free(&g[s]);
     }
     if (rc) {
         msc_pair_graph_free(&c->G[i]);

@@ -478,6 +478,24 @@ static void test_setting_choice(void **state)
                msc_variant_dense_opts(p.variant, s)->orient_weight,
                each[s].r.D);
     }
+    /* all settings at once are the graphs of each alone, to the bit */
+    const msc_dense_opts *opts[2] = {msc_variant_dense_opts(p.variant, 0),
+                                     msc_variant_dense_opts(p.variant, 1)};
+    msc_pair_graph both[2], alone;
+    assert_int_equal(msc_graph_pair_settings(ref.P[0], ref.P[2], p.keep, opts,
+                                             2, both, &err), 0);
+    for (int s = 0; s < ns; s++) {
+        assert_int_equal(msc_graph_pair(ref.P[0], ref.P[2], p.keep, opts[s],
+                                        &alone, &err), 0);
+        assert_same_graph(&both[s], &alone);
+        for (int i = 0; i < alone.n; i++)
+            assert_memory_equal(&both[s].c[i].orient, &alone.c[i].orient,
+                                sizeof(double));
+        msc_pair_graph_free(&alone);
+        msc_pair_graph_free(&both[s]);
+    }
+    assert_int_equal(msc_graph_pair_settings(ref.P[0], ref.P[2], p.keep, opts,
+                                             0, both, &err), MSC_EINPUT);
     /* the two weights give different maps here, so the choice is seen */
     assert_true(each[0].r.D != each[1].r.D);
     assert_same_bytes(&ref, &each[each[1].r.D < each[0].r.D]);

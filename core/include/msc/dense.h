@@ -46,6 +46,17 @@ int msc_dense_match(const msc_profile *a, const msc_profile *b,
                     const int *perm, const msc_dense_opts *opt, int *dense,
                     double *D, msc_err *err);
 
+/* The first matchings of msc_dense_match (no refinement rounds) for n >= 1
+ * settings at once, opt[s] (NULL: the paper's) for s < n: dense[s]
+ * (n_samples ints each) and D[s] (D may be NULL), the same bits as n calls
+ * of msc_dense_match with refine_rounds 0. The settings' costs differ only
+ * in the orientation term's weight, so the geodesic cost and the
+ * orientation sums are computed once. */
+int msc_dense_first_matchings(const msc_profile *a, const msc_profile *b,
+                              const int *perm,
+                              const msc_dense_opts *const *opt, int n,
+                              int *const *dense, double *D, msc_err *err);
+
 /* The refinement rounds of opt alone, from the bijection dense (a ->
  * b, n_samples ints, overwritten by the result); *D (may be NULL) gets D_iso
  * of the result. */

@@ -49,6 +49,15 @@ int msc_graph_pair(const msc_profile *a, const msc_profile *b, int R,
                    const msc_dense_opts *opt, msc_pair_graph *out,
                    msc_err *err);
 
+/* msc_graph_pair for nset (1..MSC_MAX_DENSE_SETTINGS) settings opt[s]
+ * (each may be NULL) at once, into out[0..nset-1]: the same graphs as
+ * nset calls, with the extremity maps enumerated once and each
+ * candidate's first matching sharing its costs across the settings
+ * (msc_dense_first_matchings). On failure all of out is left zeroed. */
+int msc_graph_pair_settings(const msc_profile *a, const msc_profile *b, int R,
+                            const msc_dense_opts *const *opt, int nset,
+                            msc_pair_graph *out, msc_err *err);
+
 /* The index into g->c of the minimum-D candidate (Eq. 3; ties: the smallest
  * index): the sequential baseline's choice for the pair. */
 int msc_graph_best(const msc_pair_graph *g);
