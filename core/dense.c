@@ -336,28 +336,6 @@ static int first_matchings(const msc_profile *a, const msc_profile *b,
     return rc;
 }
 
-int msc_dense_match(const msc_profile *a, const msc_profile *b,
-                    const int *perm, const msc_dense_opts *opt, int *dense,
-                    double *D, msc_err *err)
-{
-    int rc = check_args(a, b, perm, dense, err);
-    if (rc)
-        return rc;
-    dense_ws w;
-    void *block = ws_alloc(&w, (size_t)a->n_samples);
-    if (!block)
-        return msc_fail(err, MSC_ENOMEM, "dense map: out of memory for %d "
-                        "samples", a->n_samples);
-    rc = first_matchings(a, b, perm, &opt, 1, &dense, &w, err);
-    if (!rc)
-        rc = refine(a, b, weight_for(a, b, opt),
-                    opt ? opt->refine_rounds : 0, &w, dense, err);
-    if (!rc)
-        rc = finish(a, b, dense, D, err);
-    free(block);
-    return rc;
-}
-
 int msc_dense_first_matchings(const msc_profile *a, const msc_profile *b,
                               const int *perm,
                               const msc_dense_opts *const *opt, int n,
@@ -375,6 +353,16 @@ int msc_dense_first_matchings(const msc_profile *a, const msc_profile *b,
     for (int s = 0; !rc && s < n; s++)
         rc = finish(a, b, dense[s], D ? &D[s] : NULL, err);
     free(block);
+    return rc;
+}
+
+int msc_dense_match(const msc_profile *a, const msc_profile *b,
+                    const int *perm, const msc_dense_opts *opt, int *dense,
+                    double *D, msc_err *err)
+{
+    int rc = msc_dense_first_matchings(a, b, perm, &opt, 1, &dense, D, err);
+    if (!rc && opt && opt->refine_rounds > 0)
+        rc = msc_dense_refine(a, b, opt, dense, D, err);
     return rc;
 }
 
