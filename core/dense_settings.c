@@ -12,8 +12,9 @@
  * the final D is the paper's objective (Eq. 1); choosing per pair, or by
  * stage 2's D, does not work (each picks the smallest weight, whose
  * pairwise maps distort least before synchronization). Weight 0.2 never
- * won by more than noise, so two weights are tried, at twice the cost of
- * stages 2 and 3. */
+ * won by more than noise, so two weights are tried, at about 1.6 times the
+ * cost of stages 2 and 3 (stage 2 shares what it can between them:
+ * msc_graph_pair_settings). */
 #include "dense_settings.h"
 
 #include <stdlib.h>
