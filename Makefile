@@ -13,7 +13,7 @@
 #   tests/fuzz/fuzz_*.c  -> build/fuzz/fuzz_*     (libFuzzer, clang-instrumented objects of
 #                                                  their own in build/fuzz/obj; make fuzz)
 
-DEPS_PKGS := openmesh libprotobuf-c sqlite3 libpq jansson nettle cmocka arpack blas lapack
+DEPS_PKGS := openmesh libprotobuf-c sqlite3 libpq jansson nettle cmocka blas lapack
 # The Python client needs protoc to build, and Debian's python3 with protobuf
 # and numpy to import (find_spec: checked without importing them).
 PY_DEPS_OK = command -v protoc >/dev/null && /usr/bin/python3 -c 'import importlib.util as u, sys; sys.exit(not (u.find_spec("google.protobuf") and u.find_spec("numpy")))' 2>/dev/null
@@ -35,7 +35,7 @@ CFLAGS := -std=c11 $(OPT) -g -Wall -Wextra -pthread -MMD -MP
 CXXFLAGS := -std=c++17 $(OPT) -g -Wall -Wextra -pthread -MMD -MP $(shell pkg-config --cflags openmesh)
 # What libmsc itself links against: also the Requires.private and
 # Libs.private of the installed msc.pc, so both stay the same list.
-CORE_PKGS := openmesh arpack blas lapack
+CORE_PKGS := openmesh blas lapack
 CORE_LIBS := -lcholmod -lstdc++ -lm -pthread
 LDLIBS := $(shell pkg-config --libs libprotobuf-c sqlite3 libpq jansson nettle $(CORE_PKGS)) $(CORE_LIBS)
 TEST_LDLIBS := $(shell pkg-config --libs cmocka)

@@ -5,7 +5,7 @@
  * much: Daniel, Gragg, Kaufman & Stewart 1976). Its state is its own, so
  * any number of threads may solve at once; the same problem gives the same
  * bits, alone or beside others. Also the fixed start vector that every
- * Lanczos process of libmsc begins from (ARPACK's too, arpack_shared.h). */
+ * Lanczos process of libmsc begins from. */
 #ifndef MSC_LANCZOS_H
 #define MSC_LANCZOS_H
 

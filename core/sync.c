@@ -1,11 +1,11 @@
 /* Permutation synchronization [Pachauri, Kondor & Singh 2013]: the top n
- * eigenvectors of the pair-map block matrix W by ARPACK's implicitly
- * restarted Lanczos (reverse communication, so W is applied by walking the
- * pairs and never stored), then one linear assignment per shape. */
+ * eigenvectors of the pair-map block matrix W by thick-restart Lanczos
+ * (lanczos.h; W is applied by walking the pairs and never stored), then one
+ * linear assignment per shape. */
 #include "sync.h"
 
-#include "arpack_shared.h"
 #include "assignment.h"
+#include "lanczos.h"
 #include "perm.h"
 
 #include <limits.h>
@@ -14,10 +14,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* Restarts allowed. The collections tried (M = 70, 420 to 2415 pairs, up to
- * 20% of them random, or consistent) took 2 to 20; the bound stops an input
- * whose top n eigenvalues are barely separated from the rest (too much noise
- * for its pair graph) after about a minute at n = 100 instead of ten. */
+/* Restarts allowed: the bound stops an input whose top n eigenvalues are
+ * barely separated from the rest (too much noise for its pair graph)
+ * instead of running for minutes. */
 enum { MAX_RESTARTS = 300 };
 
 typedef struct sync_op {
@@ -29,16 +28,25 @@ typedef struct sync_op {
 
 /* Lanczos from one start vector sees one direction per distinct eigenvalue:
  * with consistent maps the top eigenvalue of W has multiplicity n exactly
- * (nearly consistent maps keep most of it), and ARPACK, finding the other
- * copies only by chance, returned exact but lower eigenpairs in place of
- * missing copies for about half of the consistent collections tried. A tiny
- * deterministic diagonal (relative SPLIT of the largest pair weight) splits
- * the multiplicity; it moves the top subspace by about SPLIT / gap, far below
- * what changes a rounding. The split copies are then only about
- * SPLIT / (M^1.5 n) apart relative to the eigenvalue, so ARPACK's tolerance
- * must stay far below that: it is machine precision (tol 0). A splitting
- * comparable to the tolerance failed the same way as none. */
+ * (nearly consistent maps keep most of it), and the eigensolver, finding
+ * the other copies only by chance, returns exact but lower eigenpairs in
+ * place of missing copies (ARPACK did for about half of the consistent
+ * collections tried; msc_lanczos failed test_noisy and test_sparse without
+ * the split). A tiny deterministic diagonal (relative SPLIT of the largest
+ * pair weight) splits the multiplicity; it moves the top subspace by about
+ * SPLIT / gap, far below what changes a rounding. The split copies are then
+ * only about SPLIT / (M^1.5 n) apart relative to the eigenvalue (1e-12 at
+ * M = 70, n = 100), and TOL, the residual allowed relative to each
+ * eigenvalue, is kept at that level, about a hundred times above rounding
+ * (1e-9 still passed tests/test_sync.c, 1e-6 missed copies in three of its
+ * tests). Only the subspace is used (round_rows: V_k V_0^T), so the basis
+ * the solver picks inside the cluster does not matter. */
 #define SPLIT 1e-6
+#define TOL 1e-12
+/* Lanczos vectors kept for n eigenvectors (ARPACK's usual 2 n + 20; the
+ * extra 20 cut the restarts when the top n eigenvalues are close to the
+ * next ones). */
+#define KRYLOV(n) (2 * (n) + 20)
 
 static void split_diagonal(double *d, int N, double wmax)
 {
@@ -143,82 +151,37 @@ static int check_input(int M, int n, const msc_sync_pair *pairs, int npairs,
     return rc;
 }
 
-static int arpack_failed(int info, const char *where, int nconv, int N,
-                         int nev, int ncv, msc_err *err)
+static int apply(void *ctx, const double *x, double *y, msc_err *err)
 {
-    switch (info) {
-    case 1:
-        return msc_fail(err, MSC_ELIMIT, "sync: the eigensolver (ARPACK) did "
-                        "not converge in %d restarts (%d of %d eigenvectors); "
-                        "the pair maps may be too contradictory or the pair "
-                        "graph too weakly connected: add pairs or drop "
-                        "unreliable ones", MAX_RESTARTS, nconv, nev);
-    case 3:
-    case -9999:
-        return msc_fail(err, MSC_EINTERNAL, "sync: ARPACK %s could not "
-                        "continue the Lanczos factorization (info %d) with "
-                        "ncv = %d for nev = %d", where, info, ncv, nev);
-    case -14:
-        return msc_fail(err, MSC_EINTERNAL, "sync: ARPACK %s found no "
-                        "eigenvector to the requested accuracy (info -14)",
-                        where);
-    default:
-        return msc_fail(err, MSC_EINTERNAL, "sync: ARPACK %s failed with "
-                        "info %d (N = %d, nev = %d, ncv = %d)", where, info,
-                        N, nev, ncv);
-    }
+    (void)err;
+    sync_apply(ctx, x, y);
+    return MSC_OK;
 }
 
 /* The top n eigenvectors of W into z (Mn x n, column-major). */
 static int top_eigenvectors(const sync_op *o, double *z, msc_err *err)
 {
-    const int n = o->n, N = o->M * n, nev = n;
-    /* ARPACK needs nev < ncv <= N; about 2 nev is its guide's advice, and
-     * the extra 20 cut the restarts when the top n eigenvalues are close
-     * to the next ones. M >= 3 here, so N >= 3n > ncv's lower bound. */
-    const int ncv = N < 2 * n + 20 ? N : 2 * n + 20;
-    if (!(nev < ncv && ncv <= N))
-        return msc_fail(err, MSC_EINTERNAL, "sync: ARPACK cannot compute "
-                        "nev = %d eigenvectors of an %d x %d matrix (needs "
-                        "nev < ncv <= N)", nev, N, N);
-    msc_arpack_work w;
-    double *d = malloc((size_t)nev * sizeof *d);
-    int rc = msc_arpack_work_alloc(&w, N, ncv, "sync", err);
-    if (!rc && !d)
-        rc = msc_fail(err, MSC_ENOMEM, "sync: out of memory");
-    if (rc)
-        goto done;
-    a_int iparam[11] = {0}, ipntr[11] = {0};
-    iparam[0] = 1;            /* exact shifts */
-    iparam[2] = MAX_RESTARTS;
-    iparam[6] = 1;            /* mode 1: W x = lambda x */
-    a_int ido = 0, info = 1;  /* info 1: resid is the start vector */
-    const double tol = 0.0;   /* machine precision, see SPLIT */
-
-    msc_arpack_lock();
-    for (;;) {
-        dsaupd_c(&ido, "I", N, "LA", nev, tol, w.resid, ncv, w.v, N, iparam,
-                 ipntr, w.workd, w.workl, w.lworkl, &info);
-        if (ido != -1 && ido != 1)
-            break;
-        sync_apply(o, w.workd + ipntr[0] - 1, w.workd + ipntr[1] - 1);
-    }
-    if (info != 0) {
-        rc = arpack_failed(info, "dsaupd", iparam[4], N, nev, ncv, err);
-    } else if (iparam[4] < nev) {
-        rc = msc_fail(err, MSC_EINTERNAL, "sync: ARPACK converged on %d of "
-                      "%d eigenvectors", iparam[4], nev);
+    const int n = o->n, N = o->M * n;
+    /* M >= 3 here, so N >= 3n > n: msc_lanczos's k < m <= N holds. */
+    const int m = N < KRYLOV(n) ? N : KRYLOV(n);
+    double *w = malloc((size_t)N * sizeof *w);
+    double *theta = malloc((size_t)n * sizeof *theta);
+    int rc = MSC_OK;
+    if (!w || !theta) {
+        rc = msc_fail(err, MSC_ENOMEM, "sync: out of memory for %d x %d "
+                      "entries", o->M, n);
     } else {
-        dseupd_c(1, "A", w.select, d, z, N, 0.0, "I", N, "LA", nev, tol,
-                 w.resid, ncv, w.v, N, iparam, ipntr, w.workd, w.workl,
-                 w.lworkl, &info);
-        if (info != 0)
-            rc = arpack_failed(info, "dseupd", iparam[4], N, nev, ncv, err);
+        for (int i = 0; i < N; i++)
+            w[i] = 1;
+        rc = msc_lanczos(N, w, n, m, TOL, MAX_RESTARTS, apply, (void *)o,
+                         theta, z, err);
+        if (rc == MSC_EINTERNAL)
+            msc_err_prefix(err, "sync: the pair maps may be too "
+                           "contradictory or the pair graph too weakly "
+                           "connected (add pairs or drop unreliable ones)");
     }
-    msc_arpack_unlock();
-done:
-    msc_arpack_work_free(&w);
-    free(d);
+    free(w);
+    free(theta);
     return rc;
 }
 

@@ -14,7 +14,7 @@
  * are consistent, W_lk = R_l^T R_k with R_k[to_ref[k n + i]][i] = 1 (paper,
  * Sec. 3: W = U U^T with U's block k equal to R_k^T), and the top n
  * eigenvectors of W span exactly the columns of U. (The solver adds a tiny
- * diagonal to W so that ARPACK can find all n copies of a repeated top
+ * diagonal to W so that Lanczos can find all n copies of a repeated top
  * eigenvalue; see core/sync.c.) */
 #ifndef MSC_SYNC_H
 #define MSC_SYNC_H
@@ -44,21 +44,22 @@ typedef struct msc_sync_pair {
  * Fails with MSC_EINPUT on bad sizes, a NULL pointer, a pair with shapes out
  * of range or k >= l, a map that is not a bijection, a weight that is not
  * finite and positive, or a pair graph that leaves a shape unconnected (the
- * message names it); MSC_ELIMIT if M*n does not fit an int or the eigensolver
- * does not converge; MSC_ENOMEM. to_ref is unspecified on failure.
+ * message names it); MSC_ELIMIT if M*n does not fit an int; MSC_EINTERNAL if
+ * the eigensolver does not converge; MSC_ENOMEM. to_ref is unspecified on
+ * failure.
  *
  * Deterministic: the same input gives the same output (fixed start vector
  * and diagonal, no threads of its own; with the reference BLAS that
  * deploy/install-deps.sh installs. A threaded OpenBLAS may round differently
- * from one thread count to another.) ARPACK keeps its state in Fortran SAVE
- * variables, so concurrent calls are serialized by a process-wide lock.
+ * from one thread count to another.) Thread-safe: concurrent calls run at
+ * once and give the same bits as alone.
  *
  * Cost: M <= 2 and n == 1 are exact and need no eigensolver (M = 2: one
- * n x n assignment). Otherwise ARPACK (dsaupd/dseupd, implicitly restarted
- * Lanczos) with ncv = min(Mn, 2n + 20) Lanczos vectors; one product by W
- * walks the pairs, O(M n + npairs n), and W is never stored; the rest of a
- * Lanczos step, O(Mn ncv), dominates. Memory: Mn (ncv + n + 5) +
- * ncv (ncv + 8) + n^2 doubles, growing as M n^2: at M = 70, n = 100 about
+ * n x n assignment). Otherwise thick-restart Lanczos (lanczos.h) with
+ * m = min(Mn, 2n + 20) Lanczos vectors; one product by W walks the pairs,
+ * O(M n + npairs n), and W is never stored; the rest of a Lanczos step,
+ * O(Mn m), dominates. Memory: Mn (m + n + 4) + 3 m^2 + 512 m + n^2
+ * doubles, growing as M n^2: at M = 70, n = 100 about
  * 19 MB (V itself, Mn x n, is 5.6 MB); at n = 2000, M = 10 about 1.1 GB.
  * Time, 20% of the pairs random, M = 70, all 2415 pairs / 420 pairs (a
  * ring, each shape paired with the 6 next ones), 2-core VM under load, -O2,

@@ -11,7 +11,7 @@
 set -eu
 pkgs="build-essential g++ make pkg-config libopenmesh-dev libprotobuf-c-dev
 protobuf-c-compiler libsqlite3-dev libpq-dev postgresql libjansson-dev nettle-dev libcmocka-dev
-python3 libarpack2-dev libsuitesparse-dev libopenblas-dev liblapacke-dev protobuf-compiler python3-protobuf python3-numpy
+python3 libsuitesparse-dev libopenblas-dev liblapacke-dev protobuf-compiler python3-protobuf python3-numpy
 chromium clang libclang-rt-14-dev"
 missing=""
 for p in $pkgs; do

@@ -11,8 +11,8 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "arpack_shared.h"
 #include "auth.h"
+#include "blas_single_thread.h"
 #include "blobs.h"
 #include "check.h"
 #include "conn.h"

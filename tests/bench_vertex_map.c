@@ -13,7 +13,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-#include "arpack_shared.h"
+#include "blas_single_thread.h"
 #include "bench_env.h"
 #include "msc/geodesic.h"
 #include "msc/msc.h"

@@ -6,7 +6,7 @@
  * failures or fail with MSC_ENOMEM and a message; an abort, a crash or a
  * wrong result fails the test. mscd runs these in its workers, so a failed
  * allocation there must fail one job, never the daemon. Allocations inside
- * the shared libraries (CHOLMOD, ARPACK, OpenBLAS, OpenMesh) are not
+ * the shared libraries (CHOLMOD, OpenBLAS, OpenMesh) are not
  * wrapped. (Reading meshes under an address-space limit: test_mesh.c.) */
 #include <stdarg.h>
 #include <stddef.h>

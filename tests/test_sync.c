@@ -1,7 +1,8 @@
 /* Tests of permutation synchronization (core/sync.c): exact on consistent
  * maps, recovery of the ground truth with 20% of the pairs corrupted, sparse
- * and disconnected pair graphs, consistency on every triple, determinism,
- * guards; prints (does not assert) timings at M = 70. */
+ * and disconnected pair graphs, consistency on every triple, the degenerate
+ * top cluster of consistent maps, determinism (alone and on two threads at
+ * once), guards; prints (does not assert) timings at M = 70. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -9,6 +10,7 @@
 #include <cmocka.h>
 
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -73,6 +75,21 @@ static void coll_free(coll *c)
     free(c->to_ref);
     free(c->maps);
     free(c->pairs);
+}
+
+/* The pairs of a ring of M shapes, each paired with its D nearest on either
+ * side, into ring (M * D rows); returns their number. */
+static int ring_edges(int M, int D, int (*ring)[2])
+{
+    int ne = 0;
+    for (int k = 0; k < M; k++)
+        for (int d = 1; d <= D; d++) {
+            int l = (k + d) % M;
+            ring[ne][0] = k < l ? k : l;
+            ring[ne][1] = k < l ? l : k;
+            ne++;
+        }
+    return ne;
 }
 
 /* Replaces the map of every fifth pair (20%) by a random permutation. */
@@ -274,14 +291,7 @@ static void test_sparse(void **state)
      * either side (120 of 435 pairs), 20% of them random, is still
      * recovered exactly (40 of 40 seeds tried; 39 of 40 with 3 a side). */
     enum { MR = 30, D = 4 };
-    int ring[MR * D][2], ne = 0;
-    for (int k = 0; k < MR; k++)
-        for (int d = 1; d <= D; d++) {
-            int l = (k + d) % MR;
-            ring[ne][0] = k < l ? k : l;
-            ring[ne][1] = k < l ? l : k;
-            ne++;
-        }
+    int ring[MR * D][2], ne = ring_edges(MR, D, ring);
     coll_make(&c, MR, 20, (const int(*)[2])ring, ne, 33);
     corrupt_random(&c, 34);
     solve_ok(&c);
@@ -336,17 +346,51 @@ static void test_triples(void **state)
     coll_free(&c);
 }
 
-/* Two runs agree, also with another solve in between (ARPACK keeps internal
- * state, e.g. its random-vector seed, across calls). */
+/* Consistent maps with all weights 1: the top eigenvalue of W has
+ * multiplicity n exactly (M on the complete graph, the top eigenvalue of the
+ * pair graph's adjacency + I otherwise), and synchronization needs the whole
+ * eigenspace. n large against M, so that the cluster fills most of the
+ * Lanczos basis (m = min(Mn, 2n + 20)); any copy missed would be replaced by
+ * a lower eigenvector and break the exact recovery. */
+static void test_degenerate_cluster(void **state)
+{
+    (void)state;
+    const int sizes[][2] = {{3, 60}, {4, 90}, {6, 40}, {10, 100}};
+    for (size_t s = 0; s < sizeof sizes / sizeof *sizes; s++) {
+        coll c;
+        coll_make(&c, sizes[s][0], sizes[s][1], NULL, 0, 300 + s);
+        solve_ok(&c);
+        assert_equals_pair_maps(&c);
+        assert_int_equal(wrong_vs_truth(&c), 0);
+        coll_free(&c);
+    }
+    /* A ring with each shape paired with its 2 nearest either side. */
+    enum { MR = 25, D = 2 };
+    int ring[MR * D][2], ne = ring_edges(MR, D, ring);
+    coll c;
+    coll_make(&c, MR, 60, (const int(*)[2])ring, ne, 310);
+    solve_ok(&c);
+    assert_equals_pair_maps(&c);
+    assert_int_equal(wrong_vs_truth(&c), 0);
+    coll_free(&c);
+}
+
+/* A noisy collection, its output not simply its input. */
+static void deterministic_make(coll *c)
+{
+    coll_make(c, 15, 25, NULL, 0, 51);
+    corrupt_random(c, 52);
+    corrupt_swaps(c, 8, 53);
+    for (int p = 0; p < c->npairs; p += 4)
+        c->pairs[p].w = 0.5;
+}
+
+/* Two runs agree, also with another solve in between. */
 static void test_deterministic(void **state)
 {
     (void)state;
     coll a, b;
-    coll_make(&a, 15, 25, NULL, 0, 51);
-    corrupt_random(&a, 52);
-    corrupt_swaps(&a, 8, 53);
-    for (int p = 0; p < a.npairs; p += 4)
-        a.pairs[p].w = 0.5;
+    deterministic_make(&a);
     solve_ok(&a);
     int *first = malloc((size_t)a.M * a.n * sizeof *first);
     assert_non_null(first);
@@ -359,6 +403,38 @@ static void test_deterministic(void **state)
     free(first);
     coll_free(&a);
     coll_free(&b);
+}
+
+static void *solve_thread(void *arg)
+{
+    coll *c = arg;
+    msc_err err;
+    return msc_sync_solve(c->M, c->n, c->pairs, c->npairs, c->to_ref, &err)
+               == MSC_OK ? c : NULL;
+}
+
+/* Two solves on two threads at once give the bits of one alone (no state
+ * shared between calls). */
+static void test_threads(void **state)
+{
+    (void)state;
+    coll alone, c[2];
+    deterministic_make(&alone);
+    solve_ok(&alone);
+    pthread_t t[2];
+    for (int i = 0; i < 2; i++) {
+        deterministic_make(&c[i]);
+        assert_int_equal(pthread_create(&t[i], NULL, solve_thread, &c[i]), 0);
+    }
+    for (int i = 0; i < 2; i++) {
+        void *ok;
+        assert_int_equal(pthread_join(t[i], &ok), 0);
+        assert_non_null(ok);
+        assert_memory_equal(alone.to_ref, c[i].to_ref,
+                            (size_t)alone.M * alone.n * sizeof *alone.to_ref);
+        coll_free(&c[i]);
+    }
+    coll_free(&alone);
 }
 
 static void expect_einput(const coll *c, const char *needle)
@@ -435,14 +511,7 @@ static void test_timing(void **state)
     enum { M = 70, DEG = 6 };
     int (*ring)[2] = malloc(M * DEG * sizeof *ring);
     assert_non_null(ring);
-    int ne = 0;
-    for (int k = 0; k < M; k++)
-        for (int d = 1; d <= DEG; d++) {
-            int l = (k + d) % M;
-            ring[ne][0] = k < l ? k : l;
-            ring[ne][1] = k < l ? l : k;
-            ne++;
-        }
+    int ne = ring_edges(M, DEG, ring);
     const int ns[] = {50, 100};
     for (int s = 0; s < 2; s++)
         for (int sparse = 0; sparse < 2; sparse++) {
@@ -471,7 +540,9 @@ int main(void)
         cmocka_unit_test(test_sparse),
         cmocka_unit_test(test_disconnected),
         cmocka_unit_test(test_triples),
+        cmocka_unit_test(test_degenerate_cluster),
         cmocka_unit_test(test_deterministic),
+        cmocka_unit_test(test_threads),
         cmocka_unit_test(test_guards),
         cmocka_unit_test(test_timing),
     };

@@ -1,0 +1,13 @@
+/* OpenBLAS's own threading turned off at run time (blas_single_thread.h). */
+#include "blas_single_thread.h"
+
+#include <dlfcn.h>
+
+void msc_blas_single_thread(void)
+{
+    void (*set)(int);
+    /* dlsym returns an object pointer; POSIX promises it converts. */
+    *(void **)&set = dlsym(RTLD_DEFAULT, "openblas_set_num_threads");
+    if (set)
+        set(1);
+}
