@@ -64,10 +64,12 @@ typedef struct msc_sync_pair {
  * Time, 20% of the pairs random, M = 70, all 2415 pairs / 420 pairs (a
  * ring, each shape paired with the 6 next ones), 2-core VM under load, -O2,
  * measured by tests/test_sync.c; rounding (M n^3 plus M LAPJVs) included:
- *   reference BLAS:       n = 50: 0.18 s / 0.6 s;   n = 100: 1.3 s / 3.7 s
- *   OpenBLAS, 1 thread:   n = 50: 0.11 s / 0.23 s;  n = 100: 0.7 s / 1.3 s
- * Consistent maps can take longer (more restarts): n = 100, 420 pairs with
- * random weights, 5.3 s with reference BLAS. */
+ *   reference BLAS:       n = 50: 0.14 s / 0.32 s;  n = 100: 0.86 s / 2.1 s
+ *   OpenBLAS (pthreads):  n = 50: 0.07 s / 0.10 s;  n = 100: 0.30 s / 0.50 s
+ * (ARPACK took 0.10 / 0.19 and 0.55 / 0.81 s with OpenBLAS on the same
+ * machine.) Consistent maps can take longer (more restarts): n = 100, 420
+ * pairs with random weights, 4.0 s with reference BLAS, 0.9 s with OpenBLAS
+ * (ARPACK 1.2 s). */
 int msc_sync_solve(int M, int n, const msc_sync_pair *pairs, int npairs,
                    int *to_ref, msc_err *err);
 
