@@ -1438,16 +1438,18 @@ static int cmd_stats(const globals *g, int argc, char **argv)
         {"bytes_results", s->has_bytes_results, s->bytes_results},
         {"bytes_vertex_maps", s->has_bytes_vertex_maps, s->bytes_vertex_maps},
         {"bytes_spectra", s->has_bytes_spectra, s->bytes_spectra},
+        {"bytes_fields", s->has_bytes_fields, s->bytes_fields},
     };
     for (size_t i = 0; i < sizeof counts / sizeof counts[0]; i++)
         if (counts[i].has)
             printf("%-18s %llu\n", counts[i].name, (unsigned long long)counts[i].value);
     if (s->has_bytes_meshes && s->has_bytes_profiles && s->has_bytes_results &&
-        s->has_bytes_vertex_maps && s->has_bytes_spectra)
+        s->has_bytes_vertex_maps && s->has_bytes_spectra &&
+        s->has_bytes_fields)
         printf("%-18s %llu\n", "bytes_total",
                (unsigned long long)(s->bytes_meshes + s->bytes_profiles +
                                     s->bytes_results + s->bytes_vertex_maps +
-                                    s->bytes_spectra));
+                                    s->bytes_spectra + s->bytes_fields));
     /* a cluster's workers: one line each, what it ran */
     for (size_t i = 0; i < s->n_worker_stats; i++) {
         const Msc__WorkerStats *w = s->worker_stats[i];

@@ -21,8 +21,8 @@
 #include "file_replace.h"
 
 static const char *const AREAS[] = {"blobs", "profiles", "results",
-                                    "vertexmaps", "spectra", "graphs",
-                                    "tmp"};
+                                    "vertexmaps", "spectra", "fields",
+                                    "graphs", "tmp"};
 
 static int mkdir_p(const char *path, msc_err *err)
 {

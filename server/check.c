@@ -4,7 +4,8 @@
  * every result must match the digest recorded when its job finished and
  * be that job's; every kept vertex map must have one entry per vertex of
  * its source shape, each a vertex of its target (the counts from the
- * database). Reads every byte of the store: minutes for a large one.
+ * database); every kept spectrum and set of sample fields must match its
+ * digest and hold what its name says. Reads every byte of the store: minutes for a large one.
  *
  * --repair removes each damaged file, so the store heals the way it does
  * online: a mesh is reported missing and uploaded again by the next
@@ -24,6 +25,7 @@
 
 #include "blobs.h"
 #include "cache.h"
+#include "fields.h"
 #include "graphs.h"
 #include "log.h"
 #include "results.h"
@@ -37,7 +39,7 @@ typedef struct checker {
     store *st;
     int repair;
     int problems, notes;
-    int meshes, profiles, results, maps, spectra; /* checked and whole */
+    int meshes, profiles, results, maps, spectra, fields; /* whole */
     store_job_ref *jobs; /* by id */
     int njobs;
     store_mesh *rows;    /* by sha256 */
@@ -257,7 +259,21 @@ static int check_graph_file(void *ctx, const char *name, const char *path,
     return 0;
 }
 
-/* ---- spectra ---- */
+/* ---- spectra and sample fields, kept per mesh ---- */
+
+/* 1 if the mesh whose digest begins name is stored; else a note that what
+ * (at path) is of a mesh no longer stored, and --repair drops it. */
+static int of_stored_mesh(checker *c, const char *name, const char *path,
+                          const char *what)
+{
+    char sha[MSC_SHA256_HEX_LEN + 1];
+    snprintf(sha, sizeof sha, "%s", name);
+    if (bsearch(sha, c->rows, (size_t)c->nrows, sizeof *c->rows, cmp_row))
+        return 1;
+    note(c, rel(c, path), "%s of a mesh no longer stored", what);
+    drop_file(c, path, "nothing can use it");
+    return 0;
+}
 
 static int check_spectrum(void *ctx, const char *name, const char *path,
                           const struct stat *st)
@@ -272,15 +288,41 @@ static int check_spectrum(void *ctx, const char *name, const char *path,
         note(c, rel(c, path), "not a spectrum this build reads (another "
              "version or size); the collector removes it");
         drop_file(c, path, "it is never read");
-    } else if (!bsearch(sha, c->rows, (size_t)c->nrows, sizeof *c->rows,
-                        cmp_row)) {
-        note(c, rel(c, path), "the spectrum of a mesh no longer stored");
-        drop_file(c, path, "nothing can use it");
-    } else if (spectra_verify(path, &err)) {
+    } else if (of_stored_mesh(c, name, path, "the spectrum")) {
+        if (spectra_verify(path, &err)) {
+            problem(c, rel(c, path), "%s", err.msg);
+            drop_file(c, path, "the next vertex map that needs it "
+                      "recomputes it");
+        } else {
+            c->spectra++;
+        }
+    }
+    return 0;
+}
+
+static int check_fields(void *ctx, const char *name, const char *path,
+                        const struct stat *st)
+{
+    (void)st;
+    checker *c = ctx;
+    int stale = 0;
+    msc_err err;
+    if (!well_placed(c, FIELDS_AREA, 1, name, path)) {
+        problem(c, rel(c, path), "not kept sample fields (bad name or "
+                "directory)");
+        drop_file(c, path, "nothing refers to it");
+    } else if (!of_stored_mesh(c, name, path, "sample fields")) {
+        return 0;
+    } else if (fields_verify(name, path, &stale, &err)) {
         problem(c, rel(c, path), "%s", err.msg);
-        drop_file(c, path, "the next vertex map that needs it recomputes it");
+        drop_file(c, path, "the next vertex map that needs them recomputes "
+                  "them");
+    } else if (stale) {
+        note(c, rel(c, path), "sample fields of another version, never "
+             "read; the collector removes them");
+        drop_file(c, path, "they are never read");
     } else {
-        c->spectra++;
+        c->fields++;
     }
     return 0;
 }
@@ -444,6 +486,7 @@ static int run(checker *c)
     blobs_walk(c->dir, "profiles", 1, check_profile, c);
     blobs_walk(c->dir, "vertexmaps", 0, check_vertex_map, c);
     blobs_walk(c->dir, SPECTRA_AREA, 1, check_spectrum, c);
+    blobs_walk(c->dir, FIELDS_AREA, 1, check_fields, c);
     blobs_walk(c->dir, GRAPHS_AREA, 0, check_graph_file, c);
     int tmp = 0;
     blobs_walk(c->dir, "tmp", 0, count_tmp, &tmp);
@@ -480,8 +523,9 @@ int check_main(const char *data_dir, const char *database, int repair)
     }
     run(&c);
     printf("mscd --check %s: %d meshes, %d profiles, %d results, %d vertex "
-           "maps, %d spectra whole; %d problem(s)%s, %d note(s)\n", data_dir,
-           c.meshes, c.profiles, c.results, c.maps, c.spectra, c.problems,
+           "maps, %d spectra, %d sample fields whole; %d problem(s)%s, %d "
+           "note(s)\n", data_dir, c.meshes, c.profiles, c.results, c.maps,
+           c.spectra, c.fields, c.problems,
            c.problems && repair ? " (repaired: run --check again to confirm)"
                                 : "", c.notes);
     free(c.jobs);

@@ -17,6 +17,7 @@
 
 #include "blobs.h"
 #include "cache.h"
+#include "fields.h"
 #include "graphs.h"
 #include "log.h"
 #include "mscd.h"
@@ -69,8 +70,9 @@ int gc_delete_job(mscd_server *srv, const char *id, int *changed, int *maps,
 /* ---- usage ---- */
 
 static const char *const AREA[GC_KINDS] = {"blobs", "profiles", "results",
-                                           "vertexmaps", SPECTRA_AREA};
-static const int SHARDED[GC_KINDS] = {1, 1, 0, 0, 1};
+                                           "vertexmaps", SPECTRA_AREA,
+                                           FIELDS_AREA};
+static const int SHARDED[GC_KINDS] = {1, 1, 0, 0, 1, 1};
 
 static int add_usage(void *ctx, const char *name, const char *path,
                      const struct stat *st)
@@ -111,6 +113,7 @@ typedef struct sweep {
     store_job_ref *jobs;      /* by id */
     int njobs;
     char (*profiles)[CACHE_PROFILE_NAME_MAX]; /* referenced, sorted */
+    char (*fields)[FIELDS_NAME_MAX];          /* of those, sorted */
     int nprofiles;
     store_mesh *meshes;       /* every row, by sha256 */
     int nmeshes;
@@ -271,6 +274,19 @@ static int sweep_spectrum(void *ctx, const char *name, const char *path,
     return 0;
 }
 
+/* Sample fields go with the last job of their mesh and sampling, or when
+ * they are not the file this build would read (another version). */
+static int sweep_fields(void *ctx, const char *name, const char *path,
+                        const struct stat *st)
+{
+    sweep *w = ctx;
+    if (mtime_s(st) < w->cutoff &&
+        !bsearch(name, w->fields, (size_t)w->nprofiles, sizeof *w->fields,
+                 cmp_name))
+        removed(w, GC_FIELDS, path, st);
+    return 0;
+}
+
 /* Rows of meshes no job uses, and their blobs. */
 static void sweep_meshes(sweep *w)
 {
@@ -307,16 +323,21 @@ static int load_snapshot(sweep *w, msc_err *err)
         rc = store_all_meshes(w->srv->st, &w->meshes, &w->nmeshes, err);
     if (!rc)
         rc = store_profile_keys(w->srv->st, &keys, &nk, err);
-    if (!rc && !(w->profiles = malloc(((size_t)nk + 1) *
-                                      sizeof *w->profiles)))
+    if (!rc && (!(w->profiles = malloc(((size_t)nk + 1) *
+                                       sizeof *w->profiles)) ||
+                !(w->fields = malloc(((size_t)nk + 1) * sizeof *w->fields))))
         rc = msc_fail(err, MSC_ENOMEM, "no memory for %d profile names", nk);
-    for (int i = 0; !rc && i < nk; i++)
+    for (int i = 0; !rc && i < nk; i++) {
         cache_profile_name(keys[i].sha256, keys[i].n_ext, keys[i].n_samples,
                            keys[i].geodesic, w->profiles[i],
                            sizeof w->profiles[i]);
+        fields_name(keys[i].sha256, keys[i].n_ext, keys[i].n_samples,
+                    keys[i].geodesic, w->fields[i], sizeof w->fields[i]);
+    }
     if (!rc) {
         w->nprofiles = nk;
         qsort(w->profiles, (size_t)nk, sizeof *w->profiles, cmp_name);
+        qsort(w->fields, (size_t)nk, sizeof *w->fields, cmp_name);
     }
     free(keys);
     return rc;
@@ -336,6 +357,7 @@ static void collect(gc *g, double cutoff)
         blobs_walk(dir, "results", 0, sweep_result, &w);
         blobs_walk(dir, "vertexmaps", 0, sweep_vertex_map, &w);
         blobs_walk(dir, SPECTRA_AREA, 1, sweep_spectrum, &w);
+        blobs_walk(dir, FIELDS_AREA, 1, sweep_fields, &w);
         blobs_walk(dir, GRAPHS_AREA, 0, sweep_graphs, &w);
     }
     long long freed = 0;
@@ -346,13 +368,15 @@ static void collect(gc *g, double cutoff)
     }
     if (any)
         mscd_log(NULL, "gc: removed %d meshes, %d profiles, %d results, %d "
-                 "vertex maps, %d spectra that no job uses (%lld bytes)",
+                 "vertex maps, %d spectra, %d sample fields that no job "
+                 "uses (%lld bytes)",
                  w.removed[GC_MESHES], w.removed[GC_PROFILES],
                  w.removed[GC_RESULTS], w.removed[GC_VERTEX_MAPS],
-                 w.removed[GC_SPECTRA], freed);
+                 w.removed[GC_SPECTRA], w.removed[GC_FIELDS], freed);
     free(w.jobs);
     free(w.meshes);
     free(w.profiles);
+    free(w.fields);
 }
 
 /* ---- a pass ---- */

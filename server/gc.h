@@ -2,7 +2,8 @@
  * finished jobs older than --keep-days, keeping the store under
  * --max-store-bytes (oldest finished jobs first), and collecting what no
  * remaining job refers to: meshes, cached profiles, results, kept vertex
- * maps and the spectra of meshes that are gone. Queued and running jobs are never deleted, and nothing they
+ * maps, the spectra of meshes that are gone and the sample fields of
+ * profiles no job uses (or of another version). Queued and running jobs are never deleted, and nothing they
  * refer to is collected; nothing younger than --gc-grace is either (a mesh
  * uploaded for a submit that has not come yet, a job just finished).
  * One thread, woken after a delete, after each job, and every
@@ -19,7 +20,7 @@ typedef struct gc gc;
 
 /* The store's bytes by kind (what `stats` reports). */
 enum gc_kind { GC_MESHES, GC_PROFILES, GC_RESULTS, GC_VERTEX_MAPS,
-               GC_SPECTRA, GC_KINDS };
+               GC_SPECTRA, GC_FIELDS, GC_KINDS };
 typedef struct gc_usage {
     long long bytes[GC_KINDS];
     long long files[GC_KINDS];

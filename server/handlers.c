@@ -777,12 +777,13 @@ static void handle_stats(mscd_server *srv, Msc__Response *resp)
     gc_usage_scan(srv->cfg.data_dir, &u);
     s->has_bytes_meshes = s->has_bytes_profiles = 1;
     s->has_bytes_results = s->has_bytes_vertex_maps = 1;
-    s->has_bytes_spectra = 1;
+    s->has_bytes_spectra = s->has_bytes_fields = 1;
     s->bytes_meshes = (uint64_t)u.bytes[GC_MESHES];
     s->bytes_profiles = (uint64_t)u.bytes[GC_PROFILES];
     s->bytes_results = (uint64_t)u.bytes[GC_RESULTS];
     s->bytes_vertex_maps = (uint64_t)u.bytes[GC_VERTEX_MAPS];
     s->bytes_spectra = (uint64_t)u.bytes[GC_SPECTRA];
+    s->bytes_fields = (uint64_t)u.bytes[GC_FIELDS];
     if (store_is_shared(srv->st))
         add_worker_stats(srv, s);
     resp->body_case = MSC__RESPONSE__BODY_STATS;

@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fields.h"
 #include "log.h"
 #include "msc/vertex_map.h"
 #include "mscd.h"
@@ -32,6 +33,46 @@ static int stopping(spectra_warmer *w)
     return s;
 }
 
+/* Keeps shape sh's spectrum and sample fields (job j's sampling),
+ * whichever are missing: 1 if it did, 0 if none was missing or it failed
+ * (logged). */
+static int warm_shape(mscd_server *srv, const store_job *j,
+                      const store_shape *sh, int k)
+{
+    const char *dir = srv->cfg.data_dir;
+    msc_profile_params pp = {.n_ext = j->params.n_ext,
+                             .n_samples = j->params.n_samples,
+                             .geodesic = j->params.geodesic};
+    int need_spectrum = !spectra_kept(dir, sh->sha256, sh->vertices,
+                                      MSC_VMAP_SPECTRUM);
+    int need_fields = !fields_kept(dir, sh->sha256, &pp, sh->vertices);
+    if (!need_spectrum && !need_fields)
+        return 0;
+    msc_mesh m = {0};
+    msc_spectrum s = {0};
+    msc_profile p = {0};
+    msc_err err;
+    int rc = cache_load_mesh(srv->ca, sh->sha256, (msc_format)sh->format,
+                             srv->cfg.max_vertices, &m, &err);
+    if (!rc && need_spectrum)
+        rc = spectra_get(dir, sh->sha256, &m, MSC_VMAP_SPECTRUM, &s, &err);
+    if (!rc && need_fields) {
+        /* the job's profile, cached when it ran; without it a fetch
+         * computes the profile with its fields */
+        if (!cache_get(srv->ca, j->id, sh->sha256, &pp, &p))
+            rc = msc_fail(&err, MSC_EINPUT, "its profile is not cached");
+        else
+            rc = fields_get(dir, sh->sha256, &m, &p, &err);
+    }
+    if (rc)
+        mscd_log(j->id, "shape %d not warmed for vertex maps: %s", k,
+                 err.msg);
+    msc_profile_free(&p);
+    msc_spectrum_free(&s);
+    msc_mesh_free(&m);
+    return !rc;
+}
+
 static void warm_job(spectra_warmer *w, const char *id)
 {
     mscd_server *srv = w->srv;
@@ -44,26 +85,11 @@ static void warm_job(spectra_warmer *w, const char *id)
         store_job_shapes(srv->st, id, &shapes, &M, &err))
         return;
     int computed = 0;
-    for (int k = 0; k < M && !stopping(w); k++) {
-        const store_shape *sh = &shapes[k];
-        if (spectra_kept(srv->cfg.data_dir, sh->sha256, sh->vertices,
-                         MSC_VMAP_SPECTRUM))
-            continue;
-        msc_mesh m = {0};
-        msc_spectrum s = {0};
-        if (cache_load_mesh(srv->ca, sh->sha256, (msc_format)sh->format,
-                            srv->cfg.max_vertices, &m, &err) ||
-            spectra_get(srv->cfg.data_dir, sh->sha256, &m, MSC_VMAP_SPECTRUM,
-                        &s, &err))
-            mscd_log(id, "spectrum of shape %d not warmed: %s", k, err.msg);
-        else
-            computed++;
-        msc_spectrum_free(&s);
-        msc_mesh_free(&m);
-    }
+    for (int k = 0; k < M && !stopping(w); k++)
+        computed += warm_shape(srv, &j, &shapes[k], k);
     if (computed)
-        mscd_log(id, "warmed the spectra of %d shape(s) for vertex maps",
-                 computed);
+        mscd_log(id, "warmed the spectra and sample fields of %d shape(s) "
+                 "for vertex maps", computed);
     free(shapes);
 }
 

@@ -12,6 +12,7 @@
 #include "text_rules.h"
 #include "parallel.h"
 #include "msc/result.h"
+#include "fields.h"
 #include "spectra.h"
 #include "msc/vertex_map.h"
 
@@ -71,9 +72,10 @@ static int write_kept(const mscd_server *srv, const char *path,
     return rc;
 }
 
-/* Mesh and profile (with distance fields) of shape k, its samples checked
- * against the result's: they are deterministic, so a difference means the
- * stored result came from another build. */
+/* Mesh and profile (with distance fields, kept per mesh: fields.h) of
+ * shape k, its samples checked against the result's: they are
+ * deterministic, so a difference means the stored result came from
+ * another build. */
 static int load_shape(mscd_server *srv, const store_job *j,
                       const store_shape *sh, const Msc__Shape *rs,
                       msc_mesh *m, msc_profile *p, msc_err *err)
@@ -86,10 +88,10 @@ static int load_shape(mscd_server *srv, const store_job *j,
                              srv->cfg.max_vertices, m, err);
     if (rc)
         return rc;
-    /* The job's profile is normally cached: only its fields are missing. */
+    /* The job's profile is normally cached, without its fields. */
     pp.keep_fields = 0;
     if (cache_get(srv->ca, j->id, sh->sha256, &pp, p)) {
-        rc = msc_profile_add_fields(m, p, err);
+        rc = fields_get(srv->cfg.data_dir, sh->sha256, m, p, err);
     } else {
         pp.keep_fields = 1;
         rc = msc_profile_compute(m, &pp, p, err);
@@ -109,7 +111,8 @@ static int load_shape(mscd_server *srv, const store_job *j,
 }
 
 /* Both shapes of a pair, each with its spectrum, loaded on two threads:
- * their sample fields and spectra are most of a map's cost. */
+ * their sample fields and spectra, when not kept, are most of a map's
+ * cost. */
 typedef struct load_job {
     mscd_server *srv;
     const store_job *j;

@@ -15,8 +15,10 @@
  * stored result is r and shapes (M, from the store) are shapes; the caller
  * has checked from != to, both < M. *out: r->shapes[from]->vertices
  * entries, malloc'ed. *cached: 1 if it came from the kept file. Cost of a
- * computation: both meshes parsed and their sample fields recomputed
- * (N-hat fast-marching sources each), then O(V_from) local searches. */
+ * computation: both meshes parsed, their sample fields and spectra read
+ * back (or computed and kept when missing: N-hat fast-marching sources
+ * and a sparse eigensolve each), then O(V_from) local searches and the
+ * ZoomOut refinement. */
 int vertexmaps_get(mscd_server *srv, const store_job *j,
                    const store_shape *shapes, int M, const Msc__Result *r,
                    int from, int to, uint32_t **out, int *cached,

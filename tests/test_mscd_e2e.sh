@@ -94,6 +94,47 @@ cmp -s "$T/v01.txt" "$T/v01c.txt" || fail "vertex map 0->1 from kept spectra dif
 ls "$T"/data/spectra/*/*.lbs >/dev/null 2>&1 || fail "no kept spectra in DATA/spectra"
 pass "spectra: computed once per shape, kept, the same maps from kept ones"
 
+# 2c. each shape's sample fields too (the warmer's or a first fetch's,
+# whichever came first). Missing ones are computed by a fetch and kept: a
+# pair's two at once, then another pair sharing a shape computes only the
+# other one's; damaged ones are computed again; the maps are the same
+# bytes from fresh fields as from kept ones
+fields_computed() { grep -c "sample fields of $1.* computed" "$MSCD_LOG"; }
+fields_file() { # the kept fields of a mesh file (N-hat 50)
+    local h
+    h=$(sha256sum "$1" | cut -c1-64)
+    ls "$T"/data/fields/"${h:0:2}"/"$h"-*-s50-*.f32
+}
+h12() { sha256sum "$1" | cut -c1-12; }
+[ "$(fields_computed "")" -eq $M ] ||
+    fail "sample fields computed $(fields_computed "") times for $M shapes"
+for k in 1 2 3; do
+    fld[$k]=$(fields_file "${files[$k]}") || fail "no kept sample fields of shape $k"
+    fh[$k]=$(h12 "${files[$k]}")
+    fc[$k]=$(fields_computed "${fh[$k]}")
+done
+cp "${fld[1]}" "$T/fields1"
+rm "${fld[1]}" "${fld[2]}" "${fld[3]}"
+client fetch "$job2" --format vertices --pair 1,2 -o "$T/w12.txt" || fail "fetch 1,2 of $job2"
+[ "$(fields_computed "${fh[1]}")" -eq $((fc[1] + 1)) ] && [ "$(fields_computed "${fh[2]}")" -eq $((fc[2] + 1)) ] &&
+    [ "$(fields_computed "${fh[3]}")" -eq "${fc[3]}" ] || fail "pair 1,2 did not compute the fields of shapes 1 and 2 alone"
+client fetch "$job2" --format vertices --pair 2,3 -o "$T/w23.txt" || fail "fetch 2,3 of $job2"
+[ "$(fields_computed "${fh[2]}")" -eq $((fc[2] + 1)) ] || fail "pair 2,3 computed shape 2's kept fields again"
+[ "$(fields_computed "${fh[3]}")" -eq $((fc[3] + 1)) ] || fail "pair 2,3 did not compute shape 3's fields"
+cmp -s "$T/fields1" "${fld[1]}" || fail "shape 1's fields computed again differ from the first ones"
+touch -r "${fld[1]}" "$T/stamp"
+printf '\377' | dd of="${fld[1]}" bs=1 seek=5000 conv=notrunc 2>/dev/null
+touch -r "$T/stamp" "${fld[1]}"
+client fetch "$job2" --format vertices --pair 1,3 -o "$T/w13.txt" || fail "fetch 1,3 of $job2"
+[ "$(fields_computed "${fh[1]}")" -eq $((fc[1] + 2)) ] || fail "damaged fields of shape 1 were not computed again"
+cmp -s "$T/fields1" "${fld[1]}" || fail "damaged fields of shape 1 were not rewritten whole"
+for p in 12 23 13; do
+    client fetch "$job" --format vertices --pair "${p:0:1},${p:1:1}" -o "$T/k$p.txt" || fail "fetch $p of $job"
+    cmp -s "$T/w$p.txt" "$T/k$p.txt" || fail "vertex map ${p:0:1}->${p:1:1} from kept fields differs from fresh"
+done
+[ "$(fields_computed "")" -eq $((M + 4)) ] || fail "kept fields were computed again"
+pass "sample fields: kept per shape, a pair's missing ones computed by its fetch, damaged ones again, the same maps from kept ones"
+
 # 3. other parameters and the CSV output, against msc-run again
 job3=$(client submit --extremities 5 --samples 30 --keep 8 --method sequential \
     --geodesic dijkstra --wait "${files[@]:0:3}" 2>/dev/null) || fail "submit 3 failed"

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Lifecycle with a real mscd: delete plus the garbage collector shrink the
-# data directory (profiles, vertex maps, then meshes no job uses) while the
+# data directory (profiles, vertex maps and sample fields, then meshes no
+# job uses and their spectra) while the
 # other jobs stay intact and fetch byte-identical; fresh uploads are kept
 # for --gc-grace; stats shows the bytes by kind; --keep-days drops jobs
 # finished too long ago; --max-store-bytes drops the oldest finished jobs
@@ -58,12 +59,16 @@ jobB=$(client submit --wait "${Bm[@]}" 2>/dev/null) || fail "submit B"
 client fetch "$jobA" --format vertices --pair 0,1 -o /dev/null || fail "vertex map of $jobA"
 for j in $jobA30 $jobB; do client fetch "$j" -o "$T/$j.before.json" || fail "fetch $j"; done
 client fetch "$jobB" --format csv -o "$T/$jobB.before.csv" || fail "fetch csv $jobB"
-[ "$(count blobs)" -eq 6 ] && [ "$(count profiles)" -eq 9 ] && [ "$(count vertexmaps)" -eq 1 ] ||
-    fail "before: $(count blobs) blobs, $(count profiles) profiles, $(count vertexmaps) vertex maps"
+# the warmer keeps each job's spectra and sample fields (one per mesh and
+# sampling: A's and B's at N-hat 50, A's at 30)
+for j in $jobA $jobA30 $jobB; do wait_log "$j warmed the spectra and sample fields"; done
+[ "$(count blobs)" -eq 6 ] && [ "$(count profiles)" -eq 9 ] && [ "$(count vertexmaps)" -eq 1 ] &&
+    [ "$(count spectra)" -eq 6 ] && [ "$(count fields)" -eq 9 ] ||
+    fail "before: $(count blobs) blobs, $(count profiles) profiles, $(count vertexmaps) vertex maps, $(count spectra) spectra, $(count fields) fields"
 
 # stats: bytes by kind, as on disk
 client stats >"$T/stats1" || fail "stats"
-for k in meshes:blobs profiles:profiles results:results vertex_maps:vertexmaps; do
+for k in meshes:blobs profiles:profiles results:results vertex_maps:vertexmaps spectra:spectra fields:fields; do
     want=$(find "$D/${k#*:}" -type f -printf '%s\n' | awk '{ s += $1 } END { print s + 0 }')
     got=$(awk -v k="bytes_${k%%:*}" '$1 == k { print $2 }' "$T/stats1")
     [ "$got" = "$want" ] || fail "stats bytes_${k%%:*} = '$got', on disk $want: $(cat "$T/stats1")"
@@ -71,19 +76,21 @@ done
 total1=$(awk '$1 == "bytes_total" { print $2 }' "$T/stats1")
 pass "stats: bytes by kind match the files ($total1 bytes in all)"
 
-# 1. delete A (N-hat 50): its result, vertex map and profiles go; the
-# meshes stay, job A30 uses them
+# 1. delete A (N-hat 50): its result, vertex map, profiles and sample
+# fields go; the meshes and their spectra stay, job A30 uses them
 sleep 1.2
 client delete "$jobA" >/dev/null || fail "delete $jobA"
-wait_log "gc: removed 0 meshes, 3 profiles"
+wait_log "gc: removed 0 meshes, 3 profiles, .*, 0 spectra, 3 sample fields"
 [ "$(count blobs)" -eq 6 ] && [ "$(count profiles)" -eq 6 ] && [ "$(count vertexmaps)" -eq 0 ] &&
-    [ ! -e "$D/results/$jobA.pb" ] ||
-    fail "after deleting $jobA: $(count blobs) blobs, $(count profiles) profiles, $(count vertexmaps) maps"
-# 2. delete A30: now A's meshes are unused and go too
+    [ "$(count spectra)" -eq 6 ] && [ "$(count fields)" -eq 6 ] && [ ! -e "$D/results/$jobA.pb" ] ||
+    fail "after deleting $jobA: $(count blobs) blobs, $(count profiles) profiles, $(count vertexmaps) maps, $(count fields) fields"
+# 2. delete A30: now A's meshes are unused and go too, with their spectra
+# and sample fields
 sleep 1.2
 client delete "$jobA30" >/dev/null || fail "delete $jobA30"
-wait_log "gc: removed 3 meshes, 3 profiles"
-[ "$(count blobs)" -eq 3 ] && [ "$(count profiles)" -eq 3 ] || fail "after deleting $jobA30: $(count blobs) blobs"
+wait_log "gc: removed 3 meshes, 3 profiles, .*, 3 spectra, 3 sample fields"
+[ "$(count blobs)" -eq 3 ] && [ "$(count profiles)" -eq 3 ] && [ "$(count spectra)" -eq 3 ] &&
+    [ "$(count fields)" -eq 3 ] || fail "after deleting $jobA30: $(count blobs) blobs, $(count spectra) spectra, $(count fields) fields"
 for f in "${A[@]}"; do
     h=$(sha256sum "$f" | cut -c1-64)
     [ ! -e "$D/blobs/${h:0:2}/$h" ] || fail "mesh $f survived"
@@ -100,7 +107,7 @@ client submit --wait "${Bm[@]}" >/dev/null 2>"$T/sB.err" || fail "resubmit B"
 # and A's are asked for again
 client submit --wait "${A[@]}" >/dev/null 2>"$T/sA.err" || fail "resubmit A"
 [ "$(grep -c uploaded "$T/sA.err")" -eq 3 ] || fail "A after collection: $(cat "$T/sA.err")"
-pass "delete + gc: $total1 -> $total2 bytes; $jobB fetches byte-identical, its meshes kept"
+pass "delete + gc: $total1 -> $total2 bytes, spectra and sample fields with their meshes and jobs; $jobB fetches byte-identical, its meshes kept"
 stop_mscd
 
 # 3. the grace period: meshes of a deleted job, fresh, stay

@@ -3,7 +3,7 @@
 # on disk is reported missing, a re-upload of the right bytes repairs it and
 # the next job succeeds with the same maps; `mscd --check` passes on a clean
 # data directory, refuses one a daemon holds, names a damaged blob, profile,
-# result and vertex map (exit 1); `--repair` drops them, after which
+# result, vertex map, spectrum and sample fields (exit 1); `--repair` drops them, after which
 # --check passes, the damaged result is recomputed and the mesh uploaded
 # again.
 . "$(dirname "$0")/mscd_lib.sh"
@@ -21,9 +21,9 @@ uploads() { grep -c 'uploaded' "$1" || true; }
 start_mscd data --workers 2
 job=$(client submit --wait "${files[@]}" 2>"$T/s1.err") || fail "submit: $(cat "$T/s1.err")"
 client fetch "$job" -o "$T/ref.json" || fail "fetch $job"
-# The spectra warmer reads every blob of a done job; damaging one before it
-# is through would have it find the damage first (and drop the blob), not
-# the upload check this test is about.
+# The warmer reads every blob of a done job (for its spectra and sample
+# fields); damaging one before it is through would have it find the damage
+# first (and drop the blob), not the upload check this test is about.
 for _ in $(seq 600); do grep -q "$job.*warmed the spectra" "$MSCD_LOG" && break; sleep 0.1; done
 grep -q "$job.*warmed the spectra" "$MSCD_LOG" || fail "the warmer did not finish job $job's spectra in 60 s"
 
@@ -81,22 +81,26 @@ vmap=$(ls "$D"/vertexmaps/"$job"-0-1.v2.u32) || fail "no kept vertex map"
 truncate -s 8 "$vmap"
 spec=$(ls "$D"/spectra/*/*.lbs | head -n 1) || fail "no kept spectrum"
 rot "$spec" 3000
+fld=$(ls "$D"/fields/*/*.f32 | head -n 1) || fail "no kept sample fields"
+rot "$fld" 3000
 if "$B/mscd" --check --data-dir "$D" >"$T/c2.out" 2>&1; then fail "--check passed a damaged store"; else rc=$?; fi
 [ "$rc" -eq 1 ] || fail "--check of a damaged store: exit $rc"
-for f in "${b0#"$D"/}" "${prof#"$D"/}" "results/$job.pb" "vertexmaps/$job-0-1.v2.u32" "${spec#"$D"/}"; do
+for f in "${b0#"$D"/}" "${prof#"$D"/}" "results/$job.pb" "vertexmaps/$job-0-1.v2.u32" "${spec#"$D"/}" "${fld#"$D"/}"; do
     grep -q "^problem: $f: " "$T/c2.out" || fail "--check did not name $f: $(cat "$T/c2.out")"
 done
 grep -q "^problem: .*shape_000.ply: its bytes hash to" "$T/c2.out" || fail "blob problem: $(cat "$T/c2.out")"
 grep -q "^problem: results/$job.pb: .*SHA-256 differs" "$T/c2.out" || fail "result problem: $(cat "$T/c2.out")"
 grep -q "^problem: ${spec#"$D"/}: spectrum digest mismatch" "$T/c2.out" || fail "spectrum problem: $(cat "$T/c2.out")"
-pass "--check names the damaged blob, profile, result, vertex map and spectrum (exit 1)"
+grep -q "^problem: ${fld#"$D"/}: fields digest mismatch" "$T/c2.out" || fail "fields problem: $(cat "$T/c2.out")"
+pass "--check names the damaged blob, profile, result, vertex map, spectrum and sample fields (exit 1)"
 
 # 5. --repair drops them; --check then passes; the daemon recomputes the job
 # whose result was damaged and the next submit uploads the mesh again
 "$B/mscd" --check --repair --data-dir "$D" >"$T/c3.out" 2>&1
 [ $? -eq 1 ] || fail "--repair should still report what it found: $(cat "$T/c3.out")"
 grep -q "repaired: job $job queued again" "$T/c3.out" || fail "repair: $(cat "$T/c3.out")"
-[ ! -e "$b0" ] && [ ! -e "$prof" ] && [ ! -e "$vmap" ] && [ ! -e "$spec" ] || fail "--repair left a damaged file"
+[ ! -e "$b0" ] && [ ! -e "$prof" ] && [ ! -e "$vmap" ] && [ ! -e "$spec" ] && [ ! -e "$fld" ] ||
+    fail "--repair left a damaged file"
 "$B/mscd" --check --data-dir "$D" >"$T/c4.out" 2>&1 || fail "--check after --repair: $(cat "$T/c4.out")"
 start_mscd data --workers 2
 # job needed shape_000's mesh, which --repair dropped: it fails, saying so

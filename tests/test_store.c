@@ -1,6 +1,6 @@
 /* Unit tests of mscd's storage: atomic files and paths (server/blobs.c),
- * the database (server/store.c), the profile cache (server/cache.c),
- * result packing (server/pbconv.c), and how the scheduler
+ * the database (server/store.c), the profile cache (server/cache.c), the
+ * kept sample fields (server/fields.c), result packing (server/pbconv.c), and how the scheduler
  * (server/scheduler.c) leaves the store when it stops. */
 #include <stdarg.h>
 #include <stddef.h>
@@ -24,6 +24,8 @@
 #include "blobs.h"
 #include "cache.h"
 #include "fake_profile.h"
+#include "fields.h"
+#include "kept.h"
 #include "pbconv.h"
 #include "synth/shapes.h"
 #include "scheduler.h"
@@ -1119,6 +1121,133 @@ static void test_cache_damaged_blob(void **state)
     cache_close(c);
 }
 
+/* ---- kept sample fields ---- */
+
+static ino_t inode_of(const char *path)
+{
+    struct stat st;
+    assert_int_equal(stat(path, &st), 0);
+    return st.st_ino;
+}
+
+/* A fields file of body `body` (len bytes) at path, in a whole frame: it
+ * passes the digest, so only the checks of its contents can refuse it. */
+static void write_framed(const char *path, const unsigned char *body,
+                         size_t len)
+{
+    unsigned char *buf = malloc(len + KEPT_FRAME);
+    msc_err err;
+    memcpy(buf, "MSCFLDS1", KEPT_MAGIC_LEN);
+    memcpy(buf + KEPT_MAGIC_LEN, body, len);
+    msc_sha256_buf(buf, KEPT_MAGIC_LEN + len, buf + KEPT_MAGIC_LEN + len);
+    assert_int_equal(blobs_write(data_dir, path, buf, len + KEPT_FRAME, &err),
+                     MSC_OK);
+    free(buf);
+}
+
+/* p's fields through fields_get, which must give want's bits. */
+static void get_fields(const msc_mesh *m, const char *hex, msc_profile *p,
+                       const msc_profile *want)
+{
+    msc_err err;
+    free(p->fields);
+    p->fields = NULL;
+    assert_int_equal(fields_get(data_dir, hex, m, p, &err), MSC_OK);
+    assert_memory_equal(p->fields, want->fields, (size_t)want->n_samples *
+                                                     want->nv * sizeof(float));
+}
+
+/* Kept fields read back are the bits computed; a file that lies about its
+ * sizes, samples, normalizer or values, though whole, is not used but
+ * computed again and rewritten; --check's verification names each. */
+static void test_fields_kept_and_checked(void **state)
+{
+    (void)state;
+    msc_mesh m;
+    assert_int_equal(shapes_icosphere(4, 1.0, &m), 0); /* 162 vertices */
+    msc_profile_params pp = {.n_ext = 4, .n_samples = 20,
+                             .geodesic = MSC_GEODESIC_FMM, .keep_fields = 1};
+    msc_profile ref, p;
+    msc_err err;
+    assert_int_equal(msc_profile_compute(&m, &pp, &ref, &err), MSC_OK);
+    assert_int_equal(msc_profile_compute(&m, &pp, &p, &err), MSC_OK);
+    char hex[65], name[FIELDS_NAME_MAX], path[512];
+    fake_hex(7, hex);
+    fields_name(hex, pp.n_ext, pp.n_samples, pp.geodesic, name, sizeof name);
+    data_path(FIELDS_AREA, name, 1, path);
+    assert_false(fields_kept(data_dir, hex, &pp, m.nv));
+    get_fields(&m, hex, &p, &ref); /* computed and kept */
+    assert_true(fields_kept(data_dir, hex, &pp, m.nv));
+    int stale = 1;
+    assert_int_equal(fields_verify(name, path, &stale, &err), 0);
+    assert_false(stale);
+    unsigned char *orig;
+    size_t len;
+    assert_int_equal(blobs_read(path, (size_t)1 << 24, &orig, &len, NULL,
+                                &err), MSC_OK);
+    ino_t ino = inode_of(path);
+    get_fields(&m, hex, &p, &ref); /* read back: the file is not rewritten */
+    assert_true(inode_of(path) == ino);
+
+    /* body offsets: 8 nv, 12 n_samples, 16 max_geodesic, 24 samples, then
+     * the fields */
+    size_t body = len - KEPT_FRAME, at_fields = 24 + 4 * (size_t)pp.n_samples;
+    struct { size_t off; unsigned char byte; size_t cut; const char *says; }
+    lies[] = {
+        {8, 0xA1, 0, "cannot be"},              /* nv */
+        {12, 0x13, 0, "cannot be"},             /* n_samples */
+        {23, 0xFF, 0, "normalizer"},            /* max_geodesic < 0 */
+        {27, 0x7F, 0, "fields sample 0 is vertex"}, /* id out of range */
+        {24, 0, 0, NULL},                       /* another sample id */
+        {at_fields + 3, 0xFF, 0, "not a number"}, /* < 0 or NaN */
+        {at_fields + 3, 0x80, 0, "negative"},   /* a tiny negative one */
+        {0, 0, 4, "cannot be"},                 /* a shorter body */
+    };
+    for (size_t i = 0; i < sizeof lies / sizeof *lies; i++) {
+        unsigned char *b = malloc(body);
+        memcpy(b, orig + KEPT_MAGIC_LEN, body);
+        if (!lies[i].cut)
+            b[lies[i].off] = lies[i].off == 24 ? b[24] ^ 1 : lies[i].byte;
+        write_framed(path, b, body - lies[i].cut);
+        free(b);
+        if (lies[i].says) {
+            assert_int_equal(fields_verify(name, path, &stale, &err), -1);
+            assert_non_null(strstr(err.msg, lies[i].says));
+        }
+        ino = inode_of(path);
+        get_fields(&m, hex, &p, &ref);
+        assert_true(inode_of(path) != ino); /* refused, computed again */
+        unsigned char *now;
+        size_t nlen;
+        assert_int_equal(blobs_read(path, len, &now, &nlen, NULL, &err),
+                         MSC_OK);
+        assert_int_equal(nlen, len);
+        assert_memory_equal(now, orig, len);
+        free(now);
+    }
+
+    /* a flipped byte breaks the digest; another build's file is stale; a
+     * file under another sampling's name holds what its name does not say */
+    rewrite(path, -1, 1000);
+    assert_int_equal(fields_verify(name, path, &stale, &err), -1);
+    assert_non_null(strstr(err.msg, "fields digest mismatch"));
+    char other[FIELDS_NAME_MAX];
+    fields_name(hex, pp.n_ext, pp.n_samples + 1, pp.geodesic, other,
+                sizeof other);
+    assert_int_equal(fields_verify(other, path, &stale, &err), -1);
+    write_framed(path, orig + KEPT_MAGIC_LEN, body);
+    assert_int_equal(fields_verify(other, path, &stale, &err), -1);
+    assert_non_null(strstr(err.msg, "not the ones its name says"));
+    snprintf(other, sizeof other, "%s-n4-s20-fmm-a%d-v0.f32", hex,
+             MSC_ALGO_VERSION);
+    assert_int_equal(fields_verify(other, path, &stale, &err), 0);
+    assert_true(stale);
+    free(orig);
+    msc_profile_free(&p);
+    msc_profile_free(&ref);
+    msc_mesh_free(&m);
+}
+
 /* ---- result packing ---- */
 
 static void test_result_pack(void **state)
@@ -1359,6 +1488,7 @@ int main(void)
         cmocka_unit_test(test_cache_hit_and_corruption),
         cmocka_unit_test(test_cache_missing_mesh_fails),
         cmocka_unit_test(test_cache_damaged_blob),
+        cmocka_unit_test(test_fields_kept_and_checked),
         cmocka_unit_test(test_result_pack),
         cmocka_unit_test(test_params_conversion),
     };
