@@ -19,9 +19,9 @@ int spectra_warmer_start(struct mscd_server *srv, spectra_warmer **out,
                          msc_err *err);
 /* Job id ended: warm its shapes if it is done. Never blocks for long;
  * when many jobs wait, the oldest is dropped (its maps compute their own
- * spectra). */
+ * spectra and fields). */
 void spectra_warmer_add(spectra_warmer *w, const char *job);
-/* Ends the thread (after the spectrum it is computing) and frees w. */
+/* Ends the thread (after the shape it is warming) and frees w. */
 void spectra_warmer_free(spectra_warmer *w);
 
 #endif

@@ -1,8 +1,8 @@
 /* The cost of a first per-vertex map of two 20K-vertex shapes, in process
- * (msc/vertex_map.h): the sample distance fields of both profiles, each
- * shape's Laplace-Beltrami spectrum (kept by mscd per mesh, so paid once
- * per shape; its warmer computes them after a job), the geodesic-
- * coordinate extension and the ZoomOut refinement; and the error over all
+ * (msc/vertex_map.h): the sample distance fields of both profiles and
+ * each shape's Laplace-Beltrami spectrum (both kept by mscd per mesh, so
+ * paid once per shape; its warmer computes them after a job), the
+ * geodesic-coordinate extension and the ZoomOut refinement; and the error over all
  * vertices against the samples' (synthetic quadrupeds, same connectivity).
  * The spectra are timed one after the other and both at once, on two
  * threads, as mscd computes a pair's missing ones.
@@ -127,10 +127,11 @@ int main(void)
     double t_all = bench_now_s() - t0;
     printf("vertex map 0 -> 1, %d and %d vertices, %d threads: sample fields %.2f s, "
            "spectra %.2f s one after the other, %.2f s at once (once per shape), "
-           "extension %.2f s, ZoomOut %.2f s; first map with kept spectra %.2f s, with "
-           "none %.2f s; error / max geodesic: refined %.4f, extension %.4f\n",
+           "extension %.2f s, ZoomOut %.2f s; first map with kept spectra and fields "
+           "%.2f s (without reading them back), with kept spectra %.2f s, with none "
+           "%.2f s; error / max geodesic: refined %.4f, extension %.4f\n",
            meshes[0].nv, meshes[1].nv, threads, t_fields, t_spec, t_both, t_ext,
-           t_all - t_ext, t_fields + t_all, t_fields + t_all + t_both,
+           t_all - t_ext, t_all, t_fields + t_all, t_fields + t_all + t_both,
            error_of(&meshes[1], &prof[1], out), error_of(&meshes[1], &prof[1], ext));
     free(out);
     free(ext);
