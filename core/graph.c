@@ -129,10 +129,6 @@ int msc_graph_pair_settings(const msc_profile *a, const msc_profile *b, int R,
     rc = msc_enumerate_top(a->geo, ns, b->geo, ns, ne, R, maps, &n, err);
     if (rc)
         goto fail;
-    /* Every candidate gets the first matching; only the best few are
-     * refined (refine_best), since refinement costs O(N-hat^3) a round. */
-    msc_dense_opts first[MSC_MAX_DENSE_SETTINGS];
-    const msc_dense_opts *first_of[MSC_MAX_DENSE_SETTINGS];
     for (int s = 0; s < nset; s++) {
         out[s].c = calloc((size_t)n, sizeof *out[s].c);
         if (!out[s].c) {
@@ -142,13 +138,10 @@ int msc_graph_pair_settings(const msc_profile *a, const msc_profile *b, int R,
         }
         out[s].n_ext = ne;
         out[s].n_samples = ns;
-        first_of[s] = NULL;
-        if (opt[s]) {
-            first[s] = *opt[s];
-            first[s].refine_rounds = 0;
-            first_of[s] = &first[s];
-        }
     }
+    /* Every candidate gets the first matching (msc_dense_first_matchings
+     * never refines); only the best few are refined (refine_best), since
+     * refinement costs O(N-hat^3) a round. */
     for (int i = 0; i < n; i++) {
         int *dense[MSC_MAX_DENSE_SETTINGS];
         double D[MSC_MAX_DENSE_SETTINGS];
@@ -163,8 +156,8 @@ int msc_graph_pair_settings(const msc_profile *a, const msc_profile *b, int R,
                 goto fail;
             }
         }
-        rc = msc_dense_first_matchings(a, b, maps[i].perm, first_of, nset,
-                                       dense, D, err);
+        rc = msc_dense_first_matchings(a, b, maps[i].perm, opt, nset, dense,
+                                       D, err);
         if (rc) {
             msc_err_prefix(err, "pair graph, candidate %d", i);
             goto fail;

@@ -5,7 +5,8 @@
  * be that job's; every kept vertex map must have one entry per vertex of
  * its source shape, each a vertex of its target (the counts from the
  * database); every kept spectrum and set of sample fields must match its
- * digest and hold what its name says. Reads every byte of the store: minutes for a large one.
+ * digest and hold what its name says. Reads every byte of the store:
+ * minutes for a large one.
  *
  * --repair removes each damaged file, so the store heals the way it does
  * online: a mesh is reported missing and uploaded again by the next
