@@ -11,19 +11,62 @@
 #define CHUNK 512
 
 typedef struct zoom_step {
-    const msc_spectrum *sa;
+    const msc_spectrum *sa, *sb;
     const msc_adjacency *ga, *gb;
-    const double *emb; /* nv_b x k: Phi_b C^T */
+    const double *wa;  /* nv_a x K: M_a Phi_a */
+    double *gathered;  /* nv_a x k: Phi_b[T, :k] */
+    double *partial;   /* blocks_a x k x k: each block's share of C */
+    double *c;         /* k x k */
+    float *cf;         /* k x k: C rounded, for emb */
+    const float *qa;   /* nv_a x K: Phi_a rounded */
+    const float *pb;   /* nv_b x K: Phi_b rounded */
+    float *emb;        /* nv_b x k: Phi_b C^T */
     int k;
     const int *prev;   /* the map before this step */
     int *map;
 } zoom_step;
 
-static double dist2(const double *x, const double *y, int k)
+static int rows_of(int i, int n)
 {
-    double s = 0;
+    return (i + 1) * CHUNK < n ? CHUNK : n - i * CHUNK;
+}
+
+/* Block i of a's vertices: its rows of Phi_b[T, :k] and its share
+ * Wa[blk, :k]^T G[blk] of C. The blocks are fixed, and C sums them in
+ * order, so C does not depend on the number of threads. */
+static int share_chunk(void *ctx, int i, msc_err *err)
+{
+    (void)err;
+    const zoom_step *z = ctx;
+    const int K = z->sa->k, k = z->k, rows = rows_of(i, z->sa->nv);
+    double *g = z->gathered + (size_t)i * CHUNK * k;
+    for (int r = 0; r < rows; r++)
+        memcpy(g + (size_t)r * k,
+               z->sb->phi + (size_t)z->map[i * CHUNK + r] * K,
+               (size_t)k * sizeof *g);
+    cblas_dgemm(CblasRowMajor, CblasTrans, CblasNoTrans, k, k, rows, 1.0,
+                z->wa + (size_t)i * CHUNK * K, K, g, k, 0.0,
+                z->partial + (size_t)i * k * k, k);
+    return MSC_OK;
+}
+
+/* Block i of b's vertices: their rows of emb = Phi_b[:, :k] C^T. */
+static int embed_chunk(void *ctx, int i, msc_err *err)
+{
+    (void)err;
+    const zoom_step *z = ctx;
+    const int K = z->sb->k, k = z->k;
+    cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, rows_of(i, z->sb->nv),
+                k, k, 1.0f, z->pb + (size_t)i * CHUNK * K, K, z->cf, k,
+                0.0f, z->emb + (size_t)i * CHUNK * k, k);
+    return MSC_OK;
+}
+
+static float dist2(const float *x, const float *y, int k)
+{
+    float s = 0;
     for (int i = 0; i < k; i++) {
-        double d = x[i] - y[i];
+        float d = x[i] - y[i];
         s += d * d;
     }
     return s;
@@ -36,19 +79,18 @@ static int step_chunk(void *ctx, int i, msc_err *err)
 {
     (void)err;
     const zoom_step *z = ctx;
-    const int K = z->sa->k, k = z->k;
-    int end = (i + 1) * CHUNK < z->sa->nv ? (i + 1) * CHUNK : z->sa->nv;
+    const int K = z->sa->k, k = z->k, end = i * CHUNK + rows_of(i, z->sa->nv);
     for (int v = i * CHUNK; v < end; v++) {
         if (!(z->sa->mass[v] > 0))
             continue;
-        const double *q = z->sa->phi + (size_t)v * K;
+        const float *q = z->qa + (size_t)v * K;
         int u = z->prev[v];
-        double du = dist2(z->emb + (size_t)u * k, q, k);
+        float du = dist2(z->emb + (size_t)u * k, q, k);
         /* a neighbour's image may be nearer: a wrongly placed patch is
          * taken over from its rim, a few rings a step */
         for (int j = z->ga->start[v]; j < z->ga->start[v + 1]; j++) {
             int w = z->prev[z->ga->nbr[j]];
-            double dw = dist2(z->emb + (size_t)w * k, q, k);
+            float dw = dist2(z->emb + (size_t)w * k, q, k);
             if (dw < du) {
                 du = dw;
                 u = w;
@@ -58,7 +100,7 @@ static int step_chunk(void *ctx, int i, msc_err *err)
             int best = u;
             for (int j = z->gb->start[u]; j < z->gb->start[u + 1]; j++) {
                 int w = z->gb->nbr[j];
-                double dw = dist2(z->emb + (size_t)w * k, q, k);
+                float dw = dist2(z->emb + (size_t)w * k, q, k);
                 if (dw < du) {
                     du = dw;
                     best = w;
@@ -87,13 +129,21 @@ int msc_zoomout(const msc_spectrum *sa, const msc_spectrum *sb,
             return msc_fail(err, MSC_EINPUT, "zoomout: vertex %d maps to %d, "
                             "outside 0..%d", v, map[v], sb->nv - 1);
     const int K = sa->k, na = sa->nv, nb = sb->nv;
+    const int blocks_a = (na + CHUNK - 1) / CHUNK,
+              blocks_b = (nb + CHUNK - 1) / CHUNK;
     double *wa = malloc((size_t)na * K * sizeof *wa + 1);
-    double *gathered = malloc((size_t)na * K * sizeof *gathered + 1);
-    double *emb = malloc((size_t)nb * K * sizeof *emb + 1);
-    double *c = malloc((size_t)K * K * sizeof *c);
     int *prev = malloc((size_t)na * sizeof *prev + 1);
+    float *qa = malloc((size_t)na * K * sizeof *qa + 1),
+          *pb = malloc((size_t)nb * K * sizeof *pb + 1);
+    zoom_step z = {sa, sb, ga, gb, wa,
+                   malloc((size_t)na * K * sizeof *z.gathered + 1),
+                   malloc((size_t)blocks_a * K * K * sizeof *z.partial + 1),
+                   malloc((size_t)K * K * sizeof *z.c),
+                   malloc((size_t)K * K * sizeof *z.cf), qa, pb,
+                   malloc((size_t)nb * K * sizeof *z.emb + 1), 0, prev, map};
     int rc = MSC_OK;
-    if (!wa || !gathered || !emb || !c || !prev) {
+    if (!wa || !z.gathered || !z.partial || !z.c || !z.cf || !qa || !pb ||
+        !z.emb || !prev) {
         rc = msc_fail(err, MSC_ENOMEM, "zoomout: out of memory for %d and %d "
                       "vertices x %d eigenfunctions", na, nb, K);
         goto done;
@@ -101,30 +151,46 @@ int msc_zoomout(const msc_spectrum *sa, const msc_spectrum *sb,
     for (int v = 0; v < na; v++)
         for (int i = 0; i < K; i++)
             wa[(size_t)v * K + i] = sa->mass[v] * sa->phi[(size_t)v * K + i];
-    /* K0, K0 + STEP, ..., and K itself last, whatever the stride leaves */
-    for (int k = MSC_ZOOMOUT_K0; !rc; k += MSC_ZOOMOUT_STEP) {
+    for (size_t i = 0; i < (size_t)na * K; i++)
+        qa[i] = (float)sa->phi[i];
+    for (size_t i = 0; i < (size_t)nb * K; i++)
+        pb[i] = (float)sb->phi[i];
+    /* K0, then steps of MSC_ZOOMOUT_STEP, or a tenth of k once that is
+     * more (the map changes little between close sizes of a large basis,
+     * and a step costs O(nv k^2)), and K itself last */
+    for (int k = MSC_ZOOMOUT_K0; !rc;
+         k += k / 10 > MSC_ZOOMOUT_STEP ? k / 10 : MSC_ZOOMOUT_STEP) {
         if (k > K)
             k = K;
-        for (int v = 0; v < na; v++)
-            memcpy(gathered + (size_t)v * K, sb->phi + (size_t)map[v] * K,
-                   (size_t)K * sizeof *gathered);
-        /* C = Wa[:, :k]^T G[:, :k], then emb = Phi_b[:, :k] C^T */
-        cblas_dgemm(CblasRowMajor, CblasTrans, CblasNoTrans, k, k, na, 1.0, wa,
-                    K, gathered, K, 0.0, c, k);
-        cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasTrans, nb, k, k, 1.0,
-                    sb->phi, K, c, k, 0.0, emb, k);
+        z.k = k;
+        rc = msc_parallel_for(blocks_a, nthreads, share_chunk, &z, 0, NULL,
+                              err);
+        if (rc)
+            break;
+        memcpy(z.c, z.partial, (size_t)k * k * sizeof *z.c);
+        for (int i = 1; i < blocks_a; i++)
+            cblas_daxpy(k * k, 1.0, z.partial + (size_t)i * k * k, 1, z.c, 1);
+        for (int i = 0; i < k * k; i++)
+            z.cf[i] = (float)z.c[i];
+        rc = msc_parallel_for(blocks_b, nthreads, embed_chunk, &z, 0, NULL,
+                              err);
+        if (rc)
+            break;
         memcpy(prev, map, (size_t)na * sizeof *prev);
-        zoom_step z = {sa, ga, gb, emb, k, prev, map};
-        rc = msc_parallel_for((na + CHUNK - 1) / CHUNK, nthreads, step_chunk,
-                              &z, 0, NULL, err);
+        rc = msc_parallel_for(blocks_a, nthreads, step_chunk, &z, 0, NULL,
+                              err);
         if (k == K)
             break;
     }
 done:
     free(wa);
-    free(gathered);
-    free(emb);
-    free(c);
+    free(z.gathered);
+    free(z.partial);
+    free(z.c);
+    free(z.cf);
+    free(qa);
+    free(pb);
+    free(z.emb);
     free(prev);
     return rc;
 }

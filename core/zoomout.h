@@ -3,7 +3,11 @@
  * 2019]: a vertex map a -> b refined by alternating between the functional
  * map it induces in the first k Laplace-Beltrami eigenfunctions and the
  * vertex map that functional map induces, k growing from MSC_ZOOMOUT_K0 to
- * the spectra's size in steps of MSC_ZOOMOUT_STEP.
+ * the spectra's size in steps of MSC_ZOOMOUT_STEP, or of a tenth of k once
+ * that is more: a step costs O(nv k^2), and on the Sumner sets these 27
+ * steps to 120 gave the errors of 56 steps of 2 (to the third decimal).
+ * The descent compares embeddings in single precision (half the memory
+ * traffic of its random reads; C itself is summed in double).
  *
  * With T the map and Phi the eigenfunctions (msc/spectrum.h), step k is
  *   C = Phi_a[:, :k]^T M_a Phi_b[T, :k]       (k x k, b's coefficients to a's)

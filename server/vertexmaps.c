@@ -17,8 +17,9 @@
 #include "msc/vertex_map.h"
 
 /* The maps' method version is in the name: maps an older mscd kept (made
- * by an older method) are not served, and the collector drops them. */
-#define MAP_EXT ".v2.u32"
+ * by an older method: JOB-FROM-TO.u32, JOB-FROM-TO.vN.u32) are not
+ * served, and the collector drops them. */
+#define MAP_EXT ".v3.u32"
 #define OLD_EXT ".u32"
 
 static int map_path(const mscd_server *srv, const char *job, int from, int to,
@@ -246,7 +247,7 @@ int vertexmaps_drop(mscd_server *srv, const char *job)
 int vertexmaps_parse_name(const char *name, char job[MSCD_JOB_ID_MAX],
                           int *from, int *to)
 {
-    /* JOB-FROM-TO.v2.u32, where JOB may itself hold '-': the last two */
+    /* JOB-FROM-TO.v3.u32, where JOB may itself hold '-': the last two */
     size_t n = strlen(name), ext = strlen(MAP_EXT);
     int old = 0;
     if (n > ext && !strcmp(name + n - ext, MAP_EXT)) {
@@ -255,6 +256,11 @@ int vertexmaps_parse_name(const char *name, char job[MSCD_JOB_ID_MAX],
                                               OLD_EXT)) {
         n -= strlen(OLD_EXT);
         old = 1;
+        size_t v = n; /* an older version's ".vN" */
+        while (v > 0 && name[v - 1] >= '0' && name[v - 1] <= '9')
+            v--;
+        if (v < n && v >= 2 && name[v - 1] == 'v' && name[v - 2] == '.')
+            n = v - 2;
     } else {
         return -1;
     }

@@ -769,7 +769,7 @@ static void test_job_ids_random(void **state)
     char path[PATH_MAX], name[128], job[MSCD_JOB_ID_MAX];
     assert_int_equal(blobs_result_path(data_dir, ids[0], path, sizeof path,
                                        &err), MSC_OK);
-    snprintf(name, sizeof name, "%s-12-3.v2.u32", ids[0]);
+    snprintf(name, sizeof name, "%s-12-3.v3.u32", ids[0]);
     assert_int_equal(blobs_path(data_dir, "vertexmaps", name, 0, path,
                                 sizeof path, &err), MSC_OK);
     int from, to;
@@ -782,8 +782,13 @@ static void test_job_ids_random(void **state)
     assert_int_equal(vertexmaps_parse_name("j000042-0-1.u32", job, &from,
                                            &to), 1);
     assert_string_equal(job, "j000042");
-    assert_int_equal(vertexmaps_parse_name("j000042-0-1.v2.u32", job, &from,
+    assert_int_equal(vertexmaps_parse_name("j000042-0-1.v3.u32", job, &from,
                                            &to), 0);
+    assert_int_equal(vertexmaps_parse_name("j000042-3-1.v2.u32", job, &from,
+                                           &to), 1);
+    assert_string_equal(job, "j000042");
+    assert_int_equal(from, 3);
+    assert_int_equal(to, 1);
     assert_int_equal(vertexmaps_parse_name("j.x-0-1.u32", job, &from, &to),
                      -1);
     free(ids);

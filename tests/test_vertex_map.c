@@ -108,6 +108,17 @@ static void test_synthetic_collection(void **state)
             for (int i = 0; i < SOURCES; i++)
                 img[i] = out[src[i]];
             double refined = mean_error(&meshes[l], &prof[l], src, img, SOURCES);
+            if (k == 0 && l == 1) {
+                /* ZoomOut's functional map sums fixed blocks of vertices
+                 * in order: one thread gives the same map as two */
+                int *one = malloc((size_t)nv * sizeof *one);
+                assert_non_null(one);
+                assert_int_equal(msc_vertex_map(&meshes[k], &prof[k], &meshes[l], &prof[l],
+                                                dense, &spec[k], &spec[l], 1, one, &err),
+                                 MSC_OK);
+                assert_memory_equal(one, out, (size_t)nv * sizeof *one);
+                free(one);
+            }
             print_message("vertex map %d -> %d: error %.4f refined, %.4f extended, %.4f at "
                           "the samples\n", k, l, refined, extended, at_samples);
             assert_true(extended <= 1.2 * at_samples);

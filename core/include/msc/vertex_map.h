@@ -14,7 +14,7 @@
  * 2. ZoomOut refinement (core/zoomout.h) in the first MSC_VMAP_SPECTRUM
  *    Laplace-Beltrami eigenfunctions of each shape: not tied to the
  *    samples, it takes the error on the Sumner poses from about .05 to
- *    about .025 of sqrt(area) (README). It walks the vertex graph, so it
+ *    about .02 of sqrt(area) (README). It walks the vertex graph, so it
  *    keeps the extension's side as well. */
 #ifndef MSC_VERTEX_MAP_H
 #define MSC_VERTEX_MAP_H
@@ -29,9 +29,11 @@ extern "C" {
 #endif
 
 #define MSC_VMAP_ANCHORS 32
-/* Eigenfunctions per shape for the ZoomOut refinement: on the Sumner sets
- * 100 gained .003 of sqrt(area) over 60 for three times the time. */
-#define MSC_VMAP_SPECTRUM 60
+/* Eigenfunctions per shape for the ZoomOut refinement. On the Sumner sets
+ * (maps from shape 0, README) 120 against 60: mean error horse .019 ->
+ * .015, cat .033 -> .029 (pairs <= .03: 3 -> 6 of 8), lion .030 -> .021;
+ * 80 was about halfway, 40 worse. */
+#define MSC_VMAP_SPECTRUM 120
 
 /* ma, mb: the meshes; pa, pb: their profiles computed with keep_fields (the
  * sample distance fields, pa->n_samples x ma->nv). dense: pa->n_samples
