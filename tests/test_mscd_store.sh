@@ -68,9 +68,11 @@ pass "--check refuses a live directory (exit 2), passes a clean one: $(tail -n 1
 
 # 4. damage of every kind, with mtimes kept (bit rot): --check names each
 b0=$(blob_of "${files[0]}")
-rot() { # rot FILE OFFSET: one byte changed, mtime kept
+rot() { # rot FILE OFFSET: one byte changed (its complement), mtime kept
+    local b
     touch -r "$1" "$T/stamp"
-    printf '\377' | dd of="$1" bs=1 seek="$2" conv=notrunc 2>/dev/null
+    b=$(od -An -tu1 -j "$2" -N1 "$1" | tr -d ' ')
+    printf "\\$(printf '%03o' $((255 - b)))" | dd of="$1" bs=1 seek="$2" conv=notrunc 2>/dev/null
     touch -r "$T/stamp" "$1"
 }
 rot "$b0" 500
