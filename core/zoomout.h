@@ -5,7 +5,8 @@
  * vertex map that functional map induces, k growing from MSC_ZOOMOUT_K0 to
  * the spectra's size in steps of MSC_ZOOMOUT_STEP, or of a tenth of k once
  * that is more: a step costs O(nv k^2), and on the Sumner sets these 27
- * steps to 120 gave the errors of 56 steps of 2 (to the third decimal).
+ * steps to 120 gave the errors of 56 steps of 2 (to the third decimal;
+ * at 60, 19 steps against 26, the same but horse .020 against .019).
  * The descent compares embeddings in single precision (half the memory
  * traffic of its random reads; C itself is summed in double).
  *
@@ -23,8 +24,9 @@
 #include "mesh_adjacency.h"
 #include "msc/error.h"
 #include "msc/spectrum.h"
+#include "msc/vertex_map.h"
 
-#define MSC_ZOOMOUT_K0 10
+#define MSC_ZOOMOUT_K0 MSC_VMAP_SPECTRUM_MIN
 #define MSC_ZOOMOUT_STEP 2
 
 /* sa, sb: the spectra of a and b, of one size k >= MSC_ZOOMOUT_K0; ga,

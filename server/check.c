@@ -39,6 +39,7 @@ typedef struct checker {
     const char *dir;
     store *st;
     int repair;
+    int basis; /* --vertex-basis: the spectra and maps read */
     int problems, notes;
     int meshes, profiles, results, maps, spectra, fields; /* whole */
     store_job_ref *jobs; /* by id */
@@ -284,10 +285,11 @@ static int check_spectrum(void *ctx, const char *name, const char *path,
     char sha[MSC_SHA256_HEX_LEN + 1], want[SPECTRA_NAME_MAX];
     msc_err err;
     snprintf(sha, sizeof sha, "%s", name);
-    spectra_name(sha, MSC_VMAP_SPECTRUM, want, sizeof want);
+    spectra_name(sha, c->basis, want, sizeof want);
     if (strcmp(name, want) || !well_placed(c, SPECTRA_AREA, 1, name, path)) {
-        note(c, rel(c, path), "not a spectrum this build reads (another "
-             "version or size); the collector removes it");
+        note(c, rel(c, path), "not a spectrum this daemon reads (another "
+             "version, or another --vertex-basis than %d); the collector "
+             "removes it", c->basis);
         drop_file(c, path, "it is never read");
     } else if (of_stored_mesh(c, name, path, "the spectrum")) {
         if (spectra_verify(path, &err)) {
@@ -411,15 +413,16 @@ static int check_vertex_map(void *ctx, const char *name, const char *path,
     checker *c = ctx;
     char id[MSCD_JOB_ID_MAX];
     int from, to, M = 0;
-    int kind = vertexmaps_parse_name(name, id, &from, &to);
+    int kind = vertexmaps_parse_name(name, c->basis, id, &from, &to);
     if (kind < 0) {
         problem(c, rel(c, path), "not a kept vertex map");
         drop_file(c, path, "nothing referred to it");
         return 0;
     }
     if (kind == 1) {
-        note(c, rel(c, path), "vertex map of an older mscd's method; never "
-             "served, the daemon collects it");
+        note(c, rel(c, path), "vertex map of an older mscd's method or of "
+             "another --vertex-basis than %d; never served, the daemon "
+             "collects it", c->basis);
         drop_file(c, path, "nothing refers to it");
         return 0;
     }
@@ -497,7 +500,8 @@ static int run(checker *c)
     return 0;
 }
 
-int check_main(const char *data_dir, const char *database, int repair)
+int check_main(const char *data_dir, const char *database, int basis,
+               int repair)
 {
     char db[PATH_MAX];
     int lock_fd = -1;
@@ -514,7 +518,7 @@ int check_main(const char *data_dir, const char *database, int repair)
                 "daemon's directory)\n", err.msg);
         return 2;
     }
-    checker c = {.dir = data_dir, .repair = repair};
+    checker c = {.dir = data_dir, .repair = repair, .basis = basis};
     if (database[0] ? store_open_pg(database, &c.st, &err)
                     : store_open(db, &c.st, &err)) {
         fprintf(stderr, "mscd --check: %s\n", err.msg);

@@ -8,7 +8,10 @@
  * shared PostgreSQL database (stop the cluster's daemons first: nothing
  * locks a shared directory), printing one line per problem on stdout and a
  * summary. Returns the exit status: 0 nothing wrong, 1 problems found
- * (repaired or not), 2 the check could not run. */
-int check_main(const char *data_dir, const char *database, int repair);
+ * (repaired or not), 2 the check could not run. basis: the daemon's
+ * --vertex-basis (spectra and vertex maps of another are notes: never
+ * read, collected). */
+int check_main(const char *data_dir, const char *database, int basis,
+               int repair);
 
 #endif

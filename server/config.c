@@ -11,6 +11,7 @@
 #include "frame.h"
 #include "line_read.h"
 #include "msc/mesh.h"
+#include "msc/vertex_map.h"
 
 /* Room for any option and value (paths, connection strings) on one line. */
 #define CONFIG_LINE_CAP 4096
@@ -21,6 +22,7 @@ void mscd_config_default(mscd_config *c)
     snprintf(c->listen, sizeof c->listen, "%s", MSCD_DEFAULT_LISTEN);
     c->max_frame = MSC_DEFAULT_MAX_FRAME;
     c->max_vertices = MSC_DEFAULT_MAX_VERTICES;
+    c->vertex_basis = MSC_VMAP_SPECTRUM;
     c->max_shapes = MSCD_DEFAULT_MAX_SHAPES;
     c->max_connections = MSCD_DEFAULT_MAX_CONNECTIONS;
     c->idle_timeout_s = MSCD_DEFAULT_IDLE_TIMEOUT_S;
@@ -91,6 +93,12 @@ int mscd_config_set(mscd_config *c, const char *key, const char *value,
     if (!strcmp(key, "max-vertices")) {
         if (!(rc = set_int(&v, key, value, 3, INT_MAX, err)))
             c->max_vertices = (int)v;
+        return rc;
+    }
+    if (!strcmp(key, "vertex-basis")) {
+        if (!(rc = set_int(&v, key, value, MSC_VMAP_SPECTRUM_MIN,
+                           MSC_VMAP_SPECTRUM_MAX, err)))
+            c->vertex_basis = (int)v;
         return rc;
     }
     if (!strcmp(key, "max-shapes")) {

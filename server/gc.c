@@ -221,7 +221,8 @@ static int sweep_vertex_map(void *ctx, const char *name, const char *path,
     sweep *w = ctx;
     char id[MSCD_JOB_ID_MAX];
     int from, to, state;
-    int kind = vertexmaps_parse_name(name, id, &from, &to);
+    int kind = vertexmaps_parse_name(name, w->srv->cfg.vertex_basis, id,
+                                     &from, &to);
     if (kind < 0)
         return 0;
     if (kind == 1) { /* made by an older method: never served */
@@ -256,7 +257,7 @@ static int sweep_graphs(void *ctx, const char *name, const char *path,
 }
 
 /* A spectrum goes with its mesh's row, or when it is not the file this
- * build would read (another version or size). */
+ * daemon would read (another version, or another --vertex-basis). */
 static int sweep_spectrum(void *ctx, const char *name, const char *path,
                           const struct stat *st)
 {
@@ -266,7 +267,7 @@ static int sweep_spectrum(void *ctx, const char *name, const char *path,
         return 0;
     memcpy(sha, name, MSC_SHA256_HEX_LEN);
     sha[MSC_SHA256_HEX_LEN] = 0;
-    spectra_name(sha, MSC_VMAP_SPECTRUM, want, sizeof want);
+    spectra_name(sha, w->srv->cfg.vertex_basis, want, sizeof want);
     if (strcmp(name, want) ||
         !bsearch(sha, w->meshes, (size_t)w->nmeshes, sizeof *w->meshes,
                  cmp_mesh))

@@ -55,6 +55,10 @@ static const char USAGE[] =
     "                         (the bound address) to F; removed at exit\n"
     "  --max-frame BYTES      largest request frame (default 268435456)\n"
     "  --max-vertices N       largest mesh accepted (default 2000000)\n"
+    "  --vertex-basis K       Laplace-Beltrami eigenfunctions per shape for\n"
+    "                         the ZoomOut step of per-vertex maps, 10..300\n"
+    "                         (default 60; 120 maps about 25% closer to the\n"
+    "                         truth, its spectra cost 2.5 times as much)\n"
     "  --max-shapes N         most shapes per job, and digests per missing\n"
     "                         request, 2..1000 (default 1000)\n"
     "  --max-connections N    concurrent connections (default 2048; the soft\n"
@@ -83,7 +87,8 @@ static const char USAGE[] =
     "  --help                 this text\n"
     "  --version              print 'mscd VERSION' and exit\n"
     "\n"
-    "  mscd --check --data-dir DIR [--database CONNINFO] [--repair]\n"
+    "  mscd --check --data-dir DIR [--database CONNINFO] [--vertex-basis K]\n"
+    "       [--repair]\n"
     "                         verify a stopped daemon's DIR: every mesh,\n"
     "                         profile, result and vertex map against its\n"
     "                         digest and the database; one line per problem;\n"
@@ -317,7 +322,8 @@ int main(int argc, char **argv)
     }
     int pr = parse_args(argc, argv, &srv.cfg);
     if (!pr && check)
-        return check_main(srv.cfg.data_dir, srv.cfg.database, repair);
+        return check_main(srv.cfg.data_dir, srv.cfg.database,
+                          srv.cfg.vertex_basis, repair);
     if (pr == 2)
         printf("mscd %s\n", MSCD_VERSION);
     if (pr == 1)

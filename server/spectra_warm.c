@@ -44,7 +44,7 @@ static int warm_shape(mscd_server *srv, const store_job *j,
                              .n_samples = j->params.n_samples,
                              .geodesic = j->params.geodesic};
     int need_spectrum = !spectra_kept(dir, sh->sha256, sh->vertices,
-                                      MSC_VMAP_SPECTRUM);
+                                      srv->cfg.vertex_basis);
     int need_fields = !fields_kept(dir, sh->sha256, &pp, sh->vertices);
     if (!need_spectrum && !need_fields)
         return 0;
@@ -55,7 +55,8 @@ static int warm_shape(mscd_server *srv, const store_job *j,
     int rc = cache_load_mesh(srv->ca, sh->sha256, (msc_format)sh->format,
                              srv->cfg.max_vertices, &m, &err);
     if (!rc && need_spectrum)
-        rc = spectra_get(dir, sh->sha256, &m, MSC_VMAP_SPECTRUM, &s, &err);
+        rc = spectra_get(dir, sh->sha256, &m, srv->cfg.vertex_basis, &s,
+                         &err);
     if (!rc && need_fields) {
         /* the job's profile, cached when it ran; without it a fetch
          * computes the profile with its fields */

@@ -16,17 +16,19 @@
 #include "spectra.h"
 #include "msc/vertex_map.h"
 
-/* The maps' method version is in the name: maps an older mscd kept (made
- * by an older method: JOB-FROM-TO.u32, JOB-FROM-TO.vN.u32) are not
+/* The maps' method version and eigenbasis size are in the name: maps an
+ * older mscd kept (made by an older method: JOB-FROM-TO.u32,
+ * JOB-FROM-TO.vN.u32) or one with another --vertex-basis made are not
  * served, and the collector drops them. */
-#define MAP_EXT ".v3.u32"
-#define OLD_EXT ".u32"
+#define MAP_VERSION 3
+#define MAP_EXT ".u32"
 
 static int map_path(const mscd_server *srv, const char *job, int from, int to,
                     char *path, size_t len, msc_err *err)
 {
-    char name[MSCD_JOB_ID_MAX + 32];
-    snprintf(name, sizeof name, "%s-%d-%d%s", job, from, to, MAP_EXT);
+    char name[MSCD_JOB_ID_MAX + 48];
+    snprintf(name, sizeof name, "%s-%d-%d.k%d.v%d%s", job, from, to,
+             srv->cfg.vertex_basis, MAP_VERSION, MAP_EXT);
     return blobs_path(srv->cfg.data_dir, "vertexmaps", name, 0, path, len,
                       err);
 }
@@ -131,7 +133,7 @@ static int load_one(void *ctx, int i, msc_err *err)
                         lj->p[i], err);
     return rc ? rc
               : spectra_get(lj->srv->cfg.data_dir, lj->sh[i]->sha256, lj->m[i],
-                            MSC_VMAP_SPECTRUM, lj->s[i], err);
+                            lj->srv->cfg.vertex_basis, lj->s[i], err);
 }
 
 /* The result's sample map from -> to (either order), as indices. */
@@ -231,7 +233,8 @@ int vertexmaps_drop(mscd_server *srv, const char *job)
         /* by the parsed name, not a prefix: job "a" must not take "a-b"'s */
         char of[MSCD_JOB_ID_MAX];
         int from, to;
-        if (vertexmaps_parse_name(e->d_name, of, &from, &to) < 0 ||
+        if (vertexmaps_parse_name(e->d_name, srv->cfg.vertex_basis, of, &from,
+                                  &to) < 0 ||
             strcmp(of, job))
             continue;
         char path[PATH_MAX];
@@ -244,26 +247,33 @@ int vertexmaps_drop(mscd_server *srv, const char *job)
     return n;
 }
 
-int vertexmaps_parse_name(const char *name, char job[MSCD_JOB_ID_MAX],
-                          int *from, int *to)
+/* The number of a ".<tag>N" that ends name[0..*n), then cut off; -1 (and
+ * *n kept) if it does not end so. */
+static long cut_tag(const char *name, size_t *n, char tag)
 {
-    /* JOB-FROM-TO.v3.u32, where JOB may itself hold '-': the last two */
-    size_t n = strlen(name), ext = strlen(MAP_EXT);
-    int old = 0;
-    if (n > ext && !strcmp(name + n - ext, MAP_EXT)) {
-        n -= ext;
-    } else if (n > strlen(OLD_EXT) && !strcmp(name + n - strlen(OLD_EXT),
-                                              OLD_EXT)) {
-        n -= strlen(OLD_EXT);
-        old = 1;
-        size_t v = n; /* an older version's ".vN" */
-        while (v > 0 && name[v - 1] >= '0' && name[v - 1] <= '9')
-            v--;
-        if (v < n && v >= 2 && name[v - 1] == 'v' && name[v - 2] == '.')
-            n = v - 2;
-    } else {
+    size_t v = *n;
+    while (v > 0 && *n - v < 7 && name[v - 1] >= '0' && name[v - 1] <= '9')
+        v--;
+    if (v == *n || v < 2 || name[v - 1] != tag || name[v - 2] != '.')
         return -1;
-    }
+    long x = 0;
+    for (size_t i = v; i < *n; i++)
+        x = 10 * x + (name[i] - '0');
+    *n = v - 2;
+    return x;
+}
+
+int vertexmaps_parse_name(const char *name, int basis,
+                          char job[MSCD_JOB_ID_MAX], int *from, int *to)
+{
+    /* JOB-FROM-TO.kK.vV.u32, where JOB may itself hold '-': the last two */
+    size_t n = strlen(name), ext = strlen(MAP_EXT);
+    if (n <= ext || strcmp(name + n - ext, MAP_EXT))
+        return -1;
+    n -= ext;
+    long version = cut_tag(name, &n, 'v');
+    long k = cut_tag(name, &n, 'k');
+    int old = version != MAP_VERSION || k != basis;
     char tmp[256];
     if (n < 5 || n >= sizeof tmp)
         return -1;

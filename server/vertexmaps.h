@@ -1,7 +1,8 @@
 /* Per-vertex maps of finished jobs (msc/vertex_map.h), computed on the
  * first request for a pair and kept beside the job's result as
- * DATA/vertexmaps/JOB-FROM-TO.v3.u32: one little-endian uint32 per vertex of
- * shape FROM, its image on shape TO. A kept file is checked (length, every
+ * DATA/vertexmaps/JOB-FROM-TO.kK.v3.u32 (K the --vertex-basis it was made
+ * with): one little-endian uint32 per vertex of shape FROM, its image on
+ * shape TO. A kept file is checked (length, every
  * entry in range) before it is served; a bad one is recomputed. */
 #ifndef MSCD_VERTEXMAPS_H
 #define MSCD_VERTEXMAPS_H
@@ -29,11 +30,12 @@ int vertexmaps_get(mscd_server *srv, const store_job *j,
 int vertexmaps_read_file(const char *path, uint32_t nv_from, uint32_t nv_to,
                          uint32_t **out);
 
-/* Splits a kept file's name JOB-FROM-TO.v3.u32: 0; 1 for JOB-FROM-TO.u32
- * or JOB-FROM-TO.vN.u32 (another N), a map of an older mscd's method
- * (never served); -1 if it is neither. */
-int vertexmaps_parse_name(const char *name, char job[MSCD_JOB_ID_MAX],
-                          int *from, int *to);
+/* Splits a kept file's name JOB-FROM-TO.kK.v3.u32: 0 if K is basis (the
+ * daemon's --vertex-basis); 1 for another K, or JOB-FROM-TO.u32 or
+ * JOB-FROM-TO.vN.u32, a map of an older mscd's method (never served); -1
+ * if it is neither. */
+int vertexmaps_parse_name(const char *name, int basis,
+                          char job[MSCD_JOB_ID_MAX], int *from, int *to);
 
 /* Removes every kept map of job (DATA/vertexmaps/JOB-*, either version); returns how
  * many. */

@@ -769,28 +769,36 @@ static void test_job_ids_random(void **state)
     char path[PATH_MAX], name[128], job[MSCD_JOB_ID_MAX];
     assert_int_equal(blobs_result_path(data_dir, ids[0], path, sizeof path,
                                        &err), MSC_OK);
-    snprintf(name, sizeof name, "%s-12-3.v3.u32", ids[0]);
+    snprintf(name, sizeof name, "%s-12-3.k60.v3.u32", ids[0]);
     assert_int_equal(blobs_path(data_dir, "vertexmaps", name, 0, path,
                                 sizeof path, &err), MSC_OK);
     int from, to;
-    assert_int_equal(vertexmaps_parse_name(name, job, &from, &to), 0);
+    assert_int_equal(vertexmaps_parse_name(name, 60, job, &from, &to), 0);
     assert_string_equal(job, ids[0]);
     assert_int_equal(from, 12);
     assert_int_equal(to, 3);
-    /* and an old store's sequential id (1: a map of the older method),
-     * and what is no job's file */
-    assert_int_equal(vertexmaps_parse_name("j000042-0-1.u32", job, &from,
+    /* made with another --vertex-basis (1: never served, collected) */
+    assert_int_equal(vertexmaps_parse_name(name, 120, job, &from, &to), 1);
+    assert_string_equal(job, ids[0]);
+    assert_int_equal(from, 12);
+    /* an old store's sequential id and the older methods' names (1), and
+     * what is no job's file */
+    assert_int_equal(vertexmaps_parse_name("j000042-0-1.u32", 60, job, &from,
                                            &to), 1);
     assert_string_equal(job, "j000042");
-    assert_int_equal(vertexmaps_parse_name("j000042-0-1.v3.u32", job, &from,
-                                           &to), 0);
-    assert_int_equal(vertexmaps_parse_name("j000042-3-1.v2.u32", job, &from,
-                                           &to), 1);
+    assert_int_equal(vertexmaps_parse_name("j000042-3-1.v2.u32", 60, job,
+                                           &from, &to), 1);
     assert_string_equal(job, "j000042");
     assert_int_equal(from, 3);
     assert_int_equal(to, 1);
-    assert_int_equal(vertexmaps_parse_name("j.x-0-1.u32", job, &from, &to),
-                     -1);
+    assert_int_equal(vertexmaps_parse_name("j000042-3-1.k60.v2.u32", 60, job,
+                                           &from, &to), 1);
+    assert_int_equal(vertexmaps_parse_name("j000042-3-1.k60.v3.u32", 60, job,
+                                           &from, &to), 0);
+    assert_int_equal(vertexmaps_parse_name("j.x-0-1.u32", 60, job, &from,
+                                           &to), -1);
+    assert_int_equal(vertexmaps_parse_name("j000042-0-1.k60.v3.bin", 60, job,
+                                           &from, &to), -1);
     free(ids);
 }
 

@@ -29,11 +29,19 @@ extern "C" {
 #endif
 
 #define MSC_VMAP_ANCHORS 32
-/* Eigenfunctions per shape for the ZoomOut refinement. On the Sumner sets
- * (maps from shape 0, README) 120 against 60: mean error horse .019 ->
- * .015, cat .033 -> .029 (pairs <= .03: 3 -> 6 of 8), lion .030 -> .021;
- * 80 was about halfway, 40 worse. */
-#define MSC_VMAP_SPECTRUM 120
+/* Eigenfunctions per shape for the ZoomOut refinement, by default (mscd
+ * --vertex-basis sets it). On the Sumner sets (maps from shape 0, README)
+ * 120 against 60: mean error horse .019 -> .015, cat .033 -> .029 (pairs
+ * <= .03: 3 -> 6 of 8), lion .030 -> .021; 80 was about halfway, 40
+ * worse. But a spectrum of 120 costs 2.5 times one of 60, and two at once
+ * more (their Lanczos bases no longer fit the cache together): a first map
+ * of two 20K-vertex shapes with no spectrum kept took 2.0 s against 0.8 s,
+ * over the 1 s a first fetch should take. */
+#define MSC_VMAP_SPECTRUM 60
+/* The sizes a basis may have: ZoomOut starts from 10 eigenfunctions; 300
+ * keeps a 20K-vertex shape's spectrum under 50 MB. */
+#define MSC_VMAP_SPECTRUM_MIN 10
+#define MSC_VMAP_SPECTRUM_MAX 300
 
 /* ma, mb: the meshes; pa, pb: their profiles computed with keep_fields (the
  * sample distance fields, pa->n_samples x ma->nv). dense: pa->n_samples
