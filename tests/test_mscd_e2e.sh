@@ -123,7 +123,8 @@ client fetch "$job2" --format vertices --pair 2,3 -o "$T/w23.txt" || fail "fetch
 [ "$(fields_computed "${fh[3]}")" -eq $((fc[3] + 1)) ] || fail "pair 2,3 did not compute shape 3's fields"
 cmp -s "$T/fields1" "${fld[1]}" || fail "shape 1's fields computed again differ from the first ones"
 touch -r "${fld[1]}" "$T/stamp"
-printf '\377' | dd of="${fld[1]}" bs=1 seek=5000 conv=notrunc 2>/dev/null
+b=$(od -An -tu1 -j 5000 -N1 "${fld[1]}" | tr -d ' ') # one byte complemented
+printf "\\$(printf '%03o' $((255 - b)))" | dd of="${fld[1]}" bs=1 seek=5000 conv=notrunc 2>/dev/null
 touch -r "$T/stamp" "${fld[1]}"
 client fetch "$job2" --format vertices --pair 1,3 -o "$T/w13.txt" || fail "fetch 1,3 of $job2"
 [ "$(fields_computed "${fh[1]}")" -eq $((fc[1] + 2)) ] || fail "damaged fields of shape 1 were not computed again"
