@@ -129,8 +129,10 @@ int cache_put(cache *c, const char *sha256, const msc_profile_params *p,
     char path[PATH_MAX];
     unsigned char *buf;
     size_t len;
+    msc_profile bare = *prof; /* fields are kept apart (fields.h) */
+    bare.fields = NULL;
     int rc = profile_path(c, sha256, p, path, sizeof path, err);
-    if (rc || (rc = msc_profile_serialize(prof, &buf, &len, err)))
+    if (rc || (rc = msc_profile_serialize(&bare, &buf, &len, err)))
         return rc;
     rc = blobs_write(c->data_dir, path, buf, len, err);
     free(buf);

@@ -7,6 +7,7 @@
 #include <stdlib.h>
 
 #include "kept.h"
+#include "log.h"
 
 /* Bumped when the file's layout changes; a change of the fields computed
  * for the same parameters bumps MSC_ALGO_VERSION, also in the name. */
@@ -143,6 +144,20 @@ int fields_get(const char *data_dir, const char *sha256, const msc_mesh *m,
                 sizeof name);
     want w = {sha256, m, p};
     return kept_get(data_dir, FIELDS_AREA, name, &OPS, &w, err);
+}
+
+void fields_keep(const char *data_dir, const char *job, const char *sha256,
+                 const msc_profile *p)
+{
+    char name[FIELDS_NAME_MAX];
+    fields_name(sha256, p->n_ext, p->n_samples, p->geodesic, name,
+                sizeof name);
+    want w = {sha256, NULL, (msc_profile *)p};
+    msc_err err;
+    if (!p->fields)
+        msc_fail(&err, MSC_EINTERNAL, "the profile has none");
+    if (!p->fields || kept_put(data_dir, FIELDS_AREA, name, &OPS, &w, &err))
+        mscd_log(job, "sample fields of %.12s not kept: %s", sha256, err.msg);
 }
 
 int fields_kept(const char *data_dir, const char *sha256,

@@ -4,7 +4,9 @@
  * DATA/fields/ab/<mesh sha256>-n<N>-s<N-hat>-<geodesic>-a<MSC_ALGO_VERSION>-v<version>.f32
  * so that a shape's N-hat fast-marching runs are done once for every
  * vertex map it takes part in, in any job with its sampling parameters
- * (the name holds what the profile's samples depend on).
+ * (the name holds what the profile's samples depend on). The job whose
+ * stage 1 computes the profile keeps them (they are that work's own
+ * output); the warmer or a fetch computes those missing.
  *
  * File (kept.h's frame, little-endian): "MSCFLDS1", u32 n_ext, u32
  * geodesic, u32 nv, u32 n_samples, f64 max_geodesic (the fields'
@@ -36,6 +38,12 @@ void fields_name(const char *sha256, int n_ext, int n_samples, int geodesic,
  * thread computes the same ones, waits for it. */
 int fields_get(const char *data_dir, const char *sha256, const msc_mesh *m,
                msc_profile *p, msc_err *err);
+
+/* p->fields (p: mesh sha256's profile, computed with its fields, as a
+ * job's stage 1 does) kept, unless they are already; a failure is logged
+ * (for job id), the fields are computed again when a map needs them. */
+void fields_keep(const char *data_dir, const char *job, const char *sha256,
+                 const msc_profile *p);
 
 /* 1 if fields of the right size are kept for mesh sha256 (nv vertices)
  * with parameters pp (not read: a cheap look). */

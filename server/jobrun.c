@@ -8,6 +8,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "fields.h"
 #include "graphs.h"
 #include "log.h"
 #include "parallel.h"
@@ -86,7 +87,8 @@ int jobrun_open(job_run *r, const jobrun_env *env, const char *id,
     int M = r->M;
     r->pp = (msc_profile_params){.n_ext = r->job.params.n_ext,
                                  .n_samples = r->job.params.n_samples,
-                                 .geodesic = r->job.params.geodesic};
+                                 .geodesic = r->job.params.geodesic,
+                                 .keep_fields = 1};
     r->prof = calloc((size_t)M, sizeof *r->prof);
     r->P = calloc((size_t)M, sizeof *r->P);
     r->hit = calloc((size_t)M, sizeof *r->hit);
@@ -124,9 +126,18 @@ int jobrun_profile(job_run *r, int i, msc_err *err)
     int rc = cache_obtain(r->env->ca, r->job.id, sh->sha256,
                           (msc_format)sh->format, r->env->max_vertices,
                           &r->pp, &r->prof[i], &r->hit[i], err);
-    if (rc)
+    if (rc) {
         msc_err_prefix(err, "shape %d (%s)", i, sh->name);
-    return rc;
+        return rc;
+    }
+    /* a computed profile comes with its sample fields (the job's work
+     * anyway): kept, a first vertex map of the shape does not compute them
+     * again; then dropped, the job does not use them */
+    if (!r->hit[i])
+        fields_keep(r->env->data_dir, r->job.id, sh->sha256, &r->prof[i]);
+    free(r->prof[i].fields);
+    r->prof[i].fields = NULL;
+    return MSC_OK;
 }
 
 static int profile_one(void *ctx, int i, msc_err *err)

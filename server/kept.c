@@ -116,6 +116,16 @@ int kept_get(const char *data_dir, const char *area, const char *name,
     return rc;
 }
 
+int kept_put(const char *data_dir, const char *area, const char *name,
+             const kept_ops *ops, const void *ctx, msc_err *err)
+{
+    char path[PATH_MAX];
+    if (kept_present(data_dir, area, name, ops->body_len(ctx)))
+        return MSC_OK;
+    int rc = blobs_path(data_dir, area, name, 1, path, sizeof path, err);
+    return rc ? rc : write_kept(data_dir, path, ops, ctx, err);
+}
+
 int kept_present(const char *data_dir, const char *area, const char *name,
                  size_t body_len)
 {

@@ -46,6 +46,12 @@ typedef struct kept_ops {
 int kept_get(const char *data_dir, const char *area, const char *name,
              const kept_ops *ops, void *ctx, msc_err *err);
 
+/* The array in ctx (ops->store writes it) kept as DATA/area/ab/name,
+ * unless a whole-sized file is there already: for an array computed
+ * anyway by other work, so that no later get computes it again. */
+int kept_put(const char *data_dir, const char *area, const char *name,
+             const kept_ops *ops, const void *ctx, msc_err *err);
+
 /* 1 if DATA/area/ab/name exists with a body of body_len bytes (not read:
  * a cheap look). */
 int kept_present(const char *data_dir, const char *area, const char *name,

@@ -1,8 +1,9 @@
 /* The spectra warmer: after a job is done, one thread computes the spectra
- * (server/spectra.h) and sample distance fields (server/fields.h) of its
- * shapes that are not kept yet, so that the first per-vertex map a user
- * fetches does not wait for them (together they are most of a first
- * map's time). A fetch that needs one the warmer is computing waits for
+ * (server/spectra.h) of its shapes that are not kept yet, and their sample
+ * distance fields (server/fields.h) where the job did not keep them (its
+ * profiles came from the cache, the fields did not), so that the first
+ * per-vertex map a user fetches does not wait for them (together they are
+ * most of a first map's time). A fetch that needs one the warmer is computing waits for
  * it rather than computing it twice. It runs at the
  * daemon's priority: a lower one made such a fetch wait for the warmer's
  * slowed computation under load. One thread, so it

@@ -95,6 +95,8 @@ static int load_shape(mscd_server *srv, const store_job *j,
     } else {
         pp.keep_fields = 1;
         rc = msc_profile_compute(m, &pp, p, err);
+        if (!rc)
+            fields_keep(srv->cfg.data_dir, j->id, sh->sha256, p);
     }
     if (rc)
         return rc;

@@ -94,8 +94,9 @@ cmp -s "$T/v01.txt" "$T/v01c.txt" || fail "vertex map 0->1 from kept spectra dif
 ls "$T"/data/spectra/*/*.lbs >/dev/null 2>&1 || fail "no kept spectra in DATA/spectra"
 pass "spectra: computed once per shape, kept, the same maps from kept ones"
 
-# 2c. each shape's sample fields too (the warmer's or a first fetch's,
-# whichever came first). Missing ones are computed by a fetch and kept: a
+# 2c. each shape's sample fields too: the job that computed its profile
+# keeps them (nothing computes them again). Missing ones are computed by a
+# fetch and kept: a
 # pair's two at once, then another pair sharing a shape computes only the
 # other one's; damaged ones are computed again; the maps are the same
 # bytes from fresh fields as from kept ones
@@ -106,10 +107,12 @@ fields_file() { # the kept fields of a mesh file (N-hat 50)
     ls "$T"/data/fields/"${h:0:2}"/"$h"-*-s50-*.f32
 }
 h12() { sha256sum "$1" | cut -c1-12; }
-[ "$(fields_computed "")" -eq $M ] ||
-    fail "sample fields computed $(fields_computed "") times for $M shapes"
+[ "$(fields_computed "")" -eq 0 ] ||
+    fail "sample fields computed $(fields_computed "") times, though the job kept them"
+for k in $(seq 0 $((M - 1))); do
+    fld[$k]=$(fields_file "${files[$k]}") || fail "the job did not keep the sample fields of shape $k"
+done
 for k in 1 2 3; do
-    fld[$k]=$(fields_file "${files[$k]}") || fail "no kept sample fields of shape $k"
     fh[$k]=$(h12 "${files[$k]}")
     fc[$k]=$(fields_computed "${fh[$k]}")
 done
@@ -132,8 +135,8 @@ for p in 12 23 13; do
     client fetch "$job" --format vertices --pair "${p:0:1},${p:1:1}" -o "$T/k$p.txt" || fail "fetch $p of $job"
     cmp -s "$T/w$p.txt" "$T/k$p.txt" || fail "vertex map ${p:0:1}->${p:1:1} from kept fields differs from fresh"
 done
-[ "$(fields_computed "")" -eq $((M + 4)) ] || fail "kept fields were computed again"
-pass "sample fields: kept per shape, a pair's missing ones computed by its fetch, damaged ones again, the same maps from kept ones"
+[ "$(fields_computed "")" -eq 4 ] || fail "kept fields were computed again"
+pass "sample fields: kept per shape by the job, a pair's missing ones computed by its fetch, damaged ones again, the same maps from kept ones"
 
 # 3. other parameters and the CSV output, against msc-run again
 job3=$(client submit --extremities 5 --samples 30 --keep 8 --method sequential \

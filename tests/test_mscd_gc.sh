@@ -59,9 +59,10 @@ jobB=$(client submit --wait "${Bm[@]}" 2>/dev/null) || fail "submit B"
 client fetch "$jobA" --format vertices --pair 0,1 -o /dev/null || fail "vertex map of $jobA"
 for j in $jobA30 $jobB; do client fetch "$j" -o "$T/$j.before.json" || fail "fetch $j"; done
 client fetch "$jobB" --format csv -o "$T/$jobB.before.csv" || fail "fetch csv $jobB"
-# the warmer keeps each job's spectra and sample fields (one per mesh and
-# sampling: A's and B's at N-hat 50, A's at 30)
-for j in $jobA $jobA30 $jobB; do wait_log "$j warmed the spectra and sample fields"; done
+# each job keeps the sample fields of the profiles it computed (one per
+# mesh and sampling: A's and B's at N-hat 50, A's at 30), the warmer the
+# spectra (one per mesh: A30 has A's)
+for j in $jobA $jobB; do wait_log "$j warmed the spectra and sample fields"; done
 [ "$(count blobs)" -eq 6 ] && [ "$(count profiles)" -eq 9 ] && [ "$(count vertexmaps)" -eq 1 ] &&
     [ "$(count spectra)" -eq 6 ] && [ "$(count fields)" -eq 9 ] ||
     fail "before: $(count blobs) blobs, $(count profiles) profiles, $(count vertexmaps) vertex maps, $(count spectra) spectra, $(count fields) fields"
