@@ -35,7 +35,7 @@ extern "C" {
  * <= .03: 3 -> 6 of 8), lion .030 -> .021; 80 was about halfway, 40
  * worse. But a spectrum of 120 costs 2.5 times one of 60, and two at once
  * more (their Lanczos bases no longer fit the cache together): a first map
- * of two 20K-vertex shapes with no spectrum kept took 2.0 s against 0.8 s,
+ * of two 20K-vertex shapes with no spectrum kept took 1.7 s against 0.8 s,
  * over the 1 s a first fetch should take. */
 #define MSC_VMAP_SPECTRUM 60
 /* The sizes a basis may have: ZoomOut starts from 10 eigenfunctions; 300
