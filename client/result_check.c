@@ -131,6 +131,10 @@ int msc_result_check(const Msc__Result *r, msc_client_err *err)
     if (!isfinite(r->distortion) || !isfinite(r->distortion_path) ||
         !isfinite(t->profile_s) || !isfinite(t->graph_s) || !isfinite(t->path_s))
         return msc_client_fail(err, MSC_CLIENT_EPROTO, "a non-finite distortion or timing");
+    if (r->has_orientation_weight &&
+        !(r->orientation_weight >= 0 && r->orientation_weight <= 1))
+        return msc_client_fail(err, MSC_CLIENT_EPROTO, "orientation weight %g is not in "
+                               "[0, 1]", r->orientation_weight);
     int rc = check_shapes(r, N, NH, err);
     if (rc)
         return rc;

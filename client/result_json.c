@@ -11,6 +11,7 @@
  *   "pairs": [ {"from": k, "to": l, "extremities": [[va, vb], ... N],
  *               "samples": [[va, vb], ... NH], "distortion": D_kl}, ... ],
  *   "distortion": {"overall": D, "path": D_tilde},
+ *   "orientation_weight": lambda,      (results of older daemons: absent)
  *   "timing_s": {"profile": t1, "graph": t2, "path": t3},
  *   "cache": {"profiles_hit": h, "profiles_computed": c} }
  *
@@ -125,6 +126,8 @@ static json_t *result_json(const Msc__Result *r, int *bad)
     set(doc, "pairs", pairs, bad);
     set(doc, "distortion",
         json_pack("{sf sf}", "overall", r->distortion, "path", r->distortion_path), bad);
+    if (r->has_orientation_weight)
+        set(doc, "orientation_weight", json_real(r->orientation_weight), bad);
     set(doc, "timing_s",
         json_pack("{sf sf sf}", "profile", t->profile_s, "graph", t->graph_s, "path",
                   t->path_s),

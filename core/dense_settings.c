@@ -121,9 +121,12 @@ int msc_dense_settings_finish(msc_variant v, const msc_pair_graph *G,
         spread_progress sp = {prog, s, n};
         msc_progress p = {spread, &sp};
         msc_result r;
+        const msc_dense_opts *opts = msc_variant_dense_opts(v, s);
         if (!rc)
-            rc = finish(ctx, view, msc_variant_dense_opts(v, s),
-                        prog && prog->fn ? &p : NULL, &r, err);
+            rc = finish(ctx, view, opts, prog && prog->fn ? &p : NULL, &r,
+                        err);
+        if (!rc)
+            r.orient_weight = opts ? opts->orient_weight : 0;
         if (!rc && (!have || r.D < out->D)) {
             if (have)
                 msc_result_free(out);

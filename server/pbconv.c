@@ -204,6 +204,8 @@ int pbconv_result_pack(const pbconv_job *j, unsigned char **buf, size_t *len,
     r.has_profiles_hit = r.has_profiles_computed = 1;
     r.distortion = res->D;
     r.distortion_path = res->D_tilde;
+    r.has_orientation_weight = 1;
+    r.orientation_weight = res->orient_weight;
     r.timing = &timing;
     r.profiles_hit = (uint32_t)j->profiles_hit;
     r.profiles_computed = (uint32_t)j->profiles_computed;

@@ -89,6 +89,9 @@ static void test_least_D(void **state)
     assert_int_equal(f.seen[0], 1 + 2 + 3);
     assert_int_equal(f.seen[1], 1 + 2 + 3);
     assert_true(r.D == 0.4 && r.D_tilde == 1);
+    /* the result names the weight it was chosen with */
+    assert_true(r.orient_weight ==
+                msc_variant_dense_opts(MSC_VARIANT_REFINED, 1)->orient_weight);
     assert_int_equal(f.last_done, 4);
     assert_int_equal(f.last_total, 4);
     msc_result_free(&r);
@@ -96,6 +99,8 @@ static void test_least_D(void **state)
     f = (fake){.D = {0.3, 0.4}, .fail_at = -1};
     r = choose(&f, G, MSC_OK);
     assert_true(r.D == 0.3 && r.D_tilde == 0);
+    assert_true(r.orient_weight ==
+                msc_variant_dense_opts(MSC_VARIANT_REFINED, 0)->orient_weight);
     msc_result_free(&r);
 
     f = (fake){.D = {0.4, 0.4}, .fail_at = -1};

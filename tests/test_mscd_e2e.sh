@@ -27,6 +27,8 @@ same_maps "$T/first.json" "$T/ref.json" || fail "mscd and msc-run disagree"
 grep -q '^claims: *ok' "$T/eval1" || fail "msc-eval: $(cat "$T/eval1")"
 [ "$(job_field "$T/first.json" "r['params']['variant'] + ' ' + r['params']['method'] + ' ' + str(r['params']['samples'])")" = "refined sync 50" ] ||
     fail "default params: $(job_field "$T/first.json" "r['params']")"
+[ "$(job_field "$T/first.json" "r['orientation_weight'] in (0.1, 0.05)")" = True ] ||
+    fail "orientation weight: $(job_field "$T/first.json" "r.get('orientation_weight')")"
 pass "first job $job equals the in-process result; its distortions are its maps' D_iso, its maps consistent"
 
 # 1b. per-vertex maps: one line per vertex of K, each a vertex of L;
@@ -173,6 +175,8 @@ jobp=$(client submit --variant paper --method dp --wait "${files[@]}" 2>/dev/nul
     fail "submit --variant paper failed"
 client fetch "$jobp" -o "$T/paper.json" || fail "fetch $jobp failed"
 "$B/msc-run" --variant paper --method dp -o "$T/refp.json" "${files[@]}" || fail "msc-run paper"
+[ "$(job_field "$T/paper.json" "r['orientation_weight']")" = 0.0 ] ||
+    fail "paper variant's orientation weight: $(job_field "$T/paper.json" "r.get('orientation_weight')")"
 same_maps "$T/paper.json" "$T/refp.json" || fail "paper job and msc-run disagree"
 [ "$(job_field "$T/paper.json" "r['params']['variant'] + ' ' + r['params']['method']")" = "paper dp" ] ||
     fail "paper params: $(job_field "$T/paper.json" "r['params']")"

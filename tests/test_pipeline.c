@@ -499,6 +499,11 @@ static void test_setting_choice(void **state)
     /* the two weights give different maps here, so the choice is seen */
     assert_true(each[0].r.D != each[1].r.D);
     assert_same_bytes(&ref, &each[each[1].r.D < each[0].r.D]);
+    /* and the result says which weight it came from */
+    assert_true(ref.r.orient_weight ==
+                msc_variant_dense_opts(p.variant, each[1].r.D < each[0].r.D)
+                    ->orient_weight);
+    assert_true(ref.r.orient_weight == 0.05);
     for (int s = 0; s < ns; s++)
         msc_result_free(&each[s].r);
     msc_pair_graphs_free(G, n);

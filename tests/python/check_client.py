@@ -75,6 +75,7 @@ def example(server, files, log):
               [s.name for s in r.shapes] == [os.path.basename(f) for f in files],
               "shapes: %s" % [s.name for s in r.shapes])
         check(r.params["samples"] == 100 and r.params["method"] == "sync", "params %s" % r.params)
+        check(r.orientation_weight in (0.1, 0.05), "orientation weight %r" % r.orientation_weight)
         check(len(r.pairs) == M * (M - 1) // 2 and
               all(math.isfinite(p.distortion) for p in r.pairs) and
               r.pair(1, 0) == r.pairs[0] and r.pair(0, 1).l == 1,

@@ -37,7 +37,9 @@ def _check(ok, why):
 class Result:
     """job_id, name, params (dict), shapes (list of Shape), pairs (list of
     Pair, in the order (0,1), (0,2), ..., (M-2,M-1)), path (M-1 extremity
-    permutations), distortion (D), distortion_path (D-tilde), timing
+    permutations), distortion (D), distortion_path (D-tilde),
+    orientation_weight (the refined variant's lambda the result was chosen
+    with; 0 for the paper variant, None from an older daemon), timing
     (seconds per stage), profiles_hit, profiles_computed, raw (the
     msc.Result message).
 
@@ -66,6 +68,10 @@ class Result:
                "a non-finite distortion or timing")
         self.distortion = raw.distortion
         self.distortion_path = raw.distortion_path
+        self.orientation_weight = (raw.orientation_weight
+                                   if raw.HasField("orientation_weight") else None)
+        _check(self.orientation_weight is None or 0 <= self.orientation_weight <= 1,
+               "orientation weight %r is not in [0, 1]" % (self.orientation_weight,))
         self.timing = {"profile": t.profile_s, "graph": t.graph_s, "path": t.path_s}
         self.profiles_hit = raw.profiles_hit
         self.profiles_computed = raw.profiles_computed

@@ -41,6 +41,9 @@ typedef struct msc_result {
                                    MSC_ORIENT_FLIP_BELOW */
     double D;       /* Eq. 1: mean of pair_D */
     double D_tilde; /* Eq. 9: mean of pair_D over the M-1 pairs (m, m+1) */
+    double orient_weight; /* the orientation weight of the dense matching
+                             this result came from, chosen by least D
+                             (dense_settings.h); 0 for the paper variant */
 } msc_result;
 
 /* Number of pairs k < l among M shapes, and the index of pair (k, l) in the
