@@ -9,13 +9,17 @@
 
 /* Vertices per unit of parallel work. */
 #define CHUNK 512
+/* Blocks whose shares of C are held at once: BATCH k^2 doubles, whatever
+ * the number of vertices. */
+#define BATCH 64
 
 typedef struct zoom_step {
     const msc_spectrum *sa, *sb;
     const msc_adjacency *ga, *gb;
     const double *wa;  /* nv_a x K: M_a Phi_a */
-    double *gathered;  /* nv_a x k: Phi_b[T, :k] */
-    double *partial;   /* blocks_a x k x k: each block's share of C */
+    int first;         /* the batch's first block */
+    double *gathered;  /* BATCH CHUNK x k: Phi_b[T, :k] of the batch */
+    double *partial;   /* BATCH x k x k: each block's share of C */
     double *c;         /* k x k */
     float *cf;         /* k x k: C rounded, for emb */
     const float *qa;   /* nv_a x K: Phi_a rounded */
@@ -31,22 +35,44 @@ static int rows_of(int i, int n)
     return (i + 1) * CHUNK < n ? CHUNK : n - i * CHUNK;
 }
 
-/* Block i of a's vertices: its rows of Phi_b[T, :k] and its share
+/* Block first + i of a's vertices: its rows of Phi_b[T, :k] and its share
  * Wa[blk, :k]^T G[blk] of C. The blocks are fixed, and C sums them in
  * order, so C does not depend on the number of threads. */
 static int share_chunk(void *ctx, int i, msc_err *err)
 {
     (void)err;
     const zoom_step *z = ctx;
-    const int K = z->sa->k, k = z->k, rows = rows_of(i, z->sa->nv);
+    const int K = z->sa->k, k = z->k, b = z->first + i,
+              rows = rows_of(b, z->sa->nv);
     double *g = z->gathered + (size_t)i * CHUNK * k;
     for (int r = 0; r < rows; r++)
         memcpy(g + (size_t)r * k,
-               z->sb->phi + (size_t)z->map[i * CHUNK + r] * K,
+               z->sb->phi + (size_t)z->map[b * CHUNK + r] * K,
                (size_t)k * sizeof *g);
     cblas_dgemm(CblasRowMajor, CblasTrans, CblasNoTrans, k, k, rows, 1.0,
-                z->wa + (size_t)i * CHUNK * K, K, g, k, 0.0,
+                z->wa + (size_t)b * CHUNK * K, K, g, k, 0.0,
                 z->partial + (size_t)i * k * k, k);
+    return MSC_OK;
+}
+
+/* C (and cf) of the current map: the blocks' shares summed in block order,
+ * a batch at a time. */
+static int functional_map(zoom_step *z, int blocks, int nthreads,
+                          msc_err *err)
+{
+    const int k = z->k;
+    memset(z->c, 0, (size_t)k * k * sizeof *z->c);
+    for (z->first = 0; z->first < blocks; z->first += BATCH) {
+        int n = blocks - z->first < BATCH ? blocks - z->first : BATCH;
+        int rc = msc_parallel_for(n, nthreads, share_chunk, z, 0, NULL, err);
+        if (rc)
+            return rc;
+        for (int i = 0; i < n; i++)
+            cblas_daxpy(k * k, 1.0, z->partial + (size_t)i * k * k, 1, z->c,
+                        1);
+    }
+    for (int i = 0; i < k * k; i++)
+        z->cf[i] = (float)z->c[i];
     return MSC_OK;
 }
 
@@ -130,14 +156,15 @@ int msc_zoomout(const msc_spectrum *sa, const msc_spectrum *sb,
                             "outside 0..%d", v, map[v], sb->nv - 1);
     const int K = sa->k, na = sa->nv, nb = sb->nv;
     const int blocks_a = (na + CHUNK - 1) / CHUNK,
-              blocks_b = (nb + CHUNK - 1) / CHUNK;
+              blocks_b = (nb + CHUNK - 1) / CHUNK,
+              batch = blocks_a < BATCH ? blocks_a : BATCH;
     double *wa = malloc((size_t)na * K * sizeof *wa + 1);
     int *prev = malloc((size_t)na * sizeof *prev + 1);
     float *qa = malloc((size_t)na * K * sizeof *qa + 1),
           *pb = malloc((size_t)nb * K * sizeof *pb + 1);
-    zoom_step z = {sa, sb, ga, gb, wa,
-                   malloc((size_t)na * K * sizeof *z.gathered + 1),
-                   malloc((size_t)blocks_a * K * K * sizeof *z.partial + 1),
+    zoom_step z = {sa, sb, ga, gb, wa, 0,
+                   malloc((size_t)batch * CHUNK * K * sizeof *z.gathered + 1),
+                   malloc((size_t)batch * K * K * sizeof *z.partial + 1),
                    malloc((size_t)K * K * sizeof *z.c),
                    malloc((size_t)K * K * sizeof *z.cf), qa, pb,
                    malloc((size_t)nb * K * sizeof *z.emb + 1), 0, prev, map};
@@ -163,15 +190,9 @@ int msc_zoomout(const msc_spectrum *sa, const msc_spectrum *sb,
         if (k > K)
             k = K;
         z.k = k;
-        rc = msc_parallel_for(blocks_a, nthreads, share_chunk, &z, 0, NULL,
-                              err);
+        rc = functional_map(&z, blocks_a, nthreads, err);
         if (rc)
             break;
-        memcpy(z.c, z.partial, (size_t)k * k * sizeof *z.c);
-        for (int i = 1; i < blocks_a; i++)
-            cblas_daxpy(k * k, 1.0, z.partial + (size_t)i * k * k, 1, z.c, 1);
-        for (int i = 0; i < k * k; i++)
-            z.cf[i] = (float)z.c[i];
         rc = msc_parallel_for(blocks_b, nthreads, embed_chunk, &z, 0, NULL,
                               err);
         if (rc)
