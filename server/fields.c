@@ -154,9 +154,9 @@ void fields_keep(const char *data_dir, const char *job, const char *sha256,
                 sizeof name);
     want w = {sha256, NULL, (msc_profile *)p};
     msc_err err;
-    if (!p->fields)
-        msc_fail(&err, MSC_EINTERNAL, "the profile has none");
-    if (!p->fields || kept_put(data_dir, FIELDS_AREA, name, &OPS, &w, &err))
+    int rc = p->fields ? kept_put(data_dir, FIELDS_AREA, name, &OPS, &w, &err)
+                       : msc_fail(&err, MSC_EINTERNAL, "the profile has none");
+    if (rc)
         mscd_log(job, "sample fields of %.12s not kept: %s", sha256, err.msg);
 }
 
