@@ -162,12 +162,14 @@ int msc_zoomout(const msc_spectrum *sa, const msc_spectrum *sb,
     int *prev = malloc((size_t)na * sizeof *prev + 1);
     float *qa = malloc((size_t)na * K * sizeof *qa + 1),
           *pb = malloc((size_t)nb * K * sizeof *pb + 1);
-    zoom_step z = {sa, sb, ga, gb, wa, 0,
-                   malloc((size_t)batch * CHUNK * K * sizeof *z.gathered + 1),
-                   malloc((size_t)batch * K * K * sizeof *z.partial + 1),
-                   malloc((size_t)K * K * sizeof *z.c),
-                   malloc((size_t)K * K * sizeof *z.cf), qa, pb,
-                   malloc((size_t)nb * K * sizeof *z.emb + 1), 0, prev, map};
+    zoom_step z = {
+        .sa = sa, .sb = sb, .ga = ga, .gb = gb, .wa = wa, .qa = qa, .pb = pb,
+        .prev = prev, .map = map,
+        .gathered = malloc((size_t)batch * CHUNK * K * sizeof *z.gathered + 1),
+        .partial = malloc((size_t)batch * K * K * sizeof *z.partial + 1),
+        .c = malloc((size_t)K * K * sizeof *z.c),
+        .cf = malloc((size_t)K * K * sizeof *z.cf),
+        .emb = malloc((size_t)nb * K * sizeof *z.emb + 1)};
     int rc = MSC_OK;
     if (!wa || !z.gathered || !z.partial || !z.c || !z.cf || !qa || !pb ||
         !z.emb || !prev) {
