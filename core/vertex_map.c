@@ -92,6 +92,16 @@ static int descend(const msc_adjacency *g, const anchors *an, int u, double *cu)
     }
 }
 
+int msc_vmap_basis(int fixed, int nv)
+{
+    if (fixed > 0)
+        return fixed;
+    int k = nv > 0 ? MSC_VMAP_BUDGET / nv : MSC_VMAP_SPECTRUM_AUTO_MAX;
+    return k < MSC_VMAP_SPECTRUM            ? MSC_VMAP_SPECTRUM
+           : k > MSC_VMAP_SPECTRUM_AUTO_MAX ? MSC_VMAP_SPECTRUM_AUTO_MAX
+                                            : k;
+}
+
 static int check(const msc_mesh *ma, const msc_profile *pa,
                  const msc_mesh *mb, const msc_profile *pb, const int *dense,
                  const int *out, msc_err *err)

@@ -16,6 +16,7 @@
 typedef struct zoom_step {
     const msc_spectrum *sa, *sb;
     const msc_adjacency *ga, *gb;
+    int K;             /* the basis: the smaller spectrum's size */
     const double *wa;  /* nv_a x K: M_a Phi_a */
     int first;         /* the batch's first block */
     double *gathered;  /* BATCH CHUNK x k: Phi_b[T, :k] of the batch */
@@ -42,12 +43,12 @@ static int share_chunk(void *ctx, int i, msc_err *err)
 {
     (void)err;
     const zoom_step *z = ctx;
-    const int K = z->sa->k, k = z->k, b = z->first + i,
+    const int K = z->K, k = z->k, b = z->first + i,
               rows = rows_of(b, z->sa->nv);
     double *g = z->gathered + (size_t)i * CHUNK * k;
     for (int r = 0; r < rows; r++)
         memcpy(g + (size_t)r * k,
-               z->sb->phi + (size_t)z->map[b * CHUNK + r] * K,
+               z->sb->phi + (size_t)z->map[b * CHUNK + r] * z->sb->k,
                (size_t)k * sizeof *g);
     cblas_dgemm(CblasRowMajor, CblasTrans, CblasNoTrans, k, k, rows, 1.0,
                 z->wa + (size_t)b * CHUNK * K, K, g, k, 0.0,
@@ -81,7 +82,7 @@ static int embed_chunk(void *ctx, int i, msc_err *err)
 {
     (void)err;
     const zoom_step *z = ctx;
-    const int K = z->sb->k, k = z->k;
+    const int K = z->K, k = z->k;
     cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, rows_of(i, z->sb->nv),
                 k, k, 1.0f, z->pb + (size_t)i * CHUNK * K, K, z->cf, k,
                 0.0f, z->emb + (size_t)i * CHUNK * k, k);
@@ -105,7 +106,7 @@ static int step_chunk(void *ctx, int i, msc_err *err)
 {
     (void)err;
     const zoom_step *z = ctx;
-    const int K = z->sa->k, k = z->k, end = i * CHUNK + rows_of(i, z->sa->nv);
+    const int K = z->K, k = z->k, end = i * CHUNK + rows_of(i, z->sa->nv);
     for (int v = i * CHUNK; v < end; v++) {
         if (!(z->sa->mass[v] > 0))
             continue;
@@ -145,16 +146,16 @@ int msc_zoomout(const msc_spectrum *sa, const msc_spectrum *sb,
                 const msc_adjacency *ga, const msc_adjacency *gb, int nthreads,
                 int *map, msc_err *err)
 {
-    if (!sa || !sb || !ga || !gb || !map || sa->k != sb->k ||
-        sa->k < MSC_ZOOMOUT_K0 || ga->nv != sa->nv || gb->nv != sb->nv)
-        return msc_fail(err, MSC_EINPUT, "zoomout: need two spectra of one "
-                        "size >= %d and the target's vertex graph",
+    if (!sa || !sb || !ga || !gb || !map || sa->k < MSC_ZOOMOUT_K0 ||
+        sb->k < MSC_ZOOMOUT_K0 || ga->nv != sa->nv || gb->nv != sb->nv)
+        return msc_fail(err, MSC_EINPUT, "zoomout: need two spectra of "
+                        "sizes >= %d and the shapes' vertex graphs",
                         MSC_ZOOMOUT_K0);
     for (int v = 0; v < sa->nv; v++)
         if (map[v] < 0 || map[v] >= sb->nv)
             return msc_fail(err, MSC_EINPUT, "zoomout: vertex %d maps to %d, "
                             "outside 0..%d", v, map[v], sb->nv - 1);
-    const int K = sa->k, na = sa->nv, nb = sb->nv;
+    const int K = sa->k < sb->k ? sa->k : sb->k, na = sa->nv, nb = sb->nv;
     const int blocks_a = (na + CHUNK - 1) / CHUNK,
               blocks_b = (nb + CHUNK - 1) / CHUNK,
               batch = blocks_a < BATCH ? blocks_a : BATCH;
@@ -163,7 +164,7 @@ int msc_zoomout(const msc_spectrum *sa, const msc_spectrum *sb,
     float *qa = malloc((size_t)na * K * sizeof *qa + 1),
           *pb = malloc((size_t)nb * K * sizeof *pb + 1);
     zoom_step z = {
-        .sa = sa, .sb = sb, .ga = ga, .gb = gb, .wa = wa, .qa = qa, .pb = pb,
+        .sa = sa, .sb = sb, .ga = ga, .gb = gb, .K = K, .wa = wa, .qa = qa, .pb = pb,
         .prev = prev, .map = map,
         .gathered = malloc((size_t)batch * CHUNK * K * sizeof *z.gathered + 1),
         .partial = malloc((size_t)batch * K * K * sizeof *z.partial + 1),
@@ -178,12 +179,14 @@ int msc_zoomout(const msc_spectrum *sa, const msc_spectrum *sb,
         goto done;
     }
     for (int v = 0; v < na; v++)
+        for (int i = 0; i < K; i++) {
+            double x = sa->phi[(size_t)v * sa->k + i];
+            wa[(size_t)v * K + i] = sa->mass[v] * x;
+            qa[(size_t)v * K + i] = (float)x;
+        }
+    for (int u = 0; u < nb; u++)
         for (int i = 0; i < K; i++)
-            wa[(size_t)v * K + i] = sa->mass[v] * sa->phi[(size_t)v * K + i];
-    for (size_t i = 0; i < (size_t)na * K; i++)
-        qa[i] = (float)sa->phi[i];
-    for (size_t i = 0; i < (size_t)nb * K; i++)
-        pb[i] = (float)sb->phi[i];
+            pb[(size_t)u * K + i] = (float)sb->phi[(size_t)u * sb->k + i];
     /* K0, then steps of MSC_ZOOMOUT_STEP, or a tenth of k once that is
      * more (the map changes little between close sizes of a large basis,
      * and a step costs O(nv k^2)), and K itself last */

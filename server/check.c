@@ -39,7 +39,7 @@ typedef struct checker {
     const char *dir;
     store *st;
     int repair;
-    int basis; /* --vertex-basis: the spectra and maps read */
+    int basis; /* --vertex-basis (0: auto): the spectra and maps read */
     int problems, notes;
     int meshes, profiles, results, maps, spectra, fields; /* whole */
     store_job_ref *jobs; /* by id */
@@ -285,11 +285,17 @@ static int check_spectrum(void *ctx, const char *name, const char *path,
     char sha[MSC_SHA256_HEX_LEN + 1], want[SPECTRA_NAME_MAX];
     msc_err err;
     snprintf(sha, sizeof sha, "%s", name);
-    spectra_name(sha, c->basis, want, sizeof want);
-    if (strcmp(name, want) || !well_placed(c, SPECTRA_AREA, 1, name, path)) {
+    const store_mesh *m = bsearch(sha, c->rows, (size_t)c->nrows,
+                                  sizeof *c->rows, cmp_row);
+    int basis = m ? msc_vmap_basis(c->basis, m->vertices) : 0;
+    if (m)
+        spectra_name(sha, basis, want, sizeof want);
+    if (m && (strcmp(name, want) ||
+              !well_placed(c, SPECTRA_AREA, 1, name, path))) {
         note(c, rel(c, path), "not a spectrum this daemon reads (another "
-             "version, or another --vertex-basis than %d); the collector "
-             "removes it", c->basis);
+             "version, or another --vertex-basis: it reads %d "
+             "eigenfunctions of this mesh's %d vertices); the collector "
+             "removes it", basis, m->vertices);
         drop_file(c, path, "it is never read");
     } else if (of_stored_mesh(c, name, path, "the spectrum")) {
         if (spectra_verify(path, &err)) {
@@ -420,9 +426,11 @@ static int check_vertex_map(void *ctx, const char *name, const char *path,
         return 0;
     }
     if (kind == 1) {
+        char tag[16];
+        vertexmaps_basis_tag(c->basis, tag, sizeof tag);
         note(c, rel(c, path), "vertex map of an older mscd's method or of "
-             "another --vertex-basis than %d; never served, the daemon "
-             "collects it", c->basis);
+             "another --vertex-basis than %s; never served, the daemon "
+             "collects it", tag);
         drop_file(c, path, "nothing refers to it");
         return 0;
     }

@@ -22,7 +22,6 @@ void mscd_config_default(mscd_config *c)
     snprintf(c->listen, sizeof c->listen, "%s", MSCD_DEFAULT_LISTEN);
     c->max_frame = MSC_DEFAULT_MAX_FRAME;
     c->max_vertices = MSC_DEFAULT_MAX_VERTICES;
-    c->vertex_basis = MSC_VMAP_SPECTRUM;
     c->max_shapes = MSCD_DEFAULT_MAX_SHAPES;
     c->max_connections = MSCD_DEFAULT_MAX_CONNECTIONS;
     c->idle_timeout_s = MSCD_DEFAULT_IDLE_TIMEOUT_S;
@@ -96,10 +95,17 @@ int mscd_config_set(mscd_config *c, const char *key, const char *value,
         return rc;
     }
     if (!strcmp(key, "vertex-basis")) {
-        if (!(rc = set_int(&v, key, value, MSC_VMAP_SPECTRUM_MIN,
-                           MSC_VMAP_SPECTRUM_MAX, err)))
-            c->vertex_basis = (int)v;
-        return rc;
+        if (!strcmp(value, "auto")) {
+            c->vertex_basis = 0;
+            return MSC_OK;
+        }
+        if (set_int(&v, key, value, MSC_VMAP_SPECTRUM_MIN,
+                    MSC_VMAP_SPECTRUM_MAX, err))
+            return msc_fail(err, MSC_EINPUT, "%s = '%s': must be auto or an "
+                            "integer in %d..%d", key, value,
+                            MSC_VMAP_SPECTRUM_MIN, MSC_VMAP_SPECTRUM_MAX);
+        c->vertex_basis = (int)v;
+        return MSC_OK;
     }
     if (!strcmp(key, "max-shapes")) {
         if (!(rc = set_int(&v, key, value, 2, MSCD_DEFAULT_MAX_SHAPES, err)))

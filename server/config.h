@@ -36,7 +36,8 @@ typedef struct mscd_config {
     uint32_t max_frame;        /* bytes per frame */
     int max_vertices;          /* per mesh */
     int max_shapes;            /* per job */
-    int vertex_basis;          /* eigenfunctions per shape, vertex maps */
+    int vertex_basis;          /* eigenfunctions per shape, vertex maps;
+                                  0: by its size (msc_vmap_basis) */
     int max_connections;
     int idle_timeout_s;        /* silence allowed between frames */
     int hello_timeout_s;       /* from accept to the hello, whole */

@@ -267,10 +267,13 @@ static int sweep_spectrum(void *ctx, const char *name, const char *path,
         return 0;
     memcpy(sha, name, MSC_SHA256_HEX_LEN);
     sha[MSC_SHA256_HEX_LEN] = 0;
-    spectra_name(sha, w->srv->cfg.vertex_basis, want, sizeof want);
-    if (strcmp(name, want) ||
-        !bsearch(sha, w->meshes, (size_t)w->nmeshes, sizeof *w->meshes,
-                 cmp_mesh))
+    const store_mesh *m = bsearch(sha, w->meshes, (size_t)w->nmeshes,
+                                  sizeof *w->meshes, cmp_mesh);
+    if (m)
+        spectra_name(sha, msc_vmap_basis(w->srv->cfg.vertex_basis,
+                                         m->vertices),
+                     want, sizeof want);
+    if (!m || strcmp(name, want))
         removed(w, GC_SPECTRA, path, st);
     return 0;
 }

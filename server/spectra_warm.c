@@ -43,8 +43,8 @@ static int warm_shape(mscd_server *srv, const store_job *j,
     msc_profile_params pp = {.n_ext = j->params.n_ext,
                              .n_samples = j->params.n_samples,
                              .geodesic = j->params.geodesic};
-    int need_spectrum = !spectra_kept(dir, sh->sha256, sh->vertices,
-                                      srv->cfg.vertex_basis);
+    const int basis = msc_vmap_basis(srv->cfg.vertex_basis, sh->vertices);
+    int need_spectrum = !spectra_kept(dir, sh->sha256, sh->vertices, basis);
     int need_fields = !fields_kept(dir, sh->sha256, &pp, sh->vertices);
     if (!need_spectrum && !need_fields)
         return 0;
@@ -55,8 +55,7 @@ static int warm_shape(mscd_server *srv, const store_job *j,
     int rc = cache_load_mesh(srv->ca, sh->sha256, (msc_format)sh->format,
                              srv->cfg.max_vertices, &m, &err);
     if (!rc && need_spectrum)
-        rc = spectra_get(dir, sh->sha256, &m, srv->cfg.vertex_basis, &s,
-                         &err);
+        rc = spectra_get(dir, sh->sha256, &m, basis, &s, &err);
     if (!rc && need_fields) {
         /* the job's profile, cached when it ran; without it a fetch
          * computes the profile with its fields */

@@ -16,7 +16,7 @@
 #include "spectra.h"
 #include "msc/vertex_map.h"
 
-/* The maps' method version and eigenbasis size are in the name: maps an
+/* The maps' method version and --vertex-basis are in the name: maps an
  * older mscd kept (made by an older method: JOB-FROM-TO.u32,
  * JOB-FROM-TO.vN.u32) or one with another --vertex-basis made are not
  * served, and the collector drops them. */
@@ -26,9 +26,10 @@
 static int map_path(const mscd_server *srv, const char *job, int from, int to,
                     char *path, size_t len, msc_err *err)
 {
-    char name[MSCD_JOB_ID_MAX + 48];
-    snprintf(name, sizeof name, "%s-%d-%d.k%d.v%d%s", job, from, to,
-             srv->cfg.vertex_basis, MAP_VERSION, MAP_EXT);
+    char name[MSCD_JOB_ID_MAX + 48], tag[16];
+    vertexmaps_basis_tag(srv->cfg.vertex_basis, tag, sizeof tag);
+    snprintf(name, sizeof name, "%s-%d-%d.k%s.v%d%s", job, from, to, tag,
+             MAP_VERSION, MAP_EXT);
     return blobs_path(srv->cfg.data_dir, "vertexmaps", name, 0, path, len,
                       err);
 }
@@ -135,7 +136,9 @@ static int load_one(void *ctx, int i, msc_err *err)
                         lj->p[i], err);
     return rc ? rc
               : spectra_get(lj->srv->cfg.data_dir, lj->sh[i]->sha256, lj->m[i],
-                            lj->srv->cfg.vertex_basis, lj->s[i], err);
+                            msc_vmap_basis(lj->srv->cfg.vertex_basis,
+                                           lj->m[i]->nv),
+                            lj->s[i], err);
 }
 
 /* The result's sample map from -> to (either order), as indices. */
@@ -265,17 +268,44 @@ static long cut_tag(const char *name, size_t *n, char tag)
     return x;
 }
 
+void vertexmaps_basis_tag(int basis, char *out, size_t len)
+{
+    if (basis > 0)
+        snprintf(out, len, "%d", basis);
+    else
+        snprintf(out, len, "auto");
+}
+
+/* 1 if a ".k<tag>" (letters and digits) ending name[0..*n) is ".k" want,
+ * 0 if it is another, either cut off; -1 (and *n kept) if there is none. */
+static int cut_basis(const char *name, size_t *n, const char *want)
+{
+    size_t v = *n;
+    while (v > 0 && *n - v < 8 &&
+           ((name[v - 1] >= '0' && name[v - 1] <= '9') ||
+            (name[v - 1] >= 'a' && name[v - 1] <= 'z')))
+        v--;
+    if (v < 1 || name[v - 1] != '.' || v == *n || name[v] != 'k')
+        return -1;
+    size_t len = *n - v - 1;
+    int same = strlen(want) == len && !memcmp(name + v + 1, want, len);
+    *n = v - 1;
+    return same;
+}
+
 int vertexmaps_parse_name(const char *name, int basis,
                           char job[MSCD_JOB_ID_MAX], int *from, int *to)
 {
-    /* JOB-FROM-TO.kK.vV.u32, where JOB may itself hold '-': the last two */
+    /* JOB-FROM-TO.kB.vV.u32, where JOB may itself hold '-': the last two */
     size_t n = strlen(name), ext = strlen(MAP_EXT);
     if (n <= ext || strcmp(name + n - ext, MAP_EXT))
         return -1;
     n -= ext;
+    char tag[16];
+    vertexmaps_basis_tag(basis, tag, sizeof tag);
     long version = cut_tag(name, &n, 'v');
-    long k = cut_tag(name, &n, 'k');
-    int old = version != MAP_VERSION || k != basis;
+    int same_basis = cut_basis(name, &n, tag) == 1;
+    int old = version != MAP_VERSION || !same_basis;
     char tmp[256];
     if (n < 5 || n >= sizeof tmp)
         return -1;

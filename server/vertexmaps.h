@@ -1,12 +1,14 @@
 /* Per-vertex maps of finished jobs (msc/vertex_map.h), computed on the
  * first request for a pair and kept beside the job's result as
- * DATA/vertexmaps/JOB-FROM-TO.kK.v3.u32 (K the --vertex-basis it was made
- * with): one little-endian uint32 per vertex of shape FROM, its image on
+ * DATA/vertexmaps/JOB-FROM-TO.kB.v3.u32 (B the --vertex-basis it was made
+ * with, a number or "auto": the basis of a pair follows from it and the
+ * shapes' sizes, msc_vmap_basis): one little-endian uint32 per vertex of shape FROM, its image on
  * shape TO. A kept file is checked (length, every
  * entry in range) before it is served; a bad one is recomputed. */
 #ifndef MSCD_VERTEXMAPS_H
 #define MSCD_VERTEXMAPS_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "msc.pb-c.h"
@@ -30,8 +32,11 @@ int vertexmaps_get(mscd_server *srv, const store_job *j,
 int vertexmaps_read_file(const char *path, uint32_t nv_from, uint32_t nv_to,
                          uint32_t **out);
 
-/* Splits a kept file's name JOB-FROM-TO.kK.v3.u32: 0 if K is basis (the
- * daemon's --vertex-basis); 1 for another K, or JOB-FROM-TO.u32 or
+/* The name's B for the daemon's --vertex-basis basis (0: auto). */
+void vertexmaps_basis_tag(int basis, char *out, size_t len);
+
+/* Splits a kept file's name JOB-FROM-TO.kB.v3.u32: 0 if B is basis's (the
+ * daemon's --vertex-basis); 1 for another B, or JOB-FROM-TO.u32 or
  * JOB-FROM-TO.vN.u32, a map of an older mscd's method (never served); -1
  * if it is neither. */
 int vertexmaps_parse_name(const char *name, int basis,

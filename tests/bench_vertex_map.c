@@ -8,7 +8,9 @@
  * threads, as mscd computes a pair's missing ones.
  * Prints figures; asserts nothing about time.
  *
- * Environment: BENCH_VERTICES (20000), BENCH_THREADS (2, as mscd uses).
+ * Environment: BENCH_VERTICES (20000, 12500 and 7200 in turn), BENCH_BASIS
+ * (mscd --vertex-basis: by each shape's size), BENCH_THREADS (2, as mscd
+ * uses).
  * The BLAS runs single-threaded, as in mscd (msc_blas_single_thread). */
 #include <stdio.h>
 #include <stdlib.h>
@@ -46,20 +48,19 @@ static double error_of(const msc_mesh *mb, const msc_profile *pb,
 /* Both shapes' spectra, computed as mscd does: each on its own thread. */
 typedef struct spectra {
     const msc_mesh *m;
+    int basis; /* mscd --vertex-basis; 0: auto */
     msc_spectrum s[2];
 } spectra;
 
 static int spectrum_one(void *ctx, int k, msc_err *err)
 {
     spectra *sp = ctx;
-    return msc_spectrum_compute(&sp->m[k], MSC_VMAP_SPECTRUM, &sp->s[k], err);
+    return msc_spectrum_compute(&sp->m[k], msc_vmap_basis(sp->basis, sp->m[k].nv),
+                                &sp->s[k], err);
 }
 
-int main(void)
+static int bench_size(int nv, int basis, int threads)
 {
-    int nv = bench_env_int("BENCH_VERTICES", 20000);
-    int threads = bench_env_int("BENCH_THREADS", 2);
-    msc_blas_single_thread(); /* as mscd does */
     msc_synth_params sp;
     msc_synth_params_default(&sp);
     sp.creature = MSC_SYNTH_QUADRUPED;
@@ -90,7 +91,7 @@ int main(void)
         }
     }
     double t_fields = bench_now_s() - t0;
-    spectra sp2 = {meshes, {{0}}};
+    spectra sp2 = {meshes, basis, {{0}}};
     t0 = bench_now_s();
     for (int k = 0; k < 2; k++)
         if (spectrum_one(&sp2, k, &err)) {
@@ -125,12 +126,12 @@ int main(void)
         return 1;
     }
     double t_all = bench_now_s() - t0;
-    printf("vertex map 0 -> 1, %d and %d vertices, %d threads: sample fields %.2f s, "
+    printf("vertex map 0 -> 1, %d and %d vertices, basis %d, %d threads: sample fields %.2f s, "
            "spectra %.2f s one after the other, %.2f s at once (once per shape), "
            "extension %.2f s, ZoomOut %.2f s; first map with kept spectra and fields "
            "%.2f s (without reading them back), with kept spectra %.2f s, with none "
            "%.2f s; error / max geodesic: refined %.4f, extension %.4f\n",
-           meshes[0].nv, meshes[1].nv, threads, t_fields, t_spec, t_both, t_ext,
+           meshes[0].nv, meshes[1].nv, s[0].k < s[1].k ? s[0].k : s[1].k, threads, t_fields, t_spec, t_both, t_ext,
            t_all - t_ext, t_all, t_fields + t_all, t_fields + t_all + t_both,
            error_of(&meshes[1], &prof[1], out), error_of(&meshes[1], &prof[1], ext));
     free(out);
@@ -141,5 +142,20 @@ int main(void)
     }
     msc_result_free(&r);
     msc_synth_free(&c);
+    return 0;
+}
+
+int main(void)
+{
+    /* the sizes of real scans: the 20K of the first-fetch target, humans of
+     * 12.5K, animals of 7K (each with its default basis, msc_vmap_basis) */
+    const int sizes[] = {20000, 12500, 7200};
+    int nv = bench_env_int("BENCH_VERTICES", 0);
+    int basis = bench_env_int("BENCH_BASIS", 0);
+    int threads = bench_env_int("BENCH_THREADS", 2);
+    msc_blas_single_thread(); /* as mscd does */
+    for (int i = 0; i < (nv ? 1 : 3); i++)
+        if (bench_size(nv ? nv : sizes[i], basis, threads))
+            return 1;
     return 0;
 }

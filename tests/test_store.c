@@ -781,6 +781,22 @@ static void test_job_ids_random(void **state)
     assert_int_equal(vertexmaps_parse_name(name, 120, job, &from, &to), 1);
     assert_string_equal(job, ids[0]);
     assert_int_equal(from, 12);
+    assert_int_equal(vertexmaps_parse_name(name, 0, job, &from, &to), 1);
+    /* by size (auto, 0) */
+    char tag[16];
+    vertexmaps_basis_tag(0, tag, sizeof tag);
+    assert_string_equal(tag, "auto");
+    vertexmaps_basis_tag(45, tag, sizeof tag);
+    assert_string_equal(tag, "45");
+    assert_int_equal(vertexmaps_parse_name("j000042-3-1.kauto.v3.u32", 0,
+                                           job, &from, &to), 0);
+    assert_string_equal(job, "j000042");
+    assert_int_equal(from, 3);
+    assert_int_equal(to, 1);
+    assert_int_equal(vertexmaps_parse_name("j000042-3-1.kauto.v3.u32", 60,
+                                           job, &from, &to), 1);
+    assert_int_equal(vertexmaps_parse_name("j000042-3-1.kx.v3.u32", 0, job,
+                                           &from, &to), 1);
     /* an old store's sequential id and the older methods' names (1), and
      * what is no job's file */
     assert_int_equal(vertexmaps_parse_name("j000042-0-1.u32", 60, job, &from,

@@ -3,7 +3,9 @@
  * directions of every pair: every entry is in range; the geodesic-coordinate
  * extension alone maps the samples as the sample map says and stays below
  * 1.2 times the sample map's error; the ZoomOut refinement (the default)
- * stays below that too and below the extension it starts from. */
+ * stays below that too and below the extension it starts from, and uses
+ * the first eigenfunctions of the larger of two spectra of different
+ * sizes; the basis each shape gets by its size. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -21,6 +23,23 @@
 
 #define M 4
 #define SOURCES 150
+/* A basis smaller than the collection's (msc_vmap_basis of its size). */
+#define SMALL_BASIS 40
+
+/* A copy of s's first k eigenfunctions (k <= s->k). */
+static msc_spectrum first_of(const msc_spectrum *s, int k)
+{
+    msc_spectrum t = {.nv = s->nv, .k = k};
+    t.phi = malloc((size_t)s->nv * k * sizeof *t.phi);
+    t.mass = malloc((size_t)s->nv * sizeof *t.mass);
+    t.lambda = malloc((size_t)k * sizeof *t.lambda);
+    assert_true(t.phi && t.mass && t.lambda);
+    for (int v = 0; v < s->nv; v++)
+        memcpy(t.phi + (size_t)v * k, s->phi + (size_t)v * s->k, (size_t)k * sizeof *t.phi);
+    memcpy(t.mass, s->mass, (size_t)s->nv * sizeof *t.mass);
+    memcpy(t.lambda, s->lambda, (size_t)k * sizeof *t.lambda);
+    return t;
+}
 
 /* Mean geodesic distance on mesh l between the true image of vertex v
  * (v itself) and got[v], over SOURCES vertices v spread by index, /
@@ -66,7 +85,8 @@ static void test_synthetic_collection(void **state)
                                     &err), MSC_OK);
     msc_spectrum spec[M];
     for (int k = 0; k < M; k++)
-        assert_int_equal(msc_spectrum_compute(&meshes[k], MSC_VMAP_SPECTRUM, &spec[k], &err),
+        assert_int_equal(msc_spectrum_compute(&meshes[k], msc_vmap_basis(0, meshes[k].nv),
+                                              &spec[k], &err),
                          MSC_OK);
     int nv = meshes[0].nv, ns = r.n_samples;
     int *out = malloc((size_t)nv * sizeof *out), *dense = malloc((size_t)ns * sizeof *dense);
@@ -117,7 +137,26 @@ static void test_synthetic_collection(void **state)
                                                 dense, &spec[k], &spec[l], 1, one, &err),
                                  MSC_OK);
                 assert_memory_equal(one, out, (size_t)nv * sizeof *one);
+                /* spectra of two sizes: the larger's first eigenfunctions,
+                 * the same map as with those alone */
+                msc_spectrum small;
+                assert_int_equal(msc_spectrum_compute(&meshes[l], SMALL_BASIS, &small, &err),
+                                 MSC_OK);
+                msc_spectrum cut = first_of(&spec[k], SMALL_BASIS);
+                int *two = malloc((size_t)nv * sizeof *two);
+                assert_non_null(two);
+                assert_int_equal(msc_vertex_map(&meshes[k], &prof[k], &meshes[l], &prof[l],
+                                                dense, &spec[k], &small, 2, one, &err),
+                                 MSC_OK);
+                assert_int_equal(msc_vertex_map(&meshes[k], &prof[k], &meshes[l], &prof[l],
+                                                dense, &cut, &small, 2, two, &err),
+                                 MSC_OK);
+                assert_memory_equal(one, two, (size_t)nv * sizeof *one);
+                assert_memory_not_equal(one, out, (size_t)nv * sizeof *one);
+                free(two);
                 free(one);
+                msc_spectrum_free(&small);
+                msc_spectrum_free(&cut);
             }
             print_message("vertex map %d -> %d: error %.4f refined, %.4f extended, %.4f at "
                           "the samples\n", k, l, refined, extended, at_samples);
@@ -137,6 +176,19 @@ static void test_synthetic_collection(void **state)
     msc_synth_free(&c);
 }
 
+static void test_basis_by_size(void **state)
+{
+    (void)state;
+    assert_int_equal(msc_vmap_basis(0, 5000), MSC_VMAP_SPECTRUM_AUTO_MAX);
+    assert_int_equal(msc_vmap_basis(0, 10000), 120);
+    assert_int_equal(msc_vmap_basis(0, 12500), 96);
+    assert_int_equal(msc_vmap_basis(0, 20000), MSC_VMAP_SPECTRUM);
+    assert_int_equal(msc_vmap_basis(0, 2000000), MSC_VMAP_SPECTRUM);
+    assert_int_equal(msc_vmap_basis(0, 0), MSC_VMAP_SPECTRUM_AUTO_MAX);
+    assert_int_equal(msc_vmap_basis(45, 5000), 45);
+    assert_int_equal(msc_vmap_basis(45, 50000), 45);
+}
+
 static void test_guards(void **state)
 {
     (void)state;
@@ -153,6 +205,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_synthetic_collection),
+        cmocka_unit_test(test_basis_by_size),
         cmocka_unit_test(test_guards),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

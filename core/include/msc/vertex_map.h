@@ -11,7 +11,7 @@
  *    them, so a correct sample map is not turned into a mirrored one. Its
  *    error is about that of the sample map (which maps samples to samples,
  *    so it cannot be finer than their spacing).
- * 2. ZoomOut refinement (core/zoomout.h) in the first MSC_VMAP_SPECTRUM
+ * 2. ZoomOut refinement (core/zoomout.h) in the first msc_vmap_basis
  *    Laplace-Beltrami eigenfunctions of each shape: not tied to the
  *    samples, it takes the error on the Sumner poses from about .05 to
  *    about .02 of sqrt(area) (README). It walks the vertex graph, so it
@@ -29,25 +29,39 @@ extern "C" {
 #endif
 
 #define MSC_VMAP_ANCHORS 32
-/* Eigenfunctions per shape for the ZoomOut refinement, by default (mscd
- * --vertex-basis sets it). On the Sumner sets (maps from shape 0, README)
- * 120 against 60: mean error horse .019 -> .015, cat .033 -> .029 (pairs
- * <= .03: 3 -> 6 of 8), lion .030 -> .021; 80 was about halfway, 40
- * worse. But a spectrum of 120 costs 2.5 times one of 60, and two at once
- * more (their Lanczos bases no longer fit the cache together): a first map
- * of two 20K-vertex shapes with no spectrum kept took 1.7 s against 0.8 s,
- * over the 1 s a first fetch should take. */
+/* Eigenfunctions per shape for the ZoomOut refinement (msc_vmap_basis):
+ * by default as many as the cost of a first map of two 20K-vertex shapes
+ * with 60 allows, MSC_VMAP_BUDGET / nv, but at least MSC_VMAP_SPECTRUM and
+ * at most MSC_VMAP_SPECTRUM_AUTO_MAX. A larger basis gives closer maps: on
+ * the Sumner sets (maps from shape 0, README) 120 against 60 took the mean
+ * error of horse from .020 to .015, cat .033 -> .029 (pairs <= .03: 3 -> 6
+ * of 8), lion .030 -> .021; 80 was about halfway, 40 worse. A spectrum's
+ * cost grows faster than its size (120 costs 2.5 times 60 at 20K
+ * vertices, and two at once more: their Lanczos bases no longer fit the
+ * cache together), but slower than nv times it, so a smaller shape can
+ * have a larger basis for the same time (tests/bench_vertex_map.c; at 20K
+ * vertices 120 would take a first fetch over the 1 s it should take).
+ * mscd --vertex-basis K fixes the size instead. */
 #define MSC_VMAP_SPECTRUM 60
+#define MSC_VMAP_SPECTRUM_AUTO_MAX 120
+#define MSC_VMAP_BUDGET (MSC_VMAP_SPECTRUM * 20000)
 /* The sizes a basis may have: ZoomOut starts from 10 eigenfunctions; 300
  * keeps a 20K-vertex shape's spectrum under 50 MB. */
 #define MSC_VMAP_SPECTRUM_MIN 10
 #define MSC_VMAP_SPECTRUM_MAX 300
 
+/* The eigenfunctions a shape of nv vertices gets: fixed if it is > 0 (mscd
+ * --vertex-basis K), else MSC_VMAP_BUDGET / nv within MSC_VMAP_SPECTRUM ..
+ * MSC_VMAP_SPECTRUM_AUTO_MAX (120 up to 10K vertices, 96 at 12.5K, 60 from
+ * 20K). */
+int msc_vmap_basis(int fixed, int nv);
+
 /* ma, mb: the meshes; pa, pb: their profiles computed with keep_fields (the
  * sample distance fields, pa->n_samples x ma->nv). dense: pa->n_samples
  * ints, a bijection, sample i of a -> sample dense[i] of b. sa, sb: the
- * meshes' spectra (msc_spectrum_compute with MSC_VMAP_SPECTRUM
- * eigenfunctions), or both NULL for the extension alone (then a sample
+ * meshes' spectra (msc_spectrum_compute, msc_vmap_basis eigenfunctions;
+ * the refinement uses the first of each as many as the smaller has), or
+ * both NULL for the extension alone (then a sample
  * vertex maps exactly to its sample's image). out: ma->nv ints, vertex v
  * of a -> vertex out[v] of b, both in file order; a vertex no triangle
  * uses maps to the image of sample 0. O(nv_a * (anchors + descent steps *
