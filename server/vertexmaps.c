@@ -19,8 +19,10 @@
 /* The maps' method version and --vertex-basis are in the name: maps an
  * older mscd kept (made by an older method: JOB-FROM-TO.u32,
  * JOB-FROM-TO.vN.u32) or one with another --vertex-basis made are not
- * served, and the collector drops them. */
-#define MAP_VERSION 3
+ * served, and the collector drops them. Version 4: auto's cap went from
+ * 120 to 160 (msc_vmap_basis), so a v3 map of auto may be of another
+ * basis. */
+#define MAP_VERSION 4
 #define MAP_EXT ".u32"
 
 static int map_path(const mscd_server *srv, const char *job, int from, int to,

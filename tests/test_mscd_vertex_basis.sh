@@ -33,21 +33,21 @@ done
 "$B/mscd" --help 2>&1 | grep -q -- "--vertex-basis K|auto" || fail "--help does not list --vertex-basis"
 pass "--vertex-basis out of range refused, naming the option, auto and 10..300; --help lists it"
 
-# 2. the default, auto: 120 for 1500 vertices, 80 for 15000 (1200000 /
+# 2. the default, auto: 160 for 1500 vertices, 80 for 15000 (1200000 /
 # vertices), and a pair of the two in the smaller basis, 80
 start_mscd data --gc-grace 1
 job=$(client submit --wait "${files[@]}" 2>/dev/null) || fail "submit"
 client fetch "$job" --format vertices --pair 0,1 -o "$T/vauto.txt" || fail "fetch 0,1"
 in_range "$T/vauto.txt" || fail "map 0->1 (auto) has lines out of range or not $V0"
-[ "$(maps "$job-0-1.kauto.v3.u32")" -eq 1 ] || fail "no kept map $job-0-1.kauto.v3.u32: $(ls "$D/vertexmaps")"
-grep -q "(1500 vertices, 120 eigenfunctions) computed" "$MSCD_LOG" || fail "no spectrum of 120 computed"
+[ "$(maps "$job-0-1.kauto.v4.u32")" -eq 1 ] || fail "no kept map $job-0-1.kauto.v4.u32: $(ls "$D/vertexmaps")"
+grep -q "(1500 vertices, 160 eigenfunctions) computed" "$MSCD_LOG" || fail "no spectrum of 160 computed"
 mixed=$(client submit --wait "${files[0]}" "$big" 2>/dev/null) || fail "submit 1500 + 15000"
 client fetch "$mixed" --format vertices --pair 0,1 -o "$T/vmixed.txt" || fail "fetch 1500 -> 15000"
 [ "$(wc -l <"$T/vmixed.txt")" -eq "$V0" ] && awk '$1 < 0 || $1 >= 15000 { exit 1 }' "$T/vmixed.txt" ||
     fail "map 1500 -> 15000 has lines out of range or not $V0"
 grep -q "(15000 vertices, 80 eigenfunctions) computed" "$MSCD_LOG" || fail "no spectrum of 80 for 15000 vertices"
 stop_mscd
-pass "default basis (auto): 120 eigenfunctions for 1500 vertices, 80 for 15000, a pair of both mapped; kept as JOB-0-1.kauto.v3.u32"
+pass "default basis (auto): 160 eigenfunctions for 1500 vertices, 80 for 15000, a pair of both mapped; kept as JOB-0-1.kauto.v4.u32"
 
 # 3. restarted with 30: the kept map of auto is not served, the spectra and
 # the map are computed in 30
@@ -57,7 +57,7 @@ client fetch "$job" --format vertices --pair 0,1 -o "$T/v30.txt" || fail "fetch 
 in_range "$T/v30.txt" || fail "map 0->1 (30) has lines out of range or not $V0"
 [ "$(computed)" -eq $((before + 1)) ] || fail "the map of auto was served under --vertex-basis 30"
 grep -q "(1500 vertices, 30 eigenfunctions) computed" "$MSCD_LOG" || fail "no spectrum of 30 computed"
-[ "$(maps "$job-0-1.k30.v3.u32")" -eq 1 ] || fail "no kept map of 30: $(ls "$D/vertexmaps")"
+[ "$(maps "$job-0-1.k30.v4.u32")" -eq 1 ] || fail "no kept map of 30: $(ls "$D/vertexmaps")"
 client fetch "$job" --format vertices --pair 0,1 -o "$T/v30b.txt" || fail "second fetch with 30"
 [ "$(computed)" -eq $((before + 1)) ] || fail "the kept map of 30 was computed again"
 cmp -s "$T/v30.txt" "$T/v30b.txt" || fail "the kept map of 30 differs from the first"
@@ -65,24 +65,24 @@ stop_mscd
 pass "restarted with --vertex-basis 30: spectra and map of 30 computed (not the kept auto's), then kept"
 
 # 4. --check with 30 notes the files of another basis (never read): the
-# spectra of 120, and a map of 45 (the daemon's collector at its start may
+# spectra of 160, and a map of 45 (the daemon's collector at its start may
 # have taken the map of auto already); no problem
-cp "$(find "$D/vertexmaps" -name "$job-0-1.k30.v3.u32")" "$D/vertexmaps/$job-0-1.k45.v3.u32"
-touch -d '1 hour ago' "$D/vertexmaps/$job-0-1.k45.v3.u32"
+cp "$(find "$D/vertexmaps" -name "$job-0-1.k30.v4.u32")" "$D/vertexmaps/$job-0-1.k45.v4.u32"
+touch -d '1 hour ago' "$D/vertexmaps/$job-0-1.k45.v4.u32"
 "$B/mscd" --check --data-dir "$D" --vertex-basis 30 >"$T/check.out" 2>&1 ||
     fail "--check with 30: $(cat "$T/check.out")"
-grep -q "^note: vertexmaps/$job-0-1.k45.v3.u32: .*another --vertex-basis than 30" "$T/check.out" ||
+grep -q "^note: vertexmaps/$job-0-1.k45.v4.u32: .*another --vertex-basis than 30" "$T/check.out" ||
     fail "--check did not note the map of 45: $(cat "$T/check.out")"
-grep -q "^note: spectra/.*-k120-.*another --vertex-basis: it reads 30 eigenfunctions of this mesh's 1500 vertices" "$T/check.out" ||
-    fail "--check did not note the spectra of 120: $(cat "$T/check.out")"
+grep -q "^note: spectra/.*-k160-.*another --vertex-basis: it reads 30 eigenfunctions of this mesh's 1500 vertices" "$T/check.out" ||
+    fail "--check did not note the spectra of 160: $(cat "$T/check.out")"
 grep -q " 0 problem(s)" "$T/check.out" || fail "--check found problems: $(cat "$T/check.out")"
 "$B/mscd" --check --data-dir "$D" --vertex-basis auto >"$T/check-auto.out" 2>&1 ||
     fail "--check with auto: $(cat "$T/check-auto.out")"
-grep -q "^note: vertexmaps/$job-0-1.k30.v3.u32: .*another --vertex-basis than auto" "$T/check-auto.out" ||
+grep -q "^note: vertexmaps/$job-0-1.k30.v4.u32: .*another --vertex-basis than auto" "$T/check-auto.out" ||
     fail "--check --vertex-basis auto did not note the map of 30: $(cat "$T/check-auto.out")"
-grep -q "^note: spectra/.*-k120-" "$T/check-auto.out" &&
-    fail "--check --vertex-basis auto noted the spectra of 120 it reads: $(cat "$T/check-auto.out")"
-pass "--check --vertex-basis 30 notes a map and the spectra of another basis, no problem; with auto, the map of 30 and not the spectra of 120"
+grep -q "^note: spectra/.*-k160-" "$T/check-auto.out" &&
+    fail "--check --vertex-basis auto noted the spectra of 160 it reads: $(cat "$T/check-auto.out")"
+pass "--check --vertex-basis 30 notes a map and the spectra of another basis, no problem; with auto, the map of 30 and not the spectra of 160"
 
 # 5. the collector (woken by a job) removes the files of auto and 45, keeps
 # 30's
@@ -90,12 +90,12 @@ start_mscd data --gc-grace 1 --vertex-basis 30
 sleep 1.2
 client submit --wait "${files[@]:0:2}" >/dev/null 2>&1 || fail "submit to wake the collector"
 for _ in $(seq 100); do
-    [ "$(maps "*.k[4a][5u]*")" -eq 0 ] && [ "$(spectra 120)" -eq 0 ] && [ "$(spectra 80)" -eq 0 ] && break
+    [ "$(maps "*.k[4a][5u]*")" -eq 0 ] && [ "$(spectra 160)" -eq 0 ] && [ "$(spectra 80)" -eq 0 ] && break
     sleep 0.1
 done
-[ "$(maps "*.k[4a][5u]*")" -eq 0 ] && [ "$(spectra 120)" -eq 0 ] && [ "$(spectra 80)" -eq 0 ] ||
-    fail "the collector left $(maps "*.k[4a][5u]*") maps of 45 or auto, $(spectra 120) spectra of 120 and $(spectra 80) of 80"
-[ "$(maps "$job-0-1.k30.v3.u32")" -eq 1 ] && [ "$(spectra 30)" -ge 2 ] ||
+[ "$(maps "*.k[4a][5u]*")" -eq 0 ] && [ "$(spectra 160)" -eq 0 ] && [ "$(spectra 80)" -eq 0 ] ||
+    fail "the collector left $(maps "*.k[4a][5u]*") maps of 45 or auto, $(spectra 160) spectra of 160 and $(spectra 80) of 80"
+[ "$(maps "$job-0-1.k30.v4.u32")" -eq 1 ] && [ "$(spectra 30)" -ge 2 ] ||
     fail "the collector took files of 30: $(ls "$D/vertexmaps") / $(spectra 30) spectra"
 client fetch "$job" --format vertices --pair 0,1 -o "$T/v30c.txt" || fail "fetch after the collection"
 cmp -s "$T/v30.txt" "$T/v30c.txt" || fail "the map of 30 changed after the collection"

@@ -769,7 +769,7 @@ static void test_job_ids_random(void **state)
     char path[PATH_MAX], name[128], job[MSCD_JOB_ID_MAX];
     assert_int_equal(blobs_result_path(data_dir, ids[0], path, sizeof path,
                                        &err), MSC_OK);
-    snprintf(name, sizeof name, "%s-12-3.k60.v3.u32", ids[0]);
+    snprintf(name, sizeof name, "%s-12-3.k60.v4.u32", ids[0]);
     assert_int_equal(blobs_path(data_dir, "vertexmaps", name, 0, path,
                                 sizeof path, &err), MSC_OK);
     int from, to;
@@ -788,14 +788,14 @@ static void test_job_ids_random(void **state)
     assert_string_equal(tag, "auto");
     vertexmaps_basis_tag(45, tag, sizeof tag);
     assert_string_equal(tag, "45");
-    assert_int_equal(vertexmaps_parse_name("j000042-3-1.kauto.v3.u32", 0,
+    assert_int_equal(vertexmaps_parse_name("j000042-3-1.kauto.v4.u32", 0,
                                            job, &from, &to), 0);
     assert_string_equal(job, "j000042");
     assert_int_equal(from, 3);
     assert_int_equal(to, 1);
-    assert_int_equal(vertexmaps_parse_name("j000042-3-1.kauto.v3.u32", 60,
+    assert_int_equal(vertexmaps_parse_name("j000042-3-1.kauto.v4.u32", 60,
                                            job, &from, &to), 1);
-    assert_int_equal(vertexmaps_parse_name("j000042-3-1.kx.v3.u32", 0, job,
+    assert_int_equal(vertexmaps_parse_name("j000042-3-1.kx.v4.u32", 0, job,
                                            &from, &to), 1);
     /* an old store's sequential id and the older methods' names (1), and
      * what is no job's file */
@@ -809,7 +809,10 @@ static void test_job_ids_random(void **state)
     assert_int_equal(to, 1);
     assert_int_equal(vertexmaps_parse_name("j000042-3-1.k60.v2.u32", 60, job,
                                            &from, &to), 1);
-    assert_int_equal(vertexmaps_parse_name("j000042-3-1.k60.v3.u32", 60, job,
+    /* v3: auto capped the basis at 120 */
+    assert_int_equal(vertexmaps_parse_name("j000042-3-1.kauto.v3.u32", 0,
+                                           job, &from, &to), 1);
+    assert_int_equal(vertexmaps_parse_name("j000042-3-1.k60.v4.u32", 60, job,
                                            &from, &to), 0);
     assert_int_equal(vertexmaps_parse_name("j.x-0-1.u32", 60, job, &from,
                                            &to), -1);

@@ -180,6 +180,8 @@ static void test_basis_by_size(void **state)
 {
     (void)state;
     assert_int_equal(msc_vmap_basis(0, 5000), MSC_VMAP_SPECTRUM_AUTO_MAX);
+    assert_int_equal(msc_vmap_basis(0, 7500), 160);
+    assert_int_equal(msc_vmap_basis(0, 7501), 159);
     assert_int_equal(msc_vmap_basis(0, 10000), 120);
     assert_int_equal(msc_vmap_basis(0, 12500), 96);
     assert_int_equal(msc_vmap_basis(0, 20000), MSC_VMAP_SPECTRUM);

@@ -35,15 +35,17 @@ extern "C" {
  * at most MSC_VMAP_SPECTRUM_AUTO_MAX. A larger basis gives closer maps: on
  * the Sumner sets (maps from shape 0, README) 120 against 60 took the mean
  * error of horse from .020 to .015, cat .033 -> .029 (pairs <= .03: 3 -> 6
- * of 8), lion .030 -> .021; 80 was about halfway, 40 worse. A spectrum's
- * cost grows faster than its size (120 costs 2.5 times 60 at 20K
- * vertices, and two at once more: their Lanczos bases no longer fit the
- * cache together), but slower than nv times it, so a smaller shape can
- * have a larger basis for the same time (tests/bench_vertex_map.c; at 20K
- * vertices 120 would take a first fetch over the 1 s it should take).
- * mscd --vertex-basis K fixes the size instead. */
+ * of 8), lion .030 -> .021, and 142-160 (the default for their sizes) cat
+ * to .027, lion .020; 80 was about halfway between 60 and 120, 40 worse.
+ * A spectrum's cost grows faster than its size (120 costs 2.5 times 60 at
+ * 20K vertices, and two at once more: their Lanczos bases no longer fit
+ * the cache together), but slower than nv times it, so a smaller shape can
+ * have a larger basis for about the same time (tests/bench_vertex_map.c:
+ * 7.2K vertices with 166 took 1.15 times 20K with 60, 6K with 200 1.35
+ * times, hence the cap; at 20K vertices 120 would take a first fetch over
+ * the 1 s it should take). mscd --vertex-basis K fixes the size instead. */
 #define MSC_VMAP_SPECTRUM 60
-#define MSC_VMAP_SPECTRUM_AUTO_MAX 120
+#define MSC_VMAP_SPECTRUM_AUTO_MAX 160
 #define MSC_VMAP_BUDGET (MSC_VMAP_SPECTRUM * 20000)
 /* The sizes a basis may have: ZoomOut starts from 10 eigenfunctions; 300
  * keeps a 20K-vertex shape's spectrum under 50 MB. */
@@ -52,8 +54,8 @@ extern "C" {
 
 /* The eigenfunctions a shape of nv vertices gets: fixed if it is > 0 (mscd
  * --vertex-basis K), else MSC_VMAP_BUDGET / nv within MSC_VMAP_SPECTRUM ..
- * MSC_VMAP_SPECTRUM_AUTO_MAX (120 up to 10K vertices, 96 at 12.5K, 60 from
- * 20K). */
+ * MSC_VMAP_SPECTRUM_AUTO_MAX (160 up to 7.5K vertices, 120 at 10K, 96 at
+ * 12.5K, 60 from 20K). */
 int msc_vmap_basis(int fixed, int nv);
 
 /* ma, mb: the meshes; pa, pb: their profiles computed with keep_fields (the
