@@ -286,6 +286,8 @@ static int open_server(mscd_server *srv, msc_err *err)
                            .job_ended = job_ended, .job_ended_ctx = srv};
     if (!rc)
         rc = scheduler_start(&sc, &srv->sch, err);
+    if (!rc)
+        spectra_warmer_defer_to(srv->warm, srv->sch);
     return rc;
 }
 
@@ -301,8 +303,8 @@ static void stop_server(mscd_server *srv)
                  "anyway", left, SHUTDOWN_WAIT_S);
         return;
     }
+    spectra_warmer_free(srv->warm); /* it asks the (stopped) scheduler */
     scheduler_free(srv->sch);
-    spectra_warmer_free(srv->warm);
     gc_free(srv->gc);
     conn_fini(srv);
     store_close(srv->st);

@@ -27,7 +27,8 @@ struct scheduler {
     pthread_mutex_t mu;
     pthread_cond_t cv;
     int wake, stopping;
-    char running[MSCD_JOB_ID_MAX]; /* "" when idle */
+    int idle;                      /* waiting: the queue was empty */
+    char running[MSCD_JOB_ID_MAX]; /* "" when no job runs */
     atomic_int interrupt;          /* enum interrupt, for the running job */
     jobrun_env env;
     worker *w;                     /* a cluster's: then the rest is unused */
@@ -120,8 +121,10 @@ static void *scheduler_main(void *arg)
             continue;
         }
         if (!found) {
+            s->idle = 1;
             while (!s->wake && !s->stopping)
                 pthread_cond_wait(&s->cv, &s->mu);
+            s->idle = 0;
             continue;
         }
         snprintf(s->running, sizeof s->running, "%s", id);
@@ -221,6 +224,16 @@ void scheduler_stop(scheduler *s)
     pthread_mutex_unlock(&s->mu);
     if (!joined)
         pthread_join(s->thread, NULL);
+}
+
+int scheduler_idle(scheduler *s)
+{
+    if (s->w)
+        return worker_idle(s->w);
+    pthread_mutex_lock(&s->mu);
+    int idle = s->idle;
+    pthread_mutex_unlock(&s->mu);
+    return idle;
 }
 
 void scheduler_free(scheduler *s)

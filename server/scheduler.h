@@ -53,4 +53,10 @@ int scheduler_cancel(scheduler *s, const char *id, msc_err *err);
 void scheduler_stop(scheduler *s);
 void scheduler_free(scheduler *s);
 
+/* 1 while the scheduler waits for work: no job runs and the queue was
+ * empty when it last looked (after a job it looks before it is idle, so a
+ * job queued behind another keeps it busy); a cluster's: no task runs on
+ * this daemon. Background work (the spectra warmer) waits for it. */
+int scheduler_idle(scheduler *s);
+
 #endif

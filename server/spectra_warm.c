@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "fields.h"
 #include "log.h"
@@ -23,15 +24,11 @@ struct spectra_warmer {
     char queue[QUEUE][MSCD_JOB_ID_MAX];
     int head, count;
     int stopping;
+    scheduler *sch; /* NULL until set: then the warmer waits */
 };
 
-static int stopping(spectra_warmer *w)
-{
-    pthread_mutex_lock(&w->mu);
-    int s = w->stopping;
-    pthread_mutex_unlock(&w->mu);
-    return s;
-}
+/* How often a waiting warmer looks whether the scheduler is idle. */
+#define IDLE_POLL_MS 100
 
 /* Keeps shape sh's spectrum and sample fields (job j's sampling),
  * whichever are missing: 1 if it did, 0 if none was missing or it failed
@@ -73,6 +70,33 @@ static int warm_shape(mscd_server *srv, const store_job *j,
     return !rc;
 }
 
+/* Waits until the scheduler is idle; 0 if the warmer is stopping. The
+ * scheduler is asked without w->mu held: its job_ended hook takes w->mu
+ * under the scheduler's lock. */
+static int wait_idle(spectra_warmer *w)
+{
+    for (;;) {
+        pthread_mutex_lock(&w->mu);
+        scheduler *sch = w->sch;
+        int stop = w->stopping;
+        pthread_mutex_unlock(&w->mu);
+        if (stop)
+            return 0;
+        if (sch && scheduler_idle(sch))
+            return 1;
+        pthread_mutex_lock(&w->mu);
+        if (!w->stopping) {
+            struct timespec ts;
+            clock_gettime(CLOCK_REALTIME, &ts);
+            long long ns = ts.tv_nsec + IDLE_POLL_MS * 1000000LL;
+            ts.tv_sec += (time_t)(ns / 1000000000);
+            ts.tv_nsec = (long)(ns % 1000000000);
+            pthread_cond_timedwait(&w->cv, &w->mu, &ts);
+        }
+        pthread_mutex_unlock(&w->mu);
+    }
+}
+
 static void warm_job(spectra_warmer *w, const char *id)
 {
     mscd_server *srv = w->srv;
@@ -85,7 +109,7 @@ static void warm_job(spectra_warmer *w, const char *id)
         store_job_shapes(srv->st, id, &shapes, &M, &err))
         return;
     int computed = 0;
-    for (int k = 0; k < M && !stopping(w); k++)
+    for (int k = 0; k < M && wait_idle(w); k++)
         computed += warm_shape(srv, &j, &shapes[k], k);
     if (computed)
         mscd_log(id, "warmed the spectra and sample fields of %d shape(s) "
@@ -146,6 +170,15 @@ void spectra_warmer_add(spectra_warmer *w, const char *job)
              job);
     w->count++;
     pthread_cond_signal(&w->cv);
+    pthread_mutex_unlock(&w->mu);
+}
+
+void spectra_warmer_defer_to(spectra_warmer *w, scheduler *s)
+{
+    if (!w)
+        return;
+    pthread_mutex_lock(&w->mu);
+    w->sch = s;
     pthread_mutex_unlock(&w->mu);
 }
 

@@ -400,6 +400,16 @@ void worker_stop(worker *w)
         pthread_join(w->renewer, NULL);
 }
 
+int worker_idle(worker *w)
+{
+    pthread_mutex_lock(&w->mu);
+    int busy = 0;
+    for (int i = 0; i < w->nslots; i++)
+        busy |= w->slots[i].busy;
+    pthread_mutex_unlock(&w->mu);
+    return !busy;
+}
+
 void worker_free(worker *w)
 {
     if (!w)

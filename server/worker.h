@@ -26,5 +26,7 @@ int worker_cancel(worker *w, const char *id, msc_err *err);
  * have ended. */
 void worker_stop(worker *w);
 void worker_free(worker *w);
+/* 1 while none of this daemon's threads runs a task. */
+int worker_idle(worker *w);
 
 #endif
