@@ -11,3 +11,10 @@ void msc_blas_single_thread(void)
     if (set)
         set(1);
 }
+
+int msc_blas_is_single_thread(void)
+{
+    int (*get)(void);
+    *(void **)&get = dlsym(RTLD_DEFAULT, "openblas_get_num_threads");
+    return !get || get() <= 1;
+}

@@ -11,4 +11,8 @@
  * effect. Looked up at run time, so libmsc links with any BLAS. */
 void msc_blas_single_thread(void);
 
+/* 1 if the BLAS runs each call on the calling thread (OpenBLAS set so, or
+ * another BLAS, taken as such), else 0. */
+int msc_blas_is_single_thread(void);
+
 #endif

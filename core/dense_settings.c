@@ -17,8 +17,12 @@
  * msc_graph_pair_settings). */
 #include "dense_settings.h"
 
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
+
+#include "blas_single_thread.h"
+#include "parallel.h"
 
 /* The first is the weight that fixed front-to-back mirrored torsos in an
  * independent prototype; two rounds of refinement do as well as three on
@@ -29,6 +33,7 @@ static const msc_dense_opts refined_settings[] = {
 };
 
 #define N_REFINED ((int)(sizeof refined_settings / sizeof *refined_settings))
+_Static_assert(N_REFINED <= MSC_MAX_DENSE_SETTINGS, "room for each setting");
 
 int msc_variant_dense_count(msc_variant v)
 {
@@ -90,58 +95,96 @@ static int setting_view(const msc_pair_graph *G, int npairs, int s,
     return MSC_OK;
 }
 
-/* Setting s of n reports its units after those of the settings before. */
-typedef struct spread_progress {
-    const msc_progress *outer;
-    int s, n;
-} spread_progress;
+/* The settings' stage 3, run by msc_parallel_for over the settings. */
+typedef struct settings_run {
+    msc_variant v;
+    const msc_pair_graph *G;
+    int npairs, n, threads_each;
+    msc_setting_finish finish;
+    void *ctx;
+    const msc_progress *outer; /* NULL: none */
+    pthread_mutex_t mu;        /* serializes outer, guards done */
+    int done[MSC_MAX_DENSE_SETTINGS];
+    msc_result r[MSC_MAX_DENSE_SETTINGS];
+    int have[MSC_MAX_DENSE_SETTINGS];
+} settings_run;
+
+/* Setting s's progress: the units of all settings so far, of n times its
+ * total. */
+typedef struct setting_progress {
+    settings_run *run;
+    int s;
+} setting_progress;
 
 static int spread(void *ctx, int stage, int done, int total)
 {
-    spread_progress *sp = ctx;
-    return sp->outer->fn(sp->outer->ctx, stage, sp->s * total + done,
-                         sp->n * total);
+    setting_progress *sp = ctx;
+    settings_run *run = sp->run;
+    pthread_mutex_lock(&run->mu);
+    run->done[sp->s] = done;
+    int sum = 0;
+    for (int i = 0; i < run->n; i++)
+        sum += run->done[i];
+    int rc = run->outer->fn(run->outer->ctx, stage, sum, run->n * total);
+    pthread_mutex_unlock(&run->mu);
+    return rc;
+}
+
+static int run_setting(void *ctx, int s, msc_err *err)
+{
+    settings_run *run = ctx;
+    msc_pair_graph *view = calloc((size_t)(run->npairs > 0 ? run->npairs : 1),
+                                  sizeof *view);
+    if (!view)
+        return msc_fail(err, MSC_ENOMEM, "no memory for %d pair graphs",
+                        run->npairs);
+    int rc = setting_view(run->G, run->npairs, s, view, err);
+    setting_progress sp = {run, s};
+    msc_progress p = {spread, &sp};
+    const msc_dense_opts *opts = msc_variant_dense_opts(run->v, s);
+    if (!rc)
+        rc = run->finish(run->ctx, view, opts, run->threads_each,
+                         run->outer ? &p : NULL, &run->r[s], err);
+    if (!rc) {
+        run->r[s].orient_weight = opts ? opts->orient_weight : 0;
+        run->have[s] = 1;
+    }
+    for (int i = 0; i < run->npairs; i++)
+        free(view[i].c);
+    free(view);
+    return rc;
 }
 
 int msc_dense_settings_finish(msc_variant v, const msc_pair_graph *G,
                               int npairs, msc_setting_finish finish,
-                              void *ctx, const msc_progress *prog,
-                              msc_result *out, msc_err *err)
+                              void *ctx, int nthreads,
+                              const msc_progress *prog, msc_result *out,
+                              msc_err *err)
 {
     memset(out, 0, sizeof *out);
     int n = msc_variant_dense_count(v);
-    msc_pair_graph *view = calloc((size_t)(npairs > 0 ? npairs : 1),
-                                  sizeof *view);
-    if (!view)
-        return msc_fail(err, MSC_ENOMEM, "no memory for %d pair graphs",
-                        npairs);
-    int rc = MSC_OK, have = 0;
-    for (int s = 0; !rc && s < n; s++) {
-        rc = setting_view(G, npairs, s, view, err);
-        spread_progress sp = {prog, s, n};
-        msc_progress p = {spread, &sp};
-        msc_result r;
-        const msc_dense_opts *opts = msc_variant_dense_opts(v, s);
-        if (!rc)
-            rc = finish(ctx, view, opts, prog && prog->fn ? &p : NULL, &r,
-                        err);
-        if (!rc)
-            r.orient_weight = opts ? opts->orient_weight : 0;
-        if (!rc && (!have || r.D < out->D)) {
-            if (have)
-                msc_result_free(out);
-            *out = r;
-            have = 1;
-        } else if (!rc) {
-            msc_result_free(&r);
-        }
-        for (int i = 0; i < npairs; i++) {
-            free(view[i].c);
-            view[i] = (msc_pair_graph){0};
-        }
+    if (nthreads < 1)
+        nthreads = 1;
+    /* at once only on a single-threaded BLAS (as mscd runs it): two
+     * settings calling a threaded OpenBLAS at once ran slower than one
+     * after the other (16 centaurs: 0.31 s against 0.11 s) */
+    int at_once = nthreads >= n && msc_blas_is_single_thread() ? n : 1;
+    settings_run run = {.v = v, .G = G, .npairs = npairs, .n = n,
+                        .threads_each = nthreads / at_once, .finish = finish,
+                        .ctx = ctx,
+                        .outer = prog && prog->fn ? prog : NULL};
+    pthread_mutex_init(&run.mu, NULL);
+    int rc = msc_parallel_for(n, at_once, run_setting, &run, 0, NULL, err);
+    pthread_mutex_destroy(&run.mu);
+    int best = -1;
+    for (int s = 0; !rc && s < n; s++)
+        if (best < 0 || run.r[s].D < run.r[best].D)
+            best = s;
+    for (int s = 0; s < n; s++) {
+        if (s == best)
+            *out = run.r[s];
+        else if (run.have[s])
+            msc_result_free(&run.r[s]);
     }
-    free(view);
-    if (rc && have)
-        msc_result_free(out);
     return rc;
 }

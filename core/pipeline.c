@@ -320,19 +320,20 @@ typedef struct finish_ctx {
     int M;
     const msc_params *params;
     const int *k, *l;
-    int npairs, nthreads;
+    int npairs;
 } finish_ctx;
 
 /* Stage 3 on one dense setting's graphs. */
 static int finish_one(void *ctx, const msc_pair_graph *G,
-                      const msc_dense_opts *opt, const msc_progress *prog,
-                      msc_result *out, msc_err *err)
+                      const msc_dense_opts *opt, int nthreads,
+                      const msc_progress *prog, msc_result *out,
+                      msc_err *err)
 {
-    finish_ctx *c = ctx;
+    const finish_ctx *c = ctx;
     if (c->params->method == MSC_METHOD_SYNC)
         return msc_sync_from_graphs(c->P, c->M, c->k, c->l, c->npairs, G,
-                                    opt, c->nthreads, prog, out, err);
-    return finish_path(c->P, c->M, c->params, G, opt, c->nthreads, prog, out,
+                                    opt, nthreads, prog, out, err);
+    return finish_path(c->P, c->M, c->params, G, opt, nthreads, prog, out,
                        err);
 }
 
@@ -357,9 +358,9 @@ int msc_match_finish(const msc_profile *const *P, int M,
             return msc_fail(err, MSC_EINPUT, "pair graph %d: shapes (%d, %d)"
                             " with %d candidates is not a pair stage 3 reads"
                             " here", i, k[i], l[i], G[i].n);
-    finish_ctx c = {P, M, params, k, l, npairs, nthreads};
+    finish_ctx c = {P, M, params, k, l, npairs};
     return msc_dense_settings_finish(params->variant, G, npairs, finish_one,
-                                     &c, prog, out, err);
+                                     &c, nthreads, prog, out, err);
 }
 
 int msc_match(const msc_profile *const *P, int M, const msc_params *params,

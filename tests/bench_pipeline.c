@@ -6,12 +6,14 @@
  * about time.
  *
  * Environment: BENCH_SHAPES (71), BENCH_VERTICES (12500), BENCH_THREADS
- * (number of cores). */
+ * (number of cores). The BLAS runs single-threaded, as in mscd
+ * (msc_blas_single_thread). */
 #include <stdio.h>
 #include <stdlib.h>
 #include <sys/resource.h>
 
 #include "bench_env.h"
+#include "blas_single_thread.h"
 #include "msc/msc.h"
 #include "parallel.h"
 #include "synth/synth.h"
@@ -71,6 +73,7 @@ static int run(const msc_synth_collection *c, const char *label,
 
 int main(void)
 {
+    msc_blas_single_thread(); /* as mscd does */
     int M = bench_env_int("BENCH_SHAPES", 71);
     int V = bench_env_int("BENCH_VERTICES", 12500);
     int nthreads = bench_env_int("BENCH_THREADS", msc_ncpus());
