@@ -31,6 +31,7 @@ struct msc_client {
     int broken;         /* set after a protocol failure */
     int timeout_ms;
     uint32_t max_frame; /* the server's limit on requests, from hello */
+    uint32_t max_status_wait_ms; /* from hello; 0: no long polls */
     char label[280];    /* the peer, for messages */
 };
 
@@ -452,6 +453,8 @@ int msc_client_hello(msc_client *c, const char *token, const char *client_name,
     }
     if (hr->has_max_frame && hr->max_frame > 0)
         c->max_frame = hr->max_frame;
+    c->max_status_wait_ms =
+        hr->has_max_status_wait_ms ? hr->max_status_wait_ms : 0;
     if (out) {
         *out = hr;
         resp->hello = NULL;
@@ -668,7 +671,10 @@ int msc_client_submit(msc_client *c, const uint8_t *digests, size_t n,
 }
 
 /* status and cancel: a job id in, a checked JobStatus out. */
+/* A status (seen: what the caller last saw, for a long poll of up to
+ * wait_ms; NULL: at once) or, cancel set, a cancel. */
 static int job_call(msc_client *c, const char *job_id, int cancel,
+                    const Msc__JobStatus *seen, uint32_t wait_ms,
                     Msc__JobStatus **out, msc_client_err *err)
 {
     *out = NULL;
@@ -678,6 +684,14 @@ static int job_call(msc_client *c, const char *job_id, int cancel,
     Msc__StatusRequest sr = MSC__STATUS_REQUEST__INIT;
     Msc__CancelRequest cr = MSC__CANCEL_REQUEST__INIT;
     sr.job_id = cr.job_id = (char *)job_id;
+    if (seen && wait_ms > 0) {
+        sr.has_wait_ms = sr.has_seen_state = sr.has_seen_stage = 1;
+        sr.has_seen_done = 1;
+        sr.wait_ms = wait_ms;
+        sr.seen_state = seen->state;
+        sr.seen_stage = seen->stage;
+        sr.seen_done = seen->done;
+    }
     const char *what = cancel ? "cancel" : "status";
     Msc__Response *resp;
     rc = call(c, what, cancel ? &cr.base : &sr.base, &resp, err);
@@ -698,13 +712,31 @@ static int job_call(msc_client *c, const char *job_id, int cancel,
 int msc_client_status(msc_client *c, const char *job_id, Msc__JobStatus **out,
                       msc_client_err *err)
 {
-    return job_call(c, job_id, 0, out, err);
+    return job_call(c, job_id, 0, NULL, 0, out, err);
+}
+
+int msc_client_status_change(msc_client *c, const char *job_id,
+                             const Msc__JobStatus *seen, int wait_ms,
+                             Msc__JobStatus **out, msc_client_err *err)
+{
+    uint32_t ms = wait_ms > 0 ? (uint32_t)wait_ms : 0;
+    if (ms > c->max_status_wait_ms)
+        ms = c->max_status_wait_ms;
+    /* the answer must come within one wait for bytes */
+    if (c->timeout_ms > 0 && ms > (uint32_t)c->timeout_ms / 2)
+        ms = (uint32_t)c->timeout_ms / 2;
+    return job_call(c, job_id, 0, seen, ms, out, err);
+}
+
+int msc_client_long_polls(const msc_client *c)
+{
+    return c->max_status_wait_ms > 0;
 }
 
 int msc_client_cancel(msc_client *c, const char *job_id, Msc__JobStatus **out,
                       msc_client_err *err)
 {
-    return job_call(c, job_id, 1, out, err);
+    return job_call(c, job_id, 1, NULL, 0, out, err);
 }
 
 int msc_client_delete(msc_client *c, const char *job_id, msc_client_err *err)

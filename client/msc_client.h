@@ -110,10 +110,23 @@ int msc_client_submit(msc_client *c, const uint8_t *digests, size_t n,
 int msc_client_status(msc_client *c, const char *job_id, Msc__JobStatus **out,
                       msc_client_err *err);
 
+/* A long poll: the job's status once its state, stage or done differ from
+ * seen's, or after wait_ms (bounded by the server's max_status_wait_ms and
+ * half the I/O timeout), whichever is first. With a server that does not
+ * hold statuses (msc_client_long_polls 0), the same as msc_client_status. */
+int msc_client_status_change(msc_client *c, const char *job_id,
+                             const Msc__JobStatus *seen, int wait_ms,
+                             Msc__JobStatus **out, msc_client_err *err);
+
+/* 1 if the server holds a status until it changes (said in its hello). */
+int msc_client_long_polls(const msc_client *c);
+
 /* Called after every poll with the latest status. */
 typedef void (*msc_client_progress_fn)(void *ctx, const Msc__JobStatus *st);
 
-/* Polls status every poll_ms (<= 0: 250 ms) until the job is final. Returns
+/* Polls status every poll_ms (<= 0: 250 ms), or long-polls it with a
+ * daemon that holds statuses (msc_client_long_polls), until the job is
+ * final. Returns
  * MSC_CLIENT_OK when DONE, MSC_CLIENT_EJOB (message: the job's error) when
  * FAILED or CANCELLED. out (may be NULL) gets the final status either way.
  * (msc_client_wait_job with only poll_ms and fn set.) */

@@ -9,6 +9,10 @@
 #include <time.h>
 
 #define DEFAULT_POLL_MS 250
+/* A long poll's wait, with a daemon that holds statuses: the job's end is
+ * seen within the daemon's look (20 ms) instead of up to a poll interval;
+ * a stop request (Ctrl-C) waits for the answer, so not longer. */
+#define LONG_POLL_MS 1000
 #define BACKOFF_FIRST_MS 250
 #define BACKOFF_MAX_MS 5000
 /* Sleeps are cut into slices this long so a stop request is seen soon. */
@@ -109,25 +113,36 @@ int msc_client_wait_job(msc_client **c, const char *job_id,
     if (out)
         *out = NULL;
     int poll_ms = o->poll_ms > 0 ? o->poll_ms : DEFAULT_POLL_MS;
-    Msc__JobStatus *st;
+    Msc__JobStatus *st, *seen = NULL; /* seen: the last status */
     /* The end of the reconnect budget of the outage in progress, or 0. It
      * runs on until a status comes back, so a peer that takes connections
      * but never answers cannot keep the wait going. */
     double give_up = 0;
     for (;;) {
-        if (stopped(o))
+        if (stopped(o)) {
+            if (seen)
+                msc__job_status__free_unpacked(seen, NULL);
             return stop_fail(job_id, err);
-        int rc = msc_client_status(*c, job_id, &st, err);
+        }
+        int rc = seen && msc_client_long_polls(*c)
+                     ? msc_client_status_change(*c, job_id, seen,
+                                                LONG_POLL_MS, &st, err)
+                     : msc_client_status(*c, job_id, &st, err);
         if (rc && o->reconnect && msc_client_err_is_connection(err)) {
             if (give_up == 0) {
                 give_up = mono_s() + budget_s(o);
                 note(o, "%s; reconnecting for up to %d s (the job keeps "
                      "running on the daemon)", err->msg, budget_s(o));
             }
-            if ((rc = reconnect(c, job_id, o, give_up, err)))
+            if ((rc = reconnect(c, job_id, o, give_up, err)) && seen)
+                msc__job_status__free_unpacked(seen, NULL);
+            if (rc)
                 return rc;
             continue;
         }
+        if (seen)
+            msc__job_status__free_unpacked(seen, NULL);
+        seen = NULL;
         if (rc)
             return rc;
         give_up = 0;
@@ -135,9 +150,11 @@ int msc_client_wait_job(msc_client **c, const char *job_id,
             o->progress(o->ctx, st);
         if (job_final(st->state))
             break;
-        msc__job_status__free_unpacked(st, NULL);
-        if (nap(o, poll_ms))
+        seen = st;
+        if (!msc_client_long_polls(*c) && nap(o, poll_ms)) {
+            msc__job_status__free_unpacked(seen, NULL);
             return stop_fail(job_id, err);
+        }
     }
     int rc = MSC_CLIENT_OK;
     if (st->state == MSC__JOB_STATE__JOB_STATE_FAILED) {

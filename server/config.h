@@ -23,6 +23,11 @@
 /* Frames before the hello: an unauthenticated peer gets no more (fixed,
  * announced in the hello). */
 #define MSCD_PRE_HELLO_MAX_FRAME 65536u
+/* The longest a status request may be held (StatusRequest.wait_ms, a long
+ * poll), and how often the job is looked at meanwhile: the store is where
+ * a change shows, whichever daemon of a cluster made it. */
+#define MSCD_MAX_STATUS_WAIT_MS 5000u
+#define MSCD_STATUS_POLL_MS 20
 /* A cluster worker's hold on a task: renewed every third of it, so a
  * worker killed mid-task holds it up at most this long. */
 #define MSCD_DEFAULT_LEASE_S 30

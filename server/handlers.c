@@ -14,6 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "auth.h"
@@ -93,6 +94,8 @@ static int announce_limits(const mscd_server *srv, Msc__HelloResponse *h)
     h->idle_timeout_s = (uint32_t)c->idle_timeout_s;
     h->frame_timeout_s = (uint32_t)c->frame_timeout_s;
     h->frame_min_rate = c->frame_min_rate;
+    h->has_max_status_wait_ms = 1;
+    h->max_status_wait_ms = MSCD_MAX_STATUS_WAIT_MS;
     return h->extremities && h->samples && h->keep;
 }
 
@@ -626,13 +629,39 @@ static int find_job(mscd_server *srv, const char *owner, const char *id,
     return 0;
 }
 
+/* 1 while job j is as the long poll q last saw it. */
+static int as_seen(const store_job *j, const Msc__StatusRequest *q)
+{
+    return (int)j->state == (int)q->seen_state &&
+           (int)j->stage == (int)q->seen_stage &&
+           (uint32_t)j->done == q->seen_done;
+}
+
+/* A status (q: its request, the long poll's fields) or, cancel set, a
+ * cancel of job id. A long poll reads the job again every
+ * MSCD_STATUS_POLL_MS until it is no longer as the client saw it, the wait
+ * is over or the daemon stops. */
 static void handle_status(mscd_server *srv, const char *owner,
-                          const char *id, Msc__Response *resp, int cancel)
+                          const char *id, const Msc__StatusRequest *q,
+                          Msc__Response *resp, int cancel)
 {
     store_job j;
     msc_err err;
     if (find_job(srv, owner, id, &j, resp))
         return;
+    if (q && q->has_wait_ms && q->wait_ms > 0 && q->has_seen_state &&
+        q->has_seen_stage && q->has_seen_done) {
+        uint32_t ms = q->wait_ms < MSCD_MAX_STATUS_WAIT_MS
+                          ? q->wait_ms : MSCD_MAX_STATUS_WAIT_MS;
+        double until = mscd_mono() + ms / 1e3;
+        while (as_seen(&j, q) && mscd_mono() < until &&
+               !atomic_load(&srv->stopping)) {
+            struct timespec ts = {0, MSCD_STATUS_POLL_MS * 1000000L};
+            nanosleep(&ts, NULL);
+            if (find_job(srv, owner, id, &j, resp))
+                return;
+        }
+    }
     if (cancel && (j.state == JOB_QUEUED || j.state == JOB_RUNNING)) {
         if (scheduler_cancel(srv->sch, id, &err) ||
             find_job(srv, owner, id, &j, resp)) {
@@ -1011,10 +1040,10 @@ void handlers_dispatch(mscd_server *srv, const Msc__Request *req,
         handle_submit(srv, req->submit, resp, peer, owner);
         break;
     case MSC__REQUEST__BODY_STATUS:
-        handle_status(srv, owner, req->status->job_id, resp, 0);
+        handle_status(srv, owner, req->status->job_id, req->status, resp, 0);
         break;
     case MSC__REQUEST__BODY_CANCEL:
-        handle_status(srv, owner, req->cancel->job_id, resp, 1);
+        handle_status(srv, owner, req->cancel->job_id, NULL, resp, 1);
         break;
     case MSC__REQUEST__BODY_LIST:
         handle_list(srv, owner, req->list, resp);

@@ -24,6 +24,8 @@ TOKEN_MAX = 4096               # mscd's longest token
 ENUM_PARAMS = {"method": pb.Method, "variant": pb.Variant, "geodesic": pb.Geodesic}
 # Headroom for the protobuf fields around a put_mesh's bytes.
 PUT_MESH_OVERHEAD = 1024
+# A long poll's wait: a stop (Ctrl-C) waits for the answer, so not longer.
+LONG_POLL_MS = 1000
 
 
 def _env(name):
@@ -119,6 +121,9 @@ class Client:
         # (min, max) of each parameter as the daemon announced it
         self.limits = {key: (getattr(h, key).min, getattr(h, key).max)
                        for key in ("extremities", "samples", "keep") if h.HasField(key)}
+        # > 0: the daemon holds a status until the job changes (a long poll)
+        self.max_status_wait_ms = (h.max_status_wait_ms
+                                   if h.HasField("max_status_wait_ms") else 0)
 
     def close(self):
         self._conn.close()
@@ -250,8 +255,12 @@ class Client:
                 raise InvalidArgument("%s=%d: must be %d..%d on %s"
                                       % (key, value, lo, hi, self.address))
 
-    def _job_status(self, what, job):
+    def _job_status(self, what, job, seen=None):
         body = (pb.StatusRequest if what == "status" else pb.CancelRequest)(job_id=_job_arg(job))
+        if seen is not None and self.max_status_wait_ms > 0:
+            # a long poll: the answer comes when the job is no longer as seen
+            body.wait_ms = min(LONG_POLL_MS, self.max_status_wait_ms)
+            body.seen_state, body.seen_stage, body.seen_done = seen
         js = self._call(what, body).job
         try:
             st = Status(js)
@@ -269,20 +278,23 @@ class Client:
         return self._job_status("cancel", job)
 
     def wait(self, job, progress=None, poll=0.25):
-        """Polls status until the job is final; returns its last Status when
+        """Polls status (a daemon that holds statuses until they change
+        answers at once when the job changes) until the job is final; returns its last Status when
         DONE. progress (e.g. print) gets the Status each time what it shows
         changes. Raises msc.JobFailed, with the daemon's reason, if the job
         FAILED or was CANCELLED; e.status.error_code and e.status.retryable
         say why and whether submitting again can help."""
-        last = None
+        last = seen = None
         while True:
-            st = self.status(job)
+            st = self._job_status("status", job, seen)
             if progress is not None and st.progress_key() != last:
                 progress(st)
                 last = st.progress_key()
             if st.final:
                 break
-            time.sleep(poll)
+            seen = st.wire_key
+            if not self.max_status_wait_ms:
+                time.sleep(poll)
         if st.state != "done":
             e = JobFailed("job %s failed: %s" % (job, st.error or "no reason given")
                           if st.state == "failed" else "job %s was cancelled" % job)

@@ -77,6 +77,8 @@ class Status:
         self.started_at = js.started_at if js.HasField("started_at") else None
         self.finished_at = js.finished_at if js.HasField("finished_at") else None
         self.params = params_dict(js.params) if js.HasField("params") else None
+        # (state, stage, done) as sent: what a long poll says it saw
+        self.wire_key = (js.state, js.stage, js.done)
 
     @property
     def final(self):
