@@ -140,6 +140,10 @@ int msc_client_wait_job(msc_client **c, const char *job_id,
                 return rc;
             continue;
         }
+        /* an answer as seen: the wait ran out, or the daemon is stopping
+         * (it then answers at once): poll rather than ask again at once */
+        int unchanged = !rc && seen && st->state == seen->state &&
+                        st->stage == seen->stage && st->done == seen->done;
         if (seen)
             msc__job_status__free_unpacked(seen, NULL);
         seen = NULL;
@@ -151,7 +155,7 @@ int msc_client_wait_job(msc_client **c, const char *job_id,
         if (job_final(st->state))
             break;
         seen = st;
-        if (!msc_client_long_polls(*c) && nap(o, poll_ms)) {
+        if ((unchanged || !msc_client_long_polls(*c)) && nap(o, poll_ms)) {
             msc__job_status__free_unpacked(seen, NULL);
             return stop_fail(job_id, err);
         }

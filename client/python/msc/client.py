@@ -292,9 +292,11 @@ class Client:
                 last = st.progress_key()
             if st.final:
                 break
-            seen = st.wire_key
-            if not self.max_status_wait_ms:
+            # an answer as seen: the wait ran out, or the daemon is
+            # stopping (it then answers at once): poll, not ask at once
+            if not self.max_status_wait_ms or st.wire_key == seen:
                 time.sleep(poll)
+            seen = st.wire_key
         if st.state != "done":
             e = JobFailed("job %s failed: %s" % (job, st.error or "no reason given")
                           if st.state == "failed" else "job %s was cancelled" % job)
