@@ -263,18 +263,21 @@ static int check_graph_file(void *ctx, const char *name, const char *path,
 
 /* ---- spectra and sample fields, kept per mesh ---- */
 
-/* 1 if the mesh whose digest begins name is stored; else a note that what
- * (at path) is of a mesh no longer stored, and --repair drops it. */
-static int of_stored_mesh(checker *c, const char *name, const char *path,
-                          const char *what)
+/* The row of the mesh whose digest begins name; NULL, a note that what
+ * (at path) is of a mesh no longer stored, and --repair drops it, if it
+ * is not stored. */
+static const store_mesh *of_stored_mesh(checker *c, const char *name,
+                                        const char *path, const char *what)
 {
     char sha[MSC_SHA256_HEX_LEN + 1];
     snprintf(sha, sizeof sha, "%s", name);
-    if (bsearch(sha, c->rows, (size_t)c->nrows, sizeof *c->rows, cmp_row))
-        return 1;
+    const store_mesh *m =
+        bsearch(sha, c->rows, (size_t)c->nrows, sizeof *c->rows, cmp_row);
+    if (m)
+        return m;
     note(c, rel(c, path), "%s of a mesh no longer stored", what);
     drop_file(c, path, "nothing can use it");
-    return 0;
+    return NULL;
 }
 
 static int check_spectrum(void *ctx, const char *name, const char *path,
@@ -284,27 +287,25 @@ static int check_spectrum(void *ctx, const char *name, const char *path,
     checker *c = ctx;
     char sha[MSC_SHA256_HEX_LEN + 1], want[SPECTRA_NAME_MAX];
     msc_err err;
+    /* the name to read depends on the mesh's size (msc_vmap_basis) */
+    const store_mesh *m = of_stored_mesh(c, name, path, "the spectrum");
+    if (!m)
+        return 0;
     snprintf(sha, sizeof sha, "%s", name);
-    const store_mesh *m = bsearch(sha, c->rows, (size_t)c->nrows,
-                                  sizeof *c->rows, cmp_row);
-    int basis = m ? msc_vmap_basis(c->basis, m->vertices) : 0;
-    if (m)
-        spectra_name(sha, basis, want, sizeof want);
-    if (m && (strcmp(name, want) ||
-              !well_placed(c, SPECTRA_AREA, 1, name, path))) {
+    int basis = msc_vmap_basis(c->basis, m->vertices);
+    spectra_name(sha, basis, want, sizeof want);
+    if (strcmp(name, want) || !well_placed(c, SPECTRA_AREA, 1, name, path)) {
         note(c, rel(c, path), "not a spectrum this daemon reads (another "
              "version, or another --vertex-basis: it reads %d "
              "eigenfunctions of this mesh's %d vertices); the collector "
              "removes it", basis, m->vertices);
         drop_file(c, path, "it is never read");
-    } else if (of_stored_mesh(c, name, path, "the spectrum")) {
-        if (spectra_verify(path, &err)) {
-            problem(c, rel(c, path), "%s", err.msg);
-            drop_file(c, path, "the next vertex map that needs it "
-                      "recomputes it");
-        } else {
-            c->spectra++;
-        }
+    } else if (spectra_verify(path, &err)) {
+        problem(c, rel(c, path), "%s", err.msg);
+        drop_file(c, path, "the next vertex map that needs it recomputes "
+                  "it");
+    } else {
+        c->spectra++;
     }
     return 0;
 }
