@@ -670,9 +670,9 @@ int msc_client_submit(msc_client *c, const uint8_t *digests, size_t n,
     return rc;
 }
 
-/* status and cancel: a job id in, a checked JobStatus out. */
-/* A status (seen: what the caller last saw, for a long poll of up to
- * wait_ms; NULL: at once) or, cancel set, a cancel. */
+/* status and cancel: a job id in, a checked JobStatus out. A status with
+ * seen (what the caller last saw) is a long poll of up to wait_ms; NULL:
+ * answered at once. */
 static int job_call(msc_client *c, const char *job_id, int cancel,
                     const Msc__JobStatus *seen, uint32_t wait_ms,
                     Msc__JobStatus **out, msc_client_err *err)

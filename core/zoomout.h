@@ -3,10 +3,11 @@
  * 2019]: a vertex map a -> b refined by alternating between the functional
  * map it induces in the first k Laplace-Beltrami eigenfunctions and the
  * vertex map that functional map induces, k growing from MSC_ZOOMOUT_K0 to
- * the smaller spectrum's size in steps of MSC_ZOOMOUT_STEP, or of a tenth of k once
- * that is more: a step costs O(nv k^2), and on the Sumner sets these 27
- * steps to 120 gave the errors of 56 steps of 2 (to the third decimal;
- * at 60, 19 steps against 26, the same but horse .020 against .019).
+ * the smaller spectrum's size in steps of MSC_ZOOMOUT_STEP, or of a tenth
+ * of k once that is more: a step costs O(nv k^2), and on the Sumner sets
+ * these 27 steps to 120 gave the errors of 56 steps of 2 (to the third
+ * decimal; at 60, 19 steps against 26, the same but horse .020 against
+ * .019).
  * The descent compares embeddings in single precision (half the memory
  * traffic of its random reads; C itself is summed in double).
  *
@@ -32,8 +33,9 @@
 /* sa, sb: the spectra of a and b, each of size >= MSC_ZOOMOUT_K0; the
  * first min(sa->k, sb->k) eigenfunctions of each are used (eigenfunctions
  * are ordered by eigenvalue, so these are the smaller's basis and the
- * larger's same-frequency part); ga, gb: their vertex graphs. map: sa->nv entries, vertex v of a -> map[v] of b, refined
- * in place; vertices of a that no triangle uses keep their entry. nthreads
+ * larger's same-frequency part); ga, gb: their vertex graphs. map: sa->nv
+ * entries, vertex v of a -> map[v] of b, refined in place; vertices of a
+ * that no triangle uses keep their entry. nthreads
  * >= 1; the result is the same for any number. */
 int msc_zoomout(const msc_spectrum *sa, const msc_spectrum *sb,
                 const msc_adjacency *ga, const msc_adjacency *gb, int nthreads,

@@ -278,9 +278,9 @@ class Client:
         return self._job_status("cancel", job)
 
     def wait(self, job, progress=None, poll=0.25):
-        """Polls status (a daemon that holds statuses until they change
-        answers at once when the job changes) until the job is final; returns its last Status when
-        DONE. progress (e.g. print) gets the Status each time what it shows
+        """Asks for the status until the job is final (a long poll where the
+        daemon holds statuses until they change, else every poll seconds);
+        returns its last Status when DONE. progress (e.g. print) gets the Status each time what it shows
         changes. Raises msc.JobFailed, with the daemon's reason, if the job
         FAILED or was CANCELLED; e.status.error_code and e.status.retryable
         say why and whether submitting again can help."""
