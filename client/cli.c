@@ -7,7 +7,7 @@
 #include "msc_client.h"
 
 #include "file_read.h"
-#include "file_replace.h"
+#include "file_output.h"
 #include "frame.h"
 #include "msc/pipeline.h"
 #include "sha256.h"
@@ -924,43 +924,37 @@ static int fill_output(FILE *f, void *ctx)
     return write_output(f, o->out, &o->err);
 }
 
-/* Through a temporary next to path (proto/file_replace.h), so a reader
- * never sees a half-written result, even after a crash; the file gets the
- * mode a new file would (0666 less the umask). */
-static int write_atomic(const char *path, const output *out)
+/* To path as proto/file_output.h says: "-" is standard output, a device
+ * or FIFO is written in place, a regular file is replaced through a
+ * temporary next to it, so a reader never sees a half-written result, even
+ * after a crash. */
+static int write_path(const char *path, const output *out)
 {
     output_fill o = {.out = out};
     msc_replace_err e;
-    switch (msc_replace_file(path, NULL, 0666, fill_output, &o, &e)) {
+    switch (msc_write_output(path, fill_output, &o, &e)) {
     case MSC_REPLACE_OK:
         return EXIT_OK;
     case MSC_REPLACE_TEMP:
         fprintf(stderr, "msc-client: cannot create %s: %s\n", e.where, strerror(e.errnum));
         return EXIT_FAILED;
     case MSC_REPLACE_FILL:
-        fprintf(stderr, "msc-client: cannot write %s: %s\n", path, o.err.msg);
+        fprintf(stderr, "msc-client: cannot write %s: %s\n", e.where, o.err.msg);
+        return EXIT_FAILED;
+    case MSC_REPLACE_SYNC_DIR:
+        fprintf(stderr, "msc-client: wrote %s, but cannot sync %s: %s\n", path, e.where,
+                strerror(e.errnum));
         return EXIT_FAILED;
     default:
-        fprintf(stderr, "msc-client: cannot write %s: %s\n", path, strerror(e.errnum));
+        fprintf(stderr, "msc-client: cannot write %s: %s\n", e.where, strerror(e.errnum));
         return EXIT_FAILED;
     }
 }
 
-/* out to path (atomically) or stdout. */
+/* out to path (-o) or, without one, standard output. */
 static int emit(const char *path, const output *out)
 {
-    if (path)
-        return write_atomic(path, out);
-    msc_client_err err;
-    if (write_output(stdout, out, &err)) {
-        fprintf(stderr, "msc-client: %s\n", err.msg);
-        return EXIT_FAILED;
-    }
-    if (fflush(stdout) != 0) {
-        fprintf(stderr, "msc-client: cannot write to standard output: %s\n", strerror(errno));
-        return EXIT_FAILED;
-    }
-    return 0;
+    return write_path(path ? path : "-", out);
 }
 
 /* "K,L": two different shape indices of r. */
@@ -1061,7 +1055,7 @@ static int write_plys(msc_client *c, const Msc__Result *r, const char *dir)
         ply_name(dir, sh, path, sizeof path);
         output out = {.mesh = geo, .rgb = rgb};
         if (!rc)
-            rc = write_atomic(path, &out);
+            rc = write_path(path, &out);
         if (!rc)
             fprintf(stderr, "msc-client: wrote %s\n", path);
         free(map);
@@ -1528,8 +1522,10 @@ static const command commands[] = {
      "  --pair K,L           (with vertices) one line per vertex of shape K:\n"
      "                       the vertex of shape L it maps to. The daemon\n"
      "                       computes it on the first request and keeps it\n"
-     "  -o, --output FILE    write FILE (atomically: a temporary file renamed\n"
-     "                       over it) instead of stdout\n"},
+     "  -o, --output FILE    write FILE instead of stdout ('-': stdout). A\n"
+     "                       regular file is replaced atomically (a temporary\n"
+     "                       renamed over it; through a symlink, its target);\n"
+     "                       a device or FIFO is written in place\n"},
     {"transfer", cmd_transfer, "transfer JOB --from K --to L --values FILE [-o FILE]",
      "Carries one value per vertex of shape K (FILE: one line per vertex, in\n"
      "the file's vertex order; a label, a number, any text) to every vertex\n"
@@ -1551,7 +1547,7 @@ static const command commands[] = {
      "  --max-triangles N    show at most N triangles per shape (default 3000,\n"
      "                       100..1000000): larger shapes are decimated by\n"
      "                       vertex clustering; vertex ids stay the upload's\n"
-     "  -o, --output FILE    write FILE (atomically) instead of stdout\n"},
+     "  -o, --output FILE    write FILE instead of stdout, as fetch -o does\n"},
     {"list", cmd_list, "list",
      "Lists the newest jobs (up to 100): id, state, shapes, submission time,\n"
      "name.\n"},

@@ -1,7 +1,8 @@
-/* The file helpers both ends share (proto/file_read.c, proto/file_replace.c):
- * whole-file reads of regular files and streams with their limits, and
- * atomic replacement that leaves the old file and no temporary behind when
- * a step fails. */
+/* The file helpers both ends share (proto/file_read.c, proto/file_replace.c,
+ * proto/file_output.c): whole-file reads of regular files and streams with
+ * their limits, atomic replacement that leaves the old file and no
+ * temporary behind when a step fails, and a user's output path, which
+ * replaces regular files only and writes devices and FIFOs in place. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -9,6 +10,7 @@
 #include <cmocka.h>
 
 #include "dir_entries.h"
+#include "file_output.h"
 #include "file_read.h"
 #include "file_replace.h"
 
@@ -20,6 +22,8 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <sys/sysmacros.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 static char dir[64];
@@ -150,6 +154,13 @@ static int fill_fails(FILE *f, void *ctx)
     return 1;
 }
 
+static int fill_refuses(FILE *f, void *ctx)
+{
+    (void)f;
+    (void)ctx;
+    return 1;
+}
+
 static void test_replace(void **state)
 {
     (void)state;
@@ -191,6 +202,110 @@ static void test_replace(void **state)
     unlink(p);
 }
 
+static char *read_text(const char *p)
+{
+    uint8_t *b;
+    size_t n;
+    assert_int_equal(msc_read_file(p, 1000, 0, &b, &n), MSC_READ_OK);
+    return (char *)b;
+}
+
+static void test_output_paths(void **state)
+{
+    (void)state;
+    char p[128], link[128], fifo[128], dev[128];
+    msc_replace_err e;
+    struct stat st;
+    /* a regular file: replaced (a new inode), umask's mode */
+    snprintf(p, sizeof p, "%s/out", dir);
+    assert_int_equal(msc_write_output(p, fill_text, "one\n", &e), MSC_REPLACE_OK);
+    assert_int_equal(stat(p, &st), 0);
+    ino_t first = st.st_ino;
+    assert_int_equal(msc_write_output(p, fill_text, "two\n", &e), MSC_REPLACE_OK);
+    assert_int_equal(stat(p, &st), 0);
+    assert_true(st.st_ino != first);
+    char *t = read_text(p);
+    assert_string_equal(t, "two\n");
+    free(t);
+    /* through a symlink (relative, in another directory): the target is
+     * replaced, the link stays */
+    char sub[128];
+    snprintf(sub, sizeof sub, "%s/sub", dir);
+    assert_int_equal(mkdir(sub, 0700), 0);
+    snprintf(link, sizeof link, "%s/sub/link", dir);
+    assert_int_equal(symlink("../out", link), 0);
+    assert_int_equal(msc_write_output(link, fill_text, "three\n", &e), MSC_REPLACE_OK);
+    assert_int_equal(lstat(link, &st), 0);
+    assert_true(S_ISLNK(st.st_mode));
+    t = read_text(p);
+    assert_string_equal(t, "three\n");
+    free(t);
+    /* a dangling one: its target is made */
+    unlink(link);
+    assert_int_equal(symlink("../made", link), 0);
+    assert_int_equal(msc_write_output(link, fill_text, "four\n", &e), MSC_REPLACE_OK);
+    assert_int_equal(lstat(link, &st), 0);
+    assert_true(S_ISLNK(st.st_mode));
+    char made[128];
+    snprintf(made, sizeof made, "%s/made", dir);
+    t = read_text(made);
+    assert_string_equal(t, "four\n");
+    free(t);
+    /* a loop is an error that names the path */
+    unlink(link);
+    assert_int_equal(symlink("link", link), 0);
+    assert_int_equal(msc_write_output(link, fill_text, "x", &e), MSC_REPLACE_NAME);
+    assert_int_equal(e.errnum, ELOOP);
+    assert_string_equal(e.where, link);
+    unlink(link);
+    /* a FIFO: written in place, still a FIFO, its reader gets it all */
+    snprintf(fifo, sizeof fifo, "%s/fifo", dir);
+    assert_int_equal(mkfifo(fifo, 0600), 0);
+    pid_t reader = fork();
+    assert_true(reader >= 0);
+    if (reader == 0) {
+        char got[16] = {0};
+        int fd = open(fifo, O_RDONLY);
+        ssize_t n = read(fd, got, sizeof got - 1);
+        _exit(n == 5 && !strcmp(got, "fifo\n") ? 0 : 1);
+    }
+    assert_int_equal(msc_write_output(fifo, fill_text, "fifo\n", &e), MSC_REPLACE_OK);
+    int status;
+    assert_int_equal(waitpid(reader, &status, 0), reader);
+    assert_true(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+    assert_int_equal(lstat(fifo, &st), 0);
+    assert_true(S_ISFIFO(st.st_mode));
+    /* a character device (a null device of our own; needs root) */
+    snprintf(dev, sizeof dev, "%s/null", dir);
+    if (mknod(dev, S_IFCHR | 0666, makedev(1, 3)) == 0) {
+        assert_int_equal(msc_write_output(dev, fill_text, "gone\n", &e), MSC_REPLACE_OK);
+        assert_int_equal(lstat(dev, &st), 0);
+        assert_true(S_ISCHR(st.st_mode));
+        assert_int_equal(major(st.st_rdev), 1);
+        assert_int_equal(minor(st.st_rdev), 3);
+        /* through a symlink too */
+        assert_int_equal(symlink("null", link), 0);
+        assert_int_equal(msc_write_output(link, fill_text, "gone\n", &e), MSC_REPLACE_OK);
+        assert_int_equal(lstat(dev, &st), 0);
+        assert_true(S_ISCHR(st.st_mode));
+        unlink(link);
+        unlink(dev);
+    } else {
+        assert_true(geteuid() != 0); /* root can make one: then it is tested */
+    }
+    /* a directory: refused, untouched */
+    assert_int_equal(msc_write_output(sub, fill_text, "x", &e), MSC_REPLACE_WRITE);
+    assert_int_equal(e.errnum, EISDIR);
+    assert_string_equal(e.where, sub);
+    /* a failing fill in place says so */
+    assert_int_equal(msc_write_output("-", fill_refuses, NULL, &e), MSC_REPLACE_FILL);
+    assert_string_equal(e.where, "standard output");
+    unlink(fifo);
+    unlink(made);
+    unlink(p);
+    rmdir(sub);
+}
+
 int main(void)
 {
     signal(SIGPIPE, SIG_IGN); /* a writer past the reader's limit gets EPIPE */
@@ -198,6 +313,7 @@ int main(void)
         cmocka_unit_test(test_read_regular_and_limits),
         cmocka_unit_test(test_read_streams),
         cmocka_unit_test(test_replace),
+        cmocka_unit_test(test_output_paths),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

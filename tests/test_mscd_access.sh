@@ -90,7 +90,7 @@ for pair in "bob $ja" "alice $jb" "old $ja" "alice $jd"; do
     nf "$1" "$2" cancel
     nf "$1" "$2" delete
 done
-as bob fetch "$ja" --format vertices --pair 0,1 -o /dev/null 2>"$T/vm.err" &&
+as bob fetch "$ja" --format vertices --pair 0,1 -o "$T/vm.txt" 2>"$T/vm.err" &&
     fail "bob fetched alice's vertex map"
 grep -qi "no job" "$T/vm.err" || fail "vertex map of another's job: $(cat "$T/vm.err")"
 as bob view "$ja" -o "$T/v.html" 2>"$T/view.err" && fail "bob viewed alice's job"

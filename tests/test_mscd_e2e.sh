@@ -157,7 +157,7 @@ client fetch "$job3" --format csv -o "$T/third.csv" || fail "fetch csv failed"
 pass "job $job3 (N=5, N-hat=30, R=8, sequential, dijkstra) equals msc-run"
 
 # 3c. delete: the job, its result and its kept vertex maps go; other jobs stay
-client fetch "$job3" --format vertices --pair 0,2 -o /dev/null || fail "vertices of $job3"
+client fetch "$job3" --format vertices --pair 0,2 -o "$T/vm.txt" || fail "vertices of $job3"
 ls "$T/data/vertexmaps/$job3-"* >/dev/null 2>&1 || fail "no kept vertex map for $job3"
 [ -f "$T/data/results/$job3.pb" ] || fail "no stored result for $job3"
 client delete "$job3" >"$T/del.out" || fail "delete $job3 failed"

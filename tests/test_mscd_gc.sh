@@ -56,7 +56,7 @@ start_mscd data --workers 2 --gc-grace 1
 jobA=$(client submit --wait "${A[@]}" 2>/dev/null) || fail "submit A"
 jobA30=$(client submit --samples 30 --wait "${A[@]}" 2>/dev/null) || fail "submit A, 30 samples"
 jobB=$(client submit --wait "${Bm[@]}" 2>/dev/null) || fail "submit B"
-client fetch "$jobA" --format vertices --pair 0,1 -o /dev/null || fail "vertex map of $jobA"
+client fetch "$jobA" --format vertices --pair 0,1 -o "$T/vm.txt" || fail "vertex map of $jobA"
 for j in $jobA30 $jobB; do client fetch "$j" -o "$T/$j.before.json" || fail "fetch $j"; done
 client fetch "$jobB" --format csv -o "$T/$jobB.before.csv" || fail "fetch csv $jobB"
 # each job keeps the sample fields of the profiles it computed (one per

@@ -57,7 +57,7 @@ client submit --wait "${files[@]}" >/dev/null 2>"$T/s4.err" || fail "submit 4"
 pass "overwritten mesh (same size) rehashed, re-uploaded, same maps"
 
 # 3. mscd --check: refused while the daemon runs, passes on a clean directory
-client fetch "$job" --format vertices --pair 0,1 -o /dev/null || fail "vertex map"
+client fetch "$job" --format vertices --pair 0,1 -o "$T/vm.txt" || fail "vertex map"
 if "$B/mscd" --check --data-dir "$D" >"$T/c0.out" 2>&1; then fail "--check ran on a live daemon's directory"; else rc=$?; fi
 [ "$rc" -eq 2 ] && grep -q "in use" "$T/c0.out" || fail "--check on a live dir: rc $rc, $(cat "$T/c0.out")"
 stop_mscd
