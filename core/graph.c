@@ -85,6 +85,27 @@ int msc_graph_best(const msc_pair_graph *g)
     return best;
 }
 
+int msc_graph_leading(const msc_pair_graph *g, int n, int *order)
+{
+    int got = 0;
+    while (got < n) {
+        int best = -1;
+        for (int i = 0; i < g->n; i++) {
+            int skip = 0;
+            for (int t = 0; t < got && !skip; t++)
+                skip = order[t] == i ||
+                       !memcmp(g->c[order[t]].dense, g->c[i].dense,
+                               (size_t)g->n_samples * sizeof *g->c[i].dense);
+            if (!skip && (best < 0 || g->c[i].D < g->c[best].D))
+                best = i;
+        }
+        if (best < 0)
+            break;
+        order[got++] = best;
+    }
+    return got;
+}
+
 /* The score of dense (ns ints) on setting s's candidate i: an earlier
  * setting's when that one matched the same, else computed. */
 static double score(const msc_profile *a, const msc_profile *b,

@@ -6,13 +6,16 @@
  * (sync.h) replaces it by what the others agree on. Where wrong maps are not
  * a minority (a shape most of whose partners are mapped turned around),
  * synchronization makes them all agree on the wrong answer: the orientation
- * check of the candidates (graph.h) is what keeps them a minority. */
+ * check of the candidates (graph.h) and, given the meshes, the fold judge
+ * of each pair's leading candidates (fold_judge.h) are what keep them a
+ * minority. */
 #include "method_sync.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "msc/fold_judge.h"
 #include "msc/graph.h"
 #include "msc/orientation.h"
 #include "parallel.h"
@@ -139,6 +142,9 @@ typedef struct pair_maps {
     const int *first;    /* two hops: the maps of the first pass */
     int *better;         /* two hops: npairs*n_samples, the improved maps */
     const int *composed; /* refine: out->dense of the composed result */
+    const msc_pair_graph *G;     /* direct: the pairs' graphs */
+    const msc_judge_shape *J;    /* M shapes, or NULL: no judge */
+    double *fold;                /* judged: npairs, fold score of dense[i] */
 } pair_maps;
 
 static void pair_maps_free(pair_maps *pm)
@@ -150,6 +156,7 @@ static void pair_maps_free(pair_maps *pm)
     free(pm->D);
     free(pm->index);
     free(pm->better);
+    free(pm->fold);
 }
 
 /* pm for the npairs pairs (k[i], l[i]) (pm takes k and l, which must be
@@ -171,13 +178,15 @@ static int pair_maps_init(const msc_profile *const *P, int M,
     pm->ext = malloc(n * P[0]->n_ext * sizeof *pm->ext);
     pm->D = malloc(n * sizeof *pm->D);
     pm->index = malloc((size_t)M * M * sizeof *pm->index);
+    pm->fold = malloc(n * sizeof *pm->fold);
     if (pm->index) {
         for (int i = 0; i < M * M; i++)
             pm->index[i] = -1;
         for (int i = 0; i < pm->npairs; i++)
             pm->index[pm->k[i] * M + pm->l[i]] = i;
     }
-    if (!pm->dense || !pm->better || !pm->ext || !pm->D || !pm->index) {
+    if (!pm->dense || !pm->better || !pm->ext || !pm->D || !pm->index ||
+        !pm->fold) {
         pair_maps_free(pm);
         return msc_fail(err, MSC_ENOMEM, "sync: no memory for the maps of "
                         "%zu pairs", n);
@@ -196,14 +205,38 @@ static int pair_maps_new(const msc_profile *const *P, int M,
     return pair_maps_init(P, M, opt, k, l, n, pm, err);
 }
 
-/* Pair i's least-D candidate of its graph: the first pass's map. */
-static void direct_one(pair_maps *pm, int i, const msc_pair_graph *g)
+/* Pair i's first-pass map: without a judge its least-D candidate; with
+ * one, of its MSC_JUDGE_CANDIDATES distinct candidates of least D, the one
+ * of the highest fold score (ties: lower D, then lower index). */
+static int direct_one(void *ctx, int i, msc_err *err)
 {
+    pair_maps *pm = ctx;
+    const msc_pair_graph *g = &pm->G[i];
     int ns = pm->P[0]->n_samples, ne = pm->P[0]->n_ext;
-    const msc_candidate *c = &g->c[msc_graph_best(g)];
+    int pick = msc_graph_best(g);
+    pm->fold[i] = NAN;
+    if (pm->J) {
+        int order[MSC_JUDGE_CANDIDATES];
+        int n = msc_graph_leading(g, MSC_JUDGE_CANDIDATES, order);
+        for (int t = 0; t < n; t++) {
+            double f;
+            int rc = msc_fold_score(&pm->J[pm->k[i]], &pm->J[pm->l[i]],
+                                    g->c[order[t]].dense, &f, err);
+            if (rc) {
+                msc_err_prefix(err, "shapes %d and %d", pm->k[i], pm->l[i]);
+                return rc;
+            }
+            if (t == 0 || f > pm->fold[i]) {
+                pm->fold[i] = f;
+                pick = order[t];
+            }
+        }
+    }
+    const msc_candidate *c = &g->c[pick];
     memcpy(pm->dense + (size_t)i * ns, c->dense, (size_t)ns * sizeof(int));
     pm->D[i] = c->D;
     memcpy(pm->ext + (size_t)i * ne, c->map.perm, (size_t)ne * sizeof(int));
+    return MSC_OK;
 }
 
 /* The first pass's map a -> b (either order), into map (n_samples). 0 if the
@@ -258,7 +291,8 @@ static int pick_via(const pair_maps *pm, int k, int l, int *via)
 
 /* Pair i's map improved through the third shapes of pick_via: the first
  * pass's k -> m -> l, refined, replaces k -> l when it keeps orientation and has
- * a lower D. A wrong direct map of k (its extremities did not correspond,
+ * a lower D (judged: when its fold score is higher, as D prefers a turned
+ * body as often as not). A wrong direct map of k (its extremities did not correspond,
  * so no candidate was right) is then replaced by the way round through a
  * shape k does match. Reads only the first pass, so pairs are independent. */
 static int two_hop_one(void *ctx, int i, msc_err *err)
@@ -267,7 +301,7 @@ static int two_hop_one(void *ctx, int i, msc_err *err)
     int k = pm->k[i], l = pm->l[i], ns = pm->P[0]->n_samples, rc = 0;
     int *best = pm->better + (size_t)i * ns;
     memcpy(best, pm->first + (size_t)i * ns, (size_t)ns * sizeof *best);
-    double bestD = pm->D[i];
+    double bestD = pm->D[i], bestF = pm->J ? pm->fold[i] : NAN;
     int *km = malloc(3 * (size_t)ns * sizeof *km);
     if (!km)
         return msc_fail(err, MSC_ENOMEM, "sync: out of memory");
@@ -280,9 +314,16 @@ static int two_hop_one(void *ctx, int i, msc_err *err)
         msc_perm_compose(ml, km, ns, kl);
         double D;
         rc = msc_dense_refine(pm->P[k], pm->P[l], pm->opt, kl, &D, err);
-        if (!rc && D < bestD &&
-            !(msc_orientation_score(pm->P[k], pm->P[l], kl) <
-              MSC_ORIENT_FLIP_BELOW)) {
+        if (!rc && pm->J) {
+            double f;
+            rc = msc_fold_score(&pm->J[k], &pm->J[l], kl, &f, err);
+            if (!rc && f > bestF) {
+                bestF = f;
+                memcpy(best, kl, (size_t)ns * sizeof *best);
+            }
+        } else if (!rc && D < bestD &&
+                   !(msc_orientation_score(pm->P[k], pm->P[l], kl) <
+                     MSC_ORIENT_FLIP_BELOW)) {
             bestD = D;
             memcpy(best, kl, (size_t)ns * sizeof *best);
         }
@@ -336,8 +377,9 @@ static int synchronize(const pair_maps *pm, const int *maps, int n, int *rows,
 int msc_sync_from_graphs(const msc_profile *const *P, int M,
                          const int *k, const int *l, int npairs,
                          const msc_pair_graph *G, const msc_dense_opts *opt,
-                         int nthreads, const msc_progress *prog,
-                         msc_result *out, msc_err *err)
+                         const msc_judge_shape *J, int nthreads,
+                         const msc_progress *prog, msc_result *out,
+                         msc_err *err)
 {
     memset(out, 0, sizeof *out);
     size_t n = (size_t)(npairs > 0 ? npairs : 1);
@@ -354,13 +396,15 @@ int msc_sync_from_graphs(const msc_profile *const *P, int M,
     int rc = pair_maps_init(P, M, opt, kk, ll, npairs, &pm, err);
     if (rc)
         return rc;
-    for (int i = 0; !rc && i < npairs; i++) {
+    for (int i = 0; !rc && i < npairs; i++)
         if (G[i].n < 1)
             rc = msc_fail(err, MSC_EINPUT, "sync: pair (%d, %d) has an empty "
                           "graph", k[i], l[i]);
-        else
-            direct_one(&pm, i, &G[i]);
-    }
+    pm.G = G;
+    pm.J = J;
+    if (!rc)
+        rc = msc_parallel_for(pm.npairs, nthreads, direct_one, &pm,
+                              MSC_STAGE_PATH, prog, err);
     if (!rc) {
         pm.first = pm.dense;
         rc = msc_parallel_for(pm.npairs, nthreads, two_hop_one, &pm,

@@ -12,6 +12,7 @@
 
 #include "msc/dense.h"
 #include "msc/error.h"
+#include "msc/fold_judge.h"
 #include "msc/graph.h"
 #include "msc/profile.h"
 #include "msc/progress.h"
@@ -28,15 +29,18 @@ int msc_sync_pair_set(const msc_profile *const *P, int M, int **k, int **l,
 /* --method sync, after stage 2: pair i is (k[i], l[i]) of
  * msc_sync_pair_set with its graph G[i] (msc_graph_pair: the top R
  * extremity maps densely matched, the orientation-reversing ones dropped;
- * any graph holding the least-D candidate will do). The least-D candidate
- * of each pair, improved through two-hop ways round, then the dense maps
- * and the extremity maps synchronized, and out (choice NULL) filled and
- * scored (msc_result_score). */
+ * any graph holding the least-D candidate will do; with a judge, its
+ * MSC_JUDGE_CANDIDATES leading ones). Each pair's least-D candidate, or
+ * with J (M judge shapes, or NULL) the one its fold judge prefers among
+ * the leading ones, improved through two-hop ways round, then the dense
+ * maps and the extremity maps synchronized, and out (choice NULL) filled
+ * and scored (msc_result_score). */
 int msc_sync_from_graphs(const msc_profile *const *P, int M,
                          const int *k, const int *l, int npairs,
                          const msc_pair_graph *G, const msc_dense_opts *opt,
-                         int nthreads, const msc_progress *prog,
-                         msc_result *out, msc_err *err);
+                         const msc_judge_shape *J, int nthreads,
+                         const msc_progress *prog, msc_result *out,
+                         msc_err *err);
 
 /* The refined variant's output of a path method: out holds composed maps
  * (msc_result_compose). Each pair of msc_sync_pair_set has its composed

@@ -107,16 +107,25 @@ typedef struct graph_ctx {
     msc_pair_graph *G;
 } graph_ctx;
 
-/* Keeps the least-D candidate alone, as the first: all that sync reads of
- * a graph. */
-static void keep_best(msc_pair_graph *g)
+/* Keeps the MSC_JUDGE_CANDIDATES distinct candidates of least D, by
+ * ascending D (msc_graph_leading), the least-D one first: all that sync
+ * reads of a graph. */
+static void keep_leading(msc_pair_graph *g)
 {
-    int b = msc_graph_best(g);
-    for (int i = 0; i < g->n; i++)
-        if (i != b)
+    int order[MSC_JUDGE_CANDIDATES];
+    int n = msc_graph_leading(g, MSC_JUDGE_CANDIDATES, order);
+    msc_candidate kept[MSC_JUDGE_CANDIDATES];
+    for (int t = 0; t < n; t++)
+        kept[t] = g->c[order[t]];
+    for (int i = 0; i < g->n; i++) {
+        int keep = 0;
+        for (int t = 0; t < n; t++)
+            keep |= order[t] == i;
+        if (!keep)
             free(g->c[i].dense);
-    g->c[0] = g->c[b];
-    g->n = 1;
+    }
+    memcpy(g->c, kept, (size_t)n * sizeof *kept);
+    g->n = n;
 }
 
 static int graph_one(void *ctx, int i, msc_err *err)
@@ -127,7 +136,7 @@ static int graph_one(void *ctx, int i, msc_err *err)
                                      c->opt, c->nset, g, err);
     for (int s = 0; s < c->nset; s++) {
         if (!rc && c->best_only)
-            keep_best(&g[s]);
+            keep_leading(&g[s]);
         if (!rc)
             rc = msc_dense_settings_append(&c->G[i], &g[s], s, err);
         else
@@ -199,6 +208,58 @@ int msc_graph_all(const msc_profile *const *P, int M, int keep,
                     err);
     free(k);
     free(l);
+    return rc;
+}
+
+int msc_params_judged(const msc_params *p)
+{
+    return p->variant == MSC_VARIANT_REFINED && p->method == MSC_METHOD_SYNC;
+}
+
+typedef struct judge_ctx {
+    const msc_mesh *meshes;
+    const msc_profile *const *P;
+    msc_judge_shape *J;
+    int *unusable; /* per shape: 1 if its mesh cannot be judged */
+} judge_ctx;
+
+static int judge_one(void *ctx, int i, msc_err *err)
+{
+    judge_ctx *c = ctx;
+    int rc = msc_judge_shape_init(&c->meshes[i], c->P[i], &c->J[i], err);
+    if (rc == MSC_EINPUT) { /* not orientable: judged by nothing */
+        c->unusable[i] = 1;
+        return MSC_OK;
+    }
+    if (rc)
+        msc_err_prefix(err, "shape %d", i);
+    return rc;
+}
+
+void msc_judge_free_all(msc_judge_shape *J, int M)
+{
+    for (int i = 0; J && i < M; i++)
+        msc_judge_shape_free(&J[i]);
+}
+
+int msc_judge_all(const msc_mesh *meshes, const msc_profile *const *P, int M,
+                  int nthreads, msc_judge_shape *J, int *usable, msc_err *err)
+{
+    *usable = 0;
+    memset(J, 0, (size_t)M * sizeof *J);
+    int *unusable = calloc((size_t)(M > 0 ? M : 1), sizeof *unusable);
+    if (!unusable)
+        return msc_fail(err, MSC_ENOMEM, "no memory for %d shapes", M);
+    judge_ctx c = {meshes, P, J, unusable};
+    int rc = msc_parallel_for(M, nthreads < 1 ? 1 : nthreads, judge_one, &c,
+                              0, NULL, err);
+    int all = !rc;
+    for (int i = 0; i < M; i++)
+        all &= !unusable[i];
+    free(unusable);
+    if (rc || !all)
+        msc_judge_free_all(J, M);
+    *usable = all;
     return rc;
 }
 
@@ -321,6 +382,7 @@ typedef struct finish_ctx {
     const msc_params *params;
     const int *k, *l;
     int npairs;
+    const msc_judge_shape *J;
 } finish_ctx;
 
 /* Stage 3 on one dense setting's graphs. */
@@ -332,14 +394,15 @@ static int finish_one(void *ctx, const msc_pair_graph *G,
     const finish_ctx *c = ctx;
     if (c->params->method == MSC_METHOD_SYNC)
         return msc_sync_from_graphs(c->P, c->M, c->k, c->l, c->npairs, G,
-                                    opt, nthreads, prog, out, err);
+                                    opt, c->J, nthreads, prog, out, err);
     return finish_path(c->P, c->M, c->params, G, opt, nthreads, prog, out,
                        err);
 }
 
 int msc_match_finish(const msc_profile *const *P, int M,
                      const msc_params *params, const int *k, const int *l,
-                     int npairs, const msc_pair_graph *G, int nthreads,
+                     int npairs, const msc_pair_graph *G,
+                     const msc_judge_shape *judge, int nthreads,
                      const msc_progress *prog, msc_result *out, msc_err *err)
 {
     memset(out, 0, sizeof *out);
@@ -358,14 +421,16 @@ int msc_match_finish(const msc_profile *const *P, int M,
             return msc_fail(err, MSC_EINPUT, "pair graph %d: shapes (%d, %d)"
                             " with %d candidates is not a pair stage 3 reads"
                             " here", i, k[i], l[i], G[i].n);
-    finish_ctx c = {P, M, params, k, l, npairs};
+    finish_ctx c = {P, M, params, k, l, npairs,
+                    msc_params_judged(params) ? judge : NULL};
     return msc_dense_settings_finish(params->variant, G, npairs, finish_one,
                                      &c, nthreads, prog, out, err);
 }
 
 int msc_match(const msc_profile *const *P, int M, const msc_params *params,
-              int nthreads, const msc_progress *prog, msc_result *out,
-              msc_timing *timing, msc_err *err)
+              const msc_judge_shape *judge, int nthreads,
+              const msc_progress *prog, msc_result *out, msc_timing *timing,
+              msc_err *err)
 {
     memset(out, 0, sizeof *out);
     if (timing)
@@ -382,8 +447,8 @@ int msc_match(const msc_profile *const *P, int M, const msc_params *params,
         rc = msc_match_graphs(P, params, k, l, n, nthreads, prog, G, err);
     double t1 = now_s();
     if (!rc) {
-        rc = msc_match_finish(P, M, params, k, l, n, G, nthreads, prog, out,
-                              err);
+        rc = msc_match_finish(P, M, params, k, l, n, G, judge, nthreads, prog,
+                              out, err);
         free_graphs(G, n);
     }
     if (!rc && timing) {
@@ -413,24 +478,39 @@ int msc_correspond(const msc_mesh *meshes, int M, const msc_params *params,
         nthreads = 1;
 
     double t0 = now_s();
+    int judged = msc_params_judged(params);
     msc_profile_params pp = {.n_ext = params->n_ext,
                              .n_samples = params->n_samples,
                              .geodesic = params->geodesic,
-                             .keep_fields = keep_fields};
+                             .keep_fields = keep_fields || judged};
     rc = msc_profile_all(meshes, M, &pp, nthreads, prog, profiles, err);
     if (rc)
         return rc;
     const msc_profile **P = malloc((size_t)M * sizeof *P);
-    if (!P) {
+    msc_judge_shape *J = judged ? calloc((size_t)M, sizeof *J) : NULL;
+    if (!P || (judged && !J)) {
+        free(P);
+        free(J);
         free_profiles(profiles, M);
         return msc_fail(err, MSC_ENOMEM, "no memory for %d shapes", M);
     }
     for (int i = 0; i < M; i++)
         P[i] = &profiles[i];
+    int usable = 0;
+    if (judged)
+        rc = msc_judge_all(meshes, P, M, nthreads, J, &usable, err);
     double t1 = now_s();
     msc_timing t = {0};
-    rc = msc_match(P, M, params, nthreads, prog, out, &t, err);
+    if (!rc)
+        rc = msc_match(P, M, params, usable ? J : NULL, nthreads, prog, out,
+                       &t, err);
+    msc_judge_free_all(J, judged ? M : 0);
+    free(J);
     free(P);
+    for (int i = 0; !rc && !keep_fields && i < M; i++) {
+        free(profiles[i].fields);
+        profiles[i].fields = NULL;
+    }
     if (rc) {
         free_profiles(profiles, M);
         return rc;

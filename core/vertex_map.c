@@ -1,6 +1,6 @@
 /* Geodesic-coordinate extension of a sample map to every vertex, then its
  * ZoomOut refinement (vertex_map.h). */
-#include "msc/vertex_map.h"
+#include "vertex_map_impl.h"
 
 #include "mesh_adjacency.h"
 #include "parallel.h"
@@ -23,6 +23,7 @@
  * floats each) and at their images on b (rows_b), and the image vertex. */
 typedef struct landmarks {
     int n;
+    int max_anchors; /* <= MSC_VMAP_ANCHORS */
     const float **rows_a, **rows_b;
     int *image;
 } landmarks;
@@ -45,15 +46,16 @@ static void nearest_samples(const landmarks *lm, int v, anchors *an)
         double d = lm->rows_a[s][v];
         if (!isfinite(d))
             continue;
-        int pos = an->n < MSC_VMAP_ANCHORS ? an->n++ : MSC_VMAP_ANCHORS;
+        int lim = lm->max_anchors;
+        int pos = an->n < lim ? an->n++ : lim;
         while (pos > 0 && an->dist[pos - 1] > d) {
-            if (pos < MSC_VMAP_ANCHORS) {
+            if (pos < lim) {
                 an->dist[pos] = an->dist[pos - 1];
                 an->sample[pos] = an->sample[pos - 1];
             }
             pos--;
         }
-        if (pos < MSC_VMAP_ANCHORS) {
+        if (pos < lim) {
             an->dist[pos] = d;
             an->sample[pos] = s;
         }
@@ -134,7 +136,7 @@ typedef struct place_job {
     const msc_adjacency *g;
     const landmarks *lm;
     const float *bt;
-    int fallback;
+    int fallback, starts;
     int *out;
 } place_job;
 
@@ -161,7 +163,7 @@ static int place_chunk(void *ctx, int i, msc_err *err)
             an.weight[k] = 1.0 / (an.dist[k] + WEIGHT_FLOOR);
         int best = -1;
         double bc = INFINITY;
-        for (int t = 0; t < STARTS && t < an.n; t++) {
+        for (int t = 0; t < pj->starts && t < an.n; t++) {
             double c;
             int u = descend(pj->g, &an, lm->image[an.sample[t]], &c);
             if (c < bc) {
@@ -176,20 +178,22 @@ static int place_chunk(void *ctx, int i, msc_err *err)
 
 static int place_all(const msc_mesh *ma, const msc_mesh *mb,
                      const msc_adjacency *g, const landmarks *lm, float *bt,
-                     int fallback, int nthreads, int *out, msc_err *err)
+                     int fallback, int starts, int nthreads, int *out,
+                     msc_err *err)
 {
     for (int k = 0; k < lm->n; k++)
         for (int u = 0; u < mb->nv; u++)
             bt[(size_t)u * lm->n + k] = lm->rows_b[k][u];
-    place_job pj = {ma, g, lm, bt, fallback, out};
+    place_job pj = {ma, g, lm, bt, fallback, starts, out};
     return msc_parallel_for((ma->nv + PLACE_CHUNK - 1) / PLACE_CHUNK, nthreads,
                             place_chunk, &pj, 0, NULL, err);
 }
 
-int msc_vertex_map(const msc_mesh *ma, const msc_profile *pa,
-                   const msc_mesh *mb, const msc_profile *pb, const int *dense,
-                   const msc_spectrum *sa, const msc_spectrum *sb,
-                   int nthreads, int *out, msc_err *err)
+int msc_vertex_map_with(const msc_mesh *ma, const msc_profile *pa,
+                        const msc_mesh *mb, const msc_profile *pb,
+                        const int *dense, const msc_spectrum *sa,
+                        const msc_spectrum *sb, int anchors, int starts,
+                        int nthreads, int *out, msc_err *err)
 {
     int rc = check(ma, pa, mb, pb, dense, out, err);
     if (rc)
@@ -214,7 +218,10 @@ int msc_vertex_map(const msc_mesh *ma, const msc_profile *pa,
         lm.image[i] = pb->samples[dense[i]];
     }
     lm.n = ns;
-    rc = place_all(ma, mb, &g, &lm, bt, lm.image[0], nthreads, out, err);
+    lm.max_anchors = anchors < 1 ? 1
+                     : anchors > MSC_VMAP_ANCHORS ? MSC_VMAP_ANCHORS : anchors;
+    rc = place_all(ma, mb, &g, &lm, bt, lm.image[0], starts < 1 ? 1 : starts,
+                   nthreads, out, err);
     if (rc)
         goto done;
     for (int i = 0; i < ns; i++)
@@ -229,4 +236,13 @@ done:
     free(lm.image);
     free(bt);
     return rc;
+}
+
+int msc_vertex_map(const msc_mesh *ma, const msc_profile *pa,
+                   const msc_mesh *mb, const msc_profile *pb, const int *dense,
+                   const msc_spectrum *sa, const msc_spectrum *sb,
+                   int nthreads, int *out, msc_err *err)
+{
+    return msc_vertex_map_with(ma, pa, mb, pb, dense, sa, sb,
+                               MSC_VMAP_ANCHORS, STARTS, nthreads, out, err);
 }

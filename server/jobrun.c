@@ -173,7 +173,8 @@ int jobrun_hits(const job_run *r)
 int jobrun_match(job_run *r, msc_result *res, msc_timing *t, msc_err *err)
 {
     const msc_params *p = &r->job.params;
-    int rc = msc_match(r->P, r->M, p, r->env->workers, &r->prog, res, t, err);
+    int rc = msc_match(r->P, r->M, p, NULL, r->env->workers, &r->prog, res, t,
+                       err);
     if (rc && rc != MSC_ECANCELLED)
         msc_err_prefix(err, "stages 2-3 (%s, %s)", msc_method_name(p->method),
                        msc_variant_name(p->variant));
@@ -305,7 +306,7 @@ int jobrun_path(job_run *r, int nb, msc_result *res, msc_timing *t,
     }
     double t0 = mscd_mono();
     if (!rc)
-        rc = msc_match_finish(r->P, r->M, &r->job.params, k, l, n, G,
+        rc = msc_match_finish(r->P, r->M, &r->job.params, k, l, n, G, NULL,
                               r->env->workers, &r->prog, res, err);
     t->graph_s = computed;
     t->path_s = mscd_mono() - t0;

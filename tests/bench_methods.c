@@ -74,7 +74,7 @@ static int run_config(msc_synth_creature creature, const msc_synth_collection *c
     msc_result r = {0};
     msc_timing t = {0};
     if (!rc)
-        rc = msc_match(PP, M, &params, nthreads, NULL, &r, &t, &err);
+        rc = msc_match(PP, M, &params, NULL, nthreads, NULL, &r, &t, &err);
     double dgrd = 0, dgrd_area = 0, *pair = calloc((size_t)msc_npairs(M), sizeof *pair);
     if (!rc)
         rc = msc_metric_dgrd(&r, PP, c->same_connectivity ? NULL : c->gt, &dgrd,

@@ -383,7 +383,7 @@ static void match_in_pieces(const run *ref, const msc_params *p, int block,
         assert_non_null(strstr(err.msg, "checksum"));
         free(buf);
     }
-    assert_int_equal(msc_match_finish(ref->P, NSHAPES, p, k, l, n, G, 2, NULL,
+    assert_int_equal(msc_match_finish(ref->P, NSHAPES, p, k, l, n, G, NULL, 2, NULL,
                                       out, &err), 0);
     msc_pair_graphs_free(G, n);
     free(k);
@@ -404,7 +404,7 @@ static void test_pieces(void **state)
         p.method = methods[v];
         run whole = ref, pieces = ref;
         msc_err err = {0};
-        assert_int_equal(msc_match(ref.P, NSHAPES, &p, 2, NULL, &whole.r,
+        assert_int_equal(msc_match(ref.P, NSHAPES, &p, NULL, 2, NULL, &whole.r,
                                    NULL, &err), 0);
         for (int block = 1; block <= 4; block += 3) {
             match_in_pieces(&ref, &p, block, &pieces.r);
@@ -439,7 +439,8 @@ static void test_pieces(void **state)
 
 /* The refined variant matches each pair once per orientation weight and
  * keeps the synchronized result of least D: the same bytes as sync run on
- * each weight's candidates alone, the least-D one taken. */
+ * each weight's candidates alone (judged by the same fold judge), the
+ * least-D one taken. */
 static void test_setting_choice(void **state)
 {
     (void)state;
@@ -459,21 +460,40 @@ static void test_setting_choice(void **state)
     msc_pair_graph *G = calloc((size_t)n, sizeof *G);
     assert_int_equal(msc_match_graphs(ref.P, &p, k, l, n, 2, NULL, G, &err),
                      0);
+    msc_mesh meshes[NSHAPES];
+    for (int i = 0; i < NSHAPES; i++)
+        meshes[i] = c.shape[i].mesh;
+    msc_judge_shape J[NSHAPES];
+    int usable = 0;
+    assert_int_equal(msc_judge_all(meshes, ref.P, NSHAPES, 2, J, &usable,
+                                   &err), 0);
+    assert_int_equal(usable, 1);
     run each[2] = {ref, ref};
     for (int s = 0; s < ns; s++) {
         msc_pair_graph view[NSHAPES * NSHAPES];
+        msc_candidate cand[NSHAPES * NSHAPES][MSC_JUDGE_CANDIDATES];
         for (int i = 0; i < n; i++) {
-            /* sync keeps each weight's least-D candidate, in weight order */
-            assert_int_equal(G[i].n, ns);
-            assert_int_equal(G[i].c[s].setting, s);
+            /* sync keeps each weight's leading candidates, least D first,
+             * in weight order */
             view[i] = G[i];
-            view[i].c = &G[i].c[s];
-            view[i].n = 1;
+            view[i].c = cand[i];
+            view[i].n = 0;
+            for (int j = 0; j < G[i].n; j++) {
+                assert_true(j == 0 || G[i].c[j].setting >= G[i].c[j - 1].setting);
+                if (G[i].c[j].setting == s) {
+                    assert_true(view[i].n < MSC_JUDGE_CANDIDATES);
+                    cand[i][view[i].n++] = G[i].c[j];
+                }
+            }
+            assert_true(view[i].n >= 1);
+            for (int j = 1; j < view[i].n; j++)
+                assert_true(cand[i][j].D >= cand[i][j - 1].D);
         }
         assert_int_equal(msc_sync_from_graphs(ref.P, NSHAPES, k, l, n, view,
                                               msc_variant_dense_opts(p.variant,
                                                                      s),
-                                              2, NULL, &each[s].r, &err), 0);
+                                              J, 2, NULL, &each[s].r, &err),
+                         0);
         printf("orientation weight %g: D %.5f\n",
                msc_variant_dense_opts(p.variant, s)->orient_weight,
                each[s].r.D);
@@ -506,6 +526,7 @@ static void test_setting_choice(void **state)
     assert_true(ref.r.orient_weight == 0.05);
     for (int s = 0; s < ns; s++)
         msc_result_free(&each[s].r);
+    msc_judge_free_all(J, NSHAPES);
     msc_pair_graphs_free(G, n);
     free(k);
     free(l);

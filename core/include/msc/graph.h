@@ -61,6 +61,10 @@ int msc_graph_pair_settings(const msc_profile *a, const msc_profile *b, int R,
 /* The index into g->c of the minimum-D candidate (Eq. 3; ties: the smallest
  * index): the sequential baseline's choice for the pair. */
 int msc_graph_best(const msc_pair_graph *g);
+/* Up to n candidates of g with distinct dense maps, by ascending D (ties:
+ * the smaller index), into order (n ints); returns how many. order[0] is
+ * msc_graph_best. O(n g->n n_samples). */
+int msc_graph_leading(const msc_pair_graph *g, int n, int *order);
 /* Frees the candidates' dense maps and zeroes g. */
 void msc_pair_graph_free(msc_pair_graph *g);
 

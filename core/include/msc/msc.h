@@ -24,5 +24,6 @@
 #include "metrics.h"     /* ground-truth error of a result */
 #include "spectrum.h"    /* Laplace-Beltrami eigenbasis of a mesh */
 #include "vertex_map.h"  /* a pair's map extended to every vertex */
+#include "fold_judge.h"  /* candidates judged by their per-vertex maps */
 
 #endif

@@ -8,6 +8,7 @@
 #include "error.h"
 #include "geodesic.h"
 #include "dense.h"
+#include "fold_judge.h"
 #include "mesh.h"
 #include "path.h"
 #include "profile.h"
@@ -81,13 +82,30 @@ int msc_graph_all(const msc_profile *const *P, int M, int keep,
                   const msc_dense_opts *opt, int nthreads,
                   const msc_progress *prog, msc_pair_graph *G, msc_err *err);
 
+/* 1 if the parameters pick each pair's map with the fold judge
+ * (fold_judge.h) when the meshes are at hand: the refined variant with
+ * method sync. */
+int msc_params_judged(const msc_params *p);
+
+/* The judge shapes of M meshes and their profiles (with fields), on
+ * nthreads threads: J (M entries) filled and *usable 1, or, when some mesh
+ * cannot be judged (it is not orientable), J left empty and *usable 0:
+ * then no pair is judged. Frees what it made on failure. */
+int msc_judge_all(const msc_mesh *meshes, const msc_profile *const *P, int M,
+                  int nthreads, msc_judge_shape *J, int *usable, msc_err *err);
+/* msc_judge_shape_free of J[0..M-1]; J may be NULL. */
+void msc_judge_free_all(msc_judge_shape *J, int M);
+
 /* Stages 2 and 3 on M profiles, as params say (checked first): the pair
  * graphs and the path, or the pairwise maps and their synchronization;
- * timing (may be NULL) gets graph_s and path_s. The daemon calls this after
- * its own stage 1, so both compute the same thing. */
+ * judge: M judge shapes (msc_judge_all) or NULL, used when
+ * msc_params_judged; timing (may be NULL) gets graph_s and path_s. The
+ * daemon calls this after its own stage 1, so both compute the same
+ * thing. */
 int msc_match(const msc_profile *const *P, int M, const msc_params *params,
-              int nthreads, const msc_progress *prog, msc_result *out,
-              msc_timing *timing, msc_err *err);
+              const msc_judge_shape *judge, int nthreads,
+              const msc_progress *prog, msc_result *out, msc_timing *timing,
+              msc_err *err);
 
 /* ---- Stages 2 and 3 in pieces, for a caller that spreads stage 2 over
  * processes (mscd's cluster). msc_match is exactly msc_match_pairs, then
@@ -112,7 +130,8 @@ int msc_match_pairs_read_profiles(int M, const msc_params *params);
 int msc_match_pairs_bound(int M, const msc_params *params);
 /* Stage 2 for n pairs (k[i], l[i]), on nthreads threads: G[i] (n of them)
  * the pair's graph as stage 3 reads it, all kept candidates for the path
- * methods, the least-D one alone for sync. Only the profiles of the pairs
+ * methods, the MSC_JUDGE_CANDIDATES distinct ones of least D for sync (the
+ * least-D first). Only the profiles of the pairs
  * are read. On failure G holds nothing. */
 int msc_match_graphs(const msc_profile *const *P, const msc_params *params,
                      const int *k, const int *l, int n, int nthreads,
@@ -120,11 +139,12 @@ int msc_match_graphs(const msc_profile *const *P, const msc_params *params,
                      msc_err *err);
 /* Stage 3 from the graphs of all npairs pairs of msc_match_pairs, in its
  * order: the path (and in the refined variant the refined, synchronized
- * maps), or sync; *out filled and scored. Checks params and that the
+ * maps), or sync (judge as in msc_match); *out filled and scored. Checks params and that the
  * pairs are what stage 3 reads. */
 int msc_match_finish(const msc_profile *const *P, int M,
                      const msc_params *params, const int *k, const int *l,
-                     int npairs, const msc_pair_graph *G, int nthreads,
+                     int npairs, const msc_pair_graph *G,
+                     const msc_judge_shape *judge, int nthreads,
                      const msc_progress *prog, msc_result *out, msc_err *err);
 
 /* The whole method (Eq. 1 minimized as params say): stage 1 on meshes (M
