@@ -103,6 +103,13 @@ int jobrun_open(job_run *r, const jobrun_env *env, const char *id,
 
 void jobrun_close(job_run *r)
 {
+    for (int i = 0; r->judge && i < r->M; i++)
+        if (r->rep[i] == i)
+            msc_judge_shape_free(&r->judge[i]);
+    for (int i = 0; r->mesh && i < r->M; i++)
+        msc_mesh_free(&r->mesh[i]);
+    free(r->judge);
+    free(r->mesh);
     for (int i = 0; r->prof && i < r->M; i++)
         msc_profile_free(&r->prof[i]);
     free(r->prof);
@@ -135,8 +142,63 @@ int jobrun_profile(job_run *r, int i, msc_err *err)
      * again; then dropped, the job does not use them */
     if (!r->hit[i])
         fields_keep(r->env->data_dir, r->job.id, sh->sha256, &r->prof[i]);
-    free(r->prof[i].fields);
-    r->prof[i].fields = NULL;
+    if (!msc_params_judged(&r->job.params)) { /* the judge reads them */
+        free(r->prof[i].fields);
+        r->prof[i].fields = NULL;
+    }
+    return MSC_OK;
+}
+
+/* Shape i's judge (fold_judge.h): its mesh, its fields (kept or computed)
+ * and a small spectrum. A mesh that cannot be judged (not orientable)
+ * leaves its entry empty. */
+static int judge_one(void *ctx, int i, msc_err *err)
+{
+    job_run *r = ctx;
+    if (r->rep[i] != i)
+        return MSC_OK;
+    if (atomic_load(r->env->interrupt))
+        return msc_fail(err, MSC_ECANCELLED, "cancelled");
+    const store_shape *sh = &r->shapes[i];
+    int rc = cache_load_mesh(r->env->ca, sh->sha256, (msc_format)sh->format,
+                             r->env->max_vertices, &r->mesh[i], err);
+    if (!rc && !r->prof[i].fields)
+        rc = fields_get(r->env->data_dir, sh->sha256, &r->mesh[i],
+                        &r->prof[i], err);
+    if (!rc) {
+        rc = msc_judge_shape_init(&r->mesh[i], &r->prof[i], &r->judge[i],
+                                  err);
+        if (rc == MSC_EINPUT)
+            return MSC_OK;
+    }
+    if (rc)
+        msc_err_prefix(err, "shape %d (%s), its fold judge", i, sh->name);
+    return rc;
+}
+
+/* Every shape's judge, if the job is judged (msc_params_judged); r->judged
+ * says whether all could be made (else no pair is judged). After stage 1. */
+static int jobrun_judges(job_run *r, msc_err *err)
+{
+    if (!msc_params_judged(&r->job.params) || r->judged)
+        return MSC_OK;
+    if (!r->judge) {
+        r->mesh = calloc((size_t)r->M, sizeof *r->mesh);
+        r->judge = calloc((size_t)r->M, sizeof *r->judge);
+        if (!r->mesh || !r->judge)
+            return msc_fail(err, MSC_ENOMEM, "no memory for %d judges", r->M);
+    }
+    int rc = msc_parallel_for(r->M, r->env->workers, judge_one, r, 0, NULL,
+                              err);
+    if (rc)
+        return rc;
+    int all = 1;
+    for (int i = 0; i < r->M; i++)
+        all &= r->judge[r->rep[i]].mesh != NULL;
+    for (int i = 0; all && i < r->M; i++)
+        if (r->rep[i] != i)
+            r->judge[i] = r->judge[r->rep[i]];
+    r->judged = all;
     return MSC_OK;
 }
 
@@ -173,8 +235,10 @@ int jobrun_hits(const job_run *r)
 int jobrun_match(job_run *r, msc_result *res, msc_timing *t, msc_err *err)
 {
     const msc_params *p = &r->job.params;
-    int rc = msc_match(r->P, r->M, p, NULL, r->env->workers, &r->prog, res, t,
-                       err);
+    int rc = jobrun_judges(r, err);
+    if (!rc)
+        rc = msc_match(r->P, r->M, p, r->judged ? r->judge : NULL,
+                       r->env->workers, &r->prog, res, t, err);
     if (rc && rc != MSC_ECANCELLED)
         msc_err_prefix(err, "stages 2-3 (%s, %s)", msc_method_name(p->method),
                        msc_variant_name(p->variant));
@@ -306,8 +370,11 @@ int jobrun_path(job_run *r, int nb, msc_result *res, msc_timing *t,
     }
     double t0 = mscd_mono();
     if (!rc)
-        rc = msc_match_finish(r->P, r->M, &r->job.params, k, l, n, G, NULL,
-                              r->env->workers, &r->prog, res, err);
+        rc = jobrun_judges(r, err);
+    if (!rc)
+        rc = msc_match_finish(r->P, r->M, &r->job.params, k, l, n, G,
+                              r->judged ? r->judge : NULL, r->env->workers,
+                              &r->prog, res, err);
     t->graph_s = computed;
     t->path_s = mscd_mono() - t0;
     if (G)

@@ -37,6 +37,9 @@ typedef struct job_run {
     int last_stage;
     double last_write;
     int quiet;                 /* progress only checks the interrupt */
+    msc_mesh *mesh;            /* M, judged jobs: the meshes (first of each) */
+    msc_judge_shape *judge;    /* M, judged jobs: a repeat shares its first's */
+    int judged;                /* 1 once every shape has its judge */
 } job_run;
 
 /* Loads job id, its shapes (checked) and its parameters; *r is then
