@@ -468,7 +468,7 @@ static void test_setting_choice(void **state)
     assert_int_equal(msc_judge_all(meshes, ref.P, NSHAPES, 2, J, &usable,
                                    &err), 0);
     assert_int_equal(usable, 1);
-    run each[2] = {ref, ref};
+    run each[2] = {ref, ref}, plain[2] = {ref, ref};
     for (int s = 0; s < ns; s++) {
         msc_pair_graph view[NSHAPES * NSHAPES];
         msc_candidate cand[NSHAPES * NSHAPES][MSC_JUDGE_CANDIDATES];
@@ -494,6 +494,12 @@ static void test_setting_choice(void **state)
                                                                      s),
                                               J, 2, NULL, &each[s].r, &err),
                          0);
+        assert_int_equal(msc_sync_from_graphs(ref.P, NSHAPES, k, l, n, view,
+                                              msc_variant_dense_opts(p.variant,
+                                                                     s),
+                                              NULL, 2, NULL, &plain[s].r,
+                                              &err),
+                         0);
         printf("orientation weight %g: D %.5f\n",
                msc_variant_dense_opts(p.variant, s)->orient_weight,
                each[s].r.D);
@@ -516,16 +522,20 @@ static void test_setting_choice(void **state)
     }
     assert_int_equal(msc_graph_pair_settings(ref.P[0], ref.P[2], p.keep, opts,
                                              0, both, &err), MSC_EINPUT);
-    /* the two weights give different maps here, so the choice is seen */
+    /* the two weights give different maps here, so the choice is seen;
+     * of the judged and the plain result, the one of least D is kept */
     assert_true(each[0].r.D != each[1].r.D);
-    assert_same_bytes(&ref, &each[each[1].r.D < each[0].r.D]);
+    int sj = each[1].r.D < each[0].r.D, sp = plain[1].r.D < plain[0].r.D;
+    int use_judged = each[sj].r.D < plain[sp].r.D;
+    assert_same_bytes(&ref, use_judged ? &each[sj] : &plain[sp]);
     /* and the result says which weight it came from */
     assert_true(ref.r.orient_weight ==
-                msc_variant_dense_opts(p.variant, each[1].r.D < each[0].r.D)
+                msc_variant_dense_opts(p.variant, use_judged ? sj : sp)
                     ->orient_weight);
-    assert_true(ref.r.orient_weight == 0.05);
-    for (int s = 0; s < ns; s++)
+    for (int s = 0; s < ns; s++) {
         msc_result_free(&each[s].r);
+        msc_result_free(&plain[s].r);
+    }
     msc_judge_free_all(J, NSHAPES);
     msc_pair_graphs_free(G, n);
     free(k);

@@ -10,7 +10,15 @@
  * triangles) to reach them. The fold score, the fraction of triangles whose
  * image keeps its orientation, is therefore the judge between a pair's
  * leading candidates; D (Eq. 3) cannot be, as the turn is often the more
- * isometric at 50 samples. */
+ * isometric at 50 samples.
+ *
+ * The judge's own dense map is rough (a small basis), so on shapes with
+ * many thin parts (quadrupeds' legs) right maps fold too and a wrong one
+ * can fold less. Which of the two results to return, judged or not, is
+ * left to the paper's objective: the pipeline synchronizes both and keeps
+ * the one of least D (Eq. 1), as it does for the orientation weights
+ * (dense_settings.h). A set of right maps synchronizes into maps that
+ * distort less than a mixture of right and turned ones. */
 #ifndef MSC_FOLD_JUDGE_H
 #define MSC_FOLD_JUDGE_H
 
