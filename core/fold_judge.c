@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "mesh_orient.h"
+#include "vec3.h"
 #include "vertex_map_impl.h"
 
 /* The judge's extension: a rough start suffices, ZoomOut refines it, and a
@@ -13,20 +14,6 @@
  * nearest samples and descends from one start instead of 32 and 3. */
 #define JUDGE_ANCHORS 8
 #define JUDGE_STARTS 1
-
-static void sub3(const double *a, const double *b, double *o)
-{
-    o[0] = a[0] - b[0];
-    o[1] = a[1] - b[1];
-    o[2] = a[2] - b[2];
-}
-
-static void cross3(const double *a, const double *b, double *o)
-{
-    o[0] = a[1] * b[2] - a[2] * b[1];
-    o[1] = a[2] * b[0] - a[0] * b[2];
-    o[2] = a[0] * b[1] - a[1] * b[0];
-}
 
 /* (p1 - p0) x (p2 - p0) of triangle (u, v, w) of m's coordinates. */
 static void face_normal(const msc_mesh *m, int u, int v, int w, double n[3])

@@ -6,6 +6,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "vec3.h"
+
 /* Below this fraction of the mean gradient length on the incident
  * triangles, the averaged gradient is taken as undefined: the field's
  * gradients disagree around the vertex (at the source itself, or on a cut
@@ -13,25 +15,6 @@
 #define GRAD_DEFINED 0.3
 /* Sines of smaller magnitude carry no reliable sign. */
 #define SIN_MIN 0.1
-
-static void sub3(const double *a, const double *b, double *o)
-{
-    o[0] = a[0] - b[0];
-    o[1] = a[1] - b[1];
-    o[2] = a[2] - b[2];
-}
-
-static void cross3(const double *a, const double *b, double *o)
-{
-    o[0] = a[1] * b[2] - a[2] * b[1];
-    o[1] = a[2] * b[0] - a[0] * b[2];
-    o[2] = a[0] * b[1] - a[1] * b[0];
-}
-
-static double dot3(const double *a, const double *b)
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
 
 /* Incident triangles of each sample, as offsets into one list (CSR). */
 typedef struct ring {

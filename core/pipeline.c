@@ -422,19 +422,18 @@ int msc_match_finish(const msc_profile *const *P, int M,
                             " with %d candidates is not a pair stage 3 reads"
                             " here", i, k[i], l[i], G[i].n);
     finish_ctx c = {P, M, params, k, l, npairs, NULL};
-    int rc2 = msc_dense_settings_finish(params->variant, G, npairs,
-                                        finish_one, &c, nthreads, prog, out,
-                                        err);
-    if (rc2 || !judge || !msc_params_judged(params))
-        return rc2;
+    rc = msc_dense_settings_finish(params->variant, G, npairs, finish_one,
+                                   &c, nthreads, prog, out, err);
+    if (rc || !judge || !msc_params_judged(params))
+        return rc;
     /* judged too; the result of least D is kept (fold_judge.h) */
     msc_result judged;
     c.J = judge;
-    rc2 = msc_dense_settings_finish(params->variant, G, npairs, finish_one,
-                                    &c, nthreads, prog, &judged, err);
-    if (rc2) {
+    rc = msc_dense_settings_finish(params->variant, G, npairs, finish_one,
+                                   &c, nthreads, prog, &judged, err);
+    if (rc) {
         msc_result_free(out);
-        return rc2;
+        return rc;
     }
     if (judged.D < out->D) {
         msc_result_free(out);

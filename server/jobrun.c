@@ -103,11 +103,10 @@ int jobrun_open(job_run *r, const jobrun_env *env, const char *id,
 
 void jobrun_close(job_run *r)
 {
-    for (int i = 0; r->judge && i < r->M; i++)
-        if (r->rep[i] == i)
-            msc_judge_shape_free(&r->judge[i]);
-    for (int i = 0; r->mesh && i < r->M; i++)
-        msc_mesh_free(&r->mesh[i]);
+    msc_judge_free_all(r->own, r->n_distinct);
+    for (int j = 0; r->mesh && j < r->n_distinct; j++)
+        msc_mesh_free(&r->mesh[j]);
+    free(r->own);
     free(r->judge);
     free(r->mesh);
     for (int i = 0; r->prof && i < r->M; i++)
@@ -149,57 +148,69 @@ int jobrun_profile(job_run *r, int i, msc_err *err)
     return MSC_OK;
 }
 
-/* Shape i's judge (fold_judge.h): its mesh, its fields (kept or computed)
- * and a small spectrum. A mesh that cannot be judged (not orientable)
- * leaves its entry empty. */
-static int judge_one(void *ctx, int i, msc_err *err)
+/* What judging needs of the j-th distinct shape (shape[j], no repeat)
+ * beyond its profile: its mesh and its sample fields (kept or computed). */
+typedef struct judge_inputs {
+    job_run *r;
+    const int *shape;
+} judge_inputs;
+
+static int judge_inputs_one(void *ctx, int j, msc_err *err)
 {
-    job_run *r = ctx;
-    if (r->rep[i] != i)
-        return MSC_OK;
+    const judge_inputs *in = ctx;
+    job_run *r = in->r;
+    int i = in->shape[j];
     if (atomic_load(r->env->interrupt))
         return msc_fail(err, MSC_ECANCELLED, "cancelled");
     const store_shape *sh = &r->shapes[i];
     int rc = cache_load_mesh(r->env->ca, sh->sha256, (msc_format)sh->format,
-                             r->env->max_vertices, &r->mesh[i], err);
+                             r->env->max_vertices, &r->mesh[j], err);
     if (!rc && !r->prof[i].fields)
-        rc = fields_get(r->env->data_dir, sh->sha256, &r->mesh[i],
+        rc = fields_get(r->env->data_dir, sh->sha256, &r->mesh[j],
                         &r->prof[i], err);
-    if (!rc) {
-        rc = msc_judge_shape_init(&r->mesh[i], &r->prof[i], &r->judge[i],
-                                  err);
-        if (rc == MSC_EINPUT)
-            return MSC_OK;
-    }
     if (rc)
-        msc_err_prefix(err, "shape %d (%s), its fold judge", i, sh->name);
+        msc_err_prefix(err, "shape %d (%s), for its fold judge", i, sh->name);
     return rc;
 }
 
-/* Every shape's judge, if the job is judged (msc_params_judged); r->judged
- * says whether all could be made (else no pair is judged). After stage 1. */
+/* Every shape's judge, if the job is judged (msc_params_judged): the
+ * distinct shapes' inputs, then msc_judge_all over them; r->judged says
+ * whether all could be made (else no pair is judged). After stage 1. */
 static int jobrun_judges(job_run *r, msc_err *err)
 {
-    if (!msc_params_judged(&r->job.params) || r->judged)
+    if (!msc_params_judged(&r->job.params) || r->own)
         return MSC_OK;
-    if (!r->judge) {
-        r->mesh = calloc((size_t)r->M, sizeof *r->mesh);
-        r->judge = calloc((size_t)r->M, sizeof *r->judge);
-        if (!r->mesh || !r->judge)
-            return msc_fail(err, MSC_ENOMEM, "no memory for %d judges", r->M);
-    }
-    int rc = msc_parallel_for(r->M, r->env->workers, judge_one, r, 0, NULL,
-                              err);
-    if (rc)
-        return rc;
-    int all = 1;
-    for (int i = 0; i < r->M; i++)
-        all &= r->judge[r->rep[i]].mesh != NULL;
-    for (int i = 0; all && i < r->M; i++)
-        if (r->rep[i] != i)
-            r->judge[i] = r->judge[r->rep[i]];
-    r->judged = all;
-    return MSC_OK;
+    int M = r->M, n = 0;
+    int *shape = malloc(2 * (size_t)M * sizeof *shape);
+    int *pos = shape ? shape + M : NULL;
+    const msc_profile **P = malloc((size_t)M * sizeof *P);
+    r->mesh = calloc((size_t)M, sizeof *r->mesh);
+    r->own = calloc((size_t)M, sizeof *r->own);
+    r->judge = calloc((size_t)M, sizeof *r->judge);
+    int rc = MSC_OK;
+    if (!shape || !P || !r->mesh || !r->own || !r->judge)
+        rc = msc_fail(err, MSC_ENOMEM, "no memory for %d judges", M);
+    for (int i = 0; !rc && i < M; i++)
+        if (r->rep[i] == i) {
+            P[n] = &r->prof[i];
+            pos[i] = n;
+            shape[n++] = i;
+        }
+    r->n_distinct = n;
+    judge_inputs in = {r, shape};
+    if (!rc)
+        rc = msc_parallel_for(n, r->env->workers, judge_inputs_one, &in, 0,
+                              NULL, err);
+    int usable = 0;
+    if (!rc)
+        rc = msc_judge_all(r->mesh, P, n, r->env->workers, r->own, &usable,
+                           err);
+    for (int i = 0; !rc && usable && i < M; i++)
+        r->judge[i] = r->own[pos[r->rep[i]]];
+    r->judged = !rc && usable;
+    free(shape);
+    free(P);
+    return rc;
 }
 
 static int profile_one(void *ctx, int i, msc_err *err)

@@ -37,8 +37,10 @@ typedef struct job_run {
     int last_stage;
     double last_write;
     int quiet;                 /* progress only checks the interrupt */
-    msc_mesh *mesh;            /* M, judged jobs: the meshes (first of each) */
-    msc_judge_shape *judge;    /* M, judged jobs: a repeat shares its first's */
+    int n_distinct;            /* judged jobs: shapes that are no repeat, */
+    msc_mesh *mesh;            /* their meshes */
+    msc_judge_shape *own;      /* and judges (msc_judge_all) */
+    msc_judge_shape *judge;    /* M, each shape's (a repeat shares its first's) */
     int judged;                /* 1 once every shape has its judge */
 } job_run;
 

@@ -210,6 +210,24 @@ static char *read_text(const char *p)
     return (char *)b;
 }
 
+/* Writes text through the symlink link (made to point to to), which must
+ * stay a link, and checks that target (the file it names) holds it. */
+static void write_through_link(const char *link, const char *to,
+                               const char *target, const char *text)
+{
+    msc_replace_err e;
+    struct stat st;
+    unlink(link);
+    assert_int_equal(symlink(to, link), 0);
+    assert_int_equal(msc_write_output(link, fill_text, (void *)text, &e),
+                     MSC_REPLACE_OK);
+    assert_int_equal(lstat(link, &st), 0);
+    assert_true(S_ISLNK(st.st_mode));
+    char *t = read_text(target);
+    assert_string_equal(t, text);
+    free(t);
+}
+
 static void test_output_paths(void **state)
 {
     (void)state;
@@ -233,24 +251,11 @@ static void test_output_paths(void **state)
     snprintf(sub, sizeof sub, "%s/sub", dir);
     assert_int_equal(mkdir(sub, 0700), 0);
     snprintf(link, sizeof link, "%s/sub/link", dir);
-    assert_int_equal(symlink("../out", link), 0);
-    assert_int_equal(msc_write_output(link, fill_text, "three\n", &e), MSC_REPLACE_OK);
-    assert_int_equal(lstat(link, &st), 0);
-    assert_true(S_ISLNK(st.st_mode));
-    t = read_text(p);
-    assert_string_equal(t, "three\n");
-    free(t);
+    write_through_link(link, "../out", p, "three\n");
     /* a dangling one: its target is made */
-    unlink(link);
-    assert_int_equal(symlink("../made", link), 0);
-    assert_int_equal(msc_write_output(link, fill_text, "four\n", &e), MSC_REPLACE_OK);
-    assert_int_equal(lstat(link, &st), 0);
-    assert_true(S_ISLNK(st.st_mode));
     char made[128];
     snprintf(made, sizeof made, "%s/made", dir);
-    t = read_text(made);
-    assert_string_equal(t, "four\n");
-    free(t);
+    write_through_link(link, "../made", made, "four\n");
     /* a loop is an error that names the path */
     unlink(link);
     assert_int_equal(symlink("link", link), 0);
