@@ -214,7 +214,10 @@ pass "alice (node ${live[0]}) and bob (node ${live[1]}): own jobs through both d
 # 7b. The fair order: bob's small job, submitted just after alice's big
 # one, is claimed between her tasks instead of after all of them (by
 # submission alone, every one of her profile tasks would be claimed first).
-jbig=$(as alice "${live[0]}" submit --samples 300 "$T"/c12/*.ply 2>"$T/fa.err") ||
+# Her profile tasks (1000 samples) each take many times what his whole job
+# does, so on a busy machine too his job ends while hers are still queued;
+# only the order of claims decides.
+jbig=$(as alice "${live[0]}" submit --samples 1000 "$T"/c12/*.ply 2>"$T/fa.err") ||
     fail "alice's big submit: $(cat "$T/fa.err")"
 jsmall=$(as bob "${live[1]}" submit --wait --samples 20 "$T"/c8/*.ply 2>"$T/fb.err") ||
     fail "bob's small submit: $(cat "$T/fb.err")"
