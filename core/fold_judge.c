@@ -63,6 +63,12 @@ int msc_judge_shape_init(const msc_mesh *m, const msc_profile *p,
             for (int d = 0; d < 3; d++)
                 out->normal[3 * (size_t)t[c] + d] += n[d];
     }
+    for (int v = 0; !rc && v < m->nv; v++) { /* the covering radius */
+        double near = INFINITY;
+        for (int q = 0; q < p->n_samples; q++)
+            near = fmin(near, p->fields[(size_t)q * m->nv + v]);
+        out->cover = fmax(out->cover, near);
+    }
     if (!rc)
         rc = msc_spectrum_compute(m, MSC_JUDGE_BASIS, &out->spectrum, err);
     if (rc)

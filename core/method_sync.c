@@ -144,7 +144,8 @@ typedef struct pair_maps {
     const int *composed; /* refine: out->dense of the composed result */
     const msc_pair_graph *G;     /* direct: the pairs' graphs */
     const msc_judge_shape *J;    /* M shapes, or NULL: no judge */
-    double *fold;                /* judged: npairs, fold score of dense[i] */
+    double *fold;                /* judged: npairs, the best fold score of
+                                    dense[i]'s group (direct_one) */
 } pair_maps;
 
 static void pair_maps_free(pair_maps *pm)
@@ -205,32 +206,60 @@ static int pair_maps_new(const msc_profile *const *P, int M,
     return pair_maps_init(P, M, opt, k, l, n, pm, err);
 }
 
-/* Pair i's first-pass map: without a judge its least-D candidate; with
- * one, of its MSC_JUDGE_CANDIDATES distinct candidates of least D, the one
- * of the highest fold score (ties: lower D, then lower index). */
+/* The mean distance on b (over its maximum geodesic) between the images of
+ * each of a's samples under the sample maps x and y. */
+static double map_distance(const msc_profile *b, const int *x, const int *y)
+{
+    int ns = b->n_samples;
+    double s = 0;
+    for (int q = 0; q < ns; q++)
+        s += b->geo[(size_t)x[q] * ns + y[q]];
+    return s / ns;
+}
+
+/* Pair i's first-pass map: without a judge its least-D candidate. With one,
+ * its MSC_JUDGE_CANDIDATES distinct candidates of least D are grouped into
+ * the different maps they are: a candidate joins the group of the first
+ * group's leader (by D) it is within twice the covering radius of l's
+ * samples of, as two maps both within the sampling noise of the truth can
+ * be no farther apart. Between groups the fold judge decides, within a
+ * group D: the map is the leader of the group of the highest fold score. */
 static int direct_one(void *ctx, int i, msc_err *err)
 {
     pair_maps *pm = ctx;
     const msc_pair_graph *g = &pm->G[i];
     int ns = pm->P[0]->n_samples, ne = pm->P[0]->n_ext;
+    int k = pm->k[i], l = pm->l[i];
     int pick = msc_graph_best(g);
     pm->fold[i] = NAN;
     if (pm->J) {
-        int order[MSC_JUDGE_CANDIDATES];
+        int order[MSC_JUDGE_CANDIDATES], group[MSC_JUDGE_CANDIDATES] = {0};
+        double fold[MSC_JUDGE_CANDIDATES] = {0};
+        double best[MSC_JUDGE_CANDIDATES] = {0};
+        double near = 2 * pm->J[l].cover;
         int n = msc_graph_leading(g, MSC_JUDGE_CANDIDATES, order);
         for (int t = 0; t < n; t++) {
-            double f;
-            int rc = msc_fold_score(&pm->J[pm->k[i]], &pm->J[pm->l[i]],
-                                    g->c[order[t]].dense, &f, err);
+            const int *d = g->c[order[t]].dense;
+            int rc = msc_fold_score(&pm->J[k], &pm->J[l], d, &fold[t], err);
             if (rc) {
-                msc_err_prefix(err, "shapes %d and %d", pm->k[i], pm->l[i]);
+                msc_err_prefix(err, "shapes %d and %d", k, l);
                 return rc;
             }
-            if (t == 0 || f > pm->fold[i]) {
-                pm->fold[i] = f;
-                pick = order[t];
-            }
+            group[t] = t;
+            for (int u = 0; u < t && group[t] == t; u++)
+                if (group[u] == u &&
+                    map_distance(pm->P[l], g->c[order[u]].dense, d) <= near)
+                    group[t] = u;
+            best[t] = fold[t];
+            if (fold[t] > best[group[t]])
+                best[group[t]] = fold[t];
         }
+        int lead = 0;
+        for (int t = 1; t < n; t++)
+            if (group[t] == t && best[t] > best[lead])
+                lead = t;
+        pick = order[lead];
+        pm->fold[i] = best[lead];
     }
     const msc_candidate *c = &g->c[pick];
     memcpy(pm->dense + (size_t)i * ns, c->dense, (size_t)ns * sizeof(int));
@@ -290,11 +319,14 @@ static int pick_via(const pair_maps *pm, int k, int l, int *via)
 }
 
 /* Pair i's map improved through the third shapes of pick_via: the first
- * pass's k -> m -> l, refined, replaces k -> l when it keeps orientation and has
- * a lower D (judged: when its fold score is higher, as D prefers a turned
- * body as often as not). A wrong direct map of k (its extremities did not correspond,
- * so no candidate was right) is then replaced by the way round through a
- * shape k does match. Reads only the first pass, so pairs are independent. */
+ * pass's k -> m -> l, refined, replaces k -> l when it keeps orientation and
+ * has a lower D; judged, a way round farther from the map than twice the
+ * covering radius of l's samples (another map, not a variant of it)
+ * replaces it when its fold score is higher instead, as D prefers a turned
+ * body as often as not. A wrong direct map of k (its extremities did not
+ * correspond, so no candidate was right) is then replaced by the way round
+ * through a shape k does match. Reads only the first pass, so pairs are
+ * independent. */
 static int two_hop_one(void *ctx, int i, msc_err *err)
 {
     pair_maps *pm = ctx;
@@ -314,11 +346,14 @@ static int two_hop_one(void *ctx, int i, msc_err *err)
         msc_perm_compose(ml, km, ns, kl);
         double D;
         rc = msc_dense_refine(pm->P[k], pm->P[l], pm->opt, kl, &D, err);
-        if (!rc && pm->J) {
+        int far = pm->J && map_distance(pm->P[l], best, kl) >
+                               2 * pm->J[l].cover;
+        if (!rc && far) {
             double f;
             rc = msc_fold_score(&pm->J[k], &pm->J[l], kl, &f, err);
             if (!rc && f > bestF) {
                 bestF = f;
+                bestD = D;
                 memcpy(best, kl, (size_t)ns * sizeof *best);
             }
         } else if (!rc && D < bestD &&

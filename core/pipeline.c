@@ -421,27 +421,10 @@ int msc_match_finish(const msc_profile *const *P, int M,
             return msc_fail(err, MSC_EINPUT, "pair graph %d: shapes (%d, %d)"
                             " with %d candidates is not a pair stage 3 reads"
                             " here", i, k[i], l[i], G[i].n);
-    finish_ctx c = {P, M, params, k, l, npairs, NULL};
-    rc = msc_dense_settings_finish(params->variant, G, npairs, finish_one,
-                                   &c, nthreads, prog, out, err);
-    if (rc || !judge || !msc_params_judged(params))
-        return rc;
-    /* judged too; the result of least D is kept (fold_judge.h) */
-    msc_result judged;
-    c.J = judge;
-    rc = msc_dense_settings_finish(params->variant, G, npairs, finish_one,
-                                   &c, nthreads, prog, &judged, err);
-    if (rc) {
-        msc_result_free(out);
-        return rc;
-    }
-    if (judged.D < out->D) {
-        msc_result_free(out);
-        *out = judged;
-    } else {
-        msc_result_free(&judged);
-    }
-    return MSC_OK;
+    finish_ctx c = {P, M, params, k, l, npairs,
+                    msc_params_judged(params) ? judge : NULL};
+    return msc_dense_settings_finish(params->variant, G, npairs, finish_one,
+                                     &c, nthreads, prog, out, err);
 }
 
 int msc_match(const msc_profile *const *P, int M, const msc_params *params,

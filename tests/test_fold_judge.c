@@ -9,7 +9,9 @@
  *   keeps orientation, as right;
  * - a collection whose every direct pair has the mirror as its least-D
  *   candidate (constructed: the mirror given the lower D) comes out wrong
- *   without the judge and right with it. */
+ *   without the judge and right with it;
+ * - a variant of the right map that the judge happens to score higher (two
+ *   samples' images exchanged) is not taken over the right map of lower D. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -227,6 +229,76 @@ static void test_outvoted_truth(void **state)
     free(l);
 }
 
+/* Every pair's graph: the right map, of least D, and a variant of it (the
+ * images of two samples that land next to each other exchanged) that the
+ * judge scores higher wherever one exists. Variants of one map are D's to
+ * decide, not the judge's, so the judged result is the unjudged one, byte
+ * for byte. */
+static void test_variants_by_D(void **state)
+{
+    fixture *f = *state;
+    int *k, *l, n;
+    msc_err err = {0};
+    assert_int_equal(msc_sync_pair_set(f->P, M, &k, &l, &n, &err), 0);
+    int ns = f->P[0]->n_samples, ne = f->P[0]->n_ext, preferred = 0;
+    msc_pair_graph *G = calloc((size_t)n, sizeof *G);
+    int *trial = malloc((size_t)ns * sizeof *trial);
+    assert_non_null(G);
+    assert_non_null(trial);
+    for (int i = 0; i < n; i++) {
+        G[i] = (msc_pair_graph){.n = 2, .n_ext = ne, .n_samples = ns};
+        G[i].c = calloc(2, sizeof *G[i].c);
+        assert_non_null(G[i].c);
+        for (int t = 0; t < 2; t++) {
+            G[i].c[t].dense = malloc((size_t)ns * sizeof *G[i].c[t].dense);
+            assert_non_null(G[i].c[t].dense);
+            G[i].c[t].D = t == 0 ? 0.01 : 0.02;
+            for (int e = 0; e < ne; e++)
+                G[i].c[t].map.perm[e] = e;
+        }
+        int *right = G[i].c[0].dense, *variant = G[i].c[1].dense;
+        const msc_profile *pb = f->P[l[i]];
+        gt_map(f, k[i], l[i], NULL, right);
+        double fr = fold(f, k[i], l[i], right), fv = -1, moved = 0;
+        for (int s = ne; s < ns && fv <= fr; s++) {
+            int t = -1;
+            for (int q = ne; q < ns; q++)
+                if (q != s && (t < 0 || pb->geo[right[s] * ns + right[q]] <
+                                            pb->geo[right[s] * ns + right[t]]))
+                    t = q;
+            memcpy(trial, right, (size_t)ns * sizeof *trial);
+            trial[s] = right[t];
+            trial[t] = right[s];
+            double ft = fold(f, k[i], l[i], trial);
+            if (ft > fv) {
+                fv = ft;
+                moved = 2 * pb->geo[right[s] * ns + right[t]] / ns;
+                memcpy(variant, trial, (size_t)ns * sizeof *variant);
+            }
+        }
+        /* a variant, by the rule of direct_one */
+        assert_true(moved <= 2 * f->J[l[i]].cover);
+        preferred += fv > fr;
+    }
+    printf("the judge prefers the variant on %d of %d pairs\n", preferred, n);
+    assert_true(preferred >= n / 2);
+    const msc_dense_opts *opt = msc_variant_dense_opts(MSC_VARIANT_REFINED, 0);
+    msc_result r[2];
+    for (int judged = 0; judged < 2; judged++)
+        assert_int_equal(msc_sync_from_graphs(f->P, M, k, l, n, G, opt,
+                                              judged ? f->J : NULL, 2, NULL,
+                                              &r[judged], &err), 0);
+    size_t cells = (size_t)M * (M - 1) / 2 * ns;
+    assert_memory_equal(r[0].dense, r[1].dense, cells * sizeof *r[0].dense);
+    assert_memory_equal(&r[0].D, &r[1].D, sizeof r[0].D);
+    for (int judged = 0; judged < 2; judged++)
+        msc_result_free(&r[judged]);
+    msc_pair_graphs_free(G, n);
+    free(trial);
+    free(k);
+    free(l);
+}
+
 /* A profile without fields, or another mesh's, cannot be judged. */
 static void test_refuses(void **state)
 {
@@ -246,6 +318,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_separates),
         cmocka_unit_test(test_outvoted_truth),
+        cmocka_unit_test(test_variants_by_D),
         cmocka_unit_test(test_refuses),
     };
     return cmocka_run_group_tests(tests, setup, teardown);

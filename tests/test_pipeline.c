@@ -440,7 +440,7 @@ static void test_pieces(void **state)
 /* The refined variant matches each pair once per orientation weight and
  * keeps the synchronized result of least D: the same bytes as sync run on
  * each weight's candidates alone (judged by the same fold judge), the
- * least-D one taken. */
+ * least-D one taken. The judge is used whenever the meshes are at hand. */
 static void test_setting_choice(void **state)
 {
     (void)state;
@@ -468,7 +468,7 @@ static void test_setting_choice(void **state)
     assert_int_equal(msc_judge_all(meshes, ref.P, NSHAPES, 2, J, &usable,
                                    &err), 0);
     assert_int_equal(usable, 1);
-    run each[2] = {ref, ref}, plain[2] = {ref, ref};
+    run each[2] = {ref, ref};
     for (int s = 0; s < ns; s++) {
         msc_pair_graph view[NSHAPES * NSHAPES];
         msc_candidate cand[NSHAPES * NSHAPES][MSC_JUDGE_CANDIDATES];
@@ -494,12 +494,6 @@ static void test_setting_choice(void **state)
                                                                      s),
                                               J, 2, NULL, &each[s].r, &err),
                          0);
-        assert_int_equal(msc_sync_from_graphs(ref.P, NSHAPES, k, l, n, view,
-                                              msc_variant_dense_opts(p.variant,
-                                                                     s),
-                                              NULL, 2, NULL, &plain[s].r,
-                                              &err),
-                         0);
         printf("orientation weight %g: D %.5f\n",
                msc_variant_dense_opts(p.variant, s)->orient_weight,
                each[s].r.D);
@@ -522,20 +516,15 @@ static void test_setting_choice(void **state)
     }
     assert_int_equal(msc_graph_pair_settings(ref.P[0], ref.P[2], p.keep, opts,
                                              0, both, &err), MSC_EINPUT);
-    /* the two weights give different maps here, so the choice is seen;
-     * of the judged and the plain result, the one of least D is kept */
+    /* the two weights give different maps here, so the choice is seen */
     assert_true(each[0].r.D != each[1].r.D);
-    int sj = each[1].r.D < each[0].r.D, sp = plain[1].r.D < plain[0].r.D;
-    int use_judged = each[sj].r.D < plain[sp].r.D;
-    assert_same_bytes(&ref, use_judged ? &each[sj] : &plain[sp]);
+    int sj = each[1].r.D < each[0].r.D;
+    assert_same_bytes(&ref, &each[sj]);
     /* and the result says which weight it came from */
     assert_true(ref.r.orient_weight ==
-                msc_variant_dense_opts(p.variant, use_judged ? sj : sp)
-                    ->orient_weight);
-    for (int s = 0; s < ns; s++) {
+                msc_variant_dense_opts(p.variant, sj)->orient_weight);
+    for (int s = 0; s < ns; s++)
         msc_result_free(&each[s].r);
-        msc_result_free(&plain[s].r);
-    }
     msc_judge_free_all(J, NSHAPES);
     msc_pair_graphs_free(G, n);
     free(k);

@@ -13,12 +13,11 @@
  * isometric at 50 samples.
  *
  * The judge's own dense map is rough (a small basis), so on shapes with
- * many thin parts (quadrupeds' legs) right maps fold too and a wrong one
- * can fold less. Which of the two results to return, judged or not, is
- * left to the paper's objective: the pipeline synchronizes both and keeps
- * the one of least D (Eq. 1), as it does for the orientation weights
- * (dense_settings.h). A set of right maps synchronizes into maps that
- * distort less than a mixture of right and turned ones. */
+ * many thin parts (quadrupeds' legs) right maps fold too, and between two
+ * variants of one map (a few samples moved to a neighbour) the score is
+ * noise. It is therefore asked only between candidates that are different
+ * maps, farther apart than twice the samples' covering radius (cover
+ * below); among variants of one map D decides (method_sync.c). */
 #ifndef MSC_FOLD_JUDGE_H
 #define MSC_FOLD_JUDGE_H
 
@@ -46,6 +45,9 @@ typedef struct msc_judge_shape {
                                    (msc_mesh_orient) */
     double *normal;             /* nv*3: area-weighted outward vertex normals */
     msc_spectrum spectrum;      /* MSC_JUDGE_BASIS eigenfunctions */
+    double cover;               /* the samples' covering radius: the largest
+                                   distance of a vertex to its nearest
+                                   sample, over the maximum geodesic */
 } msc_judge_shape;
 
 /* out for mesh m and its profile p (computed from m with keep_fields); m
