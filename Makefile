@@ -1,17 +1,23 @@
 # msc build. Sources are found by directory, so adding a file needs no edit here:
-#   core/*.c core/meshio/*.c,cpp -> build/libmsc.a (the computation; mesh input in meshio/)
-#   proto/*.c + msc.proto -> build/libmscproto.a  (schema and framing)
+#   core/*.c core/*/*.c,cpp -> build/libmsc.a     (the computation, a folder per stage;
+#                                                  public headers in core/include/msc)
+#   common/*.c           -> build/libmsccommon.a  (files, SHA-256: shared by client and daemon)
+#   proto/*.c + msc.proto -> build/libmscproto.a  (schema, framing, the protocol's text rules)
 #   client/*.c but cli.c -> build/libmscclient.a; client/cli.c -> build/msc-client
 #   client/python/** + msc.proto -> build/python  (the Python package msc)
-#   server/*.c but main.c -> build/libmscd.a;     server/main.c -> build/mscd
-#   core/synth/*.c       -> build/libmsc_synth.a  (the synthetic generator: demo, tools and tests;
+#   server/*/*.c but daemon/main.c -> build/libmscd.a; server/daemon/main.c -> build/mscd
+#   tools/synth/*.c      -> build/libmsc_synth.a  (the synthetic generator: demo, tools and tests;
 #                                                  mscd, msc-client and libmsc do not link it)
+#   tools/NAME.c         -> build/NAME            (msc-synth, msc-eval, msc-run)
 #   tests/support/*.c    -> build/libmsctest.a    (test helpers)
-#   tests/tools/NAME.c   -> build/NAME            (msc-synth, msc-eval, ...)
 #   tests/test_*.c       -> build/tests/test_*    (run by make test, with tests/test_*.sh)
 #   tests/bench_*.c      -> build/bench/bench_*   (run by make bench, with tests/bench_*.sh)
 #   tests/fuzz/fuzz_*.c  -> build/fuzz/fuzz_*     (libFuzzer, clang-instrumented objects of
 #                                                  their own in build/fuzz/obj; make fuzz)
+# Each library is compiled with the include folders of what it may use
+# (the *_INC below), so an include the wrong way across layers does not
+# compile: libmsc sees only itself and common's header-only byte helpers;
+# the daemon and the client see libmsc's public headers, not its folders.
 
 DEPS_PKGS := openmesh libprotobuf-c sqlite3 libpq jansson nettle cmocka blas lapack
 # The Python client needs protoc to build, and Debian's python3 with protobuf
@@ -30,7 +36,15 @@ CC := gcc
 CXX := g++
 OPT ?= -O2
 B := build
-CPPFLAGS := -Icore/include -Icore -Iproto -I$(B)/gen -Iclient -Iserver -Itests/support -D_GNU_SOURCE $(shell pkg-config --cflags libpq)
+CPPFLAGS := -D_GNU_SOURCE
+CORE_INC := -Icore/include -Icore -Icommon
+COMMON_INC := -Icommon
+PROTO_INC := -Iproto -Icommon -I$(B)/gen -Icore/include
+CLIENT_INC := -Iclient $(PROTO_INC)
+SERVER_INC := -Iserver $(PROTO_INC) $(shell pkg-config --cflags libpq)
+SYNTH_INC := -Itools $(CORE_INC)
+# tests, tools and fuzzers look inside everything
+ALL_INC := -Itests/support -Itools -Iclient -Iserver -Icore $(PROTO_INC) $(shell pkg-config --cflags libpq)
 CFLAGS := -std=c11 $(OPT) -g -Wall -Wextra -pthread -MMD -MP
 CXXFLAGS := -std=c++17 $(OPT) -g -Wall -Wextra -pthread -MMD -MP $(shell pkg-config --cflags openmesh)
 # What libmsc itself links against: also the Requires.private and
@@ -42,18 +56,20 @@ TEST_LDLIBS := $(shell pkg-config --libs cmocka)
 
 obj = $(patsubst %.c,$(B)/obj/%.o,$(patsubst %.cpp,$(B)/obj/%.o,$(1)))
 
-CORE_SRC := $(wildcard core/*.c core/*.cpp core/meshio/*.c core/meshio/*.cpp)
+CORE_SRC := $(wildcard core/*.c core/*/*.c core/*/*.cpp)
+COMMON_SRC := $(wildcard common/*.c)
 PROTO_GEN := $(B)/gen/msc.pb-c.c
 PROTO_SRC := $(wildcard proto/*.c) $(if $(wildcard proto/msc.proto),$(PROTO_GEN))
 CLIENT_SRC := $(filter-out client/cli.c,$(wildcard client/*.c))
-SERVER_SRC := $(filter-out server/main.c,$(wildcard server/*.c))
-SYNTH_SRC := $(wildcard core/synth/*.c)
+SERVER_SRC := $(filter-out server/daemon/main.c,$(wildcard server/*/*.c))
+SYNTH_SRC := $(wildcard tools/synth/*.c)
 SUPPORT_SRC := $(wildcard tests/support/*.c)
-TOOL_SRC := $(wildcard tests/tools/*.c)
+TOOL_SRC := $(wildcard tools/*.c)
 TEST_SRC := $(wildcard tests/test_*.c)
 BENCH_SRC := $(wildcard tests/bench_*.c)
 
 LIB_CORE := $(B)/libmsc.a
+LIB_COMMON := $(if $(COMMON_SRC),$(B)/libmsccommon.a)
 LIB_PROTO := $(if $(PROTO_SRC),$(B)/libmscproto.a)
 LIB_CLIENT := $(if $(CLIENT_SRC),$(B)/libmscclient.a)
 LIB_SERVER := $(if $(SERVER_SRC),$(B)/libmscd.a)
@@ -61,12 +77,12 @@ LIB_SYNTH := $(if $(SYNTH_SRC),$(B)/libmsc_synth.a)
 LIB_SUPPORT := $(if $(SUPPORT_SRC),$(B)/libmsctest.a)
 # Link order: users before what they use. The programs shipped link the
 # product's libraries only; tools, tests and benchmarks all of them.
-PRODUCT_LIBS := $(LIB_SERVER) $(LIB_CLIENT) $(LIB_PROTO) $(LIB_CORE)
+PRODUCT_LIBS := $(LIB_SERVER) $(LIB_CLIENT) $(LIB_PROTO) $(LIB_COMMON) $(LIB_CORE)
 ALL_LIBS := $(LIB_SUPPORT) $(LIB_SYNTH) $(PRODUCT_LIBS)
 
-MSCD := $(if $(wildcard server/main.c),$(B)/mscd)
+MSCD := $(if $(wildcard server/daemon/main.c),$(B)/mscd)
 CLIENT := $(if $(wildcard client/cli.c),$(B)/msc-client)
-TOOLS := $(patsubst tests/tools/%.c,$(B)/%,$(TOOL_SRC))
+TOOLS := $(patsubst tools/%.c,$(B)/%,$(TOOL_SRC))
 TESTS := $(patsubst tests/%.c,$(B)/tests/%,$(TEST_SRC))
 BENCHES := $(patsubst tests/%.c,$(B)/bench/%,$(BENCH_SRC))
 # The Python package: its sources copied to build/python, msc_pb2.py generated there.
@@ -93,19 +109,29 @@ $(B)/python/%: client/python/%
 # Everything may include the generated header, so generate it first.
 GEN_HDR := $(if $(wildcard proto/msc.proto),$(B)/gen/msc.pb-c.h)
 
+# Include folders per object: its library's, by default everything's.
+INC = $(ALL_INC)
+$(call obj,$(CORE_SRC)): INC = $(CORE_INC)
+$(call obj,$(COMMON_SRC)): INC = $(COMMON_INC)
+$(call obj,$(PROTO_SRC)): INC = $(PROTO_INC)
+$(call obj,$(CLIENT_SRC) client/cli.c): INC = $(CLIENT_INC)
+$(call obj,$(SERVER_SRC) server/daemon/main.c): INC = $(SERVER_INC)
+$(call obj,$(SYNTH_SRC)): INC = $(SYNTH_INC)
+
 $(B)/obj/%.o: %.c | $(GEN_HDR)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) $(CFLAGS) -c $< -o $@
+	$(CC) $(CPPFLAGS) $(INC) $(CFLAGS) -c $< -o $@
 
 $(B)/obj/%.o: %.cpp
 	@mkdir -p $(dir $@)
-	$(CXX) $(CPPFLAGS) $(CXXFLAGS) -c $< -o $@
+	$(CXX) $(CPPFLAGS) $(INC) $(CXXFLAGS) -c $< -o $@
 
 $(B)/obj/$(B)/gen/%.o: $(B)/gen/%.c
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) $(CFLAGS) -Wno-unused-parameter -c $< -o $@
+	$(CC) $(CPPFLAGS) $(INC) $(CFLAGS) -Wno-unused-parameter -c $< -o $@
 
 $(LIB_CORE): $(call obj,$(CORE_SRC))
+$(B)/libmsccommon.a: $(call obj,$(COMMON_SRC))
 $(B)/libmscproto.a: $(call obj,$(PROTO_SRC))
 $(B)/libmscclient.a: $(call obj,$(CLIENT_SRC))
 $(B)/libmscd.a: $(call obj,$(SERVER_SRC))
@@ -115,13 +141,13 @@ $(B)/%.a:
 	@mkdir -p $(dir $@)
 	rm -f $@ && ar rcs $@ $^
 
-$(B)/mscd: $(call obj,server/main.c) $(PRODUCT_LIBS)
+$(B)/mscd: $(call obj,server/daemon/main.c) $(PRODUCT_LIBS)
 	$(CC) $(CFLAGS) -o $@ $< $(PRODUCT_LIBS) $(LDLIBS)
 
 $(B)/msc-client: $(call obj,client/cli.c) $(PRODUCT_LIBS)
 	$(CC) $(CFLAGS) -o $@ $< $(PRODUCT_LIBS) $(LDLIBS)
 
-$(B)/%: $(B)/obj/tests/tools/%.o $(ALL_LIBS)
+$(B)/%: $(B)/obj/tools/%.o $(ALL_LIBS)
 	$(CC) $(CFLAGS) -o $@ $< $(ALL_LIBS) $(LDLIBS)
 
 $(B)/tests/%: $(B)/obj/tests/%.o $(ALL_LIBS)
@@ -152,13 +178,13 @@ FUZZ_SECONDS ?= 60
 
 $(B)/fuzz/obj/%.o: %.c | $(GEN_HDR)
 	@mkdir -p $(dir $@)
-	$(FUZZ_CC) $(CPPFLAGS) $(FUZZ_CFLAGS) -c $< -o $@
+	$(FUZZ_CC) $(CPPFLAGS) $(ALL_INC) $(FUZZ_CFLAGS) -c $< -o $@
 
 $(B)/fuzz/obj/%.o: %.cpp
 	@mkdir -p $(dir $@)
-	$(FUZZ_CXX) $(CPPFLAGS) $(FUZZ_CXXFLAGS) -c $< -o $@
+	$(FUZZ_CXX) $(CPPFLAGS) $(ALL_INC) $(FUZZ_CXXFLAGS) -c $< -o $@
 
-$(FUZZ_LIB): $(call fuzzobj,$(SERVER_SRC) $(PROTO_SRC) $(CORE_SRC))
+$(FUZZ_LIB): $(call fuzzobj,$(SERVER_SRC) $(PROTO_SRC) $(COMMON_SRC) $(CORE_SRC))
 	rm -f $@ && ar rcs $@ $^
 
 $(B)/fuzz/%: $(B)/fuzz/obj/tests/fuzz/%.o $(FUZZ_LIB)

@@ -924,7 +924,7 @@ static int fill_output(FILE *f, void *ctx)
     return write_output(f, o->out, &o->err);
 }
 
-/* To path as proto/file_output.h says: "-" is standard output, a device
+/* To path as common/file_output.h says: "-" is standard output, a device
  * or FIFO is written in place, a regular file is replaced through a
  * temporary next to it, so a reader never sees a half-written result, even
  * after a crash. */

@@ -1,7 +1,7 @@
 /* Ground-truth error of a multiple correspondence, D_grd (Eqs. 7-8). */
 #include "msc/metrics.h"
 
-#include "assignment.h"
+#include "graph/assignment.h"
 
 #include <math.h>
 #include <stdlib.h>

@@ -6,10 +6,10 @@
 #include <string.h>
 #include <time.h>
 
-#include "dense_settings.h"
-#include "method_sync.h"
-#include "parallel.h"
-#include "path_impl.h"
+#include "graph/dense_settings.h"
+#include "sync/method_sync.h"
+#include "msc/parallel.h"
+#include "path/path_impl.h"
 
 #define MAX_SHAPES 1000
 

@@ -7,7 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "distortion.h"
+#include "graph/distortion.h"
 #include "msc/orientation.h"
 
 int msc_npairs(int M)

@@ -30,7 +30,7 @@ int msc_frame_read(int fd, uint32_t max_len, int timeout_ms, uint8_t **buf,
  * raises SIGPIPE (a pipe, as tests use, may). */
 int msc_frame_write(int fd, const uint8_t *buf, uint32_t len);
 
-/* What both frame writers (this one and mscd's, server/outframe.c, which
+/* What both frame writers (this one and mscd's, server/net/outframe.c, which
  * adds a deadline) share: the header and body as two iovecs (hdr is the
  * caller's 4 bytes), and the step past a send that took done bytes of the
  * *nv iovecs at *v. */

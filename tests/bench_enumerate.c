@@ -8,7 +8,7 @@
 #include <time.h>
 
 #include "brute.h"
-#include "enumerate.h"
+#include "graph/enumerate.h"
 #include "fake_profile.h"
 #include "msc/dense.h"
 #include "msc/graph.h"

@@ -10,7 +10,7 @@
 #include <time.h>
 
 #include "fmm_planar.h"
-#include "geodesic_impl.h"
+#include "profile/geodesic_impl.h"
 #include "msc/geodesic.h"
 #include "msc/mesh.h"
 #include "synth/shapes.h"

@@ -10,7 +10,7 @@
 
 #include "bench_env.h"
 #include "msc/msc.h"
-#include "parallel.h"
+#include "msc/parallel.h"
 #include "synth/synth.h"
 
 typedef struct variant {

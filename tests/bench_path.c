@@ -16,7 +16,7 @@
 #include "bench_env.h"
 #include "msc/path.h"
 #include "path_fixture.h"
-#include "path_impl.h"
+#include "path/path_impl.h"
 #include "synth_stages.h"
 
 /* Solves once and prints the time. */

@@ -13,9 +13,9 @@
 #include <sys/resource.h>
 
 #include "bench_env.h"
-#include "blas_single_thread.h"
+#include "msc/blas_single_thread.h"
 #include "msc/msc.h"
-#include "parallel.h"
+#include "msc/parallel.h"
 #include "synth/synth.h"
 
 static long peak_rss_mib(void)

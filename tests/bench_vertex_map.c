@@ -15,13 +15,13 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-#include "blas_single_thread.h"
+#include "msc/blas_single_thread.h"
 #include "bench_env.h"
 #include "msc/geodesic.h"
 #include "msc/msc.h"
 #include "msc/spectrum.h"
 #include "msc/vertex_map.h"
-#include "parallel.h"
+#include "msc/parallel.h"
 #include "synth/synth.h"
 
 #define SOURCES 200

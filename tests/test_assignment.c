@@ -1,4 +1,4 @@
-/* Tests of the assignment solver (core/assignment.c): optimal against brute
+/* Tests of the assignment solver (core/graph/assignment.c): optimal against brute
  * force over all permutations for n <= 8, and, for n = 50 and 200, optimal by
  * the absence of a negative cycle in the residual graph (Bellman-Ford), on
  * random, integer-tied, constant and negative costs. */
@@ -12,7 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "assignment.h"
+#include "graph/assignment.h"
 #include "brute.h"
 #include "fake_profile.h"
 

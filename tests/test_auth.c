@@ -1,4 +1,4 @@
-/* mscd's token file (server/auth.c): named and bare tokens, comments,
+/* mscd's token file (server/net/auth.c): named and bare tokens, comments,
  * refusals naming the line, and the match of a hello's token. */
 #include <stdarg.h>
 #include <stddef.h>
@@ -11,7 +11,7 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "auth.h"
+#include "net/auth.h"
 
 static char path[] = "/tmp/test_auth.XXXXXX";
 

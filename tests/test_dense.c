@@ -1,4 +1,4 @@
-/* Tests of dense evaluation (core/dense.c): the outlier cut on hand-made
+/* Tests of dense evaluation (core/graph/dense.c): the outlier cut on hand-made
  * lists, the dense map on isometric copies (recovers the relabelling, D = 0)
  * and against a brute-force transcription of Sec. 4.2 on small profiles. */
 #include <stdarg.h>
@@ -12,7 +12,7 @@
 #include <string.h>
 
 #include "msc/dense.h"
-#include "distortion.h"
+#include "graph/distortion.h"
 #include "brute.h"
 #include "fake_profile.h"
 

@@ -1,4 +1,4 @@
-/* Tests of the choice among dense settings (core/dense_settings.c): the
+/* Tests of the choice among dense settings (core/graph/dense_settings.c): the
  * least-D result is kept (ties: the first setting), each setting's stage 3
  * sees its own candidates alone, progress runs on across the settings, and
  * failures leave nothing allocated; one after the other (one thread) and
@@ -13,8 +13,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "blas_single_thread.h"
-#include "dense_settings.h"
+#include "msc/blas_single_thread.h"
+#include "graph/dense_settings.h"
 
 #define NPAIRS 3
 

@@ -1,4 +1,4 @@
-/* Tests of Eq. 2 (core/distortion.c) against hand-computed values and a
+/* Tests of Eq. 2 (core/graph/distortion.c) against hand-computed values and a
  * direct transcription of the formula. */
 #include <stdarg.h>
 #include <stddef.h>
@@ -8,7 +8,7 @@
 
 #include <math.h>
 
-#include "distortion.h"
+#include "graph/distortion.h"
 #include "fake_profile.h"
 
 static void test_hand_example(void **state)

@@ -1,4 +1,4 @@
-/* Tests of map enumeration (core/enumerate.c): the branch-and-bound top R
+/* Tests of map enumeration (core/graph/enumerate.c): the branch-and-bound top R
  * equals the brute-force top R exactly (maps, order and values), on random,
  * tied, constant and asymmetric matrices, and finds the planted map of a
  * near-isometric pair. */
@@ -14,8 +14,8 @@
 #include <string.h>
 
 #include "brute.h"
-#include "distortion.h"
-#include "enumerate.h"
+#include "graph/distortion.h"
+#include "graph/enumerate.h"
 #include "fake_profile.h"
 
 enum kind { CONTINUOUS, TIED, BINARY, CONSTANT, ASYMMETRIC, NKINDS };

@@ -1,5 +1,5 @@
-/* The file helpers both ends share (proto/file_read.c, proto/file_replace.c,
- * proto/file_output.c): whole-file reads of regular files and streams with
+/* The file helpers both ends share (common/file_read.c, common/file_replace.c,
+ * common/file_output.c): whole-file reads of regular files and streams with
  * their limits, atomic replacement that leaves the old file and no
  * temporary behind when a step fails, and a user's output path, which
  * replaces regular files only and writes devices and FIFOs in place. */

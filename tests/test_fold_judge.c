@@ -1,4 +1,4 @@
-/* The fold judge (core/fold_judge.c) on synthetic humanoids with a nearly
+/* The fold judge (core/vertexmap/fold_judge.c) on synthetic humanoids with a nearly
  * mirror-symmetric skeleton (asymmetry 0.05), same connectivity, so the
  * ground truth is the identity and shape 0 (the rest pose, symmetric under
  * x -> -x up to small limb differences) gives the left/right mirror of
@@ -23,8 +23,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "assignment.h"
-#include "method_sync.h"
+#include "graph/assignment.h"
+#include "sync/method_sync.h"
 #include "msc/msc.h"
 #include "synth/synth.h"
 

@@ -1,4 +1,4 @@
-/* Tests of the per-pair graph (core/graph.c): candidates are the enumeration's
+/* Tests of the per-pair graph (core/graph/graph.c): candidates are the enumeration's
  * top R in its order, each with the dense map and D of msc_dense_map; input
  * checks name the problem. */
 #include <stdarg.h>
@@ -11,7 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "enumerate.h"
+#include "graph/enumerate.h"
 #include "fake_profile.h"
 #include "msc/dense.h"
 #include "msc/graph.h"

@@ -1,5 +1,5 @@
-/* mscd's deadline framing (server/inframe.c, outframe.c) and its memory
- * budget (server/budget.c): frames in memory or spooled, the budget held
+/* mscd's deadline framing (server/net/inframe.c, outframe.c) and its memory
+ * budget (server/net/budget.c): frames in memory or spooled, the budget held
  * and given back, every deadline (idle, trickle, cap, answer not read), a
  * frame over the limit, closes at every point. */
 #include <stdarg.h>
@@ -9,10 +9,10 @@
 #include <cmocka.h>
 
 #include "dir_entries.h"
-#include "budget.h"
-#include "inframe.h"
-#include "log.h"
-#include "outframe.h"
+#include "net/budget.h"
+#include "net/inframe.h"
+#include "daemon/log.h"
+#include "net/outframe.h"
 
 #include <dirent.h>
 #include <math.h>

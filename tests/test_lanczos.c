@@ -1,4 +1,4 @@
-/* Thick-restart Lanczos (core/lanczos.h) on diagonal operators, whose
+/* Thick-restart Lanczos (core/sync/lanczos.h) on diagonal operators, whose
  * eigenpairs are known: D is self-adjoint in any diagonally weighted inner
  * product, its eigenvectors the unit vectors scaled to unit weighted norm.
  * Clustered eigenvalues that take restarts; a space exhausted early (few
@@ -18,7 +18,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "lanczos.h"
+#include "sync/lanczos.h"
 
 typedef struct diag {
     int n;

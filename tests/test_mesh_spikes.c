@@ -1,4 +1,4 @@
-/* Shot-noise spikes (core/mesh_spikes.h): found where they are, not on
+/* Shot-noise spikes (core/mesh/mesh_spikes.h): found where they are, not on
  * clean or non-uniform meshes, and kept out of a profile's samples. */
 #include <stdarg.h>
 #include <stddef.h>
@@ -10,7 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "mesh_spikes.h"
+#include "mesh/mesh_spikes.h"
 #include "msc/profile.h"
 #include "synth/shapes.h"
 

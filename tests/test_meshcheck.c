@@ -1,4 +1,4 @@
-/* Unit tests of mscd's contained mesh validation (server/meshcheck.c): the
+/* Unit tests of mscd's contained mesh validation (server/sandbox/meshcheck.c): the
  * verdicts on good and hostile files, and that a checker which hangs or
  * crashes costs only its own upload. This binary is its own checker: run
  * with --check-mesh it behaves as mscd does, or, when TEST_CHECKER is set,
@@ -16,7 +16,7 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "meshcheck.h"
+#include "sandbox/meshcheck.h"
 
 #define TIMEOUT_MS 1500
 

@@ -16,7 +16,7 @@
 
 #include "msc/path.h"
 #include "path_fixture.h"
-#include "path_impl.h"
+#include "path/path_impl.h"
 
 /* The path of method, with r->D replaced by pfx_eq3_D of it: these tests check
  * the solvers against their objective. */

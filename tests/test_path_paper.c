@@ -1,4 +1,4 @@
-/* Tests of the composed-pricing dp (core/path_dp_composed.c, the paper as
+/* Tests of the composed-pricing dp (core/path/path_dp_composed.c, the paper as
  * written): against a by-the-letter transcription of Fig. 3 that prices every
  * pair by composing its dense maps from scratch, against plain enumeration
  * of every path on tiny cases, the M = 2 and M = 3 guarantees of Sec. 5.3,
@@ -14,10 +14,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "distortion.h"
-#include "path_dp_composed.h"
+#include "graph/distortion.h"
+#include "path/path_dp_composed.h"
 #include "path_fixture.h"
-#include "path_impl.h"
+#include "path/path_impl.h"
 
 #define MAXM 16
 

@@ -1,4 +1,4 @@
-/* Tests of core/path_price.c, the memo of induced-map prices (Eq. 3): ranks
+/* Tests of core/path/path_price.c, the memo of induced-map prices (Eq. 3): ranks
  * of permutations, prices against msc_dense_map, the batch interface and its
  * independence from the thread count, concurrent use, and errors. */
 #include <stdarg.h>
@@ -11,10 +11,10 @@
 #include <string.h>
 
 #include "msc/dense.h"
-#include "parallel.h"
+#include "msc/parallel.h"
 #include "path_fixture.h"
-#include "path_price.h"
-#include "perm.h"
+#include "path/path_price.h"
+#include "util/perm.h"
 
 /* The idx-th permutation of 0..n-1 in lexicographic order (factorial
  * number system). */

@@ -14,7 +14,7 @@
 #include <string.h>
 
 #include "fake_profile.h"
-#include "method_sync.h"
+#include "sync/method_sync.h"
 #include "msc/metrics.h"
 #include "msc/pipeline.h"
 #include "synth/synth.h"

@@ -1,4 +1,4 @@
-/* Tests of the profile byte image (core/profile.c): exact round trips, the
+/* Tests of the profile byte image (core/profile/profile.c): exact round trips, the
  * fixed little-endian layout, and refusal of every corrupted, truncated,
  * extended or inconsistent image without crashing. */
 #include <stdarg.h>

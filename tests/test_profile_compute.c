@@ -1,4 +1,4 @@
-/* Tests of stage 1, the profile's computation (core/profile_compute.c):
+/* Tests of stage 1, the profile's computation (core/profile/profile_compute.c):
  * farthest-point sampling checked step by step against brute force with the same geodesic solver, the start
  * vertex against the exact average geodesic distance, the geodesic matrix and
  * fields against independent solves, and every refused input. */

@@ -1,5 +1,5 @@
 /* The properties issue 2 asks of stage 3, on real synthetic collections
- * (core/synth/synth.h): clean, noisy and non-uniformly retriangulated
+ * (tools/synth/synth.h): clean, noisy and non-uniformly retriangulated
  * humanoids and quadrupeds of 5..8 shapes at about 2500 vertices, through
  * the real stages (profiles with FMM geodesics, pair graphs, path). Clean
  * collections come with the generator's default asymmetry between left and
@@ -38,7 +38,7 @@
 
 #include "msc/metrics.h"
 #include "msc/path.h"
-#include "path_dp_composed.h"
+#include "path/path_dp_composed.h"
 #include "path_fixture.h"
 #include "synth_stages.h"
 

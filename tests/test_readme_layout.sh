@@ -1,12 +1,29 @@
 #!/usr/bin/env bash
-# The README's stage table ("How it works") against the tree: every file or
-# pattern it names exists, and every source file of libmsc (core/ and
-# core/meshio/) is named by one, so the table cannot drift from the code as
-# files come and go. (core/synth/, the synthetic generator, is no stage.)
+# The README against the tree: its Layout table names every folder that
+# holds code (and only folders that exist), and its stage table ("How it
+# works") names only files that exist and every source file of libmsc, so
+# neither can drift from the code as files and folders come and go.
 set -u
 shopt -s nullglob
 cd "$(dirname "$0")/.."
 fail() { echo "FAIL: $*"; exit 1; }
+
+layout=$(sed -n '/^## Layout/,/^## /p' README.md | grep '^| `')
+[ -n "$layout" ] || fail "no folder table under '## Layout' in README.md"
+named=$(printf '%s\n' "$layout" | sed 's/^| `\([^`]*\)`.*/\1/' | sed 's|/$||' | sort -u)
+for d in $named; do
+    [ -d "$d" ] || fail "README Layout names $d/, which is no folder"
+done
+for d in $(find core common proto client server tools tests deploy -type f \
+           \( -name '*.c' -o -name '*.h' -o -name '*.cpp' -o -name '*.py' -o -name '*.sh' -o -name '*.proto' \) \
+           -printf '%h\n' | sort -u); do
+    hit=0
+    for n in $named; do
+        [[ $d == "$n" || $d == "$n"/* ]] && { hit=1; break; }
+    done
+    [ $hit -eq 1 ] || fail "folder $d/ holds code but is in no row of the README's Layout table"
+done
+
 table=$(sed -n '/^## How it works/,/^\*\*The orientation check/p' README.md | grep '^| ')
 [ -n "$table" ] || fail "no stage table under '## How it works' in README.md"
 pats=$(printf '%s\n' "$table" | grep -o '`\(core\|server\)/[^`]*`' | tr -d '`' | sort -u)
@@ -15,7 +32,7 @@ for p in $pats; do
     # shellcheck disable=SC2086
     ls $p >/dev/null 2>&1 || fail "README stage table names $p, which matches no file"
 done
-for f in core/*.c core/*.cpp core/meshio/*.c core/meshio/*.cpp; do
+for f in core/*.c core/*/*.c core/*/*.cpp; do
     hit=0
     for p in $pats; do
         # shellcheck disable=SC2053
@@ -23,4 +40,5 @@ for f in core/*.c core/*.cpp core/meshio/*.c core/meshio/*.cpp; do
     done
     [ $hit -eq 1 ] || fail "$f is in no row of the README's stage table"
 done
-echo "ok: README stage table: $(echo "$pats" | wc -l) names, every libmsc source file in a row"
+echo "ok: README layout: $(echo "$named" | wc -l) folders, every folder with code in a row;" \
+    "stage table: $(echo "$pats" | wc -l) names, every libmsc source file in a row"

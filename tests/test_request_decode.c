@@ -1,4 +1,4 @@
-/* Unit tests of the request boundary (server/request_decode.c) and the
+/* Unit tests of the request boundary (server/net/request_decode.c) and the
  * text rules it applies (proto/text_rules.c): strings are judged over their
  * wire length, in nested and repeated fields too, named by their path;
  * bytes fields and unknown fields are left alone; malformed input and
@@ -13,7 +13,7 @@
 #include <string.h>
 
 #include "frame.h"
-#include "request_decode.h"
+#include "net/request_decode.h"
 #include "text_rules.h"
 
 /* The packed Request r, malloc'ed; *len its size. */

@@ -1,4 +1,4 @@
-/* Tests of core/result.c and core/path_compose.c: pair indexing,
+/* Tests of core/result.c and core/path/path_compose.c: pair indexing,
  * composition of a path into all pairwise maps (against ground truth and
  * hand composition), their prices (Eq. 3 by a fresh matching of the composed
  * extremity map, against msc_dense_map by hand; Eqs. 1, 9), consistency over
@@ -13,7 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "distortion.h"
+#include "graph/distortion.h"
 #include "fake_profile.h"
 #include "msc/dense.h"
 #include "msc/result.h"

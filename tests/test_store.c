@@ -1,7 +1,7 @@
-/* Unit tests of mscd's storage: atomic files and paths (server/blobs.c),
- * the database (server/store.c), the profile cache (server/cache.c), the
- * kept sample fields (server/fields.c), result packing (server/pbconv.c), and how the scheduler
- * (server/scheduler.c) leaves the store when it stops. */
+/* Unit tests of mscd's storage: atomic files and paths (server/datadir/blobs.c),
+ * the database (server/db/store.c), the profile cache (server/datadir/cache.c), the
+ * kept sample fields (server/vertexmaps/fields.c), result packing (server/requests/pbconv.c), and how the scheduler
+ * (server/jobs/scheduler.c) leaves the store when it stops. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -21,18 +21,18 @@
 #include <unistd.h>
 
 #include "dir_entries.h"
-#include "blobs.h"
-#include "cache.h"
+#include "datadir/blobs.h"
+#include "datadir/cache.h"
 #include "fake_profile.h"
-#include "fields.h"
-#include "kept.h"
-#include "pbconv.h"
+#include "vertexmaps/fields.h"
+#include "datadir/kept.h"
+#include "requests/pbconv.h"
 #include "synth/shapes.h"
-#include "scheduler.h"
-#include "store.h"
-#include "jobid.h"
+#include "jobs/scheduler.h"
+#include "db/store.h"
+#include "requests/jobid.h"
 #include "text_rules.h"
-#include "vertexmaps.h"
+#include "vertexmaps/vertexmaps.h"
 
 static char dir_template[] = "/tmp/test_store.XXXXXX";
 static const char *data_dir;

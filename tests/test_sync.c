@@ -1,4 +1,4 @@
-/* Tests of permutation synchronization (core/sync.c): exact on consistent
+/* Tests of permutation synchronization (core/sync/sync.c): exact on consistent
  * maps, recovery of the ground truth with 20% of the pairs corrupted, sparse
  * and disconnected pair graphs, consistency on every triple, the degenerate
  * top cluster of consistent maps, determinism (alone and on two threads at
@@ -17,7 +17,7 @@
 #include <time.h>
 
 #include "fake_profile.h"
-#include "sync.h"
+#include "sync/sync.h"
 
 /* A collection: ground truth gt (M*n, sample i of k -> universe gt[k*n+i])
  * and pair maps, some of them possibly corrupted. */

@@ -1,4 +1,4 @@
-/* Tests of the synthetic collections (core/synth/synth.h) and the PLY
+/* Tests of the synthetic collections (tools/synth/synth.h) and the PLY
  * writer: every surface is one closed genus-0 manifold of the requested
  * size, poses keep the connectivity and are nearly isometric (edge lengths
  * and geodesic distances), the extremities are where the skeleton puts

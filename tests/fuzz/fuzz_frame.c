@@ -1,5 +1,5 @@
 /* libFuzzer harness for the two frame readers: proto/frame.c (the client's)
- * and server/inframe.c (mscd's, with deadlines, a memory budget and spool
+ * and server/net/inframe.c (mscd's, with deadlines, a memory budget and spool
  * files). The input is a byte stream from a peer that then closes; both
  * readers read it frame by frame from a pipe and must agree on every
  * frame's status, length and bytes, and the budget must be whole again
@@ -13,8 +13,8 @@
 #include <unistd.h>
 
 #include "frame.h"
-#include "inframe.h"
-#include "log.h"
+#include "net/inframe.h"
+#include "daemon/log.h"
 
 #define MAX_LEN 4096
 #define MAX_INPUT 60000 /* under a pipe's 64 KiB, so writing never blocks */

@@ -17,10 +17,10 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "blobs.h"
-#include "conn.h"
-#include "log.h"
-#include "mscd.h"
+#include "datadir/blobs.h"
+#include "net/conn.h"
+#include "daemon/log.h"
+#include "daemon/mscd.h"
 
 #define MAX_REQUESTS 16
 

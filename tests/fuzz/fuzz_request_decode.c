@@ -1,6 +1,6 @@
 /* libFuzzer harness for the request boundary of mscd
- * (server/request_decode.c over protobuf-c's unpack) and the parameter
- * conversions behind it (server/pbconv.c): any frame body must decode to a
+ * (server/net/request_decode.c over protobuf-c's unpack) and the parameter
+ * conversions behind it (server/requests/pbconv.c): any frame body must decode to a
  * request or be refused with a status, and a decoded request must survive
  * a pack and unpack again and pass the same string check; a submit's
  * parameters are converted to core parameters, checked
@@ -9,8 +9,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "pbconv.h"
-#include "request_decode.h"
+#include "requests/pbconv.h"
+#include "net/request_decode.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 

@@ -5,7 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "distortion.h"
+#include "graph/distortion.h"
 
 int msc_brute_next_perm(int *p, int n)
 {

@@ -1,6 +1,6 @@
 /* Test helpers: reference answers found by trying every permutation,
- * independent of the solvers they check (core/assignment.c, the branch and
- * bound of core/enumerate.c). */
+ * independent of the solvers they check (core/graph/assignment.c, the branch and
+ * bound of core/graph/enumerate.c). */
 #ifndef MSC_BRUTE_H
 #define MSC_BRUTE_H
 

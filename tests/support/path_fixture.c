@@ -7,10 +7,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "distortion.h"
+#include "graph/distortion.h"
 #include "fake_profile.h"
 #include "msc/dense.h"
-#include "path_impl.h"
+#include "path/path_impl.h"
 
 /* Random permutation keeping 0..ne-1 among themselves. */
 static void shuffle_keeping_ext(unsigned long long *st, int ne, int ns, int *q)

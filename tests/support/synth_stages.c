@@ -5,7 +5,7 @@
 #include <string.h>
 
 #include "msc/pipeline.h"
-#include "parallel.h"
+#include "msc/parallel.h"
 
 typedef struct profile_job {
     synth_stages *s;

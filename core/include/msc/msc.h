@@ -25,5 +25,7 @@
 #include "spectrum.h"    /* Laplace-Beltrami eigenbasis of a mesh */
 #include "vertex_map.h"  /* a pair's map extended to every vertex */
 #include "fold_judge.h"  /* candidates judged by their per-vertex maps */
+#include "parallel.h"    /* the deterministic parallel-for of every stage */
+#include "blas_single_thread.h" /* BLAS kept to one thread per caller */
 
 #endif

@@ -34,7 +34,7 @@ const char *msc_variant_name(msc_variant v);
 int msc_variant_parse(const char *name, msc_variant *out); /* 0 ok, -1 unknown */
 /* The method when none is given: sync for refined, dp for paper. */
 msc_method msc_variant_default_method(msc_variant v);
-/* The dense matchings the variant tries (core/dense_settings.c): refined
+/* The dense matchings the variant tries (core/graph/dense_settings.c): refined
  * runs stages 2 and 3 once per orientation weight and keeps the result of
  * least D; paper has one, the matching of Sec. 4.2 (NULL). s out of
  * 0..count-1 gives NULL. */

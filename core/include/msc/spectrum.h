@@ -2,7 +2,7 @@
  * of lowest frequency of the cotangent Laplacian with a lumped mass matrix,
  * L phi = lambda M phi, on the mesh scaled to unit area (so that two poses of
  * one body get comparable bases). It is what functional maps are written in
- * (Ovsjanikov et al. 2012) and what core/zoomout.c refines vertex maps with.
+ * (Ovsjanikov et al. 2012) and what core/vertexmap/zoomout.c refines vertex maps with.
  *
  * L is the stiffness matrix of linear finite elements (Pinkall & Polthier
  * 1993): L_ij = -(cot a_ij + cot b_ij) / 2 for an edge ij with opposite

@@ -11,7 +11,7 @@
  *    them, so a correct sample map is not turned into a mirrored one. Its
  *    error is about that of the sample map (which maps samples to samples,
  *    so it cannot be finer than their spacing).
- * 2. ZoomOut refinement (core/zoomout.h) in the first msc_vmap_basis
+ * 2. ZoomOut refinement (core/vertexmap/zoomout.h) in the first msc_vmap_basis
  *    Laplace-Beltrami eigenfunctions of each shape: not tied to the
  *    samples, it takes the error on the Sumner poses from about .05 to
  *    about .02 of sqrt(area) (README). It walks the vertex graph, so it

@@ -1,0 +1,109 @@
+/* The fold judge of a pair's candidate maps (fold_judge.h). */
+#include "msc/fold_judge.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "mesh/mesh_orient.h"
+#include "util/vec3.h"
+#include "vertexmap/vertex_map_impl.h"
+
+/* The judge's extension: a rough start suffices, ZoomOut refines it, and a
+ * pair's candidates are judged many times over, so a vertex looks at its 8
+ * nearest samples and descends from one start instead of 32 and 3. */
+#define JUDGE_ANCHORS 8
+#define JUDGE_STARTS 1
+
+/* (p1 - p0) x (p2 - p0) of triangle (u, v, w) of m's coordinates. */
+static void face_normal(const msc_mesh *m, int u, int v, int w, double n[3])
+{
+    double e1[3], e2[3];
+    sub3(m->xyz + 3 * v, m->xyz + 3 * u, e1);
+    sub3(m->xyz + 3 * w, m->xyz + 3 * u, e2);
+    cross3(e1, e2, n);
+}
+
+void msc_judge_shape_free(msc_judge_shape *s)
+{
+    if (!s)
+        return;
+    free(s->tri);
+    free(s->normal);
+    msc_spectrum_free(&s->spectrum);
+    memset(s, 0, sizeof *s);
+}
+
+int msc_judge_shape_init(const msc_mesh *m, const msc_profile *p,
+                         msc_judge_shape *out, msc_err *err)
+{
+    memset(out, 0, sizeof *out);
+    if (!m || !p || !p->fields || p->nv != m->nv || p->nf != m->nf)
+        return msc_fail(err, MSC_EINPUT, "fold judge: needs the mesh and its "
+                        "profile with distance fields");
+    out->mesh = m;
+    out->profile = p;
+    out->tri = malloc((size_t)m->nf * 3 * sizeof *out->tri);
+    out->normal = calloc((size_t)m->nv * 3, sizeof *out->normal);
+    if (!out->tri || !out->normal) {
+        msc_judge_shape_free(out);
+        return msc_fail(err, MSC_ENOMEM, "fold judge: out of memory for %d "
+                        "vertices", m->nv);
+    }
+    int orientable = 0;
+    int rc = msc_mesh_orient(m, out->tri, &orientable, err);
+    if (!rc && !orientable)
+        rc = msc_fail(err, MSC_EINPUT, "fold judge: the mesh is not "
+                      "orientable");
+    for (int f = 0; !rc && f < m->nf; f++) {
+        const int *t = out->tri + 3 * (size_t)f;
+        double n[3];
+        face_normal(m, t[0], t[1], t[2], n);
+        for (int c = 0; c < 3; c++)
+            for (int d = 0; d < 3; d++)
+                out->normal[3 * (size_t)t[c] + d] += n[d];
+    }
+    for (int v = 0; !rc && v < m->nv; v++) { /* the covering radius */
+        double near = INFINITY;
+        for (int q = 0; q < p->n_samples; q++)
+            near = fmin(near, p->fields[(size_t)q * m->nv + v]);
+        out->cover = fmax(out->cover, near);
+    }
+    if (!rc)
+        rc = msc_spectrum_compute(m, MSC_JUDGE_BASIS, &out->spectrum, err);
+    if (rc)
+        msc_judge_shape_free(out);
+    return rc;
+}
+
+int msc_fold_score(const msc_judge_shape *a, const msc_judge_shape *b,
+                   const int *dense, double *score, msc_err *err)
+{
+    const msc_mesh *ma = a->mesh, *mb = b->mesh;
+    int *map = malloc((size_t)ma->nv * sizeof *map);
+    if (!map)
+        return msc_fail(err, MSC_ENOMEM, "fold judge: out of memory for %d "
+                        "vertices", ma->nv);
+    int rc = msc_vertex_map_with(ma, a->profile, mb, b->profile, dense,
+                                 &a->spectrum, &b->spectrum, JUDGE_ANCHORS,
+                                 JUDGE_STARTS, 1, map, err);
+    long kept = 0, counted = 0;
+    for (int f = 0; !rc && f < ma->nf; f++) {
+        const int *t = a->tri + 3 * (size_t)f;
+        int u = map[t[0]], v = map[t[1]], w = map[t[2]];
+        if (u == v || v == w || u == w)
+            continue;
+        double n[3], s = 0;
+        face_normal(mb, u, v, w, n);
+        for (int d = 0; d < 3; d++)
+            s += n[d] * (b->normal[3 * (size_t)u + d] +
+                         b->normal[3 * (size_t)v + d] +
+                         b->normal[3 * (size_t)w + d]);
+        counted++;
+        kept += s > 0;
+    }
+    free(map);
+    if (!rc)
+        *score = counted ? (double)kept / (double)counted : 0;
+    return rc;
+}

@@ -1,0 +1,45 @@
+/* The daemon's shared state, handed to every connection and handler. Each
+ * part owns its own locking; this struct only ties them together. */
+#ifndef MSCD_H
+#define MSCD_H
+
+#include <limits.h>
+#include <pthread.h>
+#include <stdatomic.h>
+
+#include "net/auth.h"
+#include "net/budget.h"
+#include "datadir/cache.h"
+#include "daemon/config.h"
+#include "datadir/gc.h"
+#include "sandbox/meshcheck.h"
+#include "jobs/scheduler.h"
+#include "vertexmaps/spectra_warm.h"
+#include "db/store.h"
+#include "version.h"
+
+#define MSCD_VERSION MSC_VERSION
+
+typedef struct mscd_server {
+    mscd_config cfg;    /* workers resolved (never 0) */
+    auth_tokens *tokens; /* NULL: no token required, everybody "default" */
+    store *st;
+    cache *ca;
+    meshcheck *mc;
+    scheduler *sch;
+    gc *gc;
+    spectra_warmer *warm;
+    double started_at;  /* Unix seconds */
+    atomic_int stopping; /* set at SIGTERM: no new uploads or jobs */
+
+    /* Open connections (conn.c): their sockets, so shutdown can wake them. */
+    pthread_mutex_t conn_mu;
+    pthread_cond_t conn_cv;
+    int nconn;
+    int conn_cap;
+    int *conn_fds; /* conn_cap slots, -1 when free */
+    budget frames; /* memory of request frames in flight (inframe.h) */
+    char spool_dir[PATH_MAX + 8]; /* DATA/tmp: large frames as they arrive */
+} mscd_server;
+
+#endif

@@ -1,0 +1,71 @@
+/* A counting budget under one mutex. Waiters are woken by every release;
+ * with at most a few waiters (frames completed on disk and waiting to be
+ * read back) a broadcast costs nothing worth a queue. */
+#include "net/budget.h"
+
+void budget_init(budget *b, size_t limit)
+{
+    pthread_mutex_init(&b->mu, NULL);
+    pthread_cond_init(&b->cv, NULL);
+    b->limit = limit;
+    b->used = 0;
+    b->closed = 0;
+}
+
+void budget_fini(budget *b)
+{
+    pthread_mutex_destroy(&b->mu);
+    pthread_cond_destroy(&b->cv);
+}
+
+/* Caller holds b->mu. */
+static int fits(const budget *b, size_t n)
+{
+    return b->used == 0 || (n <= b->limit && b->used <= b->limit - n);
+}
+
+int budget_try(budget *b, size_t n)
+{
+    pthread_mutex_lock(&b->mu);
+    int ok = !b->closed && fits(b, n);
+    if (ok)
+        b->used += n;
+    pthread_mutex_unlock(&b->mu);
+    return ok;
+}
+
+int budget_wait(budget *b, size_t n)
+{
+    pthread_mutex_lock(&b->mu);
+    while (!b->closed && !fits(b, n))
+        pthread_cond_wait(&b->cv, &b->mu);
+    int rc = b->closed ? -1 : 0;
+    if (!rc)
+        b->used += n;
+    pthread_mutex_unlock(&b->mu);
+    return rc;
+}
+
+void budget_release(budget *b, size_t n)
+{
+    pthread_mutex_lock(&b->mu);
+    b->used = n <= b->used ? b->used - n : 0;
+    pthread_cond_broadcast(&b->cv);
+    pthread_mutex_unlock(&b->mu);
+}
+
+void budget_close(budget *b)
+{
+    pthread_mutex_lock(&b->mu);
+    b->closed = 1;
+    pthread_cond_broadcast(&b->cv);
+    pthread_mutex_unlock(&b->mu);
+}
+
+size_t budget_used(budget *b)
+{
+    pthread_mutex_lock(&b->mu);
+    size_t n = b->used;
+    pthread_mutex_unlock(&b->mu);
+    return n;
+}
