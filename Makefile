@@ -4,6 +4,7 @@
 #   common/*.c           -> build/libmsccommon.a  (files, SHA-256: shared by client and daemon)
 #   proto/*.c + msc.proto -> build/libmscproto.a  (schema, framing, the protocol's text rules)
 #   client/*.c but cli.c -> build/libmscclient.a; client/cli.c -> build/msc-client
+#   client/view/*        -> the viewer's page (HTML, CSS, JS), built into libmscclient
 #   client/python/** + msc.proto -> build/python  (the Python package msc)
 #   server/*/*.c but daemon/main.c -> build/libmscd.a; server/daemon/main.c -> build/mscd
 #   tools/synth/*.c      -> build/libmsc_synth.a  (the synthetic generator: demo, tools and tests;
@@ -60,7 +61,9 @@ CORE_SRC := $(wildcard core/*.c core/*/*.c core/*/*.cpp)
 COMMON_SRC := $(wildcard common/*.c)
 PROTO_GEN := $(B)/gen/msc.pb-c.c
 PROTO_SRC := $(wildcard proto/*.c) $(if $(wildcard proto/msc.proto),$(PROTO_GEN))
-CLIENT_SRC := $(filter-out client/cli.c,$(wildcard client/*.c))
+VIEW_PAGE := $(wildcard client/view/page_head.html client/view/page.css client/view/page_body.html client/view/page.js)
+VIEW_GEN := $(if $(VIEW_PAGE),$(B)/gen/view_page.c)
+CLIENT_SRC := $(filter-out client/cli.c,$(wildcard client/*.c)) $(VIEW_GEN)
 SERVER_SRC := $(filter-out server/daemon/main.c,$(wildcard server/*/*.c))
 SYNTH_SRC := $(wildcard tools/synth/*.c)
 SUPPORT_SRC := $(wildcard tests/support/*.c)
@@ -97,6 +100,11 @@ all: $(ALL_LIBS) $(MSCD) $(CLIENT) $(TOOLS) $(PYTHON_PKG)
 $(B)/gen/msc.pb-c.c $(B)/gen/msc.pb-c.h: proto/msc.proto
 	@mkdir -p $(B)/gen
 	protoc-c --proto_path=proto --c_out=$(B)/gen proto/msc.proto
+
+# The viewer's page, from its own files (client/view/embed.sh).
+$(B)/gen/view_page.c: client/view/embed.sh $(VIEW_PAGE)
+	@mkdir -p $(B)/gen
+	sh client/view/embed.sh $(VIEW_PAGE) > $@.tmp && mv $@.tmp $@
 
 $(B)/python/msc/msc_pb2.py: proto/msc.proto
 	@mkdir -p $(dir $@)
