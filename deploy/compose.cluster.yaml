@@ -1,5 +1,5 @@
 # A cluster: PostgreSQL and three mscd sharing one database and one data
-# directory (README, "Running a cluster"). From the repository root:
+# directory (docs/cluster.md, "Running a cluster"). From the repository root:
 #   head -c 32 /dev/urandom | base64 > msc-token; chmod 600 msc-token
 #   head -c 24 /dev/urandom | base64 | tr -d '/+=' > pg-password
 #   printf 'db:5432:msc:msc:%s\n' "$(cat pg-password)" > msc-pgpass

@@ -10,7 +10,7 @@ SHAPES=${DEMO_SHAPES:-6}
 VERTICES=${DEMO_VERTICES:-3000}
 # Quadrupeds: on synthetic humanoids a 180-degree turn (left/right and
 # front/back at once) keeps orientation and is still missed now and then
-# (README, Results); DEMO_CREATURE=humanoid shows it.
+# (docs/results.md, "Not yet solved"); DEMO_CREATURE=humanoid shows it.
 CREATURE=${DEMO_CREATURE:-quadruped}
 OUT=${DEMO_OUT:-$B/demo}
 tmp=$(mktemp -d "${TMPDIR:-/tmp}/msc-demo.XXXXXX")

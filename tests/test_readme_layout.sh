@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The README against the tree: its Layout table names every folder that
-# holds code (and only folders that exist), and its stage table ("How it
-# works") names only files that exist and every source file of libmsc, so
-# neither can drift from the code as files and folders come and go.
+# holds code (and only folders that exist), and the stage table of
+# docs/method.md ("How it works") names only files that exist and every
+# source file of libmsc, so neither can drift from the code as files and
+# folders come and go. Every docs/*.md the README links to exists.
 set -u
 shopt -s nullglob
 cd "$(dirname "$0")/.."
@@ -24,13 +25,15 @@ for d in $(find core common proto client server tools tests deploy -type f \
     [ $hit -eq 1 ] || fail "folder $d/ holds code but is in no row of the README's Layout table"
 done
 
-table=$(sed -n '/^## How it works/,/^\*\*The orientation check/p' README.md | grep '^| ')
-[ -n "$table" ] || fail "no stage table under '## How it works' in README.md"
+method=docs/method.md
+[ -f "$method" ] || fail "$method is missing"
+table=$(sed -n '/^## How it works/,/^\*\*The orientation check/p' "$method" | grep '^| ')
+[ -n "$table" ] || fail "no stage table under '## How it works' in $method"
 pats=$(printf '%s\n' "$table" | grep -o '`\(core\|server\)/[^`]*`' | tr -d '`' | sort -u)
 [ -n "$pats" ] || fail "the stage table names no files"
 for p in $pats; do
     # shellcheck disable=SC2086
-    ls $p >/dev/null 2>&1 || fail "README stage table names $p, which matches no file"
+    ls $p >/dev/null 2>&1 || fail "$method stage table names $p, which matches no file"
 done
 for f in core/*.c core/*/*.c core/*/*.cpp; do
     hit=0
@@ -38,7 +41,13 @@ for f in core/*.c core/*/*.c core/*/*.cpp; do
         # shellcheck disable=SC2053
         [[ $f == $p ]] && { hit=1; break; }
     done
-    [ $hit -eq 1 ] || fail "$f is in no row of the README's stage table"
+    [ $hit -eq 1 ] || fail "$f is in no row of $method's stage table"
+done
+links=$(grep -o '](docs/[^)#]*\.md[)#]' README.md | sed 's/^](//; s/[)#]$//' | sort -u)
+[ -n "$links" ] || fail "README.md links to no docs/*.md"
+for l in $links; do
+    [ -f "$l" ] || fail "README.md links to $l, which is no file"
 done
 echo "ok: README layout: $(echo "$named" | wc -l) folders, every folder with code in a row;" \
-    "stage table: $(echo "$pats" | wc -l) names, every libmsc source file in a row"
+    "stage table ($method): $(echo "$pats" | wc -l) names, every libmsc source file in a row;" \
+    "$(echo "$links" | wc -l) docs files linked, all there"
