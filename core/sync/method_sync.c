@@ -217,43 +217,71 @@ static double map_distance(const msc_profile *b, const int *x, const int *y)
     return s / ns;
 }
 
+/* Pair i's MSC_JUDGE_CANDIDATES distinct candidates of least D (order, n
+ * of them, returned) grouped into the different maps they are: candidate t
+ * joins the group of the first group's leader group[t] (by D) it is within
+ * twice the covering radius of l's samples of, as two maps both within the
+ * sampling noise of the truth can be no farther apart. *groups: how many. */
+static int group_leading(const pair_maps *pm, int i, int *order, int *group,
+                         int *groups)
+{
+    const msc_pair_graph *g = &pm->G[i];
+    const msc_profile *pl = pm->P[pm->l[i]];
+    double near = 2 * pm->J[pm->l[i]].cover;
+    int n = msc_graph_leading(g, MSC_JUDGE_CANDIDATES, order);
+    *groups = 0;
+    for (int t = 0; t < n; t++) {
+        group[t] = t;
+        for (int u = 0; u < t && group[t] == t; u++)
+            if (group[u] == u && map_distance(pl, g->c[order[u]].dense,
+                                               g->c[order[t]].dense) <= near)
+                group[t] = u;
+        *groups += group[t] == t;
+    }
+    return n;
+}
+
+/* The fold scores of pair i's leading candidates order[0..n) into fold. */
+static int fold_all(const pair_maps *pm, int i, const int *order, int n,
+                    double *fold, msc_err *err)
+{
+    const msc_pair_graph *g = &pm->G[i];
+    int k = pm->k[i], l = pm->l[i];
+    for (int t = 0; t < n; t++) {
+        int rc = msc_fold_score(&pm->J[k], &pm->J[l], g->c[order[t]].dense,
+                                &fold[t], err);
+        if (rc) {
+            msc_err_prefix(err, "shapes %d and %d", k, l);
+            return rc;
+        }
+    }
+    return MSC_OK;
+}
+
 /* Pair i's first-pass map: without a judge its least-D candidate. With one,
- * its MSC_JUDGE_CANDIDATES distinct candidates of least D are grouped into
- * the different maps they are: a candidate joins the group of the first
- * group's leader (by D) it is within twice the covering radius of l's
- * samples of, as two maps both within the sampling noise of the truth can
- * be no farther apart. Between groups the fold judge decides, within a
- * group D: the map is the leader of the group of the highest fold score. */
+ * the leader (least D) of the group of its leading candidates
+ * (group_leading) whose best fold score is highest: between different maps
+ * the judge decides, between variants of one map D. With one group no fold
+ * is scored (pm->fold[i] stays NAN until two_hop_one needs it). */
 static int direct_one(void *ctx, int i, msc_err *err)
 {
     pair_maps *pm = ctx;
     const msc_pair_graph *g = &pm->G[i];
     int ns = pm->P[0]->n_samples, ne = pm->P[0]->n_ext;
-    int k = pm->k[i], l = pm->l[i];
     int pick = msc_graph_best(g);
     pm->fold[i] = NAN;
-    if (pm->J) {
-        int order[MSC_JUDGE_CANDIDATES], group[MSC_JUDGE_CANDIDATES] = {0};
-        double fold[MSC_JUDGE_CANDIDATES] = {0};
-        double best[MSC_JUDGE_CANDIDATES] = {0};
-        double near = 2 * pm->J[l].cover;
-        int n = msc_graph_leading(g, MSC_JUDGE_CANDIDATES, order);
-        for (int t = 0; t < n; t++) {
-            const int *d = g->c[order[t]].dense;
-            int rc = msc_fold_score(&pm->J[k], &pm->J[l], d, &fold[t], err);
-            if (rc) {
-                msc_err_prefix(err, "shapes %d and %d", k, l);
-                return rc;
-            }
-            group[t] = t;
-            for (int u = 0; u < t && group[t] == t; u++)
-                if (group[u] == u &&
-                    map_distance(pm->P[l], g->c[order[u]].dense, d) <= near)
-                    group[t] = u;
+    int order[MSC_JUDGE_CANDIDATES], group[MSC_JUDGE_CANDIDATES], groups = 0;
+    int n = pm->J ? group_leading(pm, i, order, group, &groups) : 0;
+    if (groups > 1) {
+        double fold[MSC_JUDGE_CANDIDATES] = {0}, best[MSC_JUDGE_CANDIDATES] = {0};
+        int rc = fold_all(pm, i, order, n, fold, err);
+        if (rc)
+            return rc;
+        for (int t = 0; t < n; t++)
             best[t] = fold[t];
+        for (int t = 0; t < n; t++)
             if (fold[t] > best[group[t]])
                 best[group[t]] = fold[t];
-        }
         int lead = 0;
         for (int t = 1; t < n; t++)
             if (group[t] == t && best[t] > best[lead])
@@ -266,6 +294,21 @@ static int direct_one(void *ctx, int i, msc_err *err)
     pm->D[i] = c->D;
     memcpy(pm->ext + (size_t)i * ne, c->map.perm, (size_t)ne * sizeof(int));
     return MSC_OK;
+}
+
+/* pm->fold[i] when direct_one left it unscored: the best fold score of the
+ * one group, all of pair i's leading candidates. */
+static int first_fold(const pair_maps *pm, int i, double *f, msc_err *err)
+{
+    int order[MSC_JUDGE_CANDIDATES], group[MSC_JUDGE_CANDIDATES], groups;
+    double fold[MSC_JUDGE_CANDIDATES] = {0};
+    int n = group_leading(pm, i, order, group, &groups);
+    int rc = fold_all(pm, i, order, n, fold, err);
+    *f = fold[0];
+    for (int t = 1; !rc && t < n; t++)
+        if (fold[t] > *f)
+            *f = fold[t];
+    return rc;
 }
 
 /* The first pass's map a -> b (either order), into map (n_samples). 0 if the
@@ -348,6 +391,8 @@ static int two_hop_one(void *ctx, int i, msc_err *err)
         rc = msc_dense_refine(pm->P[k], pm->P[l], pm->opt, kl, &D, err);
         int far = pm->J && map_distance(pm->P[l], best, kl) >
                                2 * pm->J[l].cover;
+        if (!rc && far && isnan(bestF))
+            rc = first_fold(pm, i, &bestF, err);
         if (!rc && far) {
             double f;
             rc = msc_fold_score(&pm->J[k], &pm->J[l], kl, &f, err);
