@@ -5,6 +5,7 @@
 
 #include <limits.h>
 #include <stdint.h>
+#include <stdio.h>
 
 #include "msc/error.h"
 
@@ -65,6 +66,14 @@ void mscd_config_default(mscd_config *c);
  * names the option and its allowed values. */
 int mscd_config_set(mscd_config *c, const char *key, const char *value,
                     msc_err *err);
+
+/* The options part of --help; a config file with every option, commented
+ * out at its default (mscd --print-config, deploy/mscd.conf.example); the
+ * options as a Markdown table (mscd --print-config markdown, in
+ * docs/operations.md). */
+void mscd_config_print_help(FILE *f);
+void mscd_config_print_file(FILE *f);
+void mscd_config_print_markdown(FILE *f);
 
 /* Reads `key = value` lines; '#' starts a comment, blank lines are skipped.
  * The message names the file and line. */

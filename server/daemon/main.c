@@ -24,69 +24,21 @@
 #define MESHCHECK_TIMEOUT_MS 10000
 #define SHUTDOWN_WAIT_S 20
 
-static const char USAGE[] =
+static const char USAGE_HEAD[] =
     "usage: mscd --data-dir DIR [options]\n"
     "\n"
     "The msc daemon: takes collections of meshes over TCP (proto/README.md),\n"
     "computes their multiple shape correspondence, keeps results and a\n"
     "profile cache in DIR. Clients: msc-client.\n"
-    "\n"
-    "  --listen HOST:PORT     address to listen on (default " MSCD_DEFAULT_LISTEN ");\n"
-    "                         port 0 picks a free port. A non-loopback\n"
-    "                         address needs --token-file.\n"
-    "  --data-dir DIR         database, meshes, profile cache, results (required;\n"
-    "                         created if missing; one daemon per DIR)\n"
-    "  --database CONNINFO    keep jobs in PostgreSQL (a libpq connection string\n"
-    "                         or postgresql:// URI) instead of DIR/mscd.db:\n"
-    "                         several mscd on one database and one shared DIR\n"
-    "                         run the jobs' tasks together (README, \"Running\n"
-    "                         a cluster\")\n"
-    "  --lease S              cluster: a task's lease, renewed every S/3 s; a\n"
-    "                         killed worker's task is taken over after it\n"
-    "                         (default 30)\n"
-    "  --worker-name NAME     cluster: this daemon's name in stats (default\n"
-    "                         HOST:PID)\n"
-    "  --workers N            threads per job stage, 1..256 (default: cores)\n"
-    "  --token-file F         clients must send one of this file's tokens in\n"
-    "                         their hello; a line per token, NAME TOKEN (a\n"
-    "                         bare TOKEN is named default), # comments; a job\n"
-    "                         is seen only by the name that submitted it\n"
-    "  --ready-file F         once accepting connections, write \"HOST:PORT\\n\"\n"
-    "                         (the bound address) to F; removed at exit\n"
-    "  --max-frame BYTES      largest request frame (default 268435456)\n"
-    "  --max-vertices N       largest mesh accepted (default 2000000)\n"
-    "  --vertex-basis K|auto  Laplace-Beltrami eigenfunctions per shape for\n"
-    "                         the ZoomOut step of per-vertex maps, 10..300,\n"
-    "                         or auto (default): 1200000 / vertices within\n"
-    "                         60..160 (160 up to 7.5K vertices, 96 at 12.5K,\n"
-    "                         60 from 20K), about the cost of 60 at 20K; a\n"
-    "                         pair uses the smaller shape's (120 maps about\n"
-    "                         25% closer to the truth than 60)\n"
-    "  --max-shapes N         most shapes per job, and digests per missing\n"
-    "                         request, 2..1000 (default 1000)\n"
-    "  --max-connections N    concurrent connections (default 2048; the soft\n"
-    "                         open-file limit is raised to the hard one)\n"
-    "  --idle-timeout S       close a connection silent this long between\n"
-    "                         frames (default 300)\n"
-    "  --hello-timeout S      close a connection whose hello is not whole this\n"
-    "                         long after it was accepted (default 10); frames\n"
-    "                         before hello are at most 65536 bytes\n"
-    "  --frame-timeout S      every frame must arrive whole within S + n / B\n"
-    "  --frame-min-rate B     seconds of its first byte (n: its length), however\n"
-    "                         it trickles (defaults: 10 s, 262144 bytes/s)\n"
-    "  --frame-memory BYTES   memory all connections' frames may hold at once\n"
-    "                         (default 1073741824); frames over 1 MiB are\n"
-    "                         spooled to DIR/tmp as they arrive\n"
-    "  --keep-days N          delete finished jobs N days after they finished\n"
-    "                         (default 0: keep them until deleted)\n"
-    "  --max-store-bytes B    keep meshes, profiles, results and vertex maps\n"
-    "                         under B bytes by deleting the oldest finished\n"
-    "                         jobs (default 0: no limit)\n"
-    "  --gc-grace S           collect nothing younger than S seconds: fresh\n"
-    "                         uploads awaiting their submit, jobs just\n"
-    "                         finished (default 3600)\n"
+    "\n";
+
+/* after the options of the table (config.c) */
+static const char USAGE_TAIL[] =
     "  --config F             read `key = value` lines with the option names\n"
     "                         above (without dashes); the command line wins\n"
+    "  --print-config         print a config file with every option at its\n"
+    "                         default (as deploy/mscd.conf.example), and exit\n"
+    "  --print-options        print the options as a Markdown table, and exit\n"
     "  --help                 this text\n"
     "  --version              print 'mscd VERSION' and exit\n"
     "\n"
@@ -162,7 +114,8 @@ static int take_flags(int argc, char **argv, int *check, int *repair)
 }
 
 /* The config file first, then every other option over it. Returns 0, 1 for
- * --help, 2 for --version, -1 on an error (printed). */
+ * --help, 2 for --version, 3 for --print-config, 4 for --print-options, -1
+ * on an error (printed). */
 static int parse_args(int argc, char **argv, mscd_config *cfg)
 {
     mscd_config_default(cfg);
@@ -175,6 +128,10 @@ static int parse_args(int argc, char **argv, mscd_config *cfg)
                 return 1;
             if (!strcmp(argv[i], "--version"))
                 return 2;
+            if (!strcmp(argv[i], "--print-config"))
+                return 3;
+            if (!strcmp(argv[i], "--print-options"))
+                return 4;
             int used = option_at(argc, argv, i, key, sizeof key, &value);
             if (!used) {
                 fprintf(stderr, "mscd: bad argument '%s' (options take a "
@@ -331,8 +288,15 @@ int main(int argc, char **argv)
                           srv.cfg.vertex_basis, repair);
     if (pr == 2)
         printf("mscd %s\n", MSCD_VERSION);
-    if (pr == 1)
-        fputs(USAGE, stdout);
+    if (pr == 1) {
+        fputs(USAGE_HEAD, stdout);
+        mscd_config_print_help(stdout);
+        fputs(USAGE_TAIL, stdout);
+    }
+    if (pr == 3)
+        mscd_config_print_file(stdout);
+    if (pr == 4)
+        mscd_config_print_markdown(stdout);
     if (pr)
         return pr > 0 ? 0 : 2;
     mscd_config *cfg = &srv.cfg;
