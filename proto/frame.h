@@ -7,9 +7,12 @@
 #include <stdint.h>
 #include <sys/uio.h>
 
-#define MSC_PROTOCOL_VERSION 2
-#define MSC_DEFAULT_PORT 7341
-#define MSC_DEFAULT_MAX_FRAME (256u * 1024u * 1024u)
+#include "msc.pb-c.h"
+
+/* The wire's constants (proto/msc.proto, enum Wire, their one place). */
+#define MSC_PROTOCOL_VERSION ((int)MSC__WIRE__WIRE_PROTOCOL_VERSION)
+#define MSC_DEFAULT_PORT ((int)MSC__WIRE__WIRE_DEFAULT_PORT)
+#define MSC_DEFAULT_MAX_FRAME ((uint32_t)MSC__WIRE__WIRE_DEFAULT_MAX_FRAME)
 
 enum msc_frame_status {
     MSC_FRAME_OK = 0,

@@ -6,9 +6,12 @@
 #include <setjmp.h>
 #include <cmocka.h>
 
+#include "daemon/config.h"
 #include "frame.h"
+#include "msc_client.h"
 
 #include <pthread.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/socket.h>
@@ -280,9 +283,20 @@ static void test_strerror(void **state)
     assert_string_equal(msc_frame_strerror(42), "unknown framing error");
 }
 
+/* The default addresses spelled as strings name the wire's port. */
+static void test_default_addresses(void **state)
+{
+    (void)state;
+    char want[32];
+    snprintf(want, sizeof want, "127.0.0.1:%d", MSC_DEFAULT_PORT);
+    assert_string_equal(MSCD_DEFAULT_LISTEN, want);
+    assert_string_equal(MSC_CLIENT_DEFAULT_SERVER, want);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_default_addresses),
         cmocka_unit_test(test_round_trip_and_header),
         cmocka_unit_test(test_length_is_big_endian),
         cmocka_unit_test(test_empty_frame),

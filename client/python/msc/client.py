@@ -13,12 +13,12 @@ from .errors import (Error, InvalidArgument, JobFailed, LimitExceeded, ProtocolE
                      from_server, sanitize)
 from .result import Result
 from .status import Status, enum_prefix, job_id_ok
-from .wire import IO_TIMEOUT, Connection
+from .wire import DEFAULT_PORT, IO_TIMEOUT, MAX_FRAME, Connection
 
-DEFAULT_SERVER = "127.0.0.1:7341"
+DEFAULT_SERVER = "127.0.0.1:%d" % DEFAULT_PORT
 CLIENT_NAME = "msc-python 0.1"
-PROTOCOL_VERSION = 2
-MAX_FRAME = 256 * 1024 * 1024  # the server's default, until hello says otherwise
+PROTOCOL_VERSION = pb.WIRE_PROTOCOL_VERSION
+# MAX_FRAME (wire.py): the server's default, until hello says otherwise
 TOKEN_MAX = 4096               # mscd's longest token
 # submit's keyword arguments naming enum values, and their enums.
 ENUM_PARAMS = {"method": pb.Method, "variant": pb.Variant, "geodesic": pb.Geodesic}

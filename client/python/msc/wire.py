@@ -9,12 +9,13 @@ of misreading later frames.
 import socket
 import struct
 
+from . import msc_pb2 as pb
 from .errors import ConnectionError
 
-DEFAULT_PORT = 7341
-# The largest answer accepted, as msc-client's (MSC_DEFAULT_MAX_FRAME): a
+DEFAULT_PORT = pb.WIRE_DEFAULT_PORT
+# The largest answer accepted, as msc-client's (proto/msc.proto, Wire): a
 # length from the network must be bounded before anything is allocated.
-MAX_FRAME = 256 * 1024 * 1024
+MAX_FRAME = pb.WIRE_DEFAULT_MAX_FRAME
 CONNECT_TIMEOUT = 5.0
 IO_TIMEOUT = 120.0       # per wait for bytes, not per call
 EXPLAIN_TIMEOUT = 1.0    # for the server's reason after a refused send
