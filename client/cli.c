@@ -1561,7 +1561,7 @@ static const command commands[] = {
      "first. Exit 1 if the server refuses.\n"},
     {"ping", cmd_ping, "ping",
      "Says hello and pings the server; prints e.g.\n"
-     "'ok mscd 0.1.0 (protocol 1) 0.4 ms'.\n"},
+     "'ok mscd 0.1.0 (protocol 2) 0.4 ms'.\n"},
     {"stats", cmd_stats, "stats",
      "Prints the server's counters: uptime, workers, jobs per state, meshes,\n"
      "cached profiles, cache hits and misses, connections.\n"},

@@ -9,6 +9,7 @@ import time
 from google.protobuf.message import DecodeError
 
 from . import msc_pb2 as pb
+from ._version import __version__
 from .errors import (Error, InvalidArgument, JobFailed, LimitExceeded, ProtocolError,
                      from_server, sanitize)
 from .result import Result
@@ -16,7 +17,7 @@ from .status import Status, enum_prefix, job_id_ok
 from .wire import DEFAULT_PORT, IO_TIMEOUT, MAX_FRAME, Connection
 
 DEFAULT_SERVER = "127.0.0.1:%d" % DEFAULT_PORT
-CLIENT_NAME = "msc-python 0.1"
+CLIENT_NAME = "msc-python " + __version__
 PROTOCOL_VERSION = pb.WIRE_PROTOCOL_VERSION
 # MAX_FRAME (wire.py): the server's default, until hello says otherwise
 TOKEN_MAX = 4096               # mscd's longest token
