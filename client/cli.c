@@ -510,6 +510,7 @@ static int submit_option(void *ctx, int opt, const char *arg)
  * msc/pipeline.h) until a server announces its own in its hello. */
 typedef struct submit_limits {
     uint32_t ext_min, ext_max, samples_min, samples_max, keep_min, keep_max;
+    uint32_t ext_default, samples_default, keep_default; /* for unset ones */
     uint32_t exhaustive_max;      /* shapes of an exhaustive job */
     unsigned long long entries_max; /* pairs * N-hat */
     uint32_t shapes_max;          /* 0: no limit known */
@@ -520,6 +521,9 @@ static submit_limits builtin_limits(void)
     return (submit_limits){.ext_min = MSC_MIN_EXT, .ext_max = MSC_MAX_EXT,
                            .samples_min = MSC_MIN_EXT, .samples_max = MSC_MAX_SAMPLES,
                            .keep_min = MSC_MIN_KEEP, .keep_max = MSC_MAX_KEEP,
+                           .ext_default = MSC_DEFAULT_EXTREMITIES,
+                           .samples_default = MSC_DEFAULT_SAMPLES,
+                           .keep_default = MSC_DEFAULT_KEEP,
                            .exhaustive_max = MSC_MAX_EXHAUSTIVE_SHAPES,
                            .entries_max = (unsigned long long)MSC_MAX_RESULT_ENTRIES};
 }
@@ -546,15 +550,28 @@ static submit_limits server_limits(const Msc__HelloResponse *h)
         l.entries_max = h->max_result_entries;
     if (h->has_max_shapes)
         l.shapes_max = h->max_shapes;
+    if (h->defaults && h->defaults->has_extremities)
+        l.ext_default = h->defaults->extremities;
+    if (h->defaults && h->defaults->has_samples)
+        l.samples_default = h->defaults->samples;
+    if (h->defaults && h->defaults->has_keep)
+        l.keep_default = h->defaults->keep;
     return l;
 }
 
 /* The parameters of a submit of n MESH files against l, named as on the
- * command line (unset members of p hold the defaults of msc.proto, which
- * the server applies too); why is "" when they pass. */
-static void check_params(const submit_limits *l, const Msc__Params *p, size_t n,
+ * command line (an unset one is taken at l's default, as the server will);
+ * why is "" when they pass. */
+static void check_params(const submit_limits *l, const Msc__Params *given, size_t n,
                          char *why, size_t len)
 {
+    Msc__Params eff = *given, *p = &eff;
+    if (!p->has_extremities)
+        p->extremities = l->ext_default;
+    if (!p->has_samples)
+        p->samples = l->samples_default;
+    if (!p->has_keep)
+        p->keep = l->keep_default;
     size_t pairs = n * (n - 1) / 2;
     uint32_t samples_min = p->extremities > l->samples_min ? p->extremities : l->samples_min;
     why[0] = '\0';
@@ -571,7 +588,7 @@ static void check_params(const submit_limits *l, const Msc__Params *p, size_t n,
         snprintf(why, len, "--keep %u: must be %u..%u", p->keep, l->keep_min,
                  l->keep_max);
     else if (p->has_method && p->method == MSC__METHOD__METHOD_SYNC &&
-             p->variant == MSC__VARIANT__VARIANT_PAPER)
+             p->has_variant && p->variant == MSC__VARIANT__VARIANT_PAPER)
         snprintf(why, len, "--method sync does not go with --variant paper (the "
                  "paper's methods are dp, sequential and exhaustive)");
     else if (p->has_method && p->method == MSC__METHOD__METHOD_EXHAUSTIVE &&
@@ -1470,11 +1487,13 @@ static const command commands[] = {
      "before anything is uploaded, exit 2 if it is out of range):\n"
      "  --name NAME          a name for the job\n"
      "  --extremities N      extremities per shape, N, "
-     NUMBER_TEXT(MSC_MIN_EXT) ".." NUMBER_TEXT(MSC_MAX_EXT) " (default 6)\n"
+     NUMBER_TEXT(MSC_MIN_EXT) ".." NUMBER_TEXT(MSC_MAX_EXT) " (default "
+     NUMBER_TEXT(MSC_DEFAULT_EXTREMITIES) ")\n"
      "  --samples N          dense samples per shape, N-hat, N.." NUMBER_TEXT(MSC_MAX_SAMPLES)
-     " (default 50)\n"
+     " (default " NUMBER_TEXT(MSC_DEFAULT_SAMPLES) ")\n"
      "  --keep R             extremity maps kept per pair, R, "
-     NUMBER_TEXT(MSC_MIN_KEEP) ".." NUMBER_TEXT(MSC_MAX_KEEP) " (default 16)\n"
+     NUMBER_TEXT(MSC_MIN_KEEP) ".." NUMBER_TEXT(MSC_MAX_KEEP) " (default "
+     NUMBER_TEXT(MSC_DEFAULT_KEEP) ")\n"
      "  --method M           sync, dp, sequential or exhaustive (default sync;\n"
      "                       dp with --variant paper; exhaustive: at most\n"
      "                       " NUMBER_TEXT(MSC_MAX_EXHAUSTIVE_SHAPES) " shapes)\n"

@@ -39,13 +39,9 @@ msc_method msc_variant_default_method(msc_variant v)
 void msc_params_default(msc_params *p)
 {
     p->variant = MSC_VARIANT_REFINED;
-    p->n_ext = 6;
-    /* Accuracy per second: on the Sumner sets N-hat 50 / 100 / 200 give
-     * D_grd .072 / .068 / .059 at 1 / 2.2 / 5 times the time, and at 50 a
-     * 71-shape collection of 12.5K-vertex humanoids takes under 10 s cold
-     * and under 3 s cached on 2 cores (README). */
-    p->n_samples = 50;
-    p->keep = 16;
+    p->n_ext = MSC_DEFAULT_EXTREMITIES;
+    p->n_samples = MSC_DEFAULT_SAMPLES;
+    p->keep = MSC_DEFAULT_KEEP;
     p->method = msc_variant_default_method(p->variant);
     p->geodesic = MSC_GEODESIC_FMM;
 }

@@ -1402,8 +1402,13 @@ static void test_params_conversion(void **state)
     assert_int_equal(p.geodesic, MSC_GEODESIC_FMM);
     assert_int_equal(p.variant, MSC_VARIANT_REFINED);
     Msc__Params unset = MSC__PARAMS__INIT;
+    /* values in fields that are not set are not read: libmsc's defaults */
+    unset.extremities = 3;
+    unset.samples = 7;
+    unset.keep = 2;
+    unset.geodesic = MSC__GEODESIC__GEODESIC_DIJKSTRA;
+    unset.variant = MSC__VARIANT__VARIANT_PAPER;
     pbconv_params_to_core(&unset, &p);
-    /* the .proto defaults */
     assert_int_equal(p.n_ext, 6);
     assert_int_equal(p.n_samples, 50);
     assert_int_equal(p.keep, 16);
@@ -1412,6 +1417,10 @@ static void test_params_conversion(void **state)
     assert_int_equal(p.variant, MSC_VARIANT_REFINED);
     msc_err err;
     assert_int_equal(msc_params_check(&p, 3, &err), MSC_OK);
+    unset.has_samples = 1;
+    pbconv_params_to_core(&unset, &p);
+    assert_int_equal(p.n_samples, 7);
+    assert_int_equal(p.n_ext, 6);
 
     /* variant paper without a method: dp (sync is not the paper's); with
      * one: as given */

@@ -22,7 +22,7 @@ static const char USAGE[] =
     "msc_correspond) and writes the Result as mscd would store it.\n"
     "  --extremities N  --samples N  --keep R\n"
     "  --method sync|dp|sequential|exhaustive  --variant refined|paper\n"
-    "  --geodesic fmm|dijkstra   (defaults as in proto/msc.proto; --method\n"
+    "  --geodesic fmm|dijkstra   (defaults: libmsc's msc_params_default; --method\n"
     "                   defaults by variant: sync refined, dp paper)\n"
     "  --workers N      threads (default: cores; the result does not depend on it)\n"
     "  --job-id ID      job id written into the result (default msc-run)\n"

@@ -96,7 +96,10 @@ static int announce_limits(const mscd_server *srv, Msc__HelloResponse *h)
     h->frame_min_rate = c->frame_min_rate;
     h->has_max_status_wait_ms = 1;
     h->max_status_wait_ms = MSCD_MAX_STATUS_WAIT_MS;
-    return h->extremities && h->samples && h->keep;
+    msc_params d;
+    msc_params_default(&d);
+    h->defaults = pbconv_params_from_core(&d);
+    return h->extremities && h->samples && h->keep && h->defaults;
 }
 
 int handle_hello(mscd_server *srv, const Msc__HelloRequest *req,

@@ -33,13 +33,18 @@ void pbconv_params_to_core(const Msc__Params *in, msc_params *out)
     msc_params_default(out);
     if (!in)
         return;
-    out->variant = (msc_variant)in->variant;
-    out->n_ext = clamp_int(in->extremities);
-    out->n_samples = clamp_int(in->samples);
-    out->keep = clamp_int(in->keep);
+    if (in->has_variant)
+        out->variant = (msc_variant)in->variant;
+    if (in->has_extremities)
+        out->n_ext = clamp_int(in->extremities);
+    if (in->has_samples)
+        out->n_samples = clamp_int(in->samples);
+    if (in->has_keep)
+        out->keep = clamp_int(in->keep);
     out->method = in->has_method ? (msc_method)in->method
                                  : msc_variant_default_method(out->variant);
-    out->geodesic = (msc_geodesic_method)in->geodesic;
+    if (in->has_geodesic)
+        out->geodesic = (msc_geodesic_method)in->geodesic;
 }
 
 Msc__Params *pbconv_params_from_core(const msc_params *p)

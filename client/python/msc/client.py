@@ -122,6 +122,8 @@ class Client:
         # (min, max) of each parameter as the daemon announced it
         self.limits = {key: (getattr(h, key).min, getattr(h, key).max)
                        for key in ("extremities", "samples", "keep") if h.HasField(key)}
+        # what an unset parameter takes, as the daemon announced it
+        self.defaults = h.defaults if h.HasField("defaults") else pb.Params()
         # > 0: the daemon holds a status until the job changes (a long poll)
         self.max_status_wait_ms = (h.max_status_wait_ms
                                    if h.HasField("max_status_wait_ms") else 0)
@@ -248,10 +250,17 @@ class Client:
         if self.max_shapes is not None and n > self.max_shapes:
             raise LimitExceeded("%d meshes: %s takes at most %d shapes per job"
                                 % (n, self.address, self.max_shapes))
+        def value_of(key):  # as given, else the daemon's default, else None
+            for p in (params, self.defaults):
+                if p.HasField(key):
+                    return getattr(p, key)
+            return None
         for key, (lo, hi) in self.limits.items():
-            value = getattr(params, key)  # the .proto default when unset
-            if key == "samples":
-                lo = max(lo, params.extremities)
+            value = value_of(key)
+            if value is None:
+                continue
+            if key == "samples" and value_of("extremities") is not None:
+                lo = max(lo, value_of("extremities"))
             if not lo <= value <= hi:
                 raise InvalidArgument("%s=%d: must be %d..%d on %s"
                                       % (key, value, lo, hi, self.address))

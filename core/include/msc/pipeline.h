@@ -42,13 +42,21 @@ int msc_variant_dense_count(msc_variant v);
 const msc_dense_opts *msc_variant_dense_opts(msc_variant v, int s);
 
 typedef struct msc_params {
-    int n_ext;                    /* N, default 6 */
-    int n_samples;                /* N-hat, default 50 */
-    int keep;                     /* R, default 16 */
+    int n_ext;                    /* N, default MSC_DEFAULT_EXTREMITIES */
+    int n_samples;                /* N-hat, default MSC_DEFAULT_SAMPLES */
+    int keep;                     /* R, default MSC_DEFAULT_KEEP */
     msc_method method;            /* default msc_variant_default_method */
     msc_geodesic_method geodesic; /* default fmm */
     msc_variant variant;          /* default refined */
 } msc_params;
+
+/* The defaults of msc_params_default, the one place they are stated (mscd
+ * takes them for what a request leaves unset and announces them in its
+ * hello; msc-client's help prints them). N-hat 50: the accuracy per second
+ * of docs/results.md. */
+#define MSC_DEFAULT_EXTREMITIES 6
+#define MSC_DEFAULT_SAMPLES 50
+#define MSC_DEFAULT_KEEP 16
 
 /* The ranges msc_params_check enforces beyond those of profile.h (N, N-hat),
  * for anyone who checks parameters before they get here (msc-client). */
