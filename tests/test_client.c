@@ -438,13 +438,12 @@ static void test_status_round_trip(void **state)
     assert_int_equal(out->done, 2);
     assert_int_equal(out->total, 5);
     assert_int_equal(out->profiles_hit, 3);
-    /* samples has no proto default (the server picks it by variant); the
-     * others take theirs */
+    /* unset parameters stay unset: their defaults are the server's
+     * (HelloResponse.defaults), not the .proto's */
     assert_false(out->params->has_samples);
-    assert_int_equal(out->params->samples, 50); /* the .proto default */
-    assert_int_equal(out->params->extremities, 6);
-    assert_int_equal(out->params->method, MSC__METHOD__METHOD_SYNC);
-    assert_int_equal(out->params->variant, MSC__VARIANT__VARIANT_REFINED);
+    assert_false(out->params->has_extremities);
+    assert_false(out->params->has_method);
+    assert_false(out->params->has_variant);
     msc__job_status__free_unpacked(out, NULL);
     finish(f, c);
     const Msc__Request *q = fake_mscd_request(f, 0);
