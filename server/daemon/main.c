@@ -231,10 +231,17 @@ static int open_server(mscd_server *srv, msc_err *err)
                            &srv->mc, err);
     if (!rc)
         rc = conn_init(srv, err);
+    srv->vmaps = (vmap_env){.data_dir = cfg->data_dir,
+                            .vertex_basis = cfg->vertex_basis,
+                            .max_vertices = cfg->max_vertices, .ca = srv->ca};
+    srv->gc_env = (gc_env){.st = srv->st, .vmaps = &srv->vmaps,
+                           .keep_days = cfg->keep_days,
+                           .max_store_bytes = cfg->max_store_bytes,
+                           .gc_grace_s = cfg->gc_grace_s};
     if (!rc)
-        rc = gc_start(srv, &srv->gc, err);
+        rc = gc_start(&srv->gc_env, &srv->gc, err);
     if (!rc)
-        rc = spectra_warmer_start(srv, &srv->warm, err);
+        rc = spectra_warmer_start(&srv->vmaps, srv->st, &srv->warm, err);
     scheduler_config sc = {.st = srv->st, .ca = srv->ca,
                            .data_dir = cfg->data_dir, .workers = cfg->workers,
                            .max_vertices = cfg->max_vertices,

@@ -29,6 +29,8 @@ typedef struct mscd_server {
     scheduler *sch;
     gc *gc;
     spectra_warmer *warm;
+    vmap_env vmaps;     /* what per-vertex maps and the warmer are given */
+    gc_env gc_env;      /* what the collector is given */
     double started_at;  /* Unix seconds */
     atomic_int stopping; /* set at SIGTERM: no new uploads or jobs */
 

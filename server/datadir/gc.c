@@ -20,7 +20,6 @@
 #include "vertexmaps/fields.h"
 #include "jobs/graphs.h"
 #include "daemon/log.h"
-#include "daemon/mscd.h"
 #include "db/store.h"
 #include "vertexmaps/spectra.h"
 #include "msc/vertex_map.h"
@@ -29,7 +28,7 @@
 #define GC_INTERVAL_S 600
 
 struct gc {
-    mscd_server *srv;
+    const gc_env *env;
     pthread_t thread;
     pthread_mutex_t mu;
     pthread_cond_t cv;
@@ -48,20 +47,20 @@ void gc_uploads_unlock(gc *g)
     pthread_rwlock_unlock(&g->uploads);
 }
 
-int gc_delete_job(mscd_server *srv, const char *id, int *changed, int *maps,
+int gc_delete_job(const gc_env *env, const char *id, int *changed, int *maps,
                   msc_err *err)
 {
     if (maps)
         *maps = 0;
-    int rc = store_delete_job(srv->st, id, changed, err);
+    int rc = store_delete_job(env->st, id, changed, err);
     if (rc || !*changed)
         return rc;
     char path[PATH_MAX];
     msc_err ignored;
-    if (!blobs_result_path(srv->cfg.data_dir, id, path, sizeof path,
+    if (!blobs_result_path(env->vmaps->data_dir, id, path, sizeof path,
                            &ignored))
         unlink(path);
-    int n = vertexmaps_drop(srv, id);
+    int n = vertexmaps_drop(env->vmaps, id);
     if (maps)
         *maps = n;
     return MSC_OK;
@@ -107,7 +106,7 @@ static long long usage_total(const gc_usage *u)
 /* ---- one collection ---- */
 
 typedef struct sweep {
-    mscd_server *srv;
+    const gc_env *env;
     gc *g;
     double cutoff;            /* what changed after this is left alone */
     store_job_ref *jobs;      /* by id */
@@ -161,7 +160,7 @@ static int job_exists_now(sweep *w, const char *id, int *state)
     store_job j;
     int found = 0;
     msc_err err;
-    if (store_get_job(w->srv->st, id, &j, &found, &err))
+    if (store_get_job(w->env->st, id, &j, &found, &err))
         return 1; /* in doubt, keep */
     *state = found ? j.state : -1;
     return found;
@@ -182,7 +181,7 @@ static int sweep_blob(void *ctx, const char *name, const char *path,
     store_mesh m;
     int found = 1;
     msc_err err;
-    if (!store_get_mesh(w->srv->st, name, &m, &found, &err) && !found)
+    if (!store_get_mesh(w->env->st, name, &m, &found, &err) && !found)
         removed(w, GC_MESHES, path, st);
     pthread_rwlock_unlock(&w->g->uploads);
     return 0;
@@ -221,7 +220,7 @@ static int sweep_vertex_map(void *ctx, const char *name, const char *path,
     sweep *w = ctx;
     char id[MSCD_JOB_ID_MAX];
     int from, to, state;
-    int kind = vertexmaps_parse_name(name, w->srv->cfg.vertex_basis, id,
+    int kind = vertexmaps_parse_name(name, w->env->vmaps->vertex_basis, id,
                                      &from, &to);
     if (kind < 0)
         return 0;
@@ -270,7 +269,7 @@ static int sweep_spectrum(void *ctx, const char *name, const char *path,
     const store_mesh *m = bsearch(sha, w->meshes, (size_t)w->nmeshes,
                                   sizeof *w->meshes, cmp_mesh);
     if (m)
-        spectra_name(sha, msc_vmap_basis(w->srv->cfg.vertex_basis,
+        spectra_name(sha, msc_vmap_basis(w->env->vmaps->vertex_basis,
                                          m->vertices),
                      want, sizeof want);
     if (!m || strcmp(name, want))
@@ -297,7 +296,7 @@ static void sweep_meshes(sweep *w)
     store_mesh *unused = NULL;
     int n = 0;
     msc_err err;
-    if (store_unused_meshes(w->srv->st, w->cutoff, &unused, &n, &err)) {
+    if (store_unused_meshes(w->env->st, w->cutoff, &unused, &n, &err)) {
         mscd_log(NULL, "gc: %s", err.msg);
         return;
     }
@@ -305,9 +304,9 @@ static void sweep_meshes(sweep *w)
         char path[PATH_MAX];
         int changed = 0;
         pthread_rwlock_wrlock(&w->g->uploads);
-        if (!store_drop_unused_mesh(w->srv->st, unused[i].sha256, w->cutoff,
+        if (!store_drop_unused_mesh(w->env->st, unused[i].sha256, w->cutoff,
                                     &changed, &err) && changed &&
-            !blobs_path(w->srv->cfg.data_dir, "blobs", unused[i].sha256, 1,
+            !blobs_path(w->env->vmaps->data_dir, "blobs", unused[i].sha256, 1,
                         path, sizeof path, &err)) {
             struct stat st;
             if (stat(path, &st) == 0)
@@ -322,11 +321,11 @@ static int load_snapshot(sweep *w, msc_err *err)
 {
     store_profile_key *keys = NULL;
     int nk = 0;
-    int rc = store_job_refs(w->srv->st, &w->jobs, &w->njobs, err);
+    int rc = store_job_refs(w->env->st, &w->jobs, &w->njobs, err);
     if (!rc)
-        rc = store_all_meshes(w->srv->st, &w->meshes, &w->nmeshes, err);
+        rc = store_all_meshes(w->env->st, &w->meshes, &w->nmeshes, err);
     if (!rc)
-        rc = store_profile_keys(w->srv->st, &keys, &nk, err);
+        rc = store_profile_keys(w->env->st, &keys, &nk, err);
     if (!rc && (!(w->profiles = malloc(((size_t)nk + 1) *
                                        sizeof *w->profiles)) ||
                 !(w->fields = malloc(((size_t)nk + 1) * sizeof *w->fields))))
@@ -349,9 +348,9 @@ static int load_snapshot(sweep *w, msc_err *err)
 
 static void collect(gc *g, double cutoff)
 {
-    sweep w = {.srv = g->srv, .g = g, .cutoff = cutoff};
+    sweep w = {.env = g->env, .g = g, .cutoff = cutoff};
     msc_err err;
-    const char *dir = g->srv->cfg.data_dir;
+    const char *dir = g->env->vmaps->data_dir;
     sweep_meshes(&w);
     if (load_snapshot(&w, &err)) {
         mscd_log(NULL, "gc: %s", err.msg);
@@ -398,7 +397,7 @@ static int delete_for(gc *g, const store_job_ref *r, const char *why)
 {
     int changed = 0, maps = 0;
     msc_err err;
-    if (gc_delete_job(g->srv, r->id, &changed, &maps, &err)) {
+    if (gc_delete_job(g->env, r->id, &changed, &maps, &err)) {
         mscd_log(r->id, "gc: cannot delete: %s", err.msg);
         return 0;
     }
@@ -410,14 +409,14 @@ static int delete_for(gc *g, const store_job_ref *r, const char *why)
 
 static void expire(gc *g, double now, double cutoff)
 {
-    const mscd_config *cfg = &g->srv->cfg;
+    const gc_env *cfg = g->env;
     double before = now - (double)cfg->keep_days * 86400.0;
     if (before > cutoff)
         before = cutoff;
     store_job_ref *old = NULL;
     int n = 0;
     msc_err err;
-    if (store_finished_before(g->srv->st, before, INT_MAX, &old, &n, &err)) {
+    if (store_finished_before(g->env->st, before, INT_MAX, &old, &n, &err)) {
         mscd_log(NULL, "gc: %s", err.msg);
         return;
     }
@@ -431,10 +430,10 @@ static void expire(gc *g, double now, double cutoff)
 
 static void fit_budget(gc *g, double cutoff)
 {
-    const mscd_config *cfg = &g->srv->cfg;
+    const gc_env *cfg = g->env;
     while (!stopping(g)) {
         gc_usage u;
-        gc_usage_scan(cfg->data_dir, &u);
+        gc_usage_scan(cfg->vmaps->data_dir, &u);
         long long total = usage_total(&u);
         if (total <= cfg->max_store_bytes) {
             g->over_logged = 0;
@@ -443,7 +442,7 @@ static void fit_budget(gc *g, double cutoff)
         store_job_ref *oldest = NULL;
         int n = 0;
         msc_err err;
-        if (store_finished_before(g->srv->st, cutoff, 1, &oldest, &n, &err))
+        if (store_finished_before(g->env->st, cutoff, 1, &oldest, &n, &err))
             mscd_log(NULL, "gc: %s", err.msg);
         if (n == 0) {
             if (!g->over_logged)
@@ -468,7 +467,7 @@ static void fit_budget(gc *g, double cutoff)
 
 static void run_pass(gc *g)
 {
-    const mscd_config *cfg = &g->srv->cfg;
+    const gc_env *cfg = g->env;
     double now = mscd_now(), cutoff = now - cfg->gc_grace_s;
     if (cfg->keep_days > 0)
         expire(g, now, cutoff);
@@ -497,13 +496,13 @@ static void *gc_main(void *arg)
     return NULL;
 }
 
-int gc_start(mscd_server *srv, gc **out, msc_err *err)
+int gc_start(const gc_env *env, gc **out, msc_err *err)
 {
     *out = NULL;
     gc *g = calloc(1, sizeof *g);
     if (!g)
         return msc_fail(err, MSC_ENOMEM, "no memory for the collector");
-    g->srv = srv;
+    g->env = env;
     pthread_mutex_init(&g->mu, NULL);
     pthread_cond_init(&g->cv, NULL);
     pthread_rwlock_init(&g->uploads, NULL);

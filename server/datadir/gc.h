@@ -14,9 +14,19 @@
 #include <pthread.h>
 
 #include "msc/error.h"
+#include "db/store.h"
+#include "vertexmaps/vertexmaps.h"
 
-struct mscd_server;
 typedef struct gc gc;
+
+/* What the collector needs of the daemon; it outlives the collector. */
+typedef struct gc_env {
+    store *st;
+    const vmap_env *vmaps;     /* the data directory, --vertex-basis */
+    int keep_days;             /* --keep-days; 0: none */
+    long long max_store_bytes; /* --max-store-bytes; 0: no limit */
+    int gc_grace_s;            /* --gc-grace */
+} gc_env;
 
 /* The store's bytes by kind (what `stats` reports). */
 enum gc_kind { GC_MESHES, GC_PROFILES, GC_RESULTS, GC_VERTEX_MAPS,
@@ -27,7 +37,7 @@ typedef struct gc_usage {
 } gc_usage;
 
 /* The thread is started by gc_start and runs one pass at once. */
-int gc_start(struct mscd_server *srv, gc **out, msc_err *err);
+int gc_start(const gc_env *env, gc **out, msc_err *err);
 /* Look again soon (a job was deleted or ended). Never blocks for long. */
 void gc_wake(gc *g);
 /* Ends the thread (after its current pass) and frees g. */
@@ -44,7 +54,7 @@ void gc_uploads_unlock(gc *g);
  * pass collects), then its result and kept vertex maps. *changed = 0 when
  * the job is unknown or not final. *maps: vertex maps removed (may be
  * NULL). Meshes and profiles go at the next pass, if unused. */
-int gc_delete_job(struct mscd_server *srv, const char *id, int *changed,
+int gc_delete_job(const gc_env *env, const char *id, int *changed,
                   int *maps, msc_err *err);
 
 /* Walks the areas (O(files)). */

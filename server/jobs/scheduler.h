@@ -1,13 +1,8 @@
-/* The job scheduler: a FIFO of QUEUED jobs (the database, in submission
- * order, so the queue survives restarts), run one at a time by one thread
- * that drives a pool of `workers` threads through the three stages:
- * stage 1 across shapes (through the profile cache), stage 2 across
- * consecutive pairs, stage 3 the path. Progress goes to the database,
- * throttled; cancellation is checked between units of work.
- *
- * On a shared store (a cluster on PostgreSQL) the same calls drive a
- * cluster worker instead (worker.h): jobs run as tasks claimed from the
- * database, by whichever daemon is free. */
+/* The job scheduler: one interface, two implementations. On a store of
+ * its own, the single daemon's (single.h: a FIFO of queued jobs, one at a
+ * time on all workers); on a shared store (a cluster on PostgreSQL), a
+ * cluster worker (worker.h: jobs run as tasks claimed from the database,
+ * by whichever daemon is free). */
 #ifndef MSCD_SCHEDULER_H
 #define MSCD_SCHEDULER_H
 
@@ -16,6 +11,20 @@
 #include "db/store.h"
 
 typedef struct scheduler scheduler;
+
+/* What an implementation provides; its own struct starts with a scheduler
+ * (as db.h's engines start with a db). */
+typedef struct scheduler_ops {
+    void (*notify)(scheduler *s);
+    int (*cancel)(scheduler *s, const char *id, msc_err *err);
+    void (*stop)(scheduler *s);
+    int (*idle)(scheduler *s);
+    void (*free)(scheduler *s);
+} scheduler_ops;
+
+struct scheduler {
+    const scheduler_ops *ops;
+};
 
 typedef struct scheduler_config {
     store *st;

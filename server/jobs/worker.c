@@ -28,6 +28,8 @@
 
 enum interrupt { INT_NONE = 0, INT_CANCEL = 1, INT_SHUTDOWN = 2 };
 
+typedef struct worker worker;
+
 /* One claiming thread and the task it runs. */
 typedef struct slot {
     struct worker *w;
@@ -40,6 +42,7 @@ typedef struct slot {
 } slot;
 
 struct worker {
+    scheduler base;      /* first: a worker is a scheduler */
     scheduler_config cfg;
     char data_dir[PATH_MAX];
     char name[MSCD_WORKER_MAX];
@@ -298,11 +301,15 @@ static void *renew_main(void *arg)
     return NULL;
 }
 
-int worker_start(const scheduler_config *cfg, worker **out, msc_err *err)
+static const scheduler_ops WORKER_OPS;
+static void worker_stop(scheduler *s);
+
+int worker_start(const scheduler_config *cfg, scheduler **out, msc_err *err)
 {
     worker *w = calloc(1, sizeof *w);
     if (!w)
         return msc_fail(err, MSC_ENOMEM, "no memory for the worker");
+    w->base.ops = &WORKER_OPS;
     w->cfg = *cfg;
     snprintf(w->data_dir, sizeof w->data_dir, "%s", cfg->data_dir);
     w->cfg.data_dir = w->data_dir;
@@ -338,7 +345,7 @@ int worker_start(const scheduler_config *cfg, worker **out, msc_err *err)
         sl->started = ok;
     }
     if (!ok) {
-        worker_stop(w);
+        worker_stop(&w->base);
         pthread_mutex_destroy(&w->mu);
         pthread_cond_destroy(&w->cv);
         pthread_cond_destroy(&w->rcv);
@@ -348,20 +355,22 @@ int worker_start(const scheduler_config *cfg, worker **out, msc_err *err)
     }
     mscd_log(NULL, "cluster worker %s: %d threads, each claiming its own "
              "tasks, %d s leases", w->name, w->nslots, w->cfg.lease_s);
-    *out = w;
+    *out = &w->base;
     return MSC_OK;
 }
 
-void worker_notify(worker *w)
+static void worker_notify(scheduler *s)
 {
+    worker *w = (worker *)s;
     pthread_mutex_lock(&w->mu);
     w->wake = 1;
     pthread_cond_broadcast(&w->cv);
     pthread_mutex_unlock(&w->mu);
 }
 
-int worker_cancel(worker *w, const char *id, msc_err *err)
+static int worker_cancel(scheduler *s, const char *id, msc_err *err)
 {
+    worker *w = (worker *)s;
     int changed = 0;
     int rc = store_cancel_queued(w->cfg.st, id, mscd_now(), &changed, err);
     if (!rc && !changed)
@@ -379,8 +388,9 @@ int worker_cancel(worker *w, const char *id, msc_err *err)
 
 /* The claiming threads first, then the renewer: the tasks being run are
  * given back by their threads, so nothing is left to renew. */
-void worker_stop(worker *w)
+static void worker_stop(scheduler *s)
 {
+    worker *w = (worker *)s;
     pthread_mutex_lock(&w->mu);
     int was = w->stopping;
     w->stopping = 1;
@@ -400,8 +410,9 @@ void worker_stop(worker *w)
         pthread_join(w->renewer, NULL);
 }
 
-int worker_idle(worker *w)
+static int worker_idle(scheduler *s)
 {
+    worker *w = (worker *)s;
     pthread_mutex_lock(&w->mu);
     int busy = 0;
     for (int i = 0; i < w->nslots; i++)
@@ -410,13 +421,16 @@ int worker_idle(worker *w)
     return !busy;
 }
 
-void worker_free(worker *w)
+static void worker_free(scheduler *s)
 {
-    if (!w)
-        return;
-    worker_stop(w);
+    worker *w = (worker *)s;
+    worker_stop(s);
     pthread_mutex_destroy(&w->mu);
     pthread_cond_destroy(&w->cv);
     pthread_cond_destroy(&w->rcv);
     free(w);
 }
+
+static const scheduler_ops WORKER_OPS = {worker_notify, worker_cancel,
+                                         worker_stop, worker_idle,
+                                         worker_free};

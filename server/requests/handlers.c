@@ -920,7 +920,7 @@ static void handle_vertex_map(mscd_server *srv, const char *owner,
         uint32_t *map = NULL;
         int cached = 0;
         Msc__VertexMapResponse *v = malloc(sizeof *v);
-        int rc = v ? vertexmaps_get(srv, &j, shapes, M, r, (int)req->from,
+        int rc = v ? vertexmaps_get(&srv->vmaps, &j, shapes, M, r, (int)req->from,
                                     (int)req->to, &map, &cached, &err)
                    : msc_fail(&err, MSC_ENOMEM, "out of memory");
         if (rc) {
@@ -1003,7 +1003,7 @@ static void handle_delete(mscd_server *srv, const char *owner,
     }
     msc_err err;
     int changed = 0, maps = 0;
-    if (gc_delete_job(srv, j.id, &changed, &maps, &err)) {
+    if (gc_delete_job(&srv->gc_env, j.id, &changed, &maps, &err)) {
         handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "%s", err.msg);
         return;
     }

@@ -10,14 +10,15 @@
 #include "vertexmaps/fields.h"
 #include "daemon/log.h"
 #include "msc/vertex_map.h"
-#include "daemon/mscd.h"
+#include "vertexmaps/vertexmaps.h"
 #include "vertexmaps/spectra.h"
 
 /* Jobs waiting to be warmed; a burst of more drops the oldest. */
 #define QUEUE 32
 
 struct spectra_warmer {
-    mscd_server *srv;
+    const vmap_env *env;
+    store *st;
     pthread_t thread;
     pthread_mutex_t mu;
     pthread_cond_t cv;
@@ -33,14 +34,14 @@ struct spectra_warmer {
 /* Keeps shape sh's spectrum and sample fields (job j's sampling),
  * whichever are missing: 1 if it did, 0 if none was missing or it failed
  * (logged). */
-static int warm_shape(mscd_server *srv, const store_job *j,
+static int warm_shape(const vmap_env *env, const store_job *j,
                       const store_shape *sh, int k)
 {
-    const char *dir = srv->cfg.data_dir;
+    const char *dir = env->data_dir;
     msc_profile_params pp = {.n_ext = j->params.n_ext,
                              .n_samples = j->params.n_samples,
                              .geodesic = j->params.geodesic};
-    const int basis = msc_vmap_basis(srv->cfg.vertex_basis, sh->vertices);
+    const int basis = msc_vmap_basis(env->vertex_basis, sh->vertices);
     int need_spectrum = !spectra_kept(dir, sh->sha256, sh->vertices, basis);
     int need_fields = !fields_kept(dir, sh->sha256, &pp, sh->vertices);
     if (!need_spectrum && !need_fields)
@@ -49,14 +50,14 @@ static int warm_shape(mscd_server *srv, const store_job *j,
     msc_spectrum s = {0};
     msc_profile p = {0};
     msc_err err;
-    int rc = cache_load_mesh(srv->ca, sh->sha256, (msc_format)sh->format,
-                             srv->cfg.max_vertices, &m, &err);
+    int rc = cache_load_mesh(env->ca, sh->sha256, (msc_format)sh->format,
+                             env->max_vertices, &m, &err);
     if (!rc && need_spectrum)
         rc = spectra_get(dir, sh->sha256, &m, basis, &s, &err);
     if (!rc && need_fields) {
         /* the job's profile, cached when it ran; without it a fetch
          * computes the profile with its fields */
-        if (!cache_get(srv->ca, j->id, sh->sha256, &pp, &p))
+        if (!cache_get(env->ca, j->id, sh->sha256, &pp, &p))
             rc = msc_fail(&err, MSC_EINPUT, "its profile is not cached");
         else
             rc = fields_get(dir, sh->sha256, &m, &p, &err);
@@ -99,18 +100,17 @@ static int wait_idle(spectra_warmer *w)
 
 static void warm_job(spectra_warmer *w, const char *id)
 {
-    mscd_server *srv = w->srv;
     store_job j;
     store_shape *shapes = NULL;
     int found = 0, M = 0;
     msc_err err;
-    if (store_get_job(srv->st, id, &j, &found, &err) || !found ||
+    if (store_get_job(w->st, id, &j, &found, &err) || !found ||
         j.state != JOB_DONE ||
-        store_job_shapes(srv->st, id, &shapes, &M, &err))
+        store_job_shapes(w->st, id, &shapes, &M, &err))
         return;
     int computed = 0;
     for (int k = 0; k < M && wait_idle(w); k++)
-        computed += warm_shape(srv, &j, &shapes[k], k);
+        computed += warm_shape(w->env, &j, &shapes[k], k);
     if (computed)
         mscd_log(id, "warmed the spectra and sample fields of %d shape(s) "
                  "for vertex maps", computed);
@@ -138,12 +138,14 @@ static void *warm_main(void *arg)
     return NULL;
 }
 
-int spectra_warmer_start(mscd_server *srv, spectra_warmer **out, msc_err *err)
+int spectra_warmer_start(const vmap_env *env, store *st, spectra_warmer **out,
+                         msc_err *err)
 {
     spectra_warmer *w = calloc(1, sizeof *w);
     if (!w)
         return msc_fail(err, MSC_ENOMEM, "no memory for the spectra warmer");
-    w->srv = srv;
+    w->env = env;
+    w->st = st;
     pthread_mutex_init(&w->mu, NULL);
     pthread_cond_init(&w->cv, NULL);
     if (pthread_create(&w->thread, NULL, warm_main, w)) {

@@ -14,12 +14,14 @@
 #define MSCD_SPECTRA_WARM_H
 
 #include "msc/error.h"
+#include "db/store.h"
 #include "jobs/scheduler.h"
+#include "vertexmaps/vertexmaps.h"
 
-struct mscd_server;
 typedef struct spectra_warmer spectra_warmer;
 
-int spectra_warmer_start(struct mscd_server *srv, spectra_warmer **out,
+/* env and st outlive the warmer. */
+int spectra_warmer_start(const vmap_env *env, store *st, spectra_warmer **out,
                          msc_err *err);
 /* Job id ended: warm its shapes if it is done. Never blocks for long;
  * when many jobs wait, the oldest is dropped (its maps compute their own

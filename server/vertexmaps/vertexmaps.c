@@ -25,14 +25,14 @@
 #define MAP_VERSION 4
 #define MAP_EXT ".u32"
 
-static int map_path(const mscd_server *srv, const char *job, int from, int to,
+static int map_path(const vmap_env *env, const char *job, int from, int to,
                     char *path, size_t len, msc_err *err)
 {
     char name[MSCD_JOB_ID_MAX + 48], tag[16];
-    vertexmaps_basis_tag(srv->cfg.vertex_basis, tag, sizeof tag);
+    vertexmaps_basis_tag(env->vertex_basis, tag, sizeof tag);
     snprintf(name, sizeof name, "%s-%d-%d.k%s.v%d%s", job, from, to, tag,
              MAP_VERSION, MAP_EXT);
-    return blobs_path(srv->cfg.data_dir, "vertexmaps", name, 0, path, len,
+    return blobs_path(env->data_dir, "vertexmaps", name, 0, path, len,
                       err);
 }
 
@@ -64,7 +64,7 @@ int vertexmaps_read_file(const char *path, uint32_t nv_from, uint32_t nv_to,
     return m != NULL;
 }
 
-static int write_kept(const mscd_server *srv, const char *path,
+static int write_kept(const vmap_env *env, const char *path,
                       const uint32_t *m, uint32_t n, msc_err *err)
 {
     unsigned char *buf = malloc((size_t)n * 4 + 1);
@@ -73,7 +73,7 @@ static int write_kept(const mscd_server *srv, const char *path,
     for (uint32_t v = 0; v < n; v++)
         for (int i = 0; i < 4; i++)
             buf[4 * (size_t)v + i] = (unsigned char)(m[v] >> (8 * i));
-    int rc = blobs_write(srv->cfg.data_dir, path, buf, (size_t)n * 4, err);
+    int rc = blobs_write(env->data_dir, path, buf, (size_t)n * 4, err);
     free(buf);
     return rc;
 }
@@ -82,7 +82,7 @@ static int write_kept(const mscd_server *srv, const char *path,
  * shape k, its samples checked against the result's: they are
  * deterministic, so a difference means the stored result came from
  * another build. */
-static int load_shape(mscd_server *srv, const store_job *j,
+static int load_shape(const vmap_env *env, const store_job *j,
                       const store_shape *sh, const Msc__Shape *rs,
                       msc_mesh *m, msc_profile *p, msc_err *err)
 {
@@ -90,19 +90,19 @@ static int load_shape(mscd_server *srv, const store_job *j,
                              .n_samples = j->params.n_samples,
                              .geodesic = j->params.geodesic,
                              .keep_fields = 1};
-    int rc = cache_load_mesh(srv->ca, sh->sha256, (msc_format)sh->format,
-                             srv->cfg.max_vertices, m, err);
+    int rc = cache_load_mesh(env->ca, sh->sha256, (msc_format)sh->format,
+                             env->max_vertices, m, err);
     if (rc)
         return rc;
     /* The job's profile is normally cached, without its fields. */
     pp.keep_fields = 0;
-    if (cache_get(srv->ca, j->id, sh->sha256, &pp, p)) {
-        rc = fields_get(srv->cfg.data_dir, sh->sha256, m, p, err);
+    if (cache_get(env->ca, j->id, sh->sha256, &pp, p)) {
+        rc = fields_get(env->data_dir, sh->sha256, m, p, err);
     } else {
         pp.keep_fields = 1;
         rc = msc_profile_compute(m, &pp, p, err);
         if (!rc)
-            fields_keep(srv->cfg.data_dir, j->id, sh->sha256, p);
+            fields_keep(env->data_dir, j->id, sh->sha256, p);
     }
     if (rc)
         return rc;
@@ -122,7 +122,7 @@ static int load_shape(mscd_server *srv, const store_job *j,
  * their sample fields and spectra, when not kept, are most of a map's
  * cost. */
 typedef struct load_job {
-    mscd_server *srv;
+    const vmap_env *env;
     const store_job *j;
     const store_shape *sh[2];
     const Msc__Shape *rs[2];
@@ -134,11 +134,11 @@ typedef struct load_job {
 static int load_one(void *ctx, int i, msc_err *err)
 {
     load_job *lj = ctx;
-    int rc = load_shape(lj->srv, lj->j, lj->sh[i], lj->rs[i], lj->m[i],
+    int rc = load_shape(lj->env, lj->j, lj->sh[i], lj->rs[i], lj->m[i],
                         lj->p[i], err);
     return rc ? rc
-              : spectra_get(lj->srv->cfg.data_dir, lj->sh[i]->sha256, lj->m[i],
-                            msc_vmap_basis(lj->srv->cfg.vertex_basis,
+              : spectra_get(lj->env->data_dir, lj->sh[i]->sha256, lj->m[i],
+                            msc_vmap_basis(lj->env->vertex_basis,
                                            lj->m[i]->nv),
                             lj->s[i], err);
 }
@@ -157,7 +157,7 @@ static void sample_map(const Msc__Result *r, int M, int from, int to,
     }
 }
 
-static int compute(mscd_server *srv, const store_job *j,
+static int compute(const vmap_env *env, const store_job *j,
                    const store_shape *shapes, int M, const Msc__Result *r,
                    int from, int to, uint32_t *out, msc_err *err)
 {
@@ -170,7 +170,7 @@ static int compute(mscd_server *srv, const store_job *j,
     int rc = dense && vm ? MSC_OK
                          : msc_fail(err, MSC_ENOMEM, "no memory for a vertex "
                                     "map");
-    load_job lj = {.srv = srv, .j = j, .sh = {&shapes[from], &shapes[to]},
+    load_job lj = {.env = env, .j = j, .sh = {&shapes[from], &shapes[to]},
                    .rs = {r->shapes[from], r->shapes[to]}, .m = {&ma, &mb},
                    .p = {&pa, &pb}, .s = {&sa, &sb}};
     if (!rc)
@@ -192,7 +192,7 @@ static int compute(mscd_server *srv, const store_job *j,
     return rc;
 }
 
-int vertexmaps_get(mscd_server *srv, const store_job *j,
+int vertexmaps_get(const vmap_env *env, const store_job *j,
                    const store_shape *shapes, int M, const Msc__Result *r,
                    int from, int to, uint32_t **out, int *cached,
                    msc_err *err)
@@ -201,7 +201,7 @@ int vertexmaps_get(mscd_server *srv, const store_job *j,
     *cached = 0;
     uint32_t nv_from = r->shapes[from]->vertices, nv_to = r->shapes[to]->vertices;
     char path[PATH_MAX];
-    int rc = map_path(srv, j->id, from, to, path, sizeof path, err);
+    int rc = map_path(env, j->id, from, to, path, sizeof path, err);
     if (rc)
         return rc;
     if (vertexmaps_read_file(path, nv_from, nv_to, out)) {
@@ -213,13 +213,13 @@ int vertexmaps_get(mscd_server *srv, const store_job *j,
         return msc_fail(err, MSC_ENOMEM, "no memory for a %u-vertex map",
                         nv_from);
     double t0 = mscd_mono();
-    rc = compute(srv, j, shapes, M, r, from, to, m, err);
+    rc = compute(env, j, shapes, M, r, from, to, m, err);
     if (rc) {
         free(m);
         return rc;
     }
     msc_err werr;
-    if (write_kept(srv, path, m, nv_from, &werr))
+    if (write_kept(env, path, m, nv_from, &werr))
         mscd_log(j->id, "vertex map %d->%d not kept: %s", from, to, werr.msg);
     mscd_log(j->id, "vertex map %d->%d computed in %.2f s", from, to,
              mscd_mono() - t0);
@@ -227,10 +227,10 @@ int vertexmaps_get(mscd_server *srv, const store_job *j,
     return MSC_OK;
 }
 
-int vertexmaps_drop(mscd_server *srv, const char *job)
+int vertexmaps_drop(const vmap_env *env, const char *job)
 {
     char dir[PATH_MAX + 16];
-    snprintf(dir, sizeof dir, "%s/vertexmaps", srv->cfg.data_dir);
+    snprintf(dir, sizeof dir, "%s/vertexmaps", env->data_dir);
     DIR *d = opendir(dir);
     if (!d)
         return 0;
@@ -240,13 +240,13 @@ int vertexmaps_drop(mscd_server *srv, const char *job)
         /* by the parsed name, not a prefix: job "a" must not take "a-b"'s */
         char of[MSCD_JOB_ID_MAX];
         int from, to;
-        if (vertexmaps_parse_name(e->d_name, srv->cfg.vertex_basis, of, &from,
+        if (vertexmaps_parse_name(e->d_name, env->vertex_basis, of, &from,
                                   &to) < 0 ||
             strcmp(of, job))
             continue;
         char path[PATH_MAX];
         msc_err err;
-        if (!blobs_path(srv->cfg.data_dir, "vertexmaps", e->d_name, 0, path,
+        if (!blobs_path(env->data_dir, "vertexmaps", e->d_name, 0, path,
                         sizeof path, &err) && unlink(path) == 0)
             n++;
     }

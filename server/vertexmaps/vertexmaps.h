@@ -12,7 +12,18 @@
 #include <stdint.h>
 
 #include "msc.pb-c.h"
-#include "daemon/mscd.h"
+#include "datadir/cache.h"
+#include "db/store.h"
+#include "msc/error.h"
+
+/* What per-vertex maps need of the daemon (its options and profile cache;
+ * they outlive every call). */
+typedef struct vmap_env {
+    const char *data_dir;
+    int vertex_basis; /* --vertex-basis; 0: by each shape's size */
+    int max_vertices; /* for reading stored meshes */
+    cache *ca;
+} vmap_env;
 
 /* The map from shape `from` to shape `to` of the finished job j whose
  * stored result is r and shapes (M, from the store) are shapes; the caller
@@ -22,7 +33,7 @@
  * back (or computed and kept when missing: N-hat fast-marching sources
  * and a sparse eigensolve each), then O(V_from) local searches and the
  * ZoomOut refinement. */
-int vertexmaps_get(mscd_server *srv, const store_job *j,
+int vertexmaps_get(const vmap_env *env, const store_job *j,
                    const store_shape *shapes, int M, const Msc__Result *r,
                    int from, int to, uint32_t **out, int *cached,
                    msc_err *err);
@@ -44,6 +55,6 @@ int vertexmaps_parse_name(const char *name, int basis,
 
 /* Removes every kept map of job (DATA/vertexmaps/JOB-*, either version); returns how
  * many. */
-int vertexmaps_drop(mscd_server *srv, const char *job);
+int vertexmaps_drop(const vmap_env *env, const char *job);
 
 #endif
