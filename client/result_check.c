@@ -98,6 +98,57 @@ static int check_maps(const Msc__Result *r, size_t N, size_t NH,
     return MSC_CLIENT_OK;
 }
 
+/* One kind of universe map (extremities or samples) of every shape,
+ * n entries each, against the pair maps: each a bijection, shape 0's the
+ * identity, every pair what the universe says. */
+static int check_universe_kind(const Msc__Result *r, int samples, size_t n,
+                               unsigned char *seen, msc_client_err *err)
+{
+    const char *what = samples ? "samples" : "extremities";
+    size_t M = r->n_shapes, p = 0;
+    for (size_t m = 0; m < M; m++) {
+        const Msc__Shape *s = r->shapes[m];
+        const uint32_t *u = samples ? s->universe_samples : s->universe_extremities;
+        size_t nu = samples ? s->n_universe_samples : s->n_universe_extremities;
+        if (nu != n || !is_permutation(u, n, seen))
+            return msc_client_fail(err, MSC_CLIENT_EPROTO,
+                                   "shape %zu: its %s in the universe are not a "
+                                   "bijection of %zu", m, what, n);
+        for (size_t i = 0; m == 0 && i < n; i++)
+            if (u[i] != i)
+                return msc_client_fail(err, MSC_CLIENT_EPROTO,
+                                       "shape 0's %s are not the universe", what);
+    }
+    for (size_t k = 0; k < M; k++)
+        for (size_t l = k + 1; l < M; l++, p++) {
+            const Msc__PairMap *pm = r->pairs[p];
+            const Msc__Shape *a = r->shapes[k], *b = r->shapes[l];
+            const uint32_t *map = samples ? pm->samples : pm->extremities;
+            const uint32_t *ua = samples ? a->universe_samples : a->universe_extremities;
+            const uint32_t *ub = samples ? b->universe_samples : b->universe_extremities;
+            for (size_t i = 0; i < n; i++)
+                if (ub[map[i]] != ua[i])
+                    return msc_client_fail(err, MSC_CLIENT_EPROTO,
+                                           "the map from shape %zu to %zu is not "
+                                           "what the universe says (%s)", k, l, what);
+        }
+    return MSC_CLIENT_OK;
+}
+
+/* The universe form, where the result has it (a result of an older mscd
+ * has none): all shapes or none. Pair maps checked already. */
+static int check_universe(const Msc__Result *r, size_t N, size_t NH,
+                          unsigned char *seen, msc_client_err *err)
+{
+    size_t M = r->n_shapes, with = 0;
+    for (size_t m = 0; m < M; m++)
+        with += r->shapes[m]->n_universe_samples || r->shapes[m]->n_universe_extremities;
+    if (!with)
+        return MSC_CLIENT_OK;
+    int rc = check_universe_kind(r, 0, N, seen, err);
+    return rc ? rc : check_universe_kind(r, 1, NH, seen, err);
+}
+
 int msc_result_check(const Msc__Result *r, msc_client_err *err)
 {
     char b[32];
@@ -142,6 +193,8 @@ int msc_result_check(const Msc__Result *r, msc_client_err *err)
     if (!seen)
         return msc_client_fail(err, MSC_CLIENT_ENOMEM, "out of memory");
     rc = check_maps(r, N, NH, seen, err);
+    if (!rc)
+        rc = check_universe(r, N, NH, seen, err);
     free(seen);
     return rc;
 }

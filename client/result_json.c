@@ -6,7 +6,8 @@
  *              "method": "dp"|"sequential"|"exhaustive", "geodesic": "fmm"|"dijkstra"},
  *   "shapes": [ {"index": m, "name": "a.ply", "sha256": "64 lowercase hex digits",
  *                "vertices": V, "faces": F,
- *                "extremities": [N vertex ids], "samples": [NH vertex ids]}, ... M ],
+ *                "extremities": [N vertex ids], "samples": [NH vertex ids],
+ *                "universe": {"extremities": [N], "samples": [NH]}}, ... M ],
  *   "path": [ [N extremity indices], ... M-1 ],
  *   "pairs": [ {"from": k, "to": l, "extremities": [[va, vb], ... N],
  *               "samples": [[va, vb], ... NH], "distortion": D_kl}, ... ],
@@ -20,7 +21,10 @@
  * j of shape m+1 (indices into shapes[].extremities). pairs holds every
  * k < l in the order (0,1), (0,2), ..., (M-2,M-1); in them va is a vertex of
  * shape `from` and vb its image on shape `to`, converted from the Result's
- * index maps through shapes[].extremities and shapes[].samples. Reals carry
+ * index maps through shapes[].extremities and shapes[].samples. A shape's
+ * "universe" (results of older daemons: absent) gives its extremities and
+ * samples as indices of shape 0's: pair (k, l) takes sample i of k to the
+ * sample j of l with the same universe index. Reals carry
  * 17 significant digits, so they read back as the same doubles. */
 #include "msc_client.h"
 
@@ -75,6 +79,14 @@ static json_t *shape_json(const Msc__Shape *s, int *bad)
     set(o, "extremities", id_array(s->extremities, s->n_extremities, bad), bad);
     set(o, "samples", id_array(s->samples, s->n_samples, bad), bad);
     set(o, "oriented", json_boolean(!s->has_oriented || s->oriented), bad);
+    if (s->n_universe_samples) {
+        json_t *u = json_object();
+        set(u, "extremities", id_array(s->universe_extremities,
+                                       s->n_universe_extremities, bad), bad);
+        set(u, "samples", id_array(s->universe_samples, s->n_universe_samples,
+                                   bad), bad);
+        set(o, "universe", u, bad);
+    }
     return o;
 }
 

@@ -702,6 +702,29 @@ static void break_timing(result_fixture *f) { f->timing.graph_s = NAN; }
 static void break_job(result_fixture *f) { f->r.job_id = (char *)"job-8"; }
 static void break_job_id(result_fixture *f) { f->r.job_id = (char *)"job 7"; }
 
+/* The universe form: a result with it passes; one whose universe is not
+ * what its pairs say, or only partly there, does not. */
+static void test_universe_checked(void **state)
+{
+    (void)state;
+    result_fixture fx;
+    msc_client_err err;
+    result_fixture_init(&fx);
+    result_fixture_add_universe(&fx);
+    assert_int_equal(msc_result_check(&fx.r, &err), MSC_CLIENT_OK);
+    fx.uni_samples[2][0] = 2;  /* a bijection still, but not the pairs' */
+    fx.uni_samples[2][2] = 1;
+    assert_int_equal(msc_result_check(&fx.r, &err), MSC_CLIENT_EPROTO);
+    assert_non_null(strstr(err.msg, "universe"));
+    result_fixture_add_universe(&fx);
+    fx.uni_ext[0][0] = 1;      /* shape 0's are the universe */
+    fx.uni_ext[0][1] = 0;
+    assert_int_equal(msc_result_check(&fx.r, &err), MSC_CLIENT_EPROTO);
+    result_fixture_add_universe(&fx);
+    fx.shape[1].n_universe_samples = 0; /* all shapes or none */
+    assert_int_equal(msc_result_check(&fx.r, &err), MSC_CLIENT_EPROTO);
+}
+
 static void test_fetch_malicious(void **state)
 {
     (void)state;
@@ -1026,6 +1049,7 @@ int main(void)
         cmocka_unit_test(test_list),
         cmocka_unit_test(test_stats),
         cmocka_unit_test(test_fetch_round_trip),
+        cmocka_unit_test(test_universe_checked),
         cmocka_unit_test(test_fetch_malicious),
         cmocka_unit_test(test_fetch_refused),
         cmocka_unit_test(test_bad_frames),

@@ -571,6 +571,68 @@ static void test_failures(void **state)
     msc_synth_free(&c);
 }
 
+/* The universe form (result_universe.c): every method's result, refined
+ * sync, refined dp and the paper's dp, gives each shape's map into shape
+ * 0's extremities and samples, and the pairs rebuilt from those are the
+ * stored ones, byte for byte; a result whose maps are not consistent (one
+ * entry changed) is refused, and so is a universe map that is no
+ * bijection. */
+static void test_universe_round_trip(void **state)
+{
+    (void)state;
+    msc_synth_collection c = collection();
+    msc_mesh meshes[NSHAPES];
+    for (int k = 0; k < NSHAPES; k++)
+        meshes[k] = c.shape[k].mesh;
+    struct { msc_variant v; msc_method m; } kinds[] = {
+        {MSC_VARIANT_REFINED, MSC_METHOD_SYNC},
+        {MSC_VARIANT_REFINED, MSC_METHOD_DP},
+        {MSC_VARIANT_PAPER, MSC_METHOD_DP}};
+    for (size_t t = 0; t < sizeof kinds / sizeof kinds[0]; t++) {
+        msc_params p;
+        msc_params_default(&p);
+        p.variant = kinds[t].v;
+        p.method = kinds[t].m;
+        msc_profile prof[NSHAPES];
+        msc_result r, back;
+        msc_err err = {0};
+        if (msc_correspond(meshes, NSHAPES, &p, 0, 2, NULL, prof, &r, NULL,
+                           &err))
+            fail_msg("correspond: %s", err.msg);
+        int ne = r.n_ext, ns = r.n_samples, np = msc_npairs(NSHAPES);
+        int *eu = malloc((size_t)NSHAPES * ne * sizeof *eu);
+        int *du = malloc((size_t)NSHAPES * ns * sizeof *du);
+        assert_non_null(eu);
+        assert_non_null(du);
+        assert_int_equal(msc_result_universe(&r, eu, du, &err), MSC_OK);
+        for (int i = 0; i < ns; i++)
+            assert_int_equal(du[i], i); /* shape 0 is the universe */
+        assert_int_equal(msc_result_alloc(&back, NSHAPES, ne, ns, 0, &err),
+                         MSC_OK);
+        assert_int_equal(msc_result_pairs_from_universe(&back, eu, du, &err),
+                         MSC_OK);
+        assert_memory_equal(back.ext, r.ext, (size_t)np * ne * sizeof(int));
+        assert_memory_equal(back.dense, r.dense, (size_t)np * ns * sizeof(int));
+        /* pair (1, 2) no longer 1 -> 0 -> 2 */
+        int *e = r.dense + (size_t)msc_pair_index(NSHAPES, 1, 2) * ns;
+        int keep = e[0];
+        e[0] = e[1];
+        e[1] = keep;
+        assert_int_equal(msc_result_universe(&r, eu, du, &err), MSC_EINPUT);
+        assert_non_null(strstr(err.msg, "not consistent"));
+        du[ns] = du[ns + 1]; /* shape 1's map into the universe: no bijection */
+        assert_int_equal(msc_result_pairs_from_universe(&back, eu, du, &err),
+                         MSC_EINPUT);
+        free(eu);
+        free(du);
+        msc_result_free(&r);
+        msc_result_free(&back);
+        for (int k = 0; k < NSHAPES; k++)
+            msc_profile_free(&prof[k]);
+    }
+    msc_synth_free(&c);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -580,6 +642,7 @@ int main(void)
         cmocka_unit_test(test_end_to_end),
         cmocka_unit_test(test_pieces),
         cmocka_unit_test(test_setting_choice),
+        cmocka_unit_test(test_universe_round_trip),
         cmocka_unit_test(test_failures),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -260,6 +260,22 @@ static void test_full_precision(void **state)
     json_decref(doc);
 }
 
+/* The universe form, where the result has it, after "oriented". */
+static void test_universe_json(void **state)
+{
+    (void)state;
+    result_fixture fx;
+    result_fixture_init(&fx);
+    result_fixture_add_universe(&fx);
+    char *text;
+    msc_client_err err;
+    assert_int_equal(write_json(&fx.r, &text, &err), MSC_CLIENT_OK);
+    assert_non_null(strstr(text, "\"samples\":[3,2,6],\"oriented\":true,"
+                                 "\"universe\":{\"extremities\":[1,0],"
+                                 "\"samples\":[1,2,0]}}"));
+    free(text);
+}
+
 /* The orientation fields when set: a shape not oriented, a pair's score
  * (17 digits in the JSON, %.6g in the CSV comments), a suspected flip, and
  * variant paper. */
@@ -385,6 +401,7 @@ int main(void)
         cmocka_unit_test(test_schema),
         cmocka_unit_test(test_full_precision),
         cmocka_unit_test(test_orientation_fields),
+        cmocka_unit_test(test_universe_json),
         cmocka_unit_test(test_unnamed_job_is_null),
         cmocka_unit_test(test_bad_utf8_name),
         cmocka_unit_test(test_invalid_result_refused),

@@ -97,7 +97,7 @@ static int parts_alloc(result_parts *r, int M, int N, int NH)
 {
     size_t npairs = (size_t)msc_npairs(M);
     size_t nids = (size_t)M * (size_t)NH + (size_t)(M - 1) * (size_t)N +
-                  npairs * (size_t)(N + NH);
+                  npairs * (size_t)(N + NH) + (size_t)M * (size_t)(N + NH);
     r->shapes = calloc((size_t)M, sizeof *r->shapes);
     r->shape_ptrs = calloc((size_t)M, sizeof *r->shape_ptrs);
     r->path = calloc((size_t)M - 1, sizeof *r->path);
@@ -110,8 +110,10 @@ static int parts_alloc(result_parts *r, int M, int N, int NH)
 }
 
 /* Fills parts from the job; the shapes' sample lists hold the extremities
- * as their first N entries, so both fields share one array. */
-static void parts_fill(result_parts *r, const pbconv_job *j)
+ * as their first N entries, so both fields share one array. eu, du: each
+ * shape's extremities and samples in the universe (msc_result_universe). */
+static void parts_fill(result_parts *r, const pbconv_job *j, const int *eu,
+                       const int *du)
 {
     const msc_result *res = j->result;
     int M = j->M, N = res->n_ext, NH = res->n_samples;
@@ -135,6 +137,12 @@ static void parts_fill(result_parts *r, const pbconv_job *j)
         s->has_oriented = 1;
         s->oriented = j->P[m]->oriented != 0;
         ids = copy_ids(ids, j->P[m]->samples, NH);
+        s->universe_extremities = ids;
+        s->n_universe_extremities = (size_t)N;
+        ids = copy_ids(ids, eu + (size_t)m * N, N);
+        s->universe_samples = ids;
+        s->n_universe_samples = (size_t)NH;
+        ids = copy_ids(ids, du + (size_t)m * NH, NH);
         r->shape_ptrs[m] = s;
     }
     for (int m = 0; m + 1 < M; m++) {
@@ -182,12 +190,23 @@ int pbconv_result_pack(const pbconv_job *j, unsigned char **buf, size_t *len,
                         "N-hat=%d)", res->M, res->n_ext, res->n_samples, j->M,
                         j->params.n_ext, j->params.n_samples);
     result_parts parts = {0};
-    if (!parts_alloc(&parts, j->M, res->n_ext, res->n_samples)) {
+    int *eu = malloc((size_t)j->M * (size_t)(res->n_ext + res->n_samples) *
+                     sizeof *eu);
+    if (!eu || !parts_alloc(&parts, j->M, res->n_ext, res->n_samples)) {
+        free(eu);
         parts_free(&parts);
         return msc_fail(err, MSC_ENOMEM, "no memory to pack the result of "
                         "%d shapes", j->M);
     }
-    parts_fill(&parts, j);
+    int *du = eu + (size_t)j->M * res->n_ext;
+    int urc = msc_result_universe(res, eu, du, err);
+    if (urc) {
+        free(eu);
+        parts_free(&parts);
+        return urc;
+    }
+    parts_fill(&parts, j, eu, du);
+    free(eu);
 
     Msc__Params *params = pbconv_params_from_core(&j->params);
     Msc__Timing timing = MSC__TIMING__INIT;

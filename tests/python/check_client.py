@@ -76,6 +76,18 @@ def example(server, files, log):
               "shapes: %s" % [s.name for s in r.shapes])
         check(r.params["samples"] == 100 and r.params["method"] == "sync", "params %s" % r.params)
         check(r.orientation_weight in (0.1, 0.05), "orientation weight %r" % r.orientation_weight)
+        # the universe form: every pair's samples map is what it says
+        u = r.universe
+        check(u is not None and u.shape == (M, 100) and r.universe_extremities.shape[0] == M,
+              "universe %r" % (None if u is None else u.shape,))
+        for k in range(M):
+            for l in range(M):
+                if k != l:
+                    inv = np.argsort(u[l])  # universe point -> sample of l
+                    want = r.shapes[l].samples[inv[u[k]]]
+                    check(np.array_equal(r.samples(k, l)[:, 1], want),
+                          "pair %d -> %d differs from the universe's" % (k, l))
+        ok("universe form: %d shapes x %d samples, every pair as it says" % u.shape)
         check(len(r.pairs) == M * (M - 1) // 2 and
               all(math.isfinite(p.distortion) for p in r.pairs) and
               r.pair(1, 0) == r.pairs[0] and r.pair(0, 1).l == 1,

@@ -93,3 +93,17 @@ void result_fixture_init(result_fixture *f)
     r->profiles_hit = 1;
     r->profiles_computed = 2;
 }
+
+void result_fixture_add_universe(result_fixture *f)
+{
+    static const uint32_t ue[3][2] = {{0, 1}, {1, 0}, {1, 0}};
+    static const uint32_t us[3][3] = {{0, 1, 2}, {1, 0, 2}, {1, 2, 0}};
+    memcpy(f->uni_ext, ue, sizeof ue);
+    memcpy(f->uni_samples, us, sizeof us);
+    for (int m = 0; m < 3; m++) {
+        f->shape[m].universe_extremities = f->uni_ext[m];
+        f->shape[m].n_universe_extremities = 2;
+        f->shape[m].universe_samples = f->uni_samples[m];
+        f->shape[m].n_universe_samples = 3;
+    }
+}

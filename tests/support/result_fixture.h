@@ -30,10 +30,15 @@ typedef struct result_fixture {
     Msc__PairMap pair[3];
     Msc__PairMap *pair_ptr[3];
     uint32_t ext[3][2], samples[3][3], perm[2][2], pair_ext[3][2], pair_samples[3][3];
+    uint32_t uni_ext[3][2], uni_samples[3][3];
     uint8_t sha[3][32];
 } result_fixture;
 
-/* Fills f; f->r is then the result described above. */
+/* Fills f; f->r is then the result described above, without the universe
+ * form (as an older mscd stored it). */
 void result_fixture_init(result_fixture *f);
+/* Adds the universe form to f's shapes: extremities {0, 1}, {1, 0},
+ * {1, 0}; samples {0, 1, 2}, {1, 0, 2}, {1, 2, 0}. */
+void result_fixture_add_universe(result_fixture *f);
 
 #endif

@@ -39,7 +39,10 @@ class Result:
     Pair, in the order (0,1), (0,2), ..., (M-2,M-1)), path (M-1 extremity
     permutations), distortion (D), distortion_path (D-tilde),
     orientation_weight (the refined variant's lambda the result was chosen
-    with; 0 for the paper variant, None from an older daemon), timing
+    with; 0 for the paper variant, None from an older daemon), universe
+    ((M, N-hat) array: row m holds shape m's samples as points of the
+    collection's universe, shape 0's samples; every pair map follows from
+    it) and universe_extremities ((M, N)), both None from an older daemon, timing
     (seconds per stage), profiles_hit, profiles_computed, raw (the
     msc.Result message).
 
@@ -101,6 +104,28 @@ class Result:
             self._ext[k, l], self._smp[k, l] = ext, smp
             self.pairs.append(Pair(k, l, pm.distortion, pm.orientation if has_o else None,
                                    pm.HasField("flip_suspect") and pm.flip_suspect))
+        self.universe = self.universe_extremities = None
+        if any(len(s.universe_samples) or len(s.universe_extremities) for s in raw.shapes):
+            self.universe = self._universe(raw, "universe_samples", NH, self._smp)
+            self.universe_extremities = self._universe(raw, "universe_extremities", N,
+                                                       self._ext)
+
+    @staticmethod
+    def _universe(raw, field, n, maps):
+        """Every shape's `field`, checked: bijections, shape 0's the identity,
+        every pair map what they say."""
+        u = []
+        for m, s in enumerate(raw.shapes):
+            a = _ids(getattr(s, field))
+            _check(_is_permutation(a, n), "shape %d: its %s are not a bijection of %d"
+                   % (m, field, n))
+            u.append(a)
+        u = np.array(u)
+        _check(np.array_equal(u[0], np.arange(n)), "shape 0's %s are not the universe" % field)
+        for (k, l), mp in maps.items():
+            _check(np.array_equal(u[l][mp], u[k]),
+                   "the map from shape %d to %d is not what the universe says" % (k, l))
+        return u
 
     @staticmethod
     def _shape(m, s, N, NH):

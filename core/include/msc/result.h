@@ -77,6 +77,28 @@ void msc_result_score(const msc_profile *const *P, msc_result *out);
 int msc_result_vertex_pairs(const msc_result *r, int k, int l, int *vk,
                             int *vl, msc_err *err);
 
+/* ---- The universe form. The maps being consistent, each shape's map into
+ * one universe, shape 0's extremities and samples, describes them all: M
+ * (n_ext + n_samples) numbers instead of npairs (n_ext + n_samples). ---- */
+
+/* ext_u[m*n_ext + i]: the extremity of shape 0 that extremity i of shape m
+ * corresponds to (shape 0's is the identity); dense_u[m*n_samples + i]
+ * likewise for samples. Both the caller's, M*n_ext and M*n_samples ints.
+ * MSC_EINPUT, naming the first pair that differs, if r's maps are not
+ * consistent (no result of libmsc's methods). O(npairs (n_ext +
+ * n_samples)). */
+int msc_result_universe(const msc_result *r, int *ext_u, int *dense_u,
+                        msc_err *err);
+
+/* r->ext and r->dense of every pair from universe maps as
+ * msc_result_universe gives them (or any universe: each shape's maps must
+ * be bijections onto it, else MSC_EINPUT): pair (k, l) takes extremity i
+ * of k to the extremity of l at the same universe point. r: allocated
+ * (msc_result_alloc); the scores are left as they are (msc_result_score).
+ * The round trip gives back r's maps exactly. */
+int msc_result_pairs_from_universe(msc_result *r, const int *ext_u,
+                                   const int *dense_u, msc_err *err);
+
 /* Frees the arrays and zeroes r; harmless on a zeroed result or NULL. */
 void msc_result_free(msc_result *r);
 
