@@ -1300,8 +1300,10 @@ static void test_result_pack(void **state)
         prof[m].oriented = m != 1; /* shape 1 could not be wound */
         P[m] = &prof[m];
     }
-    int ext[3 * N] = {0, 1, 2, 1, 2, 0, 2, 0, 1};
-    int dense[3 * NH] = {0, 1, 2, 3, 4, 4, 3, 2, 1, 0, 1, 0, 3, 2, 4};
+    /* consistent, as every result is: (1, 2) is (0, 2) after (0, 1)'s
+     * inverse */
+    int ext[3 * N] = {0, 1, 2, 1, 2, 0, 1, 2, 0};
+    int dense[3 * NH] = {1, 0, 3, 2, 4, 4, 3, 2, 1, 0, 3, 4, 1, 2, 0};
     double pair_D[3] = {0.1, 0.2, 0.3};
     /* pair (0,2): the check off (NAN); pair (1,2): a suspected flip */
     double pair_orient[3] = {0.875, NAN, 0.25};
@@ -1358,6 +1360,16 @@ static void test_result_pack(void **state)
             assert_int_equal(s->extremities[i], s->samples[i]);
         assert_true(s->has_oriented);
         assert_int_equal(s->oriented, m != 1);
+        /* the universe form: shape 0's, and the inverses of (0, m) */
+        static const int ue[M][N] = {{0, 1, 2}, {0, 1, 2}, {2, 0, 1}};
+        static const int us[M][NH] = {{0, 1, 2, 3, 4}, {1, 0, 3, 2, 4},
+                                      {4, 3, 2, 1, 0}};
+        assert_int_equal(s->n_universe_extremities, N);
+        assert_int_equal(s->n_universe_samples, NH);
+        for (int i = 0; i < N; i++)
+            assert_int_equal(s->universe_extremities[i], ue[m][i]);
+        for (int i = 0; i < NH; i++)
+            assert_int_equal(s->universe_samples[i], us[m][i]);
     }
     /* pairs (0,1) (0,2) (1,2); the path is pairs (0,1) and (1,2) */
     assert_int_equal(u->n_pairs, 3);
@@ -1386,6 +1398,10 @@ static void test_result_pack(void **state)
     assert_int_equal(u->profiles_hit, 1);
     assert_int_equal(u->profiles_computed, 2);
     msc__result__free_unpacked(u, NULL);
+    /* maps that are not consistent are not stored */
+    dense[2 * NH] = 4;
+    dense[2 * NH + 4] = 3;
+    assert_int_equal(pbconv_result_pack(&pj, &buf, &len, &err), MSC_EINPUT);
     for (int m = 0; m < M; m++)
         msc_fake_profile_free(&prof[m]);
 }
