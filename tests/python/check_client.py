@@ -9,6 +9,7 @@ usage: check_client.py main SERVER MESH_DIR TMP_DIR MSCD_LOG
 import glob
 import math
 import os
+import signal
 import socket
 import struct
 import sys
@@ -258,6 +259,59 @@ def fake_mscd(answers):
     return "127.0.0.1:%d" % srv.getsockname()[1]
 
 
+def interrupted():
+    """Ctrl-C while a request waits for its answer (here SIGALRM raising
+    KeyboardInterrupt while the fake daemon holds a status): the client
+    drops that connection and answers the next call on a new one, instead
+    of reading the stale answer."""
+    srv = socket.create_server(("127.0.0.1", 0))
+    hello = frame(pb.Response(hello=pb.HelloResponse(protocol_version=2, server="fake")))
+    done = pb.JobStatus(job_id="j2", state=pb.JOB_STATE_DONE)
+    stale = frame(pb.Response(status=pb.StatusResponse(job=pb.JobStatus(
+        job_id="j2", state=pb.JOB_STATE_RUNNING))))
+    seen = []
+
+    def run():
+        with srv:
+            a, _ = srv.accept()          # the first connection: its status
+            with a:                      # is held until the client gives up
+                read_frame(a)
+                a.sendall(hello)
+                read_frame(a)
+                seen.append("held")
+                b, _ = srv.accept()      # the client came back
+                with b:
+                    for answer in (hello, frame(pb.Response(status=pb.StatusResponse(job=done))),
+                                   frame(pb.Response(ping=pb.PingResponse()))):
+                        if not read_frame(b):
+                            return
+                        b.sendall(answer)
+                try:
+                    a.sendall(stale)     # too late: nobody reads it
+                except OSError:
+                    pass
+
+    threading.Thread(target=run, daemon=True).start()
+    c = msc.Client("127.0.0.1:%d" % srv.getsockname()[1], timeout=10)
+
+    def stop(signum, frm):
+        raise KeyboardInterrupt
+    old = signal.signal(signal.SIGALRM, stop)
+    signal.setitimer(signal.ITIMER_REAL, 0.3)
+    try:
+        raises(KeyboardInterrupt, c.status, "j2")
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+    check(seen == ["held"], "the fake daemon did not hold the status: %s" % seen)
+    st = c.status("j2")
+    check(st.state == "done", "after Ctrl-C, status says %s" % st)
+    c.ping()
+    c.close()
+    ok("Ctrl-C while a status was held: the next status and ping are answered, "
+       "on a new connection")
+
+
 def hostile(r):
     fetched = frame(pb.Response(fetch=pb.FetchResponse(result=r.raw)))
     V0, V1 = r.shapes[0].vertices, r.shapes[1].vertices
@@ -303,6 +357,8 @@ def hostile(r):
         "orientation above 1": lambda b: b.pairs[0].__setattr__("orientation", 1.5),
         "non-finite distortion": lambda b: b.__setattr__("distortion", float("nan")),
         "shape index": lambda b: b.shapes[1].__setattr__("index", 0),
+        "a universe not the pairs'": lambda b: b.shapes[1].universe_samples.__setitem__(
+            slice(0, 2), list(reversed(b.shapes[1].universe_samples[0:2]))),
     }
     for what, change in cases.items():
         corrupt(change)
@@ -316,6 +372,7 @@ def main_checks(server, mesh_dir, tmp, log):
     check(len(files) >= 3, "need 3 meshes in %s" % mesh_dir)
     r = example(server, files, log)
     refusals(server, files, tmp)
+    interrupted()
     hostile(r)
 
 

@@ -94,19 +94,26 @@ class Client:
     def __init__(self, address=None, token_file=None, timeout=IO_TIMEOUT):
         address = address or _env("MSC_SERVER") or DEFAULT_SERVER
         token_file = token_file or _env("MSC_TOKEN_FILE")
-        token = read_token(token_file) if token_file else None
+        self._token = read_token(token_file) if token_file else None
+        self._timeout = timeout
+        self._interrupted = False  # a request was cut off part-way
+        self.address = address
+        self.uploaded = []  # the paths the last submit uploaded
+        self._open()
+
+    def _open(self):
+        """Connects and says hello (at connect, and again after a request
+        was interrupted part-way)."""
         try:
-            self._conn = Connection(address, io_timeout=timeout)
+            self._conn = Connection(self.address, io_timeout=self._timeout)
         except ValueError:
             raise InvalidArgument("bad server address '%s': expected HOST:PORT with a "
-                                  "port from 1 to 65535" % address) from None
-        self.address = address
+                                  "port from 1 to 65535" % self.address) from None
         self.max_frame = MAX_FRAME
-        self.uploaded = []  # the paths the last submit uploaded
         try:
             hello = pb.HelloRequest(protocol_version=PROTOCOL_VERSION, client=CLIENT_NAME)
-            if token is not None:
-                hello.token = token
+            if self._token is not None:
+                hello.token = self._token
             h = self._call("hello", hello)
             if h.protocol_version != PROTOCOL_VERSION:
                 self._bad("hello", "it speaks protocol %d, this client %d"
@@ -146,14 +153,28 @@ class Client:
 
     def _call(self, what, body):
         """Sends Request{what: body}; returns the Response's body of the same
-        name (the two oneofs name their members alike)."""
+        name (the two oneofs name their members alike). A request cut off
+        part-way by anything but the connection itself (Ctrl-C in a wait,
+        a signal handler's exception) leaves the stream at an unknown
+        place: that connection is dropped, and the next call makes a new
+        one, so the client stays usable."""
+        if self._interrupted:
+            self._interrupted = False
+            self._open()
         data = pb.Request(**{what: body}).SerializeToString()
         if len(data) > self.max_frame:
             raise LimitExceeded("the %s request would be %d bytes, over the frame limit of "
                                 "%s (%d bytes)" % (what, len(data), self.address, self.max_frame))
-        answer = self._conn.send(data, what)
-        if answer is None:
-            answer = self._conn.recv(what)
+        try:
+            answer = self._conn.send(data, what)
+            if answer is None:
+                answer = self._conn.recv(what)
+        except Error:
+            raise  # the connection's own failure: it is closed, as it says
+        except BaseException:
+            self._conn.close()
+            self._interrupted = True
+            raise
         try:
             resp = pb.Response.FromString(answer)
             # Parsing does not check proto2's required fields (nor enum
