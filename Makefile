@@ -225,14 +225,18 @@ demo: all
 # make install PREFIX=/usr/local DESTDIR=: the two programs, libmsc.a, the
 # public headers (core/include/msc/, all of which msc.h includes, so
 # <msc/msc.h> works) and msc.pc, filled in from core/msc.pc.in with the
-# prefix, the version of msc_version.h and what libmsc links against.
+# prefix, the version of msc_version.h and what libmsc links against; and
+# the Python package msc where Debian's python3 looks for it under PREFIX
+# (lib/pythonX.Y/dist-packages: no pip, so PEP 668 does not stand in the way).
 PREFIX ?= /usr/local
 DESTDIR ?=
 MSC_PUBLIC_HDR := $(wildcard core/include/msc/*.h)
 msc_version_part = $(shell sed -n 's/^\#define MSC_VERSION_$(1) \([0-9]*\)$$/\1/p' core/include/msc/msc_version.h)
 MSC_VERSION_NUM := $(call msc_version_part,MAJOR).$(call msc_version_part,MINOR).$(call msc_version_part,PATCH)
 
-install: $(MSCD) $(CLIENT) $(LIB_CORE)
+PY_SITE = $(PREFIX)/lib/python$(shell /usr/bin/python3 -c 'import sys; print("%d.%d" % sys.version_info[:2])')/dist-packages
+
+install: $(MSCD) $(CLIENT) $(LIB_CORE) $(PYTHON_PKG)
 	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/include/msc
 	install -m 755 $(MSCD) $(CLIENT) $(DESTDIR)$(PREFIX)/bin/
 	install -m 644 $(LIB_CORE) $(DESTDIR)$(PREFIX)/lib/
@@ -240,6 +244,8 @@ install: $(MSCD) $(CLIENT) $(LIB_CORE)
 	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@VERSION@|$(MSC_VERSION_NUM)|' \
 	  -e 's|@REQUIRES@|$(CORE_PKGS)|' -e 's|@LIBS@|$(CORE_LIBS)|' \
 	  core/msc.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/msc.pc
+	install -d $(DESTDIR)$(PY_SITE)/msc
+	install -m 644 $(B)/python/msc/*.py $(DESTDIR)$(PY_SITE)/msc/
 
 clean:
 	rm -rf $(B)

@@ -39,6 +39,17 @@ for h in "$S"/include/msc/*.h; do
 done
 pass "make install: programs, libmsc.a, $(echo "$have" | wc -l) public headers, msc.pc"
 
+# 1b. the Python package, where Debian's python3 finds it under the prefix
+#     (no PYTHONPATH in a real install: its folder is on sys.path).
+site=$(/usr/bin/python3 -c 'import sys; print("/usr/lib/python%d.%d/dist-packages" % sys.version_info[:2])')
+/usr/bin/python3 -c "import sys; sys.exit('$site' not in sys.path)" ||
+    fail "$site, where make install PREFIX=/usr puts msc, is not on python3's path"
+got=$(cd "$T" && PYTHONPATH="$T/root$site" /usr/bin/python3 -c 'import msc; print(msc.__file__, msc.__version__)') ||
+    fail "the installed Python package does not import"
+want="$T/root$site/msc/__init__.py $("$S/bin/msc-client" --version | sed 's/^msc-client //')"
+[ "$got" = "$want" ] || fail "the installed Python package: '$got', not '$want'"
+pass "make install: the Python package msc in $site ($got)"
+
 # 2. pkg-config alone; the staged .pc says prefix=/usr, so the sysroot puts
 #    -I and -L back under the staging root.
 pc() {
