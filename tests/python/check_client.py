@@ -259,6 +259,58 @@ def fake_mscd(answers):
     return "127.0.0.1:%d" % srv.getsockname()[1]
 
 
+def sphere(n, stretch):
+    """A UV sphere of n rings, stretched along its axes: (V, 3), (F, 3)."""
+    t = np.linspace(0, np.pi, n + 1)[1:-1]
+    p = np.linspace(0, 2 * np.pi, 2 * n, endpoint=False)
+    tt, pp = np.meshgrid(t, p, indexing="ij")
+    v = np.column_stack((np.sin(tt).ravel() * np.cos(pp).ravel(),
+                         np.sin(tt).ravel() * np.sin(pp).ravel(), np.cos(tt).ravel()))
+    v = np.vstack(([0, 0, 1], v, [0, 0, -1])) * stretch
+    ring = lambda r, j: 1 + r * 2 * n + j % (2 * n)  # noqa: E731
+    f = [(0, ring(0, j), ring(0, j + 1)) for j in range(2 * n)]
+    for r in range(n - 2):
+        for j in range(2 * n):
+            f += [(ring(r, j), ring(r + 1, j), ring(r + 1, j + 1)),
+                  (ring(r, j), ring(r + 1, j + 1), ring(r, j + 1))]
+    last = len(v) - 1
+    f += [(last, ring(n - 2, j + 1), ring(n - 2, j)) for j in range(2 * n)]
+    return v, np.array(f)
+
+
+class FakeTrimesh:
+    """What submit reads of a trimesh.Trimesh."""
+    def __init__(self, vertices, faces, file_name):
+        self.vertices, self.faces = vertices, faces
+        self.metadata = {"file_name": file_name}
+
+
+def arrays(server):
+    """Meshes as numpy arrays and as a trimesh-like object, uploaded as
+    binary PLY made in memory; the same arrays again upload nothing."""
+    meshes = [sphere(14, s) for s in ((1, 1, 1.6), (1.1, 1, 1.5), (1, 1.2, 1.7))]
+    items = [meshes[0], FakeTrimesh(*meshes[1], file_name="b.ply"), list(meshes[2])]
+    with msc.connect(server) as c:
+        job = c.submit(items, samples=30)
+        check(c.uploaded == ["mesh_000.ply", "b.ply", "mesh_002.ply"],
+              "uploaded %s" % c.uploaded)
+        c.wait(job)
+        r = c.fetch(job)
+        check([s.name for s in r.shapes] == c.uploaded, "names %s" % [s.name for s in r.shapes])
+        check(all(s.n_vertices == len(m[0]) and s.n_faces == len(m[1])
+                  for s, m in zip(r.shapes, meshes)), "counts %s" % (r.shapes,))
+        job2 = c.submit(items, samples=30)
+        check(c.uploaded == [], "the same arrays uploaded again: %s" % c.uploaded)
+        c.wait(job2)
+        bad = (meshes[0][0], meshes[0][1] + len(meshes[0][0]))
+        e = raises(msc.InvalidArgument, c.submit, [meshes[0], bad])
+        check("mesh 1" in str(e) and "names vertex" in str(e), "bad faces: %s" % e)
+        e = raises(msc.InvalidArgument, c.submit, [meshes[0], (meshes[0][0][:, :2], meshes[0][1])])
+        check("(V, 3)" in str(e), "bad vertices: %s" % e)
+    ok("meshes as arrays and a trimesh-like object: job %s, %d shapes of %d vertices; "
+       "again: nothing uploaded; bad arrays: %s" % (job, len(meshes), len(meshes[0][0]), e))
+
+
 def interrupted():
     """Ctrl-C while a request waits for its answer (here SIGALRM raising
     KeyboardInterrupt while the fake daemon holds a status): the client
@@ -372,6 +424,7 @@ def main_checks(server, mesh_dir, tmp, log):
     check(len(files) >= 3, "need 3 meshes in %s" % mesh_dir)
     r = example(server, files, log)
     refusals(server, files, tmp)
+    arrays(server)
     interrupted()
     hostile(r)
 

@@ -10,6 +10,7 @@ from google.protobuf.message import DecodeError
 
 from . import msc_pb2 as pb
 from ._version import __version__
+from .meshes import as_ply, is_mesh
 from .errors import (Error, InvalidArgument, JobFailed, LimitExceeded, ProtocolError,
                      from_server, sanitize)
 from .result import Result
@@ -219,7 +220,9 @@ class Client:
         path = os.fspath(path)
         with open(path, "rb") as f:
             data = f.read()
-        name = os.path.basename(path)
+        return self._put(os.path.basename(path), data, path, digest)
+
+    def _put(self, name, data, path, digest=None):
         if len(data) + PUT_MESH_OVERHEAD > self.max_frame:
             raise LimitExceeded("%s: %d bytes, over the frame limit of %s (%d bytes)"
                                 % (name, len(data), self.address, self.max_frame), path=path)
@@ -237,26 +240,41 @@ class Client:
             self._bad("put_mesh", "it stored %s under a different SHA-256 than its bytes have" % name)
         return r
 
-    def submit(self, paths, extremities=None, samples=None, keep=None, method=None,
+    def submit(self, meshes, extremities=None, samples=None, keep=None, method=None,
                variant=None, geodesic=None, name=None):
-        """A job over these mesh files, in this order; returns its job id.
-        Uploads only the meshes the daemon lacks (self.uploaded lists them).
+        """A job over these meshes, in this order; returns its job id. Each
+        is a mesh file's path, a (vertices, faces) pair of arrays ((V, 3)
+        and (F, 3) triangles) or an object with .vertices and .faces (a
+        trimesh.Trimesh): those are uploaded as binary PLY made in memory
+        (msc/meshes.py). Uploads only the meshes the daemon lacks
+        (self.uploaded lists them: paths, or the names given to arrays).
         Unset parameters take the daemon's defaults."""
-        if isinstance(paths, (str, bytes, os.PathLike)):
-            raise InvalidArgument("submit takes a list of mesh files, not one path")
-        paths = [os.fspath(p) for p in paths]
+        if isinstance(meshes, (str, bytes, os.PathLike)):
+            raise InvalidArgument("submit takes a list of meshes, not one path")
+        # per mesh: (name, path or None, bytes or None)
+        items = []
+        for i, m in enumerate(meshes):
+            if is_mesh(m):
+                items.append(as_ply(m, i) + (None,))
+            else:
+                p = os.fspath(m)
+                items.append((os.path.basename(p), None, p))
         params = _params({"extremities": extremities, "samples": samples, "keep": keep,
                           "method": method, "variant": variant, "geodesic": geodesic})
-        self._check_limits(params, len(paths))
-        digests = [_sha256_file(p) for p in paths]
+        self._check_limits(params, len(items))
+        digests = [_sha256_file(p) if data is None else hashlib.sha256(data).digest()
+                   for _, data, p in items]
         lacking = self.missing(list(dict.fromkeys(digests)))
         self.uploaded = []
-        for p, d in zip(paths, digests):
+        for (n, data, p), d in zip(items, digests):
             if d in lacking:
-                self.put_mesh(p, d)
+                if data is None:
+                    self.put_mesh(p, d)
+                else:
+                    self._put(n, data, None, d)
                 lacking.discard(d)
-                self.uploaded.append(p)
-        body = pb.SubmitRequest(sha256=digests, names=[os.path.basename(p) for p in paths],
+                self.uploaded.append(p if data is None else n)
+        body = pb.SubmitRequest(sha256=digests, names=[n for n, _, _ in items],
                                 params=params)
         if name is not None:
             body.name = name

@@ -14,8 +14,20 @@ import numpy as np
 from .errors import InvalidArgument, ProtocolError, sanitize
 from .status import job_id_ok, params_dict
 
-# sha256 is hex; extremities and samples are vertex ids (numpy arrays).
-Shape = namedtuple("Shape", "index name sha256 vertices faces extremities samples oriented")
+class Shape(namedtuple("Shape", "index name sha256 vertices faces extremities samples "
+                       "oriented")):
+    """One shape of a result: sha256 is hex; vertices and faces are counts
+    (n_vertices and n_faces say so too: trimesh's .vertices is an array);
+    extremities and samples are vertex ids (numpy arrays)."""
+    __slots__ = ()
+
+    @property
+    def n_vertices(self):
+        return self.vertices
+
+    @property
+    def n_faces(self):
+        return self.faces
 # The quality of the map between shapes k < l; orientation is None when
 # the check is off for the pair.
 Pair = namedtuple("Pair", "k l distortion orientation flip_suspect")
