@@ -134,8 +134,52 @@ as alice status "$ja" >/dev/null || fail "alice's job touched by the others"
 as alice delete "$ja" >/dev/null || fail "alice: delete of her job"
 nf alice "$ja" status
 as bob status "$jb" >/dev/null || fail "bob's job went with alice's"
-stop_mscd
 pass "two names and a bare token: each sees only its own jobs, others get NOT_FOUND"
+
+# 2b. A digest is no capability: carol knows the digests of meshes alice
+#     uploaded (alice.ply, ...), but to her they are missing, a submit over
+#     them is refused as for digests nobody uploaded, and once she uploads
+#     them herself her job's shapes carry her names, not alice's.
+synth "$T/hers" 3 1000 6
+for i in 0 1 2; do cp "$T/hers/shape_00$i.ply" "$T/hers/alice$i.ply"; done
+as alice submit --wait --samples 20 "$T"/hers/alice*.ply >/dev/null 2>"$T/a2.err" ||
+    fail "alice's second submit: $(cat "$T/a2.err")"
+printf 'carol-s3cret\n' >"$T/carol"
+chmod 600 "$T/carol"
+printf 'carol carol-s3cret\n' >>"$T/mscd.tok"
+stop_mscd
+start_mscd acc --workers 2 --token-file "$T/mscd.tok"
+PYTHONPATH="$B/python" /usr/bin/python3 - "$SERVER" "$T/carol" "$T"/hers/alice*.ply <<'PY' ||
+import hashlib, sys
+import msc
+from msc import msc_pb2 as pb
+server, token, files = sys.argv[1], sys.argv[2], sys.argv[3:]
+digests = [hashlib.sha256(open(f, "rb").read()).digest() for f in files]
+unknown = [hashlib.sha256(b"nobody uploaded this %d" % i).digest() for i in range(3)]
+c = msc.Client(server, token_file=token)
+if c.missing(digests) != set(digests):
+    sys.exit("alice's meshes are not missing to carol")
+def refusal(ds):
+    try:
+        c._call("submit", pb.SubmitRequest(sha256=ds))
+    except msc.NotFound as e:
+        return str(e).replace(ds[0].hex(), "DIGEST")
+    sys.exit("a submit over %s was not refused" % ("alice's digests" if ds is digests else "unknown ones"))
+got, want = refusal(digests), refusal(unknown)
+if got != want:
+    sys.exit("carol's submit over alice's digests: '%s', not as for unknown ones: '%s'" % (got, want))
+print(got)
+PY
+    fail "a digest gave carol alice's meshes"
+for i in 0 1 2; do cp "$T/hers/alice$i.ply" "$T/hers/carol$i.ply"; done
+jc=$(as carol submit --wait --samples 20 "$T"/hers/carol*.ply 2>"$T/c.err") ||
+    fail "carol's submit of her own copies: $(cat "$T/c.err")"
+grep -c "uploaded" "$T/c.err" | grep -qx 3 || fail "carol uploaded not 3 meshes: $(cat "$T/c.err")"
+as carol fetch "$jc" -o "$T/c.json" || fail "carol: fetch"
+names=$(job_field "$T/c.json" '",".join(s["name"] for s in r["shapes"])')
+[ "$names" = "carol0.ply,carol1.ply,carol2.ply" ] || fail "carol's job names her shapes '$names'"
+stop_mscd
+pass "a digest is no capability: another's meshes are missing to carol, refused as unknown, and her copies carry her names"
 
 # 3. random ids, unique over many submits, the same after a restart
 start_mscd acc --workers 1 --token-file "$T/mscd.tok"
@@ -174,7 +218,7 @@ PRAGMA user_version=3;
 SQL
 [ "$(sqlite3 "$T/v3/mscd.db" 'PRAGMA user_version')" = 3 ] || fail "not a v3 store"
 start_mscd v3 --token-file "$T/mscd.tok"
-[ "$(sqlite3 "$T/v3/mscd.db" 'PRAGMA user_version')" = 5 ] || fail "store not migrated to 5"
+[ "$(sqlite3 "$T/v3/mscd.db" 'PRAGMA user_version')" = 6 ] || fail "store not migrated to 6"
 as old status j000001 >"$T/old.st" || fail "default: status of the old job"
 grep -q "cancelled" "$T/old.st" || fail "old job's status: $(cat "$T/old.st")"
 as old list | grep -q "j000001" || fail "default's list lacks the old job"

@@ -313,7 +313,7 @@ static void put_meshes(store *s, int n)
                         .faces = 196 + 2 * i, .bytes = 5000 + i};
         fake_hex(i, m.sha256);
         snprintf(m.name, sizeof m.name, "shape%d.ply", i);
-        assert_int_equal(store_put_mesh(s, &m, &err), MSC_OK);
+        assert_int_equal(store_put_mesh(s, &m, "default", &err), MSC_OK);
     }
 }
 
@@ -379,7 +379,7 @@ static void test_store_meshes(void **state)
     /* a second upload of the same bytes under another name keeps the first */
     store_mesh again = m;
     snprintf(again.name, sizeof again.name, "renamed.ply");
-    assert_int_equal(store_put_mesh(s, &again, &err), MSC_OK);
+    assert_int_equal(store_put_mesh(s, &again, "default", &err), MSC_OK);
     assert_int_equal(store_get_mesh(s, hex, &m, &found, &err), MSC_OK);
     assert_string_equal(m.name, "shape1.ply");
     fake_hex(9, hex);
@@ -640,20 +640,64 @@ static void test_store_migrates_schema_1(void **state)
     assert_random_id(id);
     assert_int_equal(get_job(s, id).params.variant, MSC_VARIANT_REFINED);
     store_close(s);
-    assert_int_equal(user_version(path), 5);
+    assert_int_equal(user_version(path), 6);
 
     /* reopening a current database changes nothing */
     assert_int_equal(store_open(path, &s, &err), MSC_OK);
     assert_int_equal(get_job(s, "j000001").params.variant, MSC_VARIANT_PAPER);
     assert_int_equal(get_job(s, id).params.variant, MSC_VARIANT_REFINED);
     store_close(s);
-    assert_int_equal(user_version(path), 5);
+    assert_int_equal(user_version(path), 6);
 
-    exec_sql(path, "PRAGMA user_version=6;");
+    exec_sql(path, "PRAGMA user_version=7;");
     s = (store *)&err; /* must become NULL */
     assert_int_not_equal(store_open(path, &s, &err), MSC_OK);
     assert_null(s);
-    assert_non_null(strstr(err.msg, "has schema version 6; this mscd knows version 5"));
+    assert_non_null(strstr(err.msg, "has schema version 7; this mscd knows version 6"));
+}
+
+/* Meshes belong to who uploaded them (schema 6): another name that knows
+ * the digest finds nothing until it uploads the mesh itself, and then
+ * under its own name for it. A store of schema 5 counts its meshes as
+ * uploaded by the owners of the jobs that use them, under those jobs'
+ * names, and a mesh no job uses as "default"'s. */
+static void test_store_mesh_uploads(void **state)
+{
+    (void)state;
+    char path[512];
+    snprintf(path, sizeof path, "%s/uploads.db", data_dir);
+    store *s;
+    msc_err err;
+    store_mesh m;
+    int found;
+    char h0[65], h1[65], id[MSCD_JOB_ID_MAX];
+    fake_hex(0, h0);
+    fake_hex(1, h1);
+    assert_int_equal(store_open(path, &s, &err), MSC_OK);
+    put_meshes(s, 2); /* as "default" */
+    assert_int_equal(store_get_owned_mesh(s, h0, "default", &m, &found, &err), MSC_OK);
+    assert_true(found);
+    assert_string_equal(m.name, "shape0.ply");
+    assert_int_equal(store_get_owned_mesh(s, h0, "bob", &m, &found, &err), MSC_OK);
+    assert_false(found);
+    assert_int_equal(store_add_upload(s, h0, "bob", "mine.ply", &err), MSC_OK);
+    assert_int_equal(store_add_upload(s, h0, "bob", "again.ply", &err), MSC_OK);
+    assert_int_equal(store_get_owned_mesh(s, h0, "bob", &m, &found, &err), MSC_OK);
+    assert_true(found);
+    assert_string_equal(m.name, "mine.ply"); /* the first name stays */
+    owned_job(s, "alice", "hers", 2, id);
+    store_close(s);
+
+    /* as a store of schema 5 had it: no uploads recorded */
+    exec_sql(path, "DROP TABLE mesh_uploads; PRAGMA user_version=5;");
+    assert_int_equal(store_open(path, &s, &err), MSC_OK);
+    assert_int_equal(user_version(path), 6);
+    assert_int_equal(store_get_owned_mesh(s, h1, "alice", &m, &found, &err), MSC_OK);
+    assert_true(found);
+    assert_string_equal(m.name, "display0"); /* the job's name for it */
+    assert_int_equal(store_get_owned_mesh(s, h0, "bob", &m, &found, &err), MSC_OK);
+    assert_false(found);
+    store_close(s);
 }
 
 /* A store of schema version 3 (the last without owners), with a job of
@@ -698,7 +742,7 @@ static void test_store_migrates_schema_3(void **state)
     store *s;
     msc_err err;
     assert_int_equal(store_open(path, &s, &err), MSC_OK);
-    assert_int_equal(user_version(path), 5);
+    assert_int_equal(user_version(path), 6);
     assert_string_equal(get_job(s, "j000001").owner, "default");
     assert_string_equal(get_job(s, "j000002").name, "two");
     put_meshes(s, 2);
@@ -900,7 +944,7 @@ static void test_store_gc_queries(void **state)
     again.mtime_ns = 77;
     again.used_at = 900.0;
     snprintf(again.name, sizeof again.name, "other.ply");
-    assert_int_equal(store_put_mesh(s, &again, &err), MSC_OK);
+    assert_int_equal(store_put_mesh(s, &again, "default", &err), MSC_OK);
     assert_int_equal(store_get_mesh(s, h0, &got, &found, &err), MSC_OK);
     assert_int_equal(got.bytes, 5000);
     assert_int_equal(got.mtime_ns, 77);
@@ -1538,6 +1582,7 @@ int main(void)
         cmocka_unit_test(test_store_variant_round_trip),
         cmocka_unit_test(test_store_migrates_schema_1),
         cmocka_unit_test(test_store_migrates_schema_3),
+        cmocka_unit_test(test_store_mesh_uploads),
         cmocka_unit_test(test_job_ids_random),
         cmocka_unit_test(test_store_state_guards),
         cmocka_unit_test(test_store_gc_queries),

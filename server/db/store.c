@@ -10,7 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define SCHEMA_VERSION 5
+#define SCHEMA_VERSION 6
 
 static const char SCHEMA[] =
     "CREATE TABLE IF NOT EXISTS meshes("
@@ -38,7 +38,13 @@ static const char SCHEMA[] =
     " idx INTEGER NOT NULL,"
     " sha256 TEXT NOT NULL REFERENCES meshes(sha256),"
     " name TEXT NOT NULL, PRIMARY KEY(job, idx));"
-    "CREATE INDEX IF NOT EXISTS job_shapes_by_mesh ON job_shapes(sha256);";
+    "CREATE INDEX IF NOT EXISTS job_shapes_by_mesh ON job_shapes(sha256);"
+    /* Who uploaded a mesh, under which name: a mesh is a job's only for
+     * the names that uploaded it themselves (a digest alone is no
+     * capability), and is named as its submitter named it. */
+    "CREATE TABLE IF NOT EXISTS mesh_uploads("
+    " sha256 TEXT NOT NULL, owner TEXT NOT NULL, name TEXT NOT NULL,"
+    " PRIMARY KEY(sha256, owner));";
 
 static const char JOB_COLS[] =
     "id, name, state, n_ext, n_samples, keep, method, geodesic, shapes,"
@@ -81,6 +87,20 @@ static const char MIGRATE_4_5[] =
     /* state 4 is JOB_CANCELLED, code 4 JOB_ERROR_CANCELLED: a migration
      * keeps the numbers of its schema, whatever the enums become */
     "UPDATE jobs SET error_code=4 WHERE state=4;";
+
+/* Schema 6 records who uploaded each mesh (mesh_uploads, created by the
+ * schema itself): an older store's meshes count as uploaded by the owners
+ * of the jobs that use them, under those jobs' names, and a mesh no job
+ * uses by "default". Shared with PostgreSQL's version 4. */
+const char STORE_UPLOADS_BACKFILL[] =
+    "INSERT INTO mesh_uploads(sha256, owner, name)"
+    " SELECT js.sha256, j.owner, MIN(js.name) FROM job_shapes js"
+    " JOIN jobs j ON j.id = js.job GROUP BY js.sha256, j.owner"
+    " ON CONFLICT DO NOTHING;"
+    "INSERT INTO mesh_uploads(sha256, owner, name)"
+    " SELECT m.sha256, 'default', m.name FROM meshes m WHERE NOT EXISTS"
+    " (SELECT 1 FROM mesh_uploads u WHERE u.sha256 = m.sha256)"
+    " ON CONFLICT DO NOTHING;";
 
 int store_write(store *s, const char *sql, const db_arg *a, size_t n,
                 int *changes, msc_err *err)
@@ -133,6 +153,10 @@ static int sqlite_migrate(store *s, const char *path, int v, msc_err *err)
     }
     if (!rc && v == 4) {
         rc = db_exec(s->db, MIGRATE_4_5, err);
+        v = 5;
+    }
+    if (!rc && v == 5) {
+        rc = db_exec(s->db, STORE_UPLOADS_BACKFILL, err);
         v = 0; /* then stamp the current version */
     }
     if (!rc && v == 0) {
@@ -354,21 +378,68 @@ int store_get_mesh(store *s, const char *sha256, store_mesh *out, int *found,
     return rc;
 }
 
-int store_put_mesh(store *s, const store_mesh *m, msc_err *err)
+/* Each owner's first name for a mesh stays. */
+static const char ADD_UPLOAD[] =
+    "INSERT INTO mesh_uploads(sha256, owner, name) VALUES(?,?,?)"
+    " ON CONFLICT DO NOTHING";
+
+int store_add_upload(store *s, const char *sha256, const char *owner,
+                     const char *name, msc_err *err)
+{
+    const db_arg a[] = {db_text(sha256), db_text(owner), db_text(name)};
+    return store_write_locked(s, ADD_UPLOAD, a, 3, NULL, err);
+}
+
+int store_put_mesh(store *s, const store_mesh *m, const char *owner,
+                   msc_err *err)
 {
     const db_arg a[] = {db_text(m->sha256), db_text(m->name),
                         db_int(m->format), db_int(m->vertices),
                         db_int(m->faces), db_int(m->bytes),
                         db_int(m->mtime_ns), db_real(m->used_at)};
+    const db_arg b[] = {db_text(m->sha256), db_text(owner), db_text(m->name)};
+    pthread_mutex_lock(&s->mu);
+    int rc = db_begin(s->db, err);
     /* A re-upload repairs a damaged copy: the first name and format stay,
      * the file's size and mtime are the new ones. */
-    return store_write_locked(s, "INSERT INTO meshes(sha256, name, format,"
-                              " vertices, faces, bytes, mtime_ns, used_at)"
-                              " VALUES(?,?,?,?,?,?,?,?) ON CONFLICT(sha256)"
-                              " DO UPDATE SET bytes=excluded.bytes,"
-                              " mtime_ns=excluded.mtime_ns,"
-                              " used_at=excluded.used_at", a,
-                              sizeof a / sizeof *a, NULL, err);
+    if (!rc)
+        rc = store_write(s, "INSERT INTO meshes(sha256, name, format,"
+                         " vertices, faces, bytes, mtime_ns, used_at)"
+                         " VALUES(?,?,?,?,?,?,?,?) ON CONFLICT(sha256)"
+                         " DO UPDATE SET bytes=excluded.bytes,"
+                         " mtime_ns=excluded.mtime_ns,"
+                         " used_at=excluded.used_at", a,
+                         sizeof a / sizeof *a, NULL, err);
+    if (!rc)
+        rc = store_write(s, ADD_UPLOAD, b, 3, NULL, err);
+    rc = db_end(s->db, rc, err);
+    pthread_mutex_unlock(&s->mu);
+    return rc;
+}
+
+int store_get_owned_mesh(store *s, const char *sha256, const char *owner,
+                         store_mesh *out, int *found, msc_err *err)
+{
+    const db_arg a[] = {db_text(sha256), db_text(owner)};
+    db_rows r;
+    pthread_mutex_lock(&s->mu);
+    int rc = query(s, "SELECT " MESH_COLS " FROM meshes WHERE sha256=? AND"
+                   " EXISTS (SELECT 1 FROM mesh_uploads u WHERE"
+                   " u.sha256 = meshes.sha256 AND u.owner=?)", a, 2, &r,
+                   "read mesh", err);
+    *found = !rc && r.n > 0;
+    if (*found)
+        read_mesh(&r, 0, out);
+    db_rows_free(&r);
+    if (*found) {
+        rc = query(s, "SELECT name FROM mesh_uploads WHERE sha256=? AND"
+                   " owner=?", a, 2, &r, "read mesh name", err);
+        if (!rc && r.n)
+            text_col(&r, 0, 0, out->name, sizeof out->name);
+        db_rows_free(&r);
+    }
+    pthread_mutex_unlock(&s->mu);
+    return rc;
 }
 
 static int create_job_locked(store *s, const char *owner, const char *name,
@@ -675,9 +746,17 @@ int store_drop_unused_mesh(store *s, const char *sha256, double used_before,
                            int *changed, msc_err *err)
 {
     const db_arg a[] = {db_text(sha256), db_real(used_before)};
-    return store_write_locked(s, "DELETE FROM meshes WHERE sha256=? AND"
-                              " used_at < ? AND " MESH_UNUSED, a, 2, changed,
-                              err);
+    pthread_mutex_lock(&s->mu);
+    int rc = db_begin(s->db, err);
+    if (!rc)
+        rc = store_write(s, "DELETE FROM meshes WHERE sha256=? AND"
+                         " used_at < ? AND " MESH_UNUSED, a, 2, changed, err);
+    if (!rc && *changed)
+        rc = store_write(s, "DELETE FROM mesh_uploads WHERE sha256=?", a, 1,
+                         NULL, err);
+    rc = db_end(s->db, rc, err);
+    pthread_mutex_unlock(&s->mu);
+    return rc;
 }
 
 int store_mesh_users(store *s, const char *sha256, int *active, int *final,

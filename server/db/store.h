@@ -107,7 +107,16 @@ int store_get_mesh(store *s, const char *sha256, store_mesh *out, int *found,
 /* Records a mesh whose blob is already written, with its size, mtime and
  * used_at; a second put of the same digest (a repaired copy) keeps the
  * first name and format and takes the new size, mtime and used_at. */
-int store_put_mesh(store *s, const store_mesh *m, msc_err *err);
+int store_put_mesh(store *s, const store_mesh *m, const char *owner,
+                   msc_err *err);
+/* Records that owner uploaded the stored mesh sha256 as name (kept if
+ * owner had already). */
+int store_add_upload(store *s, const char *sha256, const char *owner,
+                     const char *name, msc_err *err);
+/* The mesh as owner may use it: stored, and uploaded by owner (found 0
+ * otherwise, as for an unknown digest), with owner's name for it. */
+int store_get_owned_mesh(store *s, const char *sha256, const char *owner,
+                         store_mesh *out, int *found, msc_err *err);
 /* The blob was hashed and matched: remember its mtime. */
 int store_mesh_verified(store *s, const char *sha256, long long mtime_ns,
                         msc_err *err);

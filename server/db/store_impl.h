@@ -32,4 +32,7 @@ int store_tasks_create(store *s, const char *job, const msc_params *p,
 /* In the transaction of store_requeue_done: its tasks to do again. */
 int store_tasks_requeue(store *s, const char *job, msc_err *err);
 
+/* The backfill of who uploaded each mesh, for an older store (store.c). */
+extern const char STORE_UPLOADS_BACKFILL[];
+
 #endif

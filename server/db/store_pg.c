@@ -12,8 +12,9 @@
 #include <stdio.h>
 
 /* Version 1: SQLite's schema 3 and the tasks. Version 2: jobs.owner, as
- * SQLite's schema 4. Version 3: jobs.error_code, as SQLite's schema 5. */
-#define PG_SCHEMA_VERSION 3
+ * SQLite's schema 4. Version 3: jobs.error_code, as SQLite's schema 5.
+ * Version 4: mesh_uploads, as SQLite's schema 6. */
+#define PG_SCHEMA_VERSION 4
 
 /* Any 64-bit number the daemons agree on: the advisory lock of schema
  * changes ("msc" and the port). */
@@ -51,6 +52,9 @@ static const char PG_SCHEMA[] =
     " sha256 TEXT COLLATE \"C\" NOT NULL REFERENCES meshes(sha256),"
     " name TEXT NOT NULL, PRIMARY KEY(job, idx));"
     "CREATE INDEX IF NOT EXISTS job_shapes_by_mesh ON job_shapes(sha256);"
+    "CREATE TABLE IF NOT EXISTS mesh_uploads("
+    " sha256 TEXT COLLATE \"C\" NOT NULL, owner TEXT NOT NULL,"
+    " name TEXT NOT NULL, PRIMARY KEY(sha256, owner));"
     /* state: 0 to do, 1 done. A task to do is free when leased_by is NULL
      * or lease_until has passed. ran_by: the worker that finished it. */
     "CREATE TABLE IF NOT EXISTS tasks("
@@ -111,6 +115,11 @@ int store_pg_schema(db *d, msc_err *err)
     if (!rc && v == 2) {
         rc = db_exec(d, PG_MIGRATE_2_3, err);
         v = 3;
+        migrated = 1;
+    }
+    if (!rc && v == 3) {
+        rc = db_exec(d, STORE_UPLOADS_BACKFILL, err);
+        v = 4;
         migrated = 1;
     }
     if (!rc && (fresh || migrated)) {

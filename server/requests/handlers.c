@@ -170,18 +170,20 @@ static void handle_ping(Msc__Response *resp)
     resp->ping = p;
 }
 
-/* A mesh counts as stored when its row exists and its blob is whole: the
+/* A mesh counts as stored (for owner; NULL: for anyone) when its row exists
+ * and its blob is whole: the
  * recorded size, and the digest when the file changed since it was last
  * verified (blobs_verify). A damaged copy counts as missing, so the client
  * uploads it again and put_mesh replaces it; nothing is removed here, a
  * re-upload may be writing the same path. */
-static int mesh_stored(mscd_server *srv, const char *hex, store_mesh *m,
-                       int *found, msc_err *err)
+static int mesh_stored(mscd_server *srv, const char *hex, const char *owner,
+                       store_mesh *m, int *found, msc_err *err)
 {
     char path[PATH_MAX], why[256];
     unsigned char digest[MSC_SHA256_LEN];
     long long mtime;
-    int rc = store_get_mesh(srv->st, hex, m, found, err);
+    int rc = owner ? store_get_owned_mesh(srv->st, hex, owner, m, found, err)
+                   : store_get_mesh(srv->st, hex, m, found, err);
     if (rc || !*found)
         return rc;
     if (blobs_path(srv->cfg.data_dir, "blobs", hex, 1, path, sizeof path,
@@ -223,10 +225,12 @@ static void touch_found(mscd_server *srv, const store_mesh *meshes,
     free(hex);
 }
 
-/* Checks n digests from the network and looks each up: found[i], and
- * meshes[i] for the stored ones. On failure resp carries the error. */
-static int lookup_digests(mscd_server *srv, const ProtobufCBinaryData *d,
-                          size_t n, unsigned char *found, store_mesh *meshes,
+/* Checks n digests from the network and looks each up as owner may use
+ * it (uploaded by owner: a digest alone gives no one a mesh): found[i],
+ * and meshes[i] for the stored ones. On failure resp carries the error. */
+static int lookup_digests(mscd_server *srv, const char *owner,
+                          const ProtobufCBinaryData *d, size_t n,
+                          unsigned char *found, store_mesh *meshes,
                           Msc__Response *resp)
 {
     for (size_t i = 0; i < n; i++) {
@@ -241,7 +245,7 @@ static int lookup_digests(mscd_server *srv, const ProtobufCBinaryData *d,
         }
         msc_sha256_hex(d[i].data, hex);
         memset(&meshes[i], 0, sizeof meshes[i]);
-        if (mesh_stored(srv, hex, &meshes[i], &f, &err)) {
+        if (mesh_stored(srv, hex, owner, &meshes[i], &f, &err)) {
             handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "%s", err.msg);
             return -1;
         }
@@ -253,7 +257,7 @@ static int lookup_digests(mscd_server *srv, const ProtobufCBinaryData *d,
 }
 
 static void handle_missing(mscd_server *srv, const Msc__MissingRequest *req,
-                           Msc__Response *resp)
+                           Msc__Response *resp, const char *owner)
 {
     size_t n = req->n_sha256, k = 0;
     /* A question is about one collection; more digests would only make the
@@ -273,7 +277,7 @@ static void handle_missing(mscd_server *srv, const Msc__MissingRequest *req,
     if (rc)
         handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "out of memory");
     else
-        rc = lookup_digests(srv, req->sha256, n, found, meshes, resp);
+        rc = lookup_digests(srv, owner, req->sha256, n, found, meshes, resp);
     if (!rc)
         touch_found(srv, meshes, found, n);
     for (size_t i = 0; !rc && i < n; i++) {
@@ -326,7 +330,8 @@ static void put_mesh_reply(Msc__Response *resp, const unsigned char *digest,
 }
 
 static void handle_put_mesh(mscd_server *srv, const Msc__PutMeshRequest *req,
-                            Msc__Response *resp, const char *peer)
+                            Msc__Response *resp, const char *peer,
+                            const char *owner)
 {
     if (atomic_load(&srv->stopping)) {
         handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_SHUTTING_DOWN, "the server is "
@@ -358,7 +363,10 @@ static void handle_put_mesh(mscd_server *srv, const Msc__PutMeshRequest *req,
     store_mesh sm = {0};
     int found;
     msc_err err = {0};
-    if (mesh_stored(srv, hex, &sm, &found, &err)) {
+    /* stored whole already (by anyone: the bytes are the same): checked
+     * then, so only recorded as this owner's too */
+    if (mesh_stored(srv, hex, NULL, &sm, &found, &err) ||
+        (found && store_add_upload(srv->st, hex, owner, req->name, &err))) {
         handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "%s", err.msg);
         return;
     }
@@ -407,7 +415,7 @@ static void handle_put_mesh(mscd_server *srv, const Msc__PutMeshRequest *req,
                       "it", path);
     if (!rc) {
         sm.mtime_ns = blobs_mtime_ns(&st); /* hashed just now: verified */
-        rc = store_put_mesh(srv->st, &sm, &err);
+        rc = store_put_mesh(srv->st, &sm, owner, &err);
     }
     gc_uploads_unlock(srv->gc);
     if (rc) {
@@ -424,7 +432,8 @@ static void handle_put_mesh(mscd_server *srv, const Msc__PutMeshRequest *req,
 /* The shapes of a submit, checked against the store: all digests stored,
  * names well formed. */
 static int submit_shapes(mscd_server *srv, const Msc__SubmitRequest *req,
-                         store_shape *shapes, Msc__Response *resp)
+                         const char *owner, store_shape *shapes,
+                         Msc__Response *resp)
 {
     size_t M = req->n_sha256, missing = 0, first = 0;
     unsigned char *found = malloc(M);
@@ -433,7 +442,7 @@ static int submit_shapes(mscd_server *srv, const Msc__SubmitRequest *req,
     if (rc)
         handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "out of memory");
     else
-        rc = lookup_digests(srv, req->sha256, M, found, meshes, resp);
+        rc = lookup_digests(srv, owner, req->sha256, M, found, meshes, resp);
     for (size_t i = 0; !rc && i < M; i++) {
         if (!found[i] && !missing++)
             first = i;
@@ -511,7 +520,7 @@ static void handle_submit(mscd_server *srv, const Msc__SubmitRequest *req,
     }
     char id[MSCD_JOB_ID_MAX];
     Msc__SubmitResponse *s = NULL;
-    if (submit_shapes(srv, req, shapes, resp))
+    if (submit_shapes(srv, req, owner, shapes, resp))
         goto out;
     if (store_create_job(srv->st, owner, req->name, &p, shapes, (int)M,
                          mscd_now(), id, &err)) {
@@ -1034,10 +1043,11 @@ void handlers_dispatch(mscd_server *srv, const Msc__Request *req,
 {
     switch (req->body_case) {
     case MSC__REQUEST__BODY_PING: handle_ping(resp); break;
-    case MSC__REQUEST__BODY_MISSING: handle_missing(srv, req->missing, resp);
+    case MSC__REQUEST__BODY_MISSING:
+        handle_missing(srv, req->missing, resp, owner);
         break;
     case MSC__REQUEST__BODY_PUT_MESH:
-        handle_put_mesh(srv, req->put_mesh, resp, peer);
+        handle_put_mesh(srv, req->put_mesh, resp, peer, owner);
         break;
     case MSC__REQUEST__BODY_SUBMIT:
         handle_submit(srv, req->submit, resp, peer, owner);
