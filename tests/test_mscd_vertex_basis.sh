@@ -47,6 +47,11 @@ client fetch "$mixed" --format vertices --pair 0,1 -o "$T/vmixed.txt" || fail "f
     fail "map 1500 -> 15000 has lines out of range or not $V0"
 grep -q "(15000 vertices, 80 eigenfunctions) computed" "$MSCD_LOG" || fail "no spectrum of 80 for 15000 vertices"
 stop_mscd
+# the spectra of 160, kept aside for step 4 (the next daemon's collector,
+# at --gc-grace 1, may take them before it stops: how soon is timing)
+mkdir -p "$T/k160"
+(cd "$D" && find spectra -name '*-k160-*' -print0 | xargs -0 cp -p --parents -t "$T/k160")
+[ -n "$(find "$T/k160" -name '*-k160-*')" ] || fail "no spectra of 160 kept"
 pass "default basis (auto): 160 eigenfunctions for 1500 vertices, 80 for 15000, a pair of both mapped; kept as JOB-0-1.kauto.v4.u32"
 
 # 3. restarted with 30: the kept map of auto is not served, the spectra and
@@ -65,8 +70,10 @@ stop_mscd
 pass "restarted with --vertex-basis 30: spectra and map of 30 computed (not the kept auto's), then kept"
 
 # 4. --check with 30 notes the files of another basis (never read): the
-# spectra of 160, and a map of 45 (the daemon's collector at its start may
-# have taken the map of auto already); no problem
+# spectra of 160 (put back as step 2 left them), and a map of 45 (the
+# daemon's collector at its start may have taken the map of auto
+# already); no problem
+cp -p -r "$T/k160/spectra" "$D/"
 cp "$(find "$D/vertexmaps" -name "$job-0-1.k30.v4.u32")" "$D/vertexmaps/$job-0-1.k45.v4.u32"
 touch -d '1 hour ago' "$D/vertexmaps/$job-0-1.k45.v4.u32"
 "$B/mscd" --check --data-dir "$D" --vertex-basis 30 >"$T/check.out" 2>&1 ||
