@@ -89,6 +89,25 @@ def example(server, files, log):
                     check(np.array_equal(r.samples(k, l)[:, 1], want),
                           "pair %d -> %d differs from the universe's" % (k, l))
         ok("universe form: %d shapes x %d samples, every pair as it says" % u.shape)
+
+        # what msc-client does besides: list, stats, delete, job objects, reprs
+        listed = c.list()
+        check([s.job_id for s in listed][:2] == [job2, job] and all(s.state == "done" for s in listed[:2]),
+              "list: %s" % listed)
+        check(c.list(limit=1)[0].job_id == job2, "list limit=1: %s" % c.list(limit=1))
+        raises(msc.InvalidArgument, c.list, 0)
+        st = c.stats()
+        check(st["jobs_done"] >= 2 and st["meshes"] >= M and st["server"].startswith("mscd ") and
+              st["worker_stats"] == [], "stats: %s" % st)
+        check(c.status(r).job_id == job and c.status(listed[0]).job_id == job2,
+              "a Result or Status as the job")
+        check(repr(c).startswith("<msc.Client %s, mscd " % c.address) and repr(c).endswith("open>") and
+              repr(r).startswith("<msc.Result %s: %d shapes, 100 samples, D=" % (job, M)),
+              "reprs: %r %r" % (c, r))
+        c.delete(listed[0])
+        raises(msc.NotFound, c.status, job2)
+        check([s.job_id for s in c.list()][:1] == [job], "list after delete: %s" % c.list())
+        ok("list, stats, delete of a Status, status of a Result; %r, %r" % (c, r))
         check(len(r.pairs) == M * (M - 1) // 2 and
               all(math.isfinite(p.distortion) for p in r.pairs) and
               r.pair(1, 0) == r.pairs[0] and r.pair(0, 1).l == 1,
@@ -423,6 +442,11 @@ def main_checks(server, mesh_dir, tmp, log):
     files = sorted(glob.glob(os.path.join(mesh_dir, "*.ply")))
     check(len(files) >= 3, "need 3 meshes in %s" % mesh_dir)
     r = example(server, files, log)
+    check(r._client.closed, "the example's client is still open")
+    vm = r.vertex_map(1, 2)  # its `with` block has closed the client
+    check(len(vm) == r.shapes[1].vertices and vm.max() < r.shapes[2].vertices,
+          "vertex_map(1, 2) after the with block: %d entries" % len(vm))
+    ok("vertex_map after the client's with block: on a connection of its own")
     refusals(server, files, tmp)
     arrays(server)
     interrupted()

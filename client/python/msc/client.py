@@ -62,6 +62,8 @@ def _sha256_file(path):
 
 
 def _job_arg(job):
+    """A job id, given as one or as what carries one (a Status, a Result)."""
+    job = getattr(job, "job_id", job)
     if not job_id_ok(job):
         raise InvalidArgument("%r is not a job id (1 to 64 letters, digits, '_' "
                               "or '-')" % (job,))
@@ -137,7 +139,26 @@ class Client:
                                    if h.HasField("max_status_wait_ms") else 0)
 
     def close(self):
+        """Closes the connection; later calls raise msc.ConnectionError."""
         self._conn.close()
+
+    @property
+    def closed(self):
+        """True once close() was called or the connection failed (not while
+        it is merely to be made again after an interrupted request)."""
+        return self._conn.sock is None and not self._interrupted
+
+    def reopened(self):
+        """A new Client to the same daemon with the same token and timeout."""
+        c = Client.__new__(Client)
+        c._token, c._timeout, c._interrupted = self._token, self._timeout, False
+        c.address, c.uploaded = self.address, []
+        c._open()
+        return c
+
+    def __repr__(self):
+        state = "closed" if self.closed else "open"
+        return "<msc.Client %s, %s, %s>" % (self.address, getattr(self, "server", "?"), state)
 
     def __enter__(self):
         return self
@@ -305,7 +326,8 @@ class Client:
                                       % (key, value, lo, hi, self.address))
 
     def _job_status(self, what, job, seen=None):
-        body = (pb.StatusRequest if what == "status" else pb.CancelRequest)(job_id=_job_arg(job))
+        job = _job_arg(job)
+        body = (pb.StatusRequest if what == "status" else pb.CancelRequest)(job_id=job)
         if seen is not None and self.max_status_wait_ms > 0:
             # a long poll: the answer comes when the job is no longer as seen
             body.wait_ms = min(LONG_POLL_MS, self.max_status_wait_ms)
@@ -320,11 +342,47 @@ class Client:
         return st
 
     def status(self, job):
+        """The job's Status now (job: its id, or a Status or Result of it);
+        msc.NotFound for a job this token's name did not submit."""
         return self._job_status("status", job)
 
     def cancel(self, job):
         """The job's status after the cancel (a final job is left as it is)."""
         return self._job_status("cancel", job)
+
+    def list(self, limit=100):
+        """This token's name's jobs, newest first, as Status objects (at
+        most limit; the daemon caps it at 1000)."""
+        if isinstance(limit, bool) or not isinstance(limit, int) or not 1 <= limit <= 1000:
+            raise InvalidArgument("limit=%r: must be an integer from 1 to 1000" % (limit,))
+        jobs = self._call("list", pb.ListRequest(limit=limit)).jobs
+        if len(jobs) > limit:
+            self._bad("list", "%d jobs for a limit of %d" % (len(jobs), limit))
+        try:
+            return [Status(js) for js in jobs]
+        except ProtocolError as e:
+            self._bad("list", str(e))
+
+    def delete(self, job):
+        """Removes a final job (its record, result and kept vertex maps);
+        a queued or running one must be cancelled first."""
+        job = _job_arg(job)
+        if self._call("delete", pb.DeleteRequest(job_id=job)).job_id != job:
+            self._bad("delete", "the answer names a different job")
+
+    def stats(self):
+        """The daemon's counters as a dict (msc-client stats): jobs by
+        state, meshes, cached profiles, cache hits, connections, bytes on
+        disk by kind, and worker_stats (a list of dicts) on a cluster."""
+        r = self._call("stats", pb.StatsRequest())
+        out = {f.name: getattr(r, f.name) for f in r.DESCRIPTOR.fields
+               if f.label != f.LABEL_REPEATED}
+        out["server"] = sanitize(r.server)
+        out["worker_stats"] = [{f.name: getattr(w, f.name) for f in w.DESCRIPTOR.fields}
+                               for w in r.worker_stats]
+        for w in out["worker_stats"]:
+            w["name"] = sanitize(w["name"])
+        return out
 
     def wait(self, job, progress=None, poll=0.25):
         """Asks for the status until the job is final (a long poll where the
@@ -333,6 +391,7 @@ class Client:
         changes. Raises msc.JobFailed, with the daemon's reason, if the job
         FAILED or was CANCELLED; e.status.error_code and e.status.retryable
         say why and whether submitting again can help."""
+        job = _job_arg(job)
         last = seen = None
         while True:
             st = self._job_status("status", job, seen)
@@ -355,7 +414,8 @@ class Client:
 
     def fetch(self, job):
         """The checked Result of a DONE job (msc.NotReady before)."""
-        raw = self._call("fetch", pb.FetchRequest(job_id=_job_arg(job))).result
+        job = _job_arg(job)
+        raw = self._call("fetch", pb.FetchRequest(job_id=job)).result
         if raw.job_id != job:
             self._bad("fetch", "the result of a different job")
         try:

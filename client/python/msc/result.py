@@ -58,8 +58,9 @@ class Result:
     (seconds per stage), profiles_hit, profiles_computed, raw (the
     msc.Result message).
 
-    vertex_map and transfer ask the daemon, through the client that fetched
-    the result, so that client must still be open."""
+    vertex_map and transfer ask the daemon through the client that fetched
+    the result; once that client is closed (after its `with` block), they
+    connect anew to the same daemon with the same token."""
 
     def __init__(self, raw, client=None):
         self.raw = raw
@@ -121,6 +122,10 @@ class Result:
             self.universe = self._universe(raw, "universe_samples", NH, self._smp)
             self.universe_extremities = self._universe(raw, "universe_extremities", N,
                                                        self._ext)
+
+    def __repr__(self):
+        return "<msc.Result %s: %d shapes, %d samples, D=%.4g>" % (
+            self.job_id, len(self.shapes), self.params["samples"], self.distortion)
 
     @staticmethod
     def _universe(raw, field, n, maps):
@@ -193,6 +198,10 @@ class Result:
         if (k, l) not in self._vertex_maps:
             if self._client is None:
                 raise InvalidArgument("this result has no client to ask for vertex maps")
+            if self._client.closed:
+                # the client that fetched it was closed (after a `with`
+                # block, say): a connection of its own, as the client's
+                self._client = self._client.reopened()
             vertices = self._client.vertex_map_raw(self.job_id, k, l)
             vk, vl = self.shapes[k].vertices, self.shapes[l].vertices
             if len(vertices) != vk:
