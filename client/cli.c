@@ -611,9 +611,14 @@ static int check_submit(const submit_opts *o, char **paths, size_t n)
     const Msc__Params *p = &o->params;
     char why[600] = "";
     submit_limits builtin = builtin_limits();
-    if (n < 2)
+    struct stat st;
+    for (size_t i = 0; !why[0] && i < n; i++)
+        if (stat(paths[i], &st) == 0 && S_ISDIR(st.st_mode))
+            snprintf(why, sizeof why, "%.250s is a directory; give the mesh files in it "
+                     "(e.g. %.250s/*.ply)", paths[i], paths[i]);
+    if (!why[0] && n < 2)
         snprintf(why, sizeof why, "expects at least 2 MESH files (a collection), not %zu", n);
-    else
+    else if (!why[0])
         check_params(&builtin, p, n, why, sizeof why);
     if (!why[0] && o->name && !msc_name_ok(o->name))
         snprintf(why, sizeof why, "--name: must be 1..%d bytes of UTF-8 text without "

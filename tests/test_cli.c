@@ -243,6 +243,15 @@ static void test_submit_checked_first(void **state)
     run_client(&r, (const char *[]){"--server", addr, "submit", a, NULL});
     assert_int_equal(r.rc, 2);
     assert_non_null(strstr(r.err, "expects at least 2 MESH files (a collection), not 1"));
+    /* a directory is named as one, whatever else is wrong */
+    char dir[4200];
+    snprintf(dir, sizeof dir, "%s", a);
+    char *slash = strrchr(dir, '/');
+    if (slash)
+        *slash = 0;
+    run_client(&r, (const char *[]){"--server", addr, "submit", slash ? dir : ".", NULL});
+    assert_int_equal(r.rc, 2);
+    assert_non_null(strstr(r.err, "is a directory; give the mesh files in it"));
     const char *argv[20] = {"--server", addr, "submit", "--method", "exhaustive"};
     for (int i = 0; i < 11; i++) {
         snprintf(ten[i], sizeof ten[i], "%d.ply", i);
