@@ -79,15 +79,15 @@ rot "$b0" 500
 prof=$(ls "$D"/profiles/*/* | head -n 1)
 rot "$prof" 2000
 rot "$D/results/$job.pb" 40
-vmap=$(ls "$D"/vertexmaps/"$job"-0-1.kauto.v4.u32) || fail "no kept vertex map"
-truncate -s 8 "$vmap"
+vmap=$(ls "$D"/vertexmaps/"$job"-0-1.kauto.v5.u32) || fail "no kept vertex map"
+rot "$vmap" 100
 spec=$(ls "$D"/spectra/*/*.lbs | head -n 1) || fail "no kept spectrum"
 rot "$spec" 3000
 fld=$(ls "$D"/fields/*/*.f32 | head -n 1) || fail "no kept sample fields"
 rot "$fld" 3000
 if "$B/mscd" --check --data-dir "$D" >"$T/c2.out" 2>&1; then fail "--check passed a damaged store"; else rc=$?; fi
 [ "$rc" -eq 1 ] || fail "--check of a damaged store: exit $rc"
-for f in "${b0#"$D"/}" "${prof#"$D"/}" "results/$job.pb" "vertexmaps/$job-0-1.kauto.v4.u32" "${spec#"$D"/}" "${fld#"$D"/}"; do
+for f in "${b0#"$D"/}" "${prof#"$D"/}" "results/$job.pb" "vertexmaps/$job-0-1.kauto.v5.u32" "${spec#"$D"/}" "${fld#"$D"/}"; do
     grep -q "^problem: $f: " "$T/c2.out" || fail "--check did not name $f: $(cat "$T/c2.out")"
 done
 grep -q "^problem: .*shape_000.ply: its bytes hash to" "$T/c2.out" || fail "blob problem: $(cat "$T/c2.out")"
@@ -128,4 +128,23 @@ client wait "$job5" >/dev/null 2>&1 || fail "$job5 was not recomputed: $(client 
 client fetch "$job5" -o "$T/j5b.json" || fail "fetch $job5 after its recomputation"
 same_maps "$T/j5b.json" "$T/j5a.json" || fail "the recomputed result differs"
 pass "a damaged result is recomputed after --repair, with the same maps"
+
+# 7. a kept vertex map with one bit flipped (an entry still in range): not
+# served, recomputed, the same map as before
+client fetch "$job5" --format vertices --pair 0,1 -o "$T/vm5a.txt" || fail "vertex map of $job5"
+stop_mscd
+vm5=$(ls "$D"/vertexmaps/"$job5"-0-1.*.u32) || fail "no kept vertex map of $job5"
+touch -r "$vm5" "$T/stamp"
+b=$(od -An -tu1 -j 48 -N1 "$vm5" | tr -d ' ')
+printf "\\$(printf '%03o' $((b ^ 1)))" | dd of="$vm5" bs=1 seek=48 conv=notrunc 2>/dev/null
+touch -r "$T/stamp" "$vm5"
+if "$B/mscd" --check --data-dir "$D" >"$T/c6.out" 2>&1; then fail "--check passed a flipped vertex map"; fi
+grep -q "^problem: vertexmaps/$job5-0-1" "$T/c6.out" || fail "--check on a flipped map: $(cat "$T/c6.out")"
+start_mscd data --workers 2
+n0=$(grep -c "$job5 vertex map 0->1 computed" "$MSCD_LOG")
+client fetch "$job5" --format vertices --pair 0,1 -o "$T/vm5b.txt" || fail "vertex map of $job5 again"
+[ "$(grep -c "$job5 vertex map 0->1 computed" "$MSCD_LOG")" -eq $((n0 + 1)) ] ||
+    fail "the flipped kept map was served, not recomputed"
+cmp -s "$T/vm5a.txt" "$T/vm5b.txt" || fail "the recomputed vertex map differs"
+pass "a kept vertex map with one bit flipped: --check names it, the daemon recomputes it"
 stop_mscd

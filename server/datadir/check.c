@@ -453,8 +453,9 @@ static int check_vertex_map(void *ctx, const char *name, const char *path,
         drop_file(c, path, "nothing can use it");
     } else if (!vertexmaps_read_file(path, (uint32_t)shapes[from].vertices,
                                      (uint32_t)shapes[to].vertices, &map)) {
-        problem(c, rel(c, path), "vertex map %d->%d of job %s: not %d "
-                "entries each below %d", from, to, id, shapes[from].vertices,
+        problem(c, rel(c, path), "vertex map %d->%d of job %s: damaged "
+                "(its digest does not match, or it is not %d entries each "
+                "below %d)", from, to, id, shapes[from].vertices,
                 shapes[to].vertices);
         drop_file(c, path, "its next request recomputes it");
     } else {

@@ -48,8 +48,7 @@ static void flight_release(int slot)
     pthread_mutex_unlock(&flight_mu);
 }
 
-/* magic and digest of a whole file buf (len bytes). */
-static int frame_ok(const unsigned char *buf, size_t len, const char *magic)
+int kept_frame_ok(const unsigned char *buf, size_t len, const char *magic)
 {
     unsigned char digest[MSC_SHA256_LEN];
     if (len < KEPT_FRAME || memcmp(buf, magic, KEPT_MAGIC_LEN))
@@ -66,10 +65,19 @@ static int read_kept(const char *path, const kept_ops *ops, void *ctx)
     msc_err err;
     if (blobs_read(path, want, &buf, &len, NULL, &err))
         return 0;
-    int ok = len == want && frame_ok(buf, len, ops->magic) &&
+    int ok = len == want && kept_frame_ok(buf, len, ops->magic) &&
              ops->load(ctx, buf + KEPT_MAGIC_LEN);
     free(buf);
     return ok;
+}
+
+int kept_write_frame(const char *data_dir, const char *path,
+                     const char *magic, unsigned char *buf, size_t len,
+                     msc_err *err)
+{
+    memcpy(buf, magic, KEPT_MAGIC_LEN);
+    msc_sha256_buf(buf, len - MSC_SHA256_LEN, buf + len - MSC_SHA256_LEN);
+    return blobs_write(data_dir, path, buf, len, err);
 }
 
 static int write_kept(const char *data_dir, const char *path,
@@ -80,10 +88,8 @@ static int write_kept(const char *data_dir, const char *path,
     if (!buf)
         return msc_fail(err, MSC_ENOMEM, "no memory for a %zu-byte file",
                         len);
-    memcpy(buf, ops->magic, KEPT_MAGIC_LEN);
     ops->store(ctx, buf + KEPT_MAGIC_LEN);
-    msc_sha256_buf(buf, len - MSC_SHA256_LEN, buf + len - MSC_SHA256_LEN);
-    int rc = blobs_write(data_dir, path, buf, len, err);
+    int rc = kept_write_frame(data_dir, path, ops->magic, buf, len, err);
     free(buf);
     return rc;
 }
@@ -147,7 +153,7 @@ int kept_read_file(const char *path, const char *magic, const char *what,
     if (len < KEPT_FRAME || memcmp(*buf, magic, KEPT_MAGIC_LEN))
         rc = msc_fail(err, MSC_EINPUT, "not a %s file (%zu bytes, no %.8s "
                       "header)", what, len, magic);
-    else if (!frame_ok(*buf, len, magic))
+    else if (!kept_frame_ok(*buf, len, magic))
         rc = msc_fail(err, MSC_EINPUT, "%s digest mismatch (the file is "
                       "damaged)", what);
     if (rc) {

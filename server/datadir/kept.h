@@ -1,6 +1,6 @@
 /* Arrays derived from a stored mesh and kept under DATA/<area>/ab/<name>
  * (its spectrum, spectra.h; its profile's sample distance fields,
- * fields.h): their file frame, and the in-flight claims that make a second
+ * fields.h): their file frame (also that of kept vertex maps, vertexmaps.h), and the in-flight claims that make a second
  * thread wanting one wait for the first instead of computing it again (the
  * warmer and a fetch often want the same shape at the same moment).
  *
@@ -56,6 +56,15 @@ int kept_put(const char *data_dir, const char *area, const char *name,
  * a cheap look). */
 int kept_present(const char *data_dir, const char *area, const char *name,
                  size_t body_len);
+
+/* 1 if buf (a whole file, len bytes) has the frame of magic: the magic
+ * first, the SHA-256 of the rest last. */
+int kept_frame_ok(const unsigned char *buf, size_t len, const char *magic);
+/* buf (len bytes, the body at buf + KEPT_MAGIC_LEN already written) framed
+ * (magic, digest) and written atomically to path under data_dir. */
+int kept_write_frame(const char *data_dir, const char *path,
+                     const char *magic, unsigned char *buf, size_t len,
+                     msc_err *err);
 
 /* The whole file at path read (mscd --check) and its frame checked (magic,
  * digest): *buf malloc'ed, its body at *buf + KEPT_MAGIC_LEN, *body_len

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include "datadir/blobs.h"
+#include "datadir/kept.h"
 #include "daemon/log.h"
 #include "text_rules.h"
 #include "msc/parallel.h"
@@ -21,9 +22,11 @@
  * JOB-FROM-TO.vN.u32) or one with another --vertex-basis made are not
  * served, and the collector drops them. Version 4: auto's cap went from
  * 120 to 160 (msc_vmap_basis), so a v3 map of auto may be of another
- * basis. */
-#define MAP_VERSION 4
+ * basis. Version 5: the entries in a kept frame (kept.h: a magic, the
+ * SHA-256 of the file last), so a flipped bit is found, not served. */
+#define MAP_VERSION 5
 #define MAP_EXT ".u32"
+#define MAP_MAGIC "MSCVMAP5"
 
 static int map_path(const vmap_env *env, const char *job, int from, int to,
                     char *path, size_t len, msc_err *err)
@@ -41,17 +44,17 @@ int vertexmaps_read_file(const char *path, uint32_t nv_from, uint32_t nv_to,
 {
     *out = NULL;
     unsigned char *buf;
-    size_t len;
+    size_t len, want = KEPT_FRAME + (size_t)nv_from * 4;
     msc_err err;
-    if (blobs_read(path, (size_t)nv_from * 4, &buf, &len, NULL, &err))
+    if (blobs_read(path, want, &buf, &len, NULL, &err))
         return 0;
-    if (len != (size_t)nv_from * 4) {
+    if (len != want || !kept_frame_ok(buf, len, MAP_MAGIC)) {
         free(buf);
         return 0;
     }
     uint32_t *m = malloc((size_t)nv_from * sizeof *m + 1);
     for (uint32_t v = 0; m && v < nv_from; v++) {
-        const unsigned char *b = buf + 4 * (size_t)v;
+        const unsigned char *b = buf + KEPT_MAGIC_LEN + 4 * (size_t)v;
         m[v] = (uint32_t)b[0] | (uint32_t)b[1] << 8 | (uint32_t)b[2] << 16 |
                (uint32_t)b[3] << 24;
         if (m[v] >= nv_to) {
@@ -67,13 +70,13 @@ int vertexmaps_read_file(const char *path, uint32_t nv_from, uint32_t nv_to,
 static int write_kept(const vmap_env *env, const char *path,
                       const uint32_t *m, uint32_t n, msc_err *err)
 {
-    unsigned char *buf = malloc((size_t)n * 4 + 1);
+    size_t len = KEPT_FRAME + (size_t)n * 4;
+    unsigned char *buf = malloc(len);
     if (!buf)
         return msc_fail(err, MSC_ENOMEM, "no memory for a %u-vertex map", n);
     for (uint32_t v = 0; v < n; v++)
-        for (int i = 0; i < 4; i++)
-            buf[4 * (size_t)v + i] = (unsigned char)(m[v] >> (8 * i));
-    int rc = blobs_write(env->data_dir, path, buf, (size_t)n * 4, err);
+        msc_put_u32(buf + KEPT_MAGIC_LEN + 4 * (size_t)v, m[v]);
+    int rc = kept_write_frame(env->data_dir, path, MAP_MAGIC, buf, len, err);
     free(buf);
     return rc;
 }

@@ -1,10 +1,11 @@
 /* Per-vertex maps of finished jobs (msc/vertex_map.h), computed on the
  * first request for a pair and kept beside the job's result as
- * DATA/vertexmaps/JOB-FROM-TO.kB.v4.u32 (B the --vertex-basis it was made
+ * DATA/vertexmaps/JOB-FROM-TO.kB.v5.u32 (B the --vertex-basis it was made
  * with, a number or "auto": the basis of a pair follows from it and the
  * shapes' sizes, msc_vmap_basis): one little-endian uint32 per vertex of shape FROM, its image on
- * shape TO. A kept file is checked (length, every
- * entry in range) before it is served; a bad one is recomputed. */
+ * shape TO, in a kept frame (kept.h: magic, SHA-256). A kept file is
+ * checked (length, digest, every entry in range) before it is served; a
+ * bad one is recomputed. */
 #ifndef MSCD_VERTEXMAPS_H
 #define MSCD_VERTEXMAPS_H
 
@@ -46,7 +47,7 @@ int vertexmaps_read_file(const char *path, uint32_t nv_from, uint32_t nv_to,
 /* The name's B for the daemon's --vertex-basis basis (0: auto). */
 void vertexmaps_basis_tag(int basis, char *out, size_t len);
 
-/* Splits a kept file's name JOB-FROM-TO.kB.v4.u32: 0 if B is basis's (the
+/* Splits a kept file's name JOB-FROM-TO.kB.v5.u32: 0 if B is basis's (the
  * daemon's --vertex-basis); 1 for another B, or JOB-FROM-TO.u32 or
  * JOB-FROM-TO.vN.u32, a map of an older mscd's method (never served); -1
  * if it is neither. */
