@@ -18,7 +18,7 @@
 if ! pg_available; then
     echo "skip: PostgreSQL 15 is not installed ($PG_BIN/initdb, user postgres;" \
         "deploy/install-deps.sh installs it)"
-    exit 0
+    exit 77
 fi
 pg_start
 

@@ -11,7 +11,7 @@
 
 if ! pg_available; then
     echo "skip: PostgreSQL 15 is not installed ($PG_BIN/initdb, user postgres)"
-    exit 0
+    exit 77
 fi
 pg_start
 start_mscd lite
