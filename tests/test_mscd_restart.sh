@@ -50,33 +50,31 @@ for try in 1 2 3; do
     caught=$job
     break
 done
-[ -n "$caught" ] || echo "note: never caught a job mid-run; checking results only"
+# Stages 2 and 3 of these jobs take seconds on one worker (polled every
+# 20 ms): a job never caught mid-run in three tries is a failure, not a
+# pass that tested nothing.
+[ -n "$caught" ] || fail "never caught a job in stage 2 or 3 (three tries)"
 start_mscd data --workers 1
-if [ -n "$caught" ]; then
-    grep -q "$caught interrupted in stage [23] .* by an unclean stop; queued again" \
-        "$MSCD_LOG" || fail "the killed job was not queued again"
-fi
+grep -q "$caught interrupted in stage [23] .* by an unclean stop; queued again" \
+    "$MSCD_LOG" || fail "the killed job was not queued again"
 client wait "$job" 2>/dev/null || fail "job $job did not finish after the restart"
 client fetch "$job" -o "$T/killed.json" || fail "fetch $job"
 "$B/msc-run" "${params[@]}" -o "$T/ref.json" "${files[@]}" || fail "msc-run"
 same_maps "$T/killed.json" "$T/ref.json" || fail "result after kill -9 differs"
-if [ -n "$caught" ]; then
-    [ "$(job_field "$T/killed.json" "r['cache']['profiles_hit']")" -eq $M ] ||
-        fail "killed after stage 1, yet profiles were recomputed"
-fi
+[ "$(job_field "$T/killed.json" "r['cache']['profiles_hit']")" -eq $M ] ||
+    fail "killed after stage 1, yet profiles were recomputed"
 client fetch "$small" -o "$T/small2.json" || fail "the finished result is gone"
 cmp -s "$T/small.json" "$T/small2.json" || fail "the finished result changed"
-pass "kill -9 mid-job (${caught:-not caught}): resumed, same result, profiles cached"
+pass "kill -9 mid-job ($caught): resumed, same result, profiles cached"
 
 # 2. SIGTERM mid-job: exit 0, queued again, finished at the next start
 params=("${P[@]}" --extremities 4)
 job=$(client submit "${params[@]}" "${files[@]}" 2>/dev/null) || fail "submit"
 outcome=$(wait_for_stage "$job")
+[ "$outcome" = caught ] || fail "job $outcome before the SIGTERM: not caught mid-run"
 stop_mscd
-if [ "$outcome" = caught ]; then
-    grep -q "$job interrupted by shutdown; queued again" "$MSCD_LOG" ||
-        fail "SIGTERM did not checkpoint $job"
-fi
+grep -q "$job interrupted by shutdown; queued again" "$MSCD_LOG" ||
+    fail "SIGTERM did not checkpoint $job"
 start_mscd data --workers 1
 client wait "$job" 2>/dev/null || fail "job $job did not finish after SIGTERM"
 client fetch "$job" -o "$T/term.json" || fail "fetch $job"
