@@ -146,9 +146,6 @@ typedef struct pair_maps {
     const msc_judge_shape *J;    /* M shapes, or NULL: no judge */
     double *fold;                /* judged: npairs, the best fold score of
                                     dense[i]'s group (direct_one) */
-    double *cand_fold;           /* judged: npairs*MSC_JUDGE_CANDIDATES, the
-                                    fold score of pair i's t-th leading
-                                    candidate, NAN until scored */
 } pair_maps;
 
 static void pair_maps_free(pair_maps *pm)
@@ -161,7 +158,6 @@ static void pair_maps_free(pair_maps *pm)
     free(pm->index);
     free(pm->better);
     free(pm->fold);
-    free(pm->cand_fold);
 }
 
 /* pm for the npairs pairs (k[i], l[i]) (pm takes k and l, which must be
@@ -184,9 +180,6 @@ static int pair_maps_init(const msc_profile *const *P, int M,
     pm->D = malloc(n * sizeof *pm->D);
     pm->index = malloc((size_t)M * M * sizeof *pm->index);
     pm->fold = malloc(n * sizeof *pm->fold);
-    pm->cand_fold = malloc(n * MSC_JUDGE_CANDIDATES * sizeof *pm->cand_fold);
-    for (size_t i = 0; pm->cand_fold && i < n * MSC_JUDGE_CANDIDATES; i++)
-        pm->cand_fold[i] = NAN;
     if (pm->index) {
         for (int i = 0; i < M * M; i++)
             pm->index[i] = -1;
@@ -194,7 +187,7 @@ static int pair_maps_init(const msc_profile *const *P, int M,
             pm->index[pm->k[i] * M + pm->l[i]] = i;
     }
     if (!pm->dense || !pm->better || !pm->ext || !pm->D || !pm->index ||
-        !pm->fold || !pm->cand_fold) {
+        !pm->fold) {
         pair_maps_free(pm);
         return msc_fail(err, MSC_ENOMEM, "sync: no memory for the maps of "
                         "%zu pairs", n);
@@ -248,45 +241,21 @@ static int group_leading(const pair_maps *pm, int i, int *order, int *group,
     return n;
 }
 
-/* The fold score of the map d (n_samples) of pair i into *f; scored once
- * per leading candidate t (-1: d is none of them). */
-static int fold_of(const pair_maps *pm, int i, int t, const int *d, double *f,
-                   msc_err *err)
-{
-    double *kept = t >= 0 ? &pm->cand_fold[(size_t)i * MSC_JUDGE_CANDIDATES + t]
-                          : NULL;
-    if (kept && !isnan(*kept)) {
-        *f = *kept;
-        return MSC_OK;
-    }
-    int k = pm->k[i], l = pm->l[i];
-    int rc = msc_fold_score(&pm->J[k], &pm->J[l], d, f, err);
-    if (rc)
-        msc_err_prefix(err, "shapes %d and %d", k, l);
-    else if (kept)
-        *kept = *f;
-    return rc;
-}
-
 /* The fold scores of pair i's leading candidates order[0..n) into fold. */
 static int fold_all(const pair_maps *pm, int i, const int *order, int n,
                     double *fold, msc_err *err)
 {
-    int rc = MSC_OK;
-    for (int t = 0; !rc && t < n; t++)
-        rc = fold_of(pm, i, t, pm->G[i].c[order[t]].dense, &fold[t], err);
-    return rc;
-}
-
-/* Which of pair i's leading candidates the map d (n_samples) is, or -1. */
-static int leading_index(const pair_maps *pm, int i, const int *d)
-{
-    int order[MSC_JUDGE_CANDIDATES], ns = pm->P[0]->n_samples;
-    int n = msc_graph_leading(&pm->G[i], MSC_JUDGE_CANDIDATES, order);
-    for (int t = 0; t < n; t++)
-        if (!memcmp(pm->G[i].c[order[t]].dense, d, (size_t)ns * sizeof *d))
-            return t;
-    return -1;
+    const msc_pair_graph *g = &pm->G[i];
+    int k = pm->k[i], l = pm->l[i];
+    for (int t = 0; t < n; t++) {
+        int rc = msc_fold_score(&pm->J[k], &pm->J[l], g->c[order[t]].dense,
+                                &fold[t], err);
+        if (rc) {
+            msc_err_prefix(err, "shapes %d and %d", k, l);
+            return rc;
+        }
+    }
+    return MSC_OK;
 }
 
 /* Pair i's first-pass map: without a judge its least-D candidate. With one,
@@ -426,7 +395,7 @@ static int two_hop_one(void *ctx, int i, msc_err *err)
             rc = first_fold(pm, i, &bestF, err);
         if (!rc && far) {
             double f;
-            rc = fold_of(pm, i, leading_index(pm, i, kl), kl, &f, err);
+            rc = msc_fold_score(&pm->J[k], &pm->J[l], kl, &f, err);
             if (!rc && f > bestF) {
                 bestF = f;
                 bestD = D;

@@ -2,9 +2,12 @@
 #include "msc/fold_judge.h"
 
 #include <math.h>
+#include <pthread.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "image_bytes.h"
 #include "mesh/mesh_orient.h"
 #include "util/vec3.h"
 #include "vertexmap/vertex_map_impl.h"
@@ -14,6 +17,69 @@
  * nearest samples and descends from one start instead of 32 and 3. */
 #define JUDGE_ANCHORS 8
 #define JUDGE_STARTS 1
+
+/* The scores a source shape's maps got: a list, as a shape is the source
+ * of a few dozen scored maps at most. */
+typedef struct memo_entry {
+    const msc_judge_shape *b;
+    uint64_t hash;
+    int *dense;
+    double score;
+} memo_entry;
+
+struct msc_fold_memo {
+    pthread_mutex_t mu;
+    memo_entry *e;
+    int n, cap;
+};
+
+static uint64_t map_hash(const int *d, int n)
+{
+    return msc_fnv1a((const unsigned char *)d, (size_t)n * sizeof *d);
+}
+
+/* 1 and *score if a scored this map to b before. */
+static int memo_find(const msc_judge_shape *a, const msc_judge_shape *b,
+                     const int *d, int n, uint64_t h, double *score)
+{
+    struct msc_fold_memo *m = a->memo;
+    int found = 0;
+    pthread_mutex_lock(&m->mu);
+    for (int i = 0; i < m->n && !found; i++)
+        if (m->e[i].b == b && m->e[i].hash == h &&
+            !memcmp(m->e[i].dense, d, (size_t)n * sizeof *d)) {
+            *score = m->e[i].score;
+            found = 1;
+        }
+    pthread_mutex_unlock(&m->mu);
+    return found;
+}
+
+/* Keeps the score (out of memory: not kept, computed again if asked). */
+static void memo_add(const msc_judge_shape *a, const msc_judge_shape *b,
+                     const int *d, int n, uint64_t h, double score)
+{
+    struct msc_fold_memo *m = a->memo;
+    int *copy = malloc((size_t)n * sizeof *copy);
+    if (!copy)
+        return;
+    memcpy(copy, d, (size_t)n * sizeof *d);
+    pthread_mutex_lock(&m->mu);
+    if (m->n == m->cap) {
+        int cap = m->cap ? 2 * m->cap : 16;
+        memo_entry *e = realloc(m->e, (size_t)cap * sizeof *e);
+        if (e) {
+            m->e = e;
+            m->cap = cap;
+        }
+    }
+    if (m->n < m->cap) {
+        m->e[m->n++] = (memo_entry){b, h, copy, score};
+        copy = NULL;
+    }
+    pthread_mutex_unlock(&m->mu);
+    free(copy);
+}
 
 /* (p1 - p0) x (p2 - p0) of triangle (u, v, w) of m's coordinates. */
 static void face_normal(const msc_mesh *m, int u, int v, int w, double n[3])
@@ -31,6 +97,13 @@ void msc_judge_shape_free(msc_judge_shape *s)
     free(s->tri);
     free(s->normal);
     msc_spectrum_free(&s->spectrum);
+    if (s->memo) {
+        for (int i = 0; i < s->memo->n; i++)
+            free(s->memo->e[i].dense);
+        free(s->memo->e);
+        pthread_mutex_destroy(&s->memo->mu);
+        free(s->memo);
+    }
     memset(s, 0, sizeof *s);
 }
 
@@ -45,7 +118,10 @@ int msc_judge_shape_init(const msc_mesh *m, const msc_profile *p,
     out->profile = p;
     out->tri = malloc((size_t)m->nf * 3 * sizeof *out->tri);
     out->normal = calloc((size_t)m->nv * 3, sizeof *out->normal);
-    if (!out->tri || !out->normal) {
+    out->memo = calloc(1, sizeof *out->memo);
+    if (out->memo)
+        pthread_mutex_init(&out->memo->mu, NULL);
+    if (!out->tri || !out->normal || !out->memo) {
         msc_judge_shape_free(out);
         return msc_fail(err, MSC_ENOMEM, "fold judge: out of memory for %d "
                         "vertices", m->nv);
@@ -80,6 +156,10 @@ int msc_fold_score(const msc_judge_shape *a, const msc_judge_shape *b,
                    const int *dense, double *score, msc_err *err)
 {
     const msc_mesh *ma = a->mesh, *mb = b->mesh;
+    int ns = a->profile->n_samples;
+    uint64_t h = map_hash(dense, ns);
+    if (memo_find(a, b, dense, ns, h, score))
+        return MSC_OK;
     int *map = malloc((size_t)ma->nv * sizeof *map);
     if (!map)
         return msc_fail(err, MSC_ENOMEM, "fold judge: out of memory for %d "
@@ -103,7 +183,9 @@ int msc_fold_score(const msc_judge_shape *a, const msc_judge_shape *b,
         kept += s > 0;
     }
     free(map);
-    if (!rc)
+    if (!rc) {
         *score = counted ? (double)kept / (double)counted : 0;
+        memo_add(a, b, dense, ns, h, *score);
+    }
     return rc;
 }

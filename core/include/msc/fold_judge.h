@@ -48,6 +48,8 @@ typedef struct msc_judge_shape {
     double cover;               /* the samples' covering radius: the largest
                                    distance of a vertex to its nearest
                                    sample, over the maximum geodesic */
+    struct msc_fold_memo *memo; /* the scores of maps from this shape so
+                                   far (fold_judge.c; thread-safe) */
 } msc_judge_shape;
 
 /* out for mesh m and its profile p (computed from m with keep_fields); m
@@ -58,7 +60,9 @@ int msc_judge_shape_init(const msc_mesh *m, const msc_profile *p,
                          msc_judge_shape *out, msc_err *err);
 void msc_judge_shape_free(msc_judge_shape *s);
 
-/* The fold score of the sample map dense (a's n_samples -> b's) in *score:
+/* The fold score of the sample map dense (a's n_samples -> b's) in *score,
+ * computed once per map (a keeps what it scored: the orientation weights'
+ * candidates and the ways round of sync are often the same maps):
  * the fraction of a's triangles, among those whose three vertices map to
  * three distinct vertices, whose image faces the way b's surface does there
  * (the sum of b's normals at the three images). Near 1 for a map that
