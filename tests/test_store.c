@@ -813,7 +813,8 @@ static void test_job_ids_random(void **state)
     char path[PATH_MAX], name[128], job[MSCD_JOB_ID_MAX];
     assert_int_equal(blobs_result_path(data_dir, ids[0], path, sizeof path,
                                        &err), MSC_OK);
-    snprintf(name, sizeof name, "%s-12-3.k60.v4.u32", ids[0]);
+    snprintf(name, sizeof name, "%s-12-3.k60.v%d.u32", ids[0],
+             VERTEXMAPS_VERSION);
     assert_int_equal(blobs_path(data_dir, "vertexmaps", name, 0, path,
                                 sizeof path, &err), MSC_OK);
     int from, to;
@@ -832,15 +833,15 @@ static void test_job_ids_random(void **state)
     assert_string_equal(tag, "auto");
     vertexmaps_basis_tag(45, tag, sizeof tag);
     assert_string_equal(tag, "45");
-    assert_int_equal(vertexmaps_parse_name("j000042-3-1.kauto.v4.u32", 0,
-                                           job, &from, &to), 0);
+    char cur[64];
+    snprintf(cur, sizeof cur, "j000042-3-1.kauto.v%d.u32", VERTEXMAPS_VERSION);
+    assert_int_equal(vertexmaps_parse_name(cur, 0, job, &from, &to), 0);
     assert_string_equal(job, "j000042");
     assert_int_equal(from, 3);
     assert_int_equal(to, 1);
-    assert_int_equal(vertexmaps_parse_name("j000042-3-1.kauto.v4.u32", 60,
-                                           job, &from, &to), 1);
-    assert_int_equal(vertexmaps_parse_name("j000042-3-1.kx.v4.u32", 0, job,
-                                           &from, &to), 1);
+    assert_int_equal(vertexmaps_parse_name(cur, 60, job, &from, &to), 1);
+    snprintf(cur, sizeof cur, "j000042-3-1.kx.v%d.u32", VERTEXMAPS_VERSION);
+    assert_int_equal(vertexmaps_parse_name(cur, 0, job, &from, &to), 1);
     /* an old store's sequential id and the older methods' names (1), and
      * what is no job's file */
     assert_int_equal(vertexmaps_parse_name("j000042-0-1.u32", 60, job, &from,
@@ -856,8 +857,11 @@ static void test_job_ids_random(void **state)
     /* v3: auto capped the basis at 120 */
     assert_int_equal(vertexmaps_parse_name("j000042-3-1.kauto.v3.u32", 0,
                                            job, &from, &to), 1);
+    /* v4: no checksum */
     assert_int_equal(vertexmaps_parse_name("j000042-3-1.k60.v4.u32", 60, job,
-                                           &from, &to), 0);
+                                           &from, &to), 1);
+    snprintf(cur, sizeof cur, "j000042-3-1.k60.v%d.u32", VERTEXMAPS_VERSION);
+    assert_int_equal(vertexmaps_parse_name(cur, 60, job, &from, &to), 0);
     assert_int_equal(vertexmaps_parse_name("j.x-0-1.u32", 60, job, &from,
                                            &to), -1);
     assert_int_equal(vertexmaps_parse_name("j000042-0-1.k60.v3.bin", 60, job,

@@ -24,7 +24,6 @@
  * 120 to 160 (msc_vmap_basis), so a v3 map of auto may be of another
  * basis. Version 5: the entries in a kept frame (kept.h: a magic, the
  * SHA-256 of the file last), so a flipped bit is found, not served. */
-#define MAP_VERSION 5
 #define MAP_EXT ".u32"
 #define MAP_MAGIC "MSCVMAP5"
 
@@ -34,7 +33,7 @@ static int map_path(const vmap_env *env, const char *job, int from, int to,
     char name[MSCD_JOB_ID_MAX + 48], tag[16];
     vertexmaps_basis_tag(env->vertex_basis, tag, sizeof tag);
     snprintf(name, sizeof name, "%s-%d-%d.k%s.v%d%s", job, from, to, tag,
-             MAP_VERSION, MAP_EXT);
+             VERTEXMAPS_VERSION, MAP_EXT);
     return blobs_path(env->data_dir, "vertexmaps", name, 0, path, len,
                       err);
 }
@@ -310,7 +309,7 @@ int vertexmaps_parse_name(const char *name, int basis,
     vertexmaps_basis_tag(basis, tag, sizeof tag);
     long version = cut_tag(name, &n, 'v');
     int same_basis = cut_basis(name, &n, tag) == 1;
-    int old = version != MAP_VERSION || !same_basis;
+    int old = version != VERTEXMAPS_VERSION || !same_basis;
     char tmp[256];
     if (n < 5 || n >= sizeof tmp)
         return -1;

@@ -9,6 +9,10 @@
 #ifndef MSCD_VERTEXMAPS_H
 #define MSCD_VERTEXMAPS_H
 
+/* The kept maps' version, in their names (JOB-FROM-TO.kB.vN.u32): maps of
+ * another version are never served (vertexmaps.c says what each changed). */
+#define VERTEXMAPS_VERSION 5
+
 #include <stddef.h>
 #include <stdint.h>
 
