@@ -1,35 +1,29 @@
-# Shared by tests/test_mscd_*.sh (sourced, not run): a scratch directory,
-# real mscd daemons on free loopback ports, and cleanup that kills every
-# daemon this script started (by pid) even when a check fails.
-set -u
-B=${B:-$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/build}
-T=$(mktemp -d "${TMPDIR:-/tmp}/test_mscd.XXXXXX")
+# Shared by tests/test_mscd_*.sh (sourced, not run), over test_lib.sh: real
+# mscd daemons on free loopback ports, every one this script started killed
+# (by pid) at exit even when a check fails, and a failure shows the last
+# lines of the daemon's log.
+. "$(dirname "${BASH_SOURCE[0]}")/test_lib.sh"
 MSCD_PIDS=""
 MSCD_PID=""
 SERVER=""
 MSCD_LOG=""
 
-mscd_cleanup() {
+mscd_kill_all() {
+    local p
     for p in $MSCD_PIDS; do
         kill -9 "$p" 2>/dev/null
     done
     wait 2>/dev/null
-    rm -rf "$T"
 }
-trap mscd_cleanup EXIT
+EXIT_HOOKS+=(mscd_kill_all)
 
-fail() {
-    echo "FAIL: $*" >&2
+mscd_log_tail() {
     if [ -n "$MSCD_LOG" ] && [ -f "$MSCD_LOG" ]; then
-        echo "--- last lines of $MSCD_LOG" >&2
-        tail -n 30 "$MSCD_LOG" >&2
+        echo "--- last lines of $MSCD_LOG"
+        tail -n 30 "$MSCD_LOG"
     fi
-    exit 1
 }
-
-pass() {
-    echo "ok: $*"
-}
+FAIL_HOOKS+=(mscd_log_tail)
 
 # start_mscd NAME [mscd options...]: mscd on 127.0.0.1:0 with data dir
 # $T/NAME (kept across restarts of the same NAME), log $T/NAME.log. Sets

@@ -32,7 +32,7 @@ pg_stop() {
 }
 
 # pg_start: initdb and start; sets PG_DB to a libpq connection string for
-# database "msc". The cleanup of mscd_lib.sh is chained to stop it first.
+# database "msc", stopped at exit before anything else (EXIT_HOOKS).
 pg_start() {
     chmod 755 "$T"
     mkdir -p "$T/pg" "$T/pgsock"
@@ -40,7 +40,7 @@ pg_start() {
     chown postgres "$T/pg" "$T/pgsock" "$T/pg.log"
     pg_run "$PG_BIN/initdb" -D "$T/pg" -A trust -U postgres \
         >"$T/initdb.log" 2>&1 || { cat "$T/initdb.log" >&2; fail "initdb failed"; }
-    trap 'pg_stop; mscd_cleanup' EXIT
+    EXIT_HOOKS=(pg_stop "${EXIT_HOOKS[@]}")
     pg_run "$PG_BIN/pg_ctl" -D "$T/pg" -l "$T/pg.log" -w \
         -o "-k $T/pgsock -c listen_addresses='' -p 5433 -c fsync=off" start \
         >/dev/null 2>&1 || { cat "$T/pg.log" >&2; fail "PostgreSQL did not start"; }

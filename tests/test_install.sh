@@ -5,20 +5,8 @@
 # example run on a synthetic collection and its summary checked against
 # msc-run (the same msc_correspond, through the tree's own build), and the
 # umbrella header compiled and linked once as C++ (extern "C" guards).
-set -u
+. "$(dirname "$0")/test_lib.sh"
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
-B=${B:-$ROOT/build}
-T=$(mktemp -d "${TMPDIR:-/tmp}/test_install.XXXXXX")
-trap 'rm -rf "$T"' EXIT
-
-fail() {
-    echo "FAIL: $*" >&2
-    exit 1
-}
-
-pass() {
-    echo "ok: $*"
-}
 
 # 1. the staged install: its files, and the headers are exactly msc.h and
 #    what it includes, each of whose own includes is installed too.

@@ -4,20 +4,8 @@
 # default as documented, 0 a different body), ascii output, and
 # ground-truth files exactly when the shapes do not share the template's
 # connectivity (stale ones removed).
-set -u
-B=${B:-$(cd "$(dirname "$0")/.." && pwd)/build}
+. "$(dirname "$0")/test_lib.sh"
 S="$B/msc-synth"
-T=$(mktemp -d "${TMPDIR:-/tmp}/test_msc_synth.XXXXXX")
-trap 'rm -rf "$T"' EXIT
-
-fail() {
-    echo "FAIL: $*" >&2
-    exit 1
-}
-
-pass() {
-    echo "ok: $*"
-}
 
 "$S" --help >"$T/help" || fail "--help exited $?"
 for word in --creature --shapes --vertices --seed --asymmetry --noise --shot-noise \

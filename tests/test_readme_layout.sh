@@ -4,10 +4,9 @@
 # docs/method.md ("How it works") names only files that exist and every
 # source file of libmsc, so neither can drift from the code as files and
 # folders come and go. Every docs/*.md the README links to exists.
-set -u
+. "$(dirname "$0")/test_lib.sh"
 shopt -s nullglob
 cd "$(dirname "$0")/.."
-fail() { echo "FAIL: $*"; exit 1; }
 
 layout=$(sed -n '/^## Layout/,/^## /p' README.md | grep '^| `')
 [ -n "$layout" ] || fail "no folder table under '## Layout' in README.md"
