@@ -423,21 +423,18 @@ int store_get_owned_mesh(store *s, const char *sha256, const char *owner,
     const db_arg a[] = {db_text(sha256), db_text(owner)};
     db_rows r;
     pthread_mutex_lock(&s->mu);
-    int rc = query(s, "SELECT " MESH_COLS " FROM meshes WHERE sha256=? AND"
-                   " EXISTS (SELECT 1 FROM mesh_uploads u WHERE"
-                   " u.sha256 = meshes.sha256 AND u.owner=?)", a, 2, &r,
+    /* the mesh, and owner's name for it: NULL where owner never uploaded
+     * it (column 8) */
+    int rc = query(s, "SELECT " MESH_COLS ", (SELECT u.name FROM"
+                   " mesh_uploads u WHERE u.sha256 = meshes.sha256 AND"
+                   " u.owner = ?2) FROM meshes WHERE sha256 = ?1", a, 2, &r,
                    "read mesh", err);
-    *found = !rc && r.n > 0;
-    if (*found)
-        read_mesh(&r, 0, out);
-    db_rows_free(&r);
+    *found = !rc && r.n > 0 && !db_is_null(&r, 0, 8);
     if (*found) {
-        rc = query(s, "SELECT name FROM mesh_uploads WHERE sha256=? AND"
-                   " owner=?", a, 2, &r, "read mesh name", err);
-        if (!rc && r.n)
-            text_col(&r, 0, 0, out->name, sizeof out->name);
-        db_rows_free(&r);
+        read_mesh(&r, 0, out);
+        text_col(&r, 0, 8, out->name, sizeof out->name);
     }
+    db_rows_free(&r);
     pthread_mutex_unlock(&s->mu);
     return rc;
 }
