@@ -206,35 +206,35 @@ static int pair_maps_new(const msc_profile *const *P, int M,
     return pair_maps_init(P, M, opt, k, l, n, pm, err);
 }
 
-/* The mean distance on b (over its maximum geodesic) between the images of
- * each of a's samples under the sample maps x and y. */
-static double map_distance(const msc_profile *b, const int *x, const int *y)
+/* 1 if the sample maps x and y into shape l are variants of one map: the
+ * mean distance on l between their images of each sample is within twice
+ * the covering radius of l's samples, as two maps both within the sampling
+ * noise of the truth can be no farther apart. */
+static int same_map(const pair_maps *pm, int l, const int *x, const int *y)
 {
+    const msc_profile *b = pm->P[l];
     int ns = b->n_samples;
     double s = 0;
     for (int q = 0; q < ns; q++)
         s += b->geo[(size_t)x[q] * ns + y[q]];
-    return s / ns;
+    return s / ns <= 2 * pm->J[l].cover;
 }
 
 /* Pair i's MSC_JUDGE_CANDIDATES distinct candidates of least D (order, n
  * of them, returned) grouped into the different maps they are: candidate t
- * joins the group of the first group's leader group[t] (by D) it is within
- * twice the covering radius of l's samples of, as two maps both within the
- * sampling noise of the truth can be no farther apart. *groups: how many. */
+ * joins the group of the first group's leader group[t] (by D) it is a
+ * variant of (same_map). *groups: how many. */
 static int group_leading(const pair_maps *pm, int i, int *order, int *group,
                          int *groups)
 {
     const msc_pair_graph *g = &pm->G[i];
-    const msc_profile *pl = pm->P[pm->l[i]];
-    double near = 2 * pm->J[pm->l[i]].cover;
     int n = msc_graph_leading(g, MSC_JUDGE_CANDIDATES, order);
     *groups = 0;
     for (int t = 0; t < n; t++) {
         group[t] = t;
         for (int u = 0; u < t && group[t] == t; u++)
-            if (group[u] == u && map_distance(pl, g->c[order[u]].dense,
-                                               g->c[order[t]].dense) <= near)
+            if (group[u] == u && same_map(pm, pm->l[i], g->c[order[u]].dense,
+                                          g->c[order[t]].dense))
                 group[t] = u;
         *groups += group[t] == t;
     }
@@ -363,9 +363,8 @@ static int pick_via(const pair_maps *pm, int k, int l, int *via)
 
 /* Pair i's map improved through the third shapes of pick_via: the first
  * pass's k -> m -> l, refined, replaces k -> l when it keeps orientation and
- * has a lower D; judged, a way round farther from the map than twice the
- * covering radius of l's samples (another map, not a variant of it)
- * replaces it when its fold score is higher instead, as D prefers a turned
+ * has a lower D; judged, a way round that is another map, not a variant
+ * of it (same_map), replaces it when its fold score is higher instead, as D prefers a turned
  * body as often as not. A wrong direct map of k (its extremities did not
  * correspond, so no candidate was right) is then replaced by the way round
  * through a shape k does match. Reads only the first pass, so pairs are
@@ -389,8 +388,7 @@ static int two_hop_one(void *ctx, int i, msc_err *err)
         msc_perm_compose(ml, km, ns, kl);
         double D;
         rc = msc_dense_refine(pm->P[k], pm->P[l], pm->opt, kl, &D, err);
-        int far = pm->J && map_distance(pm->P[l], best, kl) >
-                               2 * pm->J[l].cover;
+        int far = pm->J && !same_map(pm, l, best, kl);
         if (!rc && far && isnan(bestF))
             rc = first_fold(pm, i, &bestF, err);
         if (!rc && far) {
