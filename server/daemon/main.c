@@ -231,13 +231,7 @@ static int open_server(mscd_server *srv, msc_err *err)
                            &srv->mc, err);
     if (!rc)
         rc = conn_init(srv, err);
-    srv->vmaps = (vmap_env){.data_dir = cfg->data_dir,
-                            .vertex_basis = cfg->vertex_basis,
-                            .max_vertices = cfg->max_vertices, .ca = srv->ca};
-    srv->gc_env = (gc_env){.st = srv->st, .vmaps = &srv->vmaps,
-                           .keep_days = cfg->keep_days,
-                           .max_store_bytes = cfg->max_store_bytes,
-                           .gc_grace_s = cfg->gc_grace_s};
+    mscd_server_contexts(srv);
     if (!rc)
         rc = gc_start(&srv->gc_env, &srv->gc, err);
     if (!rc)

@@ -44,4 +44,18 @@ typedef struct mscd_server {
     char spool_dir[PATH_MAX + 8]; /* DATA/tmp: large frames as they arrive */
 } mscd_server;
 
+/* srv->vmaps and srv->gc_env from its options, store and cache (once they
+ * are open): the narrow contexts its components get. */
+static inline void mscd_server_contexts(mscd_server *srv)
+{
+    const mscd_config *cfg = &srv->cfg;
+    srv->vmaps = (vmap_env){.data_dir = cfg->data_dir,
+                            .vertex_basis = cfg->vertex_basis,
+                            .max_vertices = cfg->max_vertices, .ca = srv->ca};
+    srv->gc_env = (gc_env){.st = srv->st, .vmaps = &srv->vmaps,
+                           .keep_days = cfg->keep_days,
+                           .max_store_bytes = cfg->max_store_bytes,
+                           .gc_grace_s = cfg->gc_grace_s};
+}
+
 #endif

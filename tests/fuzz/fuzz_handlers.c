@@ -92,11 +92,7 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
         fail("meshcheck", &err);
     if (conn_init(&srv, &err))
         fail("connections", &err);
-    srv.vmaps = (vmap_env){.data_dir = cfg->data_dir,
-                           .vertex_basis = cfg->vertex_basis,
-                           .max_vertices = cfg->max_vertices, .ca = srv.ca};
-    srv.gc_env = (gc_env){.st = srv.st, .vmaps = &srv.vmaps,
-                          .gc_grace_s = cfg->gc_grace_s};
+    mscd_server_contexts(&srv);
     if (gc_start(&srv.gc_env, &srv.gc, &err))
         fail("collector", &err);
     scheduler_config sc = {.st = srv.st, .ca = srv.ca, .data_dir = data_dir,
