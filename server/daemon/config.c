@@ -186,9 +186,7 @@ int mscd_config_set(mscd_config *c, const char *key, const char *value,
 /* What --help and the generated files say the default is ("" none). */
 static void default_text(const mscd_option *o, char *out, size_t n)
 {
-    if (o->type == OPT_TEXT)
-        snprintf(out, n, "%s", o->dflt_text);
-    else if (o->dflt_text)
+    if (o->dflt_text)
         snprintf(out, n, "%s", o->dflt_text);
     else
         snprintf(out, n, "%lld", o->dflt);

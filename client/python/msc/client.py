@@ -2,6 +2,7 @@
 then one method per request. Each sends one Request, reads one Response and
 checks it before anything in it is used.
 """
+import copy
 import hashlib
 import os
 import time
@@ -150,9 +151,8 @@ class Client:
 
     def reopened(self):
         """A new Client to the same daemon with the same token and timeout."""
-        c = Client.__new__(Client)
-        c._token, c._timeout, c._interrupted = self._token, self._timeout, False
-        c.address, c.uploaded = self.address, []
+        c = copy.copy(self)
+        c._interrupted, c.uploaded = False, []
         c._open()
         return c
 
