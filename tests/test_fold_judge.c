@@ -310,7 +310,7 @@ static void test_refuses(void **state)
     assert_int_equal(msc_judge_shape_init(&f->c.shape[0].mesh, &bare, &j,
                                           &err), MSC_EINPUT);
     assert_non_null(strstr(err.msg, "fields"));
-    assert_null(j.tri);
+    assert_null(j.coarse.tri);
 }
 
 int main(void)

@@ -10,6 +10,7 @@
 #include "image_bytes.h"
 #include "mesh/mesh_orient.h"
 #include "util/vec3.h"
+#include "vertexmap/coarse_mesh.h"
 #include "vertexmap/vertex_map_impl.h"
 
 /* The judge's extension: a rough start suffices, ZoomOut refines it, and a
@@ -94,7 +95,10 @@ void msc_judge_shape_free(msc_judge_shape *s)
 {
     if (!s)
         return;
-    free(s->tri);
+    free(s->coarse.xyz);
+    free(s->coarse.tri);
+    free(s->view.samples);
+    free(s->view.fields);
     free(s->normal);
     msc_spectrum_free(&s->spectrum);
     if (s->memo) {
@@ -107,6 +111,56 @@ void msc_judge_shape_free(msc_judge_shape *s)
     memset(s, 0, sizeof *s);
 }
 
+/* The largest distance of a vertex of m to its nearest sample of p. */
+static double covering_radius(const msc_mesh *m, const msc_profile *p)
+{
+    double cover = 0;
+    for (int v = 0; v < m->nv; v++) {
+        double near = INFINITY;
+        for (int q = 0; q < p->n_samples; q++)
+            near = fmin(near, p->fields[(size_t)q * m->nv + v]);
+        cover = fmax(cover, near);
+    }
+    return cover;
+}
+
+/* out->coarse and out->view: m (its triangles wound outward in tri)
+ * coarsened with p's samples among the seeds, and p's samples and fields
+ * restricted to the seeds. */
+static int coarsen(const msc_mesh *m, const int *tri, const msc_profile *p,
+                   msc_judge_shape *out, msc_err *err)
+{
+    msc_mesh wound = {m->nv, m->nf, m->xyz, (int *)tri};
+    int *orig = NULL;
+    int rc = msc_coarse_mesh(&wound, MSC_JUDGE_VERTICES, p->samples,
+                             p->n_samples, &out->coarse, &orig, err);
+    msc_mesh *c = &out->coarse;
+    msc_profile *v = &out->view;
+    if (!rc) {
+        *v = (msc_profile){.nv = c->nv, .nf = c->nf, .n_ext = p->n_ext,
+                           .n_samples = p->n_samples, .geodesic = p->geodesic,
+                           .max_geodesic = p->max_geodesic, .area = p->area,
+                           .oriented = 1};
+        v->samples = malloc((size_t)p->n_samples * sizeof *v->samples);
+        v->fields = malloc((size_t)p->n_samples * c->nv * sizeof *v->fields);
+        if (!v->samples || !v->fields)
+            rc = msc_fail(err, MSC_ENOMEM, "fold judge: out of memory for "
+                          "%d vertices", c->nv);
+    }
+    /* the samples are the first seeds, in m's order among the others */
+    for (int q = 0, i = 0; !rc && q < p->n_samples; q++) {
+        while (orig[i] != p->samples[q])
+            i = (i + 1) % c->nv;
+        v->samples[q] = i;
+    }
+    for (int q = 0; !rc && q < p->n_samples; q++)
+        for (int i = 0; i < c->nv; i++)
+            v->fields[(size_t)q * c->nv + i] =
+                p->fields[(size_t)q * m->nv + orig[i]];
+    free(orig);
+    return rc;
+}
+
 int msc_judge_shape_init(const msc_mesh *m, const msc_profile *p,
                          msc_judge_shape *out, msc_err *err)
 {
@@ -116,37 +170,42 @@ int msc_judge_shape_init(const msc_mesh *m, const msc_profile *p,
                         "profile with distance fields");
     out->mesh = m;
     out->profile = p;
-    out->tri = malloc((size_t)m->nf * 3 * sizeof *out->tri);
-    out->normal = calloc((size_t)m->nv * 3, sizeof *out->normal);
+    out->cover = covering_radius(m, p);
     out->memo = calloc(1, sizeof *out->memo);
-    if (out->memo)
-        pthread_mutex_init(&out->memo->mu, NULL);
-    if (!out->tri || !out->normal || !out->memo) {
-        msc_judge_shape_free(out);
+    int *tri = malloc((size_t)m->nf * 3 * sizeof *tri + 1);
+    if (!out->memo || !tri) {
+        free(out->memo);
+        free(tri);
+        out->memo = NULL;
         return msc_fail(err, MSC_ENOMEM, "fold judge: out of memory for %d "
-                        "vertices", m->nv);
+                        "triangles", m->nf);
     }
+    pthread_mutex_init(&out->memo->mu, NULL);
     int orientable = 0;
-    int rc = msc_mesh_orient(m, out->tri, &orientable, err);
+    int rc = msc_mesh_orient(m, tri, &orientable, err);
     if (!rc && !orientable)
         rc = msc_fail(err, MSC_EINPUT, "fold judge: the mesh is not "
                       "orientable");
-    for (int f = 0; !rc && f < m->nf; f++) {
-        const int *t = out->tri + 3 * (size_t)f;
-        double n[3];
-        face_normal(m, t[0], t[1], t[2], n);
-        for (int c = 0; c < 3; c++)
-            for (int d = 0; d < 3; d++)
-                out->normal[3 * (size_t)t[c] + d] += n[d];
+    if (!rc)
+        rc = coarsen(m, tri, p, out, err);
+    free(tri);
+    msc_mesh *c = &out->coarse;
+    if (!rc) {
+        out->normal = calloc((size_t)c->nv * 3 + 1, sizeof *out->normal);
+        if (!out->normal)
+            rc = msc_fail(err, MSC_ENOMEM, "fold judge: out of memory for %d "
+                          "vertices", c->nv);
     }
-    for (int v = 0; !rc && v < m->nv; v++) { /* the covering radius */
-        double near = INFINITY;
-        for (int q = 0; q < p->n_samples; q++)
-            near = fmin(near, p->fields[(size_t)q * m->nv + v]);
-        out->cover = fmax(out->cover, near);
+    for (int f = 0; !rc && f < c->nf; f++) {
+        const int *t = c->tri + 3 * (size_t)f;
+        double n[3];
+        face_normal(c, t[0], t[1], t[2], n);
+        for (int i = 0; i < 3; i++)
+            for (int d = 0; d < 3; d++)
+                out->normal[3 * (size_t)t[i] + d] += n[d];
     }
     if (!rc)
-        rc = msc_spectrum_compute(m, MSC_JUDGE_BASIS, &out->spectrum, err);
+        rc = msc_spectrum_compute(c, MSC_JUDGE_BASIS, &out->spectrum, err);
     if (rc)
         msc_judge_shape_free(out);
     return rc;
@@ -155,8 +214,8 @@ int msc_judge_shape_init(const msc_mesh *m, const msc_profile *p,
 int msc_fold_score(const msc_judge_shape *a, const msc_judge_shape *b,
                    const int *dense, double *score, msc_err *err)
 {
-    const msc_mesh *ma = a->mesh, *mb = b->mesh;
-    int ns = a->profile->n_samples;
+    const msc_mesh *ma = &a->coarse, *mb = &b->coarse;
+    int ns = a->view.n_samples;
     uint64_t h = map_hash(dense, ns);
     if (memo_find(a, b, dense, ns, h, score))
         return MSC_OK;
@@ -164,12 +223,12 @@ int msc_fold_score(const msc_judge_shape *a, const msc_judge_shape *b,
     if (!map)
         return msc_fail(err, MSC_ENOMEM, "fold judge: out of memory for %d "
                         "vertices", ma->nv);
-    int rc = msc_vertex_map_with(ma, a->profile, mb, b->profile, dense,
+    int rc = msc_vertex_map_with(ma, &a->view, mb, &b->view, dense,
                                  &a->spectrum, &b->spectrum, JUDGE_ANCHORS,
                                  JUDGE_STARTS, 1, map, err);
     long kept = 0, counted = 0;
     for (int f = 0; !rc && f < ma->nf; f++) {
-        const int *t = a->tri + 3 * (size_t)f;
+        const int *t = ma->tri + 3 * (size_t)f;
         int u = map[t[0]], v = map[t[1]], w = map[t[2]];
         if (u == v || v == w || u == w)
             continue;

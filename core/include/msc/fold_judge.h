@@ -12,6 +12,11 @@
  * leading candidates; D (Eq. 3) cannot be, as the turn is often the more
  * isometric at 50 samples.
  *
+ * The judge works on a coarse triangulation of each shape (about
+ * MSC_JUDGE_VERTICES vertices, a geodesic Delaunay triangulation of seeds
+ * among the mesh's vertices, the samples among them): whether a map folds
+ * is a question about the shape, not the scan's resolution.
+ *
  * The judge's own dense map is rough (a small basis), so on shapes with
  * many thin parts (quadrupeds' legs) right maps fold too, and between two
  * variants of one map (a few samples moved to a neighbour) the score is
@@ -36,14 +41,22 @@ extern "C" {
 #define MSC_JUDGE_BASIS 20
 /* Distinct leading candidates (by D) of a pair that are judged. */
 #define MSC_JUDGE_CANDIDATES 4
+/* Vertices of the coarse triangulation a shape is judged on: enough for a
+ * human's limbs to be tubes of triangles, few enough that a score costs
+ * the same on a scan of any resolution. */
+#define MSC_JUDGE_VERTICES 1600
 
 /* What judging needs of one shape beyond its profile. */
 typedef struct msc_judge_shape {
     const msc_mesh *mesh;       /* the mesh the profile was computed from */
     const msc_profile *profile; /* with its distance fields */
-    int *tri;                   /* nf*3: the triangles wound outward
-                                   (msc_mesh_orient) */
-    double *normal;             /* nv*3: area-weighted outward vertex normals */
+    msc_mesh coarse;            /* the mesh decimated to about
+                                   MSC_JUDGE_VERTICES, its triangles wound
+                                   outward (msc_mesh_orient) */
+    msc_profile view;           /* the profile seen on coarse: its samples
+                                   (every sample is kept) and fields */
+    double *normal;             /* coarse.nv*3: area-weighted outward vertex
+                                   normals */
     msc_spectrum spectrum;      /* MSC_JUDGE_BASIS eigenfunctions */
     double cover;               /* the samples' covering radius: the largest
                                    distance of a vertex to its nearest
@@ -53,7 +66,7 @@ typedef struct msc_judge_shape {
 } msc_judge_shape;
 
 /* out for mesh m and its profile p (computed from m with keep_fields); m
- * and p must outlive out. Fails with MSC_EINPUT when p has no fields or is
+ * and p must outlive out. O(nv log nv) for the coarse triangulation. Fails with MSC_EINPUT when p has no fields or is
  * not m's, or the mesh is not orientable (a judge needs an outside), and
  * as msc_spectrum_compute. out is zeroed on failure. */
 int msc_judge_shape_init(const msc_mesh *m, const msc_profile *p,
@@ -63,11 +76,13 @@ void msc_judge_shape_free(msc_judge_shape *s);
 /* The fold score of the sample map dense (a's n_samples -> b's) in *score,
  * computed once per map (a keeps what it scored: the orientation weights'
  * candidates and the ways round of sync are often the same maps):
- * the fraction of a's triangles, among those whose three vertices map to
- * three distinct vertices, whose image faces the way b's surface does there
- * (the sum of b's normals at the three images). Near 1 for a map that
+ * the fraction of the triangles of a's coarse triangulation, among those
+ * whose three vertices map to three distinct vertices of b's, whose image
+ * faces the way b's surface does there (the sum of b's normals at the
+ * three images). Near 1 for a map that
  * extends smoothly, lower the more it must fold; 0 for an exact mirror.
- * One thread; O(nv) for the extension and O(nv k^2) per ZoomOut step. */
+ * One thread; O(n) for the extension and O(n k^2) per ZoomOut step, n the
+ * coarse triangulations' vertices. */
 int msc_fold_score(const msc_judge_shape *a, const msc_judge_shape *b,
                    const int *dense, double *score, msc_err *err);
 
