@@ -67,9 +67,10 @@ static void usage(FILE *f)
         "                             print its id\n"
         "  status JOB                 state, progress, parameters of a job\n"
         "  wait JOB                   show progress until the job ends\n"
-        "  fetch JOB [--format json|csv|vertices|ply] [--pair K,L] [-o FILE|DIR]\n"
+        "  fetch JOB [--format FORMAT] [--pair K,L] [-o FILE|DIR]\n"
         "                             write the result of a finished job, a\n"
-        "                             per-vertex map, or coloured PLYs\n"
+        "                             per-vertex map, coloured or\n"
+        "                             registered PLYs\n"
         "  transfer JOB --from K --to L --values FILE\n"
         "                             carry per-vertex values from K to L\n"
         "  view JOB -o view.html      a page showing the maps in colour\n"
@@ -879,11 +880,11 @@ static int cmd_delete(const globals *g, int argc, char **argv)
     return job_command(g, argc, argv, "delete");
 }
 
-enum fetch_format { FETCH_JSON, FETCH_CSV, FETCH_VERTICES, FETCH_PLY };
+enum fetch_format { FETCH_JSON, FETCH_CSV, FETCH_VERTICES, FETCH_PLY, FETCH_REGISTERED };
 
 typedef struct fetch_opts {
     enum fetch_format format;
-    const char *out, *pair;
+    const char *out, *pair, *reference;
 } fetch_opts;
 
 static int fetch_option(void *ctx, int opt, const char *arg)
@@ -897,6 +898,10 @@ static int fetch_option(void *ctx, int opt, const char *arg)
         o->pair = arg;
         return -1;
     }
+    if (opt == 'r') {
+        o->reference = arg;
+        return -1;
+    }
     if (!strcmp(arg, "json"))
         o->format = FETCH_JSON;
     else if (!strcmp(arg, "csv"))
@@ -905,8 +910,11 @@ static int fetch_option(void *ctx, int opt, const char *arg)
         o->format = FETCH_VERTICES;
     else if (!strcmp(arg, "ply"))
         o->format = FETCH_PLY;
+    else if (!strcmp(arg, "registered"))
+        o->format = FETCH_REGISTERED;
     else
-        return usage_error("fetch", "--format: '%s' is not json, csv, vertices or ply", arg);
+        return usage_error("fetch", "--format: '%s' is not json, csv, vertices, ply or "
+                           "registered", arg);
     return -1;
 }
 
@@ -917,6 +925,7 @@ typedef struct output {
     int csv;
     const Msc__GeometryResponse *mesh; /* or a coloured PLY of it */
     const uint8_t *rgb;
+    const msc_registered *registered; /* or a registered shape */
     const uint32_t *ids;   /* n vertex ids, one per line */
     const char *const *lines; /* or n lines as given */
     size_t n;
@@ -929,6 +938,8 @@ static int write_output(FILE *f, const output *o, msc_client_err *err)
                       : msc_result_write_json(f, o->result, err);
     if (o->mesh)
         return msc_ply_write(f, o->mesh, o->rgb, err);
+    if (o->registered)
+        return msc_registered_write_ply(f, o->registered, err);
     for (size_t i = 0; i < o->n; i++)
         if ((o->ids ? fprintf(f, "%u\n", o->ids[i]) : fprintf(f, "%s\n", o->lines[i])) < 0)
             return msc_client_fail(err, MSC_CLIENT_EINPUT, "%s", strerror(errno));
@@ -1089,12 +1100,86 @@ static int write_plys(msc_client *c, const Msc__Result *r, const char *dir)
     return rc;
 }
 
+static int cmp_float(const void *x, const void *y)
+{
+    float a = *(const float *)x, b = *(const float *)y;
+    return (a > b) - (a < b);
+}
+
+/* One line on stderr: what reg says of how shape sh fits the reference. */
+static void report_registered(const char *path, const msc_registered *reg)
+{
+    float *s = malloc(reg->nv * sizeof *s + 1);
+    size_t n = 0;
+    for (size_t v = 0; s && v < reg->nv; v++)
+        if (reg->stretch[v] >= 0)
+            s[n++] = reg->stretch[v];
+    char folds[96] = "folds unknown (a mesh could not be wound consistently)";
+    if (reg->folded)
+        snprintf(folds, sizeof folds, "%zu folded, %zu collapsed", reg->n_folded,
+                 reg->n_collapsed);
+    if (s && n) {
+        qsort(s, n, sizeof *s, cmp_float);
+        fprintf(stderr, "msc-client: wrote %s: %zu reference triangles, %s; stretch median "
+                "%.2f (5%%-95%%: %.2f-%.2f)\n", path, reg->nf, folds, s[n / 2], s[n / 20],
+                s[n - 1 - n / 20]);
+    } else {
+        fprintf(stderr, "msc-client: wrote %s: %zu reference triangles, %s\n", path, reg->nf,
+                folds);
+    }
+    free(s);
+}
+
+/* Every shape of r on the reference's connectivity, in dir (created if
+ * missing): DIR/NNN-name.ply, the file name of each shape's own. */
+static int write_registered(msc_client *c, const Msc__Result *r, uint32_t ref,
+                            const char *dir)
+{
+    if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
+        fprintf(stderr, "msc-client: cannot create %s: %s\n", dir, strerror(errno));
+        return EXIT_FAILED;
+    }
+    msc_client_err err;
+    Msc__GeometryResponse *gref;
+    if (msc_client_geometry(c, r->job_id, ref, r->shapes[ref]->vertices, &gref, &err))
+        return report(&err);
+    fprintf(stderr, "msc-client: reference shape %u (%s)\n", ref, r->shapes[ref]->name);
+    int rc = 0;
+    for (size_t m = 0; !rc && m < r->n_shapes; m++) {
+        const Msc__Shape *sh = r->shapes[m];
+        Msc__GeometryResponse *geo = gref;
+        uint32_t *map = NULL;
+        if (m != ref && msc_client_geometry(c, r->job_id, (uint32_t)m, sh->vertices, &geo,
+                                            &err)) {
+            rc = report(&err);
+            break;
+        }
+        if (m != ref)
+            rc = fetch_vertex_map(c, r, ref, (uint32_t)m, &map);
+        msc_registered reg = {0};
+        if (!rc && msc_registered_build(gref, geo, map, &reg, &err))
+            rc = report(&err);
+        char path[PATH_MAX];
+        ply_name(dir, sh, path, sizeof path);
+        output out = {.registered = &reg};
+        if (!rc && !(rc = write_path(path, &out)))
+            report_registered(path, &reg);
+        msc_registered_free(&reg);
+        free(map);
+        if (geo != gref)
+            msc__geometry_response__free_unpacked(geo, NULL);
+    }
+    msc__geometry_response__free_unpacked(gref, NULL);
+    return rc;
+}
+
 static int cmd_fetch(const globals *g, int argc, char **argv)
 {
     static const struct option longopts[] = {
         {"format", required_argument, NULL, 'f'},
         {"output", required_argument, NULL, 'o'},
         {"pair", required_argument, NULL, 'p'},
+        {"reference", required_argument, NULL, 'r'},
         {"help", no_argument, NULL, 'h'},
         {0}};
     fetch_opts o = {0};
@@ -1106,8 +1191,11 @@ static int cmd_fetch(const globals *g, int argc, char **argv)
     if ((o.format == FETCH_VERTICES) != (o.pair != NULL))
         return usage_error("fetch", "%s", o.pair ? "--pair goes with --format vertices"
                                                  : "--format vertices needs --pair K,L");
-    if (o.format == FETCH_PLY && !o.out)
-        return usage_error("fetch", "%s", "--format ply needs -o DIR (a file per shape)");
+    if ((o.format == FETCH_PLY || o.format == FETCH_REGISTERED) && !o.out)
+        return usage_error("fetch", "--format %s needs -o DIR (a file per shape)",
+                           o.format == FETCH_PLY ? "ply" : "registered");
+    if (o.reference && o.format != FETCH_REGISTERED)
+        return usage_error("fetch", "%s", "--reference goes with --format registered");
     msc_client *c;
     Msc__Result *r;
     if ((rc = connect_and_fetch(g, job, &c, &r)))
@@ -1119,6 +1207,20 @@ static int cmd_fetch(const globals *g, int argc, char **argv)
         if (rc < 0)
             rc = fetch_vertex_map(c, r, k, l, &map);
         out = (output){.ids = map, .n = map ? r->shapes[k]->vertices : 0};
+    }
+    if (o.format == FETCH_REGISTERED) {
+        uint32_t ref = msc_registered_reference(r);
+        if (o.reference && (parse_u32(o.reference, &ref) || ref >= r->n_shapes)) {
+            char why[96];
+            snprintf(why, sizeof why, "--reference '%.20s' is not a shape among 0..%zu",
+                     o.reference, r->n_shapes - 1);
+            rc = usage_error("fetch", "%s", why);
+        } else {
+            rc = write_registered(c, r, ref, o.out);
+        }
+        msc_client_close(c);
+        msc__result__free_unpacked(r, NULL);
+        return rc;
     }
     if (o.format == FETCH_PLY) {
         rc = write_plys(c, r, o.out);
@@ -1530,7 +1632,8 @@ static const command commands[] = {
      "with: msc-client cancel J' and exits 130.\n"},
     {"fetch", cmd_fetch, "fetch JOB [--format json|csv] [-o FILE]\n"
      "       fetch JOB --format vertices --pair K,L [-o FILE]\n"
-     "       fetch JOB --format ply -o DIR",
+     "       fetch JOB --format ply -o DIR\n"
+     "       fetch JOB --format registered [--reference K] -o DIR",
      "Writes the result of a finished job: its shapes, their extremities and\n"
      "samples, and the maps between every pair of shapes. Vertex ids are\n"
      "0-based in each uploaded file's own vertex order.\n"
@@ -1543,6 +1646,13 @@ static const command commands[] = {
      "                       geometry with per-vertex colours: shape 0 coloured\n"
      "                       by position, the others through their per-vertex\n"
      "                       maps, so corresponding points share a colour\n"
+     "  --format registered  with -o DIR: DIR/NNN-name.ply for every shape on\n"
+     "                       the reference shape's triangles (vertex v at the\n"
+     "                       image of reference vertex v), with a stretch per\n"
+     "                       vertex and a folded flag per triangle\n"
+     "                       (docs/cli.md); a line per shape on stderr\n"
+     "  --reference K        (with registered) the reference shape (default:\n"
+     "                       the shape of least total distortion to the others)\n"
      "  --pair K,L           (with vertices) one line per vertex of shape K:\n"
      "                       the vertex of shape L it maps to. The daemon\n"
      "                       computes it on the first request and keeps it\n"

@@ -840,6 +840,11 @@ int msc_client_geometry(msc_client *c, const char *job_id, uint32_t shape,
     for (size_t i = 0; !rc && i < g->n_triangles; i++)
         if (g->triangles[i] >= nv)
             rc = bad_answer(c, err, "geometry", "a triangle beyond the vertices");
+    if (!rc && g->has_reversed && g->reversed.len != g->n_triangles / 3)
+        rc = bad_answer(c, err, "geometry", "a winding of another number of triangles");
+    for (size_t i = 0; !rc && g->has_reversed && i < g->reversed.len; i++)
+        if (g->reversed.data[i] > 1)
+            rc = bad_answer(c, err, "geometry", "a winding flag other than 0 or 1");
     if (!rc) {
         *out = g;
         resp->geometry = NULL;

@@ -190,6 +190,36 @@ void msc_ply_colours(const Msc__GeometryResponse *g, uint8_t *rgb);
 int msc_ply_write(FILE *f, const Msc__GeometryResponse *g, const uint8_t *rgb,
                   msc_client_err *err);
 
+/* Registered meshes (result_registered.c): a shape brought to the
+ * reference shape's connectivity through the per-vertex map from the
+ * reference (docs/cli.md, "Registered meshes", defines every figure). */
+typedef struct msc_registered {
+    size_t nv, nf;       /* the reference's */
+    float *xyz;          /* nv*3: vertex v at the image of reference vertex v */
+    float *stretch;      /* nv: incident edge lengths over the reference's,
+                            -1 for a vertex on no triangle */
+    uint32_t *triangles; /* nf*3: the reference's, wound outward when known */
+    uint8_t *folded;     /* nf: 0 kept, 1 folded, 2 collapsed; NULL when a
+                            winding is unknown (a shape not orientable) */
+    size_t n_folded, n_collapsed;
+} msc_registered;
+
+/* The default reference: the shape of least total distortion to all the
+ * others (ties: the lower index). r must pass msc_result_check. */
+uint32_t msc_registered_reference(const Msc__Result *r);
+/* out for shape k (geometry gk) on the reference (geometry gref) through
+ * map (gref's vertex count entries, vertices of gk; NULL: k is the
+ * reference). MSC_CLIENT_EINPUT out of memory; free with
+ * msc_registered_free. */
+int msc_registered_build(const Msc__GeometryResponse *gref,
+                         const Msc__GeometryResponse *gk, const uint32_t *map,
+                         msc_registered *out, msc_client_err *err);
+void msc_registered_free(msc_registered *r);
+/* out as binary PLY: x, y, z, stretch per vertex; the triangles with a
+ * uchar folded each when known. */
+int msc_registered_write_ply(FILE *f, const msc_registered *out,
+                             msc_client_err *err);
+
 /* Deletes a finished, failed or cancelled job with its result and kept
  * maps (the server refuses a queued or running one: cancel it first). */
 int msc_client_delete(msc_client *c, const char *job_id, msc_client_err *err);

@@ -15,7 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "mesh/mesh_orient.h"
+#include "msc/mesh_orient.h"
 #include "msc/msc.h"
 #include "synth/synth.h"
 #include "util/vec3.h"

@@ -16,7 +16,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "mesh/mesh_orient.h"
+#include "msc/mesh_orient.h"
 #include "synth/shapes.h"
 #include "synth/synth_rng.h"
 

@@ -71,6 +71,33 @@ if client fetch "$job" --format ply >/dev/null 2>"$T/ply2.err"; then fail "ply w
 grep -q "needs -o DIR" "$T/ply2.err" || fail "ply without -o: $(cat "$T/ply2.err")"
 pass "coloured PLY per shape: counts as uploaded, $(tail -n 1 "$T/ply.out")"
 
+# 1d. registered meshes: every shape on the reference's triangles, the
+# reference by default the shape of least total distortion to the others
+ref=$(job_field "$T/first.json" "min(range($M), key=lambda k: (sum(p['distortion'] for p in r['pairs'] if k in (p['from'], p['to'])), k))")
+client fetch "$job" --format registered -o "$T/reg" 2>"$T/reg.err" ||
+    fail "fetch registered: $(cat "$T/reg.err")"
+grep -q "^msc-client: reference shape $ref " "$T/reg.err" ||
+    fail "default reference is not shape $ref: $(cat "$T/reg.err")"
+[ "$(grep -c 'reference triangles, .* folded, .* collapsed; stretch median' "$T/reg.err")" -eq $M ] ||
+    fail "a line per registered shape expected: $(cat "$T/reg.err")"
+mkdir -p "$T/maps"
+for k in $(seq 0 $((M - 1))); do
+    [ "$k" -eq "$ref" ] && continue
+    client fetch "$job" --format vertices --pair "$ref,$k" -o "$T/maps/$ref-$k.txt" ||
+        fail "fetch vertices $ref,$k"
+done
+(cd "$(dirname "$0")" && /usr/bin/python3 registered_check.py "$T/first.json" "$T/ply" \
+    "$T/maps" "$ref" "$T/reg") >"$T/reg.out" 2>&1 || fail "registered output: $(cat "$T/reg.out")"
+other=$(( (ref + 1) % M ))
+client fetch "$job" --format registered --reference "$other" -o "$T/reg2" 2>"$T/reg2.err" ||
+    fail "fetch registered --reference $other: $(cat "$T/reg2.err")"
+grep -q "^msc-client: reference shape $other " "$T/reg2.err" || fail "--reference $other: $(cat "$T/reg2.err")"
+if client fetch "$job" --format registered --reference $M -o "$T/reg3" 2>"$T/reg3.err"; then
+    fail "--reference $M accepted"
+fi
+grep -q "is not a shape among 0..$((M - 1))" "$T/reg3.err" || fail "--reference $M: $(cat "$T/reg3.err")"
+pass "registered meshes on reference $ref: positions at the vertex maps' images, stretch and folds as defined, $(tail -n 1 "$T/reg.out")"
+
 # 2. the same files again: nothing uploaded, every profile a cache hit,
 # the same maps
 job2=$(client submit --wait "${files[@]}" 2>"$T/submit2.err") ||

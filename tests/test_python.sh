@@ -24,6 +24,28 @@ start_mscd data --workers 2
 py main "$SERVER" "$T/meshes" "$T" "$MSCD_LOG" || fail "the Python client checks failed (above)"
 pass "msc (Python) against mscd: example, refusals, failures, hostile answers"
 
+# Python's registration and msc-client's registered PLYs: the same figures
+job=$("$PY" -c 'import numpy, sys; print(numpy.load(sys.argv[1])["job"])' "$T/registration.npz")
+client fetch "$job" --format registered -o "$T/reg" 2>"$T/reg.err" ||
+    fail "fetch --format registered: $(cat "$T/reg.err")"
+(cd "$(dirname "$0")" && "$PY" - "$T/registration.npz" "$T/reg" <<'EOF'
+import glob, sys
+import numpy as np
+from registered_check import read_registered
+g = np.load(sys.argv[1])
+files = sorted(glob.glob(sys.argv[2] + "/*.ply"))
+assert len(files) == len(g["vertices"]), files
+for k, f in enumerate(files):
+    v, t = read_registered(f)
+    x = np.stack([v["x"], v["y"], v["z"]], 1)
+    assert np.array_equal(x, g["vertices"][k].astype(np.float32)), "shape %d: vertices" % k
+    assert np.allclose(v["s"], g["stretch"][k], rtol=1e-5, atol=1e-6), "shape %d: stretch" % k
+    assert np.array_equal(t["i"], g["faces"]), "shape %d: faces" % k
+    assert np.array_equal(t["folded"], g["folded"][k]), "shape %d: folds" % k
+EOF
+) || fail "Python's registration and msc-client's registered PLYs differ (above)"
+pass "Python's registration equals msc-client's --format registered (vertices, faces, stretch, folds)"
+
 printf 'py-secret-token\n' >"$T/token"
 start_mscd tokened --token-file "$T/token"
 py token "$SERVER" "$T/token" "$T" || fail "the Python client's token checks failed (above)"

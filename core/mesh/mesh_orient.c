@@ -1,7 +1,7 @@
 /* Consistent, outward face orientation (msc_mesh_orient): edge adjacency by
  * sorting, winding propagated breadth-first, then one outward flip per
  * component by the sign of its volume. */
-#include "mesh/mesh_orient.h"
+#include "msc/mesh_orient.h"
 
 #include <limits.h>
 #include <math.h>

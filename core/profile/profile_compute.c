@@ -18,7 +18,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "mesh/mesh_orient.h"
+#include "msc/mesh_orient.h"
 #include "mesh/mesh_spikes.h"
 #include "msc/orientation.h"
 

@@ -8,7 +8,7 @@
 #include <string.h>
 
 #include "image_bytes.h"
-#include "mesh/mesh_orient.h"
+#include "msc/mesh_orient.h"
 #include "util/vec3.h"
 #include "vertexmap/coarse_mesh.h"
 #include "vertexmap/vertex_map_impl.h"

@@ -17,6 +17,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "msc/mesh_orient.h"
 #include "net/auth.h"
 #include "datadir/blobs.h"
 #include "frame.h"
@@ -951,6 +952,27 @@ static void handle_vertex_map(mscd_server *srv, const char *owner,
     msc__result__free_unpacked(r, NULL);
 }
 
+/* g->reversed from the outward winding of m (msc_mesh_orient); left unset
+ * when m cannot be wound consistently, or out of memory (it is optional). */
+static void set_reversed(const msc_mesh *m, Msc__GeometryResponse *g)
+{
+    int *wound = malloc((size_t)m->nf * 3 * sizeof *wound + 1);
+    uint8_t *rev = malloc((size_t)m->nf + 1);
+    int orientable = 0;
+    msc_err err;
+    if (wound && rev && !msc_mesh_orient(m, wound, &orientable, &err) &&
+        orientable) {
+        for (int f = 0; f < m->nf; f++) /* a reversal swaps the last two */
+            rev[f] = wound[3 * (size_t)f + 1] != m->tri[3 * (size_t)f + 1];
+        g->has_reversed = 1;
+        g->reversed.data = rev;
+        g->reversed.len = (size_t)m->nf;
+        rev = NULL; /* now the response's */
+    }
+    free(wound);
+    free(rev);
+}
+
 static void handle_geometry(mscd_server *srv, const char *owner,
                             const Msc__GeometryRequest *req,
                             Msc__Response *resp)
@@ -984,6 +1006,7 @@ static void handle_geometry(mscd_server *srv, const char *owner,
     } else {
         uint32_t *tri = g->triangles;
         msc__geometry_response__init(g);
+        set_reversed(&m, g);
         g->xyz = m.xyz;
         g->n_xyz = (size_t)m.nv * 3;
         m.xyz = NULL; /* now the response's */

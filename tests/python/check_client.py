@@ -162,6 +162,35 @@ def example(server, files, log):
         return r
 
 
+def registration(r, tmp):
+    """registered(): every shape on the reference's vertices at their
+    images; the reference by default the shape of least total distortion;
+    the arrays kept in TMP/registration.npz (with the job id) for
+    test_python.sh to hold against msc-client's --format registered."""
+    total = [sum(p.distortion for p in r.pairs if k in (p.k, p.l)) for k in range(len(r.shapes))]
+    ref = min(range(len(r.shapes)), key=lambda k: (total[k], k))
+    g = r.registration()
+    check(g.reference == ref == r.default_reference(),
+          "default reference %d, not the shape of least total distortion %d" % (g.reference, ref))
+    M, V = len(r.shapes), r.shapes[ref].vertices
+    check(g.vertices.shape == (M, V, 3) and g.stretch.shape == (M, V), "registration shapes")
+    check(g.folded is not None and g.folded.shape == (M, len(g.faces)), "folds known")
+    for k in range(M):
+        xk = r.geometry(k)[0]
+        m = np.arange(V) if k == ref else r.vertex_map(ref, k)
+        check(np.array_equal(g.vertices[k], xk[m]), "shape %d: a vertex not at its image" % k)
+        check((g.folded[k] == 1).mean() < 0.25, "shape %d: most triangles fold" % k)
+    check(np.array_equal(r.registered(), g.vertices), "registered() is registration().vertices")
+    other = (ref + 1) % M
+    check(r.registration(other).reference == other, "registration(%d)" % other)
+    raises(msc.InvalidArgument, r.registration, M)
+    np.savez(os.path.join(tmp, "registration.npz"), job=r.job_id, reference=g.reference,
+             vertices=g.vertices, faces=g.faces, stretch=g.stretch, folded=g.folded)
+    ok("registration on reference %d: (%d, %d, 3) vertices at their images, %d of %d "
+       "triangles folded on the worst shape" % (ref, M, V, max((f == 1).sum() for f in g.folded),
+                                                 len(g.faces)))
+
+
 # ---- refusals and failures ----
 
 def write(path, text):
@@ -447,6 +476,7 @@ def main_checks(server, mesh_dir, tmp, log):
     check(len(vm) == r.shapes[1].vertices and vm.max() < r.shapes[2].vertices,
           "vertex_map(1, 2) after the with block: %d entries" % len(vm))
     ok("vertex_map after the client's with block: on a connection of its own")
+    registration(r, tmp)
     refusals(server, files, tmp)
     arrays(server)
     interrupted()

@@ -30,10 +30,10 @@ from .client import Client, connect
 from .errors import (BadRequest, ConnectionError, Error, Internal, InvalidArgument,
                      InvalidMesh, JobFailed, LimitExceeded, NotFound, NotReady,
                      ProtocolError, ShuttingDown, Unauthenticated, UnsupportedVersion)
-from .result import Pair, Result, Shape
+from .result import Pair, Registration, Result, Shape
 from .status import Status
 
-__all__ = ["connect", "Client", "Result", "Shape", "Pair", "Status", "Error",
+__all__ = ["connect", "Client", "Result", "Shape", "Pair", "Registration", "Status", "Error",
            "ConnectionError", "ProtocolError", "InvalidArgument", "BadRequest",
            "Unauthenticated", "NotFound", "InvalidMesh", "LimitExceeded",
            "UnsupportedVersion", "NotReady", "JobFailed", "Internal", "ShuttingDown"]

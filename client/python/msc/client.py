@@ -431,6 +431,12 @@ class Client:
         setattr(body, "from", k)  # `from` is a Python keyword
         return self._call("vertex_map", body).vertices
 
+    def geometry_raw(self, job, k):
+        """The daemon's geometry of shape k, unchecked: (xyz, triangles,
+        reversed or None); use Result.geometry, which checks it."""
+        g = self._call("geometry", pb.GeometryRequest(job_id=_job_arg(job), shape=k))
+        return g.xyz, g.triangles, (g.reversed if g.HasField("reversed") else None)
+
 
 def connect(address=None, token_file=None, timeout=IO_TIMEOUT):
     """A Client connected to mscd at address ("HOST:PORT"; default

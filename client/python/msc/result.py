@@ -33,6 +33,13 @@ class Shape(namedtuple("Shape", "index name sha256 vertices faces extremities sa
 Pair = namedtuple("Pair", "k l distortion orientation flip_suspect")
 
 
+# Every shape on the reference's connectivity (Result.registration):
+# vertices (M, V_ref, 3), faces (F_ref, 3) wound outward when known,
+# stretch (M, V_ref) and folded (M, F_ref; None when a winding is unknown),
+# as docs/cli.md ("Registered meshes") defines them.
+Registration = namedtuple("Registration", "reference vertices faces stretch folded")
+
+
 def _ids(values):
     return np.fromiter(values, dtype=np.int64, count=len(values))
 
@@ -196,13 +203,7 @@ class Result:
         shape k maps to. Asked of the daemon once, then kept (read-only)."""
         k, l = self._pair_args(k, l)
         if (k, l) not in self._vertex_maps:
-            if self._client is None:
-                raise InvalidArgument("this result has no client to ask for vertex maps")
-            if self._client.closed:
-                # the client that fetched it was closed (after a `with`
-                # block, say): a connection of its own, as the client's
-                self._client = self._client.reopened()
-            vertices = self._client.vertex_map_raw(self.job_id, k, l)
+            vertices = self._asker().vertex_map_raw(self.job_id, k, l)
             vk, vl = self.shapes[k].vertices, self.shapes[l].vertices
             if len(vertices) != vk:
                 raise ProtocolError("mscd sent a vertex map from shape %d to %d with %d "
@@ -214,6 +215,102 @@ class Result:
             m.flags.writeable = False
             self._vertex_maps[k, l] = m
         return self._vertex_maps[k, l]
+
+    def _asker(self):
+        """The client to ask the daemon with: the one that fetched the
+        result or, once that is closed (after its `with` block, say), a
+        connection of its own to the same daemon with the same token."""
+        if self._client is None:
+            raise InvalidArgument("this result has no client to ask the daemon with")
+        if self._client.closed:
+            self._client = self._client.reopened()
+        return self._client
+
+    def geometry(self, k):
+        """Shape k as the daemon read it: (xyz (V_k, 3) float array,
+        triangles (F_k, 3) int array in the file's winding, reversed
+        (F_k,) bool array, True where the daemon's outward winding reverses
+        the triangle, or None when the mesh could not be wound)."""
+        k = operator.index(k)
+        if not 0 <= k < len(self.shapes):
+            raise InvalidArgument("shape %d: the result has shapes 0..%d"
+                                  % (k, len(self.shapes) - 1))
+        xyz, tri, rev = self._asker().geometry_raw(self.job_id, k)
+        V = self.shapes[k].vertices
+        if len(xyz) != 3 * V or len(tri) % 3:
+            raise ProtocolError("mscd sent geometry of shape %d that does not fit its %d "
+                                "vertices" % (k, V))
+        xyz = np.array(xyz, dtype=float).reshape(V, 3)
+        tri = _ids(tri).reshape(-1, 3)
+        if not np.isfinite(xyz).all() or (len(tri) and tri.max() >= V):
+            raise ProtocolError("mscd sent geometry of shape %d with a non-finite "
+                                "coordinate or a triangle beyond its vertices" % k)
+        if rev is not None:
+            rev = np.frombuffer(rev, dtype=np.uint8)
+            if len(rev) != len(tri) or rev.max(initial=0) > 1:
+                raise ProtocolError("mscd sent geometry of shape %d with a winding that "
+                                    "does not fit its triangles" % k)
+            rev = rev.astype(bool)
+        return xyz, tri, rev
+
+    def default_reference(self):
+        """The shape of least total distortion to the others (ties: the
+        lower index): the reference of registration() by default."""
+        total = np.zeros(len(self.shapes))
+        for p in self.pairs:
+            total[p.k] += p.distortion
+            total[p.l] += p.distortion
+        return int(np.argmin(total))
+
+    def registration(self, reference=None):
+        """Every shape on the reference's connectivity (a Registration):
+        vertex v of shape k at the vertex of k that reference vertex v maps
+        to (vertex_map(reference, k)), with stretch and folds per shape, as
+        `msc-client fetch --format registered` writes them."""
+        ref = self.default_reference() if reference is None else operator.index(reference)
+        xr, tri, rev_r = self.geometry(ref)
+        if rev_r is not None:
+            tri = np.where(rev_r[:, None], tri[:, [0, 2, 1]], tri)
+        M, V = len(self.shapes), len(xr)
+        X = np.empty((M, V, 3))
+        stretch = np.empty((M, V))
+        folded = None if rev_r is None else np.zeros((M, len(tri)), dtype=np.uint8)
+        lr = [np.linalg.norm(xr[tri[:, c]] - xr[tri[:, (c + 1) % 3]], axis=1) for c in range(3)]
+        for k in range(M):
+            xk, tk, rev_k = (xr, tri, None) if k == ref else self.geometry(k)
+            m = np.arange(V) if k == ref else self.vertex_map(ref, k)
+            X[k] = x = xk[m]
+            num, den = np.zeros(V), np.zeros(V)
+            for c in range(3):
+                a, b = tri[:, c], tri[:, (c + 1) % 3]
+                ls = np.linalg.norm(x[a] - x[b], axis=1)
+                for v in (a, b):
+                    np.add.at(num, v, ls)
+                    np.add.at(den, v, lr[c])
+            stretch[k] = np.where(den > 0, num / np.where(den > 0, den, 1), -1)
+            if folded is None:
+                continue
+            if k != ref:
+                if rev_k is None:
+                    folded = None
+                    continue
+                tk = np.where(rev_k[:, None], tk[:, [0, 2, 1]], tk)
+            fn = np.cross(xk[tk[:, 1]] - xk[tk[:, 0]], xk[tk[:, 2]] - xk[tk[:, 0]])
+            vn = np.zeros_like(xk)
+            for c in range(3):
+                np.add.at(vn, tk[:, c], fn)
+            u = m[tri]
+            n = np.cross(x[tri[:, 1]] - x[tri[:, 0]], x[tri[:, 2]] - x[tri[:, 0]])
+            side = np.einsum("ij,ij->i", n, vn[u[:, 0]] + vn[u[:, 1]] + vn[u[:, 2]])
+            collapsed = (u[:, 0] == u[:, 1]) | (u[:, 1] == u[:, 2]) | (u[:, 0] == u[:, 2])
+            folded[k] = np.where(collapsed, 2, side < 0)
+        return Registration(ref, X, tri, stretch, folded)
+
+    def registered(self, reference=None):
+        """(M, V_ref, 3) array: every shape on the reference's vertices
+        (registration(reference).vertices), so that a PCA of the collection
+        is one line."""
+        return self.registration(reference).vertices
 
     def transfer(self, k, l, values):
         """Per-vertex values of shape k (labels, numbers, or rows of an array

@@ -13,6 +13,7 @@
 #include "error.h"       /* msc_err, status codes */
 #include "progress.h"    /* progress callback, cancellation */
 #include "mesh.h"        /* msc_mesh_read: meshes from buffers */
+#include "mesh_orient.h" /* consistent outward winding of a mesh */
 #include "geodesic.h"    /* geodesic distances (fmm, dijkstra) */
 #include "profile.h"     /* stage 1: per-shape samples and distances */
 #include "dense.h"       /* dense matching of two shapes' samples */

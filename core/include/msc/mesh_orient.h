@@ -5,8 +5,12 @@
 #ifndef MSC_MESH_ORIENT_H
 #define MSC_MESH_ORIENT_H
 
-#include "msc/error.h"
-#include "msc/mesh.h"
+#include "error.h"
+#include "mesh.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
 
 /* Consistent winding: tri_out (nf*3 ints) gets the mesh's triangles, some
  * reversed (vertex order (a,b,c) -> (a,c,b)), so that every manifold edge
@@ -35,5 +39,9 @@
  * Fails with MSC_EINPUT (NULL or empty mesh, NULL tri_out, vertex index out
  * of range) or MSC_ENOMEM; tri_out is untouched then. */
 int msc_mesh_orient(const msc_mesh *m, int *tri_out, int *orientable, msc_err *err);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif
