@@ -102,6 +102,11 @@ static const mscd_option OPTIONS[] = {
      1ll << 50, MSCD_DEFAULT_FRAME_MEMORY, NULL, NULL,
      "memory all connections' frames may hold at once; frames over 1 MiB "
      "are spooled to DIR/tmp as they arrive"},
+    {"answer-memory", "BYTES", OPT_UINT64, FIELD(answer_memory), 1ll << 20,
+     1ll << 50, MSCD_DEFAULT_ANSWER_MEMORY, NULL, NULL,
+     "memory all connections' results, vertex maps and geometry answers may "
+     "hold at once while they are built and sent; one that does not fit "
+     "waits up to 10 s for room, then is refused as busy (LIMIT_EXCEEDED)"},
     {"keep-days", "N", OPT_INT, FIELD(keep_days), 0, 36500, 0,
      "0: keep them until deleted", NULL,
      "delete finished jobs N days after they finished"},

@@ -21,6 +21,11 @@
 #define MSCD_DEFAULT_FRAME_TIMEOUT_S 10
 #define MSCD_DEFAULT_FRAME_MIN_RATE (256u * 1024u)     /* bytes/s */
 #define MSCD_DEFAULT_FRAME_MEMORY (1024ull << 20)      /* bytes */
+#define MSCD_DEFAULT_ANSWER_MEMORY (512ull << 20)      /* bytes */
+/* How long an answer waits for room under --answer-memory before it is
+ * refused as busy (LIMIT_EXCEEDED): enough for the answers ahead of it to
+ * go to clients that read them. */
+#define MSCD_ANSWER_WAIT_S 10
 /* Frames before the hello: an unauthenticated peer gets no more (fixed,
  * announced in the hello). */
 #define MSCD_PRE_HELLO_MAX_FRAME 65536u
@@ -50,6 +55,8 @@ typedef struct mscd_config {
     int frame_timeout_s;       /* a frame of n bytes must be whole within */
     uint32_t frame_min_rate;   /*   frame_timeout_s + n / frame_min_rate s */
     uint64_t frame_memory;     /* bytes all frames in memory may hold */
+    uint64_t answer_memory;    /* bytes all answers being built and sent
+                                  may hold */
     int keep_days;             /* 0: finished jobs are kept until deleted */
     long long max_store_bytes; /* 0: no limit */
     int gc_grace_s;

@@ -5,6 +5,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <limits.h>
+#include <malloc.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -23,6 +24,8 @@
 
 #define MESHCHECK_TIMEOUT_MS 10000
 #define SHUTDOWN_WAIT_S 20
+/* Allocations from this size on get mappings of their own (mallopt). */
+#define MMAP_FROM (256 * 1024)
 
 static const char USAGE_HEAD[] =
     "usage: mscd --data-dir DIR [options]\n"
@@ -275,6 +278,10 @@ int main(int argc, char **argv)
     if (argc >= 2 && !strcmp(argv[1], "--check-mesh"))
         return meshcheck_child_main(argc, argv);
 
+    /* Large answers and frames in their own mappings, given back to the
+     * system when freed: with the threshold left to adapt, a burst of them
+     * stays resident after the connections are gone. */
+    mallopt(M_MMAP_THRESHOLD, MMAP_FROM);
     static mscd_server srv; /* large (paths); static keeps it off the stack */
     int check = 0, repair = 0;
     argc = take_flags(argc, argv, &check, &repair);

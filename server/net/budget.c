@@ -3,6 +3,9 @@
  * read back) a broadcast costs nothing worth a queue. */
 #include "net/budget.h"
 
+#include <errno.h>
+#include <time.h>
+
 void budget_init(budget *b, size_t limit)
 {
     pthread_mutex_init(&b->mu, NULL);
@@ -40,6 +43,22 @@ int budget_wait(budget *b, size_t n)
     while (!b->closed && !fits(b, n))
         pthread_cond_wait(&b->cv, &b->mu);
     int rc = b->closed ? -1 : 0;
+    if (!rc)
+        b->used += n;
+    pthread_mutex_unlock(&b->mu);
+    return rc;
+}
+
+int budget_wait_for(budget *b, size_t n, int seconds)
+{
+    struct timespec until;
+    clock_gettime(CLOCK_REALTIME, &until);
+    until.tv_sec += seconds;
+    pthread_mutex_lock(&b->mu);
+    int timed_out = 0;
+    while (!b->closed && !fits(b, n) && !timed_out)
+        timed_out = pthread_cond_timedwait(&b->cv, &b->mu, &until) == ETIMEDOUT;
+    int rc = b->closed || !fits(b, n) ? -1 : 0;
     if (!rc)
         b->used += n;
     pthread_mutex_unlock(&b->mu);

@@ -1,6 +1,7 @@
-/* The memory budget for request frames: one count of bytes, shared by every
- * connection, that frames held in memory draw from, so a crowd of large
- * uploads cannot grow the daemon past it (README: limits). */
+/* A memory budget: one count of bytes, shared by every connection, that
+ * request frames held in memory (--frame-memory) or answers being built and
+ * sent (--answer-memory) draw from, so a crowd of large uploads or of
+ * clients that ask and do not read cannot grow the daemon past it. */
 #ifndef MSCD_BUDGET_H
 #define MSCD_BUDGET_H
 
@@ -26,6 +27,8 @@ int budget_try(budget *b, size_t n);
 /* Waits until n bytes fit (same rule), then takes them. Returns 0 when
  * taken, -1 once budget_close was called. */
 int budget_wait(budget *b, size_t n);
+/* budget_wait for at most seconds: -1 also when they have passed. */
+int budget_wait_for(budget *b, size_t n, int seconds);
 
 void budget_release(budget *b, size_t n);
 

@@ -108,6 +108,7 @@ int conn_init(mscd_server *srv, msc_err *err)
     pthread_mutex_init(&srv->conn_mu, NULL);
     pthread_cond_init(&srv->conn_cv, NULL);
     budget_init(&srv->frames, (size_t)srv->cfg.frame_memory);
+    budget_init(&srv->answers, (size_t)srv->cfg.answer_memory);
     raise_fd_limit(srv->cfg.max_connections);
     return MSC_OK;
 }
@@ -119,6 +120,7 @@ void conn_fini(mscd_server *srv)
     pthread_mutex_destroy(&srv->conn_mu);
     pthread_cond_destroy(&srv->conn_cv);
     budget_fini(&srv->frames);
+    budget_fini(&srv->answers);
 }
 
 /* One answer frame, within the same kind of deadline as a request: a peer
@@ -170,7 +172,7 @@ static int send_error(conn *c, Msc__ErrorCode code, const char *msg)
 
 int conn_answer(mscd_server *srv, const char *peer, char *owner,
                 size_t owner_len, const uint8_t *buf, uint32_t len,
-                int *hello_done, Msc__Response *resp)
+                int *hello_done, Msc__Response *resp, size_t *held)
 {
     Msc__ErrorCode first_code = srv->tokens ? MSC__ERROR_CODE__ERROR_CODE_UNAUTHENTICATED
                                            : MSC__ERROR_CODE__ERROR_CODE_BAD_REQUEST;
@@ -203,7 +205,7 @@ int conn_answer(mscd_server *srv, const char *peer, char *owner,
                        "must be hello%s", srv->tokens ? " with a token" : "");
         close_after = 1;
     } else {
-        handlers_dispatch(srv, req, resp, peer, owner);
+        handlers_dispatch(srv, req, resp, peer, owner, held);
     }
     if (req)
         msc__request__free_unpacked(req, NULL);
@@ -298,11 +300,12 @@ static void serve(conn *c)
         }
         Msc__Response *resp = malloc(sizeof *resp);
         int close_after = 1;
+        size_t held = 0;
         if (resp) {
             msc__response__init(resp);
             close_after = conn_answer(c->srv, c->peer, c->owner,
                                       sizeof c->owner, f.buf, f.len,
-                                      &hello_done, resp);
+                                      &hello_done, resp, &held);
         }
         /* The request and its decoded copy are gone: give the budget back
          * before a possibly slow send. */
@@ -310,6 +313,7 @@ static void serve(conn *c)
         rc = send_response(c, resp);
         if (resp)
             msc__response__free_unpacked(resp, NULL);
+        budget_release(&srv->answers, held); /* sent, or never will be */
         if (rc || close_after)
             return;
     }
@@ -417,6 +421,7 @@ int conn_close_all(mscd_server *srv, int wait_s)
     clock_gettime(CLOCK_REALTIME, &deadline);
     deadline.tv_sec += wait_s;
     budget_close(&srv->frames); /* frames waiting to be read back give up */
+    budget_close(&srv->answers); /* and answers waiting for room */
     pthread_mutex_lock(&srv->conn_mu);
     for (int i = 0; i < srv->conn_cap; i++)
         if (srv->conn_fds[i] >= 0)

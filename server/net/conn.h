@@ -25,10 +25,12 @@ int conn_close_all(mscd_server *srv, int wait_s);
 /* Builds the answer to one request frame of a connection whose hello state
  * is *hello_done (updated) and whose token name is owner (owner_len bytes;
  * set by its hello): decoding, the hello rules, then the handlers.
- * Returns 1 when the connection must be closed after it. Exposed for
+ * *held: the bytes of srv->answers the answer holds (handlers_dispatch),
+ * to be released once it is sent. Returns 1 when the connection must be
+ * closed after it. Exposed for
  * tests/fuzz/fuzz_handlers.c, which feeds it frames without a socket. */
 int conn_answer(mscd_server *srv, const char *peer, char *owner,
                 size_t owner_len, const uint8_t *buf, uint32_t len,
-                int *hello_done, Msc__Response *resp);
+                int *hello_done, Msc__Response *resp, size_t *held);
 
 #endif

@@ -834,8 +834,29 @@ static void handle_stats(mscd_server *srv, Msc__Response *resp)
 
 /* The finished job id and its stored result; NULL with resp's error set
  * when the job is unknown, not finished, or its result unreadable. */
+/* Takes n bytes of the answers' memory (--answer-memory) for this request,
+ * waiting up to MSCD_ANSWER_WAIT_S for room; *held counts them, and the
+ * connection gives them back once the answer is sent. 0, or -1 with resp
+ * a busy refusal. */
+static int hold_answer(mscd_server *srv, size_t n, size_t *held,
+                       const char *what, Msc__Response *resp)
+{
+    if (budget_wait_for(&srv->answers, n, MSCD_ANSWER_WAIT_S)) {
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_LIMIT_EXCEEDED, "%s: the "
+                       "server is busy sending other answers (%zu bytes held, "
+                       "mscd --answer-memory %llu); retry in a moment", what,
+                       budget_used(&srv->answers),
+                       (unsigned long long)srv->cfg.answer_memory);
+        return -1;
+    }
+    *held += n;
+    return 0;
+}
+
+/* The stored result of job id, once it is done, with room held for it in
+ * the answers' memory: as unpacked, and again as a frame. */
 static Msc__Result *done_result(mscd_server *srv, const char *owner,
-                                const char *id, store_job *j,
+                                const char *id, store_job *j, size_t *held,
                                 Msc__Response *resp)
 {
     if (find_job(srv, owner, id, j, resp))
@@ -863,14 +884,19 @@ static Msc__Result *done_result(mscd_server *srv, const char *owner,
                        "(its profiles are cached), or stop mscd and run "
                        "mscd --check --repair to recompute it", j->id);
     }
+    if (r && hold_answer(srv, 3 * msc__result__get_packed_size(r), held,
+                         "the result", resp)) {
+        msc__result__free_unpacked(r, NULL);
+        r = NULL;
+    }
     return r;
 }
 
 static void handle_fetch(mscd_server *srv, const char *owner, const char *id,
-                         Msc__Response *resp)
+                         size_t *held, Msc__Response *resp)
 {
     store_job j;
-    Msc__Result *r = done_result(srv, owner, id, &j, resp);
+    Msc__Result *r = done_result(srv, owner, id, &j, held, resp);
     if (!r)
         return;
     Msc__FetchResponse *f = malloc(sizeof *f);
@@ -905,11 +931,11 @@ static int result_fits(const Msc__Result *r, int M, int ns)
 }
 
 static void handle_vertex_map(mscd_server *srv, const char *owner,
-                              const Msc__VertexMapRequest *req,
+                              const Msc__VertexMapRequest *req, size_t *held,
                               Msc__Response *resp)
 {
     store_job j;
-    Msc__Result *r = done_result(srv, owner, req->job_id, &j, resp);
+    Msc__Result *r = done_result(srv, owner, req->job_id, &j, held, resp);
     if (!r)
         return;
     store_shape *shapes = NULL;
@@ -926,6 +952,9 @@ static void handle_vertex_map(mscd_server *srv, const char *owner,
         handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_BAD_REQUEST, "vertex map %u -> "
                        "%u: job %s has shapes 0..%d; give two different ones",
                        req->from, req->to, j.id, M - 1);
+    } else if (hold_answer(srv, (size_t)r->shapes[req->from]->vertices * 12, held,
+                           "vertex map", resp)) {
+        /* refused as busy */
     } else {
         uint32_t *map = NULL;
         int cached = 0;
@@ -974,14 +1003,22 @@ static void set_reversed(const msc_mesh *m, Msc__GeometryResponse *g)
 }
 
 static void handle_geometry(mscd_server *srv, const char *owner,
-                            const Msc__GeometryRequest *req,
+                            const Msc__GeometryRequest *req, size_t *held,
                             Msc__Response *resp)
 {
     store_job j;
-    Msc__Result *r = done_result(srv, owner, req->job_id, &j, resp);
+    Msc__Result *r = done_result(srv, owner, req->job_id, &j, held, resp);
     if (!r)
         return;
+    /* the mesh as read, the answer's copy of it and its frame: about 48
+     * bytes per vertex and per triangle */
+    size_t need = req->shape < r->n_shapes
+                      ? 48 * ((size_t)r->shapes[req->shape]->vertices +
+                              r->shapes[req->shape]->faces)
+                      : 0;
     msc__result__free_unpacked(r, NULL);
+    if (hold_answer(srv, need, held, "geometry", resp))
+        return;
     store_shape *shapes = NULL;
     int M = 0;
     msc_err err;
@@ -1062,7 +1099,7 @@ static void handle_delete(mscd_server *srv, const char *owner,
 
 void handlers_dispatch(mscd_server *srv, const Msc__Request *req,
                        Msc__Response *resp, const char *peer,
-                       const char *owner)
+                       const char *owner, size_t *held)
 {
     switch (req->body_case) {
     case MSC__REQUEST__BODY_PING: handle_ping(resp); break;
@@ -1086,13 +1123,13 @@ void handlers_dispatch(mscd_server *srv, const Msc__Request *req,
         break;
     case MSC__REQUEST__BODY_STATS: handle_stats(srv, resp); break;
     case MSC__REQUEST__BODY_FETCH:
-        handle_fetch(srv, owner, req->fetch->job_id, resp);
+        handle_fetch(srv, owner, req->fetch->job_id, held, resp);
         break;
     case MSC__REQUEST__BODY_VERTEX_MAP:
-        handle_vertex_map(srv, owner, req->vertex_map, resp);
+        handle_vertex_map(srv, owner, req->vertex_map, held, resp);
         break;
     case MSC__REQUEST__BODY_GEOMETRY:
-        handle_geometry(srv, owner, req->geometry, resp);
+        handle_geometry(srv, owner, req->geometry, held, resp);
         break;
     case MSC__REQUEST__BODY_DELETE:
         handle_delete(srv, owner, req->delete_->job_id, resp);

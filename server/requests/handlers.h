@@ -20,9 +20,11 @@ int handle_hello(mscd_server *srv, const Msc__HelloRequest *req,
                  size_t n);
 
 /* Every request but hello (conn.c handles the hello state), on behalf of
- * owner: the jobs of other names are answered as if they did not exist. */
+ * owner: the jobs of other names are answered as if they did not exist.
+ * *held grows by the bytes the answer took of srv->answers (results,
+ * vertex maps and geometry), for the caller to release once it is sent. */
 void handlers_dispatch(mscd_server *srv, const Msc__Request *req,
                        Msc__Response *resp, const char *peer,
-                       const char *owner);
+                       const char *owner, size_t *held);
 
 #endif

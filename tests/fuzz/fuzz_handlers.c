@@ -117,14 +117,16 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             len = (uint32_t)size; /* a cut frame: what arrived of it */
         Msc__Response *resp = malloc(sizeof *resp);
         msc__response__init(resp);
+        size_t held = 0;
         int close_after = conn_answer(&srv, "fuzz", owner, sizeof owner, data, len,
-                                      &hello_done, resp);
+                                      &hello_done, resp, &held);
         size_t n = msc__response__get_packed_size(resp);
         uint8_t *out = malloc(n ? n : 1);
         if (msc__response__pack(resp, out) != n)
             abort();
         free(out);
         msc__response__free_unpacked(resp, NULL);
+        budget_release(&srv.answers, held);
         data += len;
         size -= len;
         if (close_after)
