@@ -93,7 +93,7 @@ PY_SRC := $(wildcard client/python/pyproject.toml client/python/msc/*.py)
 PYTHON_PKG := $(if $(PY_SRC),$(patsubst client/python/%,$(B)/python/%,$(PY_SRC)) $(B)/python/msc/msc_pb2.py $(B)/python/msc/_version.py)
 # The release number's one place is core/include/msc/msc_version.h.
 
-.PHONY: all test bench demo fuzz clean install
+.PHONY: all test test-asan bench demo fuzz clean install
 .SECONDARY:
 
 all: $(ALL_LIBS) $(MSCD) $(CLIENT) $(TOOLS) $(PYTHON_PKG)
@@ -214,6 +214,17 @@ fuzz: all $(FUZZ)
 
 test: all $(TESTS) $(FUZZ)
 	@bash tests/run-tests.sh $(TESTS) $(wildcard tests/test_*.sh)
+
+# The unit tests again, every object built apart in build/asan with
+# AddressSanitizer and UndefinedBehaviorSanitizer (any report fails the
+# test); CI runs them after make test.
+ASAN_FLAGS := -O1 -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+test-asan:
+	@$(MAKE) --no-print-directory B=$(B)/asan OPT="$(ASAN_FLAGS)" \
+	  all $(patsubst $(B)/%,$(B)/asan/%,$(TESTS))
+	@ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:allocator_may_return_null=1 \
+	  UBSAN_OPTIONS=print_stacktrace=1 \
+	  bash tests/run-tests.sh $(patsubst $(B)/%,$(B)/asan/%,$(TESTS))
 
 bench: all $(BENCHES)
 	@set -e; for b in $(BENCHES) $(wildcard tests/bench_*.sh); do echo "== $$b"; \

@@ -819,6 +819,9 @@ static size_t address_space(void)
 static void test_out_of_memory(void **state)
 {
     (void)state;
+#ifdef __SANITIZE_ADDRESS__
+    skip(); /* an address-space limit leaves AddressSanitizer no room */
+#endif
     size_t len;
     unsigned char *buf = grid_ply(100, &len);
     int ok = 0, nomem = 0;

@@ -548,6 +548,9 @@ static size_t address_space(void)
 static void test_out_of_memory(void **state)
 {
     (void)state;
+#ifdef __SANITIZE_ADDRESS__
+    skip(); /* an address-space limit leaves AddressSanitizer no room */
+#endif
     msc_mesh m = icosphere(24), e = copy(&m); /* 11520 faces, ~0.7 MB of work */
     flip_some(e.tri, e.nf, 4, 1);
     int *out = malloc((size_t)m.nf * 3 * sizeof *out);

@@ -307,7 +307,9 @@ int meshcheck_child_main(int argc, char **argv)
         return 2;
     }
     limit(RLIMIT_CORE, 0);
+#ifndef __SANITIZE_ADDRESS__ /* AddressSanitizer's shadow is far larger */
     limit(RLIMIT_AS, CHILD_MEMORY);
+#endif
     limit(RLIMIT_CPU, (rlim_t)atoi(argv[4]));
     msc_read_options opt = {.max_vertices = atoi(argv[3])};
     msc_format fmt = (msc_format)atoi(argv[2]);
