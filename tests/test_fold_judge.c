@@ -11,7 +11,9 @@
  *   candidate (constructed: the mirror given the lower D) comes out wrong
  *   without the judge and right with it;
  * - a variant of the right map that the judge happens to score higher (two
- *   samples' images exchanged) is not taken over the right map of lower D. */
+ *   samples' images exchanged) is not taken over the right map of lower D;
+ * - with limbs 0.4 times as thick, the judge separates right maps from
+ *   mirrors as widely. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -30,6 +32,8 @@
 
 #define M 4
 #define NV 2500
+#define NV_THIN 6000
+#define LIMBS_THIN 0.4
 
 typedef struct fixture {
     msc_synth_collection c;
@@ -60,14 +64,16 @@ static void reflect(const msc_mesh *m, double sx, double sy, int *out)
     }
 }
 
-static int setup(void **state)
+/* The fixture for nv vertices and limbs of the given thickness. */
+static int setup_with(void **state, int nv, double limbs)
 {
     fixture *f = calloc(1, sizeof *f);
     msc_synth_params sp;
     msc_synth_params_default(&sp);
     sp.n_shapes = M;
-    sp.target_vertices = NV;
+    sp.target_vertices = nv;
     sp.asymmetry = 0.05;
+    sp.limb_thickness = limbs;
     msc_err err = {0};
     if (!f || msc_synth_generate(&sp, &f->c, &err) || !f->c.same_connectivity)
         return -1;
@@ -83,15 +89,26 @@ static int setup(void **state)
     int usable = 0;
     if (msc_judge_all(meshes, f->P, M, 2, f->J, &usable, &err) || !usable)
         return -1;
-    int nv = f->c.shape[0].mesh.nv;
-    f->mirror = malloc((size_t)nv * sizeof *f->mirror);
-    f->turn = malloc((size_t)nv * sizeof *f->turn);
+    size_t n0 = (size_t)f->c.shape[0].mesh.nv;
+    f->mirror = malloc(n0 * sizeof *f->mirror);
+    f->turn = malloc(n0 * sizeof *f->turn);
     if (!f->mirror || !f->turn)
         return -1;
     reflect(&f->c.shape[0].mesh, -1, 1, f->mirror);
     reflect(&f->c.shape[0].mesh, -1, -1, f->turn);
     *state = f;
     return 0;
+}
+
+static int setup(void **state)
+{
+    return setup_with(state, NV, 1);
+}
+
+/* Thin limbs, with enough vertices around them. */
+static int setup_thin(void **state)
+{
+    return setup_with(state, NV_THIN, LIMBS_THIN);
 }
 
 static int teardown(void **state)
@@ -299,6 +316,39 @@ static void test_variants_by_D(void **state)
     free(l);
 }
 
+/* On a humanoid with limbs 0.4 times as thick (the generator's thinnest),
+ * whose arms are tubes of a few of the judge's coarse triangles around, the
+ * judge still tells every right map from its mirror with the margin of
+ * test_separates. (The sample orientation score separates them here too:
+ * thin limbs alone do not reproduce its failures on real human scans.) */
+static void test_thin_limbs(void **state)
+{
+    fixture *f = *state;
+    int map[50], passed = 0;
+    double worst = 1;
+    for (int a = 0; a < M; a++)
+        for (int b = 0; b < M; b++) {
+            if (a == b)
+                continue;
+            gt_map(f, a, b, NULL, map);
+            double right = fold(f, a, b, map);
+            double orient_right = msc_orientation_score(f->P[a], f->P[b], map);
+            gt_map(f, a, b, f->mirror, map);
+            double mirror = fold(f, a, b, map);
+            double orient_mirror = msc_orientation_score(f->P[a], f->P[b], map);
+            printf("thin %d -> %d: fold right %.3f mirror %.3f; sample orientation "
+                   "right %.3f mirror %.3f\n", a, b, right, mirror, orient_right,
+                   orient_mirror);
+            passed += orient_mirror >= MSC_ORIENT_FLIP_BELOW;
+            worst = fmin(worst, right - mirror);
+            assert_true(right > 0.65);
+            assert_true(mirror < 0.35);
+        }
+    printf("thin limbs: the sample orientation score passed %d of %d mirrors; the "
+           "judge's least margin %.3f\n", passed, M * (M - 1), worst);
+    assert_true(worst > 0.35);
+}
+
 /* A profile without fields, or another mesh's, cannot be judged. */
 static void test_refuses(void **state)
 {
@@ -321,5 +371,9 @@ int main(void)
         cmocka_unit_test(test_variants_by_D),
         cmocka_unit_test(test_refuses),
     };
-    return cmocka_run_group_tests(tests, setup, teardown);
+    const struct CMUnitTest thin[] = {
+        cmocka_unit_test(test_thin_limbs),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown) |
+           cmocka_run_group_tests(thin, setup_thin, teardown);
 }

@@ -8,7 +8,7 @@
 S="$B/msc-synth"
 
 "$S" --help >"$T/help" || fail "--help exited $?"
-for word in --creature --shapes --vertices --seed --asymmetry --noise --shot-noise \
+for word in --creature --shapes --vertices --seed --asymmetry --limb-thickness --noise --shot-noise \
     --shot-amplitude --retriangulate --shuffle --ascii --output "msc-gt 1 NV NREF" "Exit status"; do
     grep -q -- "$word" "$T/help" || fail "--help does not mention $word"
 done
@@ -72,6 +72,19 @@ for k in 000 001; do
     cmp -s "$T/b/shape_$k.ply" "$T/z/shape_$k.ply" && fail "--asymmetry 0 gave the default body"
 done
 pass "--asymmetry: default $default as documented, 0 differs"
+
+usage --limb-thickness 0.3 -o "$T/x"
+usage --limb-thickness 1.6 -o "$T/x"
+"$S" --shapes 3 --vertices 1500 --seed 5 --limb-thickness 1 -o "$T/l1" >/dev/null ||
+    fail "--limb-thickness 1"
+"$S" --shapes 3 --vertices 1500 --seed 5 --limb-thickness 0.5 -o "$T/l5" >/dev/null ||
+    fail "--limb-thickness 0.5"
+for k in 000 001; do
+    cmp -s "$T/b/shape_$k.ply" "$T/l1/shape_$k.ply" ||
+        fail "--limb-thickness 1 (the default) differs from the default"
+    cmp -s "$T/b/shape_$k.ply" "$T/l5/shape_$k.ply" && fail "--limb-thickness 0.5 gave the default body"
+done
+pass "--limb-thickness: 1 is the default, 0.5 differs, 0.3 and 1.6 refused"
 
 "$S" --shapes 2 --vertices 1200 --ascii --creature quadruped -o "$T/asc" >/dev/null || fail "ascii"
 head -n 12 "$T/asc/shape_001.ply" | grep -q "^format ascii 1.0$" || fail "not ascii"

@@ -40,6 +40,9 @@ static const char usage_text[] =
     "                      map is then measurably less isometric than the true\n"
     "                      one. 0 gives an exactly mirror-symmetric body, on which\n"
     "                      a flipped map is as good as the true one\n"
+    "  --limb-thickness T  every arm and leg T times as thick, 0.4 to 1.5; default\n"
+    "                      1. Thin limbs are where the sample orientation check\n"
+    "                      cannot tell a map from its mirror\n"
     "  --noise A           move every vertex along its normal by U[-A, A] times\n"
     "                      the shape's mean edge length; default 0\n"
     "  --shot-noise F      move a fraction F (0 to 1) of the vertices in random\n"
@@ -212,6 +215,7 @@ int main(int argc, char **argv)
                     strcmp(a, "--vertices") == 0 || strcmp(a, "--seed") == 0 ||
                     strcmp(a, "--noise") == 0 || strcmp(a, "--shot-noise") == 0 ||
                     strcmp(a, "--shot-amplitude") == 0 || strcmp(a, "--asymmetry") == 0 ||
+                    strcmp(a, "--limb-thickness") == 0 ||
                     strcmp(a, "-o") == 0 || strcmp(a, "--output") == 0;
         if (!known)
             return usage_error("unknown option '%s'", a);
@@ -235,6 +239,9 @@ int main(int argc, char **argv)
             bad = parse_double(v, 0, 1000, &p.shot_noise_amplitude);
         else if (strcmp(a, "--asymmetry") == 0)
             bad = parse_double(v, 0, MSC_SYNTH_MAX_ASYMMETRY, &p.asymmetry);
+        else if (strcmp(a, "--limb-thickness") == 0)
+            bad = parse_double(v, MSC_SYNTH_MIN_LIMB_THICKNESS, MSC_SYNTH_MAX_LIMB_THICKNESS,
+                               &p.limb_thickness);
         else
             dir = v;
         if (bad) {

@@ -45,6 +45,7 @@ void msc_synth_params_default(msc_synth_params *p)
     p->seed = 1;
     p->shot_noise_amplitude = 10;
     p->asymmetry = MSC_SYNTH_DEFAULT_ASYMMETRY;
+    p->limb_thickness = 1;
 }
 
 /* The rest surface: its implicit function and the remeshing sizing field
@@ -307,7 +308,7 @@ static void find_tips(template *T)
 
 static int build_template(const msc_synth_params *p, template *T, msc_err *err)
 {
-    synth_creature_init(p->creature, p->asymmetry, &T->s.cr);
+    synth_creature_init(p->creature, p->asymmetry, p->limb_thickness, &T->s.cr);
     T->s.kappa = 2 * PI / 8;
     int rc = remesh_template(T, p->target_vertices, p->seed, err);
     if (rc)
@@ -568,6 +569,11 @@ static int check_params(const msc_synth_params *p, msc_err *err)
     if (p->target_vertices < MSC_SYNTH_MIN_VERTICES || p->target_vertices > MSC_SYNTH_MAX_VERTICES)
         return msc_fail(err, MSC_EINPUT, "target vertex count %d not in [%d, %d]",
                         p->target_vertices, MSC_SYNTH_MIN_VERTICES, MSC_SYNTH_MAX_VERTICES);
+    if (!(p->limb_thickness >= MSC_SYNTH_MIN_LIMB_THICKNESS &&
+          p->limb_thickness <= MSC_SYNTH_MAX_LIMB_THICKNESS))
+        return msc_fail(err, MSC_EINPUT, "limb thickness %g not in [%g, %g]",
+                        p->limb_thickness, MSC_SYNTH_MIN_LIMB_THICKNESS,
+                        MSC_SYNTH_MAX_LIMB_THICKNESS);
     if (!(p->asymmetry >= 0 && p->asymmetry <= MSC_SYNTH_MAX_ASYMMETRY))
         return msc_fail(err, MSC_EINPUT, "asymmetry %g not in [0, %g]", p->asymmetry,
                         MSC_SYNTH_MAX_ASYMMETRY);

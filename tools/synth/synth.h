@@ -82,6 +82,8 @@ typedef enum msc_synth_creature {
 #define MSC_SYNTH_MAX_SHAPES 10000
 #define MSC_SYNTH_MAX_ASYMMETRY 0.2
 #define MSC_SYNTH_DEFAULT_ASYMMETRY 0.1
+#define MSC_SYNTH_MIN_LIMB_THICKNESS 0.4
+#define MSC_SYNTH_MAX_LIMB_THICKNESS 1.5
 
 /* "humanoid", "quadruped", "centaur"; NULL if out of range. */
 const char *msc_synth_creature_name(msc_synth_creature c);
@@ -107,10 +109,13 @@ typedef struct msc_synth_params {
     double asymmetry;    /* a in [0, MSC_SYNTH_MAX_ASYMMETRY]: scale of the
                             creature's left-right differences (pattern
                             above); 0: exactly mirror-symmetric skeleton */
+    double limb_thickness; /* every limb (arms, legs) this many times as
+                              thick, in [MSC_SYNTH_MIN_LIMB_THICKNESS,
+                              MSC_SYNTH_MAX_LIMB_THICKNESS]; 1 by default */
 } msc_synth_params;
 
 /* Humanoid, 6 shapes, 5000 vertices, seed 1, asymmetry
- * MSC_SYNTH_DEFAULT_ASYMMETRY, no noise, shot noise amplitude 10 (but
+ * MSC_SYNTH_DEFAULT_ASYMMETRY, limbs of thickness 1, no noise, shot noise amplitude 10 (but
  * fraction 0), no retriangulation, no shuffle. */
 void msc_synth_params_default(msc_synth_params *p);
 

@@ -132,11 +132,13 @@ static void humanoid(synth_creature *c, double asym)
         double s = side == 0 ? 1 : -1;
         sh[side] = add(c, spine, NULL, V(s * 0.06, 0, 1.36), V(s * 0.20, 0, 1.38), 0.06, 0.055, 0, NULL);
         up[side] = add(c, sh[side], NULL, V(s * 0.20, 0, 1.38), V(s * 0.32, 0, 1.12), 0.048, 0.04, 60, NULL);
+        c->limb[c->nlimbs++] = up[side];
         int fo = add(c, up[side], NULL, V(s * 0.32, 0, 1.12), V(s * 0.42, 0, 0.88), 0.038, 0.03, 60, NULL);
         vec3 wrist = V(s * 0.42, 0, 0.88);
         add(c, fo, &wrist, V(s * 0.425, 0, 0.86), V(s * 0.45, 0, 0.76), 0.03, 0.022, 30,
             side == 0 ? "hand_r" : "hand_l");
         th[side] = add(c, pelvis, NULL, V(s * 0.09, 0, 0.92), V(s * 0.11, 0, 0.50), 0.085, 0.055, 45, NULL);
+        c->limb[c->nlimbs++] = th[side];
         int sn = add(c, th[side], NULL, V(s * 0.11, 0, 0.50), V(s * 0.12, 0, 0.09), 0.052, 0.035, 60, NULL);
         vec3 ankle = V(s * 0.12, 0, 0.09);
         add(c, sn, &ankle, V(s * 0.12, -0.03, 0.05), V(s * 0.13, 0.15, 0.035), 0.04, 0.03, 25,
@@ -168,6 +170,7 @@ static int horse_body(synth_creature *c, double chest_end, double asym)
         double x = leg < 2 ? 0.25 : -0.30, s = leg % 2 == 0 ? 1 : -1;
         up[leg] = add(c, leg < 2 ? chest : rear, NULL, V(x, s * 0.09, 0.70), V(x, s * 0.10, 0.38),
                       0.065, 0.045, 40, NULL);
+        c->limb[c->nlimbs++] = up[leg];
         int lo = add(c, up[leg], NULL, V(x, s * 0.10, 0.38), V(x, s * 0.10, 0.07), 0.042, 0.03, 50, NULL);
         vec3 ankle = V(x, s * 0.10, 0.07);
         add(c, lo, &ankle, V(x, s * 0.10, 0.045), V(x + 0.07, s * 0.10, 0.035), 0.035, 0.028, 20,
@@ -205,6 +208,7 @@ static void centaur(synth_creature *c, double asym)
         int i = 1 - side;
         sh[i] = add(c, torso, NULL, V(0.37, s * 0.06, 1.18), V(0.37, s * 0.19, 1.20), 0.055, 0.05, 0, NULL);
         up[i] = add(c, sh[i], NULL, V(0.37, s * 0.19, 1.20), V(0.40, s * 0.30, 0.96), 0.045, 0.038, 60, NULL);
+        c->limb[c->nlimbs++] = up[i];
         int fo = add(c, up[i], NULL, V(0.40, s * 0.30, 0.96), V(0.46, s * 0.38, 0.74), 0.036, 0.028, 60, NULL);
         vec3 wrist = V(0.46, s * 0.38, 0.74);
         add(c, fo, &wrist, V(0.465, s * 0.385, 0.72), V(0.48, s * 0.40, 0.62), 0.028, 0.02, 30,
@@ -231,7 +235,8 @@ static int touching(const synth_creature *c, int i, int j)
     return 0;
 }
 
-int synth_creature_init(int type, double asymmetry, synth_creature *c)
+int synth_creature_init(int type, double asymmetry, double limb_thickness,
+                        synth_creature *c)
 {
     memset(c, 0, sizeof *c);
     c->blend = 0.012;
@@ -242,6 +247,8 @@ int synth_creature_init(int type, double asymmetry, synth_creature *c)
     case MSC_SYNTH_CENTAUR: centaur(c, asymmetry); break;
     default: return -1;
     }
+    for (int i = 0; i < c->nlimbs; i++)
+        thicken(c, c->limb[i], limb_thickness);
     for (int i = 0; i < c->nbones; i++)
         for (int j = 0; j < c->nbones; j++)
             c->touch[i][j] = i == j || touching(c, i, j) || touching(c, j, i);

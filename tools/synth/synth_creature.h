@@ -27,6 +27,8 @@ typedef struct synth_creature {
     double blend; /* width of the smooth union (log-sum-exp of capsule distances) */
     double skin;  /* width of the joints' blending zones, in limb radii */
     unsigned char touch[SYNTH_MAX_BONES][SYNTH_MAX_BONES]; /* capsules meet */
+    int nlimbs;
+    int limb[8]; /* each limb's first bone (arms, legs), the rest below it */
 } synth_creature;
 
 /* Bone transforms of one pose: a rest point x of bone i goes to R[i] x + t[i]. */
@@ -45,8 +47,10 @@ typedef struct synth_weights {
 
 /* Fills c for creature type (an msc_synth_creature) with the fixed pattern
  * of left-right differences scaled by asymmetry (msc_synth_params; 0 gives
- * an exactly mirror-symmetric skeleton); returns -1 if the type is unknown. */
-int synth_creature_init(int type, double asymmetry, synth_creature *c);
+ * an exactly mirror-symmetric skeleton), every limb limb_thickness times as
+ * thick; returns -1 if the type is unknown. */
+int synth_creature_init(int type, double asymmetry, double limb_thickness,
+                        synth_creature *c);
 
 /* The implicit function of the rest surface at p: negative inside, about
  * the Euclidean distance near the surface. grad (may be NULL) gets its
