@@ -7,8 +7,7 @@
  * Why both exist: composed dense maps drift along the chain (the dense
  * samples of two shapes are not corresponding points), and paths that swap
  * symmetric limbs drift less, so this pricing can prefer flipped paths
- * (measured: D_grd .229 on 70 human scans, about the paper's, but 3x the
- * flips on synthetic creatures). It is kept to reproduce the paper.
+ * (docs/results.md, "Behind the constants"). It is kept to reproduce the paper.
  *
  * Inputs, both functions: P (M profiles) and G (M-1 pair graphs, G[m]
  * between shapes m and m+1) accepted by msc_path_check (path_impl.h); only

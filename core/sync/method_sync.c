@@ -23,7 +23,7 @@
 #include "sync/sync.h"
 
 #define DESC_BINS 32
-/* Ways round tried per pair: on the Sumner sets, 2 do as well as all. */
+/* Ways round tried per pair: the two most likely do as well as all (docs/results.md, "Behind the constants"). */
 #define TWO_HOP_VIA 2
 
 /* Histogram of the normalized geodesics among the samples (each in [0, 1]),

@@ -59,17 +59,7 @@ typedef struct msc_sync_pair {
  * m = min(Mn, 2n + 20) Lanczos vectors; one product by W walks the pairs,
  * O(M n + npairs n), and W is never stored; the rest of a Lanczos step,
  * O(Mn m), dominates. Memory: Mn (m + n + 4) + 3 m^2 + 512 m + n^2
- * doubles, growing as M n^2: at M = 70, n = 100 about
- * 19 MB (V itself, Mn x n, is 5.6 MB); at n = 2000, M = 10 about 1.1 GB.
- * Time, 20% of the pairs random, M = 70, all 2415 pairs / 420 pairs (a
- * ring, each shape paired with the 6 next ones), 2-core VM under load, -O2,
- * measured by tests/test_sync.c; rounding (M n^3 plus M LAPJVs) included:
- *   reference BLAS:       n = 50: 0.14 s / 0.32 s;  n = 100: 0.86 s / 2.1 s
- *   OpenBLAS (pthreads):  n = 50: 0.07 s / 0.10 s;  n = 100: 0.30 s / 0.50 s
- * (ARPACK took 0.10 / 0.19 and 0.55 / 0.81 s with OpenBLAS on the same
- * machine.) Consistent maps can take longer (more restarts): n = 100, 420
- * pairs with random weights, 4.0 s with reference BLAS, 0.9 s with OpenBLAS
- * (ARPACK 1.2 s). */
+ * doubles, growing as M n^2. Times measured by tests/test_sync.c: docs/results.md, "Behind the constants". */
 int msc_sync_solve(int M, int n, const msc_sync_pair *pairs, int npairs,
                    int *to_ref, msc_err *err);
 

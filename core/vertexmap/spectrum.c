@@ -23,9 +23,8 @@
  * vertex map. */
 #define TOL 1e-9
 enum { MAX_RESTARTS = 300 };
-/* Lanczos vectors kept for k eigenpairs: for k = 60 on a 20K-vertex mesh
- * about 160 solves (three restarts); 2 k + 20 (ARPACK's usual) took 180
- * solves and 40% more memory traffic per step (measured). */
+/* Lanczos vectors kept for k eigenpairs: fewer than ARPACK's usual 2 k + 20
+ * take about as many solves with less memory traffic per step (docs/results.md, "Behind the constants"). */
 #define KRYLOV(k) ((k) + 40)
 
 /* The system L - sigma M on the used vertices, numbered 0..n-1. */

@@ -4,10 +4,8 @@
  * map it induces in the first k Laplace-Beltrami eigenfunctions and the
  * vertex map that functional map induces, k growing from MSC_ZOOMOUT_K0 to
  * the smaller spectrum's size in steps of MSC_ZOOMOUT_STEP, or of a tenth
- * of k once that is more: a step costs O(nv k^2), and on the Sumner sets
- * these 27 steps to 120 gave the errors of 56 steps of 2 (to the third
- * decimal; at 60, 19 steps against 26, the same but horse .020 against
- * .019).
+ * of k once that is more: a step costs O(nv k^2), and the map changes
+ * little between close sizes of a large basis (measurements: docs/results.md, "Behind the constants").
  * The descent compares embeddings in single precision (half the memory
  * traffic of its random reads; C itself is summed in double).
  *

@@ -145,9 +145,9 @@ typedef struct msc_synth_collection {
 
 /* Generates the collection. Fails with MSC_EINPUT naming the parameter out
  * of range, MSC_ENOMEM, or MSC_EINTERNAL if the surface came out other than
- * one closed genus-0 manifold (a bug). On failure *out is empty.
- * Cost (one core): 0.2-0.5 s for the template, then per shape of 12.5K
- * vertices about 2 ms, or 20 ms retriangulated. */
+ * one closed genus-0 manifold (a bug). On failure *out is empty. The
+ * template costs most; each shape after it little, more retriangulated
+ * (docs/results.md, "Behind the constants"). */
 int msc_synth_generate(const msc_synth_params *p, msc_synth_collection *out,
                        msc_err *err);
 

@@ -11,7 +11,7 @@ extern "C" {
  * its own (mscd does) should call it once at start: OpenBLAS's pthread
  * build otherwise wakes its own threads for every dgemm and dgemv of ZoomOut
  * and Lanczos, and on a machine whose cores are already busy they spin in
- * sched_yield (measured: ZoomOut about 25% slower). Any other BLAS: no
+ * sched_yield, slowing ZoomOut (docs/results.md, "Behind the constants"). Any other BLAS: no
  * effect. Looked up at run time, so libmsc links with any BLAS. */
 void msc_blas_single_thread(void);
 

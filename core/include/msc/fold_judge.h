@@ -35,9 +35,9 @@
 extern "C" {
 #endif
 
-/* Eigenfunctions per shape of the judge's ZoomOut: 20 and 30 judged the
- * FAUST candidates alike; the cost of a spectrum and of each step grows
- * with it. */
+/* Eigenfunctions per shape of the judge's ZoomOut: enough to tell a body
+ * from its mirror (a larger basis judged alike, docs/results.md, "Behind the constants"); the cost of a
+ * spectrum and of each step grows with it. */
 #define MSC_JUDGE_BASIS 20
 /* Distinct leading candidates (by D) of a pair that are judged. */
 #define MSC_JUDGE_CANDIDATES 4

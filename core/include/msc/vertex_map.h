@@ -13,8 +13,8 @@
  *    so it cannot be finer than their spacing).
  * 2. ZoomOut refinement (core/vertexmap/zoomout.h) in the first msc_vmap_basis
  *    Laplace-Beltrami eigenfunctions of each shape: not tied to the
- *    samples, it takes the error on the Sumner poses from about .05 to
- *    about .02 of sqrt(area) (README). It walks the vertex graph, so it
+ *    samples, it takes the error well below the samples' spacing
+ *    (docs/results.md). It walks the vertex graph, so it
  *    keeps the extension's side as well. */
 #ifndef MSC_VERTEX_MAP_H
 #define MSC_VERTEX_MAP_H
@@ -32,18 +32,11 @@ extern "C" {
 /* Eigenfunctions per shape for the ZoomOut refinement (msc_vmap_basis):
  * by default as many as the cost of a first map of two 20K-vertex shapes
  * with 60 allows, MSC_VMAP_BUDGET / nv, but at least MSC_VMAP_SPECTRUM and
- * at most MSC_VMAP_SPECTRUM_AUTO_MAX. A larger basis gives closer maps: on
- * the Sumner sets (maps from shape 0, README) 120 against 60 took the mean
- * error of horse from .020 to .015, cat .033 -> .029 (pairs <= .03: 3 -> 6
- * of 8), lion .030 -> .021, and 142-160 (the default for their sizes) cat
- * to .027, lion .020; 80 was about halfway between 60 and 120, 40 worse.
- * A spectrum's cost grows faster than its size (120 costs 2.5 times 60 at
- * 20K vertices, and two at once more: their Lanczos bases no longer fit
- * the cache together), but slower than nv times it, so a smaller shape can
- * have a larger basis for about the same time (tests/bench_vertex_map.c:
- * 7.2K vertices with 166 took 1.15 times 20K with 60, 6K with 200 1.35
- * times, hence the cap; at 20K vertices 120 would take a first fetch over
- * the 1 s it should take). mscd --vertex-basis K fixes the size instead. */
+ * at most MSC_VMAP_SPECTRUM_AUTO_MAX. A larger basis gives closer maps; a
+ * spectrum's cost grows faster than its size (two at once more: their
+ * Lanczos bases no longer fit the cache together) but slower than nv times
+ * it, so a smaller shape can have a larger basis for about the same time,
+ * up to the cap (docs/results.md, "Behind the constants"). mscd --vertex-basis K fixes the size instead. */
 #define MSC_VMAP_SPECTRUM 60
 #define MSC_VMAP_SPECTRUM_AUTO_MAX 160
 #define MSC_VMAP_BUDGET (MSC_VMAP_SPECTRUM * 20000)
