@@ -3,6 +3,15 @@
 # (by pid) at exit even when a check fails, and a failure shows the last
 # lines of the daemon's log.
 . "$(dirname "${BASH_SOURCE[0]}")/test_lib.sh"
+# The kept vertex maps' file suffix (".vN.u32"), read from the two lines
+# of server/vertexmaps/ that say it, so a new map version needs no test edit.
+VMAP_SUFFIX=$(cd "$(dirname "${BASH_SOURCE[0]}")/../server/vertexmaps" &&
+    printf '.v%s%s' "$(sed -n 's/^#define VERTEXMAPS_VERSION \([0-9]*\)$/\1/p' vertexmaps.h)" \
+        "$(sed -n 's/^#define MAP_EXT "\(.*\)"$/\1/p' vertexmaps.c)")
+case $VMAP_SUFFIX in
+.v[0-9]*.?*) ;;
+*) fail "cannot read the vertex maps' suffix from server/vertexmaps/ (got '$VMAP_SUFFIX')" ;;
+esac
 MSCD_PIDS=""
 MSCD_PID=""
 SERVER=""

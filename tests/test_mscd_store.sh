@@ -79,7 +79,7 @@ rot "$b0" 500
 prof=$(ls "$D"/profiles/*/* | head -n 1)
 rot "$prof" 2000
 rot "$D/results/$job.pb" 40
-vmap=$(ls "$D"/vertexmaps/"$job"-0-1.kauto.v5.u32) || fail "no kept vertex map"
+vmap=$(ls "$D"/vertexmaps/"$job"-0-1.kauto$VMAP_SUFFIX) || fail "no kept vertex map"
 rot "$vmap" 100
 spec=$(ls "$D"/spectra/*/*.lbs | head -n 1) || fail "no kept spectrum"
 rot "$spec" 3000
@@ -87,7 +87,7 @@ fld=$(ls "$D"/fields/*/*.f32 | head -n 1) || fail "no kept sample fields"
 rot "$fld" 3000
 if "$B/mscd" --check --data-dir "$D" >"$T/c2.out" 2>&1; then fail "--check passed a damaged store"; else rc=$?; fi
 [ "$rc" -eq 1 ] || fail "--check of a damaged store: exit $rc"
-for f in "${b0#"$D"/}" "${prof#"$D"/}" "results/$job.pb" "vertexmaps/$job-0-1.kauto.v5.u32" "${spec#"$D"/}" "${fld#"$D"/}"; do
+for f in "${b0#"$D"/}" "${prof#"$D"/}" "results/$job.pb" "vertexmaps/$job-0-1.kauto$VMAP_SUFFIX" "${spec#"$D"/}" "${fld#"$D"/}"; do
     grep -q "^problem: $f: " "$T/c2.out" || fail "--check did not name $f: $(cat "$T/c2.out")"
 done
 grep -q "^problem: .*shape_000.ply: its bytes hash to" "$T/c2.out" || fail "blob problem: $(cat "$T/c2.out")"

@@ -39,7 +39,7 @@ start_mscd data --gc-grace 1
 job=$(client submit --wait "${files[@]}" 2>/dev/null) || fail "submit"
 client fetch "$job" --format vertices --pair 0,1 -o "$T/vauto.txt" || fail "fetch 0,1"
 in_range "$T/vauto.txt" || fail "map 0->1 (auto) has lines out of range or not $V0"
-[ "$(maps "$job-0-1.kauto.v5.u32")" -eq 1 ] || fail "no kept map $job-0-1.kauto.v5.u32: $(ls "$D/vertexmaps")"
+[ "$(maps "$job-0-1.kauto$VMAP_SUFFIX")" -eq 1 ] || fail "no kept map $job-0-1.kauto$VMAP_SUFFIX: $(ls "$D/vertexmaps")"
 grep -q "(1500 vertices, 160 eigenfunctions) computed" "$MSCD_LOG" || fail "no spectrum of 160 computed"
 mixed=$(client submit --wait "${files[0]}" "$big" 2>/dev/null) || fail "submit 1500 + 15000"
 client fetch "$mixed" --format vertices --pair 0,1 -o "$T/vmixed.txt" || fail "fetch 1500 -> 15000"
@@ -52,7 +52,7 @@ stop_mscd
 mkdir -p "$T/k160"
 (cd "$D" && find spectra -name '*-k160-*' -print0 | xargs -0 cp -p --parents -t "$T/k160")
 [ -n "$(find "$T/k160" -name '*-k160-*')" ] || fail "no spectra of 160 kept"
-pass "default basis (auto): 160 eigenfunctions for 1500 vertices, 80 for 15000, a pair of both mapped; kept as JOB-0-1.kauto.v5.u32"
+pass "default basis (auto): 160 eigenfunctions for 1500 vertices, 80 for 15000, a pair of both mapped; kept as JOB-0-1.kauto$VMAP_SUFFIX"
 
 # 3. restarted with 30: the kept map of auto is not served, the spectra and
 # the map are computed in 30
@@ -62,7 +62,7 @@ client fetch "$job" --format vertices --pair 0,1 -o "$T/v30.txt" || fail "fetch 
 in_range "$T/v30.txt" || fail "map 0->1 (30) has lines out of range or not $V0"
 [ "$(computed)" -eq $((before + 1)) ] || fail "the map of auto was served under --vertex-basis 30"
 grep -q "(1500 vertices, 30 eigenfunctions) computed" "$MSCD_LOG" || fail "no spectrum of 30 computed"
-[ "$(maps "$job-0-1.k30.v5.u32")" -eq 1 ] || fail "no kept map of 30: $(ls "$D/vertexmaps")"
+[ "$(maps "$job-0-1.k30$VMAP_SUFFIX")" -eq 1 ] || fail "no kept map of 30: $(ls "$D/vertexmaps")"
 client fetch "$job" --format vertices --pair 0,1 -o "$T/v30b.txt" || fail "second fetch with 30"
 [ "$(computed)" -eq $((before + 1)) ] || fail "the kept map of 30 was computed again"
 cmp -s "$T/v30.txt" "$T/v30b.txt" || fail "the kept map of 30 differs from the first"
@@ -74,18 +74,18 @@ pass "restarted with --vertex-basis 30: spectra and map of 30 computed (not the 
 # daemon's collector at its start may have taken the map of auto
 # already); no problem
 cp -p -r "$T/k160/spectra" "$D/"
-cp "$(find "$D/vertexmaps" -name "$job-0-1.k30.v5.u32")" "$D/vertexmaps/$job-0-1.k45.v5.u32"
-touch -d '1 hour ago' "$D/vertexmaps/$job-0-1.k45.v5.u32"
+cp "$(find "$D/vertexmaps" -name "$job-0-1.k30$VMAP_SUFFIX")" "$D/vertexmaps/$job-0-1.k45$VMAP_SUFFIX"
+touch -d '1 hour ago' "$D/vertexmaps/$job-0-1.k45$VMAP_SUFFIX"
 "$B/mscd" --check --data-dir "$D" --vertex-basis 30 >"$T/check.out" 2>&1 ||
     fail "--check with 30: $(cat "$T/check.out")"
-grep -q "^note: vertexmaps/$job-0-1.k45.v5.u32: .*another --vertex-basis than 30" "$T/check.out" ||
+grep -q "^note: vertexmaps/$job-0-1.k45$VMAP_SUFFIX: .*another --vertex-basis than 30" "$T/check.out" ||
     fail "--check did not note the map of 45: $(cat "$T/check.out")"
 grep -q "^note: spectra/.*-k160-.*another --vertex-basis: it reads 30 eigenfunctions of this mesh's 1500 vertices" "$T/check.out" ||
     fail "--check did not note the spectra of 160: $(cat "$T/check.out")"
 grep -q " 0 problem(s)" "$T/check.out" || fail "--check found problems: $(cat "$T/check.out")"
 "$B/mscd" --check --data-dir "$D" --vertex-basis auto >"$T/check-auto.out" 2>&1 ||
     fail "--check with auto: $(cat "$T/check-auto.out")"
-grep -q "^note: vertexmaps/$job-0-1.k30.v5.u32: .*another --vertex-basis than auto" "$T/check-auto.out" ||
+grep -q "^note: vertexmaps/$job-0-1.k30$VMAP_SUFFIX: .*another --vertex-basis than auto" "$T/check-auto.out" ||
     fail "--check --vertex-basis auto did not note the map of 30: $(cat "$T/check-auto.out")"
 grep -q "^note: spectra/.*-k160-" "$T/check-auto.out" &&
     fail "--check --vertex-basis auto noted the spectra of 160 it reads: $(cat "$T/check-auto.out")"
@@ -102,7 +102,7 @@ for _ in $(seq 100); do
 done
 [ "$(maps "*.k[4a][5u]*")" -eq 0 ] && [ "$(spectra 160)" -eq 0 ] && [ "$(spectra 80)" -eq 0 ] ||
     fail "the collector left $(maps "*.k[4a][5u]*") maps of 45 or auto, $(spectra 160) spectra of 160 and $(spectra 80) of 80"
-[ "$(maps "$job-0-1.k30.v5.u32")" -eq 1 ] && [ "$(spectra 30)" -ge 2 ] ||
+[ "$(maps "$job-0-1.k30$VMAP_SUFFIX")" -eq 1 ] && [ "$(spectra 30)" -ge 2 ] ||
     fail "the collector took files of 30: $(ls "$D/vertexmaps") / $(spectra 30) spectra"
 client fetch "$job" --format vertices --pair 0,1 -o "$T/v30c.txt" || fail "fetch after the collection"
 cmp -s "$T/v30.txt" "$T/v30c.txt" || fail "the map of 30 changed after the collection"
