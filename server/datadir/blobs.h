@@ -7,7 +7,8 @@
  * Layout:  DATA/blobs/ab/ab12...   mesh files by SHA-256 (hex)
  *          DATA/profiles/ab/KEY    cached stage-1 profiles (cache.c)
  *          DATA/results/JOB.pb     packed Msc__Result of a DONE job
- *          DATA/vertexmaps/JOB-K-L.v2.u32  kept per-vertex maps (vertexmaps.c)
+ *          DATA/vertexmaps/JOB-K-L.kB.vN.u32  kept per-vertex maps: basis
+ *                                  B, format version N (vertexmaps.h)
  *          DATA/spectra/ab/KEY     meshes' kept spectra (spectra.c)
  *          DATA/fields/ab/KEY      profiles' kept sample fields (fields.c)
  *          DATA/graphs/JOB-B.graph  a cluster job's stage-2 blocks (graphs.c)
