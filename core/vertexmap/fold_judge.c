@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "image_bytes.h"
+#include "mesh/mesh_adjacency.h"
 #include "msc/mesh_orient.h"
 #include "util/vec3.h"
 #include "vertexmap/coarse_mesh.h"
@@ -101,6 +102,9 @@ void msc_judge_shape_free(msc_judge_shape *s)
     free(s->view.fields);
     free(s->normal);
     msc_spectrum_free(&s->spectrum);
+    if (s->graph)
+        msc_adjacency_free(s->graph);
+    free(s->graph);
     if (s->memo) {
         for (int i = 0; i < s->memo->n; i++)
             free(s->memo->e[i].dense);
@@ -206,6 +210,10 @@ int msc_judge_shape_init(const msc_mesh *m, const msc_profile *p,
     }
     if (!rc)
         rc = msc_spectrum_compute(c, MSC_JUDGE_BASIS, &out->spectrum, err);
+    if (!rc && !(out->graph = calloc(1, sizeof *out->graph)))
+        rc = msc_fail(err, MSC_ENOMEM, "fold judge: out of memory");
+    if (!rc)
+        rc = msc_adjacency_build(c, out->graph, err);
     if (rc)
         msc_judge_shape_free(out);
     return rc;
@@ -223,7 +231,7 @@ int msc_fold_score(const msc_judge_shape *a, const msc_judge_shape *b,
     if (!map)
         return msc_fail(err, MSC_ENOMEM, "fold judge: out of memory for %d "
                         "vertices", ma->nv);
-    int rc = msc_vertex_map_with(ma, &a->view, mb, &b->view, dense,
+    int rc = msc_vertex_map_with(ma, &a->view, a->graph, mb, &b->view, b->graph, dense,
                                  &a->spectrum, &b->spectrum, JUDGE_ANCHORS,
                                  JUDGE_STARTS, 1, map, err);
     long kept = 0, counted = 0;

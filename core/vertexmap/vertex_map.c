@@ -190,7 +190,8 @@ static int place_all(const msc_mesh *ma, const msc_mesh *mb,
 }
 
 int msc_vertex_map_with(const msc_mesh *ma, const msc_profile *pa,
-                        const msc_mesh *mb, const msc_profile *pb,
+                        const msc_adjacency *ga, const msc_mesh *mb,
+                        const msc_profile *pb, const msc_adjacency *gb,
                         const int *dense, const msc_spectrum *sa,
                         const msc_spectrum *sb, int anchors, int starts,
                         int nthreads, int *out, msc_err *err)
@@ -198,7 +199,6 @@ int msc_vertex_map_with(const msc_mesh *ma, const msc_profile *pa,
     int rc = check(ma, pa, mb, pb, dense, out, err);
     if (rc)
         return rc;
-    msc_adjacency g = {0}, ga = {0};
     const int ns = pa->n_samples;
     landmarks lm = {0};
     lm.rows_a = malloc((size_t)ns * sizeof *lm.rows_a);
@@ -210,8 +210,6 @@ int msc_vertex_map_with(const msc_mesh *ma, const msc_profile *pa,
                       "%d vertices", ma->nv, mb->nv);
         goto done;
     }
-    if ((rc = msc_adjacency_build(mb, &g, err)))
-        goto done;
     for (int i = 0; i < ns; i++) {
         lm.rows_a[i] = pa->fields + (size_t)i * ma->nv;
         lm.rows_b[i] = pb->fields + (size_t)dense[i] * mb->nv;
@@ -220,17 +218,15 @@ int msc_vertex_map_with(const msc_mesh *ma, const msc_profile *pa,
     lm.n = ns;
     lm.max_anchors = anchors < 1 ? 1
                      : anchors > MSC_VMAP_ANCHORS ? MSC_VMAP_ANCHORS : anchors;
-    rc = place_all(ma, mb, &g, &lm, bt, lm.image[0], starts < 1 ? 1 : starts,
+    rc = place_all(ma, mb, gb, &lm, bt, lm.image[0], starts < 1 ? 1 : starts,
                    nthreads, out, err);
     if (rc)
         goto done;
     for (int i = 0; i < ns; i++)
         out[pa->samples[i]] = lm.image[i];
-    if (sa && sb && !(rc = msc_adjacency_build(ma, &ga, err)))
-        rc = msc_zoomout(sa, sb, &ga, &g, nthreads, out, err);
+    if (sa && sb)
+        rc = msc_zoomout(sa, sb, ga, gb, nthreads, out, err);
 done:
-    msc_adjacency_free(&g);
-    msc_adjacency_free(&ga);
     free(lm.rows_a);
     free(lm.rows_b);
     free(lm.image);
@@ -243,6 +239,14 @@ int msc_vertex_map(const msc_mesh *ma, const msc_profile *pa,
                    const msc_spectrum *sa, const msc_spectrum *sb,
                    int nthreads, int *out, msc_err *err)
 {
-    return msc_vertex_map_with(ma, pa, mb, pb, dense, sa, sb,
-                               MSC_VMAP_ANCHORS, STARTS, nthreads, out, err);
+    msc_adjacency ga = {0}, gb = {0};
+    int rc = ma && mb ? msc_adjacency_build(mb, &gb, err) : MSC_OK;
+    if (!rc && ma && mb && sa && sb)
+        rc = msc_adjacency_build(ma, &ga, err);
+    if (!rc)
+        rc = msc_vertex_map_with(ma, pa, &ga, mb, pb, &gb, dense, sa, sb,
+                                 MSC_VMAP_ANCHORS, STARTS, nthreads, out, err);
+    msc_adjacency_free(&ga);
+    msc_adjacency_free(&gb);
+    return rc;
 }

@@ -58,6 +58,8 @@ typedef struct msc_judge_shape {
     double *normal;             /* coarse.nv*3: area-weighted outward vertex
                                    normals */
     msc_spectrum spectrum;      /* MSC_JUDGE_BASIS eigenfunctions */
+    struct msc_adjacency *graph; /* coarse's vertex graph, built once for
+                                    every map from or to the shape */
     double cover;               /* the samples' covering radius: the largest
                                    distance of a vertex to its nearest
                                    sample, over the maximum geodesic */
