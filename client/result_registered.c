@@ -10,18 +10,18 @@
 uint32_t msc_registered_reference(const Msc__Result *r)
 {
     size_t M = r->n_shapes;
-    double best = INFINITY;
-    uint32_t ref = 0;
-    for (size_t k = 0; k < M; k++) {
-        double s = 0;
-        for (size_t p = 0; p < r->n_pairs; p++)
-            if (r->pairs[p]->from == k || r->pairs[p]->to == k)
-                s += r->pairs[p]->distortion;
-        if (s < best) {
-            best = s;
-            ref = (uint32_t)k;
-        }
+    double *total = calloc(M + 1, sizeof *total);
+    if (!total)
+        return 0;
+    for (size_t p = 0; p < r->n_pairs; p++) { /* indices checked with r */
+        total[r->pairs[p]->from] += r->pairs[p]->distortion;
+        total[r->pairs[p]->to] += r->pairs[p]->distortion;
     }
+    uint32_t ref = 0;
+    for (size_t k = 1; k < M; k++)
+        if (total[k] < total[ref])
+            ref = (uint32_t)k;
+    free(total);
     return ref;
 }
 

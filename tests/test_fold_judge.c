@@ -153,22 +153,28 @@ static double fold(const fixture *f, int a, int b, const int *map)
     return s;
 }
 
+/* The fold score of the sample map a -> b through `through` (gt_map), and
+ * its sample orientation score in *orient. */
+static double judged(const fixture *f, int a, int b, const int *through,
+                     double *orient)
+{
+    int map[50];
+    gt_map(f, a, b, through, map);
+    *orient = msc_orientation_score(f->P[a], f->P[b], map);
+    return fold(f, a, b, map);
+}
+
 static void test_separates(void **state)
 {
     fixture *f = *state;
-    int map[50];
     for (int a = 0; a < M; a++)
         for (int b = 0; b < M; b++) {
             if (a == b)
                 continue;
-            gt_map(f, a, b, NULL, map);
-            double right = fold(f, a, b, map);
-            double orient_right = msc_orientation_score(f->P[a], f->P[b], map);
-            gt_map(f, a, b, f->mirror, map);
-            double mirror = fold(f, a, b, map);
-            gt_map(f, a, b, f->turn, map);
-            double turn = fold(f, a, b, map);
-            double orient_turn = msc_orientation_score(f->P[a], f->P[b], map);
+            double orient_right, orient_mirror, orient_turn;
+            double right = judged(f, a, b, NULL, &orient_right);
+            double mirror = judged(f, a, b, f->mirror, &orient_mirror);
+            double turn = judged(f, a, b, f->turn, &orient_turn);
             printf("%d -> %d: fold right %.3f mirror %.3f turn %.3f; "
                    "sample orientation right %.3f turn %.3f\n", a, b, right,
                    mirror, turn, orient_right, orient_turn);
@@ -324,18 +330,15 @@ static void test_variants_by_D(void **state)
 static void test_thin_limbs(void **state)
 {
     fixture *f = *state;
-    int map[50], passed = 0;
+    int passed = 0;
     double worst = 1;
     for (int a = 0; a < M; a++)
         for (int b = 0; b < M; b++) {
             if (a == b)
                 continue;
-            gt_map(f, a, b, NULL, map);
-            double right = fold(f, a, b, map);
-            double orient_right = msc_orientation_score(f->P[a], f->P[b], map);
-            gt_map(f, a, b, f->mirror, map);
-            double mirror = fold(f, a, b, map);
-            double orient_mirror = msc_orientation_score(f->P[a], f->P[b], map);
+            double orient_right, orient_mirror;
+            double right = judged(f, a, b, NULL, &orient_right);
+            double mirror = judged(f, a, b, f->mirror, &orient_mirror);
             printf("thin %d -> %d: fold right %.3f mirror %.3f; sample orientation "
                    "right %.3f mirror %.3f\n", a, b, right, mirror, orient_right,
                    orient_mirror);

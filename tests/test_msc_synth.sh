@@ -63,27 +63,24 @@ pass "same options, same bytes; binary little endian by default"
 
 default=$(sed -n 's/.* 0 to 0\.2; default \([0-9.]*\):.*/\1/p' "$T/help")
 [ -n "$default" ] || fail "--help does not state the default asymmetry"
-"$S" --shapes 3 --vertices 1500 --seed 5 --asymmetry "$default" -o "$T/d" >/dev/null ||
-    fail "--asymmetry $default"
-"$S" --shapes 3 --vertices 1500 --seed 5 --asymmetry 0 -o "$T/z" >/dev/null || fail "--asymmetry 0"
-for k in 000 001; do
-    cmp -s "$T/b/shape_$k.ply" "$T/d/shape_$k.ply" ||
-        fail "--asymmetry $default (the documented default) differs from the default"
-    cmp -s "$T/b/shape_$k.ply" "$T/z/shape_$k.ply" && fail "--asymmetry 0 gave the default body"
-done
+# is_default OPT DEFAULT OTHER: with OPT DEFAULT msc-synth makes the
+# default body ($T/b) byte for byte, with OPT OTHER another one.
+is_default() {
+    local d="$T/d$1" o="$T/o$1" k
+    "$S" --shapes 3 --vertices 1500 --seed 5 "$1" "$2" -o "$d" >/dev/null || fail "$1 $2"
+    "$S" --shapes 3 --vertices 1500 --seed 5 "$1" "$3" -o "$o" >/dev/null || fail "$1 $3"
+    for k in 000 001; do
+        cmp -s "$T/b/shape_$k.ply" "$d/shape_$k.ply" ||
+            fail "$1 $2 (the documented default) differs from the default"
+        cmp -s "$T/b/shape_$k.ply" "$o/shape_$k.ply" && fail "$1 $3 gave the default body"
+    done
+}
+is_default --asymmetry "$default" 0
 pass "--asymmetry: default $default as documented, 0 differs"
 
 usage --limb-thickness 0.3 -o "$T/x"
 usage --limb-thickness 1.6 -o "$T/x"
-"$S" --shapes 3 --vertices 1500 --seed 5 --limb-thickness 1 -o "$T/l1" >/dev/null ||
-    fail "--limb-thickness 1"
-"$S" --shapes 3 --vertices 1500 --seed 5 --limb-thickness 0.5 -o "$T/l5" >/dev/null ||
-    fail "--limb-thickness 0.5"
-for k in 000 001; do
-    cmp -s "$T/b/shape_$k.ply" "$T/l1/shape_$k.ply" ||
-        fail "--limb-thickness 1 (the default) differs from the default"
-    cmp -s "$T/b/shape_$k.ply" "$T/l5/shape_$k.ply" && fail "--limb-thickness 0.5 gave the default body"
-done
+is_default --limb-thickness 1 0.5
 pass "--limb-thickness: 1 is the default, 0.5 differs, 0.3 and 1.6 refused"
 
 "$S" --shapes 2 --vertices 1200 --ascii --creature quadruped -o "$T/asc" >/dev/null || fail "ascii"

@@ -37,16 +37,26 @@ int budget_try(budget *b, size_t n)
     return ok;
 }
 
-int budget_wait(budget *b, size_t n)
+/* Waits until n bytes fit, or the budget is closed, or until passes (NULL:
+ * never), then takes them if they fit. 0 when taken, else -1. */
+static int wait_until(budget *b, size_t n, const struct timespec *until)
 {
     pthread_mutex_lock(&b->mu);
-    while (!b->closed && !fits(b, n))
-        pthread_cond_wait(&b->cv, &b->mu);
-    int rc = b->closed ? -1 : 0;
+    int timed_out = 0;
+    while (!b->closed && !fits(b, n) && !timed_out)
+        timed_out = until ? pthread_cond_timedwait(&b->cv, &b->mu, until) ==
+                                ETIMEDOUT
+                          : pthread_cond_wait(&b->cv, &b->mu) != 0;
+    int rc = b->closed || !fits(b, n) ? -1 : 0;
     if (!rc)
         b->used += n;
     pthread_mutex_unlock(&b->mu);
     return rc;
+}
+
+int budget_wait(budget *b, size_t n)
+{
+    return wait_until(b, n, NULL);
 }
 
 int budget_wait_for(budget *b, size_t n, int seconds)
@@ -54,15 +64,7 @@ int budget_wait_for(budget *b, size_t n, int seconds)
     struct timespec until;
     clock_gettime(CLOCK_REALTIME, &until);
     until.tv_sec += seconds;
-    pthread_mutex_lock(&b->mu);
-    int timed_out = 0;
-    while (!b->closed && !fits(b, n) && !timed_out)
-        timed_out = pthread_cond_timedwait(&b->cv, &b->mu, &until) == ETIMEDOUT;
-    int rc = b->closed || !fits(b, n) ? -1 : 0;
-    if (!rc)
-        b->used += n;
-    pthread_mutex_unlock(&b->mu);
-    return rc;
+    return wait_until(b, n, &until);
 }
 
 void budget_release(budget *b, size_t n)
