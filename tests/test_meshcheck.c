@@ -9,10 +9,13 @@
 #include <setjmp.h>
 #include <cmocka.h>
 
+#include <sched.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mount.h>
+#include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -198,6 +201,41 @@ static void test_missing_checker(void **state)
     meshcheck_free(bad);
 }
 
+/* Without /dev/null (an empty /dev in a private mount namespace, as root)
+ * the checker refuses to start and says why, instead of failing every
+ * upload later with an error that blames the checker's executable. */
+static void test_missing_dev_null(void **state)
+{
+    (void)state;
+    pid_t pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0) {
+        if (unshare(CLONE_NEWNS) ||
+            mount(NULL, "/", NULL, MS_REC | MS_PRIVATE, NULL) ||
+            mount("none", "/dev", "tmpfs", 0, "size=64k"))
+            _exit(77);
+        meshcheck *m = NULL;
+        msc_err err = {0};
+        int rc = meshcheck_new("/proc/self/exe", 1, TIMEOUT_MS, &m, &err);
+        if (rc == MSC_OK) {
+            fprintf(stderr, "meshcheck_new succeeded without /dev/null\n");
+            _exit(1);
+        }
+        if (!strstr(err.msg, "/dev/null") || strstr(err.msg, "/proc/self")) {
+            fprintf(stderr, "the error does not name /dev/null: %s\n",
+                    err.msg);
+            _exit(1);
+        }
+        _exit(0);
+    }
+    int status = 0;
+    assert_int_equal(waitpid(pid, &status, 0), pid);
+    assert_true(WIFEXITED(status));
+    if (WEXITSTATUS(status) == 77)
+        skip(); /* not root, or no mount namespaces here */
+    assert_int_equal(WEXITSTATUS(status), 0);
+}
+
 int main(int argc, char **argv)
 {
     if (argc >= 2 && !strcmp(argv[1], "--check-mesh")) {
@@ -228,6 +266,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_lying_checker_is_refused),
         cmocka_unit_test(test_large_input_is_streamed),
         cmocka_unit_test(test_missing_checker),
+        cmocka_unit_test(test_missing_dev_null),
     };
     int rc = cmocka_run_group_tests(tests, NULL, NULL);
     meshcheck_free(mc);

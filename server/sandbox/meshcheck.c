@@ -25,6 +25,7 @@ extern char **environ;
 
 struct meshcheck {
     char exe[PATH_MAX];
+    int null_fd; /* /dev/null, the children's stderr */
     int base_timeout_ms;
     int slots; /* checks that may still start */
     pthread_mutex_t mu;
@@ -37,6 +38,16 @@ int meshcheck_new(const char *exe, int max_parallel, int base_timeout_ms,
     meshcheck *mc = calloc(1, sizeof *mc);
     if (!mc)
         return msc_fail(err, MSC_ENOMEM, "no memory for the mesh checker");
+    /* opened once here, so that a missing /dev/null is reported as such at
+     * start, not as a failure to spawn the checker at each upload */
+    mc->null_fd = open("/dev/null", O_WRONLY | O_CLOEXEC);
+    if (mc->null_fd < 0) {
+        int e = errno;
+        free(mc);
+        return msc_fail(err, MSC_EINTERNAL, "the mesh checker needs /dev/null "
+                        "for its children's stderr: cannot open /dev/null: "
+                        "%s", strerror(e));
+    }
     snprintf(mc->exe, sizeof mc->exe, "%s", exe);
     mc->base_timeout_ms = base_timeout_ms;
     mc->slots = max_parallel < 1 ? 1 : max_parallel;
@@ -50,6 +61,7 @@ void meshcheck_free(meshcheck *mc)
 {
     if (!mc)
         return;
+    close(mc->null_fd);
     pthread_mutex_destroy(&mc->mu);
     pthread_cond_destroy(&mc->cv);
     free(mc);
@@ -79,7 +91,7 @@ static int spawn_child(const meshcheck *mc, msc_format fmt, int max_vertices,
     posix_spawn_file_actions_init(&fa);
     posix_spawn_file_actions_adddup2(&fa, in[0], 0);
     posix_spawn_file_actions_adddup2(&fa, out[1], 1);
-    posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_adddup2(&fa, mc->null_fd, 2);
     posix_spawnattr_init(&at);
     sigset_t none, dfl;
     sigemptyset(&none);

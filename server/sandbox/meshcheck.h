@@ -19,7 +19,9 @@ typedef struct meshcheck meshcheck;
 
 /* exe: the executable that understands --check-mesh ("/proc/self/exe" for
  * mscd itself). At most max_parallel checks run at once; the others wait.
- * base_timeout_ms: the limit for a small file (larger files get more). */
+ * base_timeout_ms: the limit for a small file (larger files get more).
+ * Opens /dev/null for the children's stderr and keeps it: MSC_EINTERNAL,
+ * naming /dev/null, if it cannot. */
 int meshcheck_new(const char *exe, int max_parallel, int base_timeout_ms,
                   meshcheck **out, msc_err *err);
 void meshcheck_free(meshcheck *mc);
