@@ -1586,7 +1586,7 @@ static int cmd_stats(const globals *g, int argc, char **argv)
 static const command commands[] = {
     {"submit", cmd_submit, "submit [options] MESH...",
      "Hashes each MESH file (SHA-256), asks the server which it lacks, uploads\n"
-     "only those (PLY, OFF or OBJ, told apart by their bytes), submits the\n"
+     "only those (PLY, OFF, OBJ or STL, told apart by their bytes), submits the\n"
      "collection in the order given, named by the files' base names, and\n"
      "prints the job id alone on stdout.\n"
      "\n"

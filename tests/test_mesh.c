@@ -614,13 +614,162 @@ static void test_unknown_and_empty(void **state)
 {
     (void)state;
     /* told by the bytes, so the message offers no renaming */
-    expect_text_fail("solid stl\nfacet normal 0 0 1\n", MSC_FORMAT_AUTO, "unknown mesh format",
-                     "not a PLY, OFF or OBJ mesh");
+    expect_text_fail("mesh 1\nfacet normal 0 0 1\n", MSC_FORMAT_AUTO, "unknown mesh format",
+                     "not a PLY, OFF, OBJ or STL mesh");
     expect_read_fail("", 0, MSC_FORMAT_AUTO, NULL, MSC_EINPUT, "empty", NULL);
     expect_read_fail(NULL, 10, MSC_FORMAT_PLY, NULL, MSC_EINPUT, "empty", NULL);
     /* A PLY buffer read as OFF names what it found. */
     char *d = text_file(&tetra, MSC_FORMAT_PLY);
     expect_text_fail(d, MSC_FORMAT_OFF, "line 1", "'ply'");
+    free(d);
+}
+
+/* ---- STL ---- */
+
+/* s's triangles as ASCII STL (keywords in the given case) or binary STL
+ * (header text, then the triangles); corners as the faces list them. */
+static char *stl_ascii(const shape *s, int upper)
+{
+    text t;
+    FILE *f = text_open(&t);
+    fprintf(f, upper ? "SOLID test\n" : "solid test\n");
+    for (int i = 0; i < s->nf; i++) {
+        fprintf(f, upper ? " FACET NORMAL 0 0 1\n  OUTER LOOP\n" : " facet normal 0 0 1\n"
+                "  outer loop\n");
+        for (int k = 0; k < 3; k++) {
+            const double *v = s->v + 3 * s->f[3 * i + k];
+            fprintf(f, "   %s %g %g %g\n", upper ? "VERTEX" : "vertex", v[0], v[1], v[2]);
+        }
+        fprintf(f, upper ? "  ENDLOOP\n ENDFACET\n" : "  endloop\n endfacet\n");
+    }
+    fprintf(f, "endsolid test\n");
+    return text_close(&t);
+}
+
+static void stl_binary(const shape *s, const char *header, bytes *b)
+{
+    char head[80] = {0};
+    b->n = 0;
+    b->big = 0;
+    memcpy(head, header, strlen(header));
+    put(b, head, 80);
+    put_i32(b, s->nf);
+    for (int i = 0; i < s->nf; i++) {
+        put_f32(b, 0);
+        put_f32(b, 0);
+        put_f32(b, 1);
+        for (int k = 0; k < 3; k++)
+            for (int a = 0; a < 3; a++)
+                put_f32(b, (float)s->v[3 * s->f[3 * i + k] + a]);
+        put_i16(b, 0);
+    }
+}
+
+/* s as an STL reader sees it: vertices numbered by first appearance. */
+static void stl_expected(const shape *s, double *v, int *f, shape *out)
+{
+    int id[64], nv = 0;
+    assert_true(s->nv <= 64);
+    for (int i = 0; i < s->nv; i++)
+        id[i] = -1;
+    for (int i = 0; i < 3 * s->nf; i++) {
+        int w = s->f[i];
+        if (id[w] < 0) {
+            id[w] = nv++;
+            memcpy(v + 3 * id[w], s->v + 3 * w, 3 * sizeof *v);
+        }
+        f[i] = id[w];
+    }
+    *out = (shape){nv, s->nf, v, f};
+}
+
+static void test_stl_ascii_and_binary(void **state)
+{
+    (void)state;
+    double v[3 * 64];
+    int f[3 * 64];
+    shape want;
+    stl_expected(&octa, v, f, &want);
+    assert_true(want.v[3] != octa.v[3]); /* the order is not the file's */
+    for (int upper = 0; upper < 2; upper++) {
+        char *d = stl_ascii(&octa, upper);
+        expect_read_ok(d, MSC_FORMAT_AUTO, &want);
+        expect_read_ok(d, MSC_FORMAT_STL, &want);
+        free(d);
+    }
+    /* a binary header that starts like ASCII STL, as many exporters write */
+    bytes b;
+    stl_binary(&octa, "solid made by an exporter", &b);
+    msc_mesh m;
+    msc_err err = {0};
+    assert_int_equal(msc_mesh_read(b.p, b.n, MSC_FORMAT_AUTO, NULL, &m, &err), MSC_OK);
+    expect_shape(&m, &want);
+    msc_mesh_free(&m);
+}
+
+static void test_stl_merges_corners(void **state)
+{
+    (void)state;
+    /* -0 is 0; a triangle whose corners merge into two vertices is dropped;
+     * solids may follow one another */
+    const char *d =
+        "solid a\nfacet normal 0 0 0\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n"
+        "vertex 0 1 0\nendloop\nendfacet\nendsolid a\n\n"
+        "solid b\nfacet normal 0 0 0\nouter loop\nvertex -0 0 0\nvertex 0 0 1\n"
+        "vertex 1 0 0\nendloop\nendfacet\n"
+        "facet normal 0 0 0\nouter loop\nvertex 0 0 1\nvertex 0 0 1\nvertex 1 0 0\n"
+        "endloop\nendfacet\n"
+        "facet normal 0 0 0\nouter loop\nvertex 0 1 0\nvertex 0 0 1\nvertex 1 0 0\n"
+        "endloop\nendfacet\n"
+        "facet normal 0 0 0\nouter loop\nvertex 0 0 0\nvertex 0 1 0\nvertex 0 0 1\n"
+        "endloop\nendfacet\nendsolid b\n";
+    static const double tv[] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};
+    static const int tf[] = {0, 1, 2, 0, 3, 1, 2, 3, 1, 0, 2, 3};
+    const shape want = {4, 4, tv, tf};
+    expect_read_ok(d, MSC_FORMAT_AUTO, &want);
+}
+
+static void test_stl_guards(void **state)
+{
+    (void)state;
+    static const fail_case cases[] = {
+        {"facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\n"
+         "vertex 1 1 0\nendloop\nendfacet\nendsolid\n", "line 7", "more than 3 corners"},
+        {"facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nendloop\n", "line 6",
+         "'vertex x y z' (a facet has 3)"},
+        {"facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex nan 0 0\nvertex 0 1 0\n",
+         "line 5", "three finite numbers"},
+        {"facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0\nvertex 0 1 0\n", "line 5",
+         "three finite numbers"},
+        {"facet normal 0 0\nouter loop\n", "line 2", "three finite numbers"},
+        {"facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1e-35 0 0\nvertex 0 1 0\n"
+         "endloop\nendfacet\nendsolid\n", "triangle 0", "too close to 0"},
+        {"facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\n"
+         "endloop\nendfacet\n", "STL", "without 'endsolid'"},
+        {"facet normal 0 0 1\nloop\n", "line 3", "'outer loop'"},
+        {"face 1 2 3\n", "line 2", "expected 'facet' or 'endsolid', found 'face'"},
+        {"endsolid\nv 0 0 0\n", "line 3", "'solid' or the end of the data"},
+    };
+    expect_cases("solid x\n", cases, sizeof cases / sizeof cases[0], MSC_FORMAT_AUTO);
+    /* binary: a triangle count larger than the data is not binary STL, so
+     * the bytes are read as ASCII, which they are not (OpenMesh would read
+     * past the end for four billion triangles) */
+    bytes b;
+    stl_binary(&tetra, "solid x", &b);
+    memset(b.p + 80, 0xff, 4);
+    expect_read_fail(b.p, b.n, MSC_FORMAT_STL, NULL, MSC_EINPUT,
+                     "count of 4294967295 triangles needs 214748364834 bytes", "has 284");
+    /* a non-finite corner in binary */
+    stl_binary(&tetra, "binary", &b);
+    float nan = NAN;
+    memcpy(b.p + 84 + 50 + 12 + 4, &nan, 4);
+    expect_read_fail(b.p, b.n, MSC_FORMAT_AUTO, NULL, MSC_EINPUT, "STL triangle 1",
+                     "not finite");
+    /* the vertex limit counts distinct corners */
+    msc_read_options opt = {.max_vertices = 3};
+    char *d = stl_ascii(&tetra, 0);
+    expect_read_fail(d, strlen(d), MSC_FORMAT_AUTO, &opt, MSC_ELIMIT,
+                     "4 vertices exceeds the limit of 3", NULL);
     free(d);
 }
 
@@ -759,13 +908,15 @@ static void test_format_names(void **state)
     assert_int_equal(msc_format_from_name("scan.PLY"), MSC_FORMAT_PLY);
     assert_int_equal(msc_format_from_name("/a.b/leg.off"), MSC_FORMAT_OFF);
     assert_int_equal(msc_format_from_name("x.Obj"), MSC_FORMAT_OBJ);
-    assert_int_equal(msc_format_from_name("x.stl"), MSC_FORMAT_AUTO);
+    assert_int_equal(msc_format_from_name("x.STL"), MSC_FORMAT_STL);
+    assert_int_equal(msc_format_from_name("x.stlb"), MSC_FORMAT_AUTO);
     assert_int_equal(msc_format_from_name("dir.ply/mesh"), MSC_FORMAT_AUTO);
     assert_int_equal(msc_format_from_name("ply"), MSC_FORMAT_AUTO);
     assert_int_equal(msc_format_from_name(NULL), MSC_FORMAT_AUTO);
     assert_string_equal(msc_format_name(MSC_FORMAT_PLY), "ply");
     assert_string_equal(msc_format_name(MSC_FORMAT_OFF), "off");
     assert_string_equal(msc_format_name(MSC_FORMAT_OBJ), "obj");
+    assert_string_equal(msc_format_name(MSC_FORMAT_STL), "stl");
     assert_string_equal(msc_format_name(MSC_FORMAT_AUTO), "auto");
 }
 
@@ -912,6 +1063,9 @@ int main(void)
         cmocka_unit_test(test_off_guards),
         cmocka_unit_test(test_obj_guards),
         cmocka_unit_test(test_unknown_and_empty),
+        cmocka_unit_test(test_stl_ascii_and_binary),
+        cmocka_unit_test(test_stl_merges_corners),
+        cmocka_unit_test(test_stl_guards),
         cmocka_unit_test(test_no_vertices_no_faces),
         cmocka_unit_test(test_vertex_limit),
         cmocka_unit_test(test_components),

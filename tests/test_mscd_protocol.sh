@@ -3,7 +3,8 @@
 # announces the limits mscd was started with; a version 1 hello is told to
 # upgrade; a failed job's status carries its code and whether resubmitting
 # can help, a cancelled one no error text; a PLY named x.obj is read by its
-# bytes, through msc-client and on the wire (tests/mscd_wire.py).
+# bytes, through msc-client and on the wire (tests/mscd_wire.py); STL,
+# binary and ASCII, is read as the surface it lists.
 . "$(dirname "$0")/mscd_lib.sh"
 WIRE="$(dirname "$0")/mscd_wire.py"
 
@@ -48,6 +49,48 @@ EOF
 python3 "$WIRE" sniff "$SERVER" "${meshes[2]}" >"$T/sniff.out" ||
     fail "sniff on the wire: $(grep FAIL "$T/sniff.out")"
 pass "a PLY named x.obj is read by its bytes; the maps are those of x.ply"
+
+# 2b. the same two meshes as binary and as ASCII STL (corners, not shared
+# vertices): read back as the same surfaces, vertex and face counts kept
+python3 - "${meshes[0]}" "$T/a.stl" binary "${meshes[1]}" "$T/b.stl" ascii <<'EOF' ||
+import struct, sys
+def read_ply(path):  # msc-synth's binary PLY: float x y z, uchar-int triangles
+    data = open(path, "rb").read()
+    end = data.index(b"end_header\n") + len(b"end_header\n")
+    head = data[:end].decode().split("\n")
+    nv = int([h for h in head if h.startswith("element vertex")][0].split()[2])
+    nf = int([h for h in head if h.startswith("element face")][0].split()[2])
+    v = [struct.unpack_from("<3f", data, end + 12 * i) for i in range(nv)]
+    at = end + 12 * nv
+    f = [struct.unpack_from("<3i", data, at + 13 * i + 1) for i in range(nf)]
+    return v, f
+for src, dst, kind in zip(sys.argv[1::3], sys.argv[2::3], sys.argv[3::3]):
+    v, f = read_ply(src)
+    if kind == "binary":
+        out = b"solid from msc-synth".ljust(80, b" ") + struct.pack("<I", len(f))
+        out += b"".join(struct.pack("<12f", 0, 0, 0, *v[a], *v[b], *v[c]) + b"\0\0"
+                        for a, b, c in f)
+        open(dst, "wb").write(out)
+    else:
+        with open(dst, "w") as o:
+            o.write("solid from msc-synth\n")
+            for t in f:
+                o.write("facet normal 0 0 0\n outer loop\n")
+                o.write("".join("  vertex %r %r %r\n" % v[i] for i in t))
+                o.write(" endloop\nendfacet\n")
+            o.write("endsolid\n")
+EOF
+    fail "writing the STL files"
+job=$(client submit --samples 20 --wait "$T/a.stl" "$T/b.stl" 2>"$T/stl.err") ||
+    fail "binary and ASCII STL: $(cat "$T/stl.err")"
+client fetch "$job" -o "$T/stl.json" || fail "fetch of the STL job"
+python3 - "$T/plain.json" "$T/stl.json" <<'EOF' || fail "the STL shapes differ from the PLY ones"
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+for s, t in zip(a["shapes"], b["shapes"]):
+    assert (s["vertices"], s["faces"]) == (t["vertices"], t["faces"]), (s, t)
+EOF
+pass "binary and ASCII STL: $(job_field "$T/stl.json" '[s["vertices"] for s in r["shapes"]]') vertices, as their PLY files"
 
 # 3. a failed job: code and retryable in its status; a cancelled one: none
 # of the error text, its own code

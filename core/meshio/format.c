@@ -19,6 +19,8 @@ msc_format msc_format_from_name(const char *name)
         return MSC_FORMAT_OFF;
     if (strcasecmp(dot, ".obj") == 0)
         return MSC_FORMAT_OBJ;
+    if (strcasecmp(dot, ".stl") == 0)
+        return MSC_FORMAT_STL;
     return MSC_FORMAT_AUTO;
 }
 
@@ -29,6 +31,7 @@ const char *msc_format_name(msc_format f)
     case MSC_FORMAT_PLY: return "ply";
     case MSC_FORMAT_OFF: return "off";
     case MSC_FORMAT_OBJ: return "obj";
+    case MSC_FORMAT_STL: return "stl";
     }
     return "unknown";
 }
@@ -48,6 +51,10 @@ msc_format msc__format_sniff(const char *buf, size_t len)
     msc_text t = {buf, buf + len, 0};
     const char *s, *e, *tok;
     size_t n;
+    /* first: a binary STL's 80-byte header is free text ("solid ..." too),
+     * and its length is a test no text file passes by chance */
+    if (msc__stl_is_binary(buf, len))
+        return MSC_FORMAT_STL;
     if (!buf || !msc__text_nonblank(&t, &s, &e))
         return MSC_FORMAT_AUTO;
     msc__text_token(&s, e, &tok, &n);
@@ -57,5 +64,7 @@ msc_format msc__format_sniff(const char *buf, size_t len)
         return MSC_FORMAT_OFF;
     if (tok[0] == '#' || is_obj_keyword(tok, n))
         return MSC_FORMAT_OBJ;
+    if (n == 5 && strncasecmp(tok, "solid", 5) == 0)
+        return MSC_FORMAT_STL;
     return MSC_FORMAT_AUTO;
 }

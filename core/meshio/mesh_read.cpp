@@ -1,7 +1,7 @@
 // Mesh reading: msc_mesh_read and the OpenMesh wrapper behind it, the one
 // C++ file of libmsc (everything here is reached through extern "C").
 //
-// The C guards (ply_scan.c, off_scan.c, obj_scan.c) walk the buffer first and
+// The C guards (ply_scan.c, off_scan.c, obj_scan.c, stl_scan.c) walk the buffer first and
 // plan what OpenMesh may read; OpenMesh then parses it from a std::istream
 // over the planned segments, under a process-wide lock (its readers are
 // global objects that keep state between reads), with its log streams muted
@@ -189,7 +189,7 @@ private:
 
 const char *extension(msc_format f)
 {
-    return f == MSC_FORMAT_PLY ? "ply" : f == MSC_FORMAT_OFF ? "off" : "obj";
+    return msc_format_name(f);
 }
 
 int copy_out(const PolyMesh &mesh, const FaceCapture &cap, msc_mesh *out, msc_err *err)
@@ -222,6 +222,8 @@ int read_locked(const msc_read_plan *plan, msc_mesh *out, msc_err *err)
     SpanBuf sb(plan->seg, plan->nseg);
     std::istream in(&sb);
     OpenMesh::IO::Options opt; // no normals, colors or texture coordinates
+    if (plan->fmt == MSC_FORMAT_STL)
+        opt += OpenMesh::IO::Options::Binary; // what stl_scan.c shows it
     if (!OpenMesh::IO::IOManager().read(in, extension(plan->fmt), cap, opt))
         return msc_fail(err, MSC_EINPUT, "OpenMesh could not parse this %s data",
                         msc_format_name(plan->fmt));
@@ -240,12 +242,14 @@ int plan_read(const char *buf, size_t len, msc_format fmt, int max_vertices,
     case MSC_FORMAT_PLY: return msc__plan_ply(buf, len, max_vertices, plan, err);
     case MSC_FORMAT_OFF: return msc__plan_off(buf, len, max_vertices, plan, err);
     case MSC_FORMAT_OBJ: return msc__plan_obj(buf, len, max_vertices, plan, err);
+    case MSC_FORMAT_STL: return msc__plan_stl(buf, len, max_vertices, plan, err);
     default:
         /* reached with MSC_FORMAT_AUTO only: the bytes decide, so no
          * file name can help */
         return msc_fail(err, MSC_EINPUT, "unknown mesh format: the data starts with neither "
-                        "'ply', 'OFF' nor an OBJ line ('v ...', '#'), so it is not a PLY, "
-                        "OFF or OBJ mesh");
+                        "'ply', 'OFF', an OBJ line ('v ...', '#') nor 'solid', and is not "
+                        "binary STL (84 + 50 bytes a triangle), so it is not a PLY, OFF, OBJ "
+                        "or STL mesh");
     }
 }
 

@@ -73,7 +73,8 @@ int msc__ply_header_parse(const char *buf, size_t len, msc_ply_header *h,
 int msc__ply_header_write(const msc_ply_header *h, char **text, size_t *n,
                           msc_err *err);
 
-/* ---- plans (mesh_plan.c; filled by ply_scan.c, off_scan.c, obj_scan.c) ---- */
+/* ---- plans (mesh_plan.c; filled by ply_scan.c, off_scan.c, obj_scan.c,
+ * stl_scan.c) ---- */
 
 typedef struct msc_span {
     const char *p;
@@ -99,6 +100,12 @@ int msc__plan_off(const char *buf, size_t len, int max_vertices,
                   msc_read_plan *plan, msc_err *err);
 int msc__plan_obj(const char *buf, size_t len, int max_vertices,
                   msc_read_plan *plan, msc_err *err);
+/* OpenMesh is shown binary STL whatever the file is (stl_scan.c). */
+int msc__plan_stl(const char *buf, size_t len, int max_vertices,
+                  msc_read_plan *plan, msc_err *err);
+/* 1 if the buffer is binary STL: 80 bytes, a count n, then n triangles of
+ * 50 bytes, nothing more (OpenMesh's own test). */
+int msc__stl_is_binary(const char *buf, size_t len);
 
 /* Length of the OFF keyword ([ST][C][N]OFF) that starts a token, or 0. */
 size_t msc__off_keyword(const char *w, size_t n);
@@ -124,7 +131,7 @@ static inline uint64_t msc__hash_step(uint64_t h, int64_t v)
     return h ^ (h >> 29);
 }
 
-/* ---- text scanning shared by ascii PLY, OFF and OBJ (text_scan.c) ---- */
+/* ---- text scanning shared by ascii PLY, OFF, OBJ and STL (text_scan.c) ---- */
 
 typedef struct msc_text {
     const char *p, *end;

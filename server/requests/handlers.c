@@ -346,9 +346,9 @@ static void handle_put_mesh(mscd_server *srv, const Msc__PutMeshRequest *req,
         return;
     }
     const char *name = req->name;
-    if (req->format > MSC__MESH_FORMAT__MESH_FORMAT_OBJ) {
+    if (req->format > MSC__MESH_FORMAT__MESH_FORMAT_STL) {
         handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_BAD_REQUEST, "%s: unknown "
-                       "format %d (PLY, OFF, OBJ or FORMAT_AUTO)", name,
+                       "format %d (PLY, OFF, OBJ, STL or FORMAT_AUTO)", name,
                        (int)req->format);
         return;
     }
@@ -551,7 +551,8 @@ out:
 _Static_assert((int)MSC__MESH_FORMAT__MESH_FORMAT_AUTO == (int)MSC_FORMAT_AUTO &&
                (int)MSC__MESH_FORMAT__MESH_FORMAT_PLY == (int)MSC_FORMAT_PLY &&
                (int)MSC__MESH_FORMAT__MESH_FORMAT_OFF == (int)MSC_FORMAT_OFF &&
-               (int)MSC__MESH_FORMAT__MESH_FORMAT_OBJ == (int)MSC_FORMAT_OBJ,
+               (int)MSC__MESH_FORMAT__MESH_FORMAT_OBJ == (int)MSC_FORMAT_OBJ &&
+               (int)MSC__MESH_FORMAT__MESH_FORMAT_STL == (int)MSC_FORMAT_STL,
                "MeshFormat mirrors msc_format");
 
 /* A stored job's state, stage and error code go out as casts: the store's

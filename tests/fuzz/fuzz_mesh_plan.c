@@ -1,10 +1,10 @@
 /* libFuzzer harness for the C guards that walk a mesh buffer before
- * OpenMesh does (core/meshio/ply_scan.c, off_scan.c, obj_scan.c and text_scan.c
- * under them): any input, planned as PLY, OFF and OBJ, must give a plan or
- * an input or limit error with a reason. A plan's counts must be sane and
- * every byte it hands OpenMesh readable (each is touched, so ASan sees a
- * segment reaching outside the data). No OpenMesh here: fuzz_mesh_read
- * covers the whole read. */
+ * OpenMesh does (core/meshio/ply_scan.c, off_scan.c, obj_scan.c, stl_scan.c
+ * and text_scan.c under them): any input, planned as PLY, OFF, OBJ and STL,
+ * must give a plan or an input or limit error with a reason. A plan's
+ * counts must be sane and every byte it hands OpenMesh readable (each is
+ * touched, so ASan sees a segment reaching outside the data). No OpenMesh
+ * here: fuzz_mesh_read covers the whole read. */
 #include <stdint.h>
 #include <stdlib.h>
 
@@ -32,7 +32,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         planner plan;
     } planners[] = {{MSC_FORMAT_PLY, msc__plan_ply},
                     {MSC_FORMAT_OFF, msc__plan_off},
-                    {MSC_FORMAT_OBJ, msc__plan_obj}};
+                    {MSC_FORMAT_OBJ, msc__plan_obj},
+                    {MSC_FORMAT_STL, msc__plan_stl}};
     /* Small enough that the vertex limit is reached too. */
     int max_vertices = 1000;
     (void)msc__format_sniff((const char *)data, size);

@@ -30,9 +30,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     static const msc_format formats[] = {MSC_FORMAT_AUTO, MSC_FORMAT_PLY, MSC_FORMAT_OFF,
-                                         MSC_FORMAT_OBJ};
+                                         MSC_FORMAT_OBJ, MSC_FORMAT_STL};
     msc_read_options opt = {.max_vertices = 100000, .keep_largest_component = (int)(size & 1)};
-    for (int i = 0; i < 4; i++) {
+    for (size_t i = 0; i < sizeof formats / sizeof formats[0]; i++) {
         msc_mesh m;
         msc_err err = {0};
         int rc = msc_mesh_read(data, size, formats[i], &opt, &m, &err);

@@ -5,7 +5,7 @@ again only when the protocol or a format changes):
   PYTHONPATH=build/python /usr/bin/python3 tests/fuzz/make_seeds.py
 
 Seeds are small valid inputs of every kind a harness takes: a tetrahedron
-and a quad-faced box in each mesh format, one frame of each request type,
+and a quad-faced box in each mesh format (STL: the box's quads split), one frame of each request type,
 and one connection's worth of requests for the handlers."""
 import hashlib
 import os
@@ -49,6 +49,23 @@ def obj(v, f):
             "".join("f %s\n" % " ".join("%d//1" % (i + 1) for i in t) for t in f)).encode()
 
 
+def triangles(f):
+    return [(t[0], t[i], t[i + 1]) for t in f for i in range(1, len(t) - 1)]
+
+
+def stl_ascii(v, f):
+    facet = ("facet normal 0 0 1\n outer loop\n%s endloop\nendfacet\n")
+    return ("solid seed\n" + "".join(facet % "".join("  vertex %g %g %g\n" % v[i] for i in t)
+                                     for t in triangles(f)) + "endsolid seed\n").encode()
+
+
+def stl_binary(v, f):
+    tri = triangles(f)
+    return (b"solid seed (binary)".ljust(80, b" ") + struct.pack("<I", len(tri)) +
+            b"".join(struct.pack("<3f", 0, 0, 1) + b"".join(struct.pack("<3f", *v[i]) for i in t)
+                     + b"\0\0" for t in tri))
+
+
 def meshes():
     out = {}
     for tag, v, f in (("tet", TET_V, TET_F), ("box", BOX_V, BOX_F)):
@@ -57,6 +74,8 @@ def meshes():
         out[tag + "_be.ply"] = ply_binary(v, f, True)
         out[tag + ".off"] = off(v, f)
         out[tag + ".obj"] = obj(v, f)
+        out[tag + ".stl"] = stl_ascii(v, f)
+        out[tag + "_b.stl"] = stl_binary(v, f)
     return out
 
 

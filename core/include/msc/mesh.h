@@ -27,7 +27,9 @@ typedef enum msc_format {
     MSC_FORMAT_AUTO = 0, /* sniff from the buffer's first bytes */
     MSC_FORMAT_PLY,
     MSC_FORMAT_OFF,
-    MSC_FORMAT_OBJ
+    MSC_FORMAT_OBJ,
+    MSC_FORMAT_STL       /* ASCII or binary; vertices: the distinct corner
+                            positions, in order of first appearance */
 } msc_format;
 
 typedef struct msc_read_options {
@@ -36,10 +38,10 @@ typedef struct msc_read_options {
                                    instead of failing; vertex ids are unchanged */
 } msc_read_options;
 
-/* Format from a file name's extension (".ply", ".off", ".obj", any case);
+/* Format from a file name's extension (".ply", ".off", ".obj", ".stl", any case);
  * MSC_FORMAT_AUTO if unknown. */
 msc_format msc_format_from_name(const char *name);
-/* "auto", "ply", "off", "obj": a static string ("unknown" for others). */
+/* "auto", "ply", "off", "obj", "stl": a static string ("unknown" for others). */
 const char *msc_format_name(msc_format f);
 
 /* C check of a PLY header before any parser sees it: end_header present,
