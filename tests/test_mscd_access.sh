@@ -136,6 +136,35 @@ nf alice "$ja" status
 as bob status "$jb" >/dev/null || fail "bob's job went with alice's"
 pass "two names and a bare token: each sees only its own jobs, others get NOT_FOUND"
 
+# 2c. Fair share: while alice's long job runs she queues two more, then bob
+#     one; bob's runs next (round robin by owner), hers after it, in order.
+long=$(as alice submit --samples 500 --name long "${files[@]}") || fail "alice's long job"
+queue=()
+for n in a2 a3; do
+    queue+=("$(as alice submit --samples 20 --name "$n" "${files[@]}")") || fail "alice's $n"
+done
+queue+=("$(as bob submit --samples 20 --name b1 "${files[@]}")") || fail "bob's b1"
+for j in "$long" "${queue[@]:0:2}"; do
+    as alice wait "$j" >/dev/null 2>"$T/wait.err" || fail "alice's $j: $(cat "$T/wait.err")"
+done
+as bob wait "${queue[2]}" >/dev/null 2>"$T/wait.err" || fail "bob's job: $(cat "$T/wait.err")"
+PYTHONPATH="$B/python" /usr/bin/python3 - "$SERVER" "$T/alice" "$T/bob" "$long" "${queue[@]}" <<'PY' ||
+import sys
+import msc
+server, alice, bob, long, a2, a3, b1 = sys.argv[1:]
+with msc.Client(server, token_file=alice) as c:
+    L, A2, A3 = (c.status(j) for j in (long, a2, a3))
+with msc.Client(server, token_file=bob) as c:
+    B1 = c.status(b1)
+# what is tested needs all three queued while the long job ran
+assert B1.submitted_at < L.finished_at, "the long job ended before bob's was queued"
+order = sorted([("a2", A2.started_at), ("a3", A3.started_at), ("b1", B1.started_at)],
+               key=lambda x: x[1])
+assert [n for n, _ in order] == ["b1", "a2", "a3"], "started in the order %s" % order
+PY
+    fail "fair share between owners"
+pass "fair share: bob's job ran before alice's two queued earlier, hers in their order"
+
 # 2b. A digest is no capability: carol knows the digests of meshes alice
 #     uploaded (alice.ply, ...), but to her they are missing, a submit over
 #     them is refused as for digests nobody uploaded, and once she uploads

@@ -604,9 +604,13 @@ int store_claim_next(store *s, double now, char id[MSCD_JOB_ID_MAX],
 {
     db_rows r;
     pthread_mutex_lock(&s->mu);
-    int rc = query(s, "SELECT id, shapes FROM jobs WHERE state=0"
-                   " ORDER BY seq LIMIT 1", NULL, 0, &r, "find queued job",
-                   err);
+    /* Round robin by owner: the queued job of the owner whose last job
+     * started longest ago (never: first), then in submission order; one
+     * owner's queue runs first in, first out. */
+    int rc = query(s, "SELECT id, shapes FROM jobs j WHERE state=0"
+                   " ORDER BY COALESCE((SELECT MAX(k.started) FROM jobs k"
+                   " WHERE k.owner=j.owner), -1), seq LIMIT 1", NULL, 0, &r,
+                   "find queued job", err);
     *found = !rc && r.n > 0;
     int M = 0;
     if (*found) {

@@ -177,7 +177,9 @@ int store_list_jobs(store *s, const char *owner, int limit, store_job **jobs,
                     int *n, msc_err *err);
 int store_count(store *s, store_counts *out, msc_err *err);
 
-/* The oldest QUEUED job, moved to RUNNING; *found = 0 when none is queued. */
+/* The next QUEUED job, moved to RUNNING: round robin by owner (the owner
+ * whose last job started longest ago), first in, first out within one
+ * owner; *found = 0 when none is queued. */
 int store_claim_next(store *s, double now, char id[MSCD_JOB_ID_MAX],
                      int *found, msc_err *err);
 
