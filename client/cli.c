@@ -741,8 +741,21 @@ static int cmd_submit(const globals *g, int argc, char **argv)
         const char *slash = strrchr(paths[i], '/');
         names[i] = slash ? slash + 1 : paths[i];
     }
-    if (msc_client_submit(c, digests, n, names, &o.params, o.name, &job, &err)) {
+    Msc__SubmitResponse *sr;
+    if (msc_client_submit(c, digests, n, names, &o.params, o.name, &sr, &err)) {
         rc = report(&err);
+        goto out;
+    }
+    for (size_t i = 0; i < sr->n_warnings; i++) {
+        char why[512];
+        msc_client_sanitize(sr->warnings[i], why, sizeof why);
+        fprintf(stderr, "msc-client: warning: %s\n", why);
+    }
+    job = strdup(sr->job_id);
+    msc__submit_response__free_unpacked(sr, NULL);
+    if (!job) {
+        fprintf(stderr, "msc-client: out of memory\n");
+        rc = EXIT_FAILED;
         goto out;
     }
     printf("%s\n", job);
@@ -1613,7 +1626,9 @@ static const command commands[] = {
      "\n"
      "Each upload is reported on stderr ('msc-client: uploaded FILE: V vertices,\n"
      "T triangles'). A mesh the server refuses is reported as\n"
-     "'msc-client: FILE: reason' (exit 4).\n"},
+     "'msc-client: FILE: reason' (exit 4). Odd but accepted input (an edge of 3\n"
+     "triangles, a vertex in no triangle, a repeated triangle or file) is said\n"
+     "after the upload, a line each: 'msc-client: warning: shape K (NAME): ...'.\n"},
     {"status", cmd_status, "status JOB",
      "Prints the job's state, progress, parameters, times (UTC), cache use\n"
      "and, for a failed or cancelled job, why: error (failed only),\n"

@@ -645,9 +645,10 @@ int msc_client_err_is_file(const msc_client_err *err)
 
 int msc_client_submit(msc_client *c, const uint8_t *digests, size_t n,
                       const char *const *names, const Msc__Params *params,
-                      const char *job_name, char **job_id, msc_client_err *err)
+                      const char *job_name, Msc__SubmitResponse **out,
+                      msc_client_err *err)
 {
-    *job_id = NULL;
+    *out = NULL;
     Msc__SubmitRequest s = MSC__SUBMIT_REQUEST__INIT;
     s.n_sha256 = n;
     s.sha256 = digest_fields(digests, n);
@@ -662,10 +663,12 @@ int msc_client_submit(msc_client *c, const uint8_t *digests, size_t n,
     free(s.sha256);
     if (rc)
         return rc;
-    if (!msc_job_id_ok(resp->submit->job_id))
+    if (!msc_job_id_ok(resp->submit->job_id)) {
         rc = bad_answer(c, err, "submit", "malformed job id");
-    else if (!(*job_id = strdup(resp->submit->job_id)))
-        rc = msc_client_fail(err, MSC_CLIENT_ENOMEM, "out of memory");
+    } else {
+        *out = resp->submit;
+        resp->submit = NULL;
+    }
     msc__response__free_unpacked(resp, NULL);
     return rc;
 }

@@ -102,10 +102,12 @@ int msc_client_err_is_file(const msc_client_err *err);
 
 /* A job over n stored meshes in collection order. digests: n * 32 bytes.
  * names: n display names or NULL. params, job_name: may be NULL (defaults,
- * no name). *job_id: malloc'ed, caller frees. */
+ * no name). *out: the answer, its job_id checked, and the shapes' warnings
+ * (odd input); free with msc__submit_response__free_unpacked(*out, NULL). */
 int msc_client_submit(msc_client *c, const uint8_t *digests, size_t n,
                       const char *const *names, const Msc__Params *params,
-                      const char *job_name, char **job_id, msc_client_err *err);
+                      const char *job_name, Msc__SubmitResponse **out,
+                      msc_client_err *err);
 
 int msc_client_status(msc_client *c, const char *job_id, Msc__JobStatus **out,
                       msc_client_err *err);

@@ -7,7 +7,8 @@
  *   "shapes": [ {"index": m, "name": "a.ply", "sha256": "64 lowercase hex digits",
  *                "vertices": V, "faces": F,
  *                "extremities": [N vertex ids], "samples": [NH vertex ids],
- *                "universe": {"extremities": [N], "samples": [NH]}}, ... M ],
+ *                "universe": {"extremities": [N], "samples": [NH]},
+ *                "warnings": ["sentence", ...]}, ... M ],
  *   "path": [ [N extremity indices], ... M-1 ],
  *   "pairs": [ {"from": k, "to": l, "extremities": [[va, vb], ... N],
  *               "samples": [[va, vb], ... NH], "distortion": D_kl}, ... ],
@@ -24,7 +25,9 @@
  * index maps through shapes[].extremities and shapes[].samples. A shape's
  * "universe" (results of older daemons: absent) gives its extremities and
  * samples as indices of shape 0's: pair (k, l) takes sample i of k to the
- * sample j of l with the same universe index. Reals carry
+ * sample j of l with the same universe index. A shape's "warnings" (absent
+ * when there are none) say what was odd about its mesh and what was done
+ * about it (Shape.warnings in proto/msc.proto). Reals carry
  * 17 significant digits, so they read back as the same doubles. */
 #include "msc_client.h"
 
@@ -86,6 +89,12 @@ static json_t *shape_json(const Msc__Shape *s, int *bad)
         set(u, "samples", id_array(s->universe_samples, s->n_universe_samples,
                                    bad), bad);
         set(o, "universe", u, bad);
+    }
+    if (s->n_warnings) {
+        json_t *w = json_array();
+        for (size_t i = 0; i < s->n_warnings; i++)
+            append(w, json_string(s->warnings[i]), bad);
+        set(o, "warnings", w, bad);
     }
     return o;
 }

@@ -355,16 +355,16 @@ static void test_submit_round_trip(void **state)
     fake_mscd_submit(f, "j-000042");
     fake_mscd_submit(f, "j-000043");
     msc_client *c = client_on(f);
-    char *job = NULL;
+    Msc__SubmitResponse *job = NULL;
     msc_client_err err;
     assert_int_equal(msc_client_submit(c, digests, 3, names, &params, "walk", &job, &err),
                      MSC_CLIENT_OK);
-    assert_string_equal(job, "j-000042");
-    free(job);
+    assert_string_equal(job->job_id, "j-000042");
+    msc__submit_response__free_unpacked(job, NULL);
     assert_int_equal(msc_client_submit(c, digests, 2, NULL, NULL, NULL, &job, &err),
                      MSC_CLIENT_OK);
-    assert_string_equal(job, "j-000043");
-    free(job);
+    assert_string_equal(job->job_id, "j-000043");
+    msc__submit_response__free_unpacked(job, NULL);
     finish(f, c);
 
     const Msc__SubmitRequest *s = fake_mscd_request(f, 0)->submit;
@@ -403,7 +403,7 @@ static void test_submit_bad_job_id(void **state)
         fake_mscd *f = fake_mscd_new();
         fake_mscd_submit(f, bad[k]);
         msc_client *c = client_on(f);
-        char *job = (char *)"untouched";
+        Msc__SubmitResponse untouched, *job = &untouched;
         msc_client_err err;
         assert_int_equal(msc_client_submit(c, d, 1, NULL, NULL, NULL, &job, &err),
                          MSC_CLIENT_EPROTO);

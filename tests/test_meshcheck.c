@@ -42,7 +42,8 @@ static int check(const char *bytes, size_t len, msc_format fmt, int maxv,
                  int *nv, int *nf, msc_err *err)
 {
     *nv = *nf = -1;
-    return meshcheck_run(mc, bytes, len, fmt, maxv, nv, nf, err);
+    msc_mesh_oddities odd;
+    return meshcheck_run(mc, bytes, len, fmt, maxv, nv, nf, &odd, err);
 }
 
 static void test_good_mesh(void **state)
@@ -58,6 +59,30 @@ static void test_good_mesh(void **state)
     assert_int_equal(check(GOOD, strlen(GOOD), MSC_FORMAT_AUTO, 100, &nv, &nf,
                            &err), MSC_OK);
     assert_int_equal(nv, 4);
+}
+
+/* The child counts a mesh's oddities and the verdict carries them. */
+static void test_oddities_reported(void **state)
+{
+    (void)state;
+    static const char ODD[] =
+        "ply\nformat ascii 1.0\nelement vertex 5\nproperty float x\n"
+        "property float y\nproperty float z\nelement face 5\n"
+        "property list uchar int vertex_indices\nend_header\n"
+        "0 0 0\n1 0 0\n0 1 0\n0 0 1\n9 9 9\n"
+        "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n3 1 3 2\n";
+    int nv, nf;
+    msc_mesh_oddities odd, clean;
+    msc_err err;
+    assert_int_equal(meshcheck_run(mc, ODD, strlen(ODD), MSC_FORMAT_AUTO, 100, &nv, &nf,
+                                   &odd, &err), MSC_OK);
+    assert_int_equal(nv, 5);
+    assert_int_equal(odd.isolated_vertices, 1);
+    assert_int_equal(odd.duplicate_faces, 1);
+    assert_int_equal(odd.shared_edges, 0);
+    assert_int_equal(meshcheck_run(mc, GOOD, strlen(GOOD), MSC_FORMAT_AUTO, 100, &nv, &nf,
+                                   &clean, &err), MSC_OK);
+    assert_int_equal(clean.isolated_vertices + clean.duplicate_faces + clean.shared_edges, 0);
 }
 
 static void test_vertex_limit(void **state)
@@ -156,7 +181,8 @@ static void test_crashing_checker_is_reported(void **state)
 static void test_lying_checker_is_refused(void **state)
 {
     (void)state;
-    const char *lies[] = {"OK 0 0\n", "OK 500 10\n", "OK 4 -1\n"};
+    const char *lies[] = {"OK 0 0 0 0 0\n", "OK 500 10 0 0 0\n", "OK 4 -1 0 0 0\n",
+                          "OK 4 4 13 0 0\n", "OK 4 4 0 4 0\n", "OK 4 4 0 0 -1\n"};
     for (size_t i = 0; i < sizeof lies / sizeof *lies; i++) {
         setenv("TEST_CHECKER", lies[i], 1);
         int nv, nf;
@@ -195,8 +221,9 @@ static void test_missing_checker(void **state)
     assert_int_equal(meshcheck_new("/nonexistent/mscd", 1, TIMEOUT_MS, &bad,
                                    &err), MSC_OK);
     int nv, nf;
+    msc_mesh_oddities odd;
     int rc = meshcheck_run(bad, GOOD, strlen(GOOD), MSC_FORMAT_PLY, 100, &nv,
-                           &nf, &err);
+                           &nf, &odd, &err);
     assert_int_equal(rc, MSC_EINTERNAL);
     meshcheck_free(bad);
 }
@@ -260,6 +287,7 @@ int main(int argc, char **argv)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_good_mesh),
         cmocka_unit_test(test_vertex_limit),
+        cmocka_unit_test(test_oddities_reported),
         cmocka_unit_test(test_hostile_meshes),
         cmocka_unit_test(test_hanging_checker_is_killed),
         cmocka_unit_test(test_crashing_checker_is_reported),

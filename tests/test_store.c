@@ -640,20 +640,67 @@ static void test_store_migrates_schema_1(void **state)
     assert_random_id(id);
     assert_int_equal(get_job(s, id).params.variant, MSC_VARIANT_REFINED);
     store_close(s);
-    assert_int_equal(user_version(path), 6);
+    assert_int_equal(user_version(path), 7);
 
     /* reopening a current database changes nothing */
     assert_int_equal(store_open(path, &s, &err), MSC_OK);
     assert_int_equal(get_job(s, "j000001").params.variant, MSC_VARIANT_PAPER);
     assert_int_equal(get_job(s, id).params.variant, MSC_VARIANT_REFINED);
     store_close(s);
-    assert_int_equal(user_version(path), 6);
+    assert_int_equal(user_version(path), 7);
 
-    exec_sql(path, "PRAGMA user_version=7;");
+    exec_sql(path, "PRAGMA user_version=8;");
     s = (store *)&err; /* must become NULL */
     assert_int_not_equal(store_open(path, &s, &err), MSC_OK);
     assert_null(s);
-    assert_non_null(strstr(err.msg, "has schema version 7; this mscd knows version 6"));
+    assert_non_null(strstr(err.msg, "has schema version 8; this mscd knows version 7"));
+}
+
+/* A mesh's oddities (schema 7) are kept with it and reach the shapes of
+ * its jobs; meshes of an older store have none recorded. */
+static void test_store_mesh_oddities(void **state)
+{
+    (void)state;
+    char path[512], h0[65], h1[65], id[MSCD_JOB_ID_MAX];
+    snprintf(path, sizeof path, "%s/oddities.db", data_dir);
+    store *s;
+    msc_err err;
+    store_mesh m;
+    int found, M;
+    fake_hex(0, h0);
+    fake_hex(1, h1);
+    assert_int_equal(store_open(path, &s, &err), MSC_OK);
+    put_meshes(s, 2);
+    store_mesh odd = {.format = MSC_FORMAT_PLY, .vertices = 100, .faces = 196,
+                      .bytes = 5000, .odd = {2, 3, 1}, .odd_known = 1};
+    snprintf(odd.sha256, sizeof odd.sha256, "%s", h1);
+    snprintf(odd.name, sizeof odd.name, "shape1.ply");
+    assert_int_equal(store_put_mesh(s, &odd, "default", &err), MSC_OK);
+    assert_int_equal(store_get_mesh(s, h1, &m, &found, &err), MSC_OK);
+    assert_true(found && m.odd_known);
+    assert_int_equal(m.odd.shared_edges, 2);
+    assert_int_equal(m.odd.isolated_vertices, 3);
+    assert_int_equal(m.odd.duplicate_faces, 1);
+    owned_job(s, "default", "odd", 2, id);
+    store_shape *sh;
+    assert_int_equal(store_job_shapes(s, id, &sh, &M, &err), MSC_OK);
+    assert_int_equal(M, 2);
+    assert_true(sh[0].odd_known && sh[1].odd_known);
+    assert_int_equal(sh[0].odd.isolated_vertices, 3); /* owned_job: shape 0 is mesh 1 */
+    assert_int_equal(sh[1].odd.isolated_vertices, 0);
+    free(sh);
+    store_close(s);
+
+    /* as a store of schema 6 had it: the columns did not exist */
+    exec_sql(path, "ALTER TABLE meshes DROP COLUMN shared_edges;"
+             " ALTER TABLE meshes DROP COLUMN isolated_vertices;"
+             " ALTER TABLE meshes DROP COLUMN duplicate_faces; PRAGMA user_version=6;");
+    assert_int_equal(store_open(path, &s, &err), MSC_OK);
+    assert_int_equal(user_version(path), 7);
+    assert_int_equal(store_get_mesh(s, h1, &m, &found, &err), MSC_OK);
+    assert_true(found);
+    assert_false(m.odd_known);
+    store_close(s);
 }
 
 /* Meshes belong to who uploaded them (schema 6): another name that knows
@@ -688,10 +735,12 @@ static void test_store_mesh_uploads(void **state)
     owned_job(s, "alice", "hers", 2, id);
     store_close(s);
 
-    /* as a store of schema 5 had it: no uploads recorded */
-    exec_sql(path, "DROP TABLE mesh_uploads; PRAGMA user_version=5;");
+    /* as a store of schema 5 had it: no uploads recorded, no oddities */
+    exec_sql(path, "DROP TABLE mesh_uploads; ALTER TABLE meshes DROP COLUMN shared_edges;"
+             " ALTER TABLE meshes DROP COLUMN isolated_vertices;"
+             " ALTER TABLE meshes DROP COLUMN duplicate_faces; PRAGMA user_version=5;");
     assert_int_equal(store_open(path, &s, &err), MSC_OK);
-    assert_int_equal(user_version(path), 6);
+    assert_int_equal(user_version(path), 7);
     assert_int_equal(store_get_owned_mesh(s, h1, "alice", &m, &found, &err), MSC_OK);
     assert_true(found);
     assert_string_equal(m.name, "display0"); /* the job's name for it */
@@ -742,7 +791,7 @@ static void test_store_migrates_schema_3(void **state)
     store *s;
     msc_err err;
     assert_int_equal(store_open(path, &s, &err), MSC_OK);
-    assert_int_equal(user_version(path), 6);
+    assert_int_equal(user_version(path), 7);
     assert_string_equal(get_job(s, "j000001").owner, "default");
     assert_string_equal(get_job(s, "j000002").name, "two");
     put_meshes(s, 2);
@@ -1587,6 +1636,7 @@ int main(void)
         cmocka_unit_test(test_store_migrates_schema_1),
         cmocka_unit_test(test_store_migrates_schema_3),
         cmocka_unit_test(test_store_mesh_uploads),
+        cmocka_unit_test(test_store_mesh_oddities),
         cmocka_unit_test(test_job_ids_random),
         cmocka_unit_test(test_store_state_guards),
         cmocka_unit_test(test_store_gc_queries),

@@ -10,14 +10,15 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define SCHEMA_VERSION 6
+#define SCHEMA_VERSION 7
 
 static const char SCHEMA[] =
     "CREATE TABLE IF NOT EXISTS meshes("
     " sha256 TEXT PRIMARY KEY, name TEXT NOT NULL, format INTEGER NOT NULL,"
     " vertices INTEGER NOT NULL, faces INTEGER NOT NULL,"
     " bytes INTEGER NOT NULL, mtime_ns INTEGER NOT NULL DEFAULT 0,"
-    " used_at REAL NOT NULL DEFAULT 0);"
+    " used_at REAL NOT NULL DEFAULT 0, shared_edges INTEGER,"
+    " isolated_vertices INTEGER, duplicate_faces INTEGER);"
     "CREATE TABLE IF NOT EXISTS jobs("
     " seq INTEGER PRIMARY KEY AUTOINCREMENT, id TEXT UNIQUE, name TEXT,"
     " state INTEGER NOT NULL, n_ext INTEGER NOT NULL,"
@@ -102,6 +103,14 @@ const char STORE_UPLOADS_BACKFILL[] =
     " (SELECT 1 FROM mesh_uploads u WHERE u.sha256 = m.sha256)"
     " ON CONFLICT DO NOTHING;";
 
+/* Schema 7 keeps each mesh's oddities (msc_mesh_oddities), counted at
+ * upload; a mesh stored before has none recorded (NULL: not known). Shared
+ * with PostgreSQL's version 5. */
+const char STORE_ODDITIES_COLUMNS[] =
+    "ALTER TABLE meshes ADD COLUMN shared_edges INTEGER;"
+    "ALTER TABLE meshes ADD COLUMN isolated_vertices INTEGER;"
+    "ALTER TABLE meshes ADD COLUMN duplicate_faces INTEGER;";
+
 int store_write(store *s, const char *sql, const db_arg *a, size_t n,
                 int *changes, msc_err *err)
 {
@@ -157,6 +166,10 @@ static int sqlite_migrate(store *s, const char *path, int v, msc_err *err)
     }
     if (!rc && v == 5) {
         rc = db_exec(s->db, STORE_UPLOADS_BACKFILL, err);
+        v = 6;
+    }
+    if (!rc && v == 6) {
+        rc = db_exec(s->db, STORE_ODDITIES_COLUMNS, err);
         v = 0; /* then stamp the current version */
     }
     if (!rc && v == 0) {
@@ -346,7 +359,18 @@ int store_requeue_interrupted(store *s, store_job **jobs, int *n,
 }
 
 #define MESH_COLS "sha256, name, format, vertices, faces, bytes, mtime_ns," \
-                  " used_at"
+                  " used_at, shared_edges, isolated_vertices, duplicate_faces"
+#define MESH_NCOLS 11
+
+/* Columns at..at+2 of row i: the oddities, if recorded. */
+static void read_oddities(const db_rows *r, int i, int at, msc_mesh_oddities *o,
+                          int *known)
+{
+    *known = !db_is_null(r, i, at);
+    o->shared_edges = *known ? (int)db_get_int(r, i, at) : 0;
+    o->isolated_vertices = *known ? (int)db_get_int(r, i, at + 1) : 0;
+    o->duplicate_faces = *known ? (int)db_get_int(r, i, at + 2) : 0;
+}
 
 static void read_mesh(const db_rows *r, int i, void *row)
 {
@@ -360,6 +384,7 @@ static void read_mesh(const db_rows *r, int i, void *row)
     m->bytes = db_get_int(r, i, 5);
     m->mtime_ns = db_get_int(r, i, 6);
     m->used_at = db_get_real(r, i, 7);
+    read_oddities(r, i, 8, &m->odd, &m->odd_known);
 }
 
 int store_get_mesh(store *s, const char *sha256, store_mesh *out, int *found,
@@ -396,7 +421,10 @@ int store_put_mesh(store *s, const store_mesh *m, const char *owner,
     const db_arg a[] = {db_text(m->sha256), db_text(m->name),
                         db_int(m->format), db_int(m->vertices),
                         db_int(m->faces), db_int(m->bytes),
-                        db_int(m->mtime_ns), db_real(m->used_at)};
+                        db_int(m->mtime_ns), db_real(m->used_at),
+                        db_int(m->odd.shared_edges),
+                        db_int(m->odd.isolated_vertices),
+                        db_int(m->odd.duplicate_faces)};
     const db_arg b[] = {db_text(m->sha256), db_text(owner), db_text(m->name)};
     pthread_mutex_lock(&s->mu);
     int rc = db_begin(s->db, err);
@@ -404,11 +432,15 @@ int store_put_mesh(store *s, const store_mesh *m, const char *owner,
      * the file's size and mtime are the new ones. */
     if (!rc)
         rc = store_write(s, "INSERT INTO meshes(sha256, name, format,"
-                         " vertices, faces, bytes, mtime_ns, used_at)"
-                         " VALUES(?,?,?,?,?,?,?,?) ON CONFLICT(sha256)"
+                         " vertices, faces, bytes, mtime_ns, used_at,"
+                         " shared_edges, isolated_vertices, duplicate_faces)"
+                         " VALUES(?,?,?,?,?,?,?,?,?,?,?) ON CONFLICT(sha256)"
                          " DO UPDATE SET bytes=excluded.bytes,"
                          " mtime_ns=excluded.mtime_ns,"
-                         " used_at=excluded.used_at", a,
+                         " used_at=excluded.used_at,"
+                         " shared_edges=excluded.shared_edges,"
+                         " isolated_vertices=excluded.isolated_vertices,"
+                         " duplicate_faces=excluded.duplicate_faces", a,
                          sizeof a / sizeof *a, NULL, err);
     if (!rc)
         rc = store_write(s, ADD_UPLOAD, b, 3, NULL, err);
@@ -424,15 +456,15 @@ int store_get_owned_mesh(store *s, const char *sha256, const char *owner,
     db_rows r;
     pthread_mutex_lock(&s->mu);
     /* the mesh, and owner's name for it: NULL where owner never uploaded
-     * it (column 8) */
+     * it (column MESH_NCOLS) */
     int rc = query(s, "SELECT " MESH_COLS ", (SELECT u.name FROM"
                    " mesh_uploads u WHERE u.sha256 = meshes.sha256 AND"
                    " u.owner = ?2) FROM meshes WHERE sha256 = ?1", a, 2, &r,
                    "read mesh", err);
-    *found = !rc && r.n > 0 && !db_is_null(&r, 0, 8);
+    *found = !rc && r.n > 0 && !db_is_null(&r, 0, MESH_NCOLS);
     if (*found) {
         read_mesh(&r, 0, out);
-        text_col(&r, 0, 8, out->name, sizeof out->name);
+        text_col(&r, 0, MESH_NCOLS, out->name, sizeof out->name);
     }
     db_rows_free(&r);
     pthread_mutex_unlock(&s->mu);
@@ -543,6 +575,7 @@ static void read_shape(const db_rows *r, int i, void *row)
     x->format = (int)db_get_int(r, i, 2);
     x->vertices = (int)db_get_int(r, i, 3);
     x->faces = (int)db_get_int(r, i, 4);
+    read_oddities(r, i, 5, &x->odd, &x->odd_known);
 }
 
 int store_job_shapes(store *s, const char *id, store_shape **shapes, int *M,
@@ -552,7 +585,8 @@ int store_job_shapes(store *s, const char *id, store_shape **shapes, int *M,
     void *rows = NULL;
     pthread_mutex_lock(&s->mu);
     int rc = query_all(s, "SELECT js.sha256, js.name, m.format, m.vertices,"
-                       " m.faces FROM job_shapes js JOIN meshes m"
+                       " m.faces, m.shared_edges, m.isolated_vertices,"
+                       " m.duplicate_faces FROM job_shapes js JOIN meshes m"
                        " ON m.sha256 = js.sha256 WHERE js.job=?"
                        " ORDER BY js.idx", a, 1, sizeof **shapes, read_shape,
                        &rows, M, "read job shapes", err);

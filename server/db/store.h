@@ -14,6 +14,7 @@
 
 #include "datadir/blobs.h"
 #include "requests/job_error.h"
+#include "msc/mesh_oddities.h"
 #include "msc/pipeline.h"
 #include "text_rules.h"
 
@@ -41,12 +42,16 @@ typedef struct store_mesh {
     long long bytes;            /* the blob's size; -1: dropped as damaged */
     long long mtime_ns;         /* the blob's mtime when last verified; 0: never */
     double used_at;             /* Unix seconds: last upload or `missing` hit */
+    msc_mesh_oddities odd;      /* counted at upload */
+    int odd_known;              /* 0: stored before oddities were counted */
 } store_mesh;
 
 typedef struct store_shape {
     char sha256[MSC_SHA256_HEX_LEN + 1];
     char name[MSCD_NAME_MAX];   /* display name in this job */
     int format, vertices, faces;
+    msc_mesh_oddities odd;      /* its mesh's (store_mesh) */
+    int odd_known;
 } store_shape;
 
 typedef struct store_job {

@@ -34,5 +34,6 @@ int store_tasks_requeue(store *s, const char *job, msc_err *err);
 
 /* The backfill of who uploaded each mesh, for an older store (store.c). */
 extern const char STORE_UPLOADS_BACKFILL[];
+extern const char STORE_ODDITIES_COLUMNS[];
 
 #endif

@@ -14,7 +14,7 @@
 /* Version 1: SQLite's schema 3 and the tasks. Version 2: jobs.owner, as
  * SQLite's schema 4. Version 3: jobs.error_code, as SQLite's schema 5.
  * Version 4: mesh_uploads, as SQLite's schema 6. */
-#define PG_SCHEMA_VERSION 4
+#define PG_SCHEMA_VERSION 5
 
 /* Any 64-bit number the daemons agree on: the advisory lock of schema
  * changes ("msc" and the port). */
@@ -27,7 +27,8 @@ static const char PG_SCHEMA[] =
     " format INTEGER NOT NULL,"
     " vertices INTEGER NOT NULL, faces INTEGER NOT NULL,"
     " bytes BIGINT NOT NULL, mtime_ns BIGINT NOT NULL DEFAULT 0,"
-    " used_at DOUBLE PRECISION NOT NULL DEFAULT 0);"
+    " used_at DOUBLE PRECISION NOT NULL DEFAULT 0, shared_edges INTEGER,"
+    " isolated_vertices INTEGER, duplicate_faces INTEGER);"
     "CREATE TABLE IF NOT EXISTS jobs("
     " seq BIGSERIAL PRIMARY KEY, id TEXT COLLATE \"C\" UNIQUE, name TEXT,"
     " state INTEGER NOT NULL, n_ext INTEGER NOT NULL,"
@@ -120,6 +121,11 @@ int store_pg_schema(db *d, msc_err *err)
     if (!rc && v == 3) {
         rc = db_exec(d, STORE_UPLOADS_BACKFILL, err);
         v = 4;
+        migrated = 1;
+    }
+    if (!rc && v == 4) {
+        rc = db_exec(d, STORE_ODDITIES_COLUMNS, err);
+        v = 5;
         migrated = 1;
     }
     if (!rc && (fresh || migrated)) {

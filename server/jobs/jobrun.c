@@ -407,7 +407,8 @@ int jobrun_save(job_run *r, int hits, const msc_result *res,
     const char **names = calloc((size_t)M, sizeof *names);
     const unsigned char **sha = calloc((size_t)M, sizeof *sha);
     unsigned char *digests = malloc((size_t)M * MSC_SHA256_LEN);
-    if (!names || !sha || !digests) {
+    shape_warnings *warn = malloc((size_t)M * sizeof *warn);
+    if (!names || !sha || !digests || !warn) {
         rc = msc_fail(err, MSC_ENOMEM, "no memory to pack the result");
         goto out;
     }
@@ -417,10 +418,12 @@ int jobrun_save(job_run *r, int hits, const msc_result *res,
         /* checked by shapes_check when the job was loaded */
         (void)msc_sha256_unhex(r->shapes[i].sha256,
                          digests + (size_t)i * MSC_SHA256_LEN);
+        shape_warnings_of(r->shapes, M, i, &warn[i]);
     }
     pbconv_job pj = {.id = id, .name = r->job.name,
                      .params = r->job.params, .M = M, .names = names,
-                     .sha256 = sha, .P = r->P, .result = res, .timing = *t,
+                     .sha256 = sha, .P = r->P, .warnings = warn,
+                     .result = res, .timing = *t,
                      .profiles_hit = hits, .profiles_computed = M - hits};
     unsigned char *buf = NULL;
     size_t len = 0;
@@ -455,5 +458,6 @@ out:
     free(names);
     free(sha);
     free(digests);
+    free(warn);
     return rc;
 }

@@ -23,6 +23,7 @@
 #include "frame.h"
 #include "daemon/log.h"
 #include "requests/pbconv.h"
+#include "requests/shape_warnings.h"
 #include "datadir/results.h"
 #include "text_rules.h"
 
@@ -309,23 +310,27 @@ static void handle_missing(mscd_server *srv, const Msc__MissingRequest *req,
 }
 
 static void put_mesh_reply(Msc__Response *resp, const unsigned char *digest,
-                           int nv, int nf)
+                           const store_mesh *sm)
 {
     Msc__PutMeshResponse *p = malloc(sizeof *p);
     uint8_t *d = malloc(MSC_SHA256_LEN);
-    if (!p || !d) {
+    store_shape one = {.odd = sm->odd, .odd_known = sm->odd_known};
+    shape_warnings w;
+    shape_warnings_of(&one, 1, 0, &w);
+    if (p)
+        msc__put_mesh_response__init(p);
+    if (!p || !d || shape_warnings_strings(&w, "", &p->warnings, &p->n_warnings)) {
         free(p);
         free(d);
         handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "out of memory");
         return;
     }
-    msc__put_mesh_response__init(p);
     memcpy(d, digest, MSC_SHA256_LEN);
     p->sha256.data = d;
     p->sha256.len = MSC_SHA256_LEN;
     p->has_sha256 = p->has_vertices = p->has_faces = 1;
-    p->vertices = (uint32_t)nv;
-    p->faces = (uint32_t)nf;
+    p->vertices = (uint32_t)sm->vertices;
+    p->faces = (uint32_t)sm->faces;
     resp->body_case = MSC__RESPONSE__BODY_PUT_MESH;
     resp->put_mesh = p;
 }
@@ -374,7 +379,7 @@ static void handle_put_mesh(mscd_server *srv, const Msc__PutMeshRequest *req,
     if (found) {
         unsigned char yes = 1;
         touch_found(srv, &sm, &yes, 1);
-        put_mesh_reply(resp, digest, sm.vertices, sm.faces);
+        put_mesh_reply(resp, digest, &sm);
         return;
     }
     /* The wire enum and msc_format share their values (AUTO 0, PLY 1, ...).
@@ -383,7 +388,7 @@ static void handle_put_mesh(mscd_server *srv, const Msc__PutMeshRequest *req,
     msc_format fmt = (msc_format)req->format;
     int nv = 0, nf = 0;
     int rc = meshcheck_run(srv->mc, req->data.data, req->data.len, fmt,
-                           srv->cfg.max_vertices, &nv, &nf, &err);
+                           srv->cfg.max_vertices, &nv, &nf, &sm.odd, &err);
     if (rc) {
         mscd_log(NULL, "%s: mesh %s refused: %s", peer, name, err.msg);
         const char *advice =
@@ -401,6 +406,7 @@ static void handle_put_mesh(mscd_server *srv, const Msc__PutMeshRequest *req,
     sm.format = (int)fmt;
     sm.vertices = nv;
     sm.faces = nf;
+    sm.odd_known = 1;
     sm.bytes = (long long)req->data.len;
     sm.used_at = mscd_now();
     struct stat st;
@@ -427,7 +433,7 @@ static void handle_put_mesh(mscd_server *srv, const Msc__PutMeshRequest *req,
     }
     mscd_log(NULL, "%s: stored mesh %s (%.12s, %d vertices, %d triangles, %zu "
              "bytes)", peer, name, hex, nv, nf, req->data.len);
-    put_mesh_reply(resp, digest, nv, nf);
+    put_mesh_reply(resp, digest, &sm);
 }
 
 /* The shapes of a submit, checked against the store: all digests stored,
@@ -457,6 +463,8 @@ static int submit_shapes(mscd_server *srv, const Msc__SubmitRequest *req,
                  meshes[i].sha256);
         snprintf(shapes[i].name, sizeof shapes[i].name, "%s",
                  req->n_names ? req->names[i] : meshes[i].name);
+        shapes[i].odd = meshes[i].odd;
+        shapes[i].odd_known = meshes[i].odd_known;
     }
     if (!rc && missing) {
         handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_NOT_FOUND, "%zu of the %zu "
@@ -469,6 +477,35 @@ static int submit_shapes(mscd_server *srv, const Msc__SubmitRequest *req,
     free(found);
     free(meshes);
     return rc;
+}
+
+/* Every shape's warnings, "shape K (NAME): ...", into s->warnings. */
+static int submit_warnings(const store_shape *shapes, int M,
+                           Msc__SubmitResponse *s)
+{
+    for (int i = 0; i < M; i++) {
+        shape_warnings w;
+        shape_warnings_of(shapes, M, i, &w);
+        char prefix[MSCD_NAME_MAX + 32], **t;
+        size_t n;
+        snprintf(prefix, sizeof prefix, "shape %d (%s): ", i, shapes[i].name);
+        if (shape_warnings_strings(&w, prefix, &t, &n))
+            return -1;
+        char **all = n ? realloc(s->warnings, (s->n_warnings + n) * sizeof *all)
+                       : s->warnings;
+        if (n && !all) {
+            for (size_t k = 0; k < n; k++)
+                free(t[k]);
+            free(t);
+            return -1;
+        }
+        if (n)
+            memcpy(all + s->n_warnings, t, n * sizeof *t);
+        s->warnings = all;
+        s->n_warnings += n;
+        free(t);
+    }
+    return 0;
 }
 
 static void handle_submit(mscd_server *srv, const Msc__SubmitRequest *req,
@@ -541,6 +578,12 @@ static void handle_submit(mscd_server *srv, const Msc__SubmitRequest *req,
     }
     msc__submit_response__init(s);
     s->job_id = strdup(id);
+    if (!s->job_id || submit_warnings(shapes, (int)M, s)) {
+        msc__submit_response__free_unpacked(s, NULL);
+        handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "out of memory "
+                       "answering the submit of job %s (it is queued)", id);
+        goto out;
+    }
     resp->body_case = MSC__RESPONSE__BODY_SUBMIT;
     resp->submit = s;
 out:

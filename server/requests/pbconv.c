@@ -73,6 +73,7 @@ typedef struct result_parts {
     Msc__PairMap *pairs;
     Msc__PairMap **pair_ptrs;
     uint32_t *ids; /* every index array above points into this one */
+    char **warn_ptrs; /* M * SHAPE_WARNINGS_MAX: into the job's warnings */
 } result_parts;
 
 static void parts_free(result_parts *r)
@@ -84,6 +85,7 @@ static void parts_free(result_parts *r)
     free(r->pairs);
     free(r->pair_ptrs);
     free(r->ids);
+    free(r->warn_ptrs);
 }
 
 static uint32_t *copy_ids(uint32_t *dst, const int *src, int n)
@@ -105,8 +107,9 @@ static int parts_alloc(result_parts *r, int M, int N, int NH)
     r->pairs = calloc(npairs, sizeof *r->pairs);
     r->pair_ptrs = calloc(npairs, sizeof *r->pair_ptrs);
     r->ids = malloc(nids * sizeof *r->ids);
+    r->warn_ptrs = calloc((size_t)M * SHAPE_WARNINGS_MAX, sizeof *r->warn_ptrs);
     return r->shapes && r->shape_ptrs && r->path && r->path_ptrs &&
-           r->pairs && r->pair_ptrs && r->ids;
+           r->pairs && r->pair_ptrs && r->ids && r->warn_ptrs;
 }
 
 /* Fills parts from the job; the shapes' sample lists hold the extremities
@@ -143,6 +146,11 @@ static void parts_fill(result_parts *r, const pbconv_job *j, const int *eu,
         s->universe_samples = ids;
         s->n_universe_samples = (size_t)NH;
         ids = copy_ids(ids, du + (size_t)m * NH, NH);
+        const shape_warnings *w = j->warnings ? &j->warnings[m] : NULL;
+        s->warnings = r->warn_ptrs + (size_t)m * SHAPE_WARNINGS_MAX;
+        s->n_warnings = w ? (size_t)w->n : 0;
+        for (size_t t = 0; t < s->n_warnings; t++)
+            s->warnings[t] = (char *)w->text[t];
         r->shape_ptrs[m] = s;
     }
     for (int m = 0; m + 1 < M; m++) {

@@ -9,6 +9,7 @@
 
 #include "msc.pb-c.h"
 #include "msc/pipeline.h"
+#include "requests/shape_warnings.h"
 
 /* in may be NULL (all defaults). Unset fields already hold the .proto
  * defaults after unpacking; values beyond int range become INT_MAX so that
@@ -26,6 +27,7 @@ typedef struct pbconv_job {
     const char *const *names;           /* M shape names */
     const unsigned char *const *sha256; /* M digests of 32 bytes */
     const msc_profile *const *P;        /* M profiles */
+    const shape_warnings *warnings;     /* M, or NULL: none */
     const msc_result *result;
     msc_timing timing;
     int profiles_hit, profiles_computed;

@@ -159,16 +159,23 @@ static int exchange(int wfd, int rfd, const unsigned char *data, size_t len,
 /* The child's one line. Its counts are checked too: the child parsed
  * hostile bytes, and what it says is stored in the database. */
 static int parse_verdict(const char *v, int max_vertices, int *nv, int *nf,
-                         msc_err *err)
+                         msc_mesh_oddities *o, msc_err *err)
 {
     int code, off = 0;
-    if (sscanf(v, "OK %d %d", nv, nf) == 2) {
+    if (sscanf(v, "OK %d %d %d %d %d", nv, nf, &o->shared_edges,
+               &o->isolated_vertices, &o->duplicate_faces) == 5) {
         int limit = max_vertices > 0 ? max_vertices : MSC_DEFAULT_MAX_VERTICES;
-        if (*nv >= 3 && *nv <= limit && *nf >= 1)
+        if (*nv >= 3 && *nv <= limit && *nf >= 1 && o->shared_edges >= 0 &&
+            o->shared_edges <= 3 * *nf && o->isolated_vertices >= 0 &&
+            o->isolated_vertices < *nv && o->duplicate_faces >= 0 &&
+            o->duplicate_faces < *nf)
             return MSC_OK;
         return msc_fail(err, MSC_EINTERNAL, "the mesh checker reported %d "
-                        "vertices and %d faces (a mesh has 3..%d vertices "
-                        "and at least one face)", *nv, *nf, limit);
+                        "vertices, %d faces, %d shared edges, %d isolated "
+                        "vertices and %d duplicate faces (a mesh has 3..%d "
+                        "vertices, at least one face, and fewer oddities "
+                        "than elements)", *nv, *nf, o->shared_edges,
+                        o->isolated_vertices, o->duplicate_faces, limit);
     }
     if (sscanf(v, "ERR %d %n", &code, &off) == 1 && off > 0) {
         char msg[VERDICT_MAX];
@@ -185,7 +192,7 @@ static int parse_verdict(const char *v, int max_vertices, int *nv, int *nf,
 
 static int run_child(meshcheck *mc, const void *data, size_t len,
                      msc_format fmt, int max_vertices, int *nv, int *nf,
-                     msc_err *err)
+                     msc_mesh_oddities *odd, msc_err *err)
 {
     int in[2], out[2];
     if (pipe2(in, O_CLOEXEC))
@@ -226,14 +233,15 @@ static int run_child(meshcheck *mc, const void *data, size_t len,
         return msc_fail(err, MSC_EINPUT, "the mesh parser crashed on this "
                         "file (signal %d: %s); check its header and counts",
                         WTERMSIG(status), strsignal(WTERMSIG(status)));
-    rc = parse_verdict(verdict, max_vertices, nv, nf, err);
+    rc = parse_verdict(verdict, max_vertices, nv, nf, odd, err);
     if (rc == MSC_EINTERNAL && WIFEXITED(status))
         msc_err_prefix(err, "exit status %d", WEXITSTATUS(status));
     return rc;
 }
 
 int meshcheck_run(meshcheck *mc, const void *data, size_t len, msc_format fmt,
-                  int max_vertices, int *nv, int *nf, msc_err *err)
+                  int max_vertices, int *nv, int *nf, msc_mesh_oddities *odd,
+                  msc_err *err)
 {
     pthread_mutex_lock(&mc->mu);
     while (mc->slots == 0)
@@ -241,7 +249,7 @@ int meshcheck_run(meshcheck *mc, const void *data, size_t len, msc_format fmt,
     mc->slots--;
     pthread_mutex_unlock(&mc->mu);
 
-    int rc = run_child(mc, data, len, fmt, max_vertices, nv, nf, err);
+    int rc = run_child(mc, data, len, fmt, max_vertices, nv, nf, odd, err);
 
     pthread_mutex_lock(&mc->mu);
     mc->slots++;
@@ -329,6 +337,7 @@ int meshcheck_child_main(int argc, char **argv)
     unsigned char *buf = read_stdin(&len);
     msc_err err = {0};
     msc_mesh m = {0};
+    msc_mesh_oddities odd;
     int rc;
     if (!buf) {
         rc = msc_fail(&err, MSC_ENOMEM, "cannot read the file (too large)");
@@ -340,12 +349,15 @@ int meshcheck_child_main(int argc, char **argv)
             rc = msc_mesh_read(buf, len, fmt, &opt, &m, &err);
         if (!rc)
             rc = mostly_surface(&m, &err);
+        if (!rc)
+            rc = msc_mesh_oddities_find(&m, &odd, &err);
     }
     if (rc) {
         err.msg[strcspn(err.msg, "\n")] = 0; /* the verdict is one line */
         printf("ERR %d %s\n", rc, err.msg);
     } else {
-        printf("OK %d %d\n", m.nv, m.nf);
+        printf("OK %d %d %d %d %d\n", m.nv, m.nf, odd.shared_edges,
+               odd.isolated_vertices, odd.duplicate_faces);
     }
     msc_mesh_free(&m);
     free(buf);

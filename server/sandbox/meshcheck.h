@@ -14,6 +14,7 @@
 
 #include "msc/error.h"
 #include "msc/mesh.h"
+#include "msc/mesh_oddities.h"
 
 typedef struct meshcheck meshcheck;
 
@@ -28,11 +29,13 @@ void meshcheck_free(meshcheck *mc);
 
 /* Parses and validates (msc_mesh_read: header, counts, finite coordinates,
  * indices, one component, max_vertices) len bytes in a child process.
- * On success *nv, *nf are the file's vertex and triangle counts. Failures:
+ * On success *nv, *nf are the file's vertex and triangle counts and *odd
+ * its oddities (msc_mesh_oddities_find). Failures:
  * MSC_EINPUT / MSC_ELIMIT with the parser's reason, or a message saying the
  * parser crashed or timed out; MSC_EINTERNAL if no child could be run. */
 int meshcheck_run(meshcheck *mc, const void *data, size_t len, msc_format fmt,
-                  int max_vertices, int *nv, int *nf, msc_err *err);
+                  int max_vertices, int *nv, int *nf, msc_mesh_oddities *odd,
+                  msc_err *err);
 
 /* The child's side: main() calls it for argv[1] == "--check-mesh". Returns
  * the exit status. */

@@ -6,13 +6,14 @@ import copy
 import hashlib
 import os
 import time
+import warnings
 
 from google.protobuf.message import DecodeError
 
 from . import msc_pb2 as pb
 from ._version import __version__
 from .meshes import as_ply, is_mesh
-from .errors import (Error, InvalidArgument, JobFailed, LimitExceeded, ProtocolError,
+from .errors import (Error, InvalidArgument, JobFailed, LimitExceeded, MeshWarning, ProtocolError,
                      from_server, sanitize)
 from .result import Result
 from .status import Status, enum_prefix, job_id_ok
@@ -103,6 +104,7 @@ class Client:
         self._interrupted = False  # a request was cut off part-way
         self.address = address
         self.uploaded = []  # the paths the last submit uploaded
+        self.warnings = []  # the last submit's MeshWarning sentences
         self._open()
 
     def _open(self):
@@ -269,7 +271,10 @@ class Client:
         trimesh.Trimesh): those are uploaded as binary PLY made in memory
         (msc/meshes.py). Uploads only the meshes the daemon lacks
         (self.uploaded lists them: paths, or the names given to arrays).
-        Unset parameters take the daemon's defaults."""
+        Unset parameters take the daemon's defaults. What the daemon found
+        odd about the meshes (a repeated file, edges of three triangles, ...)
+        is warned about, an msc.MeshWarning a sentence (self.warnings lists
+        them too)."""
         if isinstance(meshes, (str, bytes, os.PathLike)):
             raise InvalidArgument("submit takes a list of meshes, not one path")
         # per mesh: (name, path or None, bytes or None)
@@ -299,10 +304,13 @@ class Client:
                                 params=params)
         if name is not None:
             body.name = name
-        job = self._call("submit", body).job_id
-        if not job_id_ok(job):
+        answer = self._call("submit", body)
+        if not job_id_ok(answer.job_id):
             self._bad("submit", "malformed job id")
-        return job
+        self.warnings = [sanitize(w) for w in answer.warnings]
+        for w in self.warnings:
+            warnings.warn(w, MeshWarning, stacklevel=2)
+        return answer.job_id
 
     def _check_limits(self, params, n):
         """The parameters against the daemon's announced ranges, before

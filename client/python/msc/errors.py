@@ -82,6 +82,13 @@ class ShuttingDown(Error):
     code = pb.ERROR_CODE_SHUTTING_DOWN
 
 
+class MeshWarning(UserWarning):
+    """Odd but accepted input, as the daemon describes it: edges of three
+    or more triangles, vertices in no triangle, repeated triangles, a file
+    given twice (Client.submit warns with one per sentence; Shape.warnings
+    keeps them with the result)."""
+
+
 _BY_CODE = {cls.code: cls for cls in (
     BadRequest, Unauthenticated, NotFound, InvalidMesh, LimitExceeded,
     UnsupportedVersion, NotReady, JobFailed, Internal, ShuttingDown)}

@@ -15,10 +15,11 @@ from .errors import InvalidArgument, ProtocolError, sanitize
 from .status import job_id_ok, params_dict
 
 class Shape(namedtuple("Shape", "index name sha256 vertices faces extremities samples "
-                       "oriented")):
+                       "oriented warnings")):
     """One shape of a result: sha256 is hex; vertices and faces are counts
     (n_vertices and n_faces say so too: trimesh's .vertices is an array);
-    extremities and samples are vertex ids (numpy arrays)."""
+    extremities and samples are vertex ids (numpy arrays); warnings, what
+    was odd about its mesh (a tuple of sentences, empty when nothing was)."""
     __slots__ = ()
 
     @property
@@ -163,7 +164,8 @@ class Result:
                "shape %d: a vertex id beyond its %d vertices" % (m, s.vertices))
         # Unset means the check was on (as msc-client's JSON writes it).
         oriented = not s.HasField("oriented") or s.oriented
-        return Shape(m, sanitize(s.name), s.sha256.hex(), s.vertices, s.faces, ext, smp, oriented)
+        return Shape(m, sanitize(s.name), s.sha256.hex(), s.vertices, s.faces, ext, smp, oriented,
+                     tuple(sanitize(w) for w in s.warnings))
 
     def _pair_args(self, k, l):
         try:
