@@ -240,6 +240,9 @@ sqlite3 "$T/v3/mscd.db" <<'SQL' || fail "sqlite3"
 DROP INDEX jobs_by_owner;
 ALTER TABLE jobs DROP COLUMN owner;
 ALTER TABLE jobs DROP COLUMN error_code;
+ALTER TABLE meshes DROP COLUMN shared_edges;
+ALTER TABLE meshes DROP COLUMN isolated_vertices;
+ALTER TABLE meshes DROP COLUMN duplicate_faces;
 INSERT INTO jobs(id, name, state, n_ext, n_samples, keep, method, geodesic, shapes,
                  submitted, finished, error)
     VALUES ('j000001', 'from v3', 4, 6, 50, 16, 0, 0, 2, 100.0, 101.0, 'cancelled before it started');
@@ -247,7 +250,7 @@ PRAGMA user_version=3;
 SQL
 [ "$(sqlite3 "$T/v3/mscd.db" 'PRAGMA user_version')" = 3 ] || fail "not a v3 store"
 start_mscd v3 --token-file "$T/mscd.tok"
-[ "$(sqlite3 "$T/v3/mscd.db" 'PRAGMA user_version')" = 6 ] || fail "store not migrated to 6"
+[ "$(sqlite3 "$T/v3/mscd.db" 'PRAGMA user_version')" = 7 ] || fail "store not migrated to 7"
 as old status j000001 >"$T/old.st" || fail "default: status of the old job"
 grep -q "cancelled" "$T/old.st" || fail "old job's status: $(cat "$T/old.st")"
 as old list | grep -q "j000001" || fail "default's list lacks the old job"

@@ -15,6 +15,8 @@
 #include "msc_client.h"
 #include "msc/parallel.h"
 #include "requests/pbconv.h"
+#include "requests/shape_warnings.h"
+#include "sha256.h"
 
 static const char USAGE[] =
     "usage: msc-run [options] -o FILE MESH...\n"
@@ -173,12 +175,27 @@ int main(int argc, char **argv)
     const char **names = calloc((size_t)M, sizeof *names);
     const unsigned char **sha = calloc((size_t)M, sizeof *sha);
     unsigned char *digests = malloc(32 * (size_t)M);
+    store_shape *shapes = calloc((size_t)M, sizeof *shapes);
+    shape_warnings *warn = calloc((size_t)M, sizeof *warn);
     msc_result res = {0};
     msc_timing t = {0};
     msc_err err;
-    if (!meshes || !prof || !P || !names || !sha || !digests ||
-        load(&o, meshes, names, digests))
+    if (!meshes || !prof || !P || !names || !sha || !digests || !shapes ||
+        !warn || load(&o, meshes, names, digests))
         goto out;
+    /* the warnings mscd's result would carry (its checker counts the
+     * oddities of each upload) */
+    for (int i = 0; i < M; i++) {
+        msc_sha256_hex(digests + 32 * (size_t)i, shapes[i].sha256);
+        snprintf(shapes[i].name, sizeof shapes[i].name, "%s", names[i]);
+        shapes[i].odd_known = 1;
+        if (msc_mesh_oddities_find(&meshes[i], &shapes[i].odd, &err)) {
+            fprintf(stderr, "msc-run: %s: %s\n", o.files[i], err.msg);
+            goto out;
+        }
+    }
+    for (int i = 0; i < M; i++)
+        shape_warnings_of(shapes, M, i, &warn[i]);
     if (msc_correspond(meshes, M, &o.params, 0, o.workers, NULL, prof, &res,
                        &t, &err)) {
         fprintf(stderr, "msc-run: %s\n", err.msg);
@@ -189,7 +206,8 @@ int main(int argc, char **argv)
         sha[i] = digests + 32 * (size_t)i;
     }
     pbconv_job pj = {.id = o.job_id, .params = o.params, .M = M,
-                     .names = names, .sha256 = sha, .P = P, .result = &res,
+                     .names = names, .sha256 = sha, .P = P, .warnings = warn,
+                     .result = &res,
                      .timing = t, .profiles_computed = M};
     unsigned char *buf;
     size_t len;
@@ -211,5 +229,7 @@ out:
     free(names);
     free(sha);
     free(digests);
+    free(shapes);
+    free(warn);
     return rc;
 }

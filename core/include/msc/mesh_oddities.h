@@ -6,8 +6,8 @@
 
 #include <stddef.h>
 
-#include "msc/error.h"
-#include "msc/mesh.h"
+#include "error.h"
+#include "mesh.h"
 
 #ifdef __cplusplus
 extern "C" {

@@ -14,6 +14,7 @@
 #include "progress.h"    /* progress callback, cancellation */
 #include "mesh.h"        /* msc_mesh_read: meshes from buffers */
 #include "mesh_orient.h" /* consistent outward winding of a mesh */
+#include "mesh_oddities.h" /* what is odd about a mesh, and what it means */
 #include "geodesic.h"    /* geodesic distances (fmm, dijkstra) */
 #include "profile.h"     /* stage 1: per-shape samples and distances */
 #include "dense.h"       /* dense matching of two shapes' samples */
