@@ -260,6 +260,30 @@ on "${live[1]}" fetch "$jr" -o "$T/pr.json" || fail "fetch after PostgreSQL's re
 same_maps "$T/pr.json" "$T/r6.json" || fail "the job after PostgreSQL's restart differs"
 pass "PostgreSQL restarted: daemons reconnected, job $jr (attempt $attempt) equals the single node's"
 
+# 8c. PostgreSQL away for 5 s mid-job (longer than a 3 s lease): tasks that
+# finish meanwhile cannot be recorded; their leases are not renewed by a
+# daemon that no longer runs them, so they run again, and the job finishes,
+# with the maps of the same job run undisturbed.
+jo=$(on "${live[0]}" submit --samples 90 "$T"/c8/*.ply 2>"$T/po.err") || fail "submit: $(cat "$T/po.err")"
+for i in $(seq 400); do
+    [ "$(psql_q "SELECT state FROM jobs WHERE id='$jo'")" = 1 ] && break
+    sleep 0.05
+done
+pg_run "$PG_BIN/pg_ctl" -D "$T/pg" -m fast -w stop >/dev/null 2>&1 || fail "stop PostgreSQL"
+sleep 5
+pg_run "$PG_BIN/pg_ctl" -D "$T/pg" -l "$T/pg.log" -w \
+    -o "-k $T/pgsock -c listen_addresses='' -p 5433 -c fsync=off" start \
+    >/dev/null 2>&1 || fail "PostgreSQL did not start again"
+cat "$T"/node*.log | grep -q "$jo.*done but not recorded" ||
+    fail "no task of $jo finished while PostgreSQL was away: nothing was tested"
+timeout 300 "$B/msc-client" --server "${SRV[${live[1]}]}" --token-file "$T/default" \
+    wait "$jo" >/dev/null 2>"$T/pow.err" || fail "the job did not finish after the outage: $(cat "$T/pow.err")"
+on "${live[1]}" fetch "$jo" -o "$T/po.json" || fail "fetch after the outage"
+jp=$(on "${live[0]}" submit --wait --samples 90 "$T"/c8/*.ply 2>/dev/null) || fail "the same job again"
+on "${live[0]}" fetch "$jp" -o "$T/pp.json" || fail "fetch the same job again"
+same_maps "$T/po.json" "$T/pp.json" || fail "the job through the outage differs"
+pass "PostgreSQL away 5 s mid-job: unrecorded tasks ran again, job $jo finished, identical"
+
 # 9. The survivors stop cleanly; mscd --check on the shared store.
 for n in "${live[@]}"; do
     MSCD_PID=${PID[$n]}

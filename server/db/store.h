@@ -255,10 +255,13 @@ typedef struct store_task {
 int store_claim_tasks(store *s, const char *worker, double now,
                       double lease_s, int max, store_task *out, int *n,
                       msc_err *err);
-/* Extends every lease worker holds to now + lease_s. *stale: how many of
- * its tasks belong to jobs that are no longer running (cancelled or failed
+/* Extends the leases of the n tasks worker is running (tasks) to now +
+ * lease_s; any other lease it holds (a task it no longer runs) is left to
+ * run out, so another daemon takes the task over. *stale: how many of its
+ * tasks belong to jobs that are no longer running (cancelled or failed
  * meanwhile, by any daemon): their work can stop. */
-int store_renew_leases(store *s, const char *worker, double now,
+int store_renew_leases(store *s, const char *worker, const store_task *tasks,
+                       int n, double now,
                        double lease_s, int *stale, msc_err *err);
 /* The task is done (hit: its profile came from the cache); the job's
  * stage-1 progress follows. A task another worker finished first (after

@@ -153,19 +153,24 @@ int store_claim_tasks(store *s, const char *worker, double now,
     return rc;
 }
 
-int store_renew_leases(store *s, const char *worker, double now,
-                       double lease_s, int *stale, msc_err *err)
+int store_renew_leases(store *s, const char *worker, const store_task *tasks,
+                       int n, double now, double lease_s, int *stale,
+                       msc_err *err)
 {
     *stale = 0;
     int rc = need_shared(s, err);
     if (rc)
         return rc;
-    const db_arg a[] = {db_real(now + lease_s), db_text(worker)};
     const db_arg b[] = {db_text(worker)};
     db_rows r = {0};
     pthread_mutex_lock(&s->mu);
-    rc = store_write(s, "UPDATE tasks SET lease_until=? WHERE leased_by=?"
-                     " AND state=0", a, 2, NULL, err);
+    for (int i = 0; !rc && i < n; i++) {
+        const db_arg a[] = {db_real(now + lease_s), db_text(tasks[i].job),
+                            db_int(tasks[i].idx), db_text(worker)};
+        rc = store_write(s, "UPDATE tasks SET lease_until=? WHERE job=?"
+                         " AND idx=? AND leased_by=? AND state=0", a, 4, NULL,
+                         err);
+    }
     if (!rc)
         rc = db_query(s->db, "SELECT COUNT(*) FROM tasks t JOIN jobs j"
                       " ON j.id = t.job WHERE t.leased_by=? AND t.state=0"
