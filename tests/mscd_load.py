@@ -18,6 +18,11 @@ usage: mscd_load.py SCENARIO HOST:PORT [ARGS...]   (exit status 0 = passed)
       header; one of exactly 64 KiB is read (and refused as garbage); a peer
       that never reads its answers is left for FRAME_TIMEOUT + 2 s (the
       caller checks the daemon's log for its close).
+  crowd TOKEN N_IDLE N_SILENT PINGS
+      N_IDLE connections say hello with TOKEN and stay; N_SILENT never say
+      hello and connect again 50 ms after the daemon closes one; meanwhile
+      PINGS clients with TOKEN connect one after another and ping: every
+      ping must be answered, and every idle connection still be open.
 """
 import os
 import resource
@@ -268,6 +273,68 @@ def scenario_deadlines(addr, hello_timeout, frame_timeout):
     c.close()
 
 
+def scenario_crowd(addr, token, n_idle, n_silent, pings):
+    import threading
+    idle = []
+    for _ in range(n_idle):
+        c = w.Conn(addr)
+        r = c.call(w.hello(token=token))
+        w.check(r is not None and r[0] == w.OK, "idle client's hello -> %r" % (r,))
+        idle.append(c)
+    stop = threading.Event()
+    reconnects = [0]
+
+    def silent():
+        while not stop.is_set():
+            try:
+                c = w.Conn(addr, timeout=1)
+            except OSError:
+                time.sleep(0.05)
+                continue
+            c.s.settimeout(0.5)
+            while not stop.is_set():
+                try:
+                    if c.s.recv(1) == b"":
+                        break  # closed by the daemon: come again
+                except socket.timeout:
+                    continue
+                except OSError:
+                    break
+            c.close()
+            reconnects[0] += 1
+            time.sleep(0.05)
+
+    threads = [threading.Thread(target=silent) for _ in range(n_silent)]
+    for t in threads:
+        t.start()
+    time.sleep(1.0)  # the silent ones fill what the idle ones left
+    answered = 0
+    for i in range(pings):
+        try:
+            c = w.Conn(addr)
+            r = c.call(w.hello(token=token))
+            if r is not None and r[0] == w.OK:
+                r = c.call(w.PING)
+                answered += r is not None and r[0] == w.OK
+            c.close()
+        except OSError:
+            pass
+        time.sleep(0.1)
+    stop.set()
+    for t in threads:
+        t.join()
+    w.check(answered == pings, "%d of %d pings with a token answered beside %d idle clients "
+            "and %d that never say hello (%d reconnects)" % (answered, pings, n_idle, n_silent,
+                                                           reconnects[0]))
+    open_idle = 0
+    for c in idle:
+        c.s.settimeout(5)
+        r = c.call(w.PING)
+        open_idle += r is not None and r[0] == w.OK
+        c.close()
+    w.check(open_idle == n_idle, "%d of %d idle clients still served" % (open_idle, n_idle))
+
+
 def main(argv):
     if len(argv) < 3:
         sys.exit(__doc__)
@@ -278,6 +345,8 @@ def main(argv):
                        float(rest[7]))
     elif scenario == "deadlines" and len(rest) == 2:
         scenario_deadlines(addr, float(rest[0]), float(rest[1]))
+    elif scenario == "crowd" and len(rest) == 4:
+        scenario_crowd(addr, rest[0], int(rest[1]), int(rest[2]), int(rest[3]))
     else:
         sys.exit(__doc__)
     if w.failures:

@@ -91,3 +91,18 @@ PY
 grep -q "idle for 1 s; closing" "$MSCD_LOG" || fail "idle close not logged"
 stop_mscd
 pass "config file, connection limit, idle timeout"
+
+# Sockets that never say hello cannot crowd out clients that do: at the
+# limit a new connection takes the place of the oldest one yet to say hello.
+# 30 idle clients with the token and 40 silent sockets that come back
+# whenever closed, on a daemon of 40 connections: 20 pings in a row with
+# the token are all answered, and the idle clients keep their connections.
+printf 'crowd-s3cret\n' >"$T/crowd.tok"
+chmod 600 "$T/crowd.tok"
+start_mscd crowd --token-file "$T/crowd.tok" --max-connections 40
+python3 "$(dirname "$0")/mscd_load.py" crowd "$SERVER" crowd-s3cret 30 40 20 >"$T/crowd.out" ||
+    fail "crowd: $(grep FAIL "$T/crowd.out")"
+grep -q "closed to make room" "$MSCD_LOG" ||
+    fail "the silent sockets never reached the limit: nothing was tested"
+stop_mscd
+pass "$(grep 'pings with a token' "$T/crowd.out" | sed 's/^ok: //')"

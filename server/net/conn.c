@@ -51,6 +51,14 @@
  * larger ones, meshes mostly, go through a spool file. */
 #define MEMORY_MAX_FRAME (1u << 20)
 
+/* A slot's connection: before its hello, past it, or closed to make room
+ * (an evicted one stays in its slot until its thread is gone). At the
+ * connection limit a new connection takes the place of the oldest that has
+ * not said hello yet, so sockets that never authenticate cannot keep the
+ * clients that do from connecting: a client says hello at once, so it is
+ * never the oldest for long. */
+enum { SLOT_PRE_HELLO, SLOT_GREETED, SLOT_EVICTED };
+
 /* File descriptors kept for the database, blobs, the mesh checkers' pipes
  * and the listener, beyond one per connection. */
 #define FD_RESERVE 128
@@ -89,20 +97,33 @@ static void raise_fd_limit(int max_connections)
                  (unsigned long long)need);
 }
 
+static void free_slots(mscd_server *srv)
+{
+    free(srv->conn_fds);
+    free(srv->conn_state);
+    free(srv->conn_since);
+    srv->conn_fds = NULL;
+    srv->conn_state = NULL;
+    srv->conn_since = NULL;
+}
+
 int conn_init(mscd_server *srv, msc_err *err)
 {
     srv->conn_cap = srv->cfg.max_connections + OVERFLOW_SLOTS;
     srv->conn_fds = malloc((size_t)srv->conn_cap * sizeof *srv->conn_fds);
-    if (!srv->conn_fds)
+    srv->conn_state = calloc((size_t)srv->conn_cap, 1);
+    srv->conn_since = calloc((size_t)srv->conn_cap, sizeof *srv->conn_since);
+    if (!srv->conn_fds || !srv->conn_state || !srv->conn_since) {
+        free_slots(srv);
         return msc_fail(err, MSC_ENOMEM, "no memory for %d connections",
                         srv->conn_cap);
+    }
     for (int i = 0; i < srv->conn_cap; i++)
         srv->conn_fds[i] = -1;
     srv->nconn = 0;
     if (snprintf(srv->spool_dir, sizeof srv->spool_dir, "%s/tmp",
                  srv->cfg.data_dir) >= (int)sizeof srv->spool_dir) {
-        free(srv->conn_fds);
-        srv->conn_fds = NULL;
+        free_slots(srv);
         return msc_fail(err, MSC_EINPUT, "--data-dir is too long");
     }
     pthread_mutex_init(&srv->conn_mu, NULL);
@@ -115,8 +136,7 @@ int conn_init(mscd_server *srv, msc_err *err)
 
 void conn_fini(mscd_server *srv)
 {
-    free(srv->conn_fds);
-    srv->conn_fds = NULL;
+    free_slots(srv);
     pthread_mutex_destroy(&srv->conn_mu);
     pthread_cond_destroy(&srv->conn_cv);
     budget_fini(&srv->frames);
@@ -285,6 +305,16 @@ static void report_read_failure(conn *c, int rc, const inframe *f,
     }
 }
 
+/* A slot's state, unless it was evicted meanwhile. */
+static void set_state(conn *c, int state)
+{
+    mscd_server *srv = c->srv;
+    pthread_mutex_lock(&srv->conn_mu);
+    if (srv->conn_state[c->slot] != SLOT_EVICTED)
+        srv->conn_state[c->slot] = (unsigned char)state;
+    pthread_mutex_unlock(&srv->conn_mu);
+}
+
 static void serve(conn *c)
 {
     mscd_server *srv = c->srv;
@@ -303,9 +333,12 @@ static void serve(conn *c)
         size_t held = 0;
         if (resp) {
             msc__response__init(resp);
+            int before = hello_done;
             close_after = conn_answer(c->srv, c->peer, c->owner,
                                       sizeof c->owner, f.buf, f.len,
                                       &hello_done, resp, &held);
+            if (hello_done && !before)
+                set_state(c, SLOT_GREETED);
         }
         /* The request and its decoded copy are gone: give the budget back
          * before a possibly slow send. */
@@ -366,6 +399,26 @@ static void *conn_main(void *arg)
     return NULL;
 }
 
+/* Under conn_mu: connections closed to make room, still in their slots. */
+static int evicting(const mscd_server *srv)
+{
+    int n = 0;
+    for (int i = 0; i < srv->conn_cap; i++)
+        n += srv->conn_fds[i] >= 0 && srv->conn_state[i] == SLOT_EVICTED;
+    return n;
+}
+
+/* Under conn_mu: the slot of the oldest connection yet to say hello, or -1. */
+static int oldest_pre_hello(const mscd_server *srv)
+{
+    int best = -1;
+    for (int i = 0; i < srv->conn_cap; i++)
+        if (srv->conn_fds[i] >= 0 && srv->conn_state[i] == SLOT_PRE_HELLO &&
+            (best < 0 || srv->conn_since[i] < srv->conn_since[best]))
+            best = i;
+    return best;
+}
+
 void conn_start(mscd_server *srv, int fd, const char *peer)
 {
     conn *c = calloc(1, sizeof *c);
@@ -382,12 +435,25 @@ void conn_start(mscd_server *srv, int fd, const char *peer)
     for (int i = 0; i < srv->conn_cap && c->slot < 0; i++)
         if (srv->conn_fds[i] < 0)
             c->slot = i;
+    int evicted = -1;
     if (c->slot >= 0) {
-        c->over_limit = srv->nconn >= srv->cfg.max_connections;
+        c->over_limit = srv->nconn - evicting(srv) >= srv->cfg.max_connections;
+        if (c->over_limit && (evicted = oldest_pre_hello(srv)) >= 0) {
+            /* its thread sees the shutdown and frees the slot */
+            shutdown(srv->conn_fds[evicted], SHUT_RDWR);
+            srv->conn_state[evicted] = SLOT_EVICTED;
+            c->over_limit = 0;
+        }
         srv->conn_fds[c->slot] = fd;
+        srv->conn_state[c->slot] = SLOT_PRE_HELLO;
+        srv->conn_since[c->slot] = c->accepted;
         srv->nconn++;
     }
     pthread_mutex_unlock(&srv->conn_mu);
+    if (evicted >= 0)
+        mscd_log(NULL, "%s: at the limit of %d connections; the oldest "
+                 "connection that had not said hello was closed to make "
+                 "room", peer, srv->cfg.max_connections);
     if (c->slot < 0) {
         mscd_log(NULL, "%s: refused: far over the connection limit", peer);
         close(fd);
