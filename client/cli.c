@@ -1564,6 +1564,7 @@ static int cmd_stats(const globals *g, int argc, char **argv)
         {"cache_hits", s->has_cache_hits, s->cache_hits},
         {"cache_misses", s->has_cache_misses, s->cache_misses},
         {"connections", s->has_connections, s->connections},
+        {"connections_evicted", s->has_connections_evicted, s->connections_evicted},
         {"bytes_meshes", s->has_bytes_meshes, s->bytes_meshes},
         {"bytes_profiles", s->has_bytes_profiles, s->bytes_profiles},
         {"bytes_results", s->has_bytes_results, s->bytes_results},

@@ -102,7 +102,9 @@ chmod 600 "$T/crowd.tok"
 start_mscd crowd --token-file "$T/crowd.tok" --max-connections 40
 python3 "$(dirname "$0")/mscd_load.py" crowd "$SERVER" crowd-s3cret 30 40 20 >"$T/crowd.out" ||
     fail "crowd: $(grep FAIL "$T/crowd.out")"
-grep -q "closed to make room" "$MSCD_LOG" ||
-    fail "the silent sockets never reached the limit: nothing was tested"
+client --token-file "$T/crowd.tok" stats >"$T/crowd.stats" || fail "stats"
+evicted=$(awk '$1 == "connections_evicted" {print $2}' "$T/crowd.stats")
+[ "${evicted:-0}" -gt 0 ] ||
+    fail "the silent sockets never reached the limit (connections_evicted ${evicted:-unset}): nothing was tested"
 stop_mscd
 pass "$(grep 'pings with a token' "$T/crowd.out" | sed 's/^ok: //')"

@@ -42,6 +42,7 @@ typedef struct mscd_server {
     int *conn_fds; /* conn_cap slots, -1 when free */
     unsigned char *conn_state; /* conn_cap: enum in conn.c (hello said...) */
     double *conn_since;        /* conn_cap: mscd_mono() at accept */
+    unsigned long long conn_evicted; /* closed to make room, since start */
     budget frames;  /* memory of request frames in flight (inframe.h) */
     budget answers; /* memory of large answers being built and sent */
     char spool_dir[PATH_MAX + 8]; /* DATA/tmp: large frames as they arrive */

@@ -442,6 +442,7 @@ void conn_start(mscd_server *srv, int fd, const char *peer)
             /* its thread sees the shutdown and frees the slot */
             shutdown(srv->conn_fds[evicted], SHUT_RDWR);
             srv->conn_state[evicted] = SLOT_EVICTED;
+            srv->conn_evicted++;
             c->over_limit = 0;
         }
         srv->conn_fds[c->slot] = fd;

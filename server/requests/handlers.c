@@ -784,10 +784,11 @@ static void handle_list(mscd_server *srv, const char *owner,
     resp->list = l;
 }
 
-static int count_connections(mscd_server *srv)
+static int count_connections(mscd_server *srv, unsigned long long *evicted)
 {
     pthread_mutex_lock(&srv->conn_mu);
     int n = srv->nconn;
+    *evicted = srv->conn_evicted;
     pthread_mutex_unlock(&srv->conn_mu);
     return n;
 }
@@ -858,7 +859,10 @@ static void handle_stats(mscd_server *srv, Msc__Response *resp)
     s->profiles_cached = files;
     s->cache_hits = hits;
     s->cache_misses = misses;
-    s->connections = (uint32_t)count_connections(srv);
+    unsigned long long evicted;
+    s->connections = (uint32_t)count_connections(srv, &evicted);
+    s->has_connections_evicted = 1;
+    s->connections_evicted = evicted;
     gc_usage u;
     gc_usage_scan(srv->cfg.data_dir, &u);
     s->has_bytes_meshes = s->has_bytes_profiles = 1;
