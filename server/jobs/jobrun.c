@@ -15,6 +15,29 @@
 #include "requests/pbconv.h"
 
 #define PROGRESS_INTERVAL_S 0.25
+/* Recording an outcome again: the first pause, and the longest. */
+#define RECORD_RETRY_S 0.25
+#define RECORD_RETRY_MAX_S 5.0
+
+int jobrun_record_pause(const jobrun_env *env, const char *id, int tries,
+                        const msc_err *why)
+{
+    if (atomic_load(env->interrupt))
+        return 0;
+    if (tries == 0)
+        mscd_log(id, "cannot record how the job ended: %s; trying again "
+                 "until it can be", why->msg);
+    double pause = RECORD_RETRY_S;
+    for (int i = 0; i < tries && pause < RECORD_RETRY_MAX_S; i++)
+        pause *= 2;
+    if (pause > RECORD_RETRY_MAX_S)
+        pause = RECORD_RETRY_MAX_S;
+    /* in slices, so an interrupt is seen within one */
+    for (double left = pause; left > 0 && !atomic_load(env->interrupt);
+         left -= RECORD_RETRY_S)
+        usleep((useconds_t)(RECORD_RETRY_S * 1e6));
+    return !atomic_load(env->interrupt);
+}
 
 void jobrun_set_progress(job_run *r, int stage, int done, int total)
 {
@@ -443,9 +466,13 @@ int jobrun_save(job_run *r, int hits, const msc_result *res,
     }
     free(buf);
     int changed = 0;
-    if (!rc)
-        rc = store_finish_job(r->env->st, id, hits, M - hits, t, hex,
-                              mscd_now(), &changed, err);
+    if (!rc) {
+        int tries = 0;
+        while ((rc = store_finish_job(r->env->st, id, hits, M - hits, t, hex,
+                                      mscd_now(), &changed, err)) &&
+               jobrun_record_pause(r->env, id, tries++, err))
+            ;
+    }
     if (!rc && !changed) {
         unlink(path); /* cancelled while the last stage ran */
         mscd_log(id, "finished after it was cancelled; result discarded");

@@ -48,6 +48,15 @@ typedef struct job_run {
  * jobrun_close'd whatever the result. */
 int jobrun_open(job_run *r, const jobrun_env *env, const char *id,
                 msc_err *err);
+
+/* After try number `tries` (0, 1, ...) to record job id's outcome failed
+ * with why (a full disk, a locked or absent database): says so on the
+ * first, waits (RECORD_RETRY_S, doubling to RECORD_RETRY_MAX_S) and
+ * returns 1 to try again; 0, at once, when env's interrupt is set
+ * (shutdown, cancel): the caller gives up. An outcome is never dropped
+ * while mscd runs, so a job is not left "running" with nothing running it. */
+int jobrun_record_pause(const jobrun_env *env, const char *id, int tries,
+                        const msc_err *why);
 void jobrun_close(job_run *r);
 
 /* Stage 1 for shape i (a repeated mesh: nothing, it shares its first
@@ -74,8 +83,9 @@ int jobrun_graph_block(job_run *r, int b, int nb, msc_err *err);
 int jobrun_path(job_run *r, int nb, msc_result *res, msc_timing *t,
                 msc_err *err);
 
-/* Packs and stores the result, then marks the job DONE (hits: profiles
- * from the cache, for the result and the job's row). */
+/* Packs and stores the result, then marks the job DONE, trying that again
+ * until it can (jobrun_record_pause) (hits: profiles from the cache, for
+ * the result and the job's row). */
 int jobrun_save(job_run *r, int hits, const msc_result *res,
                 const msc_timing *t, msc_err *err);
 

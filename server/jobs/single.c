@@ -60,6 +60,7 @@ static void record_end(single *s, const char *id, int rc, int phase,
     msc_err err;
     int changed;
     if (rc == MSC_ECANCELLED && atomic_load(&s->interrupt) == INT_SHUTDOWN) {
+        /* not retried: the next start requeues what was running */
         if (store_requeue_job(s->cfg.st, id, &err))
             mscd_log(id, "cannot requeue at shutdown: %s", err.msg);
         else
@@ -70,9 +71,16 @@ static void record_end(single *s, const char *id, int rc, int phase,
     } else {
         int code = job_error_classify(rc, phase);
         mscd_log(id, "failed (%s): %s", job_error_name(code), jerr->msg);
-        if (store_fail_job(s->cfg.st, id, JOB_FAILED, code, jerr->msg,
-                           mscd_now(), &changed, &err))
-            mscd_log(id, "cannot record the failure: %s", err.msg);
+        int tries = 0;
+        while (store_fail_job(s->cfg.st, id, JOB_FAILED, code, jerr->msg,
+                              mscd_now(), &changed, &err) &&
+               jobrun_record_pause(&s->env, id, tries++, &err))
+            ;
+        if (tries)
+            mscd_log(id, "%s", atomic_load(&s->interrupt)
+                                   ? "the failure is not recorded: stopped "
+                                     "meanwhile"
+                                   : "the failure is recorded");
     }
 }
 
