@@ -320,6 +320,9 @@ typedef struct progress {
     int shown; /* something was printed; on a tty, the line is open */
     int state, stage;
     uint32_t done, total;
+    int tenth;            /* not a tty: the tenths of the stage last said */
+    double stage_at;      /* when this stage was first seen, and ... */
+    uint32_t stage_done;  /* ... how far it was then: the rate for the estimate */
 } progress;
 
 /* "running graph 3/5", "queued", "done" */
@@ -339,6 +342,63 @@ static void describe(const Msc__JobStatus *st, char *out, size_t len)
     }
 }
 
+/* A stage in words, long (for a log) or short (for a terminal's line). */
+static const char *stage_words(int stage, int brief)
+{
+    switch (stage) {
+    case MSC__STAGE__STAGE_PROFILE:
+        return brief ? "1/3 profiles" : "stage 1 of 3, shape profiles (geodesics, samples)";
+    case MSC__STAGE__STAGE_GRAPH:
+        return brief ? "2/3 candidates" : "stage 2 of 3, candidate maps of each pair";
+    case MSC__STAGE__STAGE_PATH:
+        /* a step: one pair at one orientation weight (refined tries two) */
+        return brief ? "3/3 matching" : "stage 3 of 3, matching and synchronization";
+    }
+    return NULL;
+}
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+/* "running: stage 2 of 3, candidate maps of each pair: 15/45 steps, 33%"
+ * (brief: "2/3 candidates 15/45 33%") and, given eta >= 0, ", about 12 s
+ * left"; "queued", "done". */
+static void describe_progress(const Msc__JobStatus *st, int brief, double eta,
+                              char *out, size_t len)
+{
+    char state[32];
+    const char *words = st->has_stage ? stage_words((int)st->stage, brief) : NULL;
+    msc_client_enum_name(&msc__job_state__descriptor, st->state, NULL, state, sizeof state);
+    if (st->state != MSC__JOB_STATE__JOB_STATE_RUNNING || !words) {
+        snprintf(out, len, "%s", state);
+        return;
+    }
+    if (!st->has_total || st->total == 0) {
+        if (brief)
+            snprintf(out, len, "%s", words);
+        else
+            snprintf(out, len, "%s: %s", state, words);
+        return;
+    }
+    uint32_t done = st->done < st->total ? st->done : st->total;
+    unsigned pct = (unsigned)((uint64_t)done * 100 / st->total);
+    int n = brief ? snprintf(out, len, "%s %u/%u %u%%", words, done, st->total, pct)
+                  : snprintf(out, len, "%s: %s: %u/%u steps, %u%%", state, words, done,
+                             st->total, pct);
+    if (eta >= 0 && n > 0 && (size_t)n < len)
+        snprintf(out + n, len - (size_t)n, eta < 90 ? ", about %.0f s left"
+                                                     : ", about %.0f min left",
+                 eta < 90 ? ceil(eta) : ceil(eta / 60));
+}
+
+/* On a terminal one line, redrawn: a bar, the stage in words, a percentage
+ * and, once a stage has moved for a second, an estimate of its time left.
+ * Otherwise a plain line when the state or stage changes and at each tenth
+ * of a stage, so a log stays short. */
 static void show_progress(void *ctx, const Msc__JobStatus *st)
 {
     progress *p = ctx;
@@ -347,18 +407,35 @@ static void show_progress(void *ctx, const Msc__JobStatus *st)
     if (p->shown && p->state == (int)st->state && p->stage == stage &&
         p->done == done && p->total == total)
         return;
+    /* a stage's count may start over (stage 3 counts once per orientation
+     * weight): the estimate starts over with it */
+    int moved = !p->shown || p->state != (int)st->state || p->stage != stage ||
+                done < p->done;
+    double now = now_s();
+    if (moved) {
+        p->stage_at = now;
+        p->stage_done = done;
+    }
+    int tenth = total ? (int)((uint64_t)(done < total ? done : total) * 10 / total) : 0;
+    int say = moved || tenth > p->tenth;
     p->state = (int)st->state;
     p->stage = stage;
     p->done = done;
     p->total = total;
     p->shown = 1;
-    char text[96];
-    describe(st, text, sizeof text);
+    p->tenth = tenth;
+    double eta = -1, spent = now - p->stage_at;
+    if (p->tty && done > p->stage_done && done < total && spent >= 1)
+        eta = spent / (done - p->stage_done) * (total - done);
+    char text[200];
+    describe_progress(st, p->tty, eta, text, sizeof text);
     if (!p->tty) {
-        fprintf(stderr, "job %s: %s\n", st->job_id, text);
+        if (say)
+            fprintf(stderr, "job %s: %s\n", st->job_id, text);
         return;
     }
-    enum { WIDTH = 30 };
+    /* short enough for 80 columns: the id is on stdout or the command line */
+    enum { WIDTH = 20 };
     char bar[WIDTH + 1];
     uint32_t shown = done < total ? done : total;
     size_t filled = st->state == MSC__JOB_STATE__JOB_STATE_DONE ? WIDTH
@@ -366,7 +443,7 @@ static void show_progress(void *ctx, const Msc__JobStatus *st)
     for (size_t i = 0; i < WIDTH; i++)
         bar[i] = i < filled ? '#' : '.';
     bar[WIDTH] = '\0';
-    fprintf(stderr, "\r\033[Kjob %s [%s] %s", st->job_id, bar, text);
+    fprintf(stderr, "\r\033[K[%s] %s", bar, text);
     fflush(stderr);
 }
 
@@ -1637,8 +1714,10 @@ static const command commands[] = {
      "lines that do not apply yet (started, finished, cache use) are left\n"
      "out. Exits 0 whenever the server reported the job.\n"},
     {"wait", cmd_wait, "wait JOB",
-     "Polls the job until it ends, showing its progress on stderr (a bar on a\n"
-     "terminal, a line per change otherwise). Exits 0 when it is done, 1 when\n"
+     "Polls the job until it ends, showing its progress on stderr: on a\n"
+     "terminal a bar, the stage in words, a percentage and the time left;\n"
+     "otherwise a line when the stage changes and at each tenth of it.\n"
+     "Exits 0 when it is done, 1 when\n"
      "it failed (the reason on stderr) or was cancelled.\n"
      "\n"
      "If the connection is lost (the daemon restarted: its jobs survive), it\n"

@@ -66,5 +66,24 @@ pass "hello says 5000 ms; a seen status is held for the wait (cut to 5 s), a cha
 slow2=$(client submit --samples 400 "$T"/a/*.ply "$T"/b/shape_000.ply 2>/dev/null) || fail "submit C"
 client wait "$slow2" >"$T/wait.out" 2>&1 || fail "msc-client wait: $(cat "$T/wait.out")"
 client status "$slow2" | grep -qi "done" || fail "msc-client wait returned before the job was done: $(client status "$slow2")"
-stop_mscd
 pass "msc-client wait ends when the job is done"
+
+# Its progress: not on a terminal, a plain line per stage change and per
+# tenth, the stage in words; on one (script(1) gives it a terminal), one
+# redrawn line with a bar, a percentage and, on a long stage, the time left.
+for stage in "stage 1 of 3, shape profiles" "stage 2 of 3, candidate maps of each pair" \
+             "stage 3 of 3, matching and synchronization"; do
+    grep -q "^job $slow2: running: $stage.*steps, [0-9]*%" "$T/wait.out" ||
+        fail "no line for '$stage': $(cat "$T/wait.out")"
+done
+lines=$(grep -c "^job $slow2:" "$T/wait.out")
+[ "$lines" -le 40 ] || fail "$lines progress lines for 3 stages: $(cat "$T/wait.out")"
+tail -n 1 "$T/wait.out" | grep -q "^job $slow2: done$" || fail "last line: $(tail -n 1 "$T/wait.out")"
+slow3=$(client submit --samples 400 "$T"/b/*.ply "$T"/a/shape_001.ply 2>/dev/null) || fail "submit D"
+script -qec "\"$B/msc-client\" --server $SERVER wait $slow3" "$T/typescript" >/dev/null ||
+    fail "msc-client wait on a terminal: $(cat "$T/typescript")"
+tr '\r' '\n' <"$T/typescript" | grep -q '^.\[K\[[#.]\{20\}\] [123]/3 [a-z]* [0-9]*/[0-9]* [0-9]*%' ||
+    fail "no progress bar on a terminal: $(cat -v "$T/typescript")"
+grep -q "left" "$T/typescript" || echo "note: no stage long enough for a time estimate" >&2
+stop_mscd
+pass "progress: $lines plain lines when not a terminal; on one, a bar with the stage and a percentage"
