@@ -1117,15 +1117,27 @@ static int connect_and_fetch(const globals *g, const char *job, msc_client **c,
     return 0;
 }
 
-/* The per-vertex map from -> to of job r, on connection c. */
+/* The per-vertex map from -> to of job r, on connection c. The daemon
+ * computes a map the first time (seconds on large meshes) and keeps it: on
+ * a terminal that is said while it waits; a map computed is said after. */
 static int fetch_vertex_map(msc_client *c, const Msc__Result *r, uint32_t from, uint32_t to,
                             uint32_t **map)
 {
     msc_client_err err;
-    int cached;
-    if (msc_client_vertex_map(c, r->job_id, from, to, r->shapes[from]->vertices,
-                              r->shapes[to]->vertices, map, &cached, &err))
+    int cached, tty = isatty(STDERR_FILENO);
+    double t0 = now_s();
+    if (tty)
+        fprintf(stderr, "\r\033[Kmsc-client: per-vertex map %u -> %u: asking the daemon "
+                "(computed the first time, kept after)", from, to);
+    int rc = msc_client_vertex_map(c, r->job_id, from, to, r->shapes[from]->vertices,
+                                   r->shapes[to]->vertices, map, &cached, &err);
+    if (tty)
+        fputs("\r\033[K", stderr);
+    if (rc)
         return report(&err);
+    if (!cached)
+        fprintf(stderr, "msc-client: per-vertex map %u -> %u computed on the daemon in "
+                "%.1f s (kept for next time)\n", from, to, now_s() - t0);
     return 0;
 }
 

@@ -35,11 +35,14 @@ pass "first job $job equals the in-process result; its distortions are its maps'
 # computed once, then served from the store; both directions; transfer
 V0=$(job_field "$T/first.json" "r['shapes'][0]['vertices']")
 V1=$(job_field "$T/first.json" "r['shapes'][1]['vertices']")
-client fetch "$job" --format vertices --pair 0,1 -o "$T/v01.txt" || fail "fetch vertices 0,1"
+client fetch "$job" --format vertices --pair 0,1 -o "$T/v01.txt" 2>"$T/v01.err" || fail "fetch vertices 0,1"
+grep -q "per-vertex map 0 -> 1 computed on the daemon in" "$T/v01.err" ||
+    fail "the first fetch of a vertex map does not say it was computed: $(cat "$T/v01.err")"
 [ "$(wc -l <"$T/v01.txt")" -eq "$V0" ] || fail "vertex map 0->1 has $(wc -l <"$T/v01.txt") lines, not $V0"
 awk -v n="$V1" '$1 !~ /^[0-9]+$/ || $1 >= n { bad = 1 } END { exit bad }' "$T/v01.txt" ||
     fail "vertex map 0->1 has an entry outside 0..$((V1 - 1))"
-client fetch "$job" --format vertices --pair 0,1 -o "$T/v01b.txt" || fail "second fetch vertices"
+client fetch "$job" --format vertices --pair 0,1 -o "$T/v01b.txt" 2>"$T/v01b.err" || fail "second fetch vertices"
+[ ! -s "$T/v01b.err" ] || fail "a kept vertex map's fetch said: $(cat "$T/v01b.err")"
 cmp -s "$T/v01.txt" "$T/v01b.txt" || fail "the kept vertex map differs"
 [ "$(grep -c "vertex map 0->1 computed" "$MSCD_LOG")" -eq 1 ] ||
     fail "vertex map 0->1 was computed $(grep -c "vertex map 0->1 computed" "$MSCD_LOG") times"
