@@ -44,7 +44,29 @@ for k, f in enumerate(files):
     assert np.array_equal(t["folded"], g["folded"][k]), "shape %d: folds" % k
 EOF
 ) || fail "Python's registration and msc-client's registered PLYs differ (above)"
-pass "Python's registration equals msc-client's --format registered (vertices, faces, stretch, folds)"
+# Result.write_registered writes those files: the same names, the same
+# bytes but for stretch's last bits (numpy sums in its own order)
+PYTHONPATH="$B/python" "$PY" - "$SERVER" "$job" "$T/reg" "$T/pyreg" <<'EOF' ||
+import os, sys
+import numpy as np
+import msc
+server, job, cdir, pydir = sys.argv[1:]
+with msc.connect(server) as c:
+    paths = c.fetch(job).write_registered(pydir)
+assert sorted(map(os.path.basename, paths)) == sorted(os.listdir(cdir)), (paths, os.listdir(cdir))
+for p in paths:
+    a, b = open(p, "rb").read(), open(os.path.join(cdir, os.path.basename(p)), "rb").read()
+    end = a.index(b"end_header\n") + 11
+    assert a[:end] == b[:end] and len(a) == len(b), "%s: header or size" % p
+    nv = int(a[:end].split(b"element vertex ")[1].split()[0])
+    va = np.frombuffer(a, "<f4", 4 * nv, end).reshape(nv, 4)
+    vb = np.frombuffer(b, "<f4", 4 * nv, end).reshape(nv, 4)
+    assert np.array_equal(va[:, :3], vb[:, :3]), "%s: positions" % p
+    assert np.allclose(va[:, 3], vb[:, 3], rtol=1e-6, atol=1e-7), "%s: stretch" % p
+    assert a[end + 16 * nv:] == b[end + 16 * nv:], "%s: faces and folds" % p
+EOF
+    fail "Result.write_registered and msc-client's files differ (above)"
+pass "Python's registration and Result.write_registered equal msc-client's --format registered (names, vertices, faces, stretch, folds)"
 
 printf 'py-secret-token\n' >"$T/token"
 start_mscd tokened --token-file "$T/token"

@@ -7,6 +7,7 @@ msc.ProtocolError instead of giving wrong maps or out-of-range indices.
 """
 import math
 import operator
+import os
 from collections import namedtuple
 
 import numpy as np
@@ -39,6 +40,19 @@ Pair = namedtuple("Pair", "k l distortion orientation flip_suspect")
 # stretch (M, V_ref) and folded (M, F_ref; None when a winding is unknown),
 # as docs/cli.md ("Registered meshes") defines them.
 Registration = namedtuple("Registration", "reference vertices faces stretch folded")
+
+
+def _ply_name(shape):
+    """NNN-name.ply as msc-client names a shape's file: the name's bytes
+    outside [A-Za-z0-9._-] replaced by '_', at most 95 of them, the
+    extension dropped; 'shape' for an empty or hidden name."""
+    keep = b"abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789-_."
+    base = bytes(c if c in keep else ord("_") for c in shape.name.encode("utf-8")[:95])
+    dot = base.rfind(b".")
+    if dot > 0:
+        base = base[:dot]
+    name = base.decode("ascii") if base and not base.startswith(b".") else "shape"
+    return "%03d-%s.ply" % (shape.index, name)
 
 
 def _ids(values):
@@ -307,6 +321,39 @@ class Result:
             collapsed = (u[:, 0] == u[:, 1]) | (u[:, 1] == u[:, 2]) | (u[:, 0] == u[:, 2])
             folded[k] = np.where(collapsed, 2, side < 0)
         return Registration(ref, X, tri, stretch, folded)
+
+    def write_registered(self, directory, reference=None):
+        """Writes every shape on the reference's connectivity as
+        directory/NNN-name.ply (created if missing), the files `msc-client
+        fetch --format registered -o directory` writes: binary PLY with x y
+        z and stretch per vertex, the reference's triangles and, when the
+        windings are known, folded per triangle. Returns the paths."""
+        g = self.registration(reference)
+        os.makedirs(directory, exist_ok=True)
+        nv, nf = g.vertices.shape[1], len(g.faces)
+        head = ("ply\nformat binary_little_endian 1.0\ncomment registered by msc-client\n"
+                "element vertex %d\nproperty float x\nproperty float y\nproperty float z\n"
+                "property float stretch\nelement face %d\n"
+                "property list uchar int vertex_indices\n%send_header\n"
+                % (nv, nf, "property uchar folded\n" if g.folded is not None else ""))
+        vdt = np.dtype([("xyz", "<f4", 3), ("stretch", "<f4")])
+        fdt = np.dtype([("n", "u1"), ("i", "<i4", 3)] +
+                       ([("folded", "u1")] if g.folded is not None else []))
+        paths = []
+        for k, shape in enumerate(self.shapes):
+            v = np.empty(nv, vdt)
+            v["xyz"], v["stretch"] = g.vertices[k], g.stretch[k]
+            f = np.empty(nf, fdt)
+            f["n"], f["i"] = 3, g.faces
+            if g.folded is not None:
+                f["folded"] = g.folded[k]
+            path = os.path.join(directory, _ply_name(shape))
+            with open(path, "wb") as out:
+                out.write(head.encode())
+                out.write(v.tobytes())
+                out.write(f.tobytes())
+            paths.append(path)
+        return paths
 
     def registered(self, reference=None):
         """(M, V_ref, 3) array: every shape on the reference's vertices
