@@ -274,7 +274,7 @@ sleep 5
 pg_run "$PG_BIN/pg_ctl" -D "$T/pg" -l "$T/pg.log" -w \
     -o "-k $T/pgsock -c listen_addresses='' -p 5433 -c fsync=off" start \
     >/dev/null 2>&1 || fail "PostgreSQL did not start again"
-cat "$T"/node*.log | grep -q "$jo.*done but not recorded" ||
+cat "$T"/node*.log | grep -q "$jo.*cannot record that task [0-9]* is done" ||
     fail "no task of $jo finished while PostgreSQL was away: nothing was tested"
 timeout 300 "$B/msc-client" --server "${SRV[${live[1]}]}" --token-file "$T/default" \
     wait "$jo" >/dev/null 2>"$T/pow.err" || fail "the job did not finish after the outage: $(cat "$T/pow.err")"

@@ -40,7 +40,7 @@ print("unlocked", flush=True)
 PY
 locker=$!
 wait $locker || fail "the locking process: $(cat "$T/lock.out")"
-grep -q "cannot record how the job ended" "$MSCD_LOG" ||
+grep -q "cannot record the job's end: .*; trying again" "$MSCD_LOG" ||
     fail "mscd did not say it would try again: $(grep 'cannot record' "$MSCD_LOG")"
 timeout 120 "$B/msc-client" --server "$SERVER" wait "$job" >/dev/null 2>"$T/wait.err" ||
     fail "the job's end was not recorded once the database was free: $(cat "$T/wait.err")"

@@ -19,14 +19,13 @@
 #define RECORD_RETRY_S 0.25
 #define RECORD_RETRY_MAX_S 5.0
 
-int jobrun_record_pause(const jobrun_env *env, const char *id, int tries,
-                        const msc_err *why)
+int jobrun_record_pause(const jobrun_env *env, const char *id, const char *what,
+                        int tries, const msc_err *why)
 {
     if (atomic_load(env->interrupt))
         return 0;
     if (tries == 0)
-        mscd_log(id, "cannot record how the job ended: %s; trying again "
-                 "until it can be", why->msg);
+        mscd_log(id, "cannot record %s: %s; trying again", what, why->msg);
     double pause = RECORD_RETRY_S;
     for (int i = 0; i < tries && pause < RECORD_RETRY_MAX_S; i++)
         pause *= 2;
@@ -470,7 +469,7 @@ int jobrun_save(job_run *r, int hits, const msc_result *res,
         int tries = 0;
         while ((rc = store_finish_job(r->env->st, id, hits, M - hits, t, hex,
                                       mscd_now(), &changed, err)) &&
-               jobrun_record_pause(r->env, id, tries++, err))
+               jobrun_record_pause(r->env, id, "the job's end", tries++, err))
             ;
     }
     if (!rc && !changed) {

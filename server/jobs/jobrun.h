@@ -49,14 +49,14 @@ typedef struct job_run {
 int jobrun_open(job_run *r, const jobrun_env *env, const char *id,
                 msc_err *err);
 
-/* After try number `tries` (0, 1, ...) to record job id's outcome failed
+/* After try number `tries` (0, 1, ...) to record `what` of job id failed
  * with why (a full disk, a locked or absent database): says so on the
  * first, waits (RECORD_RETRY_S, doubling to RECORD_RETRY_MAX_S) and
  * returns 1 to try again; 0, at once, when env's interrupt is set
- * (shutdown, cancel): the caller gives up. An outcome is never dropped
- * while mscd runs, so a job is not left "running" with nothing running it. */
-int jobrun_record_pause(const jobrun_env *env, const char *id, int tries,
-                        const msc_err *why);
+ * (shutdown, cancel): the caller gives up. An outcome is not dropped while
+ * mscd runs, so a job is not left "running" with nothing running it. */
+int jobrun_record_pause(const jobrun_env *env, const char *id, const char *what,
+                        int tries, const msc_err *why);
 void jobrun_close(job_run *r);
 
 /* Stage 1 for shape i (a repeated mesh: nothing, it shares its first

@@ -74,7 +74,8 @@ static void record_end(single *s, const char *id, int rc, int phase,
         int tries = 0;
         while (store_fail_job(s->cfg.st, id, JOB_FAILED, code, jerr->msg,
                               mscd_now(), &changed, &err) &&
-               jobrun_record_pause(&s->env, id, tries++, &err))
+               jobrun_record_pause(&s->env, id, "the job's failure", tries++,
+                                   &err))
             ;
         if (tries)
             mscd_log(id, "%s", atomic_load(&s->interrupt)

@@ -25,9 +25,6 @@
 #define MAX_THREADS 256    /* --workers' maximum */
 #define POLL_S 0.25        /* idle: look for others' tasks this often */
 #define RETRY_S 1.0        /* after a failed claim (database unreachable) */
-/* Recording a finished task again: the first pause, and the longest. */
-#define RECORD_RETRY_S 0.25
-#define RECORD_RETRY_MAX_S 2.0
 
 enum interrupt { INT_NONE = 0, INT_CANCEL = 1, INT_SHUTDOWN = 2 };
 
@@ -53,7 +50,7 @@ struct worker {
     int renewer_started;
     pthread_mutex_t mu;
     pthread_cond_t cv;   /* wakes idle claiming threads */
-    pthread_cond_t rcv;  /* wakes the renewer and a slot retrying a record (to stop) */
+    pthread_cond_t rcv;  /* wakes the renewer (to stop) */
     int wake, stopping;
     int poller;          /* an idle thread is polling the database */
     int nslots;
@@ -97,29 +94,23 @@ static void task_failed(slot *sl, int rc, const msc_err *terr)
         mscd_log(t->job, "cannot record the failure: %s", err.msg);
 }
 
-/* Records a finished task, trying again (the database may be away for a
- * while) for as long as its lease lasts: the slot stays busy meanwhile, so
- * the renewer keeps the lease. Then it is left to run out, and the task
- * runs again, here or on another daemon. */
+/* Records a finished task, trying again (jobrun_record_pause: the database
+ * may be away for a while) for as long as its lease lasts: the slot stays
+ * busy meanwhile, so the renewer keeps the lease. Then it is left to run
+ * out, and the task runs again, here or on another daemon. */
 static void task_done(slot *sl, int hit, double secs)
 {
     worker *w = sl->w;
     msc_err err;
-    double until = mscd_mono() + w->cfg.lease_s, pause = RECORD_RETRY_S;
+    double until = mscd_mono() + w->cfg.lease_s;
+    char what[64];
+    snprintf(what, sizeof what, "that task %d is done", sl->t.idx);
     int rc, tries = 0;
     while ((rc = store_task_done(w->cfg.st, &sl->t, w->name, hit, secs,
                                  mscd_now(), &err)) &&
-           mscd_mono() + pause < until &&
-           atomic_load(&sl->interrupt) != INT_SHUTDOWN) {
-        if (!tries++)
-            mscd_log(sl->t.job, "task %d done but not recorded: %s; trying "
-                     "again for up to %d s", sl->t.idx, err.msg,
-                     w->cfg.lease_s);
-        pthread_mutex_lock(&w->mu);
-        wait_s(&w->rcv, &w->mu, pause);
-        pthread_mutex_unlock(&w->mu);
-        pause = pause * 2 < RECORD_RETRY_MAX_S ? pause * 2 : RECORD_RETRY_MAX_S;
-    }
+           mscd_mono() < until &&
+           jobrun_record_pause(&sl->env, sl->t.job, what, tries++, &err))
+        ;
     if (rc)
         mscd_log(sl->t.job, "task %d done but not recorded: %s (it runs "
                  "again when its lease runs out)", sl->t.idx, err.msg);
