@@ -656,6 +656,12 @@ static void test_store_migrates_schema_1(void **state)
     assert_non_null(strstr(err.msg, "has schema version 8; this mscd knows version 7"));
 }
 
+/* A store as it was before schema 7: the meshes without their oddities. */
+#define WITHOUT_ODDITIES                                                       \
+    "ALTER TABLE meshes DROP COLUMN shared_edges;"                             \
+    "ALTER TABLE meshes DROP COLUMN isolated_vertices;"                        \
+    "ALTER TABLE meshes DROP COLUMN duplicate_faces;"
+
 /* A mesh's oddities (schema 7) are kept with it and reach the shapes of
  * its jobs; meshes of an older store have none recorded. */
 static void test_store_mesh_oddities(void **state)
@@ -692,9 +698,7 @@ static void test_store_mesh_oddities(void **state)
     store_close(s);
 
     /* as a store of schema 6 had it: the columns did not exist */
-    exec_sql(path, "ALTER TABLE meshes DROP COLUMN shared_edges;"
-             " ALTER TABLE meshes DROP COLUMN isolated_vertices;"
-             " ALTER TABLE meshes DROP COLUMN duplicate_faces; PRAGMA user_version=6;");
+    exec_sql(path, WITHOUT_ODDITIES "PRAGMA user_version=6;");
     assert_int_equal(store_open(path, &s, &err), MSC_OK);
     assert_int_equal(user_version(path), 7);
     assert_int_equal(store_get_mesh(s, h1, &m, &found, &err), MSC_OK);
@@ -736,9 +740,7 @@ static void test_store_mesh_uploads(void **state)
     store_close(s);
 
     /* as a store of schema 5 had it: no uploads recorded, no oddities */
-    exec_sql(path, "DROP TABLE mesh_uploads; ALTER TABLE meshes DROP COLUMN shared_edges;"
-             " ALTER TABLE meshes DROP COLUMN isolated_vertices;"
-             " ALTER TABLE meshes DROP COLUMN duplicate_faces; PRAGMA user_version=5;");
+    exec_sql(path, "DROP TABLE mesh_uploads;" WITHOUT_ODDITIES "PRAGMA user_version=5;");
     assert_int_equal(store_open(path, &s, &err), MSC_OK);
     assert_int_equal(user_version(path), 7);
     assert_int_equal(store_get_owned_mesh(s, h1, "alice", &m, &found, &err), MSC_OK);
