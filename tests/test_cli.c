@@ -475,7 +475,8 @@ static void test_submit_wait_failed(void **state)
     assert_int_equal(r.rc, 1);
     assert_string_equal(r.out, "j-2\n");
     assert_string_equal(r.err, "job j-2: queued\n"
-                               "job j-2: running profile 1/2\n"
+                               "job j-2: running: stage 1 of 3, shape profiles "
+                               "(geodesics, samples): 1/2 steps, 50%\n"
                                "job j-2: failed\n"
                                "msc-client: job j-2 failed: shape 1 (b.ply): 2 components\n");
     assert_int_equal(fake_mscd_nrequests(f), 7);
@@ -493,7 +494,8 @@ static void test_wait_done(void **state)
     run_on(f, &r, (const char *[]){"wait", "j-3", NULL});
     assert_int_equal(r.rc, 0);
     assert_string_equal(r.out, "");
-    assert_string_equal(r.err, "job j-3: running graph 0/3\njob j-3: done\n");
+    assert_string_equal(r.err, "job j-3: running: stage 2 of 3, candidate maps of each "
+                               "pair: 0/3 steps, 0%\njob j-3: done\n");
     fake_mscd_free(f);
 }
 
