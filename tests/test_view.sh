@@ -77,6 +77,15 @@ client view "$job" --max-triangles 700 -o "$T/small.html" 2>"$T/small.err" ||
     fail "view --max-triangles: $(cat "$T/small.err")"
 selftest small "$T/result.json" "$T/maps" 700
 pass "decimated to 700 triangles a shape: $(cat "$T/small.check")"
+# #select=0,V names V itself, not the vertex that stands for it on the
+# simplified display (three vertices; most are not the one shown)
+for v in 101 777 1234; do
+    browse --dump-dom "file://$T/small.html#up=z&select=0,$v" >"$T/sel$v.dom" ||
+        fail "chromium --dump-dom small.html#select=0,$v failed"
+    grep -q "clicked: vertex $v<" "$T/sel$v.dom" ||
+        fail "#select=0,$v shows $(grep -o 'clicked: vertex [0-9]*' "$T/sel$v.dom" || echo nothing)"
+done
+pass "#select=0,V on the simplified page names vertex V (101, 777, 1234)"
 
 # 4. suspected flips: the paper's method flags some on this collection
 job2=$(client submit --variant paper --method dp --wait "${files[@]}" 2>"$T/submit2.err") ||

@@ -375,15 +375,17 @@ function pick(x, y) { /* CSS pixels from the canvas' top left */
 }
 
 /* Shown vertex d of shape k: itself on k, and on every other shape l its
- * image through shape 0 (k -> 0 -> l; exact per-vertex maps when k or l is 0). */
-function select(k, d) {
+ * image through shape 0 (k -> 0 -> l; exact per-vertex maps when k or l is 0).
+ * v: the uploaded vertex asked for (#select), which d stands for on a
+ * simplified display; by default d's own. */
+function select(k, d, v) {
   var s = shapes[k], i = s.to0[d], marks = [], ids = [];
   for (var l = 0; l < M; l++) {
-    var w = l === k ? origOf(k, d) : shapes[l].img[i];
+    var w = l === k ? (v === undefined ? origOf(k, d) : v) : shapes[l].img[i];
     ids[l] = w;
     marks[l] = l === k ? d : shownOf(l, w);
   }
-  sel = {k: k, d: d, v: origOf(k, d), marks: marks, ids: ids};
+  sel = {k: k, d: d, v: ids[k], marks: marks, ids: ids};
   labels.forEach(function (lb, l) {
     var t;
     if (l === k) {
@@ -469,7 +471,7 @@ draw();
 var loadMs = performance.now() - T0;
 var m = /^(\d+),(\d+)$/.exec(ARGS.select || "");
 if (m && +m[1] < M && +m[2] < shapes[+m[1]].nv)
-  select(+m[1], shownOf(+m[1], +m[2]));
+  select(+m[1], shownOf(+m[1], +m[2]), +m[2]);
 
 /* ---- #selftest: every shape drawn and coloured, a click on shape 0 marks
  * every other shape, rotation and zoom change the picture ---- */
