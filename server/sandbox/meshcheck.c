@@ -296,26 +296,18 @@ static void limit(int resource, rlim_t v)
     setrlimit(resource, &rl);
 }
 
-/* A mesh most of whose vertices are on no triangle is refused: later stages
- * ignore them, but every answer about the mesh (its geometry, a vertex map
- * from it) would carry them, as large as the file for a surface of a few
- * triangles. Stray points beside a surface are kept. */
-static int mostly_surface(const msc_mesh *m, msc_err *err)
+/* A mesh most of whose vertices are on no triangle (o: its oddities) is
+ * refused: later stages ignore them, but every answer about the mesh (its
+ * geometry, a vertex map from it) would carry them, as large as the file
+ * for a surface of a few triangles. Stray points beside a surface are kept. */
+static int mostly_surface(const msc_mesh *m, const msc_mesh_oddities *o,
+                          msc_err *err)
 {
-    unsigned char *used = calloc((size_t)m->nv + 1, 1);
-    if (!used)
-        return msc_fail(err, MSC_ENOMEM, "out of memory for %d vertices", m->nv);
-    int on = 0;
-    for (size_t i = 0; i < (size_t)m->nf * 3; i++)
-        if (!used[m->tri[i]]) {
-            used[m->tri[i]] = 1;
-            on++;
-        }
-    free(used);
-    if (m->nv - on > on)
+    int on = m->nv - o->isolated_vertices;
+    if (o->isolated_vertices > on)
         return msc_fail(err, MSC_EINPUT, "%d of the %d vertices are on no "
                         "triangle; a mesh must be mostly surface: remove the "
-                        "unused vertices", m->nv - on, m->nv);
+                        "unused vertices", o->isolated_vertices, m->nv);
     return MSC_OK;
 }
 
@@ -348,9 +340,9 @@ int meshcheck_child_main(int argc, char **argv)
         if (!rc)
             rc = msc_mesh_read(buf, len, fmt, &opt, &m, &err);
         if (!rc)
-            rc = mostly_surface(&m, &err);
-        if (!rc)
             rc = msc_mesh_oddities_find(&m, &odd, &err);
+        if (!rc)
+            rc = mostly_surface(&m, &odd, &err);
     }
     if (rc) {
         err.msg[strcspn(err.msg, "\n")] = 0; /* the verdict is one line */
