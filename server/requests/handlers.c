@@ -319,8 +319,9 @@ static void put_mesh_reply(Msc__Response *resp, const unsigned char *digest,
     shape_warnings_of(&one, 1, 0, &w);
     if (p)
         msc__put_mesh_response__init(p);
-    if (!p || !d || shape_warnings_strings(&w, "", &p->warnings, &p->n_warnings)) {
-        free(p);
+    if (!p || !d || shape_warnings_append(&w, "", &p->warnings, &p->n_warnings)) {
+        if (p)
+            msc__put_mesh_response__free_unpacked(p, NULL);
         free(d);
         handlers_error(resp, MSC__ERROR_CODE__ERROR_CODE_INTERNAL, "out of memory");
         return;
@@ -486,24 +487,10 @@ static int submit_warnings(const store_shape *shapes, int M,
     for (int i = 0; i < M; i++) {
         shape_warnings w;
         shape_warnings_of(shapes, M, i, &w);
-        char prefix[MSCD_NAME_MAX + 32], **t;
-        size_t n;
+        char prefix[MSCD_NAME_MAX + 32];
         snprintf(prefix, sizeof prefix, "shape %d (%s): ", i, shapes[i].name);
-        if (shape_warnings_strings(&w, prefix, &t, &n))
+        if (shape_warnings_append(&w, prefix, &s->warnings, &s->n_warnings))
             return -1;
-        char **all = n ? realloc(s->warnings, (s->n_warnings + n) * sizeof *all)
-                       : s->warnings;
-        if (n && !all) {
-            for (size_t k = 0; k < n; k++)
-                free(t[k]);
-            free(t);
-            return -1;
-        }
-        if (n)
-            memcpy(all + s->n_warnings, t, n * sizeof *t);
-        s->warnings = all;
-        s->n_warnings += n;
-        free(t);
     }
     return 0;
 }
@@ -880,8 +867,6 @@ static void handle_stats(mscd_server *srv, Msc__Response *resp)
     resp->stats = s;
 }
 
-/* The finished job id and its stored result; NULL with resp's error set
- * when the job is unknown, not finished, or its result unreadable. */
 /* Takes n bytes of the answers' memory (--answer-memory) for this request,
  * waiting up to MSCD_ANSWER_WAIT_S for room; *held counts them, and the
  * connection gives them back once the answer is sent. 0, or -1 with resp
@@ -902,7 +887,9 @@ static int hold_answer(mscd_server *srv, size_t n, size_t *held,
 }
 
 /* The stored result of job id, once it is done, with room held for it in
- * the answers' memory: as unpacked, and again as a frame. */
+ * the answers' memory: as unpacked, and again as a frame. NULL with resp's
+ * error set when the job is unknown, not finished, its result unreadable,
+ * or there is no room. */
 static Msc__Result *done_result(mscd_server *srv, const char *owner,
                                 const char *id, store_job *j, size_t *held,
                                 Msc__Response *resp)

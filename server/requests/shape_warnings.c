@@ -20,27 +20,20 @@ void shape_warnings_of(const store_shape *shapes, int M, int i,
         }
 }
 
-int shape_warnings_strings(const shape_warnings *w, const char *prefix,
-                           char ***out, size_t *n)
+int shape_warnings_append(const shape_warnings *w, const char *prefix,
+                          char ***list, size_t *n)
 {
-    *out = NULL;
-    *n = 0;
     if (w->n == 0)
         return 0;
-    char **s = calloc((size_t)w->n, sizeof *s);
-    if (!s)
+    char **all = realloc(*list, (*n + (size_t)w->n) * sizeof *all);
+    if (!all)
         return -1;
+    *list = all;
     for (int t = 0; t < w->n; t++) {
         size_t len = strlen(prefix) + strlen(w->text[t]) + 1;
-        if (!(s[t] = malloc(len))) {
-            while (t--)
-                free(s[t]);
-            free(s);
+        if (!(all[*n] = malloc(len)))
             return -1;
-        }
-        snprintf(s[t], len, "%s%s", prefix, w->text[t]);
+        snprintf(all[(*n)++], len, "%s%s", prefix, w->text[t]);
     }
-    *out = s;
-    *n = (size_t)w->n;
     return 0;
 }

@@ -21,10 +21,11 @@ typedef struct shape_warnings {
 void shape_warnings_of(const store_shape *shapes, int M, int i,
                        shape_warnings *out);
 
-/* The n warnings of odd as malloc'ed strings in a malloc'ed array (for a
- * protobuf repeated string, freed with its message), each prefixed by
- * prefix; *out NULL and 0 when there are none. -1 when out of memory. */
-int shape_warnings_strings(const shape_warnings *w, const char *prefix,
-                           char ***out, size_t *n);
+/* Appends w's warnings, each prefixed by prefix, to the malloc'ed array
+ * *list of *n malloc'ed strings (a protobuf repeated string, freed with its
+ * message; NULL and 0 to start). 0, or -1 when out of memory (*list and *n
+ * then hold what was appended before). */
+int shape_warnings_append(const shape_warnings *w, const char *prefix,
+                          char ***list, size_t *n);
 
 #endif
