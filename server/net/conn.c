@@ -437,7 +437,10 @@ void conn_start(mscd_server *srv, int fd, const char *peer)
             c->slot = i;
     int evicted = -1;
     if (c->slot >= 0) {
-        c->over_limit = srv->nconn - evicting(srv) >= srv->cfg.max_connections;
+        /* the slots of connections closed to make room are free soon: only
+         * at the limit are they counted out */
+        c->over_limit = srv->nconn >= srv->cfg.max_connections &&
+                        srv->nconn - evicting(srv) >= srv->cfg.max_connections;
         if (c->over_limit && (evicted = oldest_pre_hello(srv)) >= 0) {
             /* its thread sees the shutdown and frees the slot */
             shutdown(srv->conn_fds[evicted], SHUT_RDWR);
