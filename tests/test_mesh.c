@@ -204,16 +204,22 @@ static int read_text(const char *data, msc_format fmt, const msc_read_options *o
     return msc_mesh_read(data, strlen(data), fmt, opt, m, err);
 }
 
-static void expect_read_ok(const char *data, msc_format fmt, const shape *s)
+/* len bytes of data read as fmt give exactly s. */
+static void expect_bytes_ok(const void *data, size_t len, msc_format fmt, const shape *s)
 {
     msc_mesh m;
     msc_err err = {0};
-    int rc = read_text(data, fmt, NULL, &m, &err);
+    int rc = msc_mesh_read(data, len, fmt, NULL, &m, &err);
     if (rc)
         print_error("read failed: %s\n", err.msg);
     assert_int_equal(rc, MSC_OK);
     expect_shape(&m, s);
     msc_mesh_free(&m);
+}
+
+static void expect_read_ok(const char *data, msc_format fmt, const shape *s)
+{
+    expect_bytes_ok(data, strlen(data), fmt, s);
 }
 
 /* Fails with code and a message holding both fragments; *out stays empty. */
@@ -272,12 +278,8 @@ static void test_binary_ply_round_trip(void **state)
     (void)state;
     bytes b;
     for (int big = 0; big < 2; big++) {
-        msc_mesh m;
-        msc_err err = {0};
         ply_binary(&octa, big, &b);
-        assert_int_equal(msc_mesh_read(b.p, b.n, MSC_FORMAT_AUTO, NULL, &m, &err), MSC_OK);
-        expect_shape(&m, &octa);
-        msc_mesh_free(&m);
+        expect_bytes_ok(b.p, b.n, MSC_FORMAT_AUTO, &octa);
         /* Every cut of the body fails cleanly: early cuts in the header
          * check (counts the bytes cannot hold), later ones in the body scan. */
         size_t body = b.n - (size_t)octa.nf * (8 + 1 + 12 + 1) - (size_t)octa.nv * 27;
@@ -321,11 +323,7 @@ static void test_ply_extra_elements(void **state)
         for (int k = 0; k < 3; k++)
             put_i32(&b, tetra_f[3 * i + k]);
     }
-    msc_mesh m;
-    msc_err err = {0};
-    assert_int_equal(msc_mesh_read(b.p, b.n, MSC_FORMAT_AUTO, NULL, &m, &err), MSC_OK);
-    expect_shape(&m, &tetra);
-    msc_mesh_free(&m);
+    expect_bytes_ok(b.p, b.n, MSC_FORMAT_AUTO, &tetra);
 }
 
 /* Every integer type as list count and item: ascii reads them all; binary
@@ -448,12 +446,8 @@ static void test_nonmanifold_in_file_order(void **state)
             free(d);
         }
         bytes b;
-        msc_mesh m;
-        msc_err err = {0};
         ply_binary(shapes[i], 1, &b);
-        assert_int_equal(msc_mesh_read(b.p, b.n, MSC_FORMAT_PLY, NULL, &m, &err), MSC_OK);
-        expect_shape(&m, shapes[i]);
-        msc_mesh_free(&m);
+        expect_bytes_ok(b.p, b.n, MSC_FORMAT_PLY, shapes[i]);
     }
 }
 
@@ -700,11 +694,7 @@ static void test_stl_ascii_and_binary(void **state)
     /* a binary header that starts like ASCII STL, as many exporters write */
     bytes b;
     stl_binary(&octa, "solid made by an exporter", &b);
-    msc_mesh m;
-    msc_err err = {0};
-    assert_int_equal(msc_mesh_read(b.p, b.n, MSC_FORMAT_AUTO, NULL, &m, &err), MSC_OK);
-    expect_shape(&m, &want);
-    msc_mesh_free(&m);
+    expect_bytes_ok(b.p, b.n, MSC_FORMAT_AUTO, &want);
 }
 
 static void test_stl_merges_corners(void **state)
