@@ -357,13 +357,6 @@ static const char *stage_words(int stage, int brief)
     return NULL;
 }
 
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec + ts.tv_nsec * 1e-9;
-}
-
 /* "running: stage 2 of 3, candidate maps of each pair: 15/45 steps, 33%"
  * (brief: "2/3 candidates 15/45 33%") and, given eta >= 0, ", about 12 s
  * left"; "queued", "done". */
@@ -411,7 +404,7 @@ static void show_progress(void *ctx, const Msc__JobStatus *st)
      * weight): the estimate starts over with it */
     int moved = !p->shown || p->state != (int)st->state || p->stage != stage ||
                 done < p->done;
-    double now = now_s();
+    double now = msc_client_mono_s();
     if (moved) {
         p->stage_at = now;
         p->stage_done = done;
@@ -1125,7 +1118,7 @@ static int fetch_vertex_map(msc_client *c, const Msc__Result *r, uint32_t from, 
 {
     msc_client_err err;
     int cached, tty = isatty(STDERR_FILENO);
-    double t0 = now_s();
+    double t0 = msc_client_mono_s();
     if (tty)
         fprintf(stderr, "\r\033[Kmsc-client: per-vertex map %u -> %u: asking the daemon "
                 "(computed the first time, kept after)", from, to);
@@ -1137,7 +1130,7 @@ static int fetch_vertex_map(msc_client *c, const Msc__Result *r, uint32_t from, 
         return report(&err);
     if (!cached)
         fprintf(stderr, "msc-client: per-vertex map %u -> %u computed on the daemon in "
-                "%.1f s (kept for next time)\n", from, to, now_s() - t0);
+                "%.1f s (kept for next time)\n", from, to, msc_client_mono_s() - t0);
     return 0;
 }
 

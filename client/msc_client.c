@@ -463,23 +463,23 @@ int msc_client_hello(msc_client *c, const char *token, const char *client_name,
     return MSC_CLIENT_OK;
 }
 
-static double now_ms(void)
+double msc_client_mono_s(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
+    return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
 }
 
 int msc_client_ping(msc_client *c, double *rtt_ms, msc_client_err *err)
 {
     Msc__PingRequest p = MSC__PING_REQUEST__INIT;
     Msc__Response *resp;
-    double t0 = now_ms();
+    double t0 = msc_client_mono_s();
     int rc = call(c, "ping", &p.base, &resp, err);
     if (rc)
         return rc;
     if (rtt_ms)
-        *rtt_ms = now_ms() - t0;
+        *rtt_ms = (msc_client_mono_s() - t0) * 1e3;
     msc__response__free_unpacked(resp, NULL);
     return MSC_CLIENT_OK;
 }

@@ -67,6 +67,10 @@ void msc_client_close(msc_client *c);
 int msc_client_hello(msc_client *c, const char *token, const char *client_name,
                      Msc__HelloResponse **out, msc_client_err *err);
 
+/* Seconds on the monotonic clock: the client's one clock for timeouts,
+ * round trips and progress estimates. */
+double msc_client_mono_s(void);
+
 /* rtt_ms: the round trip of one ping, in milliseconds. */
 int msc_client_ping(msc_client *c, double *rtt_ms, msc_client_err *err);
 

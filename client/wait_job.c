@@ -18,13 +18,6 @@
 /* Sleeps are cut into slices this long so a stop request is seen soon. */
 #define STOP_SLICE_MS 50
 
-static double mono_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
-}
-
 static int stopped(const msc_client_wait_opts *o)
 {
     return o->stop && *o->stop;
@@ -91,7 +84,7 @@ static int reconnect(msc_client **c, const char *job_id,
         *c = NULL;
         if (!msc_client_err_is_connection(err))
             return rc;
-        if (mono_s() + delay / 1e3 >= give_up) {
+        if (msc_client_mono_s() + delay / 1e3 >= give_up) {
             msc_client_err_prefix(err, "gave up reconnecting after %d s",
                                   budget_s(o));
             return rc;
@@ -130,7 +123,7 @@ int msc_client_wait_job(msc_client **c, const char *job_id,
                      : msc_client_status(*c, job_id, &st, err);
         if (rc && o->reconnect && msc_client_err_is_connection(err)) {
             if (give_up == 0) {
-                give_up = mono_s() + budget_s(o);
+                give_up = msc_client_mono_s() + budget_s(o);
                 note(o, "%s; reconnecting for up to %d s (the job keeps "
                      "running on the daemon)", err->msg, budget_s(o));
             }
