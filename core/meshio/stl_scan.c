@@ -88,7 +88,7 @@ static int plan_corners(const corners *c, int max_vertices, msc_read_plan *plan,
     size_t cap = 16;
     while (cap < 2 * 3 * (size_t)c->ntri)
         cap *= 2;
-    long *slot = malloc(cap * sizeof *slot); /* vertex id + 1, 0: empty */
+    long *slot = calloc(cap, sizeof *slot); /* vertex id + 1, 0: empty */
     uint32_t *keys = malloc(3 * 3 * (size_t)(c->ntri ? c->ntri : 1) * sizeof *keys);
     if (!slot || !keys) {
         free(slot);
@@ -96,7 +96,6 @@ static int plan_corners(const corners *c, int max_vertices, msc_read_plan *plan,
         return msc_fail(err, MSC_ENOMEM, "out of memory for the %ld triangles of the STL "
                         "data", c->ntri);
     }
-    memset(slot, 0, cap * sizeof *slot);
     long nv = 0;
     int rc = MSC_OK;
     for (long t = 0; !rc && t < c->ntri; t++) {
